@@ -1,0 +1,24 @@
+## Non-recursive build: each directory owns a fragment (local.mk) included
+## here, so parallel make sees the whole dependency graph.
+ACLOCAL_AMFLAGS = -I m4
+SUBDIRS = po .
+
+AM_CPPFLAGS = -I$(top_srcdir)/lib/liblasmap -I$(top_builddir)
+AM_CFLAGS = $(WARN_CFLAGS)
+
+lib_LTLIBRARIES =
+bin_PROGRAMS =
+noinst_PROGRAMS =
+noinst_LTLIBRARIES =
+check_PROGRAMS =
+TESTS =
+EXTRA_DIST = autogen.sh bootstrap.sh README.md docs .ci/run
+CLEANFILES =
+DISTCLEANFILES =
+BUILT_SOURCES =
+pkgconfig_DATA =
+pkgconfigdir = $(libdir)/pkgconfig
+
+include $(srcdir)/lib/liblasmap/local.mk
+include $(srcdir)/src/local.mk
+include $(srcdir)/tests/local.mk

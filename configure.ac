@@ -1,0 +1,80 @@
+dnl LasMap: laser-scan mapping and localization for a SICK LMS robot.
+AC_PREREQ([2.69])
+AC_INIT([LasMap], [0.1.0], [lasmap@example.org], [lasmap])
+AC_CONFIG_SRCDIR([lib/liblasmap/scan.c])
+AC_CONFIG_AUX_DIR([build-aux])
+AC_CONFIG_MACRO_DIR([m4])
+AC_CONFIG_HEADERS([config.h])
+AM_INIT_AUTOMAKE([1.16 foreign subdir-objects -Wall -Werror tar-ustar])
+AM_SILENT_RULES([yes])
+
+AC_PROG_CC
+AC_USE_SYSTEM_EXTENSIONS
+AS_IF([test "x$ac_cv_prog_cc_c11" = xno],
+      [AC_MSG_ERROR([a C11 compiler is required])])
+AC_PROG_CXX
+AM_PROG_AR
+LT_INIT([disable-static])
+PKG_PROG_PKG_CONFIG
+
+dnl Library versioning (libtool current:revision:age).
+AC_SUBST([LASMAP_LT_VERSION], [0:0:0])
+
+dnl ---------------------------------------------------------------- deps
+AC_SEARCH_LIBS([cos], [m])
+AC_CHECK_HEADER([pthread.h], [], [AC_MSG_ERROR([pthreads are required])])
+PTHREAD_CFLAGS="-pthread"
+PTHREAD_LIBS="-pthread"
+AC_SUBST([PTHREAD_CFLAGS])
+AC_SUBST([PTHREAD_LIBS])
+
+PKG_CHECK_MODULES([BLAS], [openblas], [],
+  [PKG_CHECK_MODULES([BLAS], [cblas], [],
+    [AC_MSG_ERROR([CBLAS not found: install libopenblas-dev])])])
+PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
+  [AC_MSG_ERROR([LAPACKE not found: install liblapacke-dev])])
+
+PKG_CHECK_MODULES([ZLIB], [zlib], [],
+  [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])
+
+PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
+  [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
+AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])
+
+dnl ---------------------------------------------------------------- i18n
+AM_GNU_GETTEXT_VERSION([0.21])
+AM_GNU_GETTEXT([external])
+GETTEXT_PACKAGE=AC_PACKAGE_TARNAME
+AC_SUBST([GETTEXT_PACKAGE])
+AC_DEFINE_UNQUOTED([GETTEXT_PACKAGE], ["$GETTEXT_PACKAGE"], [gettext domain])
+
+dnl ---------------------------------------------------------------- flags
+WARN_CFLAGS="-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wpointer-arith -Wformat=2"
+AC_SUBST([WARN_CFLAGS])
+
+AC_ARG_ENABLE([sanitizers],
+  [AS_HELP_STRING([--enable-sanitizers],
+    [build everything with AddressSanitizer and UndefinedBehaviorSanitizer])],
+  [], [enable_sanitizers=no])
+AS_IF([test "x$enable_sanitizers" = xyes], [
+  SAN_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  CFLAGS="$CFLAGS $SAN_FLAGS"
+  CXXFLAGS="$CXXFLAGS $SAN_FLAGS"
+  LDFLAGS="$LDFLAGS $SAN_FLAGS"
+])
+AM_CONDITIONAL([SANITIZERS], [test "x$enable_sanitizers" = xyes])
+
+AC_CONFIG_FILES([
+  Makefile
+  po/Makefile.in
+  lib/liblasmap/lasmap.pc
+])
+AC_OUTPUT
+
+AC_MSG_RESULT([
+  $PACKAGE_NAME $PACKAGE_VERSION
+  compiler:     $CC $CFLAGS
+  sanitizers:   $enable_sanitizers
+  check:        $have_check
+  nls:          $USE_NLS
+])

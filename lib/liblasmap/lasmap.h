@@ -1,0 +1,15 @@
+/**
+ * @file lasmap.h
+ * @brief Umbrella header of liblasmap: include this one.
+ */
+#ifndef LASMAP_H
+#define LASMAP_H
+
+#include "lasmap/common.h"
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "lasmap/scan.h"
+#include "lasmap/histogram.h"
+#include "lasmap/xcorr.h"
+
+#endif

@@ -1,0 +1,283 @@
+/* Locale-independent text I/O, gzip-aware line reading, atomic writes. */
+#include "config.h"
+
+
+#include <errno.h>
+#include <locale.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "lasmap/errors.h"
+#include "lm-io.h"
+
+static locale_t c_locale;
+static pthread_once_t c_locale_once = PTHREAD_ONCE_INIT;
+
+static void c_locale_init(void)
+{
+	c_locale = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+}
+
+static locale_t get_c_locale(void)
+{
+	pthread_once(&c_locale_once, c_locale_init);
+	return c_locale;
+}
+
+int lm__strtod(const char *s, const char **end, double *out)
+{
+	char *e;
+	double v;
+
+	while (*s == ' ' || *s == '\t' || *s == '\r')
+		s++;
+	errno = 0;
+	v = strtod_l(s, &e, get_c_locale());
+	if (e == s)
+		return LM_EFORMAT;
+	/* Underflow to a denormal or zero is harmless; overflow is not. */
+	if (errno == ERANGE && (v == HUGE_VAL || v == -HUGE_VAL))
+		return LM_ERANGE;
+	*out = v;
+	*end = e;
+	return 0;
+}
+
+int lm__parse_doubles(const char *line, double *out, size_t max,
+		      size_t *count, const char **bad)
+{
+	const char *p = line;
+	size_t n = 0;
+
+	for (;;) {
+		const char *e;
+		double v;
+		int rc;
+
+		while (*p == ' ' || *p == '\t' || *p == '\r')
+			p++;
+		if (*p == '\0' || *p == '#')
+			break;
+		rc = lm__strtod(p, &e, &v);
+		if (rc == 0 && *e != '\0' && *e != ' ' && *e != '\t' &&
+		    *e != '\r' && *e != '#')
+			rc = LM_EFORMAT; /* "1.5abc" */
+		if (rc < 0) {
+			if (bad)
+				*bad = p;
+			return rc;
+		}
+		if (n == max) {
+			if (bad)
+				*bad = p;
+			return LM_ERANGE;
+		}
+		out[n++] = v;
+		p = e;
+	}
+	*count = n;
+	return 0;
+}
+
+static int vfprintf_c(FILE *f, const char *fmt, va_list ap)
+{
+	locale_t old = uselocale(get_c_locale());
+	int rc = vfprintf(f, fmt, ap);
+
+	uselocale(old);
+	return rc;
+}
+
+int lm__fprintf(FILE *f, const char *fmt, ...)
+{
+	va_list ap;
+	int rc;
+
+	va_start(ap, fmt);
+	rc = vfprintf_c(f, fmt, ap);
+	va_end(ap);
+	return rc;
+}
+
+int lm__snprintf(char *buf, size_t size, const char *fmt, ...)
+{
+	va_list ap;
+	locale_t old = uselocale(get_c_locale());
+	int rc;
+
+	va_start(ap, fmt);
+	rc = vsnprintf(buf, size, fmt, ap);
+	va_end(ap);
+	uselocale(old);
+	return rc;
+}
+
+int lm__lines_open(lm__lines *r, const char *path)
+{
+	memset(r, 0, sizeof(*r));
+	r->path = path;
+	r->gz = gzopen(path, "rb");
+	if (!r->gz)
+		return lm_error_set(LM_EIO, "%s: %s", path,
+				    errno ? strerror(errno) : "cannot open");
+	return 0;
+}
+
+int lm__lines_next(lm__lines *r, char **line)
+{
+	size_t len = 0;
+
+	for (;;) {
+		int c;
+
+		if (len + 2 > r->cap) {
+			size_t cap = r->cap ? r->cap * 2 : 4096;
+			char *nb;
+
+			if (cap > (size_t)64 << 20)
+				return lm_error_set(LM_EFORMAT,
+						    "%s:%zu: line longer than 64 MiB",
+						    r->path, r->lineno + 1);
+			nb = realloc(r->buf, cap);
+			if (!nb)
+				return lm_error_set(LM_ENOMEM, "%s: out of memory",
+						    r->path);
+			r->buf = nb;
+			r->cap = cap;
+		}
+		c = gzgetc((gzFile)r->gz);
+		if (c == -1) {
+			int err;
+			const char *msg = gzerror((gzFile)r->gz, &err);
+
+			if (err != Z_OK && err != Z_BUF_ERROR)
+				return lm_error_set(LM_EIO, "%s:%zu: %s", r->path,
+						    r->lineno + 1, msg);
+			if (len == 0)
+				return 0;
+			break;
+		}
+		if (c == '\n')
+			break;
+		if (c == '\0')
+			return lm_error_set(LM_EFORMAT, "%s:%zu: NUL byte in text",
+					    r->path, r->lineno + 1);
+		r->buf[len++] = (char)c;
+	}
+	if (len > 0 && r->buf[len - 1] == '\r')
+		len--;
+	r->buf[len] = '\0';
+	r->lineno++;
+	*line = r->buf;
+	return 1;
+}
+
+void lm__lines_close(lm__lines *r)
+{
+	if (r->gz)
+		gzclose((gzFile)r->gz);
+	free(r->buf);
+	memset(r, 0, sizeof(*r));
+}
+
+int lm__line_is_blank(const char *line)
+{
+	while (*line == ' ' || *line == '\t' || *line == '\r')
+		line++;
+	return *line == '\0' || *line == '#';
+}
+
+int lm__wfile_open(lm__wfile *w, const char *path)
+{
+	size_t len = strlen(path);
+	int fd;
+
+	memset(w, 0, sizeof(*w));
+	w->path = strdup(path);
+	w->tmp = malloc(len + 16);
+	if (!w->path || !w->tmp) {
+		free(w->path);
+		free(w->tmp);
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", path);
+	}
+	memcpy(w->tmp, path, len);
+	memcpy(w->tmp + len, ".tmp-XXXXXX", 12);
+	fd = mkstemp(w->tmp);
+	if (fd < 0) {
+		int e = errno;
+
+		free(w->path);
+		free(w->tmp);
+		memset(w, 0, sizeof(*w));
+		return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
+	}
+	/* mkstemp makes 0600; a map or scan file is ordinary user data. */
+	{
+		mode_t mask = umask(0);
+
+		umask(mask);
+		if (fchmod(fd, 0666 & ~mask) != 0) {
+			/* not fatal: the data is still written */
+		}
+	}
+	w->f = fdopen(fd, "w");
+	if (!w->f) {
+		int e = errno;
+
+		close(fd);
+		unlink(w->tmp);
+		free(w->path);
+		free(w->tmp);
+		memset(w, 0, sizeof(*w));
+		return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
+	}
+	return 0;
+}
+
+int lm__wfile_commit(lm__wfile *w)
+{
+	int e = 0;
+
+	if (!w->f)
+		return lm_error_set(LM_EINVAL, "file not open");
+	if (ferror(w->f) || fflush(w->f) != 0)
+		e = errno ? errno : EIO;
+	if (!e && fsync(fileno(w->f)) != 0 && errno != EINVAL)
+		e = errno;
+	if (fclose(w->f) != 0 && !e)
+		e = errno ? errno : EIO;
+	w->f = NULL;
+	if (!e && rename(w->tmp, w->path) != 0)
+		e = errno;
+	if (e) {
+		int rc = lm_error_set(LM_EIO, "%s: %s", w->path, strerror(e));
+
+		unlink(w->tmp);
+		free(w->tmp);
+		free(w->path);
+		memset(w, 0, sizeof(*w));
+		return rc;
+	}
+	free(w->tmp);
+	free(w->path);
+	memset(w, 0, sizeof(*w));
+	return 0;
+}
+
+void lm__wfile_abort(lm__wfile *w)
+{
+	if (w->f)
+		fclose(w->f);
+	if (w->tmp) {
+		unlink(w->tmp);
+		free(w->tmp);
+	}
+	free(w->path);
+	memset(w, 0, sizeof(*w));
+}

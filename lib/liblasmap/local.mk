@@ -1,0 +1,41 @@
+## liblasmap: the C core. The objects live in a convenience library that
+## the tests link statically (they reach the lm__ internals); the installed
+## shared library exports only the public lm_ API.
+
+lasmap_public_headers = \
+	lib/liblasmap/lasmap/common.h \
+	lib/liblasmap/lasmap/errors.h \
+	lib/liblasmap/lasmap/histogram.h \
+	lib/liblasmap/lasmap/pose.h \
+	lib/liblasmap/lasmap/scan.h \
+	lib/liblasmap/lasmap/xcorr.h
+
+lasmapincludedir = $(includedir)/lasmap
+lasmapinclude_HEADERS = $(lasmap_public_headers)
+include_HEADERS = lib/liblasmap/lasmap.h
+
+noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
+lib_liblasmap_liblasmap_core_la_SOURCES = \
+	lib/liblasmap/errors.c \
+	lib/liblasmap/histogram.c \
+	lib/liblasmap/lm-io.c \
+	lib/liblasmap/lm-io.h \
+	lib/liblasmap/pose.c \
+	lib/liblasmap/scan-io.c \
+	lib/liblasmap/scan-private.h \
+	lib/liblasmap/scan.c \
+	lib/liblasmap/xcorr.c
+lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
+	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS)
+lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
+	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm
+
+lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
+lib_liblasmap_liblasmap_la_SOURCES =
+lib_liblasmap_liblasmap_la_LIBADD = lib/liblasmap/liblasmap-core.la
+lib_liblasmap_liblasmap_la_LDFLAGS = -version-info $(LASMAP_LT_VERSION) \
+	-no-undefined
+
+pkgconfig_DATA += lib/liblasmap/lasmap.pc
+# No sources of its own: link with the C linker.
+nodist_EXTRA_lib_liblasmap_liblasmap_la_SOURCES = dummy.c

@@ -1,0 +1,401 @@
+/* Scan storage, geometry and the original's visibility filters. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "scan-private.h"
+
+static int scan_alloc(lm_scan **out, size_t n)
+{
+	lm_scan *s;
+
+	if (n == 0 || n > LM_SCAN_MAX_RAYS)
+		return lm_error_set(LM_EINVAL, "a scan holds 1 to %d rays, not %zu",
+				    LM_SCAN_MAX_RAYS, n);
+	s = calloc(1, sizeof(*s));
+	if (!s)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	s->range = malloc(n * sizeof(*s->range));
+	s->status = malloc(n);
+	s->point = malloc(n * sizeof(*s->point));
+	if (!s->range || !s->status || !s->point) {
+		lm_scan_free(s);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	s->n = n;
+	*out = s;
+	return 0;
+}
+
+static void nan_point(lm_point *p)
+{
+	p->x = NAN;
+	p->y = NAN;
+}
+
+int lm_scan_new(lm_scan **out, size_t n, double start_angle, double step,
+		double max_range)
+{
+	lm_scan *s;
+	size_t i;
+	int rc;
+
+	if (!out || !(step > 0.0) || !isfinite(step) || !isfinite(start_angle) ||
+	    !(max_range > 0.0) || !isfinite(max_range))
+		return lm_error_set(LM_EINVAL,
+				    "scan geometry needs a positive step and maximum range");
+	if ((rc = scan_alloc(&s, n)) < 0)
+		return rc;
+	s->polar = 1;
+	s->start_angle = start_angle;
+	s->step = step;
+	s->max_range = max_range;
+	for (i = 0; i < n; i++) {
+		s->range[i] = 0.0;
+		s->status[i] = LM_RAY_NO_ECHO;
+		nan_point(&s->point[i]);
+	}
+	*out = s;
+	return 0;
+}
+
+int lm_scan_new_points(lm_scan **out, const lm_point *points, size_t n)
+{
+	lm_scan *s;
+	double maxr = 0.0;
+	size_t i;
+	int rc;
+
+	if (!out || !points)
+		return lm_error_set(LM_EINVAL, "no points given");
+	for (i = 0; i < n; i++)
+		if (!isfinite(points[i].x) || !isfinite(points[i].y))
+			return lm_error_set(LM_EINVAL, "point %zu is not finite", i);
+	if ((rc = scan_alloc(&s, n)) < 0)
+		return rc;
+	for (i = 0; i < n; i++) {
+		s->point[i] = points[i];
+		s->range[i] = hypot(points[i].x, points[i].y);
+		s->status[i] = LM_RAY_VALID;
+		if (s->range[i] > maxr)
+			maxr = s->range[i];
+	}
+	/* Every point is a measurement, so the nominal limit lies beyond all. */
+	s->max_range = maxr > 0.0 ? nextafter(maxr, INFINITY) : 1.0;
+	*out = s;
+	return 0;
+}
+
+int lm_scan_copy(lm_scan **out, const lm_scan *src)
+{
+	lm_scan *s;
+	int rc;
+
+	if (!out || !src)
+		return lm_error_set(LM_EINVAL, "no scan given");
+	if ((rc = scan_alloc(&s, src->n)) < 0)
+		return rc;
+	s->polar = src->polar;
+	s->start_angle = src->start_angle;
+	s->step = src->step;
+	s->max_range = src->max_range;
+	s->pose = src->pose;
+	s->timestamp = src->timestamp;
+	memcpy(s->range, src->range, src->n * sizeof(*s->range));
+	memcpy(s->status, src->status, src->n);
+	memcpy(s->point, src->point, src->n * sizeof(*s->point));
+	*out = s;
+	return 0;
+}
+
+void lm_scan_free(lm_scan *s)
+{
+	if (!s)
+		return;
+	free(s->range);
+	free(s->status);
+	free(s->point);
+	free(s);
+}
+
+size_t lm_scan_size(const lm_scan *s) { return s->n; }
+int lm_scan_is_polar(const lm_scan *s) { return s->polar; }
+double lm_scan_start_angle(const lm_scan *s) { return s->polar ? s->start_angle : 0.0; }
+double lm_scan_step(const lm_scan *s) { return s->polar ? s->step : 0.0; }
+double lm_scan_max_range(const lm_scan *s) { return s->max_range; }
+lm_pose lm_scan_pose(const lm_scan *s) { return s->pose; }
+void lm_scan_set_pose(lm_scan *s, const lm_pose *p) { s->pose = *p; }
+double lm_scan_timestamp(const lm_scan *s) { return s->timestamp; }
+void lm_scan_set_timestamp(lm_scan *s, double t) { s->timestamp = t; }
+
+size_t lm_scan_valid_count(const lm_scan *s)
+{
+	size_t i, n = 0;
+
+	for (i = 0; i < s->n; i++)
+		n += s->status[i] == LM_RAY_VALID;
+	return n;
+}
+
+double lm_scan_angle(const lm_scan *s, size_t i)
+{
+	if (i >= s->n)
+		return NAN;
+	if (s->polar)
+		return s->start_angle + (double)i * s->step;
+	return atan2(s->point[i].y, s->point[i].x);
+}
+
+static void place_ray(lm_scan *s, size_t i)
+{
+	double a;
+
+	if (s->status[i] != LM_RAY_VALID) {
+		nan_point(&s->point[i]);
+		return;
+	}
+	a = s->start_angle + (double)i * s->step;
+	s->point[i].x = s->range[i] * cos(a);
+	s->point[i].y = s->range[i] * sin(a);
+}
+
+int lm_scan_set_range(lm_scan *s, size_t i, double r)
+{
+	if (!s || i >= s->n || !s->polar)
+		return lm_error_set(LM_EINVAL, "no polar ray %zu", i);
+	s->range[i] = r;
+	if (isnan(r) || r <= 0.0)
+		s->status[i] = LM_RAY_NO_ECHO;
+	else if (r >= s->max_range)
+		s->status[i] = LM_RAY_OUT_OF_RANGE;
+	else
+		s->status[i] = LM_RAY_VALID;
+	place_ray(s, i);
+	return 0;
+}
+
+int lm_scan_set_ranges(lm_scan *s, const double *r, size_t n)
+{
+	size_t i;
+
+	if (!s || !r || n != s->n || !s->polar)
+		return lm_error_set(LM_EINVAL, "expected %zu polar readings, got %zu",
+				    s ? s->n : 0, n);
+	for (i = 0; i < n; i++)
+		lm_scan_set_range(s, i, r[i]);
+	return 0;
+}
+
+int lm_scan_invalidate(lm_scan *s, size_t i, lm_ray_status why)
+{
+	if (!s || i >= s->n || why == LM_RAY_VALID || why > LM_RAY_FILTERED)
+		return lm_error_set(LM_EINVAL, "cannot invalidate ray %zu", i);
+	s->status[i] = (unsigned char)why;
+	nan_point(&s->point[i]);
+	return 0;
+}
+
+double lm_scan_range(const lm_scan *s, size_t i)
+{
+	return i < s->n ? s->range[i] : NAN;
+}
+
+lm_ray_status lm_scan_status(const lm_scan *s, size_t i)
+{
+	return i < s->n ? (lm_ray_status)s->status[i] : LM_RAY_FILTERED;
+}
+
+lm_point lm_scan_point(const lm_scan *s, size_t i)
+{
+	lm_point p = { NAN, NAN };
+
+	return i < s->n ? s->point[i] : p;
+}
+
+void lm_scan_rotate(lm_scan *s, double angle)
+{
+	lm_pose p = { 0.0, 0.0, angle };
+
+	lm_scan_transform(s, &p);
+}
+
+void lm_scan_translate(lm_scan *s, double dx, double dy)
+{
+	size_t i;
+
+	for (i = 0; i < s->n; i++) {
+		s->point[i].x += dx;
+		s->point[i].y += dy;
+	}
+}
+
+void lm_scan_transform(lm_scan *s, const lm_pose *p)
+{
+	double c = cos(p->theta), sn = sin(p->theta);
+	size_t i;
+
+	for (i = 0; i < s->n; i++) {
+		double x = s->point[i].x, y = s->point[i].y;
+
+		s->point[i].x = p->x + c * x - sn * y;
+		s->point[i].y = p->y + sn * x + c * y;
+	}
+}
+
+void lm_scan_reset_points(lm_scan *s)
+{
+	size_t i;
+
+	if (!s->polar) {
+		/* Points are the measurement of a point scan: rebuild them from
+		 * range and bearing is impossible once moved, so keep them. */
+		return;
+	}
+	for (i = 0; i < s->n; i++)
+		place_ray(s, i);
+}
+
+int lm_scan_bbox(lm_bbox *out, const lm_scan *s)
+{
+	lm_bbox b = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+	size_t i, n = 0;
+
+	for (i = 0; i < s->n; i++) {
+		const lm_point *p = &s->point[i];
+
+		if (s->status[i] != LM_RAY_VALID)
+			continue;
+		n++;
+		if (p->x < b.xmin) b.xmin = p->x;
+		if (p->x > b.xmax) b.xmax = p->x;
+		if (p->y < b.ymin) b.ymin = p->y;
+		if (p->y > b.ymax) b.ymax = p->y;
+	}
+	if (n == 0)
+		return lm_error_set(LM_EEMPTY, "the scan has no valid point");
+	*out = b;
+	return 0;
+}
+
+int lm_scan_trim(lm_scan *s2, const lm_scan *s1)
+{
+	size_t i, first = s1->n, last = s1->n, nside = 0;
+	double ax, ay, nx, ny, side = 0.0;
+	int filtered = 0;
+
+	for (i = 0; i < s1->n; i++)
+		if (s1->status[i] == LM_RAY_VALID) {
+			if (first == s1->n)
+				first = i;
+			last = i;
+		}
+	if (first == s1->n || first == last)
+		return lm_error_set(LM_EEMPTY, "trimming needs two valid points");
+	ax = s1->point[first].x;
+	ay = s1->point[first].y;
+	nx = -(s1->point[last].y - ay);
+	ny = s1->point[last].x - ax;
+	/* The visible side is where most of s1 lies. */
+	for (i = first + 1; i < last; i++)
+		if (s1->status[i] == LM_RAY_VALID) {
+			side += (s1->point[i].x - ax) * nx + (s1->point[i].y - ay) * ny;
+			nside++;
+		}
+	if (nside == 0 || side == 0.0)
+		return 0;
+	for (i = 0; i < s2->n; i++) {
+		double d;
+
+		if (s2->status[i] != LM_RAY_VALID)
+			continue;
+		d = (s2->point[i].x - ax) * nx + (s2->point[i].y - ay) * ny;
+		if ((side > 0.0 && d < 0.0) || (side < 0.0 && d > 0.0)) {
+			s2->status[i] = LM_RAY_FILTERED;
+			nan_point(&s2->point[i]);
+			filtered++;
+		}
+	}
+	return filtered;
+}
+
+/* Mark the points of `b` that sensor `a` cannot see; `b_in_a` places b's
+ * sensor frame in a's. Uses the readings, not the moved points, so both
+ * scans must be polar. */
+static int filter_unseen(const lm_scan *a, lm_scan *b, const lm_pose *b_in_a,
+			 double tol)
+{
+	double fov_lo = a->start_angle - 0.5 * a->step;
+	double fov_hi = a->start_angle + ((double)a->n - 0.5) * a->step;
+	size_t i;
+	int filtered = 0;
+
+	for (i = 0; i < b->n; i++) {
+		double ang, r, ba;
+		lm_point q, p;
+		long k;
+		int seen;
+
+		if (b->status[i] != LM_RAY_VALID)
+			continue;
+		ba = b->start_angle + (double)i * b->step;
+		q.x = b->range[i] * cos(ba);
+		q.y = b->range[i] * sin(ba);
+		p = lm_pose_apply(b_in_a, q);
+		ang = atan2(p.y, p.x);
+		r = hypot(p.x, p.y);
+		/* Bring the bearing into a's field of view if it wraps. */
+		while (ang < fov_lo)
+			ang += 2.0 * M_PI;
+		while (ang >= fov_lo + 2.0 * M_PI)
+			ang -= 2.0 * M_PI;
+		seen = ang < fov_hi;
+		if (seen) {
+			k = lround((ang - a->start_angle) / a->step);
+			if (k < 0)
+				k = 0;
+			if (k >= (long)a->n)
+				k = (long)a->n - 1;
+			/* An occluded point lies behind a's reading; a ray with no
+			 * return saw everything up to its maximum range. */
+			if (a->status[k] == LM_RAY_VALID)
+				seen = r <= a->range[k] + tol;
+			else if (a->status[k] == LM_RAY_OUT_OF_RANGE ||
+				 a->status[k] == LM_RAY_NO_ECHO)
+				seen = r <= a->max_range + tol;
+		}
+		if (!seen) {
+			b->status[i] = LM_RAY_FILTERED;
+			nan_point(&b->point[i]);
+			filtered++;
+		}
+	}
+	return filtered;
+}
+
+int lm_scan_projection_filter(lm_scan *ref, lm_scan *cur,
+			      const lm_pose *estimate, double tol)
+{
+	lm_pose inv;
+	lm_scan *ref0 = NULL, *cur0 = NULL;
+	int n1, n2, rc;
+
+	if (!ref || !cur || !estimate || !ref->polar || !cur->polar || !(tol >= 0.0))
+		return lm_error_set(LM_EINVAL,
+				    "the projection filter needs two polar scans");
+	/* Filter each against the other's unfiltered readings. */
+	if ((rc = lm_scan_copy(&ref0, ref)) < 0 ||
+	    (rc = lm_scan_copy(&cur0, cur)) < 0) {
+		lm_scan_free(ref0);
+		return rc;
+	}
+	n1 = filter_unseen(ref0, cur, estimate, tol);
+	inv = lm_pose_inverse(estimate);
+	n2 = filter_unseen(cur0, ref, &inv, tol);
+	lm_scan_free(ref0);
+	lm_scan_free(cur0);
+	return n1 + n2;
+}

@@ -1,0 +1,160 @@
+/* Command-line plumbing shared by the tools. */
+#include "config.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <locale.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <lasmap.h>
+
+#include "cli.h"
+
+static const char *program = "lasmap";
+
+void cli_init(const char *name)
+{
+	program = name;
+	setlocale(LC_ALL, "");
+#if ENABLE_NLS
+	bindtextdomain(GETTEXT_PACKAGE, LOCALEDIR);
+	bind_textdomain_codeset(GETTEXT_PACKAGE, "UTF-8");
+	textdomain(GETTEXT_PACKAGE);
+#endif
+}
+
+const char *cli_program(void)
+{
+	return program;
+}
+
+void cli_usage_error(const char *fmt, ...)
+{
+	va_list ap;
+
+	fprintf(stderr, "%s: ", program);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputc('\n', stderr);
+	fprintf(stderr, _("Try '%s --help' for more information.\n"), program);
+	exit(CLI_EXIT_USAGE);
+}
+
+void cli_fail(int rc, const char *fmt, ...)
+{
+	const char *detail = lm_error_detail();
+	va_list ap;
+
+	fprintf(stderr, "%s: ", program);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, ": %s\n", detail && *detail ? detail : lm_strerror(rc));
+	exit(CLI_EXIT_FAILURE);
+}
+
+void cli_warn(const char *fmt, ...)
+{
+	va_list ap;
+
+	fprintf(stderr, _("%s: warning: "), program);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputc('\n', stderr);
+}
+
+int cli_parse_double(const char *s, double *out)
+{
+	static locale_t c_loc;
+	char *end;
+	double v;
+
+	if (!s || !*s)
+		return -1;
+	if (!c_loc)
+		c_loc = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+	errno = 0;
+	v = strtod_l(s, &end, c_loc);
+	if (end == s || *end != '\0') {
+		/* Not a C-locale number: try the user's own decimal separator. */
+		errno = 0;
+		v = strtod(s, &end);
+		if (end == s || *end != '\0')
+			return -1;
+	}
+	if (errno == ERANGE)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+int cli_parse_long(const char *s, long lo, long hi, long *out)
+{
+	char *end;
+	long v;
+
+	if (!s || !*s)
+		return -1;
+	errno = 0;
+	v = strtol(s, &end, 10);
+	if (*end != '\0' || errno == ERANGE || v < lo || v > hi)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+double cli_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void cli_progress_start(cli_progress *p, const char *label, size_t total)
+{
+	p->enabled = isatty(STDERR_FILENO) && total > 0;
+	p->total = total;
+	p->last_shown = (size_t)-1;
+	p->start_s = cli_now();
+	p->label = label;
+}
+
+void cli_progress_update(cli_progress *p, size_t done)
+{
+	enum { WIDTH = 30 };
+	size_t permille, fill, i;
+	double el;
+
+	if (!p->enabled)
+		return;
+	permille = done >= p->total ? 1000 : done * 1000 / p->total;
+	if (permille == p->last_shown)
+		return;
+	p->last_shown = permille;
+	fill = permille * WIDTH / 1000;
+	el = cli_now() - p->start_s;
+	fprintf(stderr, "\r%s [", p->label);
+	for (i = 0; i < WIDTH; i++)
+		fputc(i < fill ? '#' : '.', stderr);
+	fprintf(stderr, "] %3zu%% %zu/%zu", permille / 10, done, p->total);
+	if (done > 0 && done < p->total)
+		fprintf(stderr, _(" (%.0f s left)"),
+			el / (double)done * (double)(p->total - done));
+	fputs("   ", stderr);
+	fflush(stderr);
+}
+
+void cli_progress_end(cli_progress *p)
+{
+	if (!p->enabled)
+		return;
+	cli_progress_update(p, p->total);
+	fputc('\n', stderr);
+}

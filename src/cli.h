@@ -1,0 +1,62 @@
+/*
+ * Shared plumbing of the command-line tools: locale and gettext set-up,
+ * number parsing, messages, exit codes and a progress bar. The library
+ * never prints; the tools do, through these.
+ */
+#ifndef LM_CLI_H
+#define LM_CLI_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "config.h"
+
+#if ENABLE_NLS
+#include <libintl.h>
+#define _(s) gettext(s)
+#else
+#define _(s) (s)
+#endif
+#define N_(s) (s)
+
+/* Exit codes shared by every tool. */
+enum { CLI_EXIT_OK = 0, CLI_EXIT_FAILURE = 1, CLI_EXIT_USAGE = 2 };
+
+/* Set the locale from the environment and bind the message catalogue. */
+void cli_init(const char *program_name);
+const char *cli_program(void);
+
+/* Print "prog: message" and "Try 'prog --help'." and exit 2. */
+void cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
+
+/* Print "prog: message: <lm_error_detail() or lm_strerror(rc)>" and
+ * exit 1. */
+void cli_fail(int rc, const char *fmt, ...) __attribute__((format(printf, 2, 3), noreturn));
+
+/* Print "prog: warning: message". */
+void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* A number typed by a user: '.' always works, and so does the decimal
+ * separator of the user's locale ("0,5" under es_ES). The whole string
+ * must be the number. Returns 0 or -1. */
+int cli_parse_double(const char *s, double *out);
+/* A whole number in [lo, hi]. Returns 0 or -1. */
+int cli_parse_long(const char *s, long lo, long hi, long *out);
+
+/* A progress bar on stderr, shown only when stderr is a terminal. */
+typedef struct cli_progress {
+	int enabled;
+	size_t total;
+	size_t last_shown;
+	double start_s;
+	const char *label;
+} cli_progress;
+
+void cli_progress_start(cli_progress *p, const char *label, size_t total);
+void cli_progress_update(cli_progress *p, size_t done);
+void cli_progress_end(cli_progress *p);
+
+/* Monotonic clock (s). */
+double cli_now(void);
+
+#endif

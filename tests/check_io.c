@@ -1,0 +1,125 @@
+/* Internal I/O helpers: C-locale numbers, line reading, atomic files. */
+#include "config.h"
+
+#include <locale.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <lasmap.h>
+#include "lm-io.h"
+
+#include "test-util.h"
+
+START_TEST(test_parse_doubles)
+{
+	double v[4];
+	size_t n;
+	const char *bad = NULL;
+
+	ck_assert_int_eq(lm__parse_doubles(" 1.5 -2e3\t7 # c", v, 4, &n, &bad), 0);
+	ck_assert_uint_eq(n, 3);
+	ck_assert_double_eq(v[1], -2000.0);
+	ck_assert_int_eq(lm__parse_doubles("1 2 3 4 5", v, 4, &n, &bad), LM_ERANGE);
+	ck_assert_int_eq(lm__parse_doubles("1 2x", v, 4, &n, &bad), LM_EFORMAT);
+	ck_assert_str_eq(bad, "2x");
+	ck_assert_int_eq(lm__parse_doubles("1e999", v, 4, &n, &bad), LM_ERANGE);
+	ck_assert_int_eq(lm__parse_doubles("", v, 4, &n, &bad), 0);
+	ck_assert_uint_eq(n, 0);
+}
+END_TEST
+
+START_TEST(test_c_locale)
+{
+	char buf[64];
+	double v;
+	const char *end;
+
+	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
+		      "the es_ES.UTF-8 locale is not installed (see README)");
+	lm__snprintf(buf, sizeof(buf), "%.2f", 3.25);
+	ck_assert_str_eq(buf, "3.25");
+	ck_assert_int_eq(lm__strtod("2.5", &end, &v), 0);
+	ck_assert_double_eq(v, 2.5);
+	/* A comma is not a decimal separator in files. */
+	ck_assert_int_eq(lm__strtod("2,5", &end, &v), 0);
+	ck_assert_double_eq(v, 2.0);
+	ck_assert_str_eq(end, ",5");
+	snprintf(buf, sizeof(buf), "%.2f", 3.25);
+	ck_assert_str_eq(buf, "3,25"); /* the process locale itself is untouched */
+	setlocale(LC_ALL, "C");
+}
+END_TEST
+
+START_TEST(test_lines)
+{
+	const char *path = tu_tmp("lines.txt");
+	lm__lines r;
+	char *line;
+
+	tu_write(path, "a\r\n\nlast without newline");
+	ck_assert_int_eq(lm__lines_open(&r, path), 0);
+	ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+	ck_assert_str_eq(line, "a");
+	ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+	ck_assert_str_eq(line, "");
+	ck_assert(lm__line_is_blank(line));
+	ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+	ck_assert_str_eq(line, "last without newline");
+	ck_assert_uint_eq(r.lineno, 3);
+	ck_assert_int_eq(lm__lines_next(&r, &line), 0);
+	lm__lines_close(&r);
+}
+END_TEST
+
+START_TEST(test_atomic_file)
+{
+	const char *p = tu_tmp("atomic.txt");
+	char path[4096];
+	lm__wfile w;
+	char *t;
+	struct stat st;
+
+	umask(022);
+	snprintf(path, sizeof(path), "%s", p);
+	tu_write(path, "old\n");
+	ck_assert_int_eq(lm__wfile_open(&w, path), 0);
+	fputs("half written", w.f);
+	lm__wfile_abort(&w);
+	t = tu_read(path, NULL);
+	ck_assert_str_eq(t, "old\n");
+	free(t);
+	ck_assert_int_eq(lm__wfile_open(&w, path), 0);
+	fputs("new\n", w.f);
+	/* Until the commit the old file is what readers see. */
+	t = tu_read(path, NULL);
+	ck_assert_str_eq(t, "old\n");
+	free(t);
+	ck_assert_int_eq(lm__wfile_commit(&w), 0);
+	t = tu_read(path, NULL);
+	ck_assert_str_eq(t, "new\n");
+	free(t);
+	ck_assert_int_eq(stat(path, &st), 0);
+	ck_assert_int_ne(st.st_mode & 0044, 0); /* not left at mkstemp's 0600 */
+	ck_assert_int_eq(lm__wfile_open(&w, "/nonexistent-dir/x"), LM_EIO);
+}
+END_TEST
+
+static Suite *io_suite(void)
+{
+	Suite *s = suite_create("io");
+	TCase *tc = tcase_create("core");
+
+	tcase_add_test(tc, test_parse_doubles);
+	tcase_add_test(tc, test_c_locale);
+	tcase_add_test(tc, test_lines);
+	tcase_add_test(tc, test_atomic_file);
+	suite_add_tcase(s, tc);
+	return s;
+}
+
+int main(void)
+{
+	return tu_run(io_suite());
+}

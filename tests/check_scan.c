@@ -1,0 +1,450 @@
+/* Scan storage, geometry, filters and files. */
+#include "config.h"
+
+#include <locale.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lasmap.h>
+
+#include "test-util.h"
+
+static lm_scan *make_scan(size_t n, double start_deg, double step_deg,
+			  double maxr, double r)
+{
+	lm_scan *s = NULL;
+	size_t i;
+
+	ck_assert_int_eq(lm_scan_new(&s, n, LM_DEG2RAD(start_deg),
+				     LM_DEG2RAD(step_deg), maxr), 0);
+	for (i = 0; i < n; i++)
+		ck_assert_int_eq(lm_scan_set_range(s, i, r), 0);
+	return s;
+}
+
+START_TEST(test_polar_to_cartesian)
+{
+	lm_scan *s = make_scan(181, -90, 1, 8.191, 2.0);
+	lm_point p;
+
+	p = lm_scan_point(s, 0);            /* beam 0 on the right */
+	ck_assert_double_eq_tol(p.x, 0.0, 1e-12);
+	ck_assert_double_eq_tol(p.y, -2.0, 1e-12);
+	p = lm_scan_point(s, 90);           /* straight ahead */
+	ck_assert_double_eq_tol(p.x, 2.0, 1e-12);
+	ck_assert_double_eq_tol(p.y, 0.0, 1e-12);
+	p = lm_scan_point(s, 180);          /* left */
+	ck_assert_double_eq_tol(p.y, 2.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_angle(s, 45), LM_DEG2RAD(-45), 1e-12);
+	ck_assert_uint_eq(lm_scan_valid_count(s), 181);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_ray_status)
+{
+	lm_scan *s = make_scan(361, -90, 0.5, 8.0, 1.0);
+
+	lm_scan_set_range(s, 1, 8.0);
+	lm_scan_set_range(s, 2, 0.0);
+	lm_scan_set_range(s, 3, NAN);
+	lm_scan_set_range(s, 4, INFINITY);
+	ck_assert_int_eq(lm_scan_invalidate(s, 5, LM_RAY_DAZZLE), 0);
+	ck_assert_int_eq(lm_scan_status(s, 0), LM_RAY_VALID);
+	ck_assert_int_eq(lm_scan_status(s, 1), LM_RAY_OUT_OF_RANGE);
+	ck_assert_int_eq(lm_scan_status(s, 2), LM_RAY_NO_ECHO);
+	ck_assert_int_eq(lm_scan_status(s, 3), LM_RAY_NO_ECHO);
+	ck_assert_int_eq(lm_scan_status(s, 4), LM_RAY_OUT_OF_RANGE);
+	ck_assert_int_eq(lm_scan_status(s, 5), LM_RAY_DAZZLE);
+	/* Invalid rays are flagged and have no point, never a zero one. */
+	ck_assert(isnan(lm_scan_point(s, 2).x));
+	ck_assert(isnan(lm_scan_point(s, 5).y));
+	ck_assert_uint_eq(lm_scan_valid_count(s), 356);
+	ck_assert_int_eq(lm_scan_invalidate(s, 6, LM_RAY_VALID), LM_EINVAL);
+	ck_assert_int_eq(lm_scan_set_range(s, 361, 1.0), LM_EINVAL);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_bad_geometry)
+{
+	lm_scan *s = (lm_scan *)0x1;
+
+	ck_assert_int_eq(lm_scan_new(&s, 0, 0, 0.1, 8), LM_EINVAL);
+	ck_assert_int_eq(lm_scan_new(&s, LM_SCAN_MAX_RAYS + 1, 0, 0.1, 8), LM_EINVAL);
+	ck_assert_int_eq(lm_scan_new(&s, 10, 0, 0.0, 8), LM_EINVAL);
+	ck_assert_int_eq(lm_scan_new(&s, 10, 0, 0.1, -1), LM_EINVAL);
+	ck_assert_int_eq(lm_scan_new(&s, 10, NAN, 0.1, 8), LM_EINVAL);
+	/* The output is written only on success. */
+	ck_assert_ptr_eq(s, (lm_scan *)0x1);
+	ck_assert_str_ne(lm_error_detail(), "");
+}
+END_TEST
+
+START_TEST(test_transforms)
+{
+	lm_point pts[2] = { { 1.0, 0.0 }, { 0.0, 2.0 } };
+	lm_scan *s;
+	lm_pose p = { 1.0, -1.0, M_PI / 2 };
+	lm_bbox b;
+
+	ck_assert_int_eq(lm_scan_new_points(&s, pts, 2), 0);
+	ck_assert(!lm_scan_is_polar(s));
+	lm_scan_rotate(s, M_PI / 2);
+	ck_assert_double_eq_tol(lm_scan_point(s, 0).x, 0.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(s, 0).y, 1.0, 1e-12);
+	lm_scan_translate(s, 0.5, 0.25);
+	ck_assert_double_eq_tol(lm_scan_point(s, 1).x, -1.5, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(s, 1).y, 0.25, 1e-12);
+	lm_scan_free(s);
+
+	ck_assert_int_eq(lm_scan_new_points(&s, pts, 2), 0);
+	lm_scan_transform(s, &p);
+	ck_assert_double_eq_tol(lm_scan_point(s, 0).x, 1.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(s, 0).y, 0.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(s, 1).x, -1.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(s, 1).y, -1.0, 1e-12);
+	ck_assert_int_eq(lm_scan_bbox(&b, s), 0);
+	ck_assert_double_eq_tol(b.xmin, -1.0, 1e-12);
+	ck_assert_double_eq_tol(b.xmax, 1.0, 1e-12);
+	ck_assert_double_eq_tol(b.ymin, -1.0, 1e-12);
+	ck_assert_double_eq_tol(b.ymax, 0.0, 1e-12);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_reset_and_copy)
+{
+	lm_scan *s = make_scan(181, -90, 1, 8.191, 3.0), *c;
+	lm_pose pose = { 1, 2, 0.5 };
+
+	lm_scan_set_pose(s, &pose);
+	lm_scan_set_timestamp(s, 12.5);
+	lm_scan_rotate(s, 1.0);
+	ck_assert_int_eq(lm_scan_copy(&c, s), 0);
+	lm_scan_reset_points(s);
+	ck_assert_double_eq_tol(lm_scan_point(s, 90).x, 3.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(c, 90).x, 3.0 * cos(1.0), 1e-12);
+	ck_assert_double_eq(lm_scan_pose(c).y, 2.0);
+	ck_assert_double_eq(lm_scan_timestamp(c), 12.5);
+	lm_scan_free(s);
+	lm_scan_free(c);
+}
+END_TEST
+
+START_TEST(test_empty_bbox)
+{
+	lm_scan *s = make_scan(10, -90, 1, 8.0, 0.0);
+	lm_bbox b = { 7, 7, 7, 7 };
+
+	ck_assert_int_eq(lm_scan_bbox(&b, s), LM_EEMPTY);
+	ck_assert_double_eq(b.xmin, 7);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_trim)
+{
+	/* s1 looks forward: its end points are at (0,-1) and (0,1). Points of
+	 * s2 behind that line (x < 0) cannot have been seen. */
+	lm_point a[3] = { { 0.0, -1.0 }, { 2.0, 0.0 }, { 0.0, 1.0 } };
+	lm_point b[4] = { { 1.0, 0.0 }, { -1.0, 0.0 }, { 0.5, 3.0 }, { -0.1, -5.0 } };
+	lm_scan *s1, *s2;
+
+	ck_assert_int_eq(lm_scan_new_points(&s1, a, 3), 0);
+	ck_assert_int_eq(lm_scan_new_points(&s2, b, 4), 0);
+	ck_assert_int_eq(lm_scan_trim(s2, s1), 2);
+	ck_assert_int_eq(lm_scan_status(s2, 0), LM_RAY_VALID);
+	ck_assert_int_eq(lm_scan_status(s2, 1), LM_RAY_FILTERED);
+	ck_assert_int_eq(lm_scan_status(s2, 2), LM_RAY_VALID);
+	ck_assert_int_eq(lm_scan_status(s2, 3), LM_RAY_FILTERED);
+	lm_scan_free(s1);
+	lm_scan_free(s2);
+}
+END_TEST
+
+START_TEST(test_projection_filter)
+{
+	/* ref sees a wall 2 m ahead across its whole view; cur stands 1 m
+	 * ahead of ref turned round (facing ref): cur's view of the space
+	 * behind ref's wall... is nothing, so take cur facing forward 1 m
+	 * ahead, seeing a wall 4 m ahead of it (3 m past ref's wall). */
+	lm_scan *ref = make_scan(181, -90, 1, 8.191, 2.0);
+	lm_scan *cur = make_scan(181, -90, 1, 8.191, 4.0);
+	lm_pose est = { 1.0, 0.0, 0.0 };
+	int n;
+
+	n = lm_scan_projection_filter(ref, cur, &est, 0.3);
+	ck_assert_int_gt(n, 0);
+	/* cur's straight-ahead point is 5 m from ref, behind ref's 2 m wall. */
+	ck_assert_int_eq(lm_scan_status(cur, 90), LM_RAY_FILTERED);
+	/* ref's rays to its right (beam 0) hit (0,-2), behind cur's sensor. */
+	ck_assert_int_eq(lm_scan_status(ref, 0), LM_RAY_FILTERED);
+	/* ref's straight-ahead point (2,0) is 1 m ahead of cur and cur's
+	 * reading there is 4 m: visible. */
+	ck_assert_int_eq(lm_scan_status(ref, 90), LM_RAY_VALID);
+	lm_scan_free(ref);
+	lm_scan_free(cur);
+}
+END_TEST
+
+/* ------------------------------------------------------------ files */
+
+START_TEST(test_points_roundtrip)
+{
+	lm_scan *s = make_scan(181, -90, 1, 8.191, 2.5), *r;
+	const char *path = tu_tmp("points.txt");
+	size_t i;
+
+	lm_scan_set_range(s, 7, 0.0); /* invalid rays are not written */
+	ck_assert_int_eq(lm_scan_save_points(s, path), 0);
+	ck_assert_int_eq(lm_scan_load(&r, path, LM_SCAN_FORMAT_AUTO), 0);
+	ck_assert_uint_eq(lm_scan_size(r), 180);
+	for (i = 0; i < 180; i++) {
+		size_t j = i < 7 ? i : i + 1;
+
+		ck_assert_double_eq_tol(lm_scan_point(r, i).x, lm_scan_point(s, j).x, 1e-6);
+		ck_assert_double_eq_tol(lm_scan_point(r, i).y, lm_scan_point(s, j).y, 1e-6);
+	}
+	lm_scan_free(s);
+	lm_scan_free(r);
+}
+END_TEST
+
+START_TEST(test_append)
+{
+	lm_point a[2] = { { 1, 2 }, { 3, 4 } };
+	lm_scan *s, *r;
+	const char *p = tu_tmp("append.txt");
+	char path[4096];
+
+	snprintf(path, sizeof(path), "%s", p);
+	remove(path);
+	ck_assert_int_eq(lm_scan_new_points(&s, a, 2), 0);
+	ck_assert_int_eq(lm_scan_append_points(s, path), 0);
+	ck_assert_int_eq(lm_scan_append_points(s, path), 0);
+	ck_assert_int_eq(lm_scan_load(&r, path, LM_SCAN_FORMAT_POINTS), 0);
+	ck_assert_uint_eq(lm_scan_size(r), 4);
+	ck_assert_double_eq_tol(lm_scan_point(r, 3).y, 4.0, 1e-9);
+	lm_scan_free(r);
+	/* Appending to a file without a final newline keeps lines apart. */
+	tu_write(path, "5 6");
+	ck_assert_int_eq(lm_scan_append_points(s, path), 0);
+	ck_assert_int_eq(lm_scan_load(&r, path, LM_SCAN_FORMAT_POINTS), 0);
+	ck_assert_uint_eq(lm_scan_size(r), 3);
+	lm_scan_free(r);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_polar_roundtrip)
+{
+	lm_scan *s = make_scan(361, -90, 0.5, 8.191, 1.234), *r;
+	const char *path = tu_tmp("polar.txt");
+	size_t i;
+
+	lm_scan_set_range(s, 0, 9.0);
+	lm_scan_set_range(s, 1, 0.0);
+	lm_scan_invalidate(s, 2, LM_RAY_DAZZLE);
+	lm_scan_invalidate(s, 3, LM_RAY_FILTERED);
+	ck_assert_int_eq(lm_scan_save_polar(s, path), 0);
+	ck_assert_int_eq(lm_scan_load(&r, path, LM_SCAN_FORMAT_AUTO), 0);
+	ck_assert(lm_scan_is_polar(r));
+	ck_assert_uint_eq(lm_scan_size(r), 361);
+	ck_assert_double_eq_tol(lm_scan_start_angle(r), LM_DEG2RAD(-90), 1e-12);
+	ck_assert_double_eq_tol(lm_scan_step(r), LM_DEG2RAD(0.5), 1e-12);
+	ck_assert_double_eq_tol(lm_scan_max_range(r), 8.191, 1e-12);
+	for (i = 0; i < 361; i++) {
+		ck_assert_int_eq(lm_scan_status(r, i), lm_scan_status(s, i));
+		if (lm_scan_status(s, i) == LM_RAY_VALID)
+			ck_assert_double_eq_tol(lm_scan_range(r, i), 1.234, 1e-9);
+	}
+	lm_scan_free(s);
+	lm_scan_free(r);
+}
+END_TEST
+
+static void expect_load_error(const char *text, int code, const char *detail)
+{
+	const char *path = tu_tmp("bad.txt");
+	lm_scan *s = NULL;
+	int rc;
+
+	tu_write(path, text);
+	rc = lm_scan_load(&s, path, LM_SCAN_FORMAT_AUTO);
+	ck_assert_msg(rc == code, "\"%s\": expected %d, got %d (%s)", text, code,
+		      rc, lm_error_detail());
+	ck_assert_ptr_null(s);
+	ck_assert_msg(strstr(lm_error_detail(), detail) != NULL,
+		      "detail \"%s\" lacks \"%s\"", lm_error_detail(), detail);
+}
+
+START_TEST(test_malformed)
+{
+	expect_load_error("", LM_EFORMAT, "empty file");
+	expect_load_error("# only a comment\n\n", LM_EFORMAT, "empty file");
+	expect_load_error("1 2\n3 4\n5\n", LM_EFORMAT, "bad.txt:3: expected two numbers");
+	expect_load_error("1 2\n3 4 5\n", LM_EFORMAT, ":2: expected two numbers");
+	expect_load_error("1 2\nx 4\n", LM_EFORMAT, ":2: not a number");
+	expect_load_error("1 2\n1,5 4\n", LM_EFORMAT, ":2: not a number");
+	expect_load_error("1 2\nnan 4\n", LM_EFORMAT, ":2: coordinates must be finite");
+	expect_load_error("POLAR 3 -90 1\n1 2 3\n", LM_EFORMAT, ":1: expected \"POLAR");
+	expect_load_error("POLAR 3.5 -90 1 8\n1 2 3\n", LM_EFORMAT, "whole number");
+	expect_load_error("POLAR 2000 -90 1 8\n1 2 3\n", LM_EFORMAT, "whole number");
+	expect_load_error("POLAR 3 -90 0 8\n1 2 3\n", LM_EFORMAT, "positive");
+	expect_load_error("POLAR 3 -90 1 8\n1 2\n", LM_EFORMAT, ":2: expected 3 readings, found 2");
+	expect_load_error("POLAR 3 -90 1 8\n1 2 3 4\n", LM_EFORMAT, ":2: more than the 3");
+	expect_load_error("POLAR 3 -90 1 8\n1 abc 3\n", LM_EFORMAT, ":2: reading 2 is not a number");
+	expect_load_error("POLAR 3 -90 1 8\n1 -2 3\n", LM_EFORMAT, ":2: reading 2 is negative");
+	expect_load_error("POLAR 3 -90 1 8\n1 2 3\n1 2 3\n", LM_EFORMAT, ":3: the readings must be on one line");
+	expect_load_error("POLAR 3 -90 1 8\n", LM_EFORMAT, "no readings");
+}
+END_TEST
+
+START_TEST(test_too_many_points)
+{
+	const char *path = tu_tmp("many.txt");
+	FILE *f = fopen(path, "w");
+	lm_scan *s = NULL;
+	int i;
+
+	for (i = 0; i < LM_SCAN_MAX_RAYS + 1; i++)
+		fprintf(f, "%d 1\n", i);
+	fclose(f);
+	ck_assert_int_eq(lm_scan_load(&s, path, LM_SCAN_FORMAT_AUTO), LM_EFORMAT);
+	ck_assert(strstr(lm_error_detail(), ":1082: more than 1081 points") != NULL);
+}
+END_TEST
+
+START_TEST(test_missing_file)
+{
+	lm_scan *s = NULL;
+
+	ck_assert_int_eq(lm_scan_load(&s, tu_tmp("does-not-exist"), 0), LM_EIO);
+	ck_assert(strstr(lm_error_detail(), "does-not-exist") != NULL);
+}
+END_TEST
+
+START_TEST(test_nul_byte)
+{
+	const char *path = tu_tmp("nul.txt");
+	FILE *f = fopen(path, "wb");
+	lm_scan *s = NULL;
+
+	fwrite("1 2\n3\0 4\n", 1, 10, f);
+	fclose(f);
+	ck_assert_int_eq(lm_scan_load(&s, path, 0), LM_EFORMAT);
+	ck_assert(strstr(lm_error_detail(), ":2: NUL byte") != NULL);
+}
+END_TEST
+
+START_TEST(test_format_mismatch)
+{
+	const char *path = tu_tmp("fmt.txt");
+	lm_scan *s = NULL;
+
+	tu_write(path, "POLAR 2 -90 1 8\n1 2\n");
+	ck_assert_int_eq(lm_scan_load(&s, path, LM_SCAN_FORMAT_POINTS), LM_EFORMAT);
+	tu_write(path, "1 2\n");
+	ck_assert_int_eq(lm_scan_load(&s, path, LM_SCAN_FORMAT_POLAR), LM_EFORMAT);
+}
+END_TEST
+
+START_TEST(test_gzip_and_crlf)
+{
+	const char *path = tu_tmp("crlf.txt");
+	char cmd[8192];
+	lm_scan *s = NULL;
+
+	tu_write(path, "# comment\r\n1.5 2\r\n3 4.25\r\n");
+	snprintf(cmd, sizeof(cmd), "gzip -f '%s'", path);
+	ck_assert_int_eq(system(cmd), 0);
+	snprintf(cmd, sizeof(cmd), "%s.gz", path);
+	ck_assert_int_eq(lm_scan_load(&s, cmd, 0), 0);
+	ck_assert_uint_eq(lm_scan_size(s), 2);
+	ck_assert_double_eq_tol(lm_scan_point(s, 1).y, 4.25, 1e-12);
+	lm_scan_free(s);
+}
+END_TEST
+
+START_TEST(test_locale_independent)
+{
+	lm_scan *s = make_scan(5, -90, 45, 8.0, 1.5), *r;
+	char a[4096], b[4096];
+	char *ta, *tb;
+
+	snprintf(a, sizeof(a), "%s", tu_tmp("c-locale.txt"));
+	snprintf(b, sizeof(b), "%s", tu_tmp("es-locale.txt"));
+	ck_assert_int_eq(lm_scan_save_polar(s, a), 0);
+	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
+		      "the es_ES.UTF-8 locale is not installed (see README)");
+	ck_assert_int_eq(lm_scan_save_polar(s, b), 0);
+	ck_assert_int_eq(lm_scan_load(&r, b, 0), 0);
+	ck_assert_double_eq_tol(lm_scan_range(r, 2), 1.5, 1e-12);
+	setlocale(LC_ALL, "C");
+	ta = tu_read(a, NULL);
+	tb = tu_read(b, NULL);
+	ck_assert_str_eq(ta, tb);
+	ck_assert(strchr(ta, ',') == NULL);
+	free(ta);
+	free(tb);
+	lm_scan_free(s);
+	lm_scan_free(r);
+}
+END_TEST
+
+START_TEST(test_failed_write_keeps_old_file)
+{
+	lm_scan *s = make_scan(5, -90, 45, 8.0, 1.5);
+	lm_point pts[1] = { { 1, 1 } };
+	lm_scan *pt;
+	char *t;
+
+	/* A directory that cannot be written to: the old file must stay. */
+	ck_assert_int_eq(lm_scan_save_polar(s, "/proc/lasmap-test/x.txt"), LM_EIO);
+	/* A non-polar scan cannot be saved as polar, and nothing is created. */
+	ck_assert_int_eq(lm_scan_new_points(&pt, pts, 1), 0);
+	tu_write(tu_tmp("keep.txt"), "old contents\n");
+	ck_assert_int_eq(lm_scan_save_polar(pt, tu_tmp("keep.txt")), LM_EINVAL);
+	t = tu_read(tu_tmp("keep.txt"), NULL);
+	ck_assert_str_eq(t, "old contents\n");
+	free(t);
+	lm_scan_free(pt);
+	lm_scan_free(s);
+}
+END_TEST
+
+static Suite *scan_suite(void)
+{
+	Suite *s = suite_create("scan");
+	TCase *core = tcase_create("core"), *io = tcase_create("io");
+
+	tcase_add_test(core, test_polar_to_cartesian);
+	tcase_add_test(core, test_ray_status);
+	tcase_add_test(core, test_bad_geometry);
+	tcase_add_test(core, test_transforms);
+	tcase_add_test(core, test_reset_and_copy);
+	tcase_add_test(core, test_empty_bbox);
+	tcase_add_test(core, test_trim);
+	tcase_add_test(core, test_projection_filter);
+	suite_add_tcase(s, core);
+	tcase_add_test(io, test_points_roundtrip);
+	tcase_add_test(io, test_append);
+	tcase_add_test(io, test_polar_roundtrip);
+	tcase_add_test(io, test_malformed);
+	tcase_add_test(io, test_too_many_points);
+	tcase_add_test(io, test_missing_file);
+	tcase_add_test(io, test_nul_byte);
+	tcase_add_test(io, test_format_mismatch);
+	tcase_add_test(io, test_gzip_and_crlf);
+	tcase_add_test(io, test_locale_independent);
+	tcase_add_test(io, test_failed_write_keeps_old_file);
+	suite_add_tcase(s, io);
+	return s;
+}
+
+int main(void)
+{
+	return tu_run(scan_suite());
+}

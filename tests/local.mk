@@ -1,0 +1,57 @@
+## Tests: one Check program per module, plus shell tests (headers,
+## symbols, command-line golden output).
+
+TEST_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
+	-DTOP_SRCDIR=\"$(abs_top_srcdir)\" -DTOP_BUILDDIR=\"$(abs_top_builddir)\"
+TEST_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
+TEST_LIBS = tests/libtestutil.la lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
+
+AM_TESTS_ENVIRONMENT = \
+	top_srcdir='$(abs_top_srcdir)'; export top_srcdir; \
+	top_builddir='$(abs_top_builddir)'; export top_builddir; \
+	CC='$(CC)'; export CC; CXX='$(CXX)'; export CXX; \
+	CK_DEFAULT_TIMEOUT=120; export CK_DEFAULT_TIMEOUT;
+
+CHECK_SUITES = \
+	tests/check_histogram \
+	tests/check_io \
+	tests/check_pose \
+	tests/check_scan \
+	tests/check_xcorr
+
+SHELL_TESTS = \
+	tests/headers.sh \
+	tests/symbols.sh
+
+EXTRA_DIST += $(SHELL_TESTS) tests/data
+
+if HAVE_CHECK
+check_LTLIBRARIES = tests/libtestutil.la
+tests_libtestutil_la_SOURCES = tests/test-util.c tests/test-util.h
+tests_libtestutil_la_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_libtestutil_la_CFLAGS = $(TEST_CFLAGS)
+
+check_PROGRAMS += $(CHECK_SUITES)
+TESTS += $(CHECK_SUITES)
+
+tests_check_histogram_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_histogram_CFLAGS = $(TEST_CFLAGS)
+tests_check_histogram_LDADD = $(TEST_LIBS)
+tests_check_io_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_io_CFLAGS = $(TEST_CFLAGS)
+tests_check_io_LDADD = $(TEST_LIBS)
+tests_check_pose_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_pose_CFLAGS = $(TEST_CFLAGS)
+tests_check_pose_LDADD = $(TEST_LIBS)
+tests_check_scan_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_scan_CFLAGS = $(TEST_CFLAGS)
+tests_check_scan_LDADD = $(TEST_LIBS)
+tests_check_xcorr_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_xcorr_CFLAGS = $(TEST_CFLAGS)
+tests_check_xcorr_LDADD = $(TEST_LIBS)
+else
+TESTS += tests/no-check.sh
+EXTRA_DIST += tests/no-check.sh
+endif
+
+TESTS += $(SHELL_TESTS)
