@@ -21,4 +21,5 @@ pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/src/local.mk
+include $(srcdir)/data/local.mk
 include $(srcdir)/tests/local.mk

@@ -69,18 +69,37 @@ void cli_warn(const char *fmt, ...)
 	fputc('\n', stderr);
 }
 
-int cli_parse_double(const char *s, double *out)
+static locale_t c_locale(void)
 {
 	static locale_t c_loc;
+
+	if (!c_loc)
+		c_loc = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+	return c_loc;
+}
+
+int cli_printf_c(const char *fmt, ...)
+{
+	locale_t old = uselocale(c_locale());
+	va_list ap;
+	int rc;
+
+	va_start(ap, fmt);
+	rc = vprintf(fmt, ap);
+	va_end(ap);
+	uselocale(old);
+	return rc;
+}
+
+int cli_parse_double(const char *s, double *out)
+{
 	char *end;
 	double v;
 
 	if (!s || !*s)
 		return -1;
-	if (!c_loc)
-		c_loc = newlocale(LC_ALL_MASK, "C", (locale_t)0);
 	errno = 0;
-	v = strtod_l(s, &end, c_loc);
+	v = strtod_l(s, &end, c_locale());
 	if (end == s || *end != '\0') {
 		/* Not a C-locale number: try the user's own decimal separator. */
 		errno = 0;

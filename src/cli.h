@@ -43,6 +43,9 @@ int cli_parse_double(const char *s, double *out);
 /* A whole number in [lo, hi]. Returns 0 or -1. */
 int cli_parse_long(const char *s, long lo, long hi, long *out);
 
+/* printf to stdout with '.' decimals: what tools print is data. */
+int cli_printf_c(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
 /* A progress bar on stderr, shown only when stderr is a terminal. */
 typedef struct cli_progress {
 	int enabled;

@@ -13,6 +13,7 @@ AM_TESTS_ENVIRONMENT = \
 	CK_DEFAULT_TIMEOUT=120; export CK_DEFAULT_TIMEOUT;
 
 CHECK_SUITES = \
+	tests/check_align \
 	tests/check_histogram \
 	tests/check_io \
 	tests/check_pose \
@@ -20,6 +21,7 @@ CHECK_SUITES = \
 	tests/check_xcorr
 
 SHELL_TESTS = \
+	tests/align-cli.sh \
 	tests/headers.sh \
 	tests/symbols.sh
 
@@ -27,13 +29,17 @@ EXTRA_DIST += $(SHELL_TESTS) tests/data
 
 if HAVE_CHECK
 check_LTLIBRARIES = tests/libtestutil.la
-tests_libtestutil_la_SOURCES = tests/test-util.c tests/test-util.h
+tests_libtestutil_la_SOURCES = tests/test-util.c tests/test-util.h \
+	tests/scene.c tests/scene.h
 tests_libtestutil_la_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_libtestutil_la_CFLAGS = $(TEST_CFLAGS)
 
 check_PROGRAMS += $(CHECK_SUITES)
 TESTS += $(CHECK_SUITES)
 
+tests_check_align_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_align_CFLAGS = $(TEST_CFLAGS)
+tests_check_align_LDADD = $(TEST_LIBS)
 tests_check_histogram_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_histogram_CFLAGS = $(TEST_CFLAGS)
 tests_check_histogram_LDADD = $(TEST_LIBS)

@@ -7,6 +7,7 @@
 
 #include "lasmap/errors.h"
 #include "lasmap/histogram.h"
+#include "histogram-private.h"
 #include "scan-private.h"
 
 struct lm_hist {
@@ -163,34 +164,64 @@ double lm_hist_mean(const lm_hist *h)
 	}
 }
 
-int lm_hist_angles(lm_hist *h, const lm_scan *s, unsigned int k,
-		   double max_segment_m)
+/* Walk the angle segments of a point sequence: for every point i the
+ * segment to point i+k, skipping gaps longer than max_seg and, when
+ * line_tol > 0, segments whose inner points stray from them (not one
+ * surface); emit each direction folded to [-90°, 90°). */
+int lm__angle_segments(const lm_point *p, size_t n, unsigned int k,
+		       double max_seg, double line_tol,
+		       void (*emit)(void *ctx, double deg), void *ctx)
 {
-	size_t idx[LM_SCAN_MAX_RAYS];
-	size_t nv = 0, i;
-	double lim2 = max_segment_m > 0.0 ? max_segment_m * max_segment_m : INFINITY;
+	double lim2 = max_seg > 0.0 ? max_seg * max_seg : INFINITY;
+	size_t i;
 	int count = 0;
 
-	if (!h || !s || k == 0)
-		return lm_error_set(LM_EINVAL, "angle histogram needs k >= 1");
-	lm_hist_reset(h);
-	for (i = 0; i < s->n; i++)
-		if (s->status[i] == LM_RAY_VALID)
-			idx[nv++] = i;
-	for (i = 0; i + k < nv; i++) {
-		const lm_point *a = &s->point[idx[i]], *b = &s->point[idx[i + k]];
-		double dx = b->x - a->x, dy = b->y - a->y, deg;
+	for (i = 0; i + k < n; i++) {
+		const lm_point *a = &p[i], *b = &p[i + k];
+		double dx = b->x - a->x, dy = b->y - a->y, l2 = dx * dx + dy * dy;
+		double deg;
 
-		if (dx * dx + dy * dy > lim2 || (dx == 0.0 && dy == 0.0))
+		if (l2 > lim2 || l2 == 0.0)
 			continue;
+		if (line_tol > 0.0) {
+			double inv = 1.0 / sqrt(l2);
+			size_t j;
+
+			for (j = i + 1; j < i + k; j++)
+				if (fabs((p[j].x - a->x) * dy - (p[j].y - a->y) * dx) * inv >
+				    line_tol)
+					break;
+			if (j < i + k)
+				continue;
+		}
 		deg = LM_RAD2DEG(atan2(dy, dx));
 		/* A line's direction is defined modulo 180°. */
 		if (deg >= 90.0)
 			deg -= 180.0;
 		else if (deg < -90.0)
 			deg += 180.0;
-		if (lm_hist_accumulate(h, deg, 1.0) == 0)
-			count++;
+		emit(ctx, deg);
+		count++;
 	}
 	return count;
+}
+
+static void emit_into_hist(void *ctx, double deg)
+{
+	lm_hist_accumulate(ctx, deg, 1.0);
+}
+
+int lm_hist_angles(lm_hist *h, const lm_scan *s, unsigned int k,
+		   double max_segment_m)
+{
+	lm_point pts[LM_SCAN_MAX_RAYS];
+	size_t nv = 0, i;
+
+	if (!h || !s || k == 0)
+		return lm_error_set(LM_EINVAL, "angle histogram needs k >= 1");
+	lm_hist_reset(h);
+	for (i = 0; i < s->n; i++)
+		if (s->status[i] == LM_RAY_VALID)
+			pts[nv++] = s->point[i];
+	return lm__angle_segments(pts, nv, k, max_segment_m, 0.0, emit_into_hist, h);
 }

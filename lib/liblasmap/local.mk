@@ -3,6 +3,8 @@
 ## shared library exports only the public lm_ API.
 
 lasmap_public_headers = \
+	lib/liblasmap/lasmap/align.h \
+	lib/liblasmap/lasmap/carmen.h \
 	lib/liblasmap/lasmap/common.h \
 	lib/liblasmap/lasmap/errors.h \
 	lib/liblasmap/lasmap/histogram.h \
@@ -16,7 +18,14 @@ include_HEADERS = lib/liblasmap/lasmap.h
 
 noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
 lib_liblasmap_liblasmap_core_la_SOURCES = \
+	lib/liblasmap/align-private.h \
+	lib/liblasmap/align-refine.c \
+	lib/liblasmap/align-surface.c \
+	lib/liblasmap/align-view.c \
+	lib/liblasmap/align.c \
+	lib/liblasmap/carmen.c \
 	lib/liblasmap/errors.c \
+	lib/liblasmap/histogram-private.h \
 	lib/liblasmap/histogram.c \
 	lib/liblasmap/lm-io.c \
 	lib/liblasmap/lm-io.h \

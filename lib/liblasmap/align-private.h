@@ -1,0 +1,94 @@
+/* Internals of the alignment: the reference surface (points, links,
+ * normals, a nearest-neighbour grid) and its least-squares refinement.
+ * Not installed. */
+#ifndef LM_ALIGN_PRIVATE_H
+#define LM_ALIGN_PRIVATE_H
+
+#include "lasmap/align.h"
+
+/* The valid points of a scan in ray order, the segments joining
+ * neighbours that lie on one surface, a unit normal per point (0, 0 when
+ * no line fits), and a nearest-point map: a grid whose cells hold the
+ * index of the point nearest their centre, out to LM__NEAR_REACH, so that
+ * the tens of thousands of queries an alignment makes are lookups. */
+typedef struct lm__surface {
+	size_t n;
+	lm_point *p;
+	lm_point *normal;
+	unsigned char *link; /* link[i]: p[i]–p[i+1] is a surface segment */
+	double x0, y0, cell;
+	long nx, ny;
+	int *near;           /* nx*ny point indices, -1 beyond reach */
+} lm__surface;
+
+/* How far the nearest-point map reaches from the points (m): the widest
+ * query an alignment makes. */
+#define LM__NEAR_REACH 0.5
+
+/* How far from a point its surface can still be within reach of a
+ * distance query (m): about half the longest gap two neighbours may leave
+ * and still count as one surface. */
+#define LM__GAP_REACH 0.3
+
+int lm__surface_build(lm__surface *s, const lm_scan *scan);
+void lm__surface_free(lm__surface *s);
+
+/* Index of the point nearest q (to within the map's cell) if it lies
+ * within radius r (m, at most LM__NEAR_REACH), or -1; *d2 gets its
+ * squared distance. */
+long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
+			 double *d2);
+
+/* Distance from q to the surface (nearest point and its linked segments),
+ * or INFINITY beyond r. */
+double lm__surface_distance(const lm__surface *s, lm_point q, double r);
+
+/* Share of points pts[0..n-1], moved by pose, within d of the surface. */
+double lm__surface_overlap(const lm__surface *s, const lm_point *pts,
+			   size_t n, const lm_pose *pose, double d,
+			   size_t *matched);
+
+/* A scan seen as an observer: its surface, and when its points are its
+ * own sensor-frame readings, the readings, so that a point can be tested
+ * against what the scanner saw along its bearing. */
+typedef struct lm__view {
+	const lm_scan *scan;
+	lm__surface surf;
+	int polar;          /* readings usable for visibility */
+	lm_point *pts;      /* its valid points */
+	size_t npts;
+} lm__view;
+
+int lm__view_build(lm__view *v, const lm_scan *scan);
+void lm__view_free(lm__view *v);
+
+/* What a view's scanner makes of a set of points placed by a pose. */
+typedef struct lm__check {
+	size_t matched;    /* within d of its surface */
+	size_t comparable; /* where it saw: on its surface or at its range */
+	size_t conflicts;  /* where it saw free space (in front of a reading) */
+	double closeness;  /* Σ exp(-e²/2σ²), σ = d/3, e = distance to surface */
+} lm__check;
+
+/* Check the points pts (in the frame `pose` places them in, relative to
+ * the view's sensor) against the view. Points outside its field of view,
+ * on rays that say nothing, or hidden behind its surfaces are not counted:
+ * it could not have seen them. Closeness rewards a 1 cm landing over a
+ * 10 cm one, which tells a corridor's true length from a slide. */
+void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
+		    const lm_pose *pose, double d, lm__check *out);
+
+/* Consistency of cur at pose in ref's frame, both ways: the closeness
+ * of all landing points less three times the conflicts, over all points
+ * of both scans; at most 1, negative for poses that contradict what the
+ * scanners saw. *matched gets cur's points on ref within d. */
+double lm__consistency(const lm__view *ref, const lm__view *cur,
+		       const lm_pose *pose, double d, size_t *matched);
+
+/* Point-to-line least squares: refine *pose so that pts (moved by it)
+ * lie on the surface; trimmed robust weights; at most max_iter
+ * iterations. Returns the iterations run. */
+unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
+			lm_pose *pose, double max_dist, unsigned int max_iter);
+
+#endif

@@ -1,0 +1,198 @@
+/* Point-to-line least squares with robust (Cauchy) weights. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "align-private.h"
+
+typedef struct pair {
+	lm_point p;   /* current point, moved by the pose */
+	lm_point n;   /* reference normal; (0, 0) = point-to-point */
+	lm_point q;   /* reference point */
+	double r;     /* |residual| */
+} pair;
+
+/* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
+static double select_kth(double *v, size_t n, size_t k)
+{
+	size_t lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		double pivot = v[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+
+		while (i <= j) {
+			while (v[i] < pivot)
+				i++;
+			while (v[j] > pivot)
+				j--;
+			if (i <= j) {
+				double t = v[i];
+
+				v[i] = v[j];
+				v[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return v[k];
+}
+
+/* Solve the 3×3 symmetric system A x = b (Cholesky, with a little damping
+ * so a corridor's unconstrained direction stays put instead of drifting). */
+static int solve3(double A[3][3], const double b[3], double x[3])
+{
+	double L[3][3] = { { 0 } }, y[3], tr = A[0][0] + A[1][1] + A[2][2];
+	int i, j, k;
+
+	for (i = 0; i < 3; i++)
+		A[i][i] += 1e-6 * tr + 1e-12;
+	for (i = 0; i < 3; i++)
+		for (j = 0; j <= i; j++) {
+			double s = A[i][j];
+
+			for (k = 0; k < j; k++)
+				s -= L[i][k] * L[j][k];
+			if (i == j) {
+				if (s <= 0.0)
+					return -1;
+				L[i][i] = sqrt(s);
+			} else {
+				L[i][j] = s / L[j][j];
+			}
+		}
+	for (i = 0; i < 3; i++) {
+		double s = b[i];
+
+		for (k = 0; k < i; k++)
+			s -= L[i][k] * y[k];
+		y[i] = s / L[i][i];
+	}
+	for (i = 2; i >= 0; i--) {
+		double s = y[i];
+
+		for (k = i + 1; k < 3; k++)
+			s -= L[k][i] * x[k];
+		x[i] = s / L[i][i];
+	}
+	return 0;
+}
+
+unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
+			lm_pose *pose, double max_dist, unsigned int max_iter)
+{
+	pair *pr = malloc(n * sizeof(*pr));
+	double *res = malloc(n * sizeof(*res));
+	double dmax = max_dist;
+	unsigned int it;
+
+	if (!pr || !res || n == 0) {
+		free(pr);
+		free(res);
+		return 0;
+	}
+	for (it = 0; it < max_iter; it++) {
+		double c = cos(pose->theta), sn = sin(pose->theta);
+		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
+		double sigma, keep, wsum = 0.0;
+		size_t i, m = 0, used = 0;
+
+		for (i = 0; i < n; i++) {
+			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
+				       pose->y + sn * pts[i].x + c * pts[i].y };
+			double d2;
+			long j = lm__surface_nearest(s, p, dmax, &d2);
+
+			if (j < 0)
+				continue;
+			pr[m].p = p;
+			pr[m].q = s->p[j];
+			pr[m].n = s->normal[j];
+			if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
+				pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
+					       pr[m].n.y * (p.y - pr[m].q.y));
+			else
+				pr[m].r = sqrt(d2);
+			res[m] = pr[m].r;
+			m++;
+		}
+		if (m < 3)
+			break;
+		/* Robust scale from the median residual. The kernel starts wide,
+		 * so that the few points that pin a corridor's length still pull
+		 * from a few centimetres away, and narrows as the pose settles. */
+		sigma = 1.4826 * select_kth(res, m, m / 2);
+		keep = fmax(3.0 * sigma, fmax(0.03, 0.25 * pow(0.7, (double)it)));
+		for (i = 0; i < m; i++) {
+			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
+
+			cx += w * pr[i].p.x;
+			cy += w * pr[i].p.y;
+			wsum += w;
+			used++;
+		}
+		if (used < 3 || !(wsum > 0.0))
+			break;
+		cx /= wsum;
+		cy /= wsum;
+		for (i = 0; i < m; i++) {
+			const pair *q = &pr[i];
+			double ux = q->p.x - cx, uy = q->p.y - cy;
+			double w = 1.0 / (1.0 + (q->r / keep) * (q->r / keep));
+			double J[2][3], e[2];
+			int rows, r, k, l;
+
+			if (q->n.x != 0.0 || q->n.y != 0.0) {
+				J[0][0] = q->n.x;
+				J[0][1] = q->n.y;
+				J[0][2] = -q->n.x * uy + q->n.y * ux;
+				e[0] = q->n.x * (q->p.x - q->q.x) + q->n.y * (q->p.y - q->q.y);
+				rows = 1;
+			} else {
+				/* Isolated points pull less than surfaces. */
+				J[0][0] = 0.5; J[0][1] = 0; J[0][2] = -0.5 * uy;
+				J[1][0] = 0; J[1][1] = 0.5; J[1][2] = 0.5 * ux;
+				e[0] = 0.5 * (q->p.x - q->q.x);
+				e[1] = 0.5 * (q->p.y - q->q.y);
+				rows = 2;
+			}
+			for (r = 0; r < rows; r++)
+				for (k = 0; k < 3; k++) {
+					b[k] -= w * J[r][k] * e[r];
+					for (l = 0; l < 3; l++)
+						A[k][l] += w * J[r][k] * J[r][l];
+				}
+		}
+		if (solve3(A, b, x) < 0)
+			break;
+		{
+			/* Turn by x[2] about the centroid, then shift by x[0..1]. */
+			double cr = cos(x[2]), sr = sin(x[2]);
+			double tx = pose->x - cx, ty = pose->y - cy;
+
+			pose->x = cr * tx - sr * ty + cx + x[0];
+			pose->y = sr * tx + cr * ty + cy + x[1];
+			pose->theta += x[2];
+		}
+		/* Tighten the search once the big moves are done. */
+		if (it >= 2)
+			dmax = fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
+		if (it >= 6 && fabs(x[0]) < 1e-5 && fabs(x[1]) < 1e-5 &&
+		    fabs(x[2]) < 1e-6)
+			break;
+	}
+	free(pr);
+	free(res);
+	return it;
+}

@@ -1,0 +1,147 @@
+/* Visibility-aware overlap: a pose is good when each scan's points land
+ * on the other's surfaces and none falls where the other saw free space. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "align-private.h"
+#include "scan-private.h"
+
+/* How many landings one free-space conflict cancels. */
+#define CONFLICT_WEIGHT 3.0
+
+/* Readings give bearings only if the points were not moved. */
+static int in_sensor_frame(const lm_scan *s)
+{
+	size_t i;
+
+	if (!s->polar)
+		return 0;
+	for (i = 0; i < s->n; i++) {
+		double a = s->start_angle + (double)i * s->step;
+
+		if (s->status[i] != LM_RAY_VALID)
+			continue;
+		if (fabs(s->point[i].x - s->range[i] * cos(a)) > 1e-9 * (1 + s->range[i]) ||
+		    fabs(s->point[i].y - s->range[i] * sin(a)) > 1e-9 * (1 + s->range[i]))
+			return 0;
+	}
+	return 1;
+}
+
+int lm__view_build(lm__view *v, const lm_scan *scan)
+{
+	size_t i;
+	int rc;
+
+	memset(v, 0, sizeof(*v));
+	v->scan = scan;
+	v->polar = in_sensor_frame(scan);
+	v->pts = malloc(scan->n * sizeof(*v->pts));
+	if (!v->pts)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < scan->n; i++)
+		if (scan->status[i] == LM_RAY_VALID)
+			v->pts[v->npts++] = scan->point[i];
+	if ((rc = lm__surface_build(&v->surf, scan)) < 0) {
+		free(v->pts);
+		v->pts = NULL;
+	}
+	return rc;
+}
+
+void lm__view_free(lm__view *v)
+{
+	lm__surface_free(&v->surf);
+	free(v->pts);
+	memset(v, 0, sizeof(*v));
+}
+
+/* The readings of the two rays that bracket fractional ray u (lo <= hi):
+ * a reading, or the maximum range for a ray that came back empty. Returns
+ * 0 when the rays say nothing there (outside the field of view, no echo,
+ * dazzle, filtered). Using both rays means a point on a surface seen at a
+ * grazing angle between them is neither free space nor hidden. */
+static int bracket(const lm_scan *s, double u, double *lo, double *hi)
+{
+	long k = (long)floor(u), j;
+
+	*lo = INFINITY;
+	*hi = -INFINITY;
+	for (j = k; j <= k + 1; j++) {
+		double r;
+
+		if (j < 0 || j >= (long)s->n)
+			return 0;
+		if (s->status[j] == LM_RAY_VALID)
+			r = s->range[j];
+		else if (s->status[j] == LM_RAY_OUT_OF_RANGE)
+			r = s->max_range;
+		else
+			return 0;
+		if (r < *lo) *lo = r;
+		if (r > *hi) *hi = r;
+	}
+	return 1;
+}
+
+void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
+		    const lm_pose *pose, double d, lm__check *out)
+{
+	const lm_scan *s = v->scan;
+	double c = cos(pose->theta), sn = sin(pose->theta);
+	double k = 4.5 / (d * d); /* exp(-e²/2σ²), σ = d/3 */
+	size_t i;
+
+	memset(out, 0, sizeof(*out));
+	for (i = 0; i < n; i++) {
+		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
+			       pose->y + sn * pts[i].x + c * pts[i].y };
+		double e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+		double rho, lo, hi;
+
+		if (e <= d) {
+			out->matched++;
+			out->comparable++;
+			out->closeness += exp(-k * e * e);
+			continue;
+		}
+		if (!v->polar) {
+			out->comparable++;
+			continue;
+		}
+		if (!bracket(s, (atan2(q.y, q.x) - s->start_angle) / s->step, &lo, &hi))
+			continue; /* it did not look there */
+		rho = sqrt(q.x * q.x + q.y * q.y);
+		if (rho < lo - d)
+			out->conflicts++;  /* it saw through this point */
+		else if (rho <= hi + d)
+			out->comparable++; /* it saw this range, but nothing here */
+		/* else hidden behind what it saw */
+	}
+}
+
+double lm__consistency(const lm__view *ref, const lm__view *cur,
+		       const lm_pose *pose, double d, size_t *matched)
+{
+	lm_pose inv = lm_pose_inverse(pose);
+	lm__check a, b;
+	size_t tot = cur->npts + ref->npts;
+
+	lm__view_check(ref, cur->pts, cur->npts, pose, d, &a);
+	lm__view_check(cur, ref->pts, ref->npts, &inv, d, &b);
+	if (matched)
+		*matched = a.matched;
+	if (tot == 0)
+		return 0.0;
+	/* Seeing through a surface is impossible, so a conflict weighs more
+	 * than a landing: a pose that slides two views of a corridor onto
+	 * each other (more overlap, a few conflicts) must lose to the true
+	 * one. */
+	return (a.closeness + b.closeness -
+		CONFLICT_WEIGHT * (double)(a.conflicts + b.conflicts)) / (double)tot;
+}

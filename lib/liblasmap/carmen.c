@@ -1,0 +1,318 @@
+/* CARMEN log reader. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/carmen.h"
+#include "lasmap/errors.h"
+#include "lm-io.h"
+#include "scan-private.h"
+
+struct lm_carmen_reader {
+	lm__lines lines;
+	lm_carmen_options o;
+	lm_scan *scan;
+	char *path;
+};
+
+int lm_carmen_open(lm_carmen_reader **out, const char *path,
+		   const lm_carmen_options *options)
+{
+	static const lm_carmen_options defaults = LM_CARMEN_OPTIONS_INIT;
+	lm_carmen_reader *r;
+	int rc;
+
+	if (!out || !path)
+		return lm_error_set(LM_EINVAL, "no log given");
+	if (!options)
+		options = &defaults;
+	if (options->version != LM_CARMEN_OPTIONS_VERSION ||
+	    !(options->max_range_m > 0.0) || !isfinite(options->max_range_m))
+		return lm_error_set(LM_EINVAL, "bad CARMEN reader options");
+	r = calloc(1, sizeof(*r));
+	if (!r || !(r->path = strdup(path))) {
+		free(r);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	r->o = *options;
+	if ((rc = lm__lines_open(&r->lines, r->path)) < 0) {
+		free(r->path);
+		free(r);
+		return rc;
+	}
+	*out = r;
+	return 0;
+}
+
+void lm_carmen_close(lm_carmen_reader *r)
+{
+	if (!r)
+		return;
+	lm__lines_close(&r->lines);
+	lm_scan_free(r->scan);
+	free(r->path);
+	free(r);
+}
+
+/* A tokenizer over one line that reports which field failed. */
+typedef struct tok {
+	const char *p;
+	const lm_carmen_reader *r;
+	const char *what; /* the message, for errors */
+} tok;
+
+static int next_word(tok *t, const char **w, size_t *len)
+{
+	while (*t->p == ' ' || *t->p == '\t')
+		t->p++;
+	if (!*t->p)
+		return 0;
+	*w = t->p;
+	while (*t->p && *t->p != ' ' && *t->p != '\t')
+		t->p++;
+	*len = (size_t)(t->p - *w);
+	return 1;
+}
+
+static int number(tok *t, double *v, const char *field)
+{
+	const char *w, *e;
+	size_t len;
+
+	if (!next_word(t, &w, &len))
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s line ends before %s",
+				    t->r->path, t->r->lines.lineno, t->what, field);
+	if (lm__strtod(w, &e, v) < 0 || e != w + len)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: %s is not a number: \"%.*s\"",
+				    t->r->path, t->r->lines.lineno, t->what, field,
+				    (int)(len > 20 ? 20 : len), w);
+	return 0;
+}
+
+static int finite_number(tok *t, double *v, const char *field)
+{
+	int rc = number(t, v, field);
+
+	if (rc == 0 && !isfinite(*v))
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: %s is not finite",
+				    t->r->path, t->r->lines.lineno, t->what, field);
+	return rc;
+}
+
+static int count(tok *t, size_t *n, size_t max, const char *field)
+{
+	double v;
+	int rc = number(t, &v, field);
+
+	if (rc < 0)
+		return rc;
+	if (v != floor(v) || v < 0 || v > (double)max)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: %s must be a count 0..%zu, not %g",
+				    t->r->path, t->r->lines.lineno, t->what, field, max, v);
+	*n = (size_t)v;
+	return 0;
+}
+
+static int pose3(tok *t, lm_pose *p, const char *field)
+{
+	int rc;
+
+	if ((rc = finite_number(t, &p->x, field)) < 0 ||
+	    (rc = finite_number(t, &p->y, field)) < 0 ||
+	    (rc = finite_number(t, &p->theta, field)) < 0)
+		return rc;
+	return 0;
+}
+
+/* The trailer "ipc_timestamp ipc_hostname logger_timestamp"; old logs
+ * stop after the first or second field, or carry none. */
+static int trailer(tok *t, lm_carmen_record *rec)
+{
+	const char *w;
+	size_t len;
+	int rc;
+
+	rec->timestamp = NAN;
+	rec->logger_timestamp = NAN;
+	if (!next_word(t, &w, &len))
+		return 0;
+	t->p = w;
+	if ((rc = finite_number(t, &rec->timestamp, "the timestamp")) < 0)
+		return rc;
+	if (!next_word(t, &w, &len))
+		return 0;           /* the hostname */
+	if (!next_word(t, &w, &len))
+		return 0;
+	t->p = w;
+	if ((rc = finite_number(t, &rec->logger_timestamp, "the logger timestamp")) < 0)
+		return rc;
+	if (next_word(t, &w, &len))
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: unexpected field \"%.*s\"",
+				    t->r->path, t->r->lines.lineno, t->what,
+				    (int)(len > 20 ? 20 : len), w);
+	return 0;
+}
+
+static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
+		    double maxr)
+{
+	lm_scan_free(r->scan);
+	r->scan = NULL;
+	return lm_scan_new(&r->scan, n, start, step, maxr);
+}
+
+static int readings(tok *t, lm_scan *s, size_t n)
+{
+	size_t i;
+	int rc;
+
+	for (i = 0; i < n; i++) {
+		double v;
+
+		if ((rc = number(t, &v, "a range reading")) < 0)
+			return rc;
+		if (isnan(v) || v < 0)
+			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is negative",
+					    t->r->path, t->r->lines.lineno, t->what, i + 1);
+		lm_scan_set_range(s, i, v);
+	}
+	return 0;
+}
+
+static int old_laser(lm_carmen_reader *r, tok *t, lm_carmen_record *rec)
+{
+	size_t n;
+	double step;
+	int rc;
+
+	if ((rc = count(t, &n, LM_SCAN_MAX_RAYS, "the number of readings")) < 0)
+		return rc;
+	if (n < 2)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: %zu readings are too few",
+				    r->path, r->lines.lineno, t->what, n);
+	step = (n % 2) ? M_PI / (double)(n - 1) : M_PI / (double)n;
+	if ((rc = new_scan(r, n, -M_PI / 2, step, r->o.max_range_m)) < 0)
+		return rc;
+	if ((rc = readings(t, r->scan, n)) < 0 ||
+	    (rc = pose3(t, &rec->pose, "the laser pose")) < 0 ||
+	    (rc = pose3(t, &rec->odom, "the odometry pose")) < 0)
+		return rc;
+	return trailer(t, rec);
+}
+
+static int robotlaser(lm_carmen_reader *r, tok *t, lm_carmen_record *rec)
+{
+	double type, start, fov, res, maxr, acc, mode, v;
+	size_t n, nrem, i;
+	int rc;
+
+	if ((rc = finite_number(t, &type, "the laser type")) < 0 ||
+	    (rc = finite_number(t, &start, "the start angle")) < 0 ||
+	    (rc = finite_number(t, &fov, "the field of view")) < 0 ||
+	    (rc = finite_number(t, &res, "the angular resolution")) < 0 ||
+	    (rc = finite_number(t, &maxr, "the maximum range")) < 0 ||
+	    (rc = finite_number(t, &acc, "the accuracy")) < 0 ||
+	    (rc = finite_number(t, &mode, "the remission mode")) < 0 ||
+	    (rc = count(t, &n, LM_SCAN_MAX_RAYS, "the number of readings")) < 0)
+		return rc;
+	(void)type; (void)acc; (void)mode; (void)fov;
+	if (n < 1 || !(res > 0.0) || !(maxr > 0.0))
+		return lm_error_set(LM_EFORMAT,
+				    "%s:%zu: %s: needs readings, a positive resolution and range",
+				    r->path, r->lines.lineno, t->what);
+	if ((rc = new_scan(r, n, start, res, maxr)) < 0 ||
+	    (rc = readings(t, r->scan, n)) < 0 ||
+	    (rc = count(t, &nrem, 1u << 20, "the number of remissions")) < 0)
+		return rc;
+	for (i = 0; i < nrem; i++)
+		if ((rc = number(t, &v, "a remission")) < 0)
+			return rc;
+	if ((rc = pose3(t, &rec->pose, "the laser pose")) < 0 ||
+	    (rc = pose3(t, &rec->odom, "the robot pose")) < 0 ||
+	    (rc = finite_number(t, &rec->tv, "the translational velocity")) < 0 ||
+	    (rc = finite_number(t, &rec->rv, "the rotational velocity")) < 0 ||
+	    (rc = finite_number(t, &v, "the forward safety distance")) < 0 ||
+	    (rc = finite_number(t, &v, "the side safety distance")) < 0)
+		return rc;
+	{
+		/* turn_axis is missing from some writers. What is left is
+		 * [turn_axis] ipc_timestamp hostname logger_timestamp, or a
+		 * shortened trailer: four words, or two numbers, mean it is there. */
+		tok look = *t;
+		const char *w[5], *e;
+		size_t l[5], nw = 0;
+		double d;
+
+		while (nw < 5 && next_word(&look, &w[nw], &l[nw]))
+			nw++;
+		if (nw == 4 || (nw == 2 && lm__strtod(w[1], &e, &d) == 0 && e == w[1] + l[1]))
+			if ((rc = finite_number(t, &v, "the turn axis")) < 0)
+				return rc;
+	}
+	return trailer(t, rec);
+}
+
+static int odom(tok *t, lm_carmen_record *rec)
+{
+	double accel;
+	int rc;
+
+	if ((rc = pose3(t, &rec->pose, "the pose")) < 0 ||
+	    (rc = finite_number(t, &rec->tv, "the translational velocity")) < 0 ||
+	    (rc = finite_number(t, &rec->rv, "the rotational velocity")) < 0 ||
+	    (rc = finite_number(t, &accel, "the acceleration")) < 0)
+		return rc;
+	rec->odom = rec->pose;
+	return trailer(t, rec);
+}
+
+int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
+{
+	char *line;
+	int rc;
+
+	if (!r || !out)
+		return lm_error_set(LM_EINVAL, "no reader or record given");
+	while ((rc = lm__lines_next(&r->lines, &line)) > 0) {
+		lm_carmen_record rec;
+		tok t = { line, r, NULL };
+		const char *w;
+		size_t len;
+
+		if (lm__line_is_blank(line) || !next_word(&t, &w, &len))
+			continue;
+		memset(&rec, 0, sizeof(rec));
+		rec.line = r->lines.lineno;
+		if (len == 6 && !strncmp(w, "FLASER", 6)) {
+			rec.kind = LM_CARMEN_FLASER;
+			t.what = "FLASER";
+			rc = old_laser(r, &t, &rec);
+		} else if (len == 6 && !strncmp(w, "RLASER", 6)) {
+			rec.kind = LM_CARMEN_RLASER;
+			t.what = "RLASER";
+			rc = old_laser(r, &t, &rec);
+		} else if (len == 11 && !strncmp(w, "ROBOTLASER1", 11)) {
+			rec.kind = LM_CARMEN_ROBOTLASER1;
+			t.what = "ROBOTLASER1";
+			rc = robotlaser(r, &t, &rec);
+		} else if (len == 4 && !strncmp(w, "ODOM", 4)) {
+			rec.kind = LM_CARMEN_ODOM;
+			t.what = "ODOM";
+			rc = odom(&t, &rec);
+		} else {
+			continue; /* PARAM, SYNC, TRUEPOS, other sensors */
+		}
+		if (rc < 0)
+			return rc;
+		if (rec.kind != LM_CARMEN_ODOM) {
+			lm_scan_set_pose(r->scan, &rec.pose);
+			lm_scan_set_timestamp(r->scan, isnan(rec.timestamp) ? 0.0 : rec.timestamp);
+			rec.scan = r->scan;
+		}
+		*out = rec;
+		return 1;
+	}
+	return rc;
+}

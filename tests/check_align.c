@@ -1,0 +1,433 @@
+/* Alignment on synthetic indoor scenes: accuracy over random cases, the
+ * ambiguous-peak case of section 4.1.3, curves, options and errors. */
+#include "config.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <lasmap.h>
+
+#include "scene.h"
+#include "test-util.h"
+
+#define NOISE_M 0.01
+
+typedef struct stats {
+	int cases, ok;
+	double worst_xy, worst_th;
+} stats;
+
+static int within(const lm_pose *got, const lm_pose *want, double tol_m,
+		  double tol_deg)
+{
+	return hypot(got->x - want->x, got->y - want->y) <= tol_m &&
+	       fabs(LM_RAD2DEG(lm_angle_wrap(got->theta - want->theta))) <= tol_deg;
+}
+
+/* One random case: a free reference pose, a motion of up to ±50° and
+ * 0.8 m, both scans simulated with noise, aligned from a zero estimate. */
+static void random_case(const tu_scene *sc, size_t beams, lm_aligner *al,
+			stats *st)
+{
+	lm_pose ref, cur, motion;
+	lm_scan *a, *b;
+	lm_align_result r;
+	int rc;
+
+	do {
+		double d = 0.8 * sqrt(tu_uniform(0, 1)), phi = tu_uniform(-M_PI, M_PI);
+
+		ref = tu_scene_random_pose(sc, 0.4);
+		motion.x = d * cos(phi);
+		motion.y = d * sin(phi);
+		motion.theta = LM_DEG2RAD(tu_uniform(-50, 50));
+		cur = lm_pose_compose(&ref, &motion);
+	} while (!tu_scene_is_free(sc, cur.x, cur.y, 0.4));
+	a = tu_scene_scan(sc, &ref, beams, 180, 8.191, NOISE_M);
+	b = tu_scene_scan(sc, &cur, beams, 180, 8.191, NOISE_M);
+	rc = lm_aligner_run(al, &r, a, b, NULL);
+	st->cases++;
+	if (rc == 0) {
+		double exy = hypot(r.pose.x - motion.x, r.pose.y - motion.y);
+		double eth = fabs(LM_RAD2DEG(lm_angle_wrap(r.pose.theta - motion.theta)));
+
+		if (exy <= 0.02 && eth <= 0.5)
+			st->ok++;
+		if (exy > st->worst_xy)
+			st->worst_xy = exy;
+		if (eth > st->worst_th)
+			st->worst_th = eth;
+	}
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+
+static void run_cases(lm_align_method method, stats *total, int per_combo,
+		      int verbose)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *al;
+	tu_scene scenes[3];
+	size_t beams[2] = { 181, 361 };
+	int i, j, k;
+
+	o.method = method;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+	tu_scene_room(&scenes[0]);
+	tu_scene_corridor(&scenes[1]);
+	tu_scene_clutter(&scenes[2], 42);
+	tu_seed(2005);
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 2; j++) {
+			stats st = { 0, 0, 0, 0 };
+
+			for (k = 0; k < per_combo; k++)
+				random_case(&scenes[i], beams[j], al, &st);
+			if (verbose)
+				printf("  %-9s %s %3zu beams: %3d/%3d within 2 cm and 0.5 deg "
+				       "(worst %.3f m, %.2f deg)\n",
+				       method == LM_ALIGN_REFINED ? "refined" : "histogram",
+				       scenes[i].name, beams[j], st.ok, st.cases, st.worst_xy,
+				       st.worst_th);
+			total->cases += st.cases;
+			total->ok += st.ok;
+		}
+	lm_aligner_free(al);
+}
+
+START_TEST(test_synthetic_accuracy)
+{
+	stats refined = { 0 }, hist = { 0 };
+
+	/* 3 scenes × 2 beam counts × 36 = 216 random cases. */
+	run_cases(LM_ALIGN_REFINED, &refined, 36, 1);
+	run_cases(LM_ALIGN_HISTOGRAM, &hist, 36, 1);
+	printf("  refined: %d/%d (%.1f %%), histogram: %d/%d (%.1f %%)\n",
+	       refined.ok, refined.cases, 100.0 * refined.ok / refined.cases,
+	       hist.ok, hist.cases, 100.0 * hist.ok / hist.cases);
+	ck_assert_int_ge(refined.cases, 200);
+	ck_assert_msg(refined.ok >= 0.95 * refined.cases,
+		      "refined method: only %d of %d within 2 cm and 0.5°",
+		      refined.ok, refined.cases);
+}
+END_TEST
+
+/* Section 4.1.3: in a rectangular room a turn of θ and of θ - 90° give
+ * the same wall directions, so the angle correlation has two peaks and
+ * the larger one can be the wrong one; the estimate decides. */
+START_TEST(test_ambiguous_peak)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *al;
+	tu_scene sc;
+	lm_align_result r;
+	lm_curve cv;
+	int found = 0, tries;
+
+	o.method = LM_ALIGN_HISTOGRAM;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+	tu_scene_room(&sc);
+	tu_seed(33);
+	for (tries = 0; tries < 400 && !found; tries++) {
+		lm_pose ref = tu_scene_random_pose(&sc, 0.6);
+		lm_pose motion = { tu_uniform(-0.2, 0.2), tu_uniform(-0.2, 0.2),
+				   LM_DEG2RAD(33) };
+		lm_pose cur = lm_pose_compose(&ref, &motion);
+		lm_scan *a, *b;
+		size_t i, imax = 0;
+		double peak_deg;
+
+		if (!tu_scene_is_free(&sc, cur.x, cur.y, 0.6))
+			continue;
+		a = tu_scene_scan(&sc, &ref, 361, 180, 8.191, NOISE_M);
+		b = tu_scene_scan(&sc, &cur, 361, 180, 8.191, NOISE_M);
+		/* Is the absolute maximum the wrong peak here, near 33 - 90? */
+		ck_assert_int_eq(lm_aligner_run(al, &r, a, b, NULL), 0);
+		ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_ANGLE_XCORR), 0);
+		for (i = 1; i < cv.n; i++)
+			if (cv.values[i] > cv.values[imax])
+				imax = i;
+		peak_deg = cv.x0 + (double)imax * cv.dx;
+		if (fabs(peak_deg - (33 - 90)) <= 2.0) {
+			lm_pose cw = { 0, 0, LM_DEG2RAD(20) }, ccw = { 0, 0, LM_DEG2RAD(-50) };
+
+			found = 1;
+			/* Known to have turned counter-clockwise: the peak at +33. */
+			ck_assert_int_eq(lm_aligner_run(al, &r, a, b, &cw), 0);
+			ck_assert_msg(fabs(LM_RAD2DEG(r.rotation_peak) - 33) <= 1.0,
+				      "estimate +20°: chose %g°", LM_RAD2DEG(r.rotation_peak));
+			/* Told the other way, it follows the estimate to -57°. */
+			ck_assert_int_eq(lm_aligner_run(al, &r, a, b, &ccw), 0);
+			ck_assert_msg(fabs(LM_RAD2DEG(r.rotation_peak) + 57) <= 2.0,
+				      "estimate -50°: chose %g°", LM_RAD2DEG(r.rotation_peak));
+			/* The refined method checks both and finds the truth even
+			 * from a zero estimate. */
+			{
+				lm_align_result rr;
+
+				ck_assert_int_eq(lm_align(&rr, a, b, NULL, NULL), 0);
+				ck_assert_msg(within(&rr.pose, &motion, 0.02, 0.5),
+					      "refined: %g %g %g°", rr.pose.x, rr.pose.y,
+					      LM_RAD2DEG(rr.pose.theta));
+			}
+		}
+		lm_scan_free(a);
+		lm_scan_free(b);
+	}
+	ck_assert_msg(found, "no pose pair with the wrong absolute maximum was found");
+	lm_aligner_free(al);
+}
+END_TEST
+
+/* Scans of the room from p and from p ⊕ m. */
+static void room_pair(const lm_pose *p, const lm_pose *m, size_t beams,
+		      unsigned long long seed, lm_scan **a, lm_scan **b)
+{
+	tu_scene sc;
+	lm_pose q = lm_pose_compose(p, m);
+
+	tu_scene_room(&sc);
+	tu_seed(seed);
+	ck_assert(tu_scene_is_free(&sc, q.x, q.y, 0.3));
+	*a = tu_scene_scan(&sc, p, beams, 180, 8.191, NOISE_M);
+	*b = tu_scene_scan(&sc, &q, beams, 180, 8.191, NOISE_M);
+}
+
+START_TEST(test_identity_and_curves)
+{
+	tu_scene sc;
+	lm_pose p = { 3.0, 2.0, 0.4 };
+	lm_scan *a;
+	lm_aligner *al;
+	lm_align_result r;
+	lm_curve cv;
+	int which;
+
+	tu_scene_room(&sc);
+	tu_seed(1);
+	a = tu_scene_scan(&sc, &p, 361, 180, 8.191, 0.0);
+	ck_assert_int_eq(lm_aligner_new(&al, NULL), 0);
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_ANGLE_XCORR), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_aligner_run(al, &r, a, a, NULL), 0);
+	ck_assert_double_eq_tol(r.pose.x, 0.0, 1e-3);
+	ck_assert_double_eq_tol(r.pose.y, 0.0, 1e-3);
+	ck_assert_double_eq_tol(r.pose.theta, 0.0, 1e-4);
+	ck_assert_double_ge(r.score, 0.99);
+	ck_assert_uint_eq(r.points, lm_scan_valid_count(a));
+	for (which = 0; which < LM_CURVE_COUNT; which++) {
+		ck_assert_int_eq(lm_aligner_curve(&cv, al, which), 0);
+		ck_assert_uint_gt(cv.n, 0);
+		ck_assert(cv.dx > 0);
+	}
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_ANGLE_HIST_REF), 0);
+	ck_assert_uint_eq(cv.n, 180);
+	ck_assert_double_eq(cv.x0, -90.0);
+	/* The rotation curve spans the ±60° window around the estimate. */
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_ANGLE_XCORR), 0);
+	ck_assert_uint_eq(cv.n, 121);
+	ck_assert_double_eq_tol(cv.x0, -60.0, 1e-9);
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_X_XCORR), 0);
+	ck_assert_uint_eq(cv.n, 201);
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_COUNT), LM_EINVAL);
+	lm_aligner_free(al);
+	lm_scan_free(a);
+}
+END_TEST
+
+START_TEST(test_histogram_curves_peak_at_result)
+{
+	tu_scene sc;
+	lm_pose p = { 3.0, 2.0, 0.0 }, m = { 0.3, -0.2, LM_DEG2RAD(12) }, q;
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *a, *b;
+	lm_aligner *al;
+	lm_align_result r;
+	lm_curve cv;
+	size_t i, best = 0;
+
+	tu_scene_room(&sc);
+	tu_seed(5);
+	q = lm_pose_compose(&p, &m);
+	a = tu_scene_scan(&sc, &p, 361, 180, 8.191, NOISE_M);
+	b = tu_scene_scan(&sc, &q, 361, 180, 8.191, NOISE_M);
+	o.method = LM_ALIGN_HISTOGRAM;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+	ck_assert_int_eq(lm_aligner_run(al, &r, a, b, NULL), 0);
+	ck_assert_msg(within(&r.pose, &m, 0.05, 1.0), "histogram: %g %g %g°",
+		      r.pose.x, r.pose.y, LM_RAD2DEG(r.pose.theta));
+	ck_assert_int_eq(lm_aligner_curve(&cv, al, LM_CURVE_ANGLE_XCORR), 0);
+	for (i = 1; i < cv.n; i++)
+		if (cv.values[i] > cv.values[best])
+			best = i;
+	ck_assert_double_eq_tol(cv.x0 + (double)best * cv.dx, LM_RAD2DEG(r.rotation_peak),
+				1e-9);
+	lm_aligner_free(al);
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
+START_TEST(test_estimate_moves_windows)
+{
+	/* The windows are centred on the estimate: a motion outside them is
+	 * found only when the estimate is near it. */
+	lm_pose p = { 1.2, 0.9, 0.5 }, m = { 1.4, -0.3, LM_DEG2RAD(25) };
+	lm_pose est = { 1.3, -0.2, LM_DEG2RAD(20) };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *a, *b;
+	lm_align_result r;
+
+	room_pair(&p, &m, 361, 9, &a, &b);
+	o.window_m = 0.3;
+	o.window_deg = 15;
+	ck_assert_int_eq(lm_align(&r, a, b, &est, &o), 0);
+	ck_assert_msg(within(&r.pose, &m, 0.02, 0.5), "got %g %g %g°", r.pose.x,
+		      r.pose.y, LM_RAD2DEG(r.pose.theta));
+	/* The histogram method searches only the windows: it finds the motion
+	 * from the estimate, and not from zero. */
+	o.method = LM_ALIGN_HISTOGRAM;
+	ck_assert_int_eq(lm_align(&r, a, b, &est, &o), 0);
+	ck_assert_msg(within(&r.pose, &m, 0.05, 1.0), "got %g %g %g°", r.pose.x,
+		      r.pose.y, LM_RAD2DEG(r.pose.theta));
+	if (lm_align(&r, a, b, NULL, &o) == 0)
+		ck_assert(!within(&r.pose, &m, 0.05, 1.0));
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
+START_TEST(test_projection_filter_option)
+{
+	lm_pose p = { 3.0, 2.5, 0.0 }, m = { 0.4, 0.1, LM_DEG2RAD(-20) };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *a, *b;
+	lm_align_result r;
+	size_t va, vb;
+
+	room_pair(&p, &m, 181, 11, &a, &b);
+	va = lm_scan_valid_count(a);
+	vb = lm_scan_valid_count(b);
+	o.projection_filter = 1;
+	ck_assert_int_eq(lm_align(&r, a, b, &m, &o), 0);
+	ck_assert(within(&r.pose, &m, 0.02, 0.5));
+	/* The filter works on copies: the inputs keep their rays. */
+	ck_assert_uint_eq(lm_scan_valid_count(a), va);
+	ck_assert_uint_eq(lm_scan_valid_count(b), vb);
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
+START_TEST(test_point_scans)
+{
+	/* Point-format scans (no polar geometry) align too. */
+	tu_scene sc;
+	lm_pose p = { 4.0, 3.0, 2.0 }, m = { -0.3, 0.25, LM_DEG2RAD(15) }, q;
+	lm_point pa[361], pb[361];
+	lm_scan *a, *b, *ta, *tb;
+	lm_align_result r;
+	size_t i, na = 0, nb = 0;
+
+	tu_scene_room(&sc);
+	tu_seed(13);
+	q = lm_pose_compose(&p, &m);
+	ta = tu_scene_scan(&sc, &p, 361, 180, 8.191, NOISE_M);
+	tb = tu_scene_scan(&sc, &q, 361, 180, 8.191, NOISE_M);
+	for (i = 0; i < 361; i++) {
+		if (lm_scan_status(ta, i) == LM_RAY_VALID)
+			pa[na++] = lm_scan_point(ta, i);
+		if (lm_scan_status(tb, i) == LM_RAY_VALID)
+			pb[nb++] = lm_scan_point(tb, i);
+	}
+	ck_assert_int_eq(lm_scan_new_points(&a, pa, na), 0);
+	ck_assert_int_eq(lm_scan_new_points(&b, pb, nb), 0);
+	ck_assert_int_eq(lm_align(&r, a, b, NULL, NULL), 0);
+	ck_assert_msg(within(&r.pose, &m, 0.02, 0.5), "got %g %g %g°", r.pose.x,
+		      r.pose.y, LM_RAD2DEG(r.pose.theta));
+	lm_scan_free(a);
+	lm_scan_free(b);
+	lm_scan_free(ta);
+	lm_scan_free(tb);
+}
+END_TEST
+
+START_TEST(test_errors)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *al = (lm_aligner *)0x1;
+	lm_align_result r = { .score = 7 };
+	lm_scan *a, *b;
+	lm_pose nanpose = { NAN, 0, 0 };
+	size_t i;
+
+	o.window_deg = 95;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), LM_EINVAL);
+	o = (lm_align_options)LM_ALIGN_OPTIONS_INIT;
+	o.angle_bin_deg = 0.7;   /* does not divide 180 */
+	ck_assert_int_eq(lm_aligner_new(&al, &o), LM_EINVAL);
+	o = (lm_align_options)LM_ALIGN_OPTIONS_INIT;
+	o.k = 0;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), LM_EINVAL);
+	o = (lm_align_options)LM_ALIGN_OPTIONS_INIT;
+	o.version = 99;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), LM_EINVAL);
+	ck_assert_ptr_eq(al, (lm_aligner *)0x1);
+
+	/* Too few valid points. */
+	lm_scan_new(&a, 181, LM_DEG2RAD(-90), LM_DEG2RAD(1), 8.191);
+	lm_scan_new(&b, 181, LM_DEG2RAD(-90), LM_DEG2RAD(1), 8.191);
+	for (i = 0; i < 5; i++) {
+		lm_scan_set_range(a, i, 1.0);
+		lm_scan_set_range(b, i, 1.0);
+	}
+	ck_assert_int_eq(lm_align(&r, a, b, NULL, NULL), LM_EEMPTY);
+	ck_assert_double_eq(r.score, 7);
+	ck_assert_int_eq(lm_align(&r, a, b, &nanpose, NULL), LM_EINVAL);
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
+START_TEST(test_overlap)
+{
+	tu_scene sc;
+	lm_pose p = { 3.0, 2.0, 0.0 }, far = { 3.0, 0.0, 1.0 }, zero = { 0, 0, 0 };
+	lm_scan *a;
+	double ov;
+
+	tu_scene_room(&sc);
+	a = tu_scene_scan(&sc, &p, 181, 180, 8.191, 0.0);
+	ck_assert_int_eq(lm_align_overlap(&ov, a, a, &zero, 0.05), 0);
+	ck_assert_double_eq_tol(ov, 1.0, 1e-12);
+	ck_assert_int_eq(lm_align_overlap(&ov, a, a, &far, 0.05), 0);
+	ck_assert_double_lt(ov, 0.3);
+	ck_assert_int_eq(lm_align_overlap(&ov, a, a, &zero, 0.0), LM_EINVAL);
+	lm_scan_free(a);
+}
+END_TEST
+
+static Suite *align_suite(void)
+{
+	Suite *s = suite_create("align");
+	TCase *acc = tcase_create("accuracy"), *core = tcase_create("core");
+
+	tcase_set_timeout(acc, 300);
+	tcase_add_test(acc, test_synthetic_accuracy);
+	tcase_add_test(acc, test_ambiguous_peak);
+	suite_add_tcase(s, acc);
+	tcase_add_test(core, test_identity_and_curves);
+	tcase_add_test(core, test_histogram_curves_peak_at_result);
+	tcase_add_test(core, test_estimate_moves_windows);
+	tcase_add_test(core, test_projection_filter_option);
+	tcase_add_test(core, test_point_scans);
+	tcase_add_test(core, test_errors);
+	tcase_add_test(core, test_overlap);
+	suite_add_tcase(s, core);
+	return s;
+}
+
+int main(void)
+{
+	return tu_run(align_suite());
+}
