@@ -20,5 +20,6 @@ pkgconfig_DATA =
 pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
+include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/tests/local.mk

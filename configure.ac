@@ -37,6 +37,14 @@ PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
 PKG_CHECK_MODULES([ZLIB], [zlib], [],
   [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])
 
+dnl drivers/dk40: SMBus transfers on Linux i2c-dev through libi2c.
+AC_CHECK_HEADER([i2c/smbus.h], [],
+  [AC_MSG_ERROR([i2c/smbus.h not found: install libi2c-dev])],
+  [#include <linux/types.h>])
+AC_CHECK_LIB([i2c], [i2c_smbus_read_byte_data], [I2C_LIBS=-li2c],
+  [AC_MSG_ERROR([libi2c not found: install libi2c-dev])])
+AC_SUBST([I2C_LIBS])
+
 PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
   [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
 AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])
