@@ -119,6 +119,10 @@ START_TEST(test_md22_address_range)
 	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "use the 7-bit form 0x58"));
 	ck_assert_int_eq(lm_md22_new(&m, bus, 0x50), LM_EINVAL);
 	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "0x58-0x5F"));
+	ck_assert_int_eq(lm_md22_check_address(0x60), LM_EINVAL);
+	ck_assert_int_eq(lm_md22_check_address(0xBC), LM_EINVAL);
+	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "0x5E"));
+	ck_assert_int_eq(lm_md22_check_address(0x5C), 0);
 	ck_assert_ptr_eq(m, (lm_md22 *)0x1);
 	ck_assert_int_eq(lm_md22_new(&m, bus, 0x5F), 0);
 	ck_assert_uint_eq(lm_md22_address(m), 0x5F);

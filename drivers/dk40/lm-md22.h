@@ -55,11 +55,18 @@ typedef enum lm_md22_mode {
 typedef struct lm_md22 lm_md22;
 
 /**
+ * Check that @p addr is an MD22 address in the 7-bit form (0x58-0x5F).
+ * The 8-bit forms 0xB0-0xBF are refused with the 7-bit value in the
+ * detail.
+ * @return 0 or LM_EINVAL
+ */
+LM_EXTERN(int) lm_md22_check_address(unsigned addr);
+
+/**
  * A driver for the MD22 at @p addr on @p bus. No transfer is made.
  * @param out receives the driver (lm_md22_free())
  * @param bus borrowed; must outlive the driver
- * @param addr 7-bit address 0x58-0x5F. The 8-bit forms 0xB0-0xBF are
- *        refused with the 7-bit value in the detail.
+ * @param addr 7-bit address 0x58-0x5F (lm_md22_check_address())
  * @return 0, LM_EINVAL or LM_ENOMEM
  */
 LM_EXTERN(int) lm_md22_new(lm_md22 **out, lm_i2c_bus *bus, unsigned addr);

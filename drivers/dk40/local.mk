@@ -39,3 +39,18 @@ tests_check_i2c_stub_LDADD = $(DK40_TEST_LIBS)
 endif
 TESTS += tests/dk40-headers.sh
 EXTRA_DIST += tests/i2c-stub.sh tests/dk40-headers.sh
+
+## lasmap-motors: probe and drive an MD22 by hand (or the simulated one).
+bin_PROGRAMS += src/lasmap-motors
+src_lasmap_motors_SOURCES = src/lasmap-motors.c
+src_lasmap_motors_CPPFLAGS = $(CLI_CPPFLAGS) -I$(top_srcdir)/drivers/dk40
+src_lasmap_motors_LDADD = src/libcli.la $(DK40_LIBS) lib/liblasmap/liblasmap.la \
+	$(LTLIBINTL) -lm
+TESTS += tests/motors-cli.sh
+EXTRA_DIST += tests/motors-cli.sh
+
+## bench/dk40-deadman: how late the deadman's stop lands (docs/BENCHMARKS.md).
+noinst_PROGRAMS += bench/dk40-deadman
+bench_dk40_deadman_SOURCES = bench/dk40-deadman.c
+bench_dk40_deadman_CPPFLAGS = $(DK40_CPPFLAGS)
+bench_dk40_deadman_LDADD = $(DK40_LIBS) lib/liblasmap/liblasmap-core.la -lm

@@ -19,6 +19,18 @@ struct lm_md22 {
 	lm_md22_mode mode;
 };
 
+int lm_md22_check_address(unsigned addr)
+{
+	int rc;
+
+	if ((rc = lm_i2c_check_address(addr)) < 0)
+		return rc;
+	if (addr < LM_MD22_ADDR_MIN || addr > LM_MD22_ADDR_MAX)
+		return lm_error_set(LM_EINVAL, "md22: 0x%02X is not an MD22 address (0x%02X-0x%02X, "
+				    "set by switches 1-3)", addr, LM_MD22_ADDR_MIN, LM_MD22_ADDR_MAX);
+	return 0;
+}
+
 int lm_md22_new(lm_md22 **out, lm_i2c_bus *bus, unsigned addr)
 {
 	lm_md22 *m;
@@ -26,11 +38,8 @@ int lm_md22_new(lm_md22 **out, lm_i2c_bus *bus, unsigned addr)
 
 	if (!out || !bus)
 		return lm_error_set(LM_EINVAL, "md22: no bus");
-	if ((rc = lm_i2c_check_address(addr)) < 0)
+	if ((rc = lm_md22_check_address(addr)) < 0)
 		return rc;
-	if (addr < LM_MD22_ADDR_MIN || addr > LM_MD22_ADDR_MAX)
-		return lm_error_set(LM_EINVAL, "md22: 0x%02X is not an MD22 address (0x%02X-0x%02X, "
-				    "set by switches 1-3)", addr, LM_MD22_ADDR_MIN, LM_MD22_ADDR_MAX);
 	m = calloc(1, sizeof(*m));
 	if (!m)
 		return lm_error_set(LM_ENOMEM, "out of memory");
