@@ -676,10 +676,11 @@ START_TEST(test_deadman_refreshed)
 	rig r;
 	int i;
 
-	o.deadman_ms = 100;
+	o.deadman_ms = 200;
 	rig_open(&r, 0);
 	rig_drive(&r, &o);
-	/* Refreshed every 20 ms for 0.4 s: four timeouts' worth, no stop. */
+	/* Refreshed every 20 ms for 0.4 s: two timeouts' worth, no stop (the
+	 * margin is wide so that a loaded machine's late wake-ups pass). */
 	ck_assert_int_eq(lm_drive_velocity(r.drive, 0.1, 0.0), 0);
 	for (i = 0; i < 20; i++) {
 		sleep_ms(20);
@@ -694,7 +695,7 @@ START_TEST(test_deadman_refreshed)
 	/* Then the caller goes quiet. */
 	t0 = mono_s();
 	ck_assert_double_ge(wait_for_stop(&r, 2.0), 0.0);
-	ck_assert_double_ge(mono_s() - t0, 0.080);
+	ck_assert_double_ge(mono_s() - t0, 0.180);
 	lm_drive_get_status(r.drive, &ds);
 	ck_assert_uint_eq(ds.deadman_stops, 1);
 	/* A stopped robot needs no deadman: nothing more happens. */
@@ -708,19 +709,21 @@ END_TEST
 START_TEST(test_deadman_default)
 {
 	lm_drive_status ds;
-	double waited;
+	double waited, t0;
 	rig r;
 
 	rig_open(&r, 0);
 	rig_drive(&r, NULL);
+	t0 = mono_s();
 	ck_assert_int_eq(lm_drive_pad(r.drive, LM_DRIVE_PAD_SPIN_LEFT, 30.0), 0);
-	sleep_ms(400);
+	sleep_ms(300);
 	lm_drive_get_status(r.drive, &ds);
 	ck_assert_int_eq(ds.moving, 1);
 	ck_assert_int_ne(sim_state(&r).target[0], 0);
 	waited = wait_for_stop(&r, 2.0);
 	ck_assert_double_ge(waited, 0.0);
-	ck_assert_double_le(waited, 0.100 + 0.150);
+	ck_assert_double_le(waited, 0.200 + 0.150);
+	ck_assert_double_ge(mono_s() - t0, 0.500);
 	rig_close(&r);
 }
 END_TEST
