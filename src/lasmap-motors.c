@@ -48,6 +48,7 @@ static void usage(void)
 	puts(_("  -d, --device=PATH        I2C adapter (default /dev/i2c-1)"));
 	puts(_("      --sim                use a simulated MD22 instead of a device"));
 	puts(_("  -a, --address=ADDR       7-bit MD22 address, 0x58-0x5F (default 0x58)"));
+	/* xgettext:no-c-format */
 	puts(_("  -s, --speed=PERCENT      pad speed, % of the maximum (default 50)"));
 	puts(_("  -t, --duration=SECONDS   drive this long, then stop (default 1)"));
 	puts(_("  -b, --wheel-base=METRES  distance between the wheels (default 0.40)"));

@@ -134,7 +134,8 @@ LM_EXTERN(int) lm_i2c_open_sim(lm_i2c_bus **out, const char *name);
 
 /**
  * Put @p sim on a simulated bus at 7-bit address @p addr. The bus borrows
- * @p sim: free the bus first.
+ * @p sim: free the bus first. Attach every device before the bus is used
+ * from more than one thread.
  * @return 0, LM_EINVAL (not a simulated bus, bad address: 8-bit forms
  *         are refused as by lm_i2c_check_address()), LM_EBUSY (address
  *         taken) or LM_ENOMEM

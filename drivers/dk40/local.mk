@@ -38,7 +38,7 @@ tests_check_i2c_stub_CFLAGS = $(TEST_CFLAGS) $(PTHREAD_CFLAGS)
 tests_check_i2c_stub_LDADD = $(DK40_TEST_LIBS)
 endif
 TESTS += tests/dk40-headers.sh
-EXTRA_DIST += tests/i2c-stub.sh tests/dk40-headers.sh
+EXTRA_DIST += tests/i2c-stub.sh tests/i2c-stub-qemu.sh tests/dk40-headers.sh
 
 ## lasmap-motors: probe and drive an MD22 by hand (or the simulated one).
 bin_PROGRAMS += src/lasmap-motors
