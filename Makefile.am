@@ -24,3 +24,4 @@ include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/data/local.mk
 include $(srcdir)/tests/local.mk
+include $(srcdir)/bench/local.mk

@@ -14,8 +14,12 @@
 typedef struct lm__surface {
 	size_t n;
 	lm_point *p;
-	lm_point *normal;
 	unsigned char *link; /* link[i]: p[i]–p[i+1] is a surface segment */
+	long *ray_pt;        /* per ray of the scan: its point, or -1 */
+	size_t nrays;
+	/* Built by lm__surface_prepare(), for least squares and for point
+	 * scans: */
+	lm_point *normal;
 	double x0, y0, cell;
 	long nx, ny;
 	int *near;           /* nx*ny point indices, -1 beyond reach */
@@ -23,19 +27,22 @@ typedef struct lm__surface {
 
 /* How far the nearest-point map reaches from the points (m): the widest
  * query an alignment makes. */
-#define LM__NEAR_REACH 0.5
+#define LM__NEAR_REACH 0.4
 
 /* How far from a point its surface can still be within reach of a
  * distance query (m): about half the longest gap two neighbours may leave
  * and still count as one surface. */
 #define LM__GAP_REACH 0.3
 
+/* Points, links and the ray index: cheap. */
 int lm__surface_build(lm__surface *s, const lm_scan *scan);
+/* Normals and the nearest-point map, once; 0 or LM_ENOMEM. */
+int lm__surface_prepare(lm__surface *s);
 void lm__surface_free(lm__surface *s);
 
 /* Index of the point nearest q (to within the map's cell) if it lies
  * within radius r (m, at most LM__NEAR_REACH), or -1; *d2 gets its
- * squared distance. */
+ * squared distance. Needs lm__surface_prepare(). */
 long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
 			 double *d2);
 
@@ -43,10 +50,12 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
  * or INFINITY beyond r. */
 double lm__surface_distance(const lm__surface *s, lm_point q, double r);
 
-/* Share of points pts[0..n-1], moved by pose, within d of the surface. */
-double lm__surface_overlap(const lm__surface *s, const lm_point *pts,
-			   size_t n, const lm_pose *pose, double d,
-			   size_t *matched);
+/* atan2 to within 1e-6 rad, several times faster than libm's: enough to
+ * find the ray a bearing falls on. */
+double lm__atan2(double y, double x);
+
+/* Distance from q to the segment a–b. */
+double lm__segment_distance(lm_point a, lm_point b, lm_point q);
 
 /* A scan seen as an observer: its surface, and when its points are its
  * own sensor-frame readings, the readings, so that a point can be tested
@@ -67,7 +76,7 @@ typedef struct lm__check {
 	size_t matched;    /* within d of its surface */
 	size_t comparable; /* where it saw: on its surface or at its range */
 	size_t conflicts;  /* where it saw free space (in front of a reading) */
-	double closeness;  /* Σ exp(-e²/2σ²), σ = d/3, e = distance to surface */
+	double closeness;  /* Σ (1 - e²/d²)², e = distance to surface */
 } lm__check;
 
 /* Check the points pts (in the frame `pose` places them in, relative to
@@ -76,14 +85,16 @@ typedef struct lm__check {
  * it could not have seen them. Closeness rewards a 1 cm landing over a
  * 10 cm one, which tells a corridor's true length from a slide. */
 void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
-		    const lm_pose *pose, double d, lm__check *out);
+		    size_t stride, const lm_pose *pose, double d,
+		    lm__check *out);
 
 /* Consistency of cur at pose in ref's frame, both ways: the closeness
  * of all landing points less three times the conflicts, over all points
  * of both scans; at most 1, negative for poses that contradict what the
  * scanners saw. *matched gets cur's points on ref within d. */
 double lm__consistency(const lm__view *ref, const lm__view *cur,
-		       const lm_pose *pose, double d, size_t *matched);
+		       const lm_pose *pose, double d, size_t stride,
+		       size_t *matched);
 
 /* Point-to-line least squares: refine *pose so that pts (moved by it)
  * lie on the surface; trimmed robust weights; at most max_iter

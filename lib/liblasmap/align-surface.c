@@ -62,32 +62,24 @@ static void fit_normal(lm__surface *s, size_t i)
 int lm__surface_build(lm__surface *s, const lm_scan *scan)
 {
 	size_t i, n = 0, *ray;
-	double xmin = INFINITY, ymin = INFINITY, xmax = -INFINITY, ymax = -INFINITY;
 
 	memset(s, 0, sizeof(*s));
 	s->p = malloc(scan->n * sizeof(*s->p));
-	s->normal = malloc(scan->n * sizeof(*s->normal));
 	s->link = calloc(scan->n, 1);
+	s->ray_pt = malloc(scan->n * sizeof(*s->ray_pt));
 	ray = malloc(scan->n * sizeof(*ray));
-	if (!s->p || !s->normal || !s->link || !ray)
+	if (!s->p || !s->link || !s->ray_pt || !ray)
 		goto nomem;
+	s->nrays = scan->n;
 	for (i = 0; i < scan->n; i++) {
-		const lm_point *p = &scan->point[i];
-
+		s->ray_pt[i] = -1;
 		if (scan->status[i] != LM_RAY_VALID)
 			continue;
-		s->p[n] = *p;
+		s->ray_pt[i] = (long)n;
+		s->p[n] = scan->point[i];
 		ray[n++] = i;
-		if (p->x < xmin) xmin = p->x;
-		if (p->x > xmax) xmax = p->x;
-		if (p->y < ymin) ymin = p->y;
-		if (p->y > ymax) ymax = p->y;
 	}
 	s->n = n;
-	if (n == 0) {
-		free(ray);
-		return 0;
-	}
 	for (i = 0; i + 1 < n; i++) {
 		double dx = s->p[i + 1].x - s->p[i].x, dy = s->p[i + 1].y - s->p[i].y;
 		double g = max_gap(scan, scan->range[ray[i]]);
@@ -97,57 +89,6 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan)
 			     dx * dx + dy * dy <= g * g;
 	}
 	free(ray);
-	ray = NULL;
-	for (i = 0; i < n; i++)
-		fit_normal(s, i);
-
-	{
-		/* 5 cm cells while the map stays under ~1 M cells; coarser for
-		 * scans that reach far. */
-		double w = xmax - xmin + 2 * LM__NEAR_REACH, h = ymax - ymin + 2 * LM__NEAR_REACH;
-		double c = fmax(0.05, sqrt(w * h / 1e6));
-		long reach = (long)ceil(LM__NEAR_REACH / c), cx, cy;
-		float *best;
-		size_t ncell;
-
-		s->cell = c;
-		s->x0 = xmin - LM__NEAR_REACH;
-		s->y0 = ymin - LM__NEAR_REACH;
-		s->nx = (long)ceil(w / c) + 1;
-		s->ny = (long)ceil(h / c) + 1;
-		ncell = (size_t)s->nx * (size_t)s->ny;
-		s->near = malloc(ncell * sizeof(*s->near));
-		best = malloc(ncell * sizeof(*best));
-		if (!s->near || !best) {
-			free(best);
-			goto nomem;
-		}
-		memset(s->near, 0xff, ncell * sizeof(*s->near));
-		for (i = 0; i < ncell; i++)
-			best[i] = INFINITY;
-		for (i = 0; i < n; i++) {
-			long px = (long)floor((s->p[i].x - s->x0) / s->cell);
-			long py = (long)floor((s->p[i].y - s->y0) / s->cell);
-
-			for (cy = py - reach; cy <= py + reach; cy++) {
-				double yc = s->y0 + ((double)cy + 0.5) * s->cell - s->p[i].y;
-
-				if (cy < 0 || cy >= s->ny)
-					continue;
-				for (cx = px - reach; cx <= px + reach; cx++) {
-					double xc = s->x0 + ((double)cx + 0.5) * s->cell - s->p[i].x;
-					float d2 = (float)(xc * xc + yc * yc);
-					size_t k = (size_t)cy * (size_t)s->nx + (size_t)cx;
-
-					if (cx < 0 || cx >= s->nx || d2 >= best[k])
-						continue;
-					best[k] = d2;
-					s->near[k] = (int)i;
-				}
-			}
-		}
-		free(best);
-	}
 	return 0;
 nomem:
 	free(ray);
@@ -155,11 +96,87 @@ nomem:
 	return lm_error_set(LM_ENOMEM, "out of memory");
 }
 
+int lm__surface_prepare(lm__surface *s)
+{
+	double xmin = INFINITY, ymin = INFINITY, xmax = -INFINITY, ymax = -INFINITY;
+	double w, h, c;
+	long reach, cx, cy;
+	float *best;
+	size_t i, ncell;
+
+	if (s->normal || s->n == 0)
+		return 0;
+	s->normal = malloc(s->n * sizeof(*s->normal));
+	if (!s->normal)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < s->n; i++) {
+		fit_normal(s, i);
+		if (s->p[i].x < xmin) xmin = s->p[i].x;
+		if (s->p[i].x > xmax) xmax = s->p[i].x;
+		if (s->p[i].y < ymin) ymin = s->p[i].y;
+		if (s->p[i].y > ymax) ymax = s->p[i].y;
+	}
+	/* 6 cm cells while the map stays under ~1 M cells; coarser for scans
+	 * that reach far. */
+	w = xmax - xmin + 2 * LM__NEAR_REACH;
+	h = ymax - ymin + 2 * LM__NEAR_REACH;
+	c = fmax(0.06, sqrt(w * h / 1e6));
+	reach = (long)ceil(LM__NEAR_REACH / c);
+	s->cell = c;
+	s->x0 = xmin - LM__NEAR_REACH;
+	s->y0 = ymin - LM__NEAR_REACH;
+	s->nx = (long)ceil(w / c) + 1;
+	s->ny = (long)ceil(h / c) + 1;
+	ncell = (size_t)s->nx * (size_t)s->ny;
+	s->near = malloc(ncell * sizeof(*s->near));
+	best = malloc(ncell * sizeof(*best));
+	if (!s->near || !best) {
+		free(best);
+		free(s->near);
+		free(s->normal);
+		s->near = NULL;
+		s->normal = NULL;
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	memset(s->near, 0xff, ncell * sizeof(*s->near));
+	for (i = 0; i < ncell; i++)
+		best[i] = INFINITY;
+	for (i = 0; i < s->n; i++) {
+		long px = (long)floor((s->p[i].x - s->x0) / c);
+		long py = (long)floor((s->p[i].y - s->y0) / c);
+		long x0 = px - reach < 0 ? 0 : px - reach;
+		long x1 = px + reach >= s->nx ? s->nx - 1 : px + reach;
+
+		for (cy = py - reach; cy <= py + reach; cy++) {
+			double yc = s->y0 + ((double)cy + 0.5) * c - s->p[i].y;
+			float *brow;
+			int *nrow;
+
+			if (cy < 0 || cy >= s->ny)
+				continue;
+			brow = best + (size_t)cy * (size_t)s->nx;
+			nrow = s->near + (size_t)cy * (size_t)s->nx;
+			for (cx = x0; cx <= x1; cx++) {
+				double xc = s->x0 + ((double)cx + 0.5) * c - s->p[i].x;
+				float d2 = (float)(xc * xc + yc * yc);
+
+				if (d2 < brow[cx]) {
+					brow[cx] = d2;
+					nrow[cx] = (int)i;
+				}
+			}
+		}
+	}
+	free(best);
+	return 0;
+}
+
 void lm__surface_free(lm__surface *s)
 {
 	free(s->p);
 	free(s->normal);
 	free(s->link);
+	free(s->ray_pt);
 	free(s->near);
 	memset(s, 0, sizeof(*s));
 }
@@ -170,7 +187,7 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
 	long cx, cy;
 	int i;
 
-	if (!(u >= 0.0 && v >= 0.0 && u < (double)s->nx && v < (double)s->ny))
+	if (!s->near || !(u >= 0.0 && v >= 0.0 && u < (double)s->nx && v < (double)s->ny))
 		return -1;
 	cx = (long)u;
 	cy = (long)v;
@@ -186,7 +203,7 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
 	return i;
 }
 
-static double segment_distance(lm_point a, lm_point b, lm_point q)
+double lm__segment_distance(lm_point a, lm_point b, lm_point q)
 {
 	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
 	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
@@ -207,29 +224,29 @@ double lm__surface_distance(const lm__surface *s, lm_point q, double r)
 		return INFINITY;
 	d = sqrt(d2);
 	if (i > 0 && s->link[i - 1])
-		d = fmin(d, segment_distance(s->p[i - 1], s->p[i], q));
+		d = fmin(d, lm__segment_distance(s->p[i - 1], s->p[i], q));
 	if ((size_t)i + 1 < s->n && s->link[i])
-		d = fmin(d, segment_distance(s->p[i], s->p[i + 1], q));
+		d = fmin(d, lm__segment_distance(s->p[i], s->p[i + 1], q));
 	return d;
 }
 
-double lm__surface_overlap(const lm__surface *s, const lm_point *pts, size_t n,
-			   const lm_pose *pose, double d, size_t *matched)
+double lm__atan2(double y, double x)
 {
-	double c = cos(pose->theta), sn = sin(pose->theta);
-	/* The nearest point can be up to half a grazing gap away from where
-	 * the surface is within d. */
-	double r = d + LM__GAP_REACH;
-	size_t i, m = 0;
+	double ax = fabs(x), ay = fabs(y), lo, hi, t, t2, r;
 
-	for (i = 0; i < n; i++) {
-		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
-			       pose->y + sn * pts[i].x + c * pts[i].y };
-
-		if (lm__surface_distance(s, q, r) <= d)
-			m++;
-	}
-	if (matched)
-		*matched = m;
-	return n ? (double)m / (double)n : 0.0;
+	if (ax == 0.0 && ay == 0.0)
+		return 0.0;
+	lo = ax < ay ? ax : ay;
+	hi = ax < ay ? ay : ax;
+	t = lo / hi;
+	t2 = t * t;
+	/* Odd minimax polynomial for atan on [0, 1] (error < 1e-6 rad). */
+	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
+	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
+	      t2 * 0.00681183))))));
+	if (ay > ax)
+		r = M_PI_2 - r;
+	if (x < 0.0)
+		r = M_PI - r;
+	return y < 0.0 ? -r : r;
 }

@@ -14,14 +14,15 @@
 /* How many landings one free-space conflict cancels. */
 #define CONFLICT_WEIGHT 3.0
 
-/* Readings give bearings only if the points were not moved. */
+/* Readings give bearings only if the points were not moved. Moving
+ * transforms every point alike, so a sample of rays tells. */
 static int in_sensor_frame(const lm_scan *s)
 {
-	size_t i;
+	size_t i, stride = s->n / 16 + 1;
 
 	if (!s->polar)
 		return 0;
-	for (i = 0; i < s->n; i++) {
+	for (i = 0; i < s->n; i += stride) {
 		double a = s->start_angle + (double)i * s->step;
 
 		if (s->status[i] != LM_RAY_VALID)
@@ -47,7 +48,9 @@ int lm__view_build(lm__view *v, const lm_scan *scan)
 	for (i = 0; i < scan->n; i++)
 		if (scan->status[i] == LM_RAY_VALID)
 			v->pts[v->npts++] = scan->point[i];
-	if ((rc = lm__surface_build(&v->surf, scan)) < 0) {
+	if ((rc = lm__surface_build(&v->surf, scan)) < 0 ||
+	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
+		lm__surface_free(&v->surf);
 		free(v->pts);
 		v->pts = NULL;
 	}
@@ -89,33 +92,77 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 	return 1;
 }
 
+/* Distance from q (in the view's frame, at fractional ray u) to what the
+ * scanner saw along q's bearing: the points of the rays about u and the
+ * surface segments that start there; INFINITY when they saw nothing. A
+ * projective association: O(1), and exactly the question "does q land on
+ * what this scanner saw?". */
+static double projective_distance(const lm__surface *s, lm_point q, double u)
+{
+	long k = (long)floor(u), j;
+	double best = INFINITY;
+
+	for (j = k - 1; j <= k + 2; j++) {
+		const lm_point *p;
+		long i;
+		double dx, dy, e;
+
+		if (j < 0 || j >= (long)s->nrays || (i = s->ray_pt[j]) < 0)
+			continue;
+		p = &s->p[i];
+		dx = p->x - q.x;
+		dy = p->y - q.y;
+		e = sqrt(dx * dx + dy * dy);
+		if (e < best)
+			best = e;
+		if ((size_t)i + 1 < s->n && s->link[i]) {
+			e = lm__segment_distance(*p, s->p[i + 1], q);
+			if (e < best)
+				best = e;
+		}
+	}
+	return best;
+}
+
 void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
-		    const lm_pose *pose, double d, lm__check *out)
+		    size_t stride, const lm_pose *pose, double d, lm__check *out)
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
-	double k = 4.5 / (d * d); /* exp(-e²/2σ²), σ = d/3 */
+	double k = 1.0 / (d * d);
 	size_t i;
 
 	memset(out, 0, sizeof(*out));
-	for (i = 0; i < n; i++) {
+	for (i = 0; i < n; i += stride) {
 		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
 			       pose->y + sn * pts[i].x + c * pts[i].y };
-		double e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
-		double rho, lo, hi;
+		double e, rho, lo, hi, u = 0.0;
 
+		if (v->polar) {
+			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
+			if (u < -0.5 || u > (double)s->n - 0.5)
+				continue; /* it did not look there */
+			e = projective_distance(&v->surf, q, u);
+		} else {
+			e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+		}
 		if (e <= d) {
 			out->matched++;
 			out->comparable++;
-			out->closeness += exp(-k * e * e);
+			{
+				/* Biweight: 1 on the surface, 0 at d, smooth between. */
+				double t = 1.0 - k * e * e;
+
+				out->closeness += t * t;
+			}
 			continue;
 		}
 		if (!v->polar) {
 			out->comparable++;
 			continue;
 		}
-		if (!bracket(s, (atan2(q.y, q.x) - s->start_angle) / s->step, &lo, &hi))
-			continue; /* it did not look there */
+		if (!bracket(s, u, &lo, &hi))
+			continue; /* its rays there say nothing */
 		rho = sqrt(q.x * q.x + q.y * q.y);
 		if (rho < lo - d)
 			out->conflicts++;  /* it saw through this point */
@@ -126,14 +173,15 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 }
 
 double lm__consistency(const lm__view *ref, const lm__view *cur,
-		       const lm_pose *pose, double d, size_t *matched)
+		       const lm_pose *pose, double d, size_t stride,
+		       size_t *matched)
 {
 	lm_pose inv = lm_pose_inverse(pose);
 	lm__check a, b;
-	size_t tot = cur->npts + ref->npts;
+	size_t tot = (cur->npts + stride - 1) / stride + (ref->npts + stride - 1) / stride;
 
-	lm__view_check(ref, cur->pts, cur->npts, pose, d, &a);
-	lm__view_check(cur, ref->pts, ref->npts, &inv, d, &b);
+	lm__view_check(ref, cur->pts, cur->npts, stride, pose, d, &a);
+	lm__view_check(cur, ref->pts, ref->npts, stride, &inv, d, &b);
 	if (matched)
 		*matched = a.matched;
 	if (tot == 0)

@@ -14,7 +14,9 @@
 #include "scan-private.h"
 
 /* Refined hypotheses screened by a quick overlap, then refined. */
-#define REFINE_CANDIDATES 8
+#define REFINE_CANDIDATES 5
+/* Screening scores every second point: ranking needs less than scoring. */
+#define SCREEN_STRIDE 2
 /* Refined method: half-width of the running mean taken out of the x/y
  * histograms (m): a little more than the LMS's range noise. */
 #define HIGH_PASS_M 0.1
@@ -540,7 +542,7 @@ static int near_pose(const lm_pose *a, const lm_pose *b)
 }
 
 static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
-		       double mu_deg, const lm__view *vr, const lm__view *vc)
+		       double mu_deg, lm__view *vr, lm__view *vc)
 {
 	peak rots[65], px[16], py[16];
 	hyp *hy;
@@ -551,6 +553,10 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	unsigned int S = a->o.shift_hypotheses;
 	int rc, have_est = 0;
 
+	/* Normals weigh the shift histograms; the map serves least squares. */
+	if ((rc = lm__surface_prepare(&vr->surf)) < 0 ||
+	    (rc = lm__surface_prepare(&vc->surf)) < 0)
+		return rc;
 	nrot = local_maxima(rots, a->o.rotation_hypotheses, a->rot.v, a->rot.n,
 			    a->rot_x0, a->o.angle_bin_deg, 1);
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
@@ -571,7 +577,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	/* The estimate itself. */
 	hy[nh].pose = *est;
 	hy[nh].rot_deg = est_deg;
-	hy[nh].screen = lm__consistency(vr, vc, est, scr_d, NULL);
+	hy[nh].screen = lm__consistency(vr, vc, est, scr_d, SCREEN_STRIDE, NULL);
 	nh++;
 	for (i = 0; i < nrot; i++) {
 		double th = LM_DEG2RAD(rots[i].x);
@@ -587,7 +593,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 				hy[nh].pose = pose_from(th, mu, px[j].x, py[k].x);
 				hy[nh].rot_deg = rots[i].x;
 				hy[nh].screen = lm__consistency(vr, vc, &hy[nh].pose,
-								scr_d, NULL);
+								scr_d, SCREEN_STRIDE, NULL);
 				nh++;
 			}
 	}
@@ -604,14 +610,15 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 				break;
 		if (j < i)
 			continue;
-		it = lm__refine(&vr->surf, a->pc, a->nc, &p, 0.5, a->o.max_iterations);
+		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
+				a->o.max_iterations);
 		p.theta = lm_angle_wrap(p.theta);
-		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, &matched);
+		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
 		{
 			/* Least squares can slide along a corridor; keep the
 			 * histogram's own answer when it was the better one. */
 			double before = lm__consistency(vr, vc, &hy[i].pose,
-							a->o.match_distance_m, NULL);
+							a->o.match_distance_m, 1, NULL);
 
 			if (before > score) {
 				score = before;
@@ -706,7 +713,7 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		goto out;
 	res.main_direction = LM_DEG2RAD(mu_deg);
 	res.points = a->nc;
-	res.score = lm__consistency(&vr, &vc, &res.pose, a->o.match_distance_m,
+	res.score = lm__consistency(&vr, &vc, &res.pose, a->o.match_distance_m, 1,
 				    &res.matched);
 	if (res.score < 0.0)
 		res.score = 0.0;
@@ -767,25 +774,25 @@ int lm_align(lm_align_result *out, const lm_scan *ref, const lm_scan *cur,
 int lm_align_overlap(double *out, const lm_scan *ref, const lm_scan *cur,
 		     const lm_pose *pose, double match_distance_m)
 {
-	lm__surface surf;
-	lm_point *pc;
-	size_t nc;
+	lm__view vr, vc;
+	lm__check ck;
 	int rc;
 
 	if (!out || !ref || !cur || !pose || !(match_distance_m > 0.0))
 		return lm_error_set(LM_EINVAL, "bad overlap arguments");
-	pc = malloc(cur->n * sizeof(*pc));
-	if (!pc)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	nc = valid_points(pc, cur);
-	if (nc == 0) {
-		free(pc);
-		return lm_error_set(LM_EEMPTY, "the current scan has no valid point");
+	if ((rc = lm__view_build(&vr, ref)) < 0)
+		return rc;
+	if ((rc = lm__view_build(&vc, cur)) < 0) {
+		lm__view_free(&vr);
+		return rc;
 	}
-	if ((rc = lm__surface_build(&surf, ref)) == 0) {
-		*out = lm__surface_overlap(&surf, pc, nc, pose, match_distance_m, NULL);
-		lm__surface_free(&surf);
+	if (vc.npts == 0) {
+		rc = lm_error_set(LM_EEMPTY, "the current scan has no valid point");
+	} else {
+		lm__view_check(&vr, vc.pts, vc.npts, 1, pose, match_distance_m, &ck);
+		*out = (double)ck.matched / (double)vc.npts;
 	}
-	free(pc);
+	lm__view_free(&vr);
+	lm__view_free(&vc);
 	return rc;
 }

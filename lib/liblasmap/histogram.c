@@ -7,6 +7,7 @@
 
 #include "lasmap/errors.h"
 #include "lasmap/histogram.h"
+#include "align-private.h"
 #include "histogram-private.h"
 #include "scan-private.h"
 
@@ -194,7 +195,7 @@ int lm__angle_segments(const lm_point *p, size_t n, unsigned int k,
 			if (j < i + k)
 				continue;
 		}
-		deg = LM_RAD2DEG(atan2(dy, dx));
+		deg = LM_RAD2DEG(lm__atan2(dy, dx));
 		/* A line's direction is defined modulo 180°. */
 		if (deg >= 90.0)
 			deg -= 180.0;

@@ -6,27 +6,49 @@
 #include "lasmap/errors.h"
 #include "lasmap/xcorr.h"
 
+/* The inner loop of both correlations: out[0..m-1] += a * b[0..m-1].
+ * GCC on x86-64 builds it for AVX2 and for the baseline and picks one at
+ * load time; the loop is written plainly so that it vectorizes. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+	defined(__linux__)
+__attribute__((target_clones("avx2", "default"), optimize("O3")))
+#endif
+static void axpy(double *restrict out, double a, const double *restrict b, size_t m)
+{
+	size_t j;
+
+	for (j = 0; j < m; j++)
+		out[j] += a * b[j];
+}
+
 int lm_xcorr_circular(double *out, const double *a, const double *b, size_t n,
 		      int shift_min, int shift_max)
 {
-	int j;
+	size_t m, i;
 
 	if (!out || !a || !b || n == 0 || shift_max < shift_min)
 		return lm_error_set(LM_EINVAL, "bad cross-correlation arguments");
-	for (j = shift_min; j <= shift_max; j++) {
-		long off = j % (long)n;
-		size_t i, s;
-		double c = 0.0;
+	m = (size_t)((long)shift_max - shift_min + 1);
+	memset(out, 0, m * sizeof(*out));
+	/* As in the linear case, walk a's non-zero bins; b's index (i + j)
+	 * mod n runs through contiguous stretches between wraps. */
+	for (i = 0; i < n; i++) {
+		long start = ((long)i + shift_min) % (long)n;
+		size_t done = 0;
 
-		if (off < 0)
-			off += (long)n;
-		s = (size_t)off;
-		/* Split the sum at the wrap so the inner loops stay contiguous. */
-		for (i = 0; i + s < n; i++)
-			c += a[i] * b[i + s];
-		for (; i < n; i++)
-			c += a[i] * b[i + s - n];
-		out[j - shift_min] = c;
+		if (a[i] == 0.0)
+			continue;
+		if (start < 0)
+			start += (long)n;
+		while (done < m) {
+			size_t len = n - (size_t)start;
+
+			if (len > m - done)
+				len = m - done;
+			axpy(out + done, a[i], b + start, len);
+			done += len;
+			start = 0;
+		}
 	}
 	return 0;
 }
@@ -43,7 +65,7 @@ int lm_xcorr_linear(double *out, const double *a, size_t na, const double *b,
 	/* Histograms of scans are sparse: loop over the non-zero bins of a and
 	 * add a[i] times a contiguous slice of b to the output. */
 	for (i = 0; i < na; i++) {
-		long lo, hi, j;
+		long lo, hi;
 		double ai = a[i];
 
 		if (ai == 0.0)
@@ -54,8 +76,9 @@ int lm_xcorr_linear(double *out, const double *a, size_t na, const double *b,
 			lo = -(long)i;
 		if ((long)i + hi > (long)nb - 1)
 			hi = (long)nb - 1 - (long)i;
-		for (j = lo; j <= hi; j++)
-			out[j - shift_min] += ai * b[(long)i + j];
+		if (lo <= hi)
+			axpy(out + (lo - shift_min), ai, b + ((long)i + lo),
+			     (size_t)(hi - lo + 1));
 	}
 	return 0;
 }

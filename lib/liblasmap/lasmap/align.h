@@ -80,14 +80,15 @@ typedef struct lm_align_options {
 	/** A current point "lands on" the reference when it is within this
 	 *  distance of the reference's surface (m): 0.1. */
 	double match_distance_m;
-	/** Refined method: least-squares iterations at most: 40. */
+	/** Refined method: least-squares iterations at most: 20 (a good
+	 *  hypothesis settles in about 13). */
 	unsigned int max_iterations;
 } lm_align_options;
 
 #define LM_ALIGN_OPTIONS_VERSION 1
 #define LM_ALIGN_OPTIONS_INIT \
 	{ LM_ALIGN_OPTIONS_VERSION, LM_ALIGN_REFINED, 10, 1.0, 60.0, 0.01, \
-	  1.0, 0, 0.0, 0.03, 30.0, 6, 3, 0.1, 40 }
+	  1.0, 0, 0.0, 0.03, 30.0, 6, 3, 0.1, 20 }
 
 /** What an alignment found. */
 typedef struct lm_align_result {

@@ -1,0 +1,18 @@
+## Benchmarks: `make bench` builds and runs every program of
+## LM_BENCHES; each prints its figures and ratios against a baseline
+## measured in the same run (docs/BENCHMARKS.md).
+
+LM_BENCHES = bench/align
+EXTRA_PROGRAMS = $(LM_BENCHES)
+CLEANFILES += $(LM_BENCHES)
+
+bench_align_SOURCES = bench/align.c tests/scene.c tests/scene.h \
+	tests/test-util.c tests/test-util.h
+bench_align_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
+	-DTOP_SRCDIR=\"$(abs_top_srcdir)\"
+bench_align_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
+bench_align_LDADD = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
+
+bench: $(LM_BENCHES)
+	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
+.PHONY: bench
