@@ -37,6 +37,19 @@ PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
 PKG_CHECK_MODULES([ZLIB], [zlib], [],
   [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])
 
+dnl Map export: ROS YAML with libyaml; Ghostscript is opened at run time
+dnl (dlopen), so only its header is needed to build.
+PKG_CHECK_MODULES([YAML], [yaml-0.1], [],
+  [AC_MSG_ERROR([libyaml not found: install libyaml-dev])])
+AC_CHECK_HEADER([ghostscript/iapi.h], [],
+  [AC_MSG_ERROR([ghostscript/iapi.h not found: install libgs-dev])])
+save_LIBS=$LIBS
+AC_SEARCH_LIBS([dlopen], [dl], [], [AC_MSG_ERROR([dlopen is required])])
+AS_IF([test "x$ac_cv_search_dlopen" != "xnone required"],
+      [DL_LIBS=$ac_cv_search_dlopen])
+LIBS=$save_LIBS
+AC_SUBST([DL_LIBS])
+
 PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
   [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
 AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])

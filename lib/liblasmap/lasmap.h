@@ -11,5 +11,7 @@
 #include "lasmap/scan.h"
 #include "lasmap/histogram.h"
 #include "lasmap/xcorr.h"
+#include "lasmap/map.h"
+#include "lasmap/export.h"
 
 #endif

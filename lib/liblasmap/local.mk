@@ -5,7 +5,9 @@
 lasmap_public_headers = \
 	lib/liblasmap/lasmap/common.h \
 	lib/liblasmap/lasmap/errors.h \
+	lib/liblasmap/lasmap/export.h \
 	lib/liblasmap/lasmap/histogram.h \
+	lib/liblasmap/lasmap/map.h \
 	lib/liblasmap/lasmap/pose.h \
 	lib/liblasmap/lasmap/scan.h \
 	lib/liblasmap/lasmap/xcorr.h
@@ -16,19 +18,28 @@ include_HEADERS = lib/liblasmap/lasmap.h
 
 noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
 lib_liblasmap_liblasmap_core_la_SOURCES = \
+	lib/liblasmap/eps.c \
 	lib/liblasmap/errors.c \
+	lib/liblasmap/export-private.h \
+	lib/liblasmap/export.c \
+	lib/liblasmap/gs.c \
 	lib/liblasmap/histogram.c \
 	lib/liblasmap/lm-io.c \
 	lib/liblasmap/lm-io.h \
+	lib/liblasmap/map-io.c \
+	lib/liblasmap/map.c \
 	lib/liblasmap/pose.c \
+	lib/liblasmap/ros-yaml.c \
 	lib/liblasmap/scan-io.c \
 	lib/liblasmap/scan-private.h \
 	lib/liblasmap/scan.c \
 	lib/liblasmap/xcorr.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
-	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS)
+	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
+	$(YAML_CFLAGS)
 lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
-	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm
+	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm \
+	$(YAML_LIBS) $(DL_LIBS)
 
 lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
 lib_liblasmap_liblasmap_la_SOURCES =
