@@ -7,7 +7,7 @@ src_lasmap_export_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_export_LDADD = $(CLI_LIBS)
 
 EXPORT_SHELL_TESTS = tests/export-cli.sh
-EXTRA_DIST += $(EXPORT_SHELL_TESTS)
+EXTRA_DIST += $(EXPORT_SHELL_TESTS) bench/carmen-gt-map.awk
 
 if HAVE_CHECK
 EXPORT_SUITES = tests/check_map tests/check_export
@@ -23,3 +23,14 @@ tests_check_export_LDADD = $(TEST_LIBS) $(YAML_LIBS)
 endif
 
 TESTS += $(EXPORT_SHELL_TESTS)
+
+## `make bench-export`: time the export of a 100,000-point map
+## (docs/BENCHMARKS.md). Built with the tests so that it keeps compiling.
+check_PROGRAMS += bench/bench-export
+bench_bench_export_SOURCES = bench/bench-export.c
+bench_bench_export_CPPFLAGS = $(CLI_CPPFLAGS) -I$(top_srcdir)/src
+bench_bench_export_LDADD = $(CLI_LIBS)
+
+.PHONY: bench-export
+bench-export: bench/bench-export
+	./bench/bench-export $(BENCH_MAP)

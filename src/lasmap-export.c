@@ -44,9 +44,13 @@ static double metres(const char *arg, const char *option, int allow_zero)
 	double v;
 
 	if (cli_parse_double(arg, &v) < 0 || !(allow_zero ? v >= 0.0 : v > 0.0) ||
-	    v > 1e6)
-		cli_usage_error(_("%s: '%s' is not a %s number of metres"), option,
-				arg, allow_zero ? _("non-negative") : _("positive"));
+	    v > 1e6) {
+		if (allow_zero)
+			cli_usage_error(_("%s: '%s' is not a number of metres, 0 or more"),
+					option, arg);
+		cli_usage_error(_("%s: '%s' is not a positive number of metres"),
+				option, arg);
+	}
 	return v;
 }
 
