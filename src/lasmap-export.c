@@ -29,7 +29,7 @@ static void usage(void)
 		"                           0.05 for ros)\n"
 		"      --margin=M           border around the map in metres (default 0.5)\n"
 		"      --point-radius=M     radius of each point's circle in metres\n"
-		"                           (default half a pixel)\n"
+		"                           (default half a pixel, at least 0.01)\n"
 		"      --free-range=M       ros: rays without a return clear free space up\n"
 		"                           to this many metres (default 5; 0 = none)\n"
 		"  -h, --help               show this help and exit\n"

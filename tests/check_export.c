@@ -207,7 +207,7 @@ static void make_reference(reference *r, const lm_map *m, double res,
 	r->oy = floor((lo_y - margin) / res) * res;
 	r->w = (int)ceil((hi_x + margin - r->ox) / res);
 	r->h = (int)ceil((hi_y + margin - r->oy) / res);
-	r->radius_px = radius_m > 0 ? radius_m / res : 0.5;
+	r->radius_px = radius_m > 0 ? radius_m / res : fmax(0.5, 0.01 / res);
 	r->cx = malloc(n * sizeof(double));
 	r->cy = malloc(n * sizeof(double));
 	for (i = 0; i < n; i++) {
@@ -511,7 +511,7 @@ START_TEST(test_stage_pixels)
 	ck_assert_uint_gt(t.must[255], 5000);
 	ck_assert_uint_gt(t.must[0], 100000);
 	ck_assert_uint_lt(t.either, t.must[255]);
-	/* The defaults: 1 cm, circles of half a pixel. */
+	/* The defaults: 1 cm, circles of 1 cm. */
 	export_and_compare(0, 0, 0, 0, &t);
 	ck_assert_uint_gt(t.must[0], 400000);
 }

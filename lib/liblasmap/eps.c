@@ -123,7 +123,8 @@ int lm__export_layout(lm__layout *out, const lm_map *m,
 				    w, h, res);
 	l.info.width_px = (int)w;
 	l.info.height_px = (int)h;
-	l.radius_px = o->point_radius_m > 0.0 ? o->point_radius_m / res : 0.5;
+	l.radius_px = o->point_radius_m > 0.0 ? o->point_radius_m / res :
+		      fmax(0.5, LM_EXPORT_MIN_POINT_RADIUS / res);
 	*out = l;
 	return 0;
 }

@@ -45,6 +45,10 @@ typedef enum lm_map_convention {
 #define LM_EXPORT_STAGE_RESOLUTION 0.01
 /** Default resolution of the ROS convention (m/pixel). */
 #define LM_EXPORT_ROS_RESOLUTION 0.05
+/** Smallest default circle radius (m): at fine resolutions a point is
+ *  drawn at least this big, so that walls come out solid rather than as
+ *  scattered dots (a simulator's laser would pass between them). */
+#define LM_EXPORT_MIN_POINT_RADIUS 0.01
 /** Largest image lm_map_export() agrees to make (pixels). */
 #define LM_EXPORT_MAX_PIXELS 1000000000.0
 
@@ -60,7 +64,8 @@ typedef struct lm_export_options {
 	double resolution_m;
 	/** Border around the map's points and poses (m, default 0.5). */
 	double margin_m;
-	/** Radius of each point's circle (m); 0 = half a pixel (default). */
+	/** Radius of each point's circle (m); 0 = half a pixel, and at least
+	 *  LM_EXPORT_MIN_POINT_RADIUS (default). */
 	double point_radius_m;
 	/** ROS: a ray with no return clears free space up to this distance or
 	 *  the scanner's maximum range, whichever is shorter (m, default 5;
