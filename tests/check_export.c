@@ -726,6 +726,10 @@ START_TEST(test_yaml_image_paths)
 	ck_assert_str_eq(yaml_get(&d, "image"), "my map: #1 \"x\".pgm");
 	ck_assert_int_eq(d.image_quoted, 1);
 	ck_assert_int_eq(lm_ros_yaml_save(yml, img, NULL, 0), LM_EINVAL);
+	in.origin.theta = NAN;
+	ck_assert_int_eq(lm_ros_yaml_save(yml, img, &in, 0), LM_EINVAL);
+	read_yaml(&d, yml); /* the previous file is still there, whole */
+	ck_assert_str_eq(yaml_get(&d, "image"), "my map: #1 \"x\".pgm");
 }
 END_TEST
 

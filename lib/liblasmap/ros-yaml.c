@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -192,9 +193,15 @@ int lm_ros_yaml_save(const char *yaml_path, const char *image_path,
 	char *field = NULL;
 	int rc;
 
-	if (!yaml_path || !image_path || !info || !(info->resolution_m > 0.0))
+	if (!yaml_path || !image_path || !info || !(info->resolution_m > 0.0) ||
+	    !isfinite(info->resolution_m))
 		return lm_error_set(LM_EINVAL, "the YAML needs a file, an image and "
 				    "a resolution");
+	/* map_server cannot read a NaN origin back. */
+	if (!isfinite(info->origin.x) || !isfinite(info->origin.y) ||
+	    !isfinite(info->origin.theta))
+		return lm_error_set(LM_EINVAL, "%s: the map origin is not finite",
+				    yaml_path);
 	if ((rc = lm__yaml_image_field(&field, yaml_path, image_path)) < 0)
 		return rc;
 	if ((rc = lm__wfile_open(&w, yaml_path)) < 0) {
