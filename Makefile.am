@@ -25,3 +25,4 @@ include $(srcdir)/src/local.mk
 include $(srcdir)/data/local.mk
 include $(srcdir)/tests/local.mk
 include $(srcdir)/bench/local.mk
+include $(srcdir)/src/export.mk
