@@ -88,10 +88,11 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 		    size_t stride, const lm_pose *pose, double d,
 		    lm__check *out);
 
-/* Consistency of cur at pose in ref's frame, both ways: the closeness
- * of all landing points less three times the conflicts, over all points
- * of both scans; at most 1, negative for poses that contradict what the
- * scanners saw. *matched gets cur's points on ref within d. */
+/* Consistency of cur at pose in ref's frame, both ways: the closeness of
+ * the points landing on the other scan less three times the free-space
+ * conflicts, over cur's points plus the ref points cur could have seen; at
+ * most 1, negative for poses that contradict what the scanners saw.
+ * *matched gets cur's points on ref within d. */
 double lm__consistency(const lm__view *ref, const lm__view *cur,
 		       const lm_pose *pose, double d, size_t stride,
 		       size_t *matched);
@@ -101,5 +102,10 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
  * iterations. Returns the iterations run. */
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter);
+
+/* The information of *pose (as lm_align_result.information) from the
+ * point-to-line constraints of pts against the surface. */
+void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
+		     size_t n, const lm_pose *pose);
 
 #endif

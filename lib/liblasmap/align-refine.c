@@ -196,3 +196,55 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 	free(res);
 	return it;
 }
+
+void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
+		     size_t n, const lm_pose *pose)
+{
+	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
+	double *res = malloc((n ? n : 1) * sizeof(*res)), sigma, keep;
+	size_t i, m = 0;
+	int k, l, pass;
+
+	memset(info, 0, 9 * sizeof(*info));
+	if (!res)
+		return;
+	/* First pass: the residual spread; second: the constraints within it. */
+	for (pass = 0; pass < 2; pass++) {
+		if (pass == 1) {
+			if (m < 3)
+				break;
+			sigma = fmax(1.4826 * select_kth(res, m, m / 2), 0.01);
+			keep = 3.0 * sigma;
+		}
+		for (i = 0; i < n; i++) {
+			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
+				       pose->y + sn * pts[i].x + c * pts[i].y };
+			lm_point nn;
+			double d2, r, J[3];
+			long j = lm__surface_nearest(s, p, 0.2, &d2);
+
+			if (j < 0)
+				continue;
+			nn = s->normal[j];
+			if (nn.x == 0.0 && nn.y == 0.0)
+				continue;
+			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
+			if (pass == 0) {
+				res[m++] = r;
+				continue;
+			}
+			if (r > keep)
+				continue;
+			J[0] = nn.x;
+			J[1] = nn.y;
+			J[2] = -nn.x * (p.y - pose->y) + nn.y * (p.x - pose->x);
+			for (k = 0; k < 3; k++)
+				for (l = 0; l < 3; l++)
+					A[k][l] += J[k] * J[l] / (sigma * sigma);
+		}
+	}
+	for (k = 0; k < 3; k++)
+		for (l = 0; l < 3; l++)
+			info[3 * k + l] = A[k][l];
+	free(res);
+}

@@ -14,8 +14,10 @@
 /* How many landings one free-space conflict cancels. */
 #define CONFLICT_WEIGHT 3.0
 
-/* Readings give bearings only if the points were not moved. Moving
- * transforms every point alike, so a sample of rays tells. */
+/* Readings give bearings only if the points were not moved: each valid
+ * point lies at its reading's range, within half a step of its ray's
+ * bearing (a virtual scan's rays keep the map's points, which are that
+ * close). Moving transforms every point alike, so a sample of rays tells. */
 static int in_sensor_frame(const lm_scan *s)
 {
 	size_t i, stride = s->n / 16 + 1;
@@ -24,11 +26,15 @@ static int in_sensor_frame(const lm_scan *s)
 		return 0;
 	for (i = 0; i < s->n; i += stride) {
 		double a = s->start_angle + (double)i * s->step;
+		const lm_point *p = &s->point[i];
+		double r, off;
 
 		if (s->status[i] != LM_RAY_VALID)
 			continue;
-		if (fabs(s->point[i].x - s->range[i] * cos(a)) > 1e-9 * (1 + s->range[i]) ||
-		    fabs(s->point[i].y - s->range[i] * sin(a)) > 1e-9 * (1 + s->range[i]))
+		r = sqrt(p->x * p->x + p->y * p->y);
+		off = fabs(remainder(atan2(p->y, p->x) - a, 2.0 * M_PI));
+		if (fabs(r - s->range[i]) > 1e-9 * (1.0 + s->range[i]) ||
+		    off > 0.5 * s->step + 1e-9)
 			return 0;
 	}
 	return 1;
@@ -178,18 +184,23 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
 {
 	lm_pose inv = lm_pose_inverse(pose);
 	lm__check a, b;
-	size_t tot = (cur->npts + stride - 1) / stride + (ref->npts + stride - 1) / stride;
+	double den;
 
 	lm__view_check(ref, cur->pts, cur->npts, stride, pose, d, &a);
 	lm__view_check(cur, ref->pts, ref->npts, stride, &inv, d, &b);
 	if (matched)
 		*matched = a.matched;
-	if (tot == 0)
+	/* Every current point should land on the reference; of the
+	 * reference's points, those the current scanner could have seen.
+	 * (A reference can be a 360° view of a map, most of it behind the
+	 * current scanner.) */
+	den = (double)((cur->npts + stride - 1) / stride + b.comparable + b.conflicts);
+	if (!(den > 0.0))
 		return 0.0;
 	/* Seeing through a surface is impossible, so a conflict weighs more
 	 * than a landing: a pose that slides two views of a corridor onto
 	 * each other (more overlap, a few conflicts) must lose to the true
 	 * one. */
 	return (a.closeness + b.closeness -
-		CONFLICT_WEIGHT * (double)(a.conflicts + b.conflicts)) / (double)tot;
+		CONFLICT_WEIGHT * (double)(a.conflicts + b.conflicts)) / den;
 }

@@ -715,6 +715,8 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	res.points = a->nc;
 	res.score = lm__consistency(&vr, &vc, &res.pose, a->o.match_distance_m, 1,
 				    &res.matched);
+	if (a->o.method == LM_ALIGN_REFINED)
+		lm__information(res.information, &vr.surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
 	a->have_curves = 1;

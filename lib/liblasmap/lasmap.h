@@ -13,6 +13,7 @@
 #include "lasmap/xcorr.h"
 #include "lasmap/align.h"
 #include "lasmap/carmen.h"
+#include "lasmap/trajectory.h"
 #include "lasmap/map.h"
 #include "lasmap/export.h"
 

@@ -12,6 +12,7 @@ lasmap_public_headers = \
 	lib/liblasmap/lasmap/map.h \
 	lib/liblasmap/lasmap/pose.h \
 	lib/liblasmap/lasmap/scan.h \
+	lib/liblasmap/lasmap/trajectory.h \
 	lib/liblasmap/lasmap/xcorr.h
 
 lasmapincludedir = $(includedir)/lasmap
@@ -42,6 +43,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/scan-io.c \
 	lib/liblasmap/scan-private.h \
 	lib/liblasmap/scan.c \
+	lib/liblasmap/trajectory.c \
 	lib/liblasmap/xcorr.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \

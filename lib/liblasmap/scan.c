@@ -90,6 +90,58 @@ int lm_scan_new_points(lm_scan **out, const lm_point *points, size_t n)
 	return 0;
 }
 
+int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
+		     const lm_pose *pose, size_t rays, double start_angle,
+		     double step, double max_range)
+{
+	lm_pose inv;
+	double c, sn, span;
+	lm_scan *s;
+	size_t i;
+	int rc;
+
+	if (!pose || (n && !points))
+		return lm_error_set(LM_EINVAL, "no pose or points given");
+	if ((rc = lm_scan_new(&s, rays, start_angle, step, max_range)) < 0)
+		return rc;
+	inv = lm_pose_inverse(pose);
+	c = cos(inv.theta);
+	sn = sin(inv.theta);
+	span = step * (double)rays;
+	for (i = 0; i < n; i++) {
+		double x = inv.x + c * points[i].x - sn * points[i].y;
+		double y = inv.y + sn * points[i].x + c * points[i].y;
+		double r = sqrt(x * x + y * y), u;
+		long k;
+
+		if (!(r > 1e-3 && r < max_range))
+			continue;
+		u = (atan2(y, x) - start_angle) / step;
+		if (span >= 2.0 * M_PI - 1e-9) {
+			/* A full turn: bring the bearing into [start, start + 2π). */
+			double turn = 2.0 * M_PI / step;
+
+			u = fmod(u, turn);
+			if (u < -0.5)
+				u += turn;
+		}
+		k = lround(u);
+		if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
+			k = 0;
+		if (k < 0 || k >= (long)rays)
+			continue;
+		if (s->status[k] == LM_RAY_VALID && s->range[k] <= r)
+			continue;
+		s->range[k] = r;
+		s->status[k] = LM_RAY_VALID;
+		s->point[k].x = x;
+		s->point[k].y = y;
+	}
+	s->pose = *pose;
+	*out = s;
+	return 0;
+}
+
 int lm_scan_copy(lm_scan **out, const lm_scan *src)
 {
 	lm_scan *s;

@@ -100,6 +100,13 @@ typedef struct lm_align_result {
 	double rotation_peak;  /**< rotation of the chosen angle-correlation peak (rad) */
 	unsigned int hypotheses; /**< hypotheses refined (0 for the histogram method) */
 	unsigned int iterations; /**< least-squares iterations of the chosen one */
+	/** Refined method: information (inverse covariance) of pose, row-major
+	 *  3×3 over (x, y, theta) in the reference frame, in 1/m², 1/(m·rad),
+	 *  1/rad²: the point-to-line constraints at the result, each with the
+	 *  residual spread (at least 1 cm) as its noise. Small along what the
+	 *  scans do not pin down, such as a corridor's length. All zero for the
+	 *  histogram method. */
+	double information[9];
 } lm_align_result;
 
 /** The curves an alignment computes, for plotting. */

@@ -55,6 +55,22 @@ LM_EXTERN(int) lm_scan_new(lm_scan **out, size_t n, double start_angle,
 LM_EXTERN(int) lm_scan_new_points(lm_scan **out, const lm_point *points,
 				  size_t n);
 
+/**
+ * A virtual scan: what a scanner at @p pose would see of a set of points
+ * (a map): each ray takes the nearest of the points whose bearing is
+ * within half a step of its own, the others see nothing (LM_RAY_NO_ECHO).
+ * The rays keep the points themselves, not their projection onto the
+ * ray's bearing, so no precision is lost; 360° views are allowed.
+ * @param out receives the new polar scan (its pose is @p pose)
+ * @param points @p n points in the frame @p pose is given in (m)
+ * @param pose the virtual scanner's pose
+ * @param rays, start_angle, step, max_range as lm_scan_new()
+ * @return 0, LM_EINVAL or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
+				const lm_pose *pose, size_t rays,
+				double start_angle, double step, double max_range);
+
 /** A deep copy of @p s. */
 LM_EXTERN(int) lm_scan_copy(lm_scan **out, const lm_scan *s);
 

@@ -1,0 +1,83 @@
+/**
+ * @file lasmap/trajectory.h
+ * @brief Trajectories (timestamped poses) and their evaluation against
+ *        ground-truth relations.
+ *
+ * A trajectory file has one `timestamp x y theta` per line (s, m, m, rad).
+ * A relations file (Kümmerle et al. 2009, "On measuring the accuracy of
+ * SLAM algorithms") has one `t1 t2 dx dy dz droll dpitch dyaw` per line:
+ * the motion from the pose at t1 to the pose at t2 in the frame of t1.
+ */
+#ifndef LASMAP_TRAJECTORY_H
+#define LASMAP_TRAJECTORY_H
+
+#include "lasmap/common.h"
+
+LM_BEGIN_DECL
+
+/** A pose at a time. */
+typedef struct lm_stamped_pose {
+	double t;     /**< (s) */
+	lm_pose pose; /**< (m, m, rad) */
+} lm_stamped_pose;
+
+/** A ground-truth relative motion. */
+typedef struct lm_relation {
+	double t1, t2; /**< (s) */
+	lm_pose delta; /**< the pose at t2 in the frame of the pose at t1 */
+} lm_relation;
+
+/**
+ * Write a trajectory, replacing @p path atomically; '.' decimals.
+ */
+LM_EXTERN(int) lm_trajectory_save(const lm_stamped_pose *poses, size_t n,
+				  const char *path);
+
+/**
+ * Read a trajectory (plain or gzip). Blank and '#' lines are skipped;
+ * anything else must be four finite numbers, else LM_EFORMAT names the
+ * line.
+ * @param out receives a malloc'd array (free() it)
+ * @param n receives its length
+ */
+LM_EXTERN(int) lm_trajectory_load(lm_stamped_pose **out, size_t *n,
+				  const char *path);
+
+/**
+ * Read a relations file: eight numbers per line (the 3-D fields dz,
+ * droll, dpitch are read and ignored).
+ * @param out receives a malloc'd array (free() it)
+ */
+LM_EXTERN(int) lm_relations_load(lm_relation **out, size_t *n,
+				 const char *path);
+
+/** The relation metric over a trajectory. */
+typedef struct lm_relation_stats {
+	size_t total;      /**< relations given */
+	size_t matched;    /**< relations whose two times found a pose */
+	double trans_mean; /**< mean translational error (m) */
+	double trans_std;  /**< its standard deviation (m) */
+	double rot_mean;   /**< mean absolute rotational error (rad) */
+	double rot_std;    /**< its standard deviation (rad) */
+	double trans_max;  /**< the largest translational error (m) */
+	double rot_max;    /**< the largest rotational error (rad) */
+} lm_relation_stats;
+
+/**
+ * For every relation whose times both match a pose of the trajectory
+ * (the nearest pose in time, within @p max_dt_s), compare the estimated
+ * relative motion with the relation: the translational error is the
+ * length of the difference of the two relative translations, the
+ * rotational error the absolute wrapped difference of the angles.
+ * @param poses the trajectory, in any order
+ * @param max_dt_s the matching tolerance (s), e.g. 0.001
+ * @return 0, or LM_EEMPTY when no relation matches (out untouched)
+ */
+LM_EXTERN(int) lm_relations_evaluate(lm_relation_stats *out,
+				     const lm_stamped_pose *poses, size_t n,
+				     const lm_relation *rel, size_t nrel,
+				     double max_dt_s);
+
+LM_END_DECL
+
+#endif
