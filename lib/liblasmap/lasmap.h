@@ -11,5 +11,6 @@
 #include "lasmap/scan.h"
 #include "lasmap/histogram.h"
 #include "lasmap/xcorr.h"
+#include "lasmap/scanset.h"
 
 #endif

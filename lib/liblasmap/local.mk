@@ -10,6 +10,9 @@ lasmap_public_headers = \
 	lib/liblasmap/lasmap/scan.h \
 	lib/liblasmap/lasmap/xcorr.h
 
+lasmap_public_headers += \
+	lib/liblasmap/lasmap/scanset.h
+
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
 include_HEADERS = lib/liblasmap/lasmap.h
@@ -25,6 +28,11 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/scan-private.h \
 	lib/liblasmap/scan.c \
 	lib/liblasmap/xcorr.c
+lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/scanset-bin.c \
+	lib/liblasmap/scanset-private.h \
+	lib/liblasmap/scanset-text.c \
+	lib/liblasmap/scanset.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS)
 lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \

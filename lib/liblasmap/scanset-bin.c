@@ -1,0 +1,219 @@
+/* The binary scan-set format: a 64-byte little-endian header, then per
+ * scan 3 float64 (pose) and N float32 (ranges). Values are assembled byte
+ * by byte so that files are the same on any host. */
+#include "config.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "lasmap/errors.h"
+#include "scanset-private.h"
+
+enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, COUNT_OFFSET = 24 };
+
+static const char magic[8] = { 'L', 'M', 'S', 'C', 'N', 'S', 'E', 'T' };
+
+static void put_u32(unsigned char *p, uint32_t v)
+{
+	p[0] = (unsigned char)v;
+	p[1] = (unsigned char)(v >> 8);
+	p[2] = (unsigned char)(v >> 16);
+	p[3] = (unsigned char)(v >> 24);
+}
+
+static void put_u64(unsigned char *p, uint64_t v)
+{
+	put_u32(p, (uint32_t)v);
+	put_u32(p + 4, (uint32_t)(v >> 32));
+}
+
+static uint32_t get_u32(const unsigned char *p)
+{
+	return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
+	       (uint32_t)p[3] << 24;
+}
+
+static uint64_t get_u64(const unsigned char *p)
+{
+	return (uint64_t)get_u32(p) | (uint64_t)get_u32(p + 4) << 32;
+}
+
+/* IEEE 754 bit patterns through memcpy (no aliasing tricks). */
+static void put_f64(unsigned char *p, double d)
+{
+	uint64_t v;
+
+	memcpy(&v, &d, sizeof(v));
+	put_u64(p, v);
+}
+
+static double get_f64(const unsigned char *p)
+{
+	uint64_t v = get_u64(p);
+	double d;
+
+	memcpy(&d, &v, sizeof(d));
+	return d;
+}
+
+static void put_f32(unsigned char *p, float f)
+{
+	uint32_t v;
+
+	memcpy(&v, &f, sizeof(v));
+	put_u32(p, v);
+}
+
+static float get_f32(const unsigned char *p)
+{
+	uint32_t v = get_u32(p);
+	float f;
+
+	memcpy(&f, &v, sizeof(f));
+	return f;
+}
+
+static size_t record_size(size_t rays)
+{
+	return 24 + 4 * rays;
+}
+
+/* ------------------------------------------------------------ writer */
+
+int lm__scanset_bin_begin(lm_scanset_writer *w)
+{
+	unsigned char h[HEADER_SIZE];
+
+	memset(h, 0, sizeof(h));
+	memcpy(h, magic, sizeof(magic));
+	put_u32(h + 8, FORMAT_VERSION);
+	put_u32(h + 12, HEADER_SIZE);
+	put_u32(h + 16, (uint32_t)w->info.rays);
+	put_u64(h + COUNT_OFFSET, 0); /* patched on close */
+	put_f64(h + 32, w->info.start_angle);
+	put_f64(h + 40, w->info.step);
+	put_f64(h + 48, w->info.max_range);
+	w->rec = malloc(record_size(w->info.rays));
+	if (!w->rec)
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", w->out.path);
+	setvbuf(w->out.f, NULL, _IOFBF, 1 << 20);
+	if (fwrite(h, 1, sizeof(h), w->out.f) != sizeof(h))
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	return 0;
+}
+
+int lm__scanset_bin_add(lm_scanset_writer *w, const lm_pose *pose,
+			const float *ranges)
+{
+	unsigned char *p = w->rec;
+	size_t i, size = record_size(w->info.rays);
+
+	put_f64(p, pose->x);
+	put_f64(p + 8, pose->y);
+	put_f64(p + 16, pose->theta);
+	for (i = 0, p += 24; i < w->info.rays; i++, p += 4)
+		put_f32(p, ranges[i]);
+	if (fwrite(w->rec, 1, size, w->out.f) != size)
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	return 0;
+}
+
+int lm__scanset_bin_finish(lm_scanset_writer *w)
+{
+	unsigned char c[8];
+
+	put_u64(c, w->count);
+	if (fflush(w->out.f) != 0 || fseeko(w->out.f, COUNT_OFFSET, SEEK_SET) != 0 ||
+	    fwrite(c, 1, sizeof(c), w->out.f) != sizeof(c))
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	return 0;
+}
+
+/* ------------------------------------------------------------ reader */
+
+/* The file is open and its 8 magic bytes were read. */
+int lm__scanset_bin_open(lm_scanset_reader *r)
+{
+	unsigned char h[HEADER_SIZE];
+	uint32_t version, hsize, rays;
+	struct stat st;
+	int rc;
+
+	memcpy(h, magic, sizeof(magic));
+	if (fread(h + 8, 1, HEADER_SIZE - 8, r->f) != HEADER_SIZE - 8)
+		return lm_error_set(LM_EFORMAT, "%s: truncated header", r->path);
+	version = get_u32(h + 8);
+	hsize = get_u32(h + 12);
+	rays = get_u32(h + 16);
+	if (version != FORMAT_VERSION)
+		return lm_error_set(LM_EFORMAT, "%s: version %u, only %d is known",
+				    r->path, (unsigned)version, FORMAT_VERSION);
+	if (hsize != HEADER_SIZE)
+		return lm_error_set(LM_EFORMAT, "%s: header size %u, expected %d",
+				    r->path, (unsigned)hsize, HEADER_SIZE);
+	r->info.rays = rays;
+	r->info.count = get_u64(h + COUNT_OFFSET);
+	r->info.start_angle = get_f64(h + 32);
+	r->info.step = get_f64(h + 40);
+	r->info.max_range = get_f64(h + 48);
+	if ((rc = lm__scanset_check_info(&r->info, LM_EFORMAT, r->path)) < 0)
+		return rc;
+	if (fstat(fileno(r->f), &st) == 0 && S_ISREG(st.st_mode)) {
+		uint64_t size = (uint64_t)st.st_size - HEADER_SIZE;
+		uint64_t rec = record_size(rays);
+
+		if (size % rec != 0 || size / rec != r->info.count)
+			return lm_error_set(LM_ECORRUPT,
+					    "%s: the header gives %llu scans but the file holds %llu%s",
+					    r->path,
+					    (unsigned long long)r->info.count,
+					    (unsigned long long)(size / rec),
+					    size % rec ? " and a partial one" : "");
+	}
+	r->rec = malloc(record_size(rays));
+	if (!r->rec)
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
+	setvbuf(r->f, NULL, _IOFBF, 1 << 20);
+	return 0;
+}
+
+int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
+{
+	const unsigned char *p = r->rec;
+	size_t i, size = record_size(r->info.rays), ray;
+	const char *why;
+	lm_pose q;
+
+	if (fread(r->rec, 1, size, r->f) != size)
+		return lm_error_set(LM_EFORMAT, "%s: scan %llu of %llu: %s", r->path,
+				    (unsigned long long)r->next + 1,
+				    (unsigned long long)r->info.count,
+				    ferror(r->f) ? strerror(errno) : "file truncated");
+	q.x = get_f64(p);
+	q.y = get_f64(p + 8);
+	q.theta = get_f64(p + 16);
+	for (i = 0, p += 24; i < r->info.rays; i++, p += 4)
+		ranges[i] = get_f32(p);
+	if (lm__scanset_check_scan(&r->info, &q, ranges, &ray, &why) < 0) {
+		if (ray == r->info.rays)
+			return lm_error_set(LM_ECORRUPT, "%s: scan %llu: %s", r->path,
+					    (unsigned long long)r->next + 1, why);
+		return lm_error_set(LM_ECORRUPT, "%s: scan %llu: ray %zu %s",
+				    r->path, (unsigned long long)r->next + 1, ray,
+				    why);
+	}
+	*pose = q;
+	r->next++;
+	return 1;
+}
+
+int lm__scanset_bin_rewind(lm_scanset_reader *r)
+{
+	if (fseeko(r->f, HEADER_SIZE, SEEK_SET) != 0)
+		return lm_error_set(LM_EIO, "%s: cannot rewind: %s", r->path,
+				    strerror(errno));
+	return 0;
+}
