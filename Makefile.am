@@ -23,3 +23,4 @@ include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/tests/local.mk
 include $(srcdir)/tests/raycast.mk
+include $(srcdir)/data/local.mk

@@ -37,6 +37,9 @@ PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
 PKG_CHECK_MODULES([ZLIB], [zlib], [],
   [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])
 
+PKG_CHECK_MODULES([YAML], [yaml-0.1], [],
+  [AC_MSG_ERROR([libyaml not found: install libyaml-dev])])
+
 PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
   [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
 AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])

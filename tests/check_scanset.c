@@ -464,7 +464,7 @@ END_TEST
  * when the data runs out, naming the scan. */
 START_TEST(test_truncated_stream)
 {
-	char path[4096], fifo[4096], cmd[16384];
+	char path[4096], fifo[4096], cmd[16800];
 	const size_t rec = 24 + 4 * 181;
 
 	snprintf(path, sizeof(path), "%s", tu_tmp("stream.lss"));

@@ -12,5 +12,8 @@
 #include "lasmap/histogram.h"
 #include "lasmap/xcorr.h"
 #include "lasmap/scanset.h"
+#include "lasmap/world.h"
+#include "lasmap/raycast.h"
+#include "lasmap/lms-model.h"
 
 #endif

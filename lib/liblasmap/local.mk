@@ -11,7 +11,10 @@ lasmap_public_headers = \
 	lib/liblasmap/lasmap/xcorr.h
 
 lasmap_public_headers += \
-	lib/liblasmap/lasmap/scanset.h
+	lib/liblasmap/lasmap/lms-model.h \
+	lib/liblasmap/lasmap/raycast.h \
+	lib/liblasmap/lasmap/scanset.h \
+	lib/liblasmap/lasmap/world.h
 
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
@@ -29,14 +32,28 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/scan.c \
 	lib/liblasmap/xcorr.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/edt.c \
+	lib/liblasmap/edt.h \
+	lib/liblasmap/lms-model.c \
+	lib/liblasmap/parallel.c \
+	lib/liblasmap/parallel.h \
+	lib/liblasmap/raycast-private.h \
+	lib/liblasmap/raycast-trace.c \
+	lib/liblasmap/raycast.c \
 	lib/liblasmap/scanset-bin.c \
 	lib/liblasmap/scanset-private.h \
 	lib/liblasmap/scanset-text.c \
-	lib/liblasmap/scanset.c
+	lib/liblasmap/scanset.c \
+	lib/liblasmap/world-pgm.c \
+	lib/liblasmap/world-private.h \
+	lib/liblasmap/world-yaml.c \
+	lib/liblasmap/world.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS)
+lib_liblasmap_liblasmap_core_la_CFLAGS += $(YAML_CFLAGS)
 lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
 	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm
+lib_liblasmap_liblasmap_core_la_LIBADD += $(YAML_LIBS)
 
 lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
 lib_liblasmap_liblasmap_la_SOURCES =
