@@ -26,3 +26,4 @@ include $(srcdir)/data/local.mk
 include $(srcdir)/tests/local.mk
 include $(srcdir)/bench/local.mk
 include $(srcdir)/src/export.mk
+include $(srcdir)/tests/raycast.mk

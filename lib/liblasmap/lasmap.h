@@ -16,5 +16,9 @@
 #include "lasmap/trajectory.h"
 #include "lasmap/map.h"
 #include "lasmap/export.h"
+#include "lasmap/scanset.h"
+#include "lasmap/world.h"
+#include "lasmap/raycast.h"
+#include "lasmap/lms-model.h"
 
 #endif

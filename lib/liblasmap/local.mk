@@ -15,6 +15,12 @@ lasmap_public_headers = \
 	lib/liblasmap/lasmap/trajectory.h \
 	lib/liblasmap/lasmap/xcorr.h
 
+lasmap_public_headers += \
+	lib/liblasmap/lasmap/lms-model.h \
+	lib/liblasmap/lasmap/raycast.h \
+	lib/liblasmap/lasmap/scanset.h \
+	lib/liblasmap/lasmap/world.h
+
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
 include_HEADERS = lib/liblasmap/lasmap.h
@@ -45,6 +51,23 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/scan.c \
 	lib/liblasmap/trajectory.c \
 	lib/liblasmap/xcorr.c
+lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/edt.c \
+	lib/liblasmap/edt.h \
+	lib/liblasmap/lms-model.c \
+	lib/liblasmap/parallel.c \
+	lib/liblasmap/parallel.h \
+	lib/liblasmap/raycast-private.h \
+	lib/liblasmap/raycast-trace.c \
+	lib/liblasmap/raycast.c \
+	lib/liblasmap/scanset-bin.c \
+	lib/liblasmap/scanset-private.h \
+	lib/liblasmap/scanset-text.c \
+	lib/liblasmap/scanset.c \
+	lib/liblasmap/world-pgm.c \
+	lib/liblasmap/world-private.h \
+	lib/liblasmap/world-yaml.c \
+	lib/liblasmap/world.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
 	$(YAML_CFLAGS)
