@@ -28,6 +28,8 @@ typedef struct settings {
 	enum laser laser;
 	double max_range_m;
 	int quiet;
+	int loops;
+	double loop_radius_m;
 } settings;
 
 #define DEFAULT_WINDOW 10
@@ -45,6 +47,17 @@ typedef struct settings {
  * the previous step's motion and with a wider shift window. */
 #define RETRY_SCORE 0.5
 #define RETRY_WINDOW_M 2.0
+/* Loop closing: a scan is compared with scans at least LOOP_GAP steps
+ * older that the trajectory puts within the loop radius, against a local
+ * map of LOOP_SPAN scans either side, with wide windows (drift); a match
+ * scoring LOOP_SCORE or more becomes a robust edge of the pose graph. */
+#define DEFAULT_LOOP_RADIUS_M 3.0
+#define LOOP_GAP 30
+#define LOOP_SPAN 2
+#define LOOP_SCORE 0.7
+#define LOOP_WINDOW_M 2.0
+#define LOOP_WINDOW_DEG 45.0
+#define LOOP_ROUNDS 2
 
 static void usage(void)
 {
@@ -61,9 +74,8 @@ static void usage(void)
 	printf(_("      --method histogram|refined\n"
 		 "                                alignment method (default: refined)\n"));
 	printf(_("      --mode chain|map          align to the previous scan, or to a\n"
-		 "                                view of the last scans' map (default: map\n"
-		 "                                with odometry, chain without: the more\n"
-		 "                                accurate of the two in each case)\n"));
+		 "                                view of the last scans' map (default:\n"
+		 "                                chain, the more accurate with loop closing)\n"));
 	printf(_("      --window N                scans in the map mode's local map\n"
 		 "                                (default %d)\n"), DEFAULT_WINDOW);
 	printf(_("      --min-score S             reject alignments scoring below S (0..1,\n"
@@ -76,6 +88,11 @@ static void usage(void)
 		 "                                decides along what the scans do not pin\n"
 		 "                                down, e.g. a corridor's length (default\n"
 		 "                                %g %g)\n"), DEFAULT_ODO_SIGMA_M, DEFAULT_ODO_SIGMA_DEG);
+	printf(_("      --loop-closure on|off     find places seen before and optimize the\n"
+		 "                                whole trajectory to agree (default: on)\n"));
+	printf(_("      --loop-radius M           how far apart the trajectory may put two\n"
+		 "                                views of one place (default %g)\n"),
+	       DEFAULT_LOOP_RADIUS_M);
 	printf(_("      --laser auto|front|rear|robotlaser\n"
 		 "                                which laser lines to use (default: auto,\n"
 		 "                                the first laser kind in the log)\n"));
@@ -115,6 +132,7 @@ static double parse_num(const char *opt, const char *s)
 static void parse_args(settings *st, int argc, char **argv)
 {
 	enum { O_ESTIMATE = 256, O_METHOD, O_MODE, O_WINDOW, O_MIN_SCORE, O_MAX_DEV, O_ODO_SIGMA,
+	       O_LOOPS, O_LOOP_RADIUS,
 	       O_LASER, O_MAX_RANGE, O_MAP, O_FORMAT, O_RES, O_YAML, O_EPS, O_SAVE };
 	static const struct option longopts[] = {
 		{ "output", required_argument, NULL, 'o' },
@@ -125,6 +143,8 @@ static void parse_args(settings *st, int argc, char **argv)
 		{ "min-score", required_argument, NULL, O_MIN_SCORE },
 		{ "max-deviation", required_argument, NULL, O_MAX_DEV },
 		{ "odometry-sigma", required_argument, NULL, O_ODO_SIGMA },
+		{ "loop-closure", required_argument, NULL, O_LOOPS },
+		{ "loop-radius", required_argument, NULL, O_LOOP_RADIUS },
 		{ "laser", required_argument, NULL, O_LASER },
 		{ "max-range", required_argument, NULL, O_MAX_RANGE },
 		{ "map", required_argument, NULL, O_MAP },
@@ -184,6 +204,16 @@ static void parse_args(settings *st, int argc, char **argv)
 			st->odo_sigma_deg = parse_num("--odometry-sigma DEG", argv[optind++]);
 			if (!(st->odo_sigma_m > 0.0) || !(st->odo_sigma_deg > 0.0))
 				cli_usage_error(_("--odometry-sigma needs positive values"));
+			break;
+		case O_LOOPS:
+			if (!strcmp(optarg, "on")) st->loops = 1;
+			else if (!strcmp(optarg, "off")) st->loops = 0;
+			else cli_usage_error(_("--loop-closure must be 'on' or 'off'"));
+			break;
+		case O_LOOP_RADIUS:
+			st->loop_radius_m = parse_num("--loop-radius", optarg);
+			if (!(st->loop_radius_m > 0.0))
+				cli_usage_error(_("--loop-radius must be positive"));
 			break;
 		case O_LASER:
 			if (!strcmp(optarg, "auto")) st->laser = LASER_AUTO;
@@ -359,9 +389,31 @@ typedef struct attempt {
 	int rc;
 	double score;
 	lm_pose motion;     /* from scan i-1 */
-	lm_pose correction; /* what the alignment moved from the estimate */
-	double info[9];
+	lm_pose correction; /* est⁻¹ ⊕ motion: what the alignment changed */
+	double info[9];     /* over the correction's parameters */
 } attempt;
+
+/* Information over parameters p given over parameters q, where
+ * δq = D δp, D = diag(R(angle), 1): Dᵀ Ω D. */
+static void reframe_info(double out[9], const double in[9], double angle)
+{
+	double c = cos(angle), s = sin(angle);
+	double D[3][3] = { { c, -s, 0 }, { s, c, 0 }, { 0, 0, 1 } }, t[3][3];
+	int i, j, k;
+
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++) {
+			t[i][j] = 0.0;
+			for (k = 0; k < 3; k++)
+				t[i][j] += in[3 * i + k] * D[k][j];
+		}
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++) {
+			out[3 * i + j] = 0.0;
+			for (k = 0; k < 3; k++)
+				out[3 * i + j] += D[k][i] * t[k][j];
+		}
+}
 
 typedef struct mapper {
 	const settings *st;
@@ -370,6 +422,8 @@ typedef struct mapper {
 	lm_map *map;
 	lm_stamped_pose *traj;
 	size_t *good, ngood;   /* accepted scans: the map mode's local map */
+	lm_pose *step;         /* step[i]: the motion from scan i-1 to i */
+	double (*step_info)[9];/* its information, over its parameters */
 } mapper;
 
 static void try_align(mapper *m, size_t i, enum mode mode, const lm_pose *est,
@@ -386,6 +440,10 @@ static void try_align(mapper *m, size_t i, enum mode mode, const lm_pose *est,
 			return;
 		out->motion = r.pose;
 		out->correction = lm_pose_between(est, &r.pose);
+		/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
+		out->score = r.score;
+		reframe_info(out->info, r.information, est->theta);
+		return;
 	} else {
 		size_t first = m->ngood > m->st->window ? m->ngood - m->st->window : 0;
 		lm_pose predicted = lm_pose_compose(&m->traj[i - 1].pose, est);
@@ -424,9 +482,17 @@ static void try_skip(mapper *m, size_t i, const lm_pose *est, attempt *out)
 
 		out->motion = lm_pose_between(&m->traj[i - 1].pose, &g);
 	}
-	/* Its information is about the pose from scan i-2: leave it out. */
 	out->correction = lm_pose_between(est, &out->motion);
 	out->score = r.score;
+	{
+		/* Its information is over the pose from scan i-2: motion =
+		 * prev⁻¹ ⊕ r, so δmotion = D(-prev.θ) δr, and δr = D(prev.θ)
+		 * D(est.θ) δcorrection. */
+		double mid[9];
+
+		reframe_info(mid, r.information, prev.theta);
+		reframe_info(out->info, mid, est->theta);
+	}
 }
 
 static int acceptable(const mapper *m, const attempt *a, const lm_pose *est)
@@ -445,7 +511,8 @@ static int acceptable(const mapper *m, const attempt *a, const lm_pose *est)
 /* Blend the alignment's correction with the odometry's "no correction"
  * by their information, so that the odometry decides only where the
  * scans leave the pose free. */
-static lm_pose fuse_odometry(const mapper *m, const attempt *a, const lm_pose *est)
+static lm_pose fuse_odometry(const mapper *m, const attempt *a, const lm_pose *est,
+			     double info_out[9])
 {
 	static const lm_pose zero = { 0.0, 0.0, 0.0 };
 	double sm = m->st->odo_sigma_m, sr = LM_DEG2RAD(m->st->odo_sigma_deg);
@@ -456,9 +523,132 @@ static lm_pose fuse_odometry(const mapper *m, const attempt *a, const lm_pose *e
 
 	for (k = 0; k < 9; k++)
 		info[k] = a->info[k] / INFO_DISCOUNT;
+	if (info[0] == 0.0 && info[4] == 0.0 && info[8] == 0.0) {
+		/* The histogram method gives no information: take its answer at
+		 * 5 cm and 1°, far surer than the odometry in every direction. */
+		memset(info, 0, sizeof(info));
+		info[0] = info[4] = 1.0 / (0.05 * 0.05);
+		info[8] = 1.0 / (LM_DEG2RAD(1.0) * LM_DEG2RAD(1.0));
+	}
+	for (k = 0; k < 9; k++)
+		info_out[k] = info[k] + (m->st->odometry ? odo[k] : 0.0);
+	if (!m->st->odometry)
+		return a->motion;
 	if (lm_pose_fuse(&c, &a->correction, info, &zero, odo) < 0)
 		return a->motion;
 	return lm_pose_compose(est, &c);
+}
+
+/* The information of a step that fell back to the odometry (or, with no
+ * odometry, to a guess): the odometry's, or next to nothing. */
+static void fallback_info(const mapper *m, double info[9])
+{
+	double sm = m->st->odometry ? m->st->odo_sigma_m : 1.0;
+	double sr = LM_DEG2RAD(m->st->odometry ? m->st->odo_sigma_deg : 30.0);
+
+	memset(info, 0, 9 * sizeof(*info));
+	info[0] = info[4] = 1.0 / (sm * sm);
+	info[8] = 1.0 / (sr * sr);
+}
+
+/* Look for a place scan i saw before; add the match as a robust edge. */
+static int find_loop(mapper *m, lm_graph *g, lm_aligner *al, size_t i)
+{
+	static const lm_pose zero = { 0.0, 0.0, 0.0 };
+	const lm_pose *ti = &m->traj[i].pose;
+	size_t j, best[2] = { (size_t)-1, (size_t)-1 }, found = 0, k;
+	double bd[2] = { INFINITY, INFINITY };
+
+	if (i < LOOP_GAP)
+		return 0;
+	/* The two nearest older places, far apart in time from each other. */
+	for (j = 0; j + LOOP_GAP <= i; j++) {
+		const lm_pose *tj = &m->traj[j].pose;
+		double d = hypot(ti->x - tj->x, ti->y - tj->y);
+
+		if (d > m->st->loop_radius_m ||
+		    fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
+			continue;
+		if (d < bd[0]) {
+			if (best[0] == (size_t)-1 || j - best[0] >= LOOP_GAP) {
+				best[1] = best[0];
+				bd[1] = bd[0];
+			}
+			best[0] = j;
+			bd[0] = d;
+		} else if (d < bd[1] && j - best[0] >= LOOP_GAP) {
+			best[1] = j;
+			bd[1] = d;
+		}
+	}
+	for (k = 0; k < 2; k++) {
+		size_t idx[2 * LOOP_SPAN + 1], n = 0, c;
+		lm_align_result r;
+		lm_scan *view = NULL;
+		lm_pose g_i, z;
+		double info[9], dl[9];
+		int l;
+
+		if (best[k] == (size_t)-1)
+			continue;
+		j = best[k];
+		for (c = j >= LOOP_SPAN ? j - LOOP_SPAN : 0; c <= j + LOOP_SPAN && c + LOOP_GAP <= i; c++)
+			idx[n++] = c;
+		if (local_view(&view, m->map, idx, n, ti, lm_scan_max_range(m->ls->scan[i])) < 0)
+			continue;
+		if (lm_aligner_run(al, &r, view, m->ls->scan[i], &zero) == 0 &&
+		    r.score >= LOOP_SCORE) {
+			g_i = lm_pose_compose(ti, &r.pose);
+			z = lm_pose_between(&m->traj[j].pose, &g_i);
+			/* The information is over i's pose in its own predicted
+			 * frame; the edge's parameters are in j's frame. */
+			for (l = 0; l < 9; l++)
+				dl[l] = r.information[l] / INFO_DISCOUNT;
+			reframe_info(info, dl, -lm_angle_wrap(ti->theta - m->traj[j].pose.theta));
+			if (lm_graph_add_edge(g, j, i, &z, info, 1) == 0)
+				found++;
+		}
+		lm_scan_free(view);
+	}
+	return (int)found;
+}
+
+/* Loop closing: the steps and the loops found make a pose graph; its
+ * optimum becomes the trajectory. Returns the loop edges kept. */
+static size_t close_loops(mapper *m, lm_aligner *al, size_t *outliers)
+{
+	lm_graph_report rep = { 0 };
+	size_t n = m->ls->n, i, loops = 0, round;
+
+	*outliers = 0;
+	for (round = 0; round < LOOP_ROUNDS; round++) {
+		lm_graph *g;
+		size_t found = 0;
+
+		if (lm_graph_new(&g, n) < 0)
+			cli_fail(LM_ENOMEM, _("cannot close loops"));
+		for (i = 0; i < n; i++)
+			lm_graph_set_pose(g, i, &m->traj[i].pose);
+		for (i = 1; i < n; i++)
+			if (lm_graph_add_edge(g, i - 1, i, &m->step[i], m->step_info[i], 0) < 0)
+				cli_fail(LM_EINVAL, _("cannot close loops"));
+		for (i = LOOP_GAP; i < n; i++)
+			found += (size_t)find_loop(m, g, al, i);
+		if (found == 0 || lm_graph_optimize(g, &rep, NULL) < 0) {
+			lm_graph_free(g);
+			break;
+		}
+		for (i = 0; i < n; i++) {
+			lm_pose p = lm_graph_pose(g, i);
+
+			m->traj[i].pose = p;
+			lm_map_set_pose(m->map, i, &p);
+		}
+		loops = found - rep.outliers;
+		*outliers = rep.outliers;
+		lm_graph_free(g);
+	}
+	return loops;
 }
 
 int main(int argc, char **argv)
@@ -468,7 +658,7 @@ int main(int argc, char **argv)
 	logscans ls = { 0 };
 	mapper m = { 0 };
 	cli_progress prog;
-	size_t i, rejected = 0, failed = 0, retried = 0;
+	size_t i, rejected = 0, failed = 0, retried = 0, loops = 0, loop_outliers = 0;
 	lm_pose last_motion = { 0.0, 0.0, 0.0 };
 	double t0, el;
 	int rc;
@@ -485,9 +675,11 @@ int main(int argc, char **argv)
 	st.odo_sigma_deg = DEFAULT_ODO_SIGMA_DEG;
 	st.max_range_m = 80.0;
 	st.convention = LM_MAP_CONVENTION_STAGE;
+	st.loops = 1;
+	st.loop_radius_m = DEFAULT_LOOP_RADIUS_M;
 	parse_args(&st, argc, argv);
 	if (st.mode == MODE_AUTO)
-		st.mode = st.odometry ? MODE_MAP : MODE_CHAIN;
+		st.mode = MODE_CHAIN;
 	read_log(&st, &ls);
 
 	m.st = &st;
@@ -496,7 +688,9 @@ int main(int argc, char **argv)
 	wide.window_m = RETRY_WINDOW_M > st.align.window_m ? RETRY_WINDOW_M : st.align.window_m;
 	m.traj = malloc(ls.n * sizeof(*m.traj));
 	m.good = malloc(ls.n * sizeof(*m.good));
-	if (!m.traj || !m.good || lm_map_new(&m.map) < 0)
+	m.step = calloc(ls.n, sizeof(*m.step));
+	m.step_info = calloc(ls.n, sizeof(*m.step_info));
+	if (!m.traj || !m.good || !m.step || !m.step_info || lm_map_new(&m.map) < 0)
 		cli_fail(LM_ENOMEM, _("cannot start"));
 	if ((rc = lm_aligner_new(&m.al, &st.align)) < 0 ||
 	    (rc = lm_aligner_new(&m.wide, &wide)) < 0)
@@ -547,12 +741,26 @@ int main(int argc, char **argv)
 			failed++;
 		else if (!ok)
 			rejected++;
-		if (!ok)
+		if (!ok) {
+			double info_c[9];
+
 			motion = st.odometry ? est : last_motion;
-		else if (st.odometry)
-			motion = fuse_odometry(&m, &a, &est);
-		else
-			motion = a.motion;
+			fallback_info(&m, info_c);
+			reframe_info(m.step_info[i], info_c, -motion.theta);
+		} else {
+			double info_c[9];
+
+			motion = fuse_odometry(&m, &a, &est, info_c);
+			/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
+			reframe_info(m.step_info[i], info_c, -est.theta);
+		}
+		{
+			/* A floor, so that no direction is left without any. */
+			m.step_info[i][0] += 1e-2;
+			m.step_info[i][4] += 1e-2;
+			m.step_info[i][8] += 1e-2;
+		}
+		m.step[i] = motion;
 		if (ok)
 			last_motion = motion;
 		m.traj[i].t = lm_scan_timestamp(ls.scan[i]);
@@ -564,25 +772,38 @@ int main(int argc, char **argv)
 		if (!st.quiet)
 			cli_progress_update(&prog, i);
 	}
-	el = cli_now() - t0;
 	if (!st.quiet)
 		cli_progress_end(&prog);
+	if (st.loops) {
+		lm_align_options lo = st.align;
+		lm_aligner *loop_al;
+
+		lo.window_m = LOOP_WINDOW_M;
+		lo.window_deg = LOOP_WINDOW_DEG;
+		if ((rc = lm_aligner_new(&loop_al, &lo)) < 0)
+			cli_fail(rc, _("cannot close loops"));
+		loops = close_loops(&m, loop_al, &loop_outliers);
+		lm_aligner_free(loop_al);
+	}
+	el = cli_now() - t0;
 	if ((rc = lm_trajectory_save(m.traj, ls.n, st.trajectory)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
 	export_map(&st, m.map);
 	if (!st.quiet)
 		fprintf(stderr,
 			_("%s: %zu scans, %zu aligned, %zu rejected (%s used), %zu failed, "
-			  "%zu searched again; %.2f ms per scan\n"),
+			  "%zu searched again, %zu loop closures (%zu discarded); %.2f ms per scan\n"),
 			cli_program(), ls.n, ls.n - 1 - rejected - failed, rejected,
 			st.odometry ? _("odometry") : _("previous motion"), failed, retried,
-			ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
+			loops, loop_outliers, ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
 	for (i = 0; i < ls.n; i++)
 		lm_scan_free(ls.scan[i]);
 	free(ls.scan);
 	free(ls.odom);
 	free(m.traj);
 	free(m.good);
+	free(m.step);
+	free(m.step_info);
 	lm_map_free(m.map);
 	lm_aligner_free(m.al);
 	lm_aligner_free(m.wide);

@@ -14,6 +14,7 @@
 #include "lasmap/align.h"
 #include "lasmap/carmen.h"
 #include "lasmap/trajectory.h"
+#include "lasmap/graph.h"
 #include "lasmap/map.h"
 #include "lasmap/export.h"
 #include "lasmap/scanset.h"

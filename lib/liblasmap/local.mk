@@ -8,6 +8,7 @@ lasmap_public_headers = \
 	lib/liblasmap/lasmap/common.h \
 	lib/liblasmap/lasmap/errors.h \
 	lib/liblasmap/lasmap/export.h \
+	lib/liblasmap/lasmap/graph.h \
 	lib/liblasmap/lasmap/histogram.h \
 	lib/liblasmap/lasmap/map.h \
 	lib/liblasmap/lasmap/pose.h \
@@ -37,6 +38,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/eps.c \
 	lib/liblasmap/export-private.h \
 	lib/liblasmap/export.c \
+	lib/liblasmap/graph.c \
 	lib/liblasmap/gs.c \
 	lib/liblasmap/histogram-private.h \
 	lib/liblasmap/histogram.c \

@@ -1,0 +1,388 @@
+/* Pose-graph optimization: Gauss–Newton, node 0 fixed, banded Cholesky
+ * after a reverse Cuthill–McKee ordering. */
+#include "config.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/graph.h"
+#include "lasmap/pose.h"
+
+typedef struct edge {
+	size_t a, b;
+	lm_pose z;
+	double info[9];
+	int robust;
+	double w;
+} edge;
+
+struct lm_graph {
+	size_t n;
+	lm_pose *x;
+	edge *e;
+	size_t ne, cap;
+};
+
+int lm_graph_new(lm_graph **out, size_t nodes)
+{
+	lm_graph *g;
+
+	if (!out || nodes == 0)
+		return lm_error_set(LM_EINVAL, "a graph needs nodes");
+	g = calloc(1, sizeof(*g));
+	if (!g || !(g->x = calloc(nodes, sizeof(*g->x)))) {
+		free(g);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	g->n = nodes;
+	*out = g;
+	return 0;
+}
+
+void lm_graph_free(lm_graph *g)
+{
+	if (!g)
+		return;
+	free(g->x);
+	free(g->e);
+	free(g);
+}
+
+size_t lm_graph_size(const lm_graph *g) { return g->n; }
+size_t lm_graph_edges(const lm_graph *g) { return g->ne; }
+
+int lm_graph_set_pose(lm_graph *g, size_t i, const lm_pose *p)
+{
+	if (!g || !p || i >= g->n || !isfinite(p->x) || !isfinite(p->y) ||
+	    !isfinite(p->theta))
+		return lm_error_set(LM_EINVAL, "no node %zu or a non-finite pose", i);
+	g->x[i] = *p;
+	return 0;
+}
+
+lm_pose lm_graph_pose(const lm_graph *g, size_t i)
+{
+	lm_pose z = { NAN, NAN, NAN };
+
+	return i < g->n ? g->x[i] : z;
+}
+
+int lm_graph_add_edge(lm_graph *g, size_t a, size_t b, const lm_pose *z,
+		      const double info[9], int robust)
+{
+	edge *e;
+	int k;
+
+	if (!g || !z || !info || a >= g->n || b >= g->n || a == b)
+		return lm_error_set(LM_EINVAL, "an edge joins two different nodes");
+	if (!isfinite(z->x) || !isfinite(z->y) || !isfinite(z->theta))
+		return lm_error_set(LM_EINVAL, "edge %zu-%zu: the motion is not finite", a, b);
+	for (k = 0; k < 9; k++)
+		if (!isfinite(info[k]))
+			return lm_error_set(LM_EINVAL, "edge %zu-%zu: information not finite", a, b);
+	if (g->ne == g->cap) {
+		size_t cap = g->cap ? 2 * g->cap : 256;
+		edge *ne = realloc(g->e, cap * sizeof(*ne));
+
+		if (!ne)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		g->e = ne;
+		g->cap = cap;
+	}
+	e = &g->e[g->ne++];
+	e->a = a;
+	e->b = b;
+	e->z = *z;
+	/* Keep it symmetric whatever rounding did to the caller's. */
+	for (k = 0; k < 9; k++)
+		e->info[k] = 0.5 * (info[k] + info[3 * (k % 3) + k / 3]);
+	e->robust = robust;
+	e->w = 1.0;
+	return 0;
+}
+
+/* The error of an edge (b's pose in a's frame less z) and its Jacobians
+ * over a's and b's parameters. */
+static void residual(const lm_graph *g, const edge *e, double r[3], double Ja[3][3],
+		     double Jb[3][3])
+{
+	const lm_pose *pa = &g->x[e->a], *pb = &g->x[e->b];
+	double c = cos(pa->theta), s = sin(pa->theta);
+	double dx = pb->x - pa->x, dy = pb->y - pa->y;
+
+	r[0] = c * dx + s * dy - e->z.x;
+	r[1] = -s * dx + c * dy - e->z.y;
+	r[2] = lm_angle_wrap(pb->theta - pa->theta - e->z.theta);
+	if (!Ja)
+		return;
+	Ja[0][0] = -c; Ja[0][1] = -s; Ja[0][2] = -s * dx + c * dy;
+	Ja[1][0] = s;  Ja[1][1] = -c; Ja[1][2] = -c * dx - s * dy;
+	Ja[2][0] = 0;  Ja[2][1] = 0;  Ja[2][2] = -1;
+	Jb[0][0] = c;  Jb[0][1] = s;  Jb[0][2] = 0;
+	Jb[1][0] = -s; Jb[1][1] = c;  Jb[1][2] = 0;
+	Jb[2][0] = 0;  Jb[2][1] = 0;  Jb[2][2] = 1;
+}
+
+static double chi2(const edge *e, const double r[3])
+{
+	double v = 0.0;
+	int i, j;
+
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++)
+			v += r[i] * e->info[3 * i + j] * r[j];
+	return v > 0.0 ? v : 0.0;
+}
+
+/* Reverse Cuthill–McKee over nodes 1..n-1 (node 0 is fixed and not an
+ * unknown): pos[node] = its place among the unknowns. Also checks that
+ * every node is connected to node 0. */
+static int order_nodes(const lm_graph *g, size_t *pos, size_t *half_band)
+{
+	size_t n = g->n, *deg, *start, *adj, *fill, *queue, *order, i, k, head, tail, m;
+	unsigned char *seen;
+	int rc = 0;
+
+	deg = calloc(n + 1, sizeof(*deg));
+	start = calloc(n + 1, sizeof(*start));
+	adj = malloc((2 * g->ne + 1) * sizeof(*adj));
+	fill = malloc((n + 1) * sizeof(*fill));
+	queue = malloc((n + 1) * sizeof(*queue));
+	order = malloc((n + 1) * sizeof(*order));
+	seen = calloc(n + 1, 1);
+	if (!deg || !start || !adj || !fill || !queue || !order || !seen) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto out;
+	}
+	for (k = 0; k < g->ne; k++) {
+		deg[g->e[k].a]++;
+		deg[g->e[k].b]++;
+	}
+	for (i = 0; i < n; i++)
+		start[i + 1] = start[i] + deg[i];
+	memcpy(fill, start, n * sizeof(*fill));
+	for (k = 0; k < g->ne; k++) {
+		adj[fill[g->e[k].a]++] = g->e[k].b;
+		adj[fill[g->e[k].b]++] = g->e[k].a;
+	}
+	/* Connected to node 0? */
+	head = tail = 0;
+	queue[tail++] = 0;
+	seen[0] = 1;
+	while (head < tail) {
+		size_t u = queue[head++];
+
+		for (k = start[u]; k < start[u + 1]; k++)
+			if (!seen[adj[k]]) {
+				seen[adj[k]] = 1;
+				queue[tail++] = adj[k];
+			}
+	}
+	if (tail != n) {
+		rc = lm_error_set(LM_ENOTFOUND, "%zu nodes are not connected to node 0",
+				  n - tail);
+		goto out;
+	}
+	/* Cuthill–McKee from low-degree nodes, neighbours by degree. */
+	memset(seen, 0, n);
+	seen[0] = 1;
+	m = 0;
+	while (m < n - 1) {
+		size_t s = 0, best = (size_t)-1;
+
+		for (i = 1; i < n; i++)
+			if (!seen[i] && deg[i] < best) {
+				best = deg[i];
+				s = i;
+			}
+		head = tail = 0;
+		queue[tail++] = s;
+		seen[s] = 1;
+		while (head < tail) {
+			size_t u = queue[head++], first = tail;
+
+			order[m++] = u;
+			for (k = start[u]; k < start[u + 1]; k++)
+				if (!seen[adj[k]]) {
+					seen[adj[k]] = 1;
+					queue[tail++] = adj[k];
+				}
+			/* Insertion sort of the newcomers by degree. */
+			for (i = first + 1; i < tail; i++) {
+				size_t v = queue[i], j = i;
+
+				while (j > first && deg[queue[j - 1]] > deg[v]) {
+					queue[j] = queue[j - 1];
+					j--;
+				}
+				queue[j] = v;
+			}
+		}
+	}
+	for (i = 0; i < m; i++)
+		pos[order[i]] = m - 1 - i; /* reversed */
+	*half_band = 0;
+	for (k = 0; k < g->ne; k++) {
+		size_t a = g->e[k].a, b = g->e[k].b, d;
+
+		if (a == 0 || b == 0)
+			continue;
+		d = pos[a] > pos[b] ? pos[a] - pos[b] : pos[b] - pos[a];
+		if (d > *half_band)
+			*half_band = d;
+	}
+out:
+	free(deg);
+	free(start);
+	free(adj);
+	free(fill);
+	free(queue);
+	free(order);
+	free(seen);
+	return rc;
+}
+
+int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
+		      const lm_graph_options *options)
+{
+	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report rep = { 0 };
+	size_t *pos = NULL, hb = 0, N, kd, ldab, k;
+	double *ab = NULL, *rhs = NULL;
+	unsigned int it;
+	int rc;
+
+	if (!g)
+		return lm_error_set(LM_EINVAL, "no graph given");
+	if (!options)
+		options = &defaults;
+	if (options->version != LM_GRAPH_OPTIONS_VERSION || !(options->robust_scale > 0.0))
+		return lm_error_set(LM_EINVAL, "bad graph options");
+	if (g->ne == 0)
+		return lm_error_set(LM_EEMPTY, "the graph has no edge");
+	if (g->n == 1)
+		return 0;
+	pos = malloc(g->n * sizeof(*pos));
+	if (!pos)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	if ((rc = order_nodes(g, pos, &hb)) < 0)
+		goto out;
+	N = 3 * (g->n - 1);
+	kd = 3 * hb + 2;
+	if (kd > N - 1)
+		kd = N - 1;
+	ldab = kd + 1;
+	ab = malloc(ldab * N * sizeof(*ab));
+	rhs = malloc(N * sizeof(*rhs));
+	if (!ab || !rhs) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory (half-bandwidth %zu)", kd);
+		goto out;
+	}
+	for (k = 0; k < g->ne; k++) {
+		double r[3];
+
+		residual(g, &g->e[k], r, NULL, NULL);
+		rep.chi2_before += chi2(&g->e[k], r);
+	}
+	for (it = 0; it < options->iterations; it++) {
+		double step = 0.0;
+		lapack_int info;
+
+		memset(ab, 0, ldab * N * sizeof(*ab));
+		memset(rhs, 0, N * sizeof(*rhs));
+		for (k = 0; k < g->ne; k++) {
+			edge *e = &g->e[k];
+			double r[3], Ja[3][3], Jb[3][3], WJ[2][3][3], Wr[3];
+			const double (*J[2])[3] = { (const double (*)[3])Ja, (const double (*)[3])Jb };
+			size_t node[2] = { e->a, e->b };
+			int s, t, i, j, l;
+
+			residual(g, e, r, Ja, Jb);
+			if (e->robust) {
+				double c = options->robust_scale;
+
+				e->w = 1.0 / (1.0 + chi2(e, r) / (c * c));
+			}
+			/* Ω r and Ω J, weighted. */
+			for (i = 0; i < 3; i++) {
+				Wr[i] = 0.0;
+				for (l = 0; l < 3; l++)
+					Wr[i] += e->w * e->info[3 * i + l] * r[l];
+				for (s = 0; s < 2; s++)
+					for (j = 0; j < 3; j++) {
+						WJ[s][i][j] = 0.0;
+						for (l = 0; l < 3; l++)
+							WJ[s][i][j] += e->w * e->info[3 * i + l] * J[s][l][j];
+					}
+			}
+			/* Every ordered pair of blocks, the upper triangle only:
+			 * each unordered pair of unknowns is added once. */
+			for (s = 0; s < 2; s++) {
+				if (node[s] == 0)
+					continue;
+				for (i = 0; i < 3; i++) {
+					size_t vi = 3 * pos[node[s]] + (size_t)i;
+
+					for (l = 0; l < 3; l++)
+						rhs[vi] -= J[s][l][i] * Wr[l];
+					for (t = 0; t < 2; t++) {
+						if (node[t] == 0)
+							continue;
+						for (j = 0; j < 3; j++) {
+							size_t vj = 3 * pos[node[t]] + (size_t)j;
+							double h = 0.0;
+
+							if (vi > vj)
+								continue;
+							for (l = 0; l < 3; l++)
+								h += J[s][l][i] * WJ[t][l][j];
+							ab[kd + vi - vj + vj * ldab] += h;
+						}
+					}
+				}
+			}
+		}
+		/* A touch of damping keeps a barely constrained direction from
+		 * making the system singular. */
+		for (k = 0; k < N; k++)
+			ab[kd + k * ldab] += 1e-9 * (1.0 + fabs(ab[kd + k * ldab]));
+		info = LAPACKE_dpbsv(LAPACK_COL_MAJOR, 'U', (lapack_int)N, (lapack_int)kd,
+				     1, ab, (lapack_int)ldab, rhs, (lapack_int)N);
+		if (info != 0) {
+			rc = lm_error_set(LM_EEXTERNAL,
+					  "the pose graph's system is not positive definite (LAPACK %d)",
+					  (int)info);
+			goto out;
+		}
+		for (k = 1; k < g->n; k++) {
+			const double *d = &rhs[3 * pos[k]];
+
+			g->x[k].x += d[0];
+			g->x[k].y += d[1];
+			g->x[k].theta = lm_angle_wrap(g->x[k].theta + d[2]);
+			step = fmax(step, fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2]))));
+		}
+		rep.iterations = it + 1;
+		if (step < options->tolerance)
+			break;
+	}
+	for (k = 0; k < g->ne; k++) {
+		double r[3];
+
+		residual(g, &g->e[k], r, NULL, NULL);
+		rep.chi2_after += chi2(&g->e[k], r);
+		if (g->e[k].robust && g->e[k].w < 0.1)
+			rep.outliers++;
+	}
+	rep.bandwidth = hb;
+	if (report)
+		*report = rep;
+out:
+	free(pos);
+	free(ab);
+	free(rhs);
+	return rc;
+}
