@@ -13,6 +13,10 @@ bench_align_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
 bench_align_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
 bench_align_LDADD = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
 
-bench: $(LM_BENCHES)
+LM_BENCHSH = bench/map.sh
+EXTRA_DIST += $(LM_BENCHSH)
+
+bench: $(LM_BENCHES) $(bin_PROGRAMS)
 	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
+	@for s in $(LM_BENCHSH); do sh $(srcdir)/$$s . $(srcdir) || exit 1; done
 .PHONY: bench

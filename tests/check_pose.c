@@ -70,6 +70,30 @@ START_TEST(test_errors)
 }
 END_TEST
 
+START_TEST(test_fuse)
+{
+	lm_pose a = { 1.0, 0.0, 0.1 }, b = { 2.0, 1.0, 0.3 }, f;
+	double strong_x[9] = { 1e6, 0, 0, 0, 1, 0, 0, 0, 1 };
+	double strong_y[9] = { 1, 0, 0, 0, 1e6, 0, 0, 0, 1e6 };
+	double equal[9] = { 4, 0, 0, 0, 4, 0, 0, 0, 4 }, zero[9] = { 0 };
+
+	/* Each estimate decides where it is the surer. */
+	ck_assert_int_eq(lm_pose_fuse(&f, &a, strong_x, &b, strong_y), 0);
+	ck_assert_double_eq_tol(f.x, 1.0, 1e-5);
+	ck_assert_double_eq_tol(f.y, 1.0, 1e-5);
+	ck_assert_double_eq_tol(f.theta, 0.3, 1e-5);
+	ck_assert_int_eq(lm_pose_fuse(&f, &a, equal, &b, equal), 0);
+	ck_assert_double_eq_tol(f.x, 1.5, 1e-12);
+	ck_assert_double_eq_tol(f.theta, 0.2, 1e-12);
+	/* Angles are averaged across the ±π wrap, not through zero. */
+	a.theta = M_PI - 0.1;
+	b.theta = -M_PI + 0.1;
+	ck_assert_int_eq(lm_pose_fuse(&f, &a, equal, &b, equal), 0);
+	ck_assert_double_eq_tol(fabs(f.theta), M_PI, 1e-12);
+	ck_assert_int_eq(lm_pose_fuse(&f, &a, zero, &b, zero), LM_EINVAL);
+}
+END_TEST
+
 static Suite *pose_suite(void)
 {
 	Suite *s = suite_create("pose");
@@ -79,6 +103,7 @@ static Suite *pose_suite(void)
 	tcase_add_test(tc, test_compose_inverse);
 	tcase_add_test(tc, test_apply);
 	tcase_add_test(tc, test_errors);
+	tcase_add_test(tc, test_fuse);
 	suite_add_tcase(s, tc);
 	return s;
 }

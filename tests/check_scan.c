@@ -189,6 +189,55 @@ START_TEST(test_projection_filter)
 }
 END_TEST
 
+START_TEST(test_view)
+{
+	/* A wall at x = 2 seen from (0, 0) and from (1, 0) facing back. */
+	lm_point pts[41];
+	lm_pose here = { 0, 0, 0 }, back = { 1.0, 0.0, M_PI };
+	lm_scan *v;
+	size_t i;
+
+	for (i = 0; i < 41; i++) {
+		pts[i].x = 2.0;
+		pts[i].y = -1.0 + 0.05 * (double)i;
+	}
+	ck_assert_int_eq(lm_scan_new_view(&v, pts, 41, &here, 181, LM_DEG2RAD(-90),
+					  LM_DEG2RAD(1), 8.0), 0);
+	ck_assert(lm_scan_is_polar(v));
+	ck_assert_int_eq(lm_scan_status(v, 90), LM_RAY_VALID); /* straight ahead */
+	ck_assert_double_eq_tol(lm_scan_range(v, 90), 2.0, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(v, 90).x, 2.0, 1e-12);
+	ck_assert_int_eq(lm_scan_status(v, 0), LM_RAY_NO_ECHO); /* nothing on the right */
+	/* Each ray keeps a real point: its bearing is within half a step. */
+	for (i = 0; i < 181; i++)
+		if (lm_scan_status(v, i) == LM_RAY_VALID) {
+			lm_point p = lm_scan_point(v, i);
+
+			ck_assert_double_le(fabs(atan2(p.y, p.x) - lm_scan_angle(v, i)),
+					    LM_DEG2RAD(0.5) + 1e-12);
+			ck_assert_double_eq_tol(p.x, 2.0, 1e-12);
+		}
+	lm_scan_free(v);
+	/* Facing away from the wall over 180°: nothing; over 360°: behind. */
+	ck_assert_int_eq(lm_scan_new_view(&v, pts, 41, &back, 181, LM_DEG2RAD(-90),
+					  LM_DEG2RAD(1), 8.0), 0);
+	ck_assert_uint_eq(lm_scan_valid_count(v), 0);
+	lm_scan_free(v);
+	ck_assert_int_eq(lm_scan_new_view(&v, pts, 41, &back, 360, -M_PI,
+					  LM_DEG2RAD(1), 8.0), 0);
+	ck_assert_int_eq(lm_scan_status(v, 0), LM_RAY_VALID); /* at -180° */
+	ck_assert_double_eq_tol(lm_scan_range(v, 0), 1.0, 1e-12);
+	lm_scan_free(v);
+	/* The nearest point wins a ray. */
+	pts[0].x = 1.0;
+	pts[0].y = 0.0;
+	ck_assert_int_eq(lm_scan_new_view(&v, pts, 41, &here, 181, LM_DEG2RAD(-90),
+					  LM_DEG2RAD(1), 8.0), 0);
+	ck_assert_double_eq_tol(lm_scan_range(v, 90), 1.0, 1e-12);
+	lm_scan_free(v);
+}
+END_TEST
+
 /* ------------------------------------------------------------ files */
 
 START_TEST(test_points_roundtrip)
@@ -428,6 +477,7 @@ static Suite *scan_suite(void)
 	tcase_add_test(core, test_empty_bbox);
 	tcase_add_test(core, test_trim);
 	tcase_add_test(core, test_projection_filter);
+	tcase_add_test(core, test_view);
 	suite_add_tcase(s, core);
 	tcase_add_test(io, test_points_roundtrip);
 	tcase_add_test(io, test_append);

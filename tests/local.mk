@@ -14,14 +14,18 @@ AM_TESTS_ENVIRONMENT = \
 
 CHECK_SUITES = \
 	tests/check_align \
+	tests/check_carmen \
+	tests/check_graph \
 	tests/check_histogram \
 	tests/check_io \
 	tests/check_pose \
 	tests/check_scan \
+	tests/check_trajectory \
 	tests/check_xcorr
 
 SHELL_TESTS = \
 	tests/align-cli.sh \
+	tests/map-cli.sh \
 	tests/headers.sh \
 	tests/symbols.sh
 
@@ -40,6 +44,15 @@ TESTS += $(CHECK_SUITES)
 tests_check_align_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_align_CFLAGS = $(TEST_CFLAGS)
 tests_check_align_LDADD = $(TEST_LIBS)
+tests_check_carmen_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_carmen_CFLAGS = $(TEST_CFLAGS)
+tests_check_carmen_LDADD = $(TEST_LIBS)
+tests_check_graph_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_graph_CFLAGS = $(TEST_CFLAGS)
+tests_check_graph_LDADD = $(TEST_LIBS)
+tests_check_trajectory_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_trajectory_CFLAGS = $(TEST_CFLAGS)
+tests_check_trajectory_LDADD = $(TEST_LIBS)
 tests_check_histogram_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_histogram_CFLAGS = $(TEST_CFLAGS)
 tests_check_histogram_LDADD = $(TEST_LIBS)

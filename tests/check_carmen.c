@@ -1,0 +1,219 @@
+/* CARMEN log reader: good logs of every kind, and broken ones. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lasmap.h>
+
+#include "test-util.h"
+
+static const char *good_log =
+	"# a comment\n"
+	"PARAM robot_frontlaser_offset 0.0 nohost 0\n"
+	"SYNC tag\n"
+	"ODOM 1.5 -2 0.25 0.3 0.1 0 12.5 host 12.6\n"
+	"FLASER 4 1.0 2.0 81.83 0.5 1 2 0.1 1.1 2.1 0.2 13.0 host 13.1\n"
+	"RLASER 3 1 1 1 0 0 3.14 0 0 3.14 14.0\n"
+	"TRUEPOS 1 2 3 4 5 6 15 host 15\n"
+	"ROBOTLASER1 0 -1.5707963 3.1415926 0.0174533 8.1 0.01 0 3 1 2 3 0 "
+	"0.1 0.2 0.3 0.4 0.5 0.6 0.7 0.8 1 2 3 16.0 host 16.1\n"
+	"ROBOTLASER1 0 -1 2 1 8 0.01 0 2 4 5 2 9 9 1 2 3 4 5 6 0 0 1 2 17 host 17\n"
+	"FLASER 181";
+
+START_TEST(test_good_log)
+{
+	const char *path = tu_tmp("good.log");
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	char *text = malloc(strlen(good_log) + 2000);
+	int i;
+
+	/* A last FLASER of 181 rays, 1° apart (odd count: both ends). */
+	strcpy(text, good_log);
+	for (i = 0; i < 181; i++)
+		strcat(text, " 2");
+	strcat(text, " 0 0 0 0 0 0 18.0 host 18.0\n");
+	tu_write(path, text);
+	free(text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_ODOM);
+	ck_assert_double_eq(rec.pose.x, 1.5);
+	ck_assert_double_eq(rec.odom.theta, 0.25);
+	ck_assert_double_eq(rec.tv, 0.3);
+	ck_assert_double_eq(rec.timestamp, 12.5);
+	ck_assert_double_eq(rec.logger_timestamp, 12.6);
+	ck_assert_ptr_null(rec.scan);
+	ck_assert_uint_eq(rec.line, 4);
+
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_FLASER);
+	ck_assert_uint_eq(lm_scan_size(rec.scan), 4);
+	/* Even count: 180°/n apart from -90°. */
+	ck_assert_double_eq_tol(lm_scan_start_angle(rec.scan), -M_PI / 2, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_step(rec.scan), M_PI / 4, 1e-12);
+	ck_assert_int_eq(lm_scan_status(rec.scan, 2), LM_RAY_OUT_OF_RANGE); /* 81.83 */
+	ck_assert_double_eq(lm_scan_range(rec.scan, 3), 0.5);
+	ck_assert_double_eq(rec.pose.x, 1.0);
+	ck_assert_double_eq(rec.odom.x, 1.1);
+	ck_assert_double_eq(lm_scan_pose(rec.scan).y, 2.0);
+	ck_assert_double_eq(lm_scan_timestamp(rec.scan), 13.0);
+
+	/* A short trailer (old logs): the timestamp only. */
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_RLASER);
+	ck_assert_double_eq(rec.timestamp, 14.0);
+	ck_assert(isnan(rec.logger_timestamp));
+	ck_assert_double_eq_tol(lm_scan_step(rec.scan), M_PI / 2, 1e-12);
+
+	/* TRUEPOS is skipped; ROBOTLASER1 carries its own geometry. */
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_ROBOTLASER1);
+	ck_assert_uint_eq(lm_scan_size(rec.scan), 3);
+	ck_assert_double_eq_tol(lm_scan_step(rec.scan), 0.0174533, 1e-12);
+	ck_assert_double_eq(lm_scan_max_range(rec.scan), 8.1);
+	ck_assert_double_eq(rec.pose.x, 0.1);
+	ck_assert_double_eq(rec.odom.x, 0.4);
+	ck_assert_double_eq(rec.tv, 0.7);
+	ck_assert_double_eq(rec.timestamp, 16.0);
+
+	/* With remissions, and with the turn_axis field left out. */
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_ROBOTLASER1);
+	ck_assert_uint_eq(lm_scan_size(rec.scan), 2);
+	ck_assert_double_eq(rec.pose.x, 1.0);
+	ck_assert_double_eq(rec.odom.theta, 6.0);
+	ck_assert_double_eq(rec.timestamp, 17.0);
+
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_uint_eq(lm_scan_size(rec.scan), 181);
+	ck_assert_double_eq_tol(lm_scan_step(rec.scan), M_PI / 180, 1e-12);
+	ck_assert_double_eq_tol(lm_scan_point(rec.scan, 180).y, 2.0, 1e-12);
+
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
+	lm_carmen_close(r);
+}
+END_TEST
+
+START_TEST(test_gzip)
+{
+	const char *path = tu_tmp("z.log");
+	char cmd[8192], gz[4200];
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+
+	tu_write(path, "ODOM 1 2 3 0 0 0 1 h 1\n");
+	snprintf(cmd, sizeof(cmd), "gzip -f '%s'", path);
+	ck_assert_int_eq(system(cmd), 0);
+	snprintf(gz, sizeof(gz), "%s.gz", path);
+	ck_assert_int_eq(lm_carmen_open(&r, gz, NULL), 0);
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	ck_assert_double_eq(rec.pose.theta, 3.0);
+	lm_carmen_close(r);
+}
+END_TEST
+
+static void expect_error(const char *text, const char *detail)
+{
+	const char *path = tu_tmp("bad.log");
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	int rc;
+
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	while ((rc = lm_carmen_next(r, &rec)) > 0)
+		;
+	ck_assert_msg(rc == LM_EFORMAT, "\"%s\": got %d", text, rc);
+	ck_assert_msg(strstr(lm_error_detail(), detail) != NULL,
+		      "detail \"%s\" lacks \"%s\"", lm_error_detail(), detail);
+	lm_carmen_close(r);
+}
+
+START_TEST(test_broken_logs)
+{
+	/* Truncated lines. */
+	expect_error("ODOM 1 2 3 0 0 0 1 h 1\nFLASER 3 1 2\n", "bad.log:2: FLASER line ends before a range reading");
+	expect_error("FLASER 2 1 2 0 0 0 0 0\n", ":1: FLASER line ends before the odometry pose");
+	expect_error("ODOM 1 2\n", ":1: ODOM line ends before the pose");
+	/* Counts that are not counts. */
+	expect_error("FLASER -3 1 2 3\n", "must be a count");
+	expect_error("FLASER 2.5 1 2 3\n", "must be a count");
+	expect_error("FLASER 5000 1 2 3\n", "must be a count");
+	expect_error("FLASER 1 2 0 0 0 0 0 0 1\n", "too few");
+	expect_error("ROBOTLASER1 0 -1 2 1 8 0.01 0 2 1 2 -1 0\n", "remissions");
+	/* Non-numbers. */
+	expect_error("FLASER 2 1 x 0 0 0 0 0 0 1 h 1\n", ":1: FLASER: a range reading is not a number: \"x\"");
+	expect_error("FLASER 2 1 1,5 0 0 0 0 0 0 1 h 1\n", "not a number");
+	expect_error("ODOM 1 2 nan 0 0 0 1 h 1\n", "not finite");
+	expect_error("FLASER 2 1 -1 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
+	expect_error("ODOM 1 2 3 0 0 0 1 h 1 extra\n", "unexpected field");
+	/* Too many readings for the announced count end up where the pose
+	 * should be: caught when the trailer does not fit. */
+	expect_error("FLASER 2 1 1 1 0 0 0 0 0 0 1 h 1\n", "the logger timestamp is not a number");
+}
+END_TEST
+
+START_TEST(test_empty_and_missing)
+{
+	const char *path = tu_tmp("empty.log");
+	lm_carmen_reader *r = (lm_carmen_reader *)0x1;
+	lm_carmen_record rec;
+	lm_carmen_options o = LM_CARMEN_OPTIONS_INIT;
+
+	tu_write(path, "");
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
+	lm_carmen_close(r);
+	r = (lm_carmen_reader *)0x1;
+	ck_assert_int_eq(lm_carmen_open(&r, tu_tmp("nope.log"), NULL), LM_EIO);
+	ck_assert_ptr_eq(r, (lm_carmen_reader *)0x1);
+	o.max_range_m = -1;
+	ck_assert_int_eq(lm_carmen_open(&r, path, &o), LM_EINVAL);
+}
+END_TEST
+
+START_TEST(test_intel_sample)
+{
+	/* The first lines of the Intel log in tests/data, if read whole. */
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	int lasers = 0, odoms = 0, rc;
+
+	ck_assert_int_eq(lm_carmen_open(&r, tu_data("carmen/intel-head.log"), NULL), 0);
+	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+		if (rec.kind == LM_CARMEN_FLASER) {
+			lasers++;
+			ck_assert_uint_eq(lm_scan_size(rec.scan), 180);
+		} else {
+			odoms++;
+		}
+	}
+	ck_assert_int_eq(rc, 0);
+	ck_assert_int_eq(lasers, 5);
+	ck_assert_int_eq(odoms, 5);
+	lm_carmen_close(r);
+}
+END_TEST
+
+static Suite *carmen_suite(void)
+{
+	Suite *s = suite_create("carmen");
+	TCase *tc = tcase_create("core");
+
+	tcase_add_test(tc, test_good_log);
+	tcase_add_test(tc, test_gzip);
+	tcase_add_test(tc, test_broken_logs);
+	tcase_add_test(tc, test_empty_and_missing);
+	tcase_add_test(tc, test_intel_sample);
+	suite_add_tcase(s, tc);
+	return s;
+}
+
+int main(void)
+{
+	return tu_run(carmen_suite());
+}

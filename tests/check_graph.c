@@ -1,0 +1,164 @@
+/* Pose graphs: loop closing, robust edges, ordering, errors. */
+#include "config.h"
+
+#include <math.h>
+
+#include <lasmap.h>
+
+#include "test-util.h"
+
+static const double ODO_INFO[9] = { 100, 0, 0, 0, 100, 0, 0, 0, 400 };
+static const double LOOP_INFO[9] = { 1e4, 0, 0, 0, 1e4, 0, 0, 0, 1e5 };
+
+/* A square loop of 4 × n steps of 0.5 m, turning 90° at the corners. */
+static lm_pose true_pose(size_t i, size_t n)
+{
+	lm_pose p = { 0, 0, 0 };
+	size_t k;
+
+	for (k = 0; k < i; k++) {
+		lm_pose step = { 0.5, 0.0, (k + 1) % n == 0 ? M_PI / 2 : 0.0 };
+
+		p = lm_pose_compose(&p, &step);
+	}
+	return p;
+}
+
+START_TEST(test_loop_closing)
+{
+	enum { SIDE = 10, N = 4 * SIDE };
+	lm_graph *g;
+	lm_graph_report rep;
+	lm_pose drift = { 0, 0, 0 };
+	double before = 0, after = 0;
+	size_t i;
+
+	tu_seed(4);
+	ck_assert_int_eq(lm_graph_new(&g, N + 1), 0);
+	lm_graph_set_pose(g, 0, &drift);
+	for (i = 1; i <= N; i++) {
+		lm_pose a = true_pose(i - 1, SIDE), b = true_pose(i, SIDE);
+		lm_pose z = lm_pose_between(&a, &b);
+
+		/* Biased, noisy odometry. */
+		z.x += 0.02 + tu_gauss(0.01);
+		z.y += tu_gauss(0.01);
+		z.theta += LM_DEG2RAD(0.5) + tu_gauss(LM_DEG2RAD(0.3));
+		drift = lm_pose_compose(&drift, &z);
+		lm_graph_set_pose(g, i, &drift);
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, ODO_INFO, 0), 0);
+	}
+	{
+		/* The robot sees its start again: node N is at node 0. */
+		lm_pose a = true_pose(0, SIDE), b = true_pose(N, SIDE);
+		lm_pose z = lm_pose_between(&a, &b);
+
+		ck_assert_int_eq(lm_graph_add_edge(g, 0, N, &z, LOOP_INFO, 1), 0);
+	}
+	for (i = 0; i <= N; i++) {
+		lm_pose t = true_pose(i, SIDE), p = lm_graph_pose(g, i);
+
+		before = fmax(before, hypot(p.x - t.x, p.y - t.y));
+	}
+	ck_assert_int_eq(lm_graph_optimize(g, &rep, NULL), 0);
+	for (i = 0; i <= N; i++) {
+		lm_pose t = true_pose(i, SIDE), p = lm_graph_pose(g, i);
+
+		after = fmax(after, hypot(p.x - t.x, p.y - t.y));
+	}
+	ck_assert_msg(before > 0.8, "the odometry should drift (%g m)", before);
+	/* Biased odometry bends the whole square; closing the loop takes out
+	 * most of the error, not all of it. */
+	ck_assert_msg(after < before / 4, "worst error: %g m before, %g m after", before,
+		      after);
+	ck_assert_double_lt(rep.chi2_after, rep.chi2_before);
+	ck_assert_uint_eq(rep.outliers, 0);
+	/* A ring ordered by RCM has a small band. */
+	ck_assert_uint_le(rep.bandwidth, 3);
+	ck_assert_double_eq(lm_graph_pose(g, 0).x, 0.0);
+	lm_graph_free(g);
+}
+END_TEST
+
+START_TEST(test_false_loop_is_discarded)
+{
+	enum { N = 30 };
+	lm_graph *g;
+	lm_graph_report rep;
+	lm_pose z = { 0.5, 0, 0 }, p = { 0, 0, 0 }, wrong = { 3.0, 2.0, 1.0 };
+	size_t i;
+
+	ck_assert_int_eq(lm_graph_new(&g, N), 0);
+	for (i = 1; i < N; i++) {
+		p = lm_pose_compose(&p, &z);
+		lm_graph_set_pose(g, i, &p);
+		lm_graph_add_edge(g, i - 1, i, &z, LOOP_INFO, 0);
+	}
+	/* A loop closure that contradicts a well-measured straight line. */
+	lm_graph_add_edge(g, 2, N - 3, &wrong, LOOP_INFO, 1);
+	ck_assert_int_eq(lm_graph_optimize(g, &rep, NULL), 0);
+	ck_assert_uint_eq(rep.outliers, 1);
+	p = lm_graph_pose(g, N - 1);
+	ck_assert_double_eq_tol(p.x, 0.5 * (N - 1), 0.05);
+	ck_assert_double_eq_tol(p.y, 0.0, 0.05);
+	lm_graph_free(g);
+}
+END_TEST
+
+START_TEST(test_consistent_graph_stays)
+{
+	lm_graph *g;
+	lm_pose a = { 0, 0, 0 }, b = { 1, 2, 0.3 }, z = lm_pose_between(&a, &b), p;
+
+	ck_assert_int_eq(lm_graph_new(&g, 2), 0);
+	lm_graph_set_pose(g, 1, &b);
+	lm_graph_add_edge(g, 0, 1, &z, ODO_INFO, 0);
+	ck_assert_int_eq(lm_graph_optimize(g, NULL, NULL), 0);
+	p = lm_graph_pose(g, 1);
+	ck_assert_double_eq_tol(p.x, 1.0, 1e-9);
+	ck_assert_double_eq_tol(p.theta, 0.3, 1e-9);
+	lm_graph_free(g);
+}
+END_TEST
+
+START_TEST(test_errors)
+{
+	lm_graph *g = (lm_graph *)0x1;
+	lm_pose z = { 1, 0, 0 }, nan = { NAN, 0, 0 };
+	double bad[9] = { 1, 0, 0, 0, 1, 0, 0, 0, INFINITY };
+
+	ck_assert_int_eq(lm_graph_new(&g, 0), LM_EINVAL);
+	ck_assert_ptr_eq(g, (lm_graph *)0x1);
+	ck_assert_int_eq(lm_graph_new(&g, 4), 0);
+	ck_assert_int_eq(lm_graph_optimize(g, NULL, NULL), LM_EEMPTY);
+	ck_assert_int_eq(lm_graph_add_edge(g, 1, 1, &z, ODO_INFO, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_add_edge(g, 0, 4, &z, ODO_INFO, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_add_edge(g, 0, 1, &nan, ODO_INFO, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_add_edge(g, 0, 1, &z, bad, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_set_pose(g, 2, &nan), LM_EINVAL);
+	/* Nodes 2 and 3 hang on their own: not connected to node 0. */
+	ck_assert_int_eq(lm_graph_add_edge(g, 0, 1, &z, ODO_INFO, 0), 0);
+	ck_assert_int_eq(lm_graph_add_edge(g, 2, 3, &z, ODO_INFO, 0), 0);
+	ck_assert_int_eq(lm_graph_optimize(g, NULL, NULL), LM_ENOTFOUND);
+	ck_assert_uint_eq(lm_graph_edges(g), 2);
+	lm_graph_free(g);
+}
+END_TEST
+
+static Suite *graph_suite(void)
+{
+	Suite *s = suite_create("graph");
+	TCase *tc = tcase_create("core");
+
+	tcase_add_test(tc, test_loop_closing);
+	tcase_add_test(tc, test_false_loop_is_discarded);
+	tcase_add_test(tc, test_consistent_graph_stays);
+	tcase_add_test(tc, test_errors);
+	suite_add_tcase(s, tc);
+	return s;
+}
+
+int main(void)
+{
+	return tu_run(graph_suite());
+}
