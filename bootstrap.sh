@@ -44,7 +44,13 @@ fi
 build() { # dir configure-args...
 	dir=$1; shift
 	mkdir -p "$dir"
-	(cd "$dir" && { [ -f Makefile ] || ../configure -q "$@"; } && make -s -j"$jobs")
+	echo "== building in $dir"
+	if ! (cd "$dir" && { [ -f Makefile ] || ../configure -q "$@"; } &&
+		make -s -j"$jobs") > "$dir/build.log" 2>&1; then
+		tail -n 40 "$dir/build.log"
+		echo "== build FAILED in $dir (whole log: $dir/build.log)"
+		exit 1
+	fi
 }
 
 summaries() { # dir label
@@ -81,6 +87,7 @@ check _build "normal build"
 build _build-sanitizers --enable-sanitizers
 check _build-sanitizers "ASan + UBSan build"
 echo "== make distcheck"
-(cd _build && make -s -j"$jobs" distcheck >/dev/null) || {
-	echo "== make distcheck FAILED"; exit 1; }
+(cd _build && make -s -j"$jobs" distcheck > distcheck.log 2>&1) || {
+	tail -n 60 _build/distcheck.log
+	echo "== make distcheck FAILED (whole log: _build/distcheck.log)"; exit 1; }
 echo "== all tests passed"
