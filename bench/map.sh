@@ -25,10 +25,10 @@ one() { # label log args...
 }
 
 echo "bench/map: lasmap-map wall time per scan (one thread)"
-for log in "$src/tests/data/map/room-loop.log" "$intel/scans.log"; do
+for log in "$src/data/room-loop.log" "$intel/scans.log"; do
 	[ -f "$log" ] || continue
 	case $log in
-	*room-loop*) rel="$src/tests/data/map/room-loop.relations"; echo " room loop fixture:" ;;
+	*room-loop*) rel="$src/data/room-loop.relations"; echo " room loop fixture:" ;;
 	*) rel="$intel/relations"; echo " Intel run:" ;;
 	esac
 	one "refined chain odometry (default)" "$log"

@@ -1,21 +1,37 @@
 #!/bin/sh
-# The LasMap demo: align two example scans and show the motion found.
+# The LasMap demo: align two example scans, then map a simulated run from
+# its CARMEN log, export the map and measure the trajectory's accuracy.
 # Usage: data/demo.sh [BUILD_DIR]
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$top/_build}
 case $build in /*) ;; *) build=$top/$build ;; esac
-align="$build/src/lasmap-align"
-[ -x "$align" ] || { echo "demo: $align is not built (run ./bootstrap.sh)" >&2; exit 1; }
+bin="$build/src"
+[ -x "$bin/lasmap-align" ] || { echo "demo: $bin/lasmap-align is not built (run ./bootstrap.sh)" >&2; exit 1; }
+out="$build/demo"
+mkdir -p "$out"
 
-echo "LasMap demo: photoscan alignment by histogram cross-correlation"
-echo "Two scans of a room, the second taken after moving 0.45 m forward,"
-echo "0.20 m right and turning 15 degrees left; no estimate is given."
+echo "LasMap demo"
 echo
+echo "1. Photoscan alignment by histogram cross-correlation"
+echo "   Two scans of a room, the second taken after moving 0.45 m forward,"
+echo "   0.20 m right and turning 15 degrees left; no estimate is given."
 for method in histogram refined; do
-	set -- $("$align" --method "$method" "$top/data/room-ref.scan" "$top/data/room-cur.scan")
-	printf '  %-9s  dx %7s m   dy %7s m   dtheta %7s deg   score %s\n' \
+	set -- $("$bin/lasmap-align" --method "$method" "$top/data/room-ref.scan" "$top/data/room-cur.scan")
+	printf '   %-9s  dx %7s m   dy %7s m   dtheta %7s deg   score %s\n' \
 		"$method" "$1" "$2" "$3" "$4"
 done
 echo
+echo "2. Mapping a run: 40 scans of a loop around the room, odometry biased"
+echo "   3 % long and 0.8 degrees per step (data/room-loop.log)"
+"$bin/lasmap-map" "$top/data/room-loop.log" -o "$out/trajectory.txt" \
+	--map "$out/room-map.pgm" --map-format ros 2>&1 | sed 's/^/   /'
+echo "   Accuracy against the ground truth (relation metric):"
+"$bin/lasmap-eval" "$out/trajectory.txt" "$top/data/room-loop.relations" | sed 's/^/     /'
+grep ODOM "$top/data/room-loop.log" | awk '{ print $8, $2, $3, $4 }' > "$out/odometry.txt"
+echo "   The odometry alone:"
+"$bin/lasmap-eval" "$out/odometry.txt" "$top/data/room-loop.relations" | tail -n 2 | sed 's/^/     /'
+echo
+echo "Files: $out/trajectory.txt (timestamp x y theta per scan),"
+echo "       $out/room-map.pgm and room-map.yaml (a ROS map_server map)."
 echo "(x forward, y left, angles counter-clockwise; see README.md)"

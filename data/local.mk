@@ -6,6 +6,8 @@ dist_demodata_DATA = \
 	data/office.pgm \
 	data/office.yaml \
 	data/room-cur.scan \
+	data/room-loop.log \
+	data/room-loop.relations \
 	data/room-ref.scan
 EXTRA_DIST += data/demo.sh
 
