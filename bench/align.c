@@ -15,7 +15,17 @@
 
 #define PAIRS 60
 
-static double now(void)
+/* Processor time of this process (s): on a shared machine the wall clock
+ * measures the other users as much as this program. */
+static double cpu_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double wall_now(void)
 {
 	struct timespec ts;
 
@@ -23,23 +33,27 @@ static double now(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Run every pair `reps` times with one method; returns pairs per second. */
-static double rate(lm_align_method method, lm_scan **a, lm_scan **b, int reps)
+/* Run every pair `reps` times with one method; returns pairs per second
+ * of processor time, and of wall time in *wall. */
+static double rate(lm_align_method method, lm_scan **a, lm_scan **b, int reps,
+		   double *wall)
 {
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
 	lm_aligner *al;
 	lm_align_result r;
-	double t0, el;
+	double t0, w0, el;
 	int i, k;
 
 	o.method = method;
 	if (lm_aligner_new(&al, &o) < 0)
 		abort();
-	t0 = now();
+	w0 = wall_now();
+	t0 = cpu_now();
 	for (k = 0; k < reps; k++)
 		for (i = 0; i < PAIRS; i++)
 			lm_aligner_run(al, &r, a[i], b[i], NULL);
-	el = now() - t0;
+	el = cpu_now() - t0;
+	*wall = (double)(reps * PAIRS) / (wall_now() - w0);
 	lm_aligner_free(al);
 	return (double)(reps * PAIRS) / el;
 }
@@ -48,7 +62,7 @@ int main(void)
 {
 	lm_scan *a[PAIRS], *b[PAIRS];
 	tu_scene sc[3];
-	double h, rf;
+	double h, rf, hw, rw;
 	int i;
 
 	tu_scene_room(&sc[0]);
@@ -69,12 +83,16 @@ int main(void)
 		a[i] = tu_scene_scan(s, &p, 361, 180, 8.191, 0.01);
 		b[i] = tu_scene_scan(s, &q, 361, 180, 8.191, 0.01);
 	}
-	rate(LM_ALIGN_HISTOGRAM, a, b, 2); /* warm up */
-	h = rate(LM_ALIGN_HISTOGRAM, a, b, 50);
-	rf = rate(LM_ALIGN_REFINED, a, b, 2);
-	printf("bench/align: 361-ray pairs, one thread, %d pairs\n", PAIRS);
-	printf("  histogram method: %8.0f pairs/s (%.1f us/pair)\n", h, 1e6 / h);
-	printf("  refined method:   %8.0f pairs/s (%.2f ms/pair)\n", rf, 1e3 / rf);
+	rate(LM_ALIGN_HISTOGRAM, a, b, 2, &hw); /* warm up */
+	h = rate(LM_ALIGN_HISTOGRAM, a, b, 50, &hw);
+	rf = rate(LM_ALIGN_REFINED, a, b, 3, &rw);
+	printf("bench/align: 361-ray pairs, one thread, %d pairs (per processor second;\n"
+	       "             per wall second in brackets, which counts the machine's load)\n",
+	       PAIRS);
+	printf("  histogram method: %8.0f pairs/s (%.1f us/pair)  [%.0f pairs/s]\n", h,
+	       1e6 / h, hw);
+	printf("  refined method:   %8.0f pairs/s (%.2f ms/pair)  [%.0f pairs/s]\n", rf,
+	       1e3 / rf, rw);
 	printf("  refined / histogram time ratio: %.1f\n", h / rf);
 	for (i = 0; i < PAIRS; i++) {
 		lm_scan_free(a[i]);

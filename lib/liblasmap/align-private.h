@@ -50,12 +50,22 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
  * or INFINITY beyond r. */
 double lm__surface_distance(const lm__surface *s, lm_point q, double r);
 
+/* floor() as an integer, inline: libm's is a call on baseline x86-64,
+ * and the alignment's inner loops take it per point. */
+static inline long lm__ifloor(double x)
+{
+	long i = (long)x;
+
+	return i - (x < (double)i);
+}
+
 /* atan2 to within 1e-6 rad, several times faster than libm's: enough to
  * find the ray a bearing falls on. */
 double lm__atan2(double y, double x);
 
-/* Distance from q to the segment a–b. */
+/* Distance from q to the segment a–b, and its square. */
 double lm__segment_distance(lm_point a, lm_point b, lm_point q);
+double lm__segment_distance2(lm_point a, lm_point b, lm_point q);
 
 /* A scan seen as an observer: its surface, and when its points are its
  * own sensor-frame readings, the readings, so that a point can be tested

@@ -203,7 +203,7 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
 	return i;
 }
 
-double lm__segment_distance(lm_point a, lm_point b, lm_point q)
+double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
 {
 	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
 	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
@@ -212,7 +212,12 @@ double lm__segment_distance(lm_point a, lm_point b, lm_point q)
 	if (t > 1) t = 1;
 	wx -= t * vx;
 	wy -= t * vy;
-	return sqrt(wx * wx + wy * wy);
+	return wx * wx + wy * wy;
+}
+
+double lm__segment_distance(lm_point a, lm_point b, lm_point q)
+{
+	return sqrt(lm__segment_distance2(a, b, q));
 }
 
 double lm__surface_distance(const lm__surface *s, lm_point q, double r)

@@ -77,7 +77,7 @@ void lm__view_free(lm__view *v)
  * grazing angle between them is neither free space nor hidden. */
 static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 {
-	long k = (long)floor(u), j;
+	long k = lm__ifloor(u), j;
 
 	*lo = INFINITY;
 	*hi = -INFINITY;
@@ -98,31 +98,33 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 	return 1;
 }
 
-/* Distance from q (in the view's frame, at fractional ray u) to what the
- * scanner saw along q's bearing: the points of the rays about u and the
- * surface segments that start there; INFINITY when they saw nothing. A
- * projective association: O(1), and exactly the question "does q land on
- * what this scanner saw?". */
-static double projective_distance(const lm__surface *s, lm_point q, double u)
+/* Squared distance from q (in the view's frame, at fractional ray u) to
+ * what the scanner saw along q's bearing: the points of the rays about u
+ * and the surface segments between them; INFINITY when they saw nothing.
+ * A projective association: O(1), and exactly the question "does q land
+ * on what this scanner saw?". */
+static double projective_distance2(const lm__surface *s, lm_point q, double u)
 {
-	long k = (long)floor(u), j;
+	long k = lm__ifloor(u), j;
 	double best = INFINITY;
 
-	for (j = k - 1; j <= k + 2; j++) {
-		const lm_point *p;
+	/* The two rays that bracket the bearing, and the surface segments
+	 * that reach into the bracket from either side. */
+	for (j = k - 1; j <= k + 1; j++) {
 		long i;
-		double dx, dy, e;
+		double e;
 
 		if (j < 0 || j >= (long)s->nrays || (i = s->ray_pt[j]) < 0)
 			continue;
-		p = &s->p[i];
-		dx = p->x - q.x;
-		dy = p->y - q.y;
-		e = sqrt(dx * dx + dy * dy);
-		if (e < best)
-			best = e;
+		if (j >= k) {
+			double dx = s->p[i].x - q.x, dy = s->p[i].y - q.y;
+
+			e = dx * dx + dy * dy;
+			if (e < best)
+				best = e;
+		}
 		if ((size_t)i + 1 < s->n && s->link[i]) {
-			e = lm__segment_distance(*p, s->p[i + 1], q);
+			e = lm__segment_distance2(s->p[i], s->p[i + 1], q);
 			if (e < best)
 				best = e;
 		}
@@ -142,25 +144,25 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 	for (i = 0; i < n; i += stride) {
 		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
 			       pose->y + sn * pts[i].x + c * pts[i].y };
-		double e, rho, lo, hi, u = 0.0;
+		double e2, rho, lo, hi, u = 0.0;
 
 		if (v->polar) {
 			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
 			if (u < -0.5 || u > (double)s->n - 0.5)
 				continue; /* it did not look there */
-			e = projective_distance(&v->surf, q, u);
+			e2 = projective_distance2(&v->surf, q, u);
 		} else {
-			e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+			double e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+
+			e2 = e * e;
 		}
-		if (e <= d) {
+		if (e2 <= d * d) {
+			/* Biweight: 1 on the surface, 0 at d, smooth between. */
+			double t = 1.0 - k * e2;
+
 			out->matched++;
 			out->comparable++;
-			{
-				/* Biweight: 1 on the surface, 0 at d, smooth between. */
-				double t = 1.0 - k * e * e;
-
-				out->closeness += t * t;
-			}
+			out->closeness += t * t;
 			continue;
 		}
 		if (!v->polar) {

@@ -161,13 +161,13 @@ static void emit_angle(void *ctx, double deg)
 	if (c->splat) {
 		/* Share the vote between the two nearest centres, which keeps the
 		 * sub-degree position for the peak interpolation. */
-		double f = floor(u);
+		double f = (double)lm__ifloor(u);
 		size_t i = (size_t)((long)f % (long)c->n + (long)c->n) % c->n;
 
 		c->bins[i] += 1.0 - (u - f);
 		c->bins[(i + 1) % c->n] += u - f;
 	} else {
-		long k = (long)floor(u + 0.5) % (long)c->n;
+		long k = lm__ifloor(u + 0.5) % (long)c->n;
 
 		c->bins[(k + (long)c->n) % (long)c->n] += 1.0;
 	}
@@ -214,7 +214,7 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		double g = wt ? wt[i] : 1.0;
 
 		if (splat) {
-			double f = floor(u - 0.5);
+			double f = (double)lm__ifloor(u - 0.5);
 			size_t k = (size_t)f;
 			double t = u - 0.5 - f;
 
