@@ -118,6 +118,26 @@ int lm__snprintf(char *buf, size_t size, const char *fmt, ...)
 	return rc;
 }
 
+int lm__fprint_double(FILE *f, const char *sep, double v)
+{
+	char buf[40];
+	int prec;
+
+	if (isnan(v))
+		return lm__fprintf(f, "%snan", sep);
+	for (prec = 15; prec < 17; prec++) {
+		const char *end;
+		double back;
+
+		lm__snprintf(buf, sizeof(buf), "%.*g", prec, v);
+		if (lm__strtod(buf, &end, &back) == 0 && back == v)
+			break;
+	}
+	if (prec == 17)
+		lm__snprintf(buf, sizeof(buf), "%.17g", v);
+	return lm__fprintf(f, "%s%s", sep, buf);
+}
+
 int lm__lines_open(lm__lines *r, const char *path)
 {
 	memset(r, 0, sizeof(*r));

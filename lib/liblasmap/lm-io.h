@@ -26,6 +26,10 @@ int lm__parse_doubles(const char *line, double *out, size_t max,
 int lm__fprintf(FILE *f, const char *fmt, ...) LM_PRINTF(2, 3);
 int lm__snprintf(char *buf, size_t size, const char *fmt, ...) LM_PRINTF(3, 4);
 
+/* Print sep, then v with the fewest digits (15 to 17) that read back as
+ * exactly v ("nan" for NaN), so that a saved file loads bit for bit. */
+int lm__fprint_double(FILE *f, const char *sep, double v);
+
 /* Line reader over plain or gzip-compressed files. */
 typedef struct lm__lines {
 	void *gz;          /* gzFile */

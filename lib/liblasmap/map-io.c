@@ -16,35 +16,13 @@
 
 /* ------------------------------------------------------------ writing */
 
-/* The shortest decimal that reads back as the same double, so that a
- * loaded map is bit for bit the saved one without 17-digit noise. */
-static int put_double(FILE *f, const char *sep, double v)
-{
-	char buf[40];
-	int prec;
-
-	if (isnan(v))
-		return lm__fprintf(f, "%snan", sep);
-	for (prec = 15; prec < 17; prec++) {
-		const char *end;
-		double back;
-
-		lm__snprintf(buf, sizeof(buf), "%.*g", prec, v);
-		if (lm__strtod(buf, &end, &back) == 0 && back == v)
-			break;
-	}
-	if (prec == 17)
-		lm__snprintf(buf, sizeof(buf), "%.17g", v);
-	return lm__fprintf(f, "%s%s", sep, buf);
-}
-
 static int put_pose(FILE *f, const char *kw, const lm_pose *p)
 {
 	int bad = fputs(kw, f) == EOF;
 
-	bad |= put_double(f, " ", p->x) < 0;
-	bad |= put_double(f, " ", p->y) < 0;
-	bad |= put_double(f, " ", p->theta) < 0;
+	bad |= lm__fprint_double(f, " ", p->x) < 0;
+	bad |= lm__fprint_double(f, " ", p->y) < 0;
+	bad |= lm__fprint_double(f, " ", p->theta) < 0;
 	bad |= fputc('\n', f) == EOF;
 	return bad ? LM_EIO : 0;
 }
@@ -57,23 +35,23 @@ static int put_scan(FILE *f, size_t idx, const lm_scan *s, const lm_pose *pose)
 
 	if (s->polar) {
 		bad |= lm__fprintf(f, "SCAN %zu POLAR %zu", idx, s->n) < 0;
-		bad |= put_double(f, " ", s->start_angle) < 0;
-		bad |= put_double(f, " ", s->step) < 0;
+		bad |= lm__fprint_double(f, " ", s->start_angle) < 0;
+		bad |= lm__fprint_double(f, " ", s->step) < 0;
 	} else {
 		bad |= lm__fprintf(f, "SCAN %zu POINTS %zu", idx, s->n) < 0;
 	}
-	bad |= put_double(f, " ", s->max_range) < 0;
+	bad |= lm__fprint_double(f, " ", s->max_range) < 0;
 	bad |= fputc('\n', f) == EOF;
 	bad |= put_pose(f, "POSE", pose) < 0;
 	bad |= put_pose(f, "SCAN_POSE", &sp) < 0;
-	bad |= put_double(f, "TIME ", s->timestamp) < 0;
+	bad |= lm__fprint_double(f, "TIME ", s->timestamp) < 0;
 	bad |= fputs(s->polar ? "\nRANGES" : "\nXY", f) == EOF;
 	for (i = 0; i < s->n && !bad; i++) {
 		if (s->polar) {
-			bad |= put_double(f, " ", s->range[i]) < 0;
+			bad |= lm__fprint_double(f, " ", s->range[i]) < 0;
 		} else {
-			bad |= put_double(f, " ", s->point[i].x) < 0;
-			bad |= put_double(f, " ", s->point[i].y) < 0;
+			bad |= lm__fprint_double(f, " ", s->point[i].x) < 0;
+			bad |= lm__fprint_double(f, " ", s->point[i].y) < 0;
 		}
 	}
 	bad |= fputs("\nSTATUS ", f) == EOF;

@@ -39,25 +39,6 @@ static int put_float(FILE *f, float v, const char *sep)
 	return lm__fprintf(f, "%s%s", sep, buf);
 }
 
-/* The same for a double (15 to 17 significant digits). */
-static int put_double(FILE *f, double v, const char *sep)
-{
-	char buf[40];
-	int prec;
-
-	for (prec = 15; prec < 17; prec++) {
-		const char *end;
-		double back;
-
-		lm__snprintf(buf, sizeof(buf), "%.*g", prec, v);
-		if (lm__strtod(buf, &end, &back) == 0 && back == v)
-			break;
-	}
-	if (prec == 17)
-		lm__snprintf(buf, sizeof(buf), "%.17g", v);
-	return lm__fprintf(f, "%s%s", sep, buf);
-}
-
 /* ------------------------------------------------------------ writer */
 
 int lm__scanset_text_begin(lm_scanset_writer *w)
@@ -74,11 +55,11 @@ int lm__scanset_text_begin(lm_scanset_writer *w)
 	w->count_pos = ftell(f);
 	bad |= lm__fprintf(f, "%*d\nrays %zu\nstart_rad", COUNT_WIDTH, 0,
 			   w->info.rays) < 0;
-	bad |= put_double(f, w->info.start_angle, " ") < 0;
+	bad |= lm__fprint_double(f, " ", w->info.start_angle) < 0;
 	bad |= lm__fprintf(f, "\nstep_rad") < 0;
-	bad |= put_double(f, w->info.step, " ") < 0;
+	bad |= lm__fprint_double(f, " ", w->info.step) < 0;
 	bad |= lm__fprintf(f, "\nmax_range_m") < 0;
-	bad |= put_double(f, w->info.max_range, " ") < 0;
+	bad |= lm__fprint_double(f, " ", w->info.max_range) < 0;
 	bad |= lm__fprintf(f, "\nranges\n") < 0;
 	if (bad || w->count_pos < 0)
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
@@ -94,9 +75,9 @@ int lm__scanset_text_add(lm_scanset_writer *w, const lm_pose *pose,
 	for (i = 0; i < w->info.rays && !bad; i++)
 		bad |= put_float(w->out.f, ranges[i], i ? " " : "") < 0;
 	bad |= fputc('\n', w->out.f) == EOF;
-	bad |= put_double(w->poses, pose->x, "") < 0;
-	bad |= put_double(w->poses, pose->y, " ") < 0;
-	bad |= put_double(w->poses, pose->theta, " ") < 0;
+	bad |= lm__fprint_double(w->poses, "", pose->x) < 0;
+	bad |= lm__fprint_double(w->poses, " ", pose->y) < 0;
+	bad |= lm__fprint_double(w->poses, " ", pose->theta) < 0;
 	bad |= fputc('\n', w->poses) == EOF;
 	if (bad)
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
