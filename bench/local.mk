@@ -14,9 +14,15 @@ bench_align_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
 bench_align_LDADD = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
 
 LM_BENCHSH = bench/map.sh
-EXTRA_DIST += $(LM_BENCHSH)
+EXTRA_DIST += $(LM_BENCHSH) bench/peer-icp.sh bench/peer-icp.cpp
 
 bench: $(LM_BENCHES) $(bin_PROGRAMS)
 	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
 	@for s in $(LM_BENCHSH); do sh $(srcdir)/$$s . $(srcdir) || exit 1; done
 .PHONY: bench
+
+# The peer the mapping issue compares with (MRPT's ICP), side by side;
+# opt-in: it needs libmrpt-slam-dev, which CI does not install.
+bench-peer: $(bin_PROGRAMS) lib/liblasmap/liblasmap-core.la
+	@sh $(srcdir)/bench/peer-icp.sh . $(srcdir)
+.PHONY: bench-peer
