@@ -24,3 +24,4 @@ include $(srcdir)/src/local.mk
 include $(srcdir)/tests/local.mk
 include $(srcdir)/tests/raycast.mk
 include $(srcdir)/data/local.mk
+include $(srcdir)/bench/local.mk

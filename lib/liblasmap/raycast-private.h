@@ -8,13 +8,13 @@
 #include "lasmap/raycast.h"
 #include "lasmap/scan.h"
 
-/* Codes of the padded grid. Other values are the safe jump from anywhere
- * in the cell (its gap to the nearest occupied square), in 1/LM__JUMP_UNIT
- * cells. */
-#define LM__CELL_OCC 0xFFFFu  /* stops the ray */
-#define LM__CELL_EXIT 0xFFFEu /* the ring around the map: no echo */
-#define LM__JUMP_MAX 0xFFFDu
-#define LM__JUMP_UNIT 16.0
+/* Codes of the padded grid, one byte per cell. Other values c are the
+ * safe jump from anywhere in the cell (its gap to the nearest square that
+ * stops a jump), rounded down to jump[c] cells: eighths of a cell up to 8
+ * cells, then steps of 3 % (so a long jump loses at most 3 %). */
+#define LM__CELL_OCC 255u  /* stops the ray */
+#define LM__CELL_EXIT 254u /* the ring around the map: no echo */
+#define LM__JUMP_CODES 254
 /* Kept between a jump's landing point and any occupied cell (cells), so
  * that rounding in the landing point can never put it inside one. */
 #define LM__JUMP_SLACK (1.0 / 64.0)
@@ -30,7 +30,9 @@ struct lm_raycaster {
 	double cos_o, sin_o;
 	int accelerate;
 	unsigned threads;
-	uint16_t *cell;       /* (width + 2) x (height + 2), a ring of exits */
+	uint8_t *cell;        /* (width + 2) x (height + 2), a ring of exits */
+	double jump[LM__JUMP_CODES]; /* jump length of each code (cells) */
+	unsigned jump_min;    /* the first code worth a jump (>= 1 cell) */
 };
 
 /* The sensor-frame directions of a fan of rays. */

@@ -12,10 +12,11 @@
 #include "raycast-private.h"
 #include "world-private.h"
 
-/* The gap between the closed square of each cell and the nearest
- * occupied square is the centre distance to the nearest cell of the
- * occupied set grown by one cell in all eight directions: an offset of
- * (a, b) cells leaves gaps of |a| - 1 and |b| - 1 along the axes. */
+/* The gap between the closed square of each cell and the nearest square
+ * that stops a jump (occupied, or the exit ring around the map, so that
+ * jumps always land on the map) is the centre distance to the nearest
+ * cell of that set grown by one cell in all eight directions: an offset
+ * of (a, b) cells leaves gaps of |a| - 1 and |b| - 1 along the axes. */
 static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 		       size_t hp)
 {
@@ -31,7 +32,7 @@ static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 			size_t x0 = x ? x - 1 : 0, x1 = x + 1 < wp ? x + 1 : x;
 			size_t i, j;
 
-			if (!occ[y * wp + x])
+			if (!occ[y * wp + x] && x && y && x + 1 < wp && y + 1 < hp)
 				continue;
 			for (j = y0; j <= y1; j++)
 				for (i = x0; i <= x1; i++)
@@ -40,6 +41,34 @@ static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 	err = lm__edt_squared(d2, grown, wp, hp);
 	free(grown);
 	return err;
+}
+
+/* The jump lengths of the codes: eighths of a cell up to 8 cells, then
+ * 3 % longer at each code. */
+static void jump_table(double *jump)
+{
+	int c;
+
+	for (c = 0; c < LM__JUMP_CODES; c++)
+		jump[c] = c <= 64 ? c / 8.0 : jump[c - 1] * 1.03;
+}
+
+/* The largest code whose jump does not exceed @p gap (cells). */
+static uint8_t jump_code(const double *jump, double gap)
+{
+	int lo = 0, hi = LM__JUMP_CODES - 1;
+
+	if (!(gap > 0.0))
+		return 0;
+	while (lo < hi) {
+		int mid = (lo + hi + 1) / 2;
+
+		if (jump[mid] <= gap)
+			lo = mid;
+		else
+			hi = mid - 1;
+	}
+	return (uint8_t)lo;
 }
 
 int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
@@ -59,7 +88,7 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	wp = world->width + 2;
 	hp = world->height + 2;
 	rc = calloc(1, sizeof(*rc));
-	if (!rc || !(rc->cell = malloc(wp * hp * sizeof(uint16_t))) ||
+	if (!rc || !(rc->cell = malloc(wp * hp)) ||
 	    !(occ = calloc(wp * hp, 1)) || !(d2 = malloc(wp * hp * sizeof(double)))) {
 		free(occ);
 		lm_raycaster_free(rc);
@@ -75,6 +104,8 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	rc->sin_o = world->sin_o;
 	rc->accelerate = opt->accelerate != 0;
 	rc->threads = opt->threads ? opt->threads : lm__online_cpus();
+	jump_table(rc->jump);
+	rc->jump_min = 8; /* jump[8] = 1 cell */
 	for (y = 0; y < world->height; y++)
 		for (x = 0; x < world->width; x++)
 			occ[(y + 1) * wp + x + 1] =
@@ -89,17 +120,13 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	for (y = 0; y < hp; y++)
 		for (x = 0; x < wp; x++) {
 			size_t i = y * wp + x;
-			double jump = sqrt(d2[i]) - LM__JUMP_SLACK;
-			double units = floor(jump * LM__JUMP_UNIT);
-
 			if (occ[i])
 				rc->cell[i] = LM__CELL_OCC;
 			else if (x == 0 || y == 0 || x == wp - 1 || y == hp - 1)
 				rc->cell[i] = LM__CELL_EXIT;
 			else
-				rc->cell[i] = !(units > 0.0) ? 0
-					      : units >= LM__JUMP_MAX ? LM__JUMP_MAX
-								  : (uint16_t)units;
+				rc->cell[i] = jump_code(rc->jump,
+							sqrt(d2[i]) - LM__JUMP_SLACK);
 		}
 	free(occ);
 	free(d2);
