@@ -21,6 +21,7 @@ pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/src/local.mk
+include $(srcdir)/src/sim.mk
 include $(srcdir)/tests/local.mk
 include $(srcdir)/tests/raycast.mk
 include $(srcdir)/data/local.mk

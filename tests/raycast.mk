@@ -8,7 +8,8 @@ RAYCAST_SUITES = \
 	tests/check_world
 
 RAYCAST_SHELL_TESTS = \
-	tests/office-world.sh
+	tests/office-world.sh \
+	tests/sim-cli.sh
 
 EXTRA_DIST += $(RAYCAST_SHELL_TESTS)
 TESTS += $(RAYCAST_SHELL_TESTS)

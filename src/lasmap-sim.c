@@ -1,0 +1,446 @@
+/* lasmap-sim: simulated SICK LMS scans in a world map: a dense grid of
+ * them for PCA, one scan, and scan-set conversion. */
+#include "config.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <lasmap.h>
+
+#include "cli.h"
+
+/* Options shared by the subcommands, with their defaults. */
+typedef struct sim_opts {
+	lm_lms_model model;
+	lm_world_options world;
+	unsigned threads;
+	double step_m, angle_step_deg, margin_m;
+	const char *output;
+	int format; /* 0 = by the output's name */
+	lm_pose pose;
+	int have_pose;
+} sim_opts;
+
+static void usage(void)
+{
+	printf(_("Usage: %s grid WORLD -o SET [OPTION]...\n"
+		 "       %s scan WORLD --pose X Y THETA_DEG [OPTION]...\n"
+		 "       %s convert IN OUT [--format binary|text]\n"),
+	       cli_program(), cli_program(), cli_program());
+	printf(_("Simulate a SICK LMS in WORLD (a map_server YAML file or a PGM image).\n\n"
+		 "  grid     place the scanner at every point of a square grid that lies on\n"
+		 "           a free cell at least MARGIN from any obstacle, turn it through\n"
+		 "           360 degrees, and write every scan with its pose to SET\n"
+		 "  scan     print one scan, in the polar scan format\n"
+		 "  convert  copy a scan set into the other format (text <-> binary)\n\n"));
+	printf(_("  -o, --output FILE          grid: the scan set; scan: the scan file\n"
+		 "                             (default: standard output)\n"
+		 "      --format binary|text   scan set format (default: text when the name\n"
+		 "                             ends in .txt or .txt.gz, else binary; for\n"
+		 "                             convert, the other one)\n"
+		 "      --step M               grid spacing (default 0.5 m)\n"
+		 "      --angle-step DEG       heading step, dividing 360 (default 1)\n"
+		 "      --margin M             least distance to an obstacle (default 0.3 m)\n"
+		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees)\n"
+		 "      --beams N              181 or 361 over 180 degrees; 101, 201 or 401\n"
+		 "                             over 100 degrees (default 361)\n"
+		 "      --fov DEG              180 or 100 (default 180)\n"
+		 "      --units mm|cm          mm: 1 mm up to 8.191 m; cm: 1 cm up to 81.91 m\n"
+		 "                             (default mm)\n"
+		 "      --max-range M          readings at or beyond are no echo (default:\n"
+		 "                             8.191 m in mm units, 81.91 m in cm units)\n"
+		 "      --noise M              sigma of the range noise (default 0.01 m)\n"
+		 "      --seed N               noise seed (default 1)\n"
+		 "      --threads N            (default: one per CPU)\n"
+		 "      --resolution M         cell size of a bare PGM (default 0.05 m)\n"
+		 "      --negate               a bare PGM has white obstacles on black\n"
+		 "                             (the Stage 1.3 convention)\n"
+		 "  -h, --help                 show this help and exit\n"
+		 "  -V, --version              show the version and exit\n\n"));
+	printf(_("Exit status: 0 on success, 1 if a file cannot be read or written,\n"
+		 "2 on bad usage.\n"));
+}
+
+static double parse_num(const char *what, const char *s)
+{
+	double v;
+
+	if (cli_parse_double(s, &v) < 0 || !isfinite(v))
+		cli_usage_error(_("%s: not a number: '%s'"), what, s);
+	return v;
+}
+
+static double parse_positive(const char *what, const char *s)
+{
+	double v = parse_num(what, s);
+
+	if (!(v > 0.0))
+		cli_usage_error(_("%s must be positive"), what);
+	return v;
+}
+
+static lm_scanset_format format_for(const char *path)
+{
+	size_t n = strlen(path);
+
+	if ((n >= 4 && strcmp(path + n - 4, ".txt") == 0) ||
+	    (n >= 7 && strcmp(path + n - 7, ".txt.gz") == 0))
+		return LM_SCANSET_TEXT;
+	return LM_SCANSET_BINARY;
+}
+
+static void parse_options(sim_opts *o, int argc, char **argv)
+{
+	enum {
+		OPT_FORMAT = 256, OPT_STEP, OPT_ANGLE_STEP, OPT_MARGIN, OPT_POSE,
+		OPT_BEAMS, OPT_FOV, OPT_UNITS, OPT_MAX_RANGE, OPT_NOISE, OPT_SEED,
+		OPT_THREADS, OPT_RESOLUTION, OPT_NEGATE
+	};
+	static const struct option longopts[] = {
+		{ "output", required_argument, NULL, 'o' },
+		{ "format", required_argument, NULL, OPT_FORMAT },
+		{ "step", required_argument, NULL, OPT_STEP },
+		{ "angle-step", required_argument, NULL, OPT_ANGLE_STEP },
+		{ "margin", required_argument, NULL, OPT_MARGIN },
+		{ "pose", required_argument, NULL, OPT_POSE },
+		{ "beams", required_argument, NULL, OPT_BEAMS },
+		{ "fov", required_argument, NULL, OPT_FOV },
+		{ "units", required_argument, NULL, OPT_UNITS },
+		{ "max-range", required_argument, NULL, OPT_MAX_RANGE },
+		{ "noise", required_argument, NULL, OPT_NOISE },
+		{ "seed", required_argument, NULL, OPT_SEED },
+		{ "threads", required_argument, NULL, OPT_THREADS },
+		{ "resolution", required_argument, NULL, OPT_RESOLUTION },
+		{ "negate", no_argument, NULL, OPT_NEGATE },
+		{ "help", no_argument, NULL, 'h' },
+		{ "version", no_argument, NULL, 'V' },
+		{ NULL, 0, NULL, 0 }
+	};
+	long n;
+	int c;
+
+	while ((c = getopt_long(argc, argv, "o:hV", longopts, NULL)) != -1) {
+		switch (c) {
+		case 'o':
+			o->output = optarg;
+			break;
+		case OPT_FORMAT:
+			if (!strcmp(optarg, "binary"))
+				o->format = LM_SCANSET_BINARY;
+			else if (!strcmp(optarg, "text"))
+				o->format = LM_SCANSET_TEXT;
+			else
+				cli_usage_error(_("--format must be 'binary' or 'text'"));
+			break;
+		case OPT_STEP:
+			o->step_m = parse_positive("--step", optarg);
+			break;
+		case OPT_ANGLE_STEP:
+			o->angle_step_deg = parse_positive("--angle-step", optarg);
+			break;
+		case OPT_MARGIN:
+			o->margin_m = parse_num("--margin", optarg);
+			if (o->margin_m < 0.0)
+				cli_usage_error(_("--margin must not be negative"));
+			break;
+		case OPT_POSE:
+			/* Three values: the option's argument and the next two words. */
+			if (optind + 2 > argc)
+				cli_usage_error(_("--pose needs X Y THETA_DEG"));
+			o->pose.x = parse_num("--pose X", optarg);
+			o->pose.y = parse_num("--pose Y", argv[optind]);
+			o->pose.theta = LM_DEG2RAD(parse_num("--pose THETA_DEG", argv[optind + 1]));
+			o->have_pose = 1;
+			optind += 2;
+			break;
+		case OPT_BEAMS:
+			if (cli_parse_long(optarg, 1, LM_SCAN_MAX_RAYS, &n) < 0)
+				cli_usage_error(_("--beams: not a beam count: '%s'"), optarg);
+			o->model.beams = (size_t)n;
+			break;
+		case OPT_FOV:
+			o->model.fov_deg = parse_num("--fov", optarg);
+			break;
+		case OPT_UNITS:
+			if (!strcmp(optarg, "mm"))
+				o->model.units = LM_LMS_MM;
+			else if (!strcmp(optarg, "cm"))
+				o->model.units = LM_LMS_CM;
+			else
+				cli_usage_error(_("--units must be 'mm' or 'cm'"));
+			break;
+		case OPT_MAX_RANGE:
+			o->model.max_range_m = parse_positive("--max-range", optarg);
+			break;
+		case OPT_NOISE:
+			o->model.noise_m = parse_num("--noise", optarg);
+			break;
+		case OPT_SEED:
+			if (cli_parse_long(optarg, 0, 0x7fffffffL, &n) < 0)
+				cli_usage_error(_("--seed must be a whole number >= 0"));
+			o->model.seed = (uint64_t)n;
+			break;
+		case OPT_THREADS:
+			if (cli_parse_long(optarg, 1, 256, &n) < 0)
+				cli_usage_error(_("--threads must be a whole number from 1 to 256"));
+			o->threads = (unsigned)n;
+			break;
+		case OPT_RESOLUTION:
+			o->world.resolution = parse_positive("--resolution", optarg);
+			break;
+		case OPT_NEGATE:
+			o->world.negate = 1;
+			break;
+		case 'h':
+			usage();
+			exit(CLI_EXIT_OK);
+		case 'V':
+			printf("lasmap-sim (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
+			exit(CLI_EXIT_OK);
+		default:
+			cli_usage_error(_("unknown option"));
+		}
+	}
+	/* The LMS model has the last word on beams, field and range. */
+	if (lm_lms_model_check(&o->model) < 0)
+		cli_usage_error("%s", lm_error_detail());
+}
+
+static lm_raycaster *load_world(const sim_opts *o, const char *path,
+				lm_world **world)
+{
+	lm_raycast_options ro = LM_RAYCAST_OPTIONS_INIT;
+	lm_raycaster *rc;
+	int err;
+
+	if ((err = lm_world_load(world, path, &o->world)) < 0)
+		cli_fail(err, _("cannot load the world"));
+	ro.threads = o->threads;
+	if ((err = lm_raycaster_new(&rc, *world, &ro)) < 0)
+		cli_fail(err, _("cannot prepare the world"));
+	return rc;
+}
+
+/* ------------------------------------------------------------ grid */
+
+/* The grid points that are on a free cell and clear of obstacles. */
+static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count)
+{
+	lm_bbox b = lm_world_bbox(w);
+	long i0 = (long)ceil(b.xmin / o->step_m), i1 = (long)floor(b.xmax / o->step_m);
+	long j0 = (long)ceil(b.ymin / o->step_m), j1 = (long)floor(b.ymax / o->step_m);
+	size_t n = 0, cap = 1024;
+	lm_point *pts = malloc(cap * sizeof(*pts));
+	long i, j;
+
+	if (!pts)
+		cli_fail(LM_ENOMEM, _("out of memory"));
+	for (j = j0; j <= j1; j++)
+		for (i = i0; i <= i1; i++) {
+			double x = (double)i * o->step_m, y = (double)j * o->step_m;
+			long cx, cy;
+
+			if (lm_world_locate(w, x, y, &cx, &cy) < 0 ||
+			    lm_world_cell(w, cx, cy) != LM_CELL_FREE ||
+			    lm_world_clearance(w, x, y, o->margin_m) < o->margin_m)
+				continue;
+			if (n == cap) {
+				lm_point *np = realloc(pts, 2 * cap * sizeof(*pts));
+
+				if (!np)
+					cli_fail(LM_ENOMEM, _("out of memory"));
+				pts = np;
+				cap *= 2;
+			}
+			pts[n].x = x;
+			pts[n].y = y;
+			n++;
+		}
+	*count = n;
+	return pts;
+}
+
+static int cmd_grid(const sim_opts *o, int argc, char **argv)
+{
+	enum { BATCH = 4096 };
+	lm_scanset_info info;
+	lm_scanset_writer *wr;
+	lm_world *world;
+	lm_raycaster *rc;
+	lm_point *pts;
+	lm_pose *poses;
+	float *ranges;
+	size_t npts, nhead, k;
+	uint64_t total, done = 0;
+	cli_progress bar;
+	double h;
+	int err;
+
+	if (argc != 1)
+		cli_usage_error(_("grid needs one WORLD"));
+	if (!o->output)
+		cli_usage_error(_("grid needs the scan set to write: -o SET"));
+	h = 360.0 / o->angle_step_deg;
+	if (fabs(h - floor(h + 0.5)) > 1e-9 || h < 1.0)
+		cli_usage_error(_("--angle-step must divide 360 degrees"));
+	nhead = (size_t)floor(h + 0.5);
+	rc = load_world(o, argv[0], &world);
+	pts = grid_points(world, o, &npts);
+	lm_lms_model_geometry(&info, &o->model);
+	poses = malloc(BATCH * sizeof(*poses));
+	ranges = malloc((size_t)BATCH * info.rays * sizeof(float));
+	if (!poses || !ranges)
+		cli_fail(LM_ENOMEM, _("out of memory"));
+	if ((err = lm_scanset_writer_open(&wr, o->output, &info,
+					  o->format ? (lm_scanset_format)o->format
+						    : format_for(o->output))) < 0)
+		cli_fail(err, _("cannot write the scan set"));
+	total = (uint64_t)npts * nhead;
+	cli_progress_start(&bar, _("simulating"), (size_t)total);
+	while (done < total) {
+		size_t n = total - done < BATCH ? (size_t)(total - done) : BATCH;
+
+		for (k = 0; k < n; k++) {
+			uint64_t s = done + k;
+
+			poses[k].x = pts[s / nhead].x;
+			poses[k].y = pts[s / nhead].y;
+			/* Headings in (-180, 180] degrees, 0 first. */
+			poses[k].theta = lm_angle_wrap(LM_DEG2RAD((double)(s % nhead) *
+								   360.0 / (double)nhead));
+		}
+		if ((err = lm_lms_simulate(&o->model, rc, poses, n, done, ranges)) < 0)
+			cli_fail(err, _("simulation failed"));
+		for (k = 0; k < n; k++)
+			if ((err = lm_scanset_writer_add(wr, &poses[k],
+							 ranges + k * info.rays)) < 0) {
+				lm_scanset_writer_abort(wr);
+				cli_fail(err, _("cannot write the scan set"));
+			}
+		done += n;
+		cli_progress_update(&bar, (size_t)done);
+	}
+	cli_progress_end(&bar);
+	if ((err = lm_scanset_writer_close(wr)) < 0)
+		cli_fail(err, _("cannot write the scan set"));
+	printf(_("%zu positions x %zu headings = %llu scans of %zu rays written to %s\n"),
+	       npts, nhead, (unsigned long long)total, info.rays, o->output);
+	free(poses);
+	free(ranges);
+	free(pts);
+	lm_raycaster_free(rc);
+	lm_world_free(world);
+	return CLI_EXIT_OK;
+}
+
+/* ------------------------------------------------------------ scan */
+
+/* Copy a file to standard output. */
+static void cat(const char *path)
+{
+	char buf[65536];
+	FILE *f = fopen(path, "rb");
+	size_t got;
+
+	if (!f)
+		cli_fail(LM_EIO, "%s: %s", path, strerror(errno));
+	while ((got = fread(buf, 1, sizeof(buf), f)) > 0)
+		if (fwrite(buf, 1, got, stdout) != got)
+			break;
+	fclose(f);
+	if (fflush(stdout) != 0)
+		cli_fail(LM_EIO, _("cannot write to standard output"));
+}
+
+static int cmd_scan(const sim_opts *o, int argc, char **argv)
+{
+	lm_world *world;
+	lm_raycaster *rc;
+	lm_scan *s;
+	int err;
+
+	if (argc != 1)
+		cli_usage_error(_("scan needs one WORLD"));
+	if (!o->have_pose)
+		cli_usage_error(_("scan needs the scanner's pose: --pose X Y THETA_DEG"));
+	rc = load_world(o, argv[0], &world);
+	if ((err = lm_lms_simulate_scan(&s, &o->model, rc, &o->pose, 0)) < 0)
+		cli_fail(err, _("simulation failed"));
+	if (o->output) {
+		if ((err = lm_scan_save_polar(s, o->output)) < 0)
+			cli_fail(err, _("cannot write the scan"));
+	} else {
+		/* The library writes files only (atomically): go through one. */
+		const char *dir = getenv("TMPDIR");
+		char tmp[4096];
+		int fd;
+
+		snprintf(tmp, sizeof(tmp), "%s/lasmap-sim-XXXXXX",
+			 dir && *dir ? dir : "/tmp");
+		if ((fd = mkstemp(tmp)) < 0)
+			cli_fail(LM_EIO, "%s: %s", tmp, strerror(errno));
+		close(fd);
+		err = lm_scan_save_polar(s, tmp);
+		if (err == 0)
+			cat(tmp);
+		unlink(tmp);
+		if (err < 0)
+			cli_fail(err, _("cannot write the scan"));
+	}
+	lm_scan_free(s);
+	lm_raycaster_free(rc);
+	lm_world_free(world);
+	return CLI_EXIT_OK;
+}
+
+/* ------------------------------------------------------------ convert */
+
+static int cmd_convert(const sim_opts *o, int argc, char **argv)
+{
+	lm_scanset_format to = (lm_scanset_format)o->format;
+	lm_scanset_reader *r;
+	int err;
+
+	if (argc != 2)
+		cli_usage_error(_("convert needs IN and OUT"));
+	if (!to) {
+		if ((err = lm_scanset_reader_open(&r, argv[0])) < 0)
+			cli_fail(err, _("cannot read the scan set"));
+		to = lm_scanset_reader_format(r) == LM_SCANSET_TEXT ? LM_SCANSET_BINARY
+								     : LM_SCANSET_TEXT;
+		lm_scanset_reader_close(r);
+	}
+	if ((err = lm_scanset_convert(argv[0], argv[1], to)) < 0)
+		cli_fail(err, _("cannot convert %s"), argv[0]);
+	return CLI_EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+	sim_opts o;
+	const char *cmd;
+
+	memset(&o, 0, sizeof(o));
+	o.model = (lm_lms_model)LM_LMS_MODEL_INIT;
+	o.world = (lm_world_options)LM_WORLD_OPTIONS_INIT;
+	o.step_m = 0.5;
+	o.angle_step_deg = 1.0;
+	o.margin_m = 0.3;
+	cli_init("lasmap-sim");
+	parse_options(&o, argc, argv);
+	if (optind >= argc)
+		cli_usage_error(_("expected a command: grid, scan or convert"));
+	cmd = argv[optind++];
+	if (!strcmp(cmd, "grid"))
+		return cmd_grid(&o, argc - optind, argv + optind);
+	if (!strcmp(cmd, "scan"))
+		return cmd_scan(&o, argc - optind, argv + optind);
+	if (!strcmp(cmd, "convert"))
+		return cmd_convert(&o, argc - optind, argv + optind);
+	cli_usage_error(_("unknown command '%s' (grid, scan or convert)"), cmd);
+}
