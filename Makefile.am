@@ -20,9 +20,11 @@ pkgconfig_DATA =
 pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
+include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/src/sim.mk
-include $(srcdir)/tests/local.mk
-include $(srcdir)/tests/raycast.mk
 include $(srcdir)/data/local.mk
+include $(srcdir)/tests/local.mk
 include $(srcdir)/bench/local.mk
+include $(srcdir)/src/export.mk
+include $(srcdir)/tests/raycast.mk

@@ -1,20 +1,22 @@
-## Benchmarks: `make bench` builds and runs every program listed in
-## BENCHMARKS (append yours: BENCHMARKS += bench/x). The list cannot be
-## called BENCH_PROGRAMS: automake would take a name ending in _PROGRAMS
-## for programs to install into $(BENCHdir). They are built by
-## `make check` too, so that they keep compiling, but run only here.
+## Benchmarks: `make bench` builds and runs every program of
+## LM_BENCHES; each prints its figures and ratios against a baseline
+## measured in the same run (docs/BENCHMARKS.md).
 
-BENCHMARKS = bench/raycast
-BENCH_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
+LM_BENCHES = bench/align bench/raycast
+EXTRA_PROGRAMS = $(LM_BENCHES)
+CLEANFILES += $(LM_BENCHES)
+
+bench_align_SOURCES = bench/align.c tests/scene.c tests/scene.h \
+	tests/test-util.c tests/test-util.h
+bench_align_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
+	-DTOP_SRCDIR=\"$(abs_top_srcdir)\"
+bench_align_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
+bench_align_LDADD = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
 
 bench_raycast_SOURCES = bench/raycast.c
-bench_raycast_CPPFLAGS = $(BENCH_CPPFLAGS)
+bench_raycast_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_raycast_LDADD = lib/liblasmap/liblasmap.la -lm
 
-check_PROGRAMS += $(BENCHMARKS)
-
-bench: $(BENCHMARKS)
-	@for p in $(BENCHMARKS); do \
-		echo "== $$p"; ./$$p || exit 1; \
-	done
+bench: $(LM_BENCHES)
+	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
 .PHONY: bench

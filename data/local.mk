@@ -1,9 +1,13 @@
-## Demo worlds and examples, installed under $(pkgdatadir).
+## Data shipped with the program.
 
-lasmapdatadir = $(pkgdatadir)
-dist_lasmapdata_DATA = \
+demodatadir = $(pkgdatadir)
+dist_demodata_DATA = \
+	data/README.md \
 	data/office.pgm \
-	data/office.yaml
+	data/office.yaml \
+	data/room-cur.scan \
+	data/room-ref.scan
+EXTRA_DIST += data/demo.sh
 
 ## The program that draws the office world (tests/office-world.sh checks
 ## that it still gives the committed files).

@@ -1,0 +1,252 @@
+/* The reference surface of an alignment: neighbour links, normals and a
+ * grid for nearest-point queries. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "align-private.h"
+#include "scan-private.h"
+
+/* Consecutive points are one surface when the gap is what a surface seen
+ * at up to ~80° incidence leaves between two rays, capped; point scans
+ * (no step known) get a fixed gap. */
+static double max_gap(const lm_scan *scan, double range)
+{
+	double g = scan->polar ? 6.0 * range * scan->step : 0.0;
+
+	if (g < 0.2)
+		g = 0.2;
+	return g > 1.0 ? 1.0 : g;
+}
+
+static void fit_normal(lm__surface *s, size_t i)
+{
+	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0;
+	size_t lo = i, hi = i, j, m;
+
+	while (lo > 0 && i - lo < 2 && s->link[lo - 1])
+		lo--;
+	while (hi + 1 < s->n && hi - i < 2 && s->link[hi])
+		hi++;
+	m = hi - lo + 1;
+	if (m < 2) {
+		s->normal[i].x = s->normal[i].y = 0.0;
+		return;
+	}
+	for (j = lo; j <= hi; j++) {
+		mx += s->p[j].x;
+		my += s->p[j].y;
+	}
+	mx /= (double)m;
+	my /= (double)m;
+	for (j = lo; j <= hi; j++) {
+		double dx = s->p[j].x - mx, dy = s->p[j].y - my;
+
+		sxx += dx * dx;
+		sxy += dx * dy;
+		syy += dy * dy;
+	}
+	{
+		/* Direction of the principal axis; the normal is across it. */
+		double a = 0.5 * atan2(2.0 * sxy, sxx - syy);
+
+		s->normal[i].x = -sin(a);
+		s->normal[i].y = cos(a);
+	}
+}
+
+int lm__surface_build(lm__surface *s, const lm_scan *scan)
+{
+	size_t i, n = 0, *ray;
+
+	memset(s, 0, sizeof(*s));
+	s->p = malloc(scan->n * sizeof(*s->p));
+	s->link = calloc(scan->n, 1);
+	s->ray_pt = malloc(scan->n * sizeof(*s->ray_pt));
+	ray = malloc(scan->n * sizeof(*ray));
+	if (!s->p || !s->link || !s->ray_pt || !ray)
+		goto nomem;
+	s->nrays = scan->n;
+	for (i = 0; i < scan->n; i++) {
+		s->ray_pt[i] = -1;
+		if (scan->status[i] != LM_RAY_VALID)
+			continue;
+		s->ray_pt[i] = (long)n;
+		s->p[n] = scan->point[i];
+		ray[n++] = i;
+	}
+	s->n = n;
+	for (i = 0; i + 1 < n; i++) {
+		double dx = s->p[i + 1].x - s->p[i].x, dy = s->p[i + 1].y - s->p[i].y;
+		double g = max_gap(scan, scan->range[ray[i]]);
+
+		/* One missing ray between them is tolerated, not more. */
+		s->link[i] = (!scan->polar || ray[i + 1] - ray[i] <= 2) &&
+			     dx * dx + dy * dy <= g * g;
+	}
+	free(ray);
+	return 0;
+nomem:
+	free(ray);
+	lm__surface_free(s);
+	return lm_error_set(LM_ENOMEM, "out of memory");
+}
+
+int lm__surface_prepare(lm__surface *s)
+{
+	double xmin = INFINITY, ymin = INFINITY, xmax = -INFINITY, ymax = -INFINITY;
+	double w, h, c;
+	long reach, cx, cy;
+	float *best;
+	size_t i, ncell;
+
+	if (s->normal || s->n == 0)
+		return 0;
+	s->normal = malloc(s->n * sizeof(*s->normal));
+	if (!s->normal)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < s->n; i++) {
+		fit_normal(s, i);
+		if (s->p[i].x < xmin) xmin = s->p[i].x;
+		if (s->p[i].x > xmax) xmax = s->p[i].x;
+		if (s->p[i].y < ymin) ymin = s->p[i].y;
+		if (s->p[i].y > ymax) ymax = s->p[i].y;
+	}
+	/* 6 cm cells while the map stays under ~1 M cells; coarser for scans
+	 * that reach far. */
+	w = xmax - xmin + 2 * LM__NEAR_REACH;
+	h = ymax - ymin + 2 * LM__NEAR_REACH;
+	c = fmax(0.06, sqrt(w * h / 1e6));
+	reach = (long)ceil(LM__NEAR_REACH / c);
+	s->cell = c;
+	s->x0 = xmin - LM__NEAR_REACH;
+	s->y0 = ymin - LM__NEAR_REACH;
+	s->nx = (long)ceil(w / c) + 1;
+	s->ny = (long)ceil(h / c) + 1;
+	ncell = (size_t)s->nx * (size_t)s->ny;
+	s->near = malloc(ncell * sizeof(*s->near));
+	best = malloc(ncell * sizeof(*best));
+	if (!s->near || !best) {
+		free(best);
+		free(s->near);
+		free(s->normal);
+		s->near = NULL;
+		s->normal = NULL;
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	memset(s->near, 0xff, ncell * sizeof(*s->near));
+	for (i = 0; i < ncell; i++)
+		best[i] = INFINITY;
+	for (i = 0; i < s->n; i++) {
+		long px = (long)floor((s->p[i].x - s->x0) / c);
+		long py = (long)floor((s->p[i].y - s->y0) / c);
+		long x0 = px - reach < 0 ? 0 : px - reach;
+		long x1 = px + reach >= s->nx ? s->nx - 1 : px + reach;
+
+		for (cy = py - reach; cy <= py + reach; cy++) {
+			double yc = s->y0 + ((double)cy + 0.5) * c - s->p[i].y;
+			float *brow;
+			int *nrow;
+
+			if (cy < 0 || cy >= s->ny)
+				continue;
+			brow = best + (size_t)cy * (size_t)s->nx;
+			nrow = s->near + (size_t)cy * (size_t)s->nx;
+			for (cx = x0; cx <= x1; cx++) {
+				double xc = s->x0 + ((double)cx + 0.5) * c - s->p[i].x;
+				float d2 = (float)(xc * xc + yc * yc);
+
+				if (d2 < brow[cx]) {
+					brow[cx] = d2;
+					nrow[cx] = (int)i;
+				}
+			}
+		}
+	}
+	free(best);
+	return 0;
+}
+
+void lm__surface_free(lm__surface *s)
+{
+	free(s->p);
+	free(s->normal);
+	free(s->link);
+	free(s->ray_pt);
+	free(s->near);
+	memset(s, 0, sizeof(*s));
+}
+
+long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
+{
+	double u = (q.x - s->x0) / s->cell, v = (q.y - s->y0) / s->cell, dx, dy, d;
+	long cx, cy;
+	int i;
+
+	if (!s->near || !(u >= 0.0 && v >= 0.0 && u < (double)s->nx && v < (double)s->ny))
+		return -1;
+	cx = (long)u;
+	cy = (long)v;
+	i = s->near[cy * s->nx + cx];
+	if (i < 0)
+		return -1;
+	dx = s->p[i].x - q.x;
+	dy = s->p[i].y - q.y;
+	d = dx * dx + dy * dy;
+	if (d > r * r)
+		return -1;
+	*d2 = d;
+	return i;
+}
+
+double lm__segment_distance(lm_point a, lm_point b, lm_point q)
+{
+	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
+	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
+
+	if (t < 0) t = 0;
+	if (t > 1) t = 1;
+	wx -= t * vx;
+	wy -= t * vy;
+	return sqrt(wx * wx + wy * wy);
+}
+
+double lm__surface_distance(const lm__surface *s, lm_point q, double r)
+{
+	double d2, d;
+	long i = lm__surface_nearest(s, q, r, &d2);
+
+	if (i < 0)
+		return INFINITY;
+	d = sqrt(d2);
+	if (i > 0 && s->link[i - 1])
+		d = fmin(d, lm__segment_distance(s->p[i - 1], s->p[i], q));
+	if ((size_t)i + 1 < s->n && s->link[i])
+		d = fmin(d, lm__segment_distance(s->p[i], s->p[i + 1], q));
+	return d;
+}
+
+double lm__atan2(double y, double x)
+{
+	double ax = fabs(x), ay = fabs(y), lo, hi, t, t2, r;
+
+	if (ax == 0.0 && ay == 0.0)
+		return 0.0;
+	lo = ax < ay ? ax : ay;
+	hi = ax < ay ? ay : ax;
+	t = lo / hi;
+	t2 = t * t;
+	/* Odd minimax polynomial for atan on [0, 1] (error < 1e-6 rad). */
+	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
+	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
+	      t2 * 0.00681183))))));
+	if (ay > ax)
+		r = M_PI_2 - r;
+	if (x < 0.0)
+		r = M_PI - r;
+	return y < 0.0 ? -r : r;
+}

@@ -1,0 +1,206 @@
+/* Visibility-aware overlap: a pose is good when each scan's points land
+ * on the other's surfaces and none falls where the other saw free space. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "align-private.h"
+#include "scan-private.h"
+
+/* How many landings one free-space conflict cancels. */
+#define CONFLICT_WEIGHT 3.0
+
+/* Readings give bearings only if the points were not moved: each valid
+ * point lies at its reading's range, within half a step of its ray's
+ * bearing (a virtual scan's rays keep the map's points, which are that
+ * close). Moving transforms every point alike, so a sample of rays tells. */
+static int in_sensor_frame(const lm_scan *s)
+{
+	size_t i, stride = s->n / 16 + 1;
+
+	if (!s->polar)
+		return 0;
+	for (i = 0; i < s->n; i += stride) {
+		double a = s->start_angle + (double)i * s->step;
+		const lm_point *p = &s->point[i];
+		double r, off;
+
+		if (s->status[i] != LM_RAY_VALID)
+			continue;
+		r = sqrt(p->x * p->x + p->y * p->y);
+		off = fabs(remainder(atan2(p->y, p->x) - a, 2.0 * M_PI));
+		if (fabs(r - s->range[i]) > 1e-9 * (1.0 + s->range[i]) ||
+		    off > 0.5 * s->step + 1e-9)
+			return 0;
+	}
+	return 1;
+}
+
+int lm__view_build(lm__view *v, const lm_scan *scan)
+{
+	size_t i;
+	int rc;
+
+	memset(v, 0, sizeof(*v));
+	v->scan = scan;
+	v->polar = in_sensor_frame(scan);
+	v->pts = malloc(scan->n * sizeof(*v->pts));
+	if (!v->pts)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < scan->n; i++)
+		if (scan->status[i] == LM_RAY_VALID)
+			v->pts[v->npts++] = scan->point[i];
+	if ((rc = lm__surface_build(&v->surf, scan)) < 0 ||
+	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
+		lm__surface_free(&v->surf);
+		free(v->pts);
+		v->pts = NULL;
+	}
+	return rc;
+}
+
+void lm__view_free(lm__view *v)
+{
+	lm__surface_free(&v->surf);
+	free(v->pts);
+	memset(v, 0, sizeof(*v));
+}
+
+/* The readings of the two rays that bracket fractional ray u (lo <= hi):
+ * a reading, or the maximum range for a ray that came back empty. Returns
+ * 0 when the rays say nothing there (outside the field of view, no echo,
+ * dazzle, filtered). Using both rays means a point on a surface seen at a
+ * grazing angle between them is neither free space nor hidden. */
+static int bracket(const lm_scan *s, double u, double *lo, double *hi)
+{
+	long k = (long)floor(u), j;
+
+	*lo = INFINITY;
+	*hi = -INFINITY;
+	for (j = k; j <= k + 1; j++) {
+		double r;
+
+		if (j < 0 || j >= (long)s->n)
+			return 0;
+		if (s->status[j] == LM_RAY_VALID)
+			r = s->range[j];
+		else if (s->status[j] == LM_RAY_OUT_OF_RANGE)
+			r = s->max_range;
+		else
+			return 0;
+		if (r < *lo) *lo = r;
+		if (r > *hi) *hi = r;
+	}
+	return 1;
+}
+
+/* Distance from q (in the view's frame, at fractional ray u) to what the
+ * scanner saw along q's bearing: the points of the rays about u and the
+ * surface segments that start there; INFINITY when they saw nothing. A
+ * projective association: O(1), and exactly the question "does q land on
+ * what this scanner saw?". */
+static double projective_distance(const lm__surface *s, lm_point q, double u)
+{
+	long k = (long)floor(u), j;
+	double best = INFINITY;
+
+	for (j = k - 1; j <= k + 2; j++) {
+		const lm_point *p;
+		long i;
+		double dx, dy, e;
+
+		if (j < 0 || j >= (long)s->nrays || (i = s->ray_pt[j]) < 0)
+			continue;
+		p = &s->p[i];
+		dx = p->x - q.x;
+		dy = p->y - q.y;
+		e = sqrt(dx * dx + dy * dy);
+		if (e < best)
+			best = e;
+		if ((size_t)i + 1 < s->n && s->link[i]) {
+			e = lm__segment_distance(*p, s->p[i + 1], q);
+			if (e < best)
+				best = e;
+		}
+	}
+	return best;
+}
+
+void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
+		    size_t stride, const lm_pose *pose, double d, lm__check *out)
+{
+	const lm_scan *s = v->scan;
+	double c = cos(pose->theta), sn = sin(pose->theta);
+	double k = 1.0 / (d * d);
+	size_t i;
+
+	memset(out, 0, sizeof(*out));
+	for (i = 0; i < n; i += stride) {
+		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
+			       pose->y + sn * pts[i].x + c * pts[i].y };
+		double e, rho, lo, hi, u = 0.0;
+
+		if (v->polar) {
+			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
+			if (u < -0.5 || u > (double)s->n - 0.5)
+				continue; /* it did not look there */
+			e = projective_distance(&v->surf, q, u);
+		} else {
+			e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+		}
+		if (e <= d) {
+			out->matched++;
+			out->comparable++;
+			{
+				/* Biweight: 1 on the surface, 0 at d, smooth between. */
+				double t = 1.0 - k * e * e;
+
+				out->closeness += t * t;
+			}
+			continue;
+		}
+		if (!v->polar) {
+			out->comparable++;
+			continue;
+		}
+		if (!bracket(s, u, &lo, &hi))
+			continue; /* its rays there say nothing */
+		rho = sqrt(q.x * q.x + q.y * q.y);
+		if (rho < lo - d)
+			out->conflicts++;  /* it saw through this point */
+		else if (rho <= hi + d)
+			out->comparable++; /* it saw this range, but nothing here */
+		/* else hidden behind what it saw */
+	}
+}
+
+double lm__consistency(const lm__view *ref, const lm__view *cur,
+		       const lm_pose *pose, double d, size_t stride,
+		       size_t *matched)
+{
+	lm_pose inv = lm_pose_inverse(pose);
+	lm__check a, b;
+	double den;
+
+	lm__view_check(ref, cur->pts, cur->npts, stride, pose, d, &a);
+	lm__view_check(cur, ref->pts, ref->npts, stride, &inv, d, &b);
+	if (matched)
+		*matched = a.matched;
+	/* Every current point should land on the reference; of the
+	 * reference's points, those the current scanner could have seen.
+	 * (A reference can be a 360° view of a map, most of it behind the
+	 * current scanner.) */
+	den = (double)((cur->npts + stride - 1) / stride + b.comparable + b.conflicts);
+	if (!(den > 0.0))
+		return 0.0;
+	/* Seeing through a surface is impossible, so a conflict weighs more
+	 * than a landing: a pose that slides two views of a corridor onto
+	 * each other (more overlap, a few conflicts) must lose to the true
+	 * one. */
+	return (a.closeness + b.closeness -
+		CONFLICT_WEIGHT * (double)(a.conflicts + b.conflicts)) / den;
+}
