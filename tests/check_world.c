@@ -273,6 +273,62 @@ START_TEST(test_export_conventions)
 }
 END_TEST
 
+/* The export issue's committed outputs of one room map: the ROS image
+ * with its YAML, and the Stage 1.3 image (bare, white obstacles at
+ * 0.04 m). Both load, and both show the same room: the walls of the
+ * 8 m x 5 m rectangle the map's points span. */
+START_TEST(test_export_goldens)
+{
+	lm_world_options stage_opt = LM_WORLD_OPTIONS_INIT;
+	char src[4096], yaml[4096];
+	lm_world *ros, *stage;
+	lm_raycaster *rr, *rs;
+	char *img;
+	size_t len;
+	int k;
+
+	snprintf(src, sizeof(src), "%s/tests/data/export/room-ros.pgm", TOP_SRCDIR);
+	img = tu_read(src, &len);
+	write_bytes(tu_tmp("room.pgm"), img, len);
+	free(img);
+	snprintf(src, sizeof(src), "%s/tests/data/export/room-ros.yaml", TOP_SRCDIR);
+	img = tu_read(src, &len);
+	snprintf(yaml, sizeof(yaml), "%s", tu_tmp("room.yaml"));
+	write_bytes(yaml, img, len);
+	free(img);
+	ros = load_ok(yaml, NULL);
+	ck_assert_uint_eq(lm_world_width(ros), 231);
+	ck_assert_double_eq(lm_world_origin(ros).x, -4.55);
+	ck_assert_uint_gt(lm_world_count(ros, LM_CELL_UNKNOWN), 0);
+	stage_opt.negate = 1;
+	stage_opt.resolution = 0.04;
+	stage_opt.origin.x = -4.52;
+	stage_opt.origin.y = -3.04;
+	snprintf(src, sizeof(src), "%s/tests/data/export/room-stage.pgm", TOP_SRCDIR);
+	stage = load_ok(src, &stage_opt);
+	ck_assert_uint_eq(lm_world_width(stage), 226);
+	ck_assert_uint_eq(lm_world_count(stage, LM_CELL_UNKNOWN), 0);
+	ck_assert_int_eq(lm_raycaster_new(&rr, ros, NULL), 0);
+	ck_assert_int_eq(lm_raycaster_new(&rs, stage, NULL), 0);
+	for (k = 0; k < 4; k++) {
+		/* From (0, -1.8), clear of the doorways: east and west walls at
+		 * x = +-4, the north wall at y = 2.5, the south one at -2.5. */
+		static const double want_d[4] = { 4.0, 4.3, 4.0, 0.7 };
+		double a = k * M_PI / 2, want = want_d[k];
+		double dr = lm_raycast(rr, 0.0, -1.8, a, 10.0);
+		double ds = lm_raycast(rs, 0.0, -1.8, a, 10.0);
+
+		ck_assert_double_eq_tol(dr, want, 0.15);
+		ck_assert_double_eq_tol(ds, want, 0.15);
+		ck_assert_double_eq_tol(dr, ds, 0.1);
+	}
+	lm_raycaster_free(rr);
+	lm_raycaster_free(rs);
+	lm_world_free(ros);
+	lm_world_free(stage);
+}
+END_TEST
+
 START_TEST(test_demo_world)
 {
 	char path[4096];
@@ -454,6 +510,7 @@ static Suite *world_suite(void)
 	tcase_add_test(tc, test_negate_stage);
 	tcase_add_test(tc, test_yaml_origin_and_dir);
 	tcase_add_test(tc, test_export_conventions);
+	tcase_add_test(tc, test_export_goldens);
 	tcase_add_test(tc, test_demo_world);
 	tcase_add_test(tc, test_new_cells_clearance);
 	tcase_add_test(tc, test_broken_pgm);

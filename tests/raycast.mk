@@ -9,6 +9,7 @@ RAYCAST_SUITES = \
 
 RAYCAST_SHELL_TESTS = \
 	tests/office-world.sh \
+	tests/sim-align.sh \
 	tests/sim-cli.sh
 
 EXTRA_DIST += $(RAYCAST_SHELL_TESTS)
