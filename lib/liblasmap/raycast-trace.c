@@ -21,6 +21,8 @@ typedef struct grid {
 	double ox, oy;       /* the rays' origin */
 	int inside;          /* the origin is on the map... */
 	long ix0, iy0;       /* ...in this cell */
+	double t0;           /* with jumps, the first one (the same for every
+				ray from the origin), or 0 */
 	double tmax;         /* range limit */
 } grid;
 
@@ -127,6 +129,19 @@ static int start(const lm_raycaster *rc, const grid *g, ray *r, double dx,
 	r->off_x = dx != 0.0 ? 0.0 : INFINITY;
 	r->off_y = dy != 0.0 ? 0.0 : INFINITY;
 	r->t = 0.0;
+	if (g->t0 > 0.0) {
+		/* The first jump, as advance() would make it. */
+		if (!(g->t0 < g->tmax)) {
+			*out = INFINITY;
+			return 0;
+		}
+		r->t = g->t0;
+		r->ix = (long)(g->ox + g->t0 * dx);
+		r->iy = (long)(g->oy + g->t0 * dy);
+		r->p = g->cell + r->iy * g->wp + r->ix;
+		r->loose = 1;
+		return 1;
+	}
 	if (g->inside) {
 		/* The origin's own cell: the traversal agrees by definition. */
 		r->ix = g->ix0;
@@ -313,6 +328,13 @@ void lm__trace_rays(const lm_raycaster *rc, double ox, double oy,
 		   oy < (double)rc->height + 1.0;
 	g.ix0 = g.inside ? (long)ox : 0;
 	g.iy0 = g.inside ? (long)oy : 0;
+	g.t0 = 0.0;
+	if (jump && g.inside) {
+		unsigned v = g.cell[g.iy0 * g.wp + g.ix0];
+
+		if (v >= g.jump_min && v < LM__CELL_EXIT)
+			g.t0 = 0.0 + g.jump[v];
+	}
 	if (jump)
 		trace_jump(rc, &g, dir, n, out);
 	else
