@@ -21,11 +21,11 @@
 
 #include <lasmap.h>
 
-static double now(void)
+static double clock_s(clockid_t id)
 {
 	struct timespec ts;
 
-	clock_gettime(CLOCK_MONOTONIC, &ts);
+	clock_gettime(id, &ts);
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -61,24 +61,44 @@ static double uniform(double lo, double hi)
 	return lo + (hi - lo) * (double)((rng * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
 }
 
-/* Best wall-clock time of `repeat` runs of the fans. */
-static double best_time(const lm_raycaster *rc, const lm_pose *poses, size_t n,
+/* Best wall-clock time of `repeat` runs of the fans, and the processor
+ * time (all threads) of that run: on a shared machine the wall clock
+ * counts the time other programs had the cores, the processor time does
+ * not. */
+typedef struct timing {
+	double wall, cpu;
+} timing;
+
+static timing best_time(const lm_raycaster *rc, const lm_pose *poses, size_t n,
 			size_t rays, double maxr, float *out, int repeat)
 {
-	double best = INFINITY;
+	timing best = { INFINITY, INFINITY };
 	int k;
 
 	for (k = 0; k < repeat; k++) {
-		double t0 = now();
+		double w0 = clock_s(CLOCK_MONOTONIC), c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
 
 		if (lm_raycast_fans(rc, poses, n, rays, -M_PI / 2, M_PI / (double)(rays - 1),
 				    maxr, out) < 0)
 			die("casting");
-		t0 = now() - t0;
-		if (t0 < best)
-			best = t0;
+		w0 = clock_s(CLOCK_MONOTONIC) - w0;
+		c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
+		if (w0 < best.wall) {
+			best.wall = w0;
+			best.cpu = c0;
+		}
 	}
 	return best;
+}
+
+static void report(const char *what, size_t total, timing t, timing base,
+		   timing one)
+{
+	printf("  %-26s %6.2f M rays/s  (%5.2f x plain", what,
+	       (double)total / t.wall / 1e6, base.wall / t.wall);
+	if (one.wall > 0.0)
+		printf(", %.2f x 1 thread", one.wall / t.wall);
+	printf(");  %6.2f M rays per CPU second\n", (double)total / t.cpu / 1e6);
 }
 
 int main(int argc, char **argv)
@@ -96,7 +116,9 @@ int main(int argc, char **argv)
 	const char *path = LASMAP_SRCDIR "/data/office.yaml";
 	size_t npose = 20000, rays = 361, min_cells = 2000, tx, ty, k, total, i;
 	unsigned threads = (unsigned)sysconf(_SC_NPROCESSORS_ONLN);
-	double maxr = 8.191, t_plain, t_one, t_many;
+	double maxr = 8.191, t_build;
+	timing t_plain, t_one, t_many, none = { 0.0, 0.0 };
+	char label[64];
 	lm_raycast_options opt = LM_RAYCAST_OPTIONS_INIT;
 	lm_raycaster *plain, *one, *many;
 	int repeat = 3, c, same = 1;
@@ -159,16 +181,18 @@ int main(int argc, char **argv)
 	if (lm_raycaster_new(&plain, big, &opt) < 0)
 		die("caster");
 	opt.accelerate = 1;
+	t_build = clock_s(CLOCK_MONOTONIC);
 	if (lm_raycaster_new(&one, big, &opt) < 0)
 		die("caster");
+	t_build = clock_s(CLOCK_MONOTONIC) - t_build;
 	opt.threads = threads;
 	if (lm_raycaster_new(&many, big, &opt) < 0)
 		die("caster");
 
 	printf("bench/raycast: map %zu x %zu cells at %g m (%s tiled %zu x %zu), "
-	       "%zu poses x %zu rays, max range %g m, best of %d\n",
+	       "%zu poses x %zu rays, max range %g m, best of %d; caster built in %.3f s\n",
 	       lm_world_width(big), lm_world_height(big), lm_world_resolution(big),
-	       path, tx, ty, npose, rays, maxr, repeat);
+	       path, tx, ty, npose, rays, maxr, repeat, t_build);
 	t_plain = best_time(plain, poses, npose, rays, maxr, a, repeat);
 	t_one = best_time(one, poses, npose, rays, maxr, b, repeat);
 	for (i = 0; i < total; i++)
@@ -176,12 +200,10 @@ int main(int argc, char **argv)
 	t_many = best_time(many, poses, npose, rays, maxr, b, repeat);
 	for (i = 0; i < total; i++)
 		same &= a[i] == b[i] || (isinf(a[i]) && isinf(b[i]));
-	printf("  plain traversal, 1 thread:  %6.2f M rays/s\n", (double)total / t_plain / 1e6);
-	printf("  accelerated, 1 thread:      %6.2f M rays/s  (%.2f x plain)\n",
-	       (double)total / t_one / 1e6, t_plain / t_one);
-	printf("  accelerated, %u thread%s:     %6.2f M rays/s  (%.2f x plain, %.2f x 1 thread)\n",
-	       threads, threads == 1 ? " " : "s", (double)total / t_many / 1e6,
-	       t_plain / t_many, t_one / t_many);
+	report("plain traversal, 1 thread", total, t_plain, t_plain, none);
+	report("accelerated, 1 thread", total, t_one, t_plain, none);
+	snprintf(label, sizeof(label), "accelerated, %u threads", threads);
+	report(label, total, t_many, t_plain, t_one);
 	printf("  results identical to the plain traversal: %s\n", same ? "yes" : "NO");
 	lm_raycaster_free(plain);
 	lm_raycaster_free(one);
