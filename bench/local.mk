@@ -17,6 +17,10 @@ bench_raycast_SOURCES = bench/raycast.c
 bench_raycast_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_raycast_LDADD = lib/liblasmap/liblasmap.la -lm
 
-bench: $(LM_BENCHES)
+LM_BENCHSH = bench/map.sh
+EXTRA_DIST += $(LM_BENCHSH)
+
+bench: $(LM_BENCHES) $(bin_PROGRAMS)
 	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
+	@for s in $(LM_BENCHSH); do sh $(srcdir)/$$s . $(srcdir) || exit 1; done
 .PHONY: bench
