@@ -1,5 +1,6 @@
-/* Grid traversal (Amanatides–Woo) with free-space jumps from a distance
- * transform, and batches of ray fans over threads. */
+/* The ray caster: its grid of jump codes, from a distance transform, and
+ * the public calls (single rays, fans of rays over threads). The
+ * traversal itself is in raycast-trace.c. */
 #include "config.h"
 
 #include <math.h>
@@ -120,6 +121,7 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	for (y = 0; y < hp; y++)
 		for (x = 0; x < wp; x++) {
 			size_t i = y * wp + x;
+
 			if (occ[i])
 				rc->cell[i] = LM__CELL_OCC;
 			else if (x == 0 || y == 0 || x == wp - 1 || y == hp - 1)
