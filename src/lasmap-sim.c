@@ -267,7 +267,6 @@ static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count
 
 static int cmd_grid(const sim_opts *o, int argc, char **argv)
 {
-	enum { BATCH = 4096 };
 	lm_scanset_info info;
 	lm_scanset_writer *wr;
 	lm_world *world;
@@ -275,8 +274,8 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	lm_point *pts;
 	lm_pose *poses;
 	float *ranges;
-	size_t npts, nhead, k;
-	uint64_t total, done = 0;
+	size_t npts, nhead, i, k;
+	uint64_t total;
 	cli_progress bar;
 	double h;
 	int err;
@@ -292,8 +291,8 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	rc = load_world(o, argv[0], &world);
 	pts = grid_points(world, o, &npts);
 	lm_lms_model_geometry(&info, &o->model);
-	poses = malloc(BATCH * sizeof(*poses));
-	ranges = malloc((size_t)BATCH * info.rays * sizeof(float));
+	poses = malloc(nhead * sizeof(*poses));
+	ranges = malloc(nhead * info.rays * sizeof(float));
 	if (!poses || !ranges)
 		cli_fail(LM_ENOMEM, _("out of memory"));
 	if ((err = lm_scanset_writer_open(&wr, o->output, &info,
@@ -301,29 +300,19 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 						    : format_for(o->output))) < 0)
 		cli_fail(err, _("cannot write the scan set"));
 	total = (uint64_t)npts * nhead;
-	cli_progress_start(&bar, _("simulating"), (size_t)total);
-	while (done < total) {
-		size_t n = total - done < BATCH ? (size_t)(total - done) : BATCH;
-
-		for (k = 0; k < n; k++) {
-			uint64_t s = done + k;
-
-			poses[k].x = pts[s / nhead].x;
-			poses[k].y = pts[s / nhead].y;
-			/* Headings in (-180, 180] degrees, 0 first. */
-			poses[k].theta = lm_angle_wrap(LM_DEG2RAD((double)(s % nhead) *
-								   360.0 / (double)nhead));
-		}
-		if ((err = lm_lms_simulate(&o->model, rc, poses, n, done, ranges)) < 0)
+	cli_progress_start(&bar, _("simulating"), npts);
+	for (i = 0; i < npts; i++) {
+		/* One turn on the spot: its scans share their rays. */
+		if ((err = lm_lms_simulate_turn(&o->model, rc, pts[i].x, pts[i].y, nhead,
+						(uint64_t)i * nhead, poses, ranges)) < 0)
 			cli_fail(err, _("simulation failed"));
-		for (k = 0; k < n; k++)
+		for (k = 0; k < nhead; k++)
 			if ((err = lm_scanset_writer_add(wr, &poses[k],
 							 ranges + k * info.rays)) < 0) {
 				lm_scanset_writer_abort(wr);
 				cli_fail(err, _("cannot write the scan set"));
 			}
-		done += n;
-		cli_progress_update(&bar, (size_t)done);
+		cli_progress_update(&bar, i + 1);
 	}
 	cli_progress_end(&bar);
 	if ((err = lm_scanset_writer_close(wr)) < 0)

@@ -198,6 +198,61 @@ START_TEST(test_noise)
 }
 END_TEST
 
+/* A turn on the spot shares its rays between scans, and gives the very
+ * readings of the scans simulated one by one (noise included): in the
+ * demo world from the grid points lasmap-sim uses, which lie on cell
+ * corners, where rays along grid lines and diagonals are most delicate. */
+START_TEST(test_turn)
+{
+	static const size_t headings[3] = { 360, 720, 7 }; /* 7: no lattice */
+	lm_lms_model m = LM_LMS_MODEL_INIT;
+	lm_pose poses[720], back[720];
+	float *a = malloc(sizeof(float) * 720 * 361), *b = malloc(sizeof(float) * 720 * 361);
+	char path[4096];
+	lm_raycaster *rc;
+	lm_world *w;
+	int spots = 0, h;
+	double x, y;
+	size_t k;
+
+	snprintf(path, sizeof(path), "%s/data/office.yaml", TOP_SRCDIR);
+	ck_assert_int_eq(lm_world_load(&w, path, NULL), 0);
+	ck_assert_int_eq(lm_raycaster_new(&rc, w, NULL), 0);
+	for (x = 1.0; x < 20.0; x += 2.5)
+		for (y = 1.0; y < 15.0; y += 2.0) {
+			long ix, iy;
+
+			if (lm_world_locate(w, x, y, &ix, &iy) < 0 ||
+			    lm_world_cell(w, ix, iy) != LM_CELL_FREE)
+				continue;
+			for (h = 0; h < 3; h++) {
+				ck_assert_int_eq(lm_lms_simulate_turn(&m, rc, x, y, headings[h],
+								      500, poses, a), 0);
+				for (k = 0; k < headings[h]; k++) {
+					back[k].x = x;
+					back[k].y = y;
+					back[k].theta = lm_angle_wrap(2 * M_PI * (double)k /
+								      (double)headings[h]);
+					ck_assert_double_eq(poses[k].theta, back[k].theta);
+				}
+				ck_assert_int_eq(lm_lms_simulate(&m, rc, back, headings[h], 500, b), 0);
+				ck_assert_mem_eq(a, b, sizeof(float) * 361 * headings[h]);
+			}
+			spots++;
+		}
+	ck_assert_int_gt(spots, 30);
+	m.beams = 401;
+	m.fov_deg = 100;
+	ck_assert_int_eq(lm_lms_simulate_turn(&m, rc, 3.0, 4.0, 360, 0, NULL, a), 0);
+	ck_assert_double_eq_tol(a[200 * 0 + 200], 3.45, 0.05); /* heading 0: east */
+	ck_assert_int_eq(lm_lms_simulate_turn(&m, rc, 3.0, 4.0, 0, 0, NULL, a), LM_EINVAL);
+	free(a);
+	free(b);
+	lm_raycaster_free(rc);
+	lm_world_free(w);
+}
+END_TEST
+
 static Suite *lms_suite(void)
 {
 	Suite *s = suite_create("lms-model");
@@ -207,6 +262,7 @@ static Suite *lms_suite(void)
 	tcase_add_test(tc, test_exact_readings);
 	tcase_add_test(tc, test_max_range);
 	tcase_add_test(tc, test_noise);
+	tcase_add_test(tc, test_turn);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -8,6 +8,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/lms-model.h"
 #include "parallel.h"
+#include "lms-private.h"
 #include "raycast-private.h"
 
 int lm_lms_model_check(const lm_lms_model *m)
@@ -127,29 +128,18 @@ static double gauss_next(gauss *g)
 
 /* ------------------------------------------------------------ scans */
 
-typedef struct sim {
-	const lm_lms_model *m;
-	const lm_raycaster *rc;
-	lm__fan fan;
-	double quantum;  /* (m) */
-	const lm_pose *poses;
-	uint64_t first;
-	float *ranges;
-} sim;
-
-static void simulate_one(const sim *s, const lm_pose *pose, uint64_t index,
-			 float *out)
+/* Readings from exact distances: noise from the scan's own stream, one
+ * draw for every beam, echo or not, so that beam i always gets the same
+ * draw; then the unit, the range limit, and no echo beyond it. */
+void lm__lms_readings(const lm__lms_sim *s, const double *exact, uint64_t index,
+		      float *out)
 {
-	double exact[LM__FAN_MAX];
 	const double maxr = s->fan.max_range, q = s->quantum;
 	size_t i, n = s->fan.rays;
 	gauss g;
 
-	lm__raycast_fan(s->rc, &s->fan, pose, exact);
 	gauss_init(&g, s->m->seed, index);
 	for (i = 0; i < n; i++) {
-		/* Draw for every beam, echo or not, so that beam i always gets
-		 * the same draw of its scan's stream. */
 		double r = exact[i], e = s->m->noise_m > 0.0 ? gauss_next(&g) : 0.0;
 
 		if (isinf(r)) {
@@ -161,9 +151,18 @@ static void simulate_one(const sim *s, const lm_pose *pose, uint64_t index,
 	}
 }
 
+static void simulate_one(const lm__lms_sim *s, const lm_pose *pose,
+			 uint64_t index, float *out)
+{
+	double exact[LM__FAN_MAX];
+
+	lm__raycast_fan(s->rc, &s->fan, pose, exact);
+	lm__lms_readings(s, exact, index, out);
+}
+
 static void simulate_range(void *ctx, size_t begin, size_t end)
 {
-	const sim *s = ctx;
+	const lm__lms_sim *s = ctx;
 	size_t k;
 
 	for (k = begin; k < end; k++)
@@ -171,7 +170,8 @@ static void simulate_range(void *ctx, size_t begin, size_t end)
 			     s->ranges + k * s->fan.rays);
 }
 
-static int sim_init(sim *s, const lm_lms_model *m, const lm_raycaster *rc)
+int lm__lms_sim_init(lm__lms_sim *s, const lm_lms_model *m,
+		     const lm_raycaster *rc)
 {
 	lm_scanset_info g;
 	int err;
@@ -190,12 +190,12 @@ int lm_lms_simulate(const lm_lms_model *m, const lm_raycaster *rc,
 		    const lm_pose *poses, size_t n, uint64_t first_index,
 		    float *ranges)
 {
-	sim s;
+	lm__lms_sim s;
 	int err;
 
 	if (n > 0 && (!poses || !ranges))
 		return lm_error_set(LM_EINVAL, "LMS model: no poses or output");
-	if ((err = sim_init(&s, m, rc)) < 0)
+	if ((err = lm__lms_sim_init(&s, m, rc)) < 0)
 		return err;
 	s.poses = poses;
 	s.first = first_index;
@@ -213,12 +213,12 @@ int lm_lms_simulate_scan(lm_scan **out, const lm_lms_model *m,
 	lm_scanset_info g;
 	lm_scan *scan;
 	size_t i;
-	sim s;
+	lm__lms_sim s;
 	int err;
 
 	if (!out || !pose)
 		return lm_error_set(LM_EINVAL, "LMS model: no output or pose");
-	if ((err = sim_init(&s, m, rc)) < 0)
+	if ((err = lm__lms_sim_init(&s, m, rc)) < 0)
 		return err;
 	simulate_one(&s, pose, index, r);
 	lm__fan_free(&s.fan);

@@ -57,6 +57,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/edt.c \
 	lib/liblasmap/edt.h \
 	lib/liblasmap/lms-model.c \
+	lib/liblasmap/lms-private.h \
+	lib/liblasmap/lms-turn.c \
 	lib/liblasmap/parallel.c \
 	lib/liblasmap/parallel.h \
 	lib/liblasmap/raycast-private.h \

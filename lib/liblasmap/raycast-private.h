@@ -58,4 +58,10 @@ void lm__trace_rays(const lm_raycaster *rc, double ox, double oy,
 void lm__raycast_fan(const lm_raycaster *rc, const lm__fan *fan,
 		     const lm_pose *pose, double *out);
 
+/* Cast n rays from one world point along world bearings (rad) into
+ * out[0 .. n-1] (m, +inf = no echo); the point must be finite. */
+void lm__raycast_bearings(const lm_raycaster *rc, double x, double y,
+			  const double *bearing, size_t n, double max_range,
+			  double *out);
+
 #endif

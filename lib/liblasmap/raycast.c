@@ -149,6 +149,31 @@ unsigned lm_raycaster_threads(const lm_raycaster *rc)
 	return rc->threads;
 }
 
+/* A direction in the grid frame, with the rounding of cos and sin taken
+ * out where it decides the answer: a component that is zero but for it
+ * (cos(pi/2) is 6e-17, sin(pi) 1.2e-16) becomes zero, and a diagonal's
+ * two components are made equal in size. A ray at 90 or 180 degrees
+ * then runs along its grid line and one at 45 degrees through the cell
+ * corners, placed by the flooring and tie rules rather than by the sign
+ * of a rounding error, so that one bearing computed two ways (heading
+ * plus beam angle, or directly) gives one answer. */
+static void snap_dir(double *dx, double *dy)
+{
+	if (fabs(*dx) < 1e-12)
+		*dx = 0.0;
+	if (fabs(*dy) < 1e-12)
+		*dy = 0.0;
+	if (fabs(fabs(*dx) - fabs(*dy)) < 1e-12)
+		*dy = copysign(fabs(*dx), *dy);
+}
+
+static void unit_dir(double a, double *dx, double *dy)
+{
+	*dx = cos(a);
+	*dy = sin(a);
+	snap_dir(dx, dy);
+}
+
 /* Ray origin in padded-grid units, and direction in the grid frame. */
 static void to_grid(const lm_raycaster *rc, double x, double y, double *gx,
 		    double *gy)
@@ -167,8 +192,7 @@ static double cast(const lm_raycaster *rc, double x, double y, double angle,
 	if (!isfinite(x) || !isfinite(y) || !isfinite(angle) || !(max_range > 0.0))
 		return INFINITY;
 	to_grid(rc, x, y, &gx, &gy);
-	dir[0] = cos(a);
-	dir[1] = sin(a);
+	unit_dir(a, &dir[0], &dir[1]);
 	lm__trace_rays(rc, gx, gy, dir, 1, max_range / rc->resolution, jump, &t);
 	return t * rc->resolution;
 }
@@ -233,11 +257,34 @@ void lm__raycast_fan(const lm_raycaster *rc, const lm__fan *fan,
 
 		dir[2 * i] = c * ci - s * si;
 		dir[2 * i + 1] = s * ci + c * si;
+		snap_dir(&dir[2 * i], &dir[2 * i + 1]);
 	}
 	lm__trace_rays(rc, gx, gy, dir, fan->rays, fan->max_range / rc->resolution,
 		       rc->accelerate, out);
 	for (i = 0; i < fan->rays; i++)
 		out[i] *= rc->resolution;
+}
+
+void lm__raycast_bearings(const lm_raycaster *rc, double x, double y,
+			  const double *bearing, size_t n, double max_range,
+			  double *out)
+{
+	enum { CHUNK = 512 };
+	double gx, gy, dir[2 * CHUNK];
+	size_t i, k;
+
+	to_grid(rc, x, y, &gx, &gy);
+	for (k = 0; k < n; k += CHUNK) {
+		size_t m = n - k < CHUNK ? n - k : CHUNK;
+
+		for (i = 0; i < m; i++)
+			unit_dir(bearing[k + i] - rc->origin.theta, &dir[2 * i],
+				 &dir[2 * i + 1]);
+		lm__trace_rays(rc, gx, gy, dir, m, max_range / rc->resolution,
+			       rc->accelerate, out + k);
+		for (i = 0; i < m; i++)
+			out[k + i] *= rc->resolution;
+	}
 }
 
 typedef struct fans_job {

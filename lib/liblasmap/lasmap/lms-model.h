@@ -95,6 +95,32 @@ LM_EXTERN(int) lm_lms_simulate_scan(lm_scan **out, const lm_lms_model *m,
 				    const lm_raycaster *rc,
 				    const lm_pose *pose, uint64_t index);
 
+/**
+ * Simulate the scanner turned through a full circle on one spot: scan k
+ * is taken at heading lm_angle_wrap(2 pi k / @p headings) and draws its
+ * noise from stream first_index + k, as lm_lms_simulate() would. When
+ * the headings and the beams lie on one lattice of bearings (1 deg
+ * headings and 0.5 deg beams: 720 bearings), each bearing is cast once
+ * and shared by every scan that has it: a turn of 360 scans of 361 beams
+ * casts 720 rays instead of 129 960. The distances are exact either way;
+ * a shared ray's bearing is computed directly rather than as heading plus
+ * beam angle, so a ray that grazes a corner may rarely come out otherwise
+ * than from lm_lms_simulate() at the same pose.
+ * @param m the scanner
+ * @param rc the world's ray caster
+ * @param x the spot (m, world frame)
+ * @param y the spot (m, world frame)
+ * @param headings number of scans, >= 1
+ * @param first_index noise stream of scan 0
+ * @param poses receives the @p headings poses (may be NULL)
+ * @param ranges receives headings × m->beams readings, scan 0 first
+ * @return 0, LM_EINVAL or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_lms_simulate_turn(const lm_lms_model *m,
+				    const lm_raycaster *rc, double x, double y,
+				    size_t headings, uint64_t first_index,
+				    lm_pose *poses, float *ranges);
+
 LM_END_DECL
 
 #endif

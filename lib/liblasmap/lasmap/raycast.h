@@ -14,7 +14,9 @@
  * above or to the right of it (coordinates are floored), so a ray running
  * exactly along a grid line travels in the row above it (or the column to
  * its right). A ray through a cell corner crosses into the neighbour
- * along x before the one along y.
+ * along x before the one along y. Directions within 1e-12 of an axis or
+ * a diagonal are taken as exactly on it, so that the rounding of cos and
+ * sin (cos(pi/2) is 6e-17) never decides which side of a line a ray runs.
  *
  * Speed: the caster keeps, for every cell, how far a ray may jump from any
  * point of that cell without reaching an occupied cell (from an exact
