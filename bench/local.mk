@@ -2,7 +2,7 @@
 ## LM_BENCHES; each prints its figures and ratios against a baseline
 ## measured in the same run (docs/BENCHMARKS.md).
 
-LM_BENCHES = bench/align
+LM_BENCHES = bench/align bench/raycast
 EXTRA_PROGRAMS = $(LM_BENCHES)
 CLEANFILES += $(LM_BENCHES)
 
@@ -12,6 +12,10 @@ bench_align_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
 	-DTOP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_align_CFLAGS = $(AM_CFLAGS) $(CHECK_CFLAGS)
 bench_align_LDADD = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
+
+bench_raycast_SOURCES = bench/raycast.c
+bench_raycast_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
+bench_raycast_LDADD = lib/liblasmap/liblasmap.la -lm
 
 LM_BENCHSH = bench/map.sh
 EXTRA_DIST += $(LM_BENCHSH) bench/peer-icp.sh bench/peer-icp.cpp

@@ -1,5 +1,6 @@
-/* Grid traversal (Amanatides–Woo) with free-space jumps from a distance
- * transform, and batches of ray fans over threads. */
+/* The ray caster: its grid of jump codes, from a distance transform, and
+ * the public calls (single rays, fans of rays over threads). The
+ * traversal itself is in raycast-trace.c. */
 #include "config.h"
 
 #include <math.h>
@@ -12,10 +13,11 @@
 #include "raycast-private.h"
 #include "world-private.h"
 
-/* The gap between the closed square of each cell and the nearest
- * occupied square is the centre distance to the nearest cell of the
- * occupied set grown by one cell in all eight directions: an offset of
- * (a, b) cells leaves gaps of |a| - 1 and |b| - 1 along the axes. */
+/* The gap between the closed square of each cell and the nearest square
+ * that stops a jump (occupied, or the exit ring around the map, so that
+ * jumps always land on the map) is the centre distance to the nearest
+ * cell of that set grown by one cell in all eight directions: an offset
+ * of (a, b) cells leaves gaps of |a| - 1 and |b| - 1 along the axes. */
 static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 		       size_t hp)
 {
@@ -31,7 +33,7 @@ static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 			size_t x0 = x ? x - 1 : 0, x1 = x + 1 < wp ? x + 1 : x;
 			size_t i, j;
 
-			if (!occ[y * wp + x])
+			if (!occ[y * wp + x] && x && y && x + 1 < wp && y + 1 < hp)
 				continue;
 			for (j = y0; j <= y1; j++)
 				for (i = x0; i <= x1; i++)
@@ -40,6 +42,34 @@ static int dilated_edt(double *d2, const unsigned char *occ, size_t wp,
 	err = lm__edt_squared(d2, grown, wp, hp);
 	free(grown);
 	return err;
+}
+
+/* The jump lengths of the codes: eighths of a cell up to 8 cells, then
+ * 3 % longer at each code. */
+static void jump_table(double *jump)
+{
+	int c;
+
+	for (c = 0; c < LM__JUMP_CODES; c++)
+		jump[c] = c <= 64 ? c / 8.0 : jump[c - 1] * 1.03;
+}
+
+/* The largest code whose jump does not exceed @p gap (cells). */
+static uint8_t jump_code(const double *jump, double gap)
+{
+	int lo = 0, hi = LM__JUMP_CODES - 1;
+
+	if (!(gap > 0.0))
+		return 0;
+	while (lo < hi) {
+		int mid = (lo + hi + 1) / 2;
+
+		if (jump[mid] <= gap)
+			lo = mid;
+		else
+			hi = mid - 1;
+	}
+	return (uint8_t)lo;
 }
 
 int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
@@ -59,7 +89,7 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	wp = world->width + 2;
 	hp = world->height + 2;
 	rc = calloc(1, sizeof(*rc));
-	if (!rc || !(rc->cell = malloc(wp * hp * sizeof(uint16_t))) ||
+	if (!rc || !(rc->cell = malloc(wp * hp)) ||
 	    !(occ = calloc(wp * hp, 1)) || !(d2 = malloc(wp * hp * sizeof(double)))) {
 		free(occ);
 		lm_raycaster_free(rc);
@@ -75,6 +105,8 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	rc->sin_o = world->sin_o;
 	rc->accelerate = opt->accelerate != 0;
 	rc->threads = opt->threads ? opt->threads : lm__online_cpus();
+	jump_table(rc->jump);
+	rc->jump_min = 8; /* jump[8] = 1 cell */
 	for (y = 0; y < world->height; y++)
 		for (x = 0; x < world->width; x++)
 			occ[(y + 1) * wp + x + 1] =
@@ -89,17 +121,14 @@ int lm_raycaster_new(lm_raycaster **out, const lm_world *world,
 	for (y = 0; y < hp; y++)
 		for (x = 0; x < wp; x++) {
 			size_t i = y * wp + x;
-			double jump = sqrt(d2[i]) - LM__JUMP_SLACK;
-			double units = floor(jump * LM__JUMP_UNIT);
 
 			if (occ[i])
 				rc->cell[i] = LM__CELL_OCC;
 			else if (x == 0 || y == 0 || x == wp - 1 || y == hp - 1)
 				rc->cell[i] = LM__CELL_EXIT;
 			else
-				rc->cell[i] = !(units > 0.0) ? 0
-					      : units >= LM__JUMP_MAX ? LM__JUMP_MAX
-								  : (uint16_t)units;
+				rc->cell[i] = jump_code(rc->jump,
+							sqrt(d2[i]) - LM__JUMP_SLACK);
 		}
 	free(occ);
 	free(d2);
@@ -120,6 +149,31 @@ unsigned lm_raycaster_threads(const lm_raycaster *rc)
 	return rc->threads;
 }
 
+/* A direction in the grid frame, with the rounding of cos and sin taken
+ * out where it decides the answer: a component that is zero but for it
+ * (cos(pi/2) is 6e-17, sin(pi) 1.2e-16) becomes zero, and a diagonal's
+ * two components are made equal in size. A ray at 90 or 180 degrees
+ * then runs along its grid line and one at 45 degrees through the cell
+ * corners, placed by the flooring and tie rules rather than by the sign
+ * of a rounding error, so that one bearing computed two ways (heading
+ * plus beam angle, or directly) gives one answer. */
+static void snap_dir(double *dx, double *dy)
+{
+	if (fabs(*dx) < 1e-12)
+		*dx = 0.0;
+	if (fabs(*dy) < 1e-12)
+		*dy = 0.0;
+	if (fabs(fabs(*dx) - fabs(*dy)) < 1e-12)
+		*dy = copysign(fabs(*dx), *dy);
+}
+
+static void unit_dir(double a, double *dx, double *dy)
+{
+	*dx = cos(a);
+	*dy = sin(a);
+	snap_dir(dx, dy);
+}
+
 /* Ray origin in padded-grid units, and direction in the grid frame. */
 static void to_grid(const lm_raycaster *rc, double x, double y, double *gx,
 		    double *gy)
@@ -138,8 +192,7 @@ static double cast(const lm_raycaster *rc, double x, double y, double angle,
 	if (!isfinite(x) || !isfinite(y) || !isfinite(angle) || !(max_range > 0.0))
 		return INFINITY;
 	to_grid(rc, x, y, &gx, &gy);
-	dir[0] = cos(a);
-	dir[1] = sin(a);
+	unit_dir(a, &dir[0], &dir[1]);
 	lm__trace_rays(rc, gx, gy, dir, 1, max_range / rc->resolution, jump, &t);
 	return t * rc->resolution;
 }
@@ -204,11 +257,34 @@ void lm__raycast_fan(const lm_raycaster *rc, const lm__fan *fan,
 
 		dir[2 * i] = c * ci - s * si;
 		dir[2 * i + 1] = s * ci + c * si;
+		snap_dir(&dir[2 * i], &dir[2 * i + 1]);
 	}
 	lm__trace_rays(rc, gx, gy, dir, fan->rays, fan->max_range / rc->resolution,
 		       rc->accelerate, out);
 	for (i = 0; i < fan->rays; i++)
 		out[i] *= rc->resolution;
+}
+
+void lm__raycast_bearings(const lm_raycaster *rc, double x, double y,
+			  const double *bearing, size_t n, double max_range,
+			  double *out)
+{
+	enum { CHUNK = 512 };
+	double gx, gy, dir[2 * CHUNK];
+	size_t i, k;
+
+	to_grid(rc, x, y, &gx, &gy);
+	for (k = 0; k < n; k += CHUNK) {
+		size_t m = n - k < CHUNK ? n - k : CHUNK;
+
+		for (i = 0; i < m; i++)
+			unit_dir(bearing[k + i] - rc->origin.theta, &dir[2 * i],
+				 &dir[2 * i + 1]);
+		lm__trace_rays(rc, gx, gy, dir, m, max_range / rc->resolution,
+			       rc->accelerate, out + k);
+		for (i = 0; i < m; i++)
+			out[k + i] *= rc->resolution;
+	}
 }
 
 typedef struct fans_job {
