@@ -22,3 +22,4 @@ pkgconfigdir = $(libdir)/pkgconfig
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/tests/local.mk
+include $(srcdir)/drivers/sick/local.mk

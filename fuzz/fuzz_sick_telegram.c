@@ -1,0 +1,75 @@
+/*
+ * libFuzzer target for the SICK telegram parser and the measured-value
+ * decoder: arbitrary bytes, fed in chunks whose sizes come from the input
+ * itself, through both parser directions; every telegram found is
+ * decoded as a scan under each format and handed to the interlace
+ * assembler. Build with `make fuzz` (clang); `make check` replays the
+ * corpus through the same function (tests/sick-fuzz-replay.c).
+ */
+#include "config.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "lasmap/scan.h"
+#include "lm-sick-b0.h"
+#include "lm-sick-telegram.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static const lm_sick_format formats[] = {
+	{ 180, 50, LM_SICK_UNIT_MM, 0 }, { 180, 100, LM_SICK_UNIT_CM, 0 },
+	{ 100, 25, LM_SICK_UNIT_MM, 4 }, { 100, 50, LM_SICK_UNIT_CM, 6 },
+};
+
+static void use_telegram(const lm_sick_telegram *t, lm_sick_interlace *il)
+{
+	static lm_sick_b0 b;
+	size_t i;
+
+	if (lm_sick_b0_parse(&b, t) < 0)
+		return;
+	for (i = 0; i < sizeof(formats) / sizeof(formats[0]); i++) {
+		lm_scan *s = NULL;
+
+		if (lm_sick_values_to_scan(&s, b.values, b.n, &formats[i], 1.0) == 0)
+			lm_scan_free(s);
+		if (lm_sick_interlace_add(&il[i], &b, &formats[i]) == 1 &&
+		    lm_sick_values_to_scan(&s, il[i].values,
+					   lm_sick_variant_values(formats[i].fov_deg,
+								  formats[i].res_cdeg),
+					   &formats[i], 1.0) == 0)
+			lm_scan_free(s);
+	}
+}
+
+static void run(const uint8_t *data, size_t size, uint8_t addr)
+{
+	static lm_sick_telegram t;
+	lm_sick_interlace il[4] = { { { 0 }, 0, 0 } };
+	lm_sick_parser *p;
+	size_t pos = 0, chunk = 1;
+
+	if (lm_sick_parser_new(&p, addr) < 0)
+		return;
+	while (pos < size) {
+		size_t n = size - pos < chunk ? size - pos : chunk, k;
+		lm_sick_event ev;
+
+		k = lm_sick_parser_feed(p, data + pos, n);
+		pos += k;
+		while ((ev = lm_sick_parser_next(p, &t)) != LM_SICK_EV_NONE)
+			if (ev == LM_SICK_EV_TELEGRAM)
+				use_telegram(&t, il);
+		/* Vary the read sizes like a serial port does. */
+		chunk = 1 + (data[pos - (k > 0)] * 7u) % 700u;
+	}
+	lm_sick_parser_free(p);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	run(data, size, LM_SICK_ADDR_LMS);
+	run(data, size, LM_SICK_ADDR_HOST);
+	return 0;
+}
