@@ -151,10 +151,12 @@ START_TEST(test_parser_stream)
 	lm_sick_parser *p;
 	lm_sick_parser_stats st;
 
-	/* ACK + reply, garbage with lone STX bytes, a damaged reply, a
-	 * truncated one (lost bytes), then two good replies. */
-	buf[n++] = LM_SICK_ACK;
+	/* A reply, another address, an ACK, garbage with lone STX bytes, a
+	 * damaged reply, a truncated one (lost bytes), then two good replies. */
+	buf[n++] = LM_SICK_NAK; /* before any telegram: maybe data, not a NAK */
 	n += unhex(buf + n, vectors[19]);
+	n += unhex(buf + n, vectors[20]); /* another scanner's: ignored */
+	buf[n++] = LM_SICK_ACK;
 	n += unhex(buf + n, "02 02 41 02 80 FF 02 80 03");
 	n += unhex(buf + n, "02 80 07 00 BB 01 B4 00 32 01 10 03 9D");
 	n += unhex(buf + n, "02 80 07 00 BB 01 B4 00 10 5B");

@@ -28,7 +28,7 @@ typedef struct frame {
 	long switch_baud;
 	int reset;
 	uint64_t scan_number; /* 0: not a scan */
-	int damaged;
+	int started, damaged;
 } frame;
 
 enum { REQ_NONE, REQ_DISAPPEAR, REQ_REAPPEAR };
@@ -55,6 +55,7 @@ struct lm_sick_emu {
 	frame q[QUEUE_CAP];
 	size_t qhead, qlen;
 	double line_t, t0, boot_at;
+	double next_tick, next_k; /* the scheduled scan (0: none) */
 	lm_sick_emu_faults active;
 	uint64_t rng, scan_number;
 	uint16_t values[LM_SICK_MAX_VALUES];
@@ -165,7 +166,7 @@ static frame *push_frame(lm_sick_emu *e)
 	f->switch_baud = 0;
 	f->reset = 0;
 	f->scan_number = 0;
-	f->damaged = 0;
+	f->started = f->damaged = 0;
 	return f;
 }
 
@@ -221,26 +222,32 @@ static int streaming(const lm_sick_emu *e)
 	return e->lms.mode == LM__SICK_MODE_STREAM || e->lms.mode == LM__SICK_MODE_PARTIAL;
 }
 
-/* When the line is idle, start the scan of the next mirror tick; returns
- * the time to wake for it, or 0. */
+/* When the line is idle, schedule the scan of the next mirror tick and
+ * start it when it is due; returns the time to wake for it, or 0. */
 static double schedule_scan(lm_sick_emu *e, double now)
 {
 	lm_sick_format fmt = lm__sick_lms_format(&e->lms);
 	int parts = lm_sick_interlace_parts(&fmt);
 	int partial = e->lms.mode == LM__SICK_MODE_PARTIAL;
-	double rev = 1.0 / MIRROR_HZ, t_free = now, k, tick;
+	double rev = 1.0 / MIRROR_HZ, t_free = now, k;
 
-	if (e->line_t > t_free)
-		t_free = e->line_t;
-	if (e->stall_until > t_free)
-		t_free = e->stall_until;
-	/* A complete scan ends every `parts` revolutions; a partial every one. */
-	k = ceil((t_free - e->t0) / rev - 1e-9);
-	if (!partial)
-		k = ceil(k / parts) * parts;
-	tick = e->t0 + k * rev;
-	if (now < tick)
-		return tick;
+	if (e->next_tick == 0.0) {
+		if (e->line_t > t_free)
+			t_free = e->line_t;
+		if (e->stall_until > t_free)
+			t_free = e->stall_until;
+		/* A complete scan ends every `parts` revolutions; a partial
+		 * one every revolution. */
+		k = ceil((t_free - e->t0) / rev - 1e-9);
+		if (!partial)
+			k = ceil(k / parts) * parts;
+		e->next_k = k;
+		e->next_tick = e->t0 + k * rev;
+	}
+	if (now < e->next_tick)
+		return e->next_tick;
+	k = e->next_k;
+	e->next_tick = 0.0;
 	queue_scan(e, partial, partial ? (int)fmod(k, parts) : 0);
 	return 0;
 }
@@ -284,7 +291,8 @@ static double send_bytes(lm_sick_emu *e, double now, long host_baud)
 
 	if (e->stall_until > now)
 		return e->stall_until;
-	if (f->pos == 0) {
+	if (!f->started) {
+		f->started = 1;
 		if (e->faults_changed) {
 			e->active = e->faults;
 			e->rng = e->active.seed ? e->active.seed : 1;
@@ -428,6 +436,8 @@ static void *run(void *arg)
 			}
 			if (e->qlen == 0 && streaming(e))
 				wake_at = schedule_scan(e, now);
+			else if (!streaming(e))
+				e->next_tick = 0.0;
 			if (e->qlen > 0) {
 				w = send_bytes(e, now, host_baud);
 				if (w > 0.0 && (wake_at == 0.0 || w < wake_at))

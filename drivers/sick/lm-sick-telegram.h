@@ -66,8 +66,11 @@ LM_EXTERN(int) lm_sick_encode(uint8_t *out, size_t cap, size_t *len,
 typedef enum lm_sick_event {
 	LM_SICK_EV_NONE = 0,     /**< more bytes are needed */
 	LM_SICK_EV_TELEGRAM = 1, /**< a telegram with a good CRC */
-	LM_SICK_EV_ACK = 2,      /**< a bare ACK byte between telegrams */
-	LM_SICK_EV_NAK = 3,      /**< a bare NAK byte between telegrams */
+	LM_SICK_EV_ACK = 2,      /**< a bare ACK byte between telegrams (once a
+				      first telegram has been seen, so that the
+				      tail of one caught midway is not taken
+				      for an answer) */
+	LM_SICK_EV_NAK = 3,      /**< a bare NAK byte between telegrams (idem) */
 	LM_SICK_EV_BAD_FRAME = 4 /**< a frame with a plausible header failed its
 				      CRC (a scanner answers this with NAK) */
 } lm_sick_event;

@@ -34,3 +34,17 @@ tests_check_sick_telegram_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/si
 tests_check_sick_telegram_CFLAGS = $(TEST_CFLAGS)
 tests_check_sick_telegram_LDADD = $(SICK_TEST_LIBS)
 endif
+
+if HAVE_CHECK
+check_LTLIBRARIES += tests/libsicktu.la
+tests_libsicktu_la_SOURCES = tests/sick-tu.c tests/sick-tu.h
+tests_libsicktu_la_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
+tests_libsicktu_la_CFLAGS = $(TEST_CFLAGS)
+
+SICK_PTY_CHECKS = tests/check_sick
+check_PROGRAMS += $(SICK_PTY_CHECKS)
+TESTS += $(SICK_PTY_CHECKS)
+tests_check_sick_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
+tests_check_sick_CFLAGS = $(TEST_CFLAGS)
+tests_check_sick_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
+endif

@@ -20,6 +20,7 @@
 #define CONFIG_WRITE_MS 15000 /* an EEPROM write may take 7-15 s */
 #define PROBE_MS 300
 #define NAK_PAUSE_MS 30       /* wait at least 30 ms after a NAK */
+#define STALE_MS 50           /* an LMS leaves at most 14 ms between bytes */
 
 struct lm_sick {
 	char *path;
@@ -94,6 +95,17 @@ static int read_some(lm_sick *s, int timeout_ms)
 		return 0;
 	/* End of file on a tty, EIO: the device hung up. */
 	return unplugged(s);
+}
+
+/* read_some(), and after 50 ms of silence give up on a frame still
+ * open: the telegrams it swallowed come out (lm_sick_parser_expire()). */
+static int wait_bytes(lm_sick *s, int timeout_ms)
+{
+	int rc = read_some(s, timeout_ms < STALE_MS ? timeout_ms : STALE_MS);
+
+	if (rc == 0 && timeout_ms >= STALE_MS)
+		lm_sick_parser_expire(s->parser);
+	return rc;
 }
 
 /* The next parser event from the bytes already read. */
@@ -249,7 +261,7 @@ static int transact(lm_sick *s, uint8_t cmd, const uint8_t *data, size_t n,
 			left = (int)ceil((deadline - lm__sick_mono()) * 1000.0);
 			if (left <= 0)
 				break;
-			if ((rc = read_some(s, left)) < 0)
+			if ((rc = wait_bytes(s, left)) < 0)
 				return rc;
 		}
 	}
@@ -411,9 +423,9 @@ static int initialise(lm_sick *s)
 		return rc;
 	if ((rc = set_mode(s, LM__SICK_MODE_MONITOR)) < 0)
 		return rc;
-	if (s->opt.baud != s->info.found_baud && (rc = switch_baud(s, s->opt.baud)) < 0)
-		return rc;
-	if ((rc = read_status(s)) < 0)
+	/* The status request after a switch proves the new rate. */
+	if (s->opt.baud != s->info.found_baud &&
+	    ((rc = switch_baud(s, s->opt.baud)) < 0 || (rc = read_status(s)) < 0))
 		return rc;
 	if ((rc = transact(s, 0x3A, NULL, 0, 0xBA, s->opt.timeout_ms, 3)) < 0)
 		return rc;
@@ -425,7 +437,8 @@ static int initialise(lm_sick *s)
 		memcpy(s->info.type, s->t.data, n);
 		s->info.type[n] = '\0';
 	}
-	if ((rc = set_variant(s)) < 0 || (rc = set_units(s)) < 0)
+	if ((rc = set_variant(s)) < 0 || (rc = set_units(s)) < 0 ||
+	    (rc = read_status(s)) < 0)
 		return rc;
 	memset(&s->il, 0, sizeof(s->il));
 	s->have_index = 0;
@@ -496,6 +509,8 @@ int lm_sick_open(lm_sick **out, const char *device, const lm_sick_options *o)
 		free(s);
 		return rc;
 	}
+	/* The probes' timeouts are not this call's failure. */
+	lm_error_clear();
 	*out = s;
 	return 0;
 }
@@ -572,7 +587,7 @@ int lm_sick_read_scan(lm_scan **out, lm_sick *s, int timeout_ms)
 				return lm_error_set(LM_ETIMEOUT, "%s: no scan for %d ms",
 						    s->path, timeout_ms);
 		}
-		if ((rc = read_some(s, left)) < 0)
+		if ((rc = wait_bytes(s, left < 0 ? STALE_MS : left)) < 0)
 			return rc;
 	}
 }

@@ -63,6 +63,9 @@ struct lm_sick_parser {
 	 * or 0x15 among them is data, not an ACK or NAK, and a header found
 	 * there is a false start rather than a telegram lost. */
 	size_t suspect;
+	/* Until a first good telegram the bytes may be the tail of one that
+	 * was under way when we started listening: no ACK or NAK there. */
+	int synced;
 	lm_sick_parser_stats st;
 };
 
@@ -148,7 +151,7 @@ lm_sick_event lm_sick_parser_next(lm_sick_parser *p, lm_sick_telegram *out)
 			return LM_SICK_EV_NONE;
 		b = p->buf[0];
 		if (b != LM_SICK_STX) {
-			int fresh = p->suspect == 0;
+			int fresh = p->suspect == 0 && p->synced;
 
 			consume(p, 1);
 			if (fresh && b == LM_SICK_ACK) {
@@ -189,6 +192,7 @@ lm_sick_event lm_sick_parser_next(lm_sick_parser *p, lm_sick_telegram *out)
 		/* A good telegram ends any suspicion about what it covered. */
 		consume(p, flen);
 		p->suspect = 0;
+		p->synced = 1;
 		p->st.telegrams++;
 		return LM_SICK_EV_TELEGRAM;
 	}
@@ -207,6 +211,7 @@ void lm_sick_parser_reset(lm_sick_parser *p)
 	p->st.dropped_bytes += p->len;
 	p->len = 0;
 	p->suspect = 0;
+	p->synced = 0;
 }
 
 size_t lm_sick_parser_pending(const lm_sick_parser *p)
