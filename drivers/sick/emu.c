@@ -70,6 +70,17 @@ static uint64_t next_rand(uint64_t *s)
 	return *s * 2685821657736338717ULL;
 }
 
+/* splitmix64 of the seed, so that small seeds start well mixed. */
+static uint64_t seed_rand(uint64_t seed)
+{
+	uint64_t z = seed + 0x9E3779B97F4A7C15ULL;
+
+	z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+	z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+	z ^= z >> 31;
+	return z ? z : 1;
+}
+
 static double rand01(uint64_t *s)
 {
 	return (double)(next_rand(s) >> 11) * 0x1.0p-53;
@@ -295,7 +306,7 @@ static double send_bytes(lm_sick_emu *e, double now, long host_baud)
 		f->started = 1;
 		if (e->faults_changed) {
 			e->active = e->faults;
-			e->rng = e->active.seed ? e->active.seed : 1;
+			e->rng = seed_rand(e->active.seed);
 			e->faults_changed = 0;
 		}
 		if (e->line_t < now)

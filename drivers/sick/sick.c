@@ -18,7 +18,7 @@
 #define QUEUE_CAP 16
 #define MODE_SWITCH_MS 3000   /* a mode change may take 3 s */
 #define CONFIG_WRITE_MS 15000 /* an EEPROM write may take 7-15 s */
-#define PROBE_MS 300
+#define PROBE_MS 250          /* a probe's answer time, beyond one telegram's */
 #define NAK_PAUSE_MS 30       /* wait at least 30 ms after a NAK */
 #define STALE_MS 50           /* an LMS leaves at most 14 ms between bytes */
 
@@ -310,8 +310,10 @@ static int find_baud(lm_sick *s)
 		if ((rc = set_host_baud(s, rates[i])) < 0)
 			return rc;
 		/* "Stop output" is harmless at any state, and any good telegram
-		 * (a streaming scanner's scans too) proves the rate. */
-		rc = transact(s, 0x20, &stop, 1, 0, PROBE_MS, 2);
+		 * (a streaming scanner's scans too) proves the rate; allow for
+		 * a whole scan telegram on the line before the answer. */
+		rc = transact(s, 0x20, &stop, 1, 0,
+			      PROBE_MS + (int)(1.1e4 * LM_SICK_MAX_TELEGRAM / rates[i]), 1);
 		if (rc == 0 || rc == LM_EPROTO) {
 			s->info.found_baud = rates[i];
 			return 0;
