@@ -4,7 +4,7 @@
  * itself, through both parser directions; every telegram found is
  * decoded as a scan under each format and handed to the interlace
  * assembler. Build with `make fuzz` (clang); `make check` replays the
- * corpus through the same function (tests/sick-fuzz-replay.c).
+ * corpus through the same function (tests/check_sick_fuzz.c).
  */
 #include "config.h"
 
