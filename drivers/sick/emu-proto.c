@@ -87,7 +87,8 @@ static void reply(lm__sick_reply *out, uint8_t code, const uint8_t *data, size_t
 	uint8_t body[LM_SICK_MAX_LEN];
 	size_t len = 0;
 
-	memcpy(body, data, n);
+	if (n)
+		memcpy(body, data, n);
 	body[n] = LM__SICK_STATUS_OK;
 	out->bytes[out->len++] = LM_SICK_ACK;
 	if (lm_sick_encode(out->bytes + out->len, sizeof(out->bytes) - out->len,

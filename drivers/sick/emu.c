@@ -28,6 +28,7 @@ typedef struct frame {
 	long switch_baud;
 	int reset;
 	uint64_t scan_number; /* 0: not a scan */
+	double t_ready;       /* when the scanner had it ready to send */
 	int started, damaged;
 } frame;
 
@@ -56,6 +57,7 @@ struct lm_sick_emu {
 	size_t qhead, qlen;
 	double line_t, t0, boot_at;
 	double next_tick, next_k; /* the scheduled scan (0: none) */
+	double t_write;           /* wall time of the last write() */
 	lm_sick_emu_faults active;
 	uint64_t rng, scan_number;
 	uint16_t values[LM_SICK_MAX_VALUES];
@@ -177,6 +179,7 @@ static frame *push_frame(lm_sick_emu *e)
 	f->switch_baud = 0;
 	f->reset = 0;
 	f->scan_number = 0;
+	f->t_ready = lm__sick_mono();
 	f->started = f->damaged = 0;
 	return f;
 }
@@ -194,7 +197,7 @@ static void queue_reply(lm_sick_emu *e, const lm__sick_reply *r)
 }
 
 /* Take one scan from the source and queue its telegram (part @p part). */
-static void queue_scan(lm_sick_emu *e, int partial, int part)
+static void queue_scan(lm_sick_emu *e, int partial, int part, double t_ready)
 {
 	lm_sick_format fmt = lm__sick_lms_format(&e->lms);
 	size_t n = lm_sick_variant_values(fmt.fov_deg, fmt.res_cdeg);
@@ -226,6 +229,7 @@ static void queue_scan(lm_sick_emu *e, int partial, int part)
 		return;
 	}
 	f->scan_number = ++e->scan_number;
+	f->t_ready = t_ready;
 }
 
 static int streaming(const lm_sick_emu *e)
@@ -258,8 +262,8 @@ static double schedule_scan(lm_sick_emu *e, double now)
 	if (now < e->next_tick)
 		return e->next_tick;
 	k = e->next_k;
+	queue_scan(e, partial, partial ? (int)fmod(k, parts) : 0, e->next_tick);
 	e->next_tick = 0.0;
-	queue_scan(e, partial, partial ? (int)fmod(k, parts) : 0);
 	return 0;
 }
 
@@ -272,7 +276,7 @@ static void finish_frame(lm_sick_emu *e, frame *f)
 		e->st.damaged_scans += f->damaged != 0;
 		if (cb) {
 			uint64_t k = f->scan_number;
-			double t = lm__sick_wall();
+			double t = e->t_write;
 
 			pthread_mutex_unlock(&e->mu);
 			cb(e->opt.sent_payload, k, t);
@@ -309,8 +313,10 @@ static double send_bytes(lm_sick_emu *e, double now, long host_baud)
 			e->rng = seed_rand(e->active.seed);
 			e->faults_changed = 0;
 		}
-		if (e->line_t < now)
-			e->line_t = now; /* the line was idle */
+		/* The line was idle: it starts when the frame was ready, even
+		 * if this thread woke late, so a late start is caught up. */
+		if (e->line_t < f->t_ready)
+			e->line_t = f->t_ready;
 	}
 	due = (size_t)((now - e->line_t) / bt + 1e-9);
 	k = f->len - f->pos < due ? f->len - f->pos : due;
@@ -341,6 +347,7 @@ static double send_bytes(lm_sick_emu *e, double now, long host_baud)
 	if (m > 0) {
 		ssize_t w = write(e->master, out, m);
 
+		e->t_write = lm__sick_wall();
 		if (w < 0)
 			w = 0;
 		e->st.bytes_out += (uint64_t)w;
@@ -384,7 +391,7 @@ static void handle_input(lm_sick_emu *e, const uint8_t *buf, size_t n)
 				e->st.naks++;
 			queue_reply(e, &r);
 			if (r.send_scan)
-				queue_scan(e, 0, 0);
+				queue_scan(e, 0, 0, lm__sick_mono());
 		}
 	}
 }

@@ -78,7 +78,7 @@ EXTRA_DIST += tests/sick-cli.sh tests/sick-headers.sh fuzz/corpus fuzz/make-seed
 FUZZ_CC = clang
 FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer,address,undefined
 fuzz_sick_sources = fuzz/fuzz_sick_telegram.c drivers/sick/telegram.c \
-	drivers/sick/b0.c lib/liblasmap/scan.c lib/liblasmap/pose.c \
+	drivers/sick/b0.c drivers/sick/emu-proto.c lib/liblasmap/scan.c lib/liblasmap/pose.c \
 	lib/liblasmap/errors.c
 fuzz: fuzz/fuzz_sick_telegram
 fuzz/fuzz_sick_telegram: $(fuzz_sick_sources:%=$(srcdir)/%)
@@ -88,3 +88,10 @@ fuzz/fuzz_sick_telegram: $(fuzz_sick_sources:%=$(srcdir)/%)
 		-o $@ $(fuzz_sick_sources:%=$(srcdir)/%) -lm
 CLEANFILES += fuzz/fuzz_sick_telegram
 .PHONY: fuzz
+
+## Benchmark (docs/BENCHMARKS.md): ./drivers/sick/sick-bench [SECONDS]
+noinst_PROGRAMS += drivers/sick/sick-bench
+drivers_sick_sick_bench_SOURCES = drivers/sick/sick-bench.c
+drivers_sick_sick_bench_CPPFLAGS = $(SICK_CPPFLAGS)
+drivers_sick_sick_bench_LDADD = drivers/sick/libsick.la lib/liblasmap/liblasmap-core.la \
+	$(PTHREAD_LIBS) -lm
