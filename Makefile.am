@@ -22,4 +22,6 @@ pkgconfigdir = $(libdir)/pkgconfig
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/tests/local.mk
+include $(srcdir)/tests/raycast.mk
+include $(srcdir)/data/local.mk
 include $(srcdir)/drivers/sick/local.mk

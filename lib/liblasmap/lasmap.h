@@ -11,5 +11,9 @@
 #include "lasmap/scan.h"
 #include "lasmap/histogram.h"
 #include "lasmap/xcorr.h"
+#include "lasmap/scanset.h"
+#include "lasmap/world.h"
+#include "lasmap/raycast.h"
+#include "lasmap/lms-model.h"
 
 #endif
