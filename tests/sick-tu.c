@@ -44,26 +44,50 @@ lm_sick_options stu_options(long baud, int fov_deg, int res_cdeg, lm_sick_units 
 	return o;
 }
 
-/* Written apart from the emulator's room: walls at x = ±4 m, y = ±3 m. */
-double stu_room_reading(const lm_pose *pose, double bearing,
-			const lm_sick_format *f, lm_ray_status *status)
+double stu_quantize(double r, const lm_sick_format *f, lm_ray_status *status)
 {
-	double a = pose->theta + bearing, c = cos(a), s = sin(a);
-	double tx = c > 0 ? (4.0 - pose->x) / c : c < 0 ? (-4.0 - pose->x) / c : INFINITY;
-	double ty = s > 0 ? (3.0 - pose->y) / s : s < 0 ? (-3.0 - pose->y) / s : INFINITY;
-	double r = tx < ty ? tx : ty, per_m = f->unit == LM_SICK_UNIT_MM ? 1000.0 : 100.0;
-	long counts = lround(r * per_m);
+	double per_m = f->unit == LM_SICK_UNIT_MM ? 1000.0 : 100.0;
+	long counts;
 
 	/* 0x1FF7 and above are the reserved codes of 13-bit words. */
+	if (!(r * per_m < 0x1FF7 + 0.5)) {
+		*status = LM_RAY_OUT_OF_RANGE;
+		return 0x1FF7 / per_m;
+	}
+	counts = lround(r * per_m);
 	if (counts >= 0x1FF7) {
 		*status = LM_RAY_OUT_OF_RANGE;
 		return 0x1FF7 / per_m;
+	}
+	if (counts <= 0) {
+		*status = LM_RAY_NO_ECHO;
+		return 0.0;
 	}
 	*status = LM_RAY_VALID;
 	return (double)counts / per_m;
 }
 
-void stu_assert_room_scan(const lm_scan *s, const lm_pose *pose, const lm_sick_format *f)
+/* Written apart from the emulator's room: walls at x = ±4 m, y = ±3 m. */
+static double room_distance(void *payload, double x, double y, double a, double maxr)
+{
+	double c = cos(a), s = sin(a);
+	double tx = c > 0 ? (4.0 - x) / c : c < 0 ? (-4.0 - x) / c : INFINITY;
+	double ty = s > 0 ? (3.0 - y) / s : s < 0 ? (-3.0 - y) / s : INFINITY;
+
+	(void)payload;
+	(void)maxr;
+	return tx < ty ? tx : ty;
+}
+
+double stu_room_reading(const lm_pose *pose, double bearing,
+			const lm_sick_format *f, lm_ray_status *status)
+{
+	return stu_quantize(room_distance(NULL, pose->x, pose->y, pose->theta + bearing, 0),
+			    f, status);
+}
+
+void stu_assert_scan(const lm_scan *s, const lm_pose *pose, const lm_sick_format *f,
+		     stu_distance_fn dist, void *payload)
 {
 	size_t n = lm_scan_size(s), i;
 	double first = f->fov_deg == 180 ? -90.0 : -50.0;
@@ -73,10 +97,18 @@ void stu_assert_room_scan(const lm_scan *s, const lm_pose *pose, const lm_sick_f
 	ck_assert_double_eq_tol(lm_scan_step(s), LM_DEG2RAD(f->res_cdeg / 100.0), 1e-12);
 	for (i = 0; i < n; i++) {
 		lm_ray_status st;
-		double r = stu_room_reading(pose, lm_scan_angle(s, i), f, &st);
+		double r = stu_quantize(dist(payload, pose->x, pose->y,
+					     pose->theta + lm_scan_angle(s, i),
+					     lm_scan_max_range(s)), f, &st);
 
-		ck_assert_int_eq(lm_scan_status(s, i), st);
+		ck_assert_msg(lm_scan_status(s, i) == st, "beam %zu: status %d, expected %d",
+			      i, (int)lm_scan_status(s, i), (int)st);
 		ck_assert_msg(lm_scan_range(s, i) == r, "beam %zu: %.6f m, expected %.6f m",
 			      i, lm_scan_range(s, i), r);
 	}
+}
+
+void stu_assert_room_scan(const lm_scan *s, const lm_pose *pose, const lm_sick_format *f)
+{
+	stu_assert_scan(s, pose, f, room_distance, NULL);
 }

@@ -144,6 +144,36 @@ typedef struct lm_sick_emu_room {
 LM_EXTERN(int) lm_sick_emu_room_source(void *payload, const lm_pose *pose,
 				       lm_scan *scan);
 
+/**
+ * Source for a ray caster (payload, an lm_raycaster from
+ * lasmap/raycast.h): each beam is lm_raycast() from the pose up to the
+ * format's maximum range; nothing within it reads as out of range.
+ */
+LM_EXTERN(int) lm_sick_emu_raycast_source(void *payload, const lm_pose *pose,
+					  lm_scan *scan);
+
+/** A scan set replayed scan after scan (lasmap/scanset.h). */
+typedef struct lm_sick_emu_replay lm_sick_emu_replay;
+
+/**
+ * Open a scan set for replay.
+ * @return 0, LM_EEMPTY (no scans), or lm_scanset_reader_open()'s errors
+ */
+LM_EXTERN(int) lm_sick_emu_replay_open(lm_sick_emu_replay **out, const char *path);
+LM_EXTERN(void) lm_sick_emu_replay_free(lm_sick_emu_replay *p);
+/** Scans handed out so far. */
+LM_EXTERN(uint64_t) lm_sick_emu_replay_served(const lm_sick_emu_replay *p);
+
+/**
+ * Source for an lm_sick_emu_replay (payload): the next scan of the set,
+ * from the first again after the last, whatever the pose. Each beam takes
+ * the recorded ray nearest in bearing within half a beam step, so a 361-ray
+ * recording also feeds the 181 and 100° variants; beams without one read
+ * as no echo, +inf as out of range.
+ */
+LM_EXTERN(int) lm_sick_emu_replay_source(void *payload, const lm_pose *pose,
+					 lm_scan *scan);
+
 LM_END_DECL
 
 #endif

@@ -42,8 +42,9 @@ static void usage(void)
 		 "    know. The first line on standard output is the device to open\n"
 		 "    (the --link path if given, else the pty's own path).\n"
 		 "\n"
-		 "    The scans come from an analytic rectangular room seen from a pose\n"
-		 "    that can be changed while it runs (see COMMANDS).\n"
+		 "    The scans are ray cast in a world map (--map), replayed from a scan\n"
+		 "    set (--replay), or else measured in an analytic rectangular room,\n"
+		 "    from a pose that can be changed while it runs (see COMMANDS).\n"
 		 "\n"
 		 "OPTIONS\n"
 		 "    -l, --link=PATH         also make PATH a symbolic link to the pty, kept\n"
@@ -56,6 +57,11 @@ static void usage(void)
 		 "                            previous program left running (default off)\n"
 		 "    -p, --pose=X,Y,DEG      scanner pose in the room: metres, metres,\n"
 		 "                            degrees counter-clockwise (default 0,0,0)\n"
+		 "    -m, --map=FILE          ray cast in this world: a map_server YAML file or\n"
+		 "                            a PGM (default: the room)\n"
+		 "    -r, --replay=FILE       replay this scan set, scan after scan, round\n"
+		 "                            again at the end; the pose is ignored\n"
+		 "                            (default: the room)\n"
 		 "        --room=X0,Y0,X1,Y1  walls of the room (m; default -4,-3,4,3)\n"
 		 "        --corrupt=FRACTION  replace this fraction of the bytes sent\n"
 		 "                            (default 0)\n"
@@ -81,6 +87,7 @@ static void usage(void)
 		 "\n"
 		 "EXAMPLES\n"
 		 "    lms-emulator --link /tmp/lms0 --pose 1,0.5,30 &\n"
+		 "    lms-emulator --link /tmp/lms0 --map office.yaml --pose 4,7,0 &\n"
 		 "    lasmap-lms --baud 500000 --count 1 /tmp/lms0\n"
 		 "\n"
 		 "EXIT STATUS\n"
@@ -178,6 +185,8 @@ int main(int argc, char **argv)
 		{ "unit", required_argument, NULL, 'u' },
 		{ "streaming", no_argument, NULL, OPT_STREAMING },
 		{ "pose", required_argument, NULL, 'p' },
+		{ "map", required_argument, NULL, 'm' },
+		{ "replay", required_argument, NULL, 'r' },
 		{ "room", required_argument, NULL, OPT_ROOM },
 		{ "corrupt", required_argument, NULL, OPT_CORRUPT },
 		{ "drop", required_argument, NULL, OPT_DROP },
@@ -193,6 +202,10 @@ int main(int argc, char **argv)
 	lm_sick_emu_room room = LM_SICK_EMU_ROOM_INIT;
 	struct sigaction sa;
 	double duration = 0.0, v[4], t_end;
+	const char *map = NULL, *replay = NULL;
+	lm_sick_emu_replay *player = NULL;
+	lm_raycaster *caster = NULL;
+	lm_world *world = NULL;
 	lm_sick_emu *e;
 	int c, rc, stdin_open = 1;
 	long l;
@@ -201,7 +214,7 @@ int main(int argc, char **argv)
 	cli_init("lms-emulator");
 	/* Unbuffered: poll() must see every command line still unread. */
 	setvbuf(stdin, NULL, _IONBF, 0);
-	while ((c = getopt_long(argc, argv, "l:b:u:p:hV", longopts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "l:b:u:p:m:r:hV", longopts, NULL)) != -1) {
 		switch (c) {
 		case 'l':
 			o.link_path = optarg;
@@ -229,6 +242,12 @@ int main(int argc, char **argv)
 			o.pose.x = v[0];
 			o.pose.y = v[1];
 			o.pose.theta = LM_DEG2RAD(v[2]);
+			break;
+		case 'm':
+			map = optarg;
+			break;
+		case 'r':
+			replay = optarg;
 			break;
 		case OPT_ROOM:
 			parse_list(optarg, "--room", v, 4);
@@ -275,8 +294,24 @@ int main(int argc, char **argv)
 	}
 	if (optind < argc)
 		cli_usage_error(_("unexpected argument '%s'"), argv[optind]);
-	o.source = lm_sick_emu_room_source;
-	o.source_payload = &room;
+	if (map && replay)
+		cli_usage_error(_("--map and --replay exclude each other"));
+	if (map) {
+		if ((rc = lm_world_load(&world, map, NULL)) < 0)
+			cli_fail(rc, _("cannot load the map %s"), map);
+		if ((rc = lm_raycaster_new(&caster, world, NULL)) < 0)
+			cli_fail(rc, _("cannot prepare the map %s"), map);
+		o.source = lm_sick_emu_raycast_source;
+		o.source_payload = caster;
+	} else if (replay) {
+		if ((rc = lm_sick_emu_replay_open(&player, replay)) < 0)
+			cli_fail(rc, _("cannot open the scan set %s"), replay);
+		o.source = lm_sick_emu_replay_source;
+		o.source_payload = player;
+	} else {
+		o.source = lm_sick_emu_room_source;
+		o.source_payload = &room;
+	}
 	if ((rc = lm_sick_emu_start(&e, &o)) < 0)
 		cli_fail(rc, _("cannot start the emulator"));
 	lm_sick_emu_set_faults(e, &faults);
@@ -309,5 +344,8 @@ int main(int argc, char **argv)
 			break;
 	}
 	lm_sick_emu_free(e);
+	lm_sick_emu_replay_free(player);
+	lm_raycaster_free(caster);
+	lm_world_free(world);
 	return CLI_EXIT_OK;
 }

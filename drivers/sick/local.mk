@@ -9,6 +9,7 @@ drivers_sick_libsick_la_SOURCES = \
 	drivers/sick/b0.c \
 	drivers/sick/emu-proto.c \
 	drivers/sick/emu-room.c \
+	drivers/sick/emu-sources.c \
 	drivers/sick/emu.c \
 	drivers/sick/lm-sick-b0.h \
 	drivers/sick/lm-sick-emu-proto.h \
@@ -44,7 +45,7 @@ tests_libsicktu_la_SOURCES = tests/sick-tu.c tests/sick-tu.h
 tests_libsicktu_la_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
 tests_libsicktu_la_CFLAGS = $(TEST_CFLAGS)
 
-SICK_PTY_CHECKS = tests/check_sick tests/check_sick_stream
+SICK_PTY_CHECKS = tests/check_sick tests/check_sick_stream tests/check_sick_world
 check_PROGRAMS += $(SICK_PTY_CHECKS)
 TESTS += $(SICK_PTY_CHECKS)
 tests_check_sick_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
@@ -53,6 +54,9 @@ tests_check_sick_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
 tests_check_sick_stream_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
 tests_check_sick_stream_CFLAGS = $(TEST_CFLAGS)
 tests_check_sick_stream_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
+tests_check_sick_world_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
+tests_check_sick_world_CFLAGS = $(TEST_CFLAGS)
+tests_check_sick_world_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
 endif
 
 bin_PROGRAMS += drivers/sick/lms-emulator drivers/sick/lasmap-lms
