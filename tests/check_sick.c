@@ -30,7 +30,7 @@ START_TEST(test_init_from_each_rate)
 	lm_sick *s = NULL;
 	int k;
 
-	ck_assert_msg(lm_sick_open(&s, lm_sick_emu_path(e), &o) == 0, "%s", lm_error_detail());
+	s = stu_open(e, &o);
 	info = lm_sick_info_get(s);
 	ck_assert_int_eq(info->found_baud, start);
 	ck_assert_int_eq(info->baud, want);

@@ -77,7 +77,7 @@ START_TEST(test_raycast_world)
 	tu_seed(1000 + (unsigned long long)_i);
 	pose = free_pose(w, rc);
 	e = start(lm_sick_emu_raycast_source, rc, &pose);
-	ck_assert_msg(lm_sick_open(&s, lm_sick_emu_path(e), &o) == 0, "%s", lm_error_detail());
+	s = stu_open(e, &o);
 	for (k = 0; k < 3; k++) {
 		lm_scan *scan = NULL;
 		int tries;
@@ -134,7 +134,7 @@ START_TEST(test_replay)
 	ck_assert_int_eq(lm_scanset_writer_close(wr), 0);
 	ck_assert_int_eq(lm_sick_emu_replay_open(&rp, path), 0);
 	e = start(lm_sick_emu_replay_source, rp, &pose);
-	ck_assert_msg(lm_sick_open(&s, lm_sick_emu_path(e), &o) == 0, "%s", lm_error_detail());
+	s = stu_open(e, &o);
 	for (k = 0; k < 2 * NSCANS; k++) {
 		const lm_sick_format *f = &lm_sick_info_get(s)->format;
 		size_t step = f->res_cdeg == 50 ? 1 : 2;

@@ -32,6 +32,22 @@ lm_sick_emu *stu_emu(long baud, int streaming, const lm_pose *pose)
 	return e;
 }
 
+lm_sick *stu_open(lm_sick_emu *e, const lm_sick_options *o)
+{
+	lm_sick *s = NULL;
+
+	ck_assert_msg(lm_sick_open(&s, lm_sick_emu_path(e), o) == 0, "%s", lm_error_detail());
+	return s;
+}
+
+lm_scan *stu_read(lm_sick *s)
+{
+	lm_scan *scan = NULL;
+
+	ck_assert_msg(lm_sick_read_scan(&scan, s, 2000) == 0, "%s", lm_error_detail());
+	return scan;
+}
+
 lm_sick_options stu_options(long baud, int fov_deg, int res_cdeg, lm_sick_units u)
 {
 	lm_sick_options o = LM_SICK_OPTIONS_INIT;

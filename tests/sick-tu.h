@@ -37,6 +37,12 @@ void stu_assert_scan(const lm_scan *s, const lm_pose *pose, const lm_sick_format
 void stu_assert_room_scan(const lm_scan *s, const lm_pose *pose,
 			  const lm_sick_format *f);
 
+/* The driver on emulator @p e, initialised or the test fails. */
+lm_sick *stu_open(lm_sick_emu *e, const lm_sick_options *o);
+
+/* The next scan within 2 s, or the test fails. */
+lm_scan *stu_read(lm_sick *s);
+
 /* Monotonic time (s). */
 double stu_now(void);
 

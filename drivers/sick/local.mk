@@ -45,7 +45,8 @@ tests_libsicktu_la_SOURCES = tests/sick-tu.c tests/sick-tu.h
 tests_libsicktu_la_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
 tests_libsicktu_la_CFLAGS = $(TEST_CFLAGS)
 
-SICK_PTY_CHECKS = tests/check_sick tests/check_sick_stream tests/check_sick_world
+SICK_PTY_CHECKS = tests/check_sick tests/check_sick_stream tests/check_sick_faults \
+	tests/check_sick_world
 check_PROGRAMS += $(SICK_PTY_CHECKS)
 TESTS += $(SICK_PTY_CHECKS)
 tests_check_sick_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
@@ -54,6 +55,9 @@ tests_check_sick_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
 tests_check_sick_stream_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
 tests_check_sick_stream_CFLAGS = $(TEST_CFLAGS)
 tests_check_sick_stream_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
+tests_check_sick_faults_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
+tests_check_sick_faults_CFLAGS = $(TEST_CFLAGS)
+tests_check_sick_faults_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
 tests_check_sick_world_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
 tests_check_sick_world_CFLAGS = $(TEST_CFLAGS)
 tests_check_sick_world_LDADD = tests/libsicktu.la $(SICK_TEST_LIBS)
