@@ -21,7 +21,12 @@ void cli_init(const char *name)
 	program = name;
 	setlocale(LC_ALL, "");
 #if ENABLE_NLS
-	bindtextdomain(GETTEXT_PACKAGE, LOCALEDIR);
+	{
+		/* LASMAP_LOCALEDIR: a catalogue not installed yet (the tests'). */
+		const char *dir = getenv("LASMAP_LOCALEDIR");
+
+		bindtextdomain(GETTEXT_PACKAGE, dir && *dir ? dir : LOCALEDIR);
+	}
 	bind_textdomain_codeset(GETTEXT_PACKAGE, "UTF-8");
 	textdomain(GETTEXT_PACKAGE);
 #endif
