@@ -26,6 +26,7 @@ CHECK_SUITES = \
 SHELL_TESTS = \
 	tests/align-cli.sh \
 	tests/map-cli.sh \
+	tests/po.sh \
 	tests/headers.sh \
 	tests/symbols.sh
 
