@@ -1,6 +1,7 @@
 #!/bin/sh
-# The LasMap demo: align two example scans, then map a simulated run from
-# its CARMEN log, export the map and measure the trajectory's accuracy.
+# The LasMap demo: align two example scans, then simulate a robot's run
+# through an office floor, map it from its CARMEN log, export the map and
+# measure the trajectory's accuracy.
 # Usage: data/demo.sh [BUILD_DIR]
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -22,16 +23,20 @@ for method in histogram refined; do
 		"$method" "$1" "$2" "$3" "$4"
 done
 echo
-echo "2. Mapping a run: 40 scans of a loop around the room, odometry biased"
-echo "   3 % long and 0.8 degrees per step (data/room-loop.log)"
-"$bin/lasmap-map" "$top/data/room-loop.log" -o "$out/trajectory.txt" \
-	--map "$out/room-map.pgm" --map-format ros 2>&1 | sed 's/^/   /'
+echo "2. Mapping a simulated run through an office floor (data/office.yaml):"
+echo "   lasmap-sim drives a robot with a 361-ray LMS for 400 steps, its odometry"
+echo "   2 % long, drifting 0.5 degrees per step and noisy; lasmap-map maps the log."
+"$bin/lasmap-sim" drive "$top/data/office.yaml" -o "$out/office-run.log" \
+	--relations "$out/office-run.relations" --steps 400 --seed 1 2>&1 | sed 's/^/   /'
+"$bin/lasmap-map" "$out/office-run.log" -o "$out/trajectory.txt" \
+	--map "$out/office-map.pgm" --map-format ros 2>&1 | sed 's/^/   /'
 echo "   Accuracy against the ground truth (relation metric):"
-"$bin/lasmap-eval" "$out/trajectory.txt" "$top/data/room-loop.relations" | sed 's/^/     /'
-grep ODOM "$top/data/room-loop.log" | awk '{ print $8, $2, $3, $4 }' > "$out/odometry.txt"
+"$bin/lasmap-eval" "$out/trajectory.txt" "$out/office-run.relations" | sed 's/^/     /'
+grep '^ODOM' "$out/office-run.log" | awk '{ print $8, $2, $3, $4 }' > "$out/odometry.txt"
 echo "   The odometry alone:"
-"$bin/lasmap-eval" "$out/odometry.txt" "$top/data/room-loop.relations" | tail -n 2 | sed 's/^/     /'
+"$bin/lasmap-eval" "$out/odometry.txt" "$out/office-run.relations" | tail -n 2 | sed 's/^/     /'
 echo
-echo "Files: $out/trajectory.txt (timestamp x y theta per scan),"
-echo "       $out/room-map.pgm and room-map.yaml (a ROS map_server map)."
+echo "Files: $out/office-run.log (the simulated CARMEN log),"
+echo "       $out/trajectory.txt (timestamp x y theta per scan),"
+echo "       $out/office-map.pgm and office-map.yaml (a ROS map_server map)."
 echo "(x forward, y left, angles counter-clockwise; see README.md)"

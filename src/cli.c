@@ -91,6 +91,19 @@ int cli_printf_c(const char *fmt, ...)
 	return rc;
 }
 
+int cli_snprintf_c(char *buf, size_t size, const char *fmt, ...)
+{
+	locale_t old = uselocale(c_locale());
+	va_list ap;
+	int rc;
+
+	va_start(ap, fmt);
+	rc = vsnprintf(buf, size, fmt, ap);
+	va_end(ap);
+	uselocale(old);
+	return rc;
+}
+
 int cli_parse_double(const char *s, double *out)
 {
 	char *end;

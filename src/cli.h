@@ -45,6 +45,8 @@ int cli_parse_long(const char *s, long lo, long hi, long *out);
 
 /* printf to stdout with '.' decimals: what tools print is data. */
 int cli_printf_c(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+int cli_snprintf_c(char *buf, size_t size, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
 
 /* A progress bar on stderr, shown only when stderr is a terminal. */
 typedef struct cli_progress {

@@ -1,5 +1,6 @@
 /* lasmap-sim: simulated SICK LMS scans in a world map: a dense grid of
- * them for PCA, one scan, and scan-set conversion. */
+ * them for PCA, one scan, a simulated drive's log, and scan-set
+ * conversion. */
 #include "config.h"
 
 #include <errno.h>
@@ -13,30 +14,24 @@
 #include <lasmap.h>
 
 #include "cli.h"
-
-/* Options shared by the subcommands, with their defaults. */
-typedef struct sim_opts {
-	lm_lms_model model;
-	lm_world_options world;
-	unsigned threads;
-	double step_m, angle_step_deg, margin_m;
-	const char *output;
-	int format; /* 0 = by the output's name */
-	lm_pose pose;
-	int have_pose;
-} sim_opts;
+#include "sim.h"
 
 static void usage(void)
 {
 	printf(_("Usage: %s grid WORLD -o SET [OPTION]...\n"
 		 "       %s scan WORLD --pose X Y THETA_DEG [OPTION]...\n"
+		 "       %s drive WORLD -o LOG [--relations FILE] [--truth FILE] [OPTION]...\n"
 		 "       %s convert IN OUT [--format binary|text]\n"),
-	       cli_program(), cli_program(), cli_program());
+	       cli_program(), cli_program(), cli_program(), cli_program());
 	printf(_("Simulate a SICK LMS in WORLD (a map_server YAML file or a PGM image).\n\n"
 		 "  grid     place the scanner at every point of a square grid that lies on\n"
 		 "           a free cell at least MARGIN from any obstacle, turn it through\n"
 		 "           360 degrees, and write every scan with its pose to SET\n"
 		 "  scan     print one scan, in the polar scan format\n"
+		 "  drive    drive a simulated robot through the free space, visiting it\n"
+		 "           all and coming back to places, and write its CARMEN log\n"
+		 "           (ODOM and FLASER lines, odometry biased and noisy), the\n"
+		 "           ground-truth relations and the true trajectory\n"
 		 "  convert  copy a scan set into the other format (text <-> binary)\n\n"));
 	printf(_("  -o, --output FILE          grid: the scan set; scan: the scan file\n"
 		 "                             (default: standard output)\n"
@@ -47,6 +42,15 @@ static void usage(void)
 		 "      --angle-step DEG       heading step, dividing 360 (default 1)\n"
 		 "      --margin M             least distance to an obstacle (default 0.3 m)\n"
 		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees)\n"
+		 "      --steps N              drive: scans to take (default 500), 0.5 m or\n"
+		 "                             30 degrees apart at most, 0.2 s apart\n"
+		 "      --relations FILE       drive: the relations 1, 2, 5, 10 and 20 steps\n"
+		 "                             apart (Kümmerle et al. 2009 format)\n"
+		 "      --truth FILE           drive: the true trajectory\n"
+		 "      --odometry-error SCALE DRIFT_DEG SIGMA_M SIGMA_DEG\n"
+		 "                             drive: per step, the odometry's length\n"
+		 "                             scale, heading drift and noise (default\n"
+		 "                             1.02 0.5 0.03 1.5)\n"
 		 "      --beams N              181 or 361 over 180 degrees; 101, 201 or 401\n"
 		 "                             over 100 degrees (default 361)\n"
 		 "      --fov DEG              180 or 100 (default 180)\n"
@@ -99,7 +103,8 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 	enum {
 		OPT_FORMAT = 256, OPT_STEP, OPT_ANGLE_STEP, OPT_MARGIN, OPT_POSE,
 		OPT_BEAMS, OPT_FOV, OPT_UNITS, OPT_MAX_RANGE, OPT_NOISE, OPT_SEED,
-		OPT_THREADS, OPT_RESOLUTION, OPT_NEGATE
+		OPT_THREADS, OPT_RESOLUTION, OPT_NEGATE, OPT_STEPS, OPT_RELATIONS,
+		OPT_TRUTH, OPT_ODO
 	};
 	static const struct option longopts[] = {
 		{ "output", required_argument, NULL, 'o' },
@@ -117,6 +122,10 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		{ "threads", required_argument, NULL, OPT_THREADS },
 		{ "resolution", required_argument, NULL, OPT_RESOLUTION },
 		{ "negate", no_argument, NULL, OPT_NEGATE },
+		{ "steps", required_argument, NULL, OPT_STEPS },
+		{ "relations", required_argument, NULL, OPT_RELATIONS },
+		{ "truth", required_argument, NULL, OPT_TRUTH },
+		{ "odometry-error", required_argument, NULL, OPT_ODO },
 		{ "help", no_argument, NULL, 'h' },
 		{ "version", no_argument, NULL, 'V' },
 		{ NULL, 0, NULL, 0 }
@@ -196,6 +205,28 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		case OPT_NEGATE:
 			o->world.negate = 1;
 			break;
+		case OPT_STEPS:
+			if (cli_parse_long(optarg, 2, 1000000, &n) < 0)
+				cli_usage_error(_("--steps must be a whole number from 2 to 1000000"));
+			o->steps = (size_t)n;
+			break;
+		case OPT_RELATIONS:
+			o->relations = optarg;
+			break;
+		case OPT_TRUTH:
+			o->truth = optarg;
+			break;
+		case OPT_ODO:
+			if (optind + 3 > argc)
+				cli_usage_error(_("--odometry-error needs SCALE DRIFT_DEG SIGMA_M SIGMA_DEG"));
+			o->odo_scale = parse_positive("--odometry-error SCALE", optarg);
+			o->odo_drift_deg = parse_num("--odometry-error DRIFT_DEG", argv[optind]);
+			o->odo_sigma_m = parse_num("--odometry-error SIGMA_M", argv[optind + 1]);
+			o->odo_sigma_deg = parse_num("--odometry-error SIGMA_DEG", argv[optind + 2]);
+			if (o->odo_sigma_m < 0.0 || o->odo_sigma_deg < 0.0)
+				cli_usage_error(_("--odometry-error: the sigmas must not be negative"));
+			optind += 3;
+			break;
 		case 'h':
 			usage();
 			exit(CLI_EXIT_OK);
@@ -211,8 +242,8 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		cli_usage_error("%s", lm_error_detail());
 }
 
-static lm_raycaster *load_world(const sim_opts *o, const char *path,
-				lm_world **world)
+lm_raycaster *sim_load_world(const sim_opts *o, const char *path,
+			     lm_world **world)
 {
 	lm_raycast_options ro = LM_RAYCAST_OPTIONS_INIT;
 	lm_raycaster *rc;
@@ -288,7 +319,7 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	if (fabs(h - floor(h + 0.5)) > 1e-9 || h < 1.0)
 		cli_usage_error(_("--angle-step must divide 360 degrees"));
 	nhead = (size_t)floor(h + 0.5);
-	rc = load_world(o, argv[0], &world);
+	rc = sim_load_world(o, argv[0], &world);
 	pts = grid_points(world, o, &npts);
 	lm_lms_model_geometry(&info, &o->model);
 	poses = malloc(nhead * sizeof(*poses));
@@ -357,7 +388,7 @@ static int cmd_scan(const sim_opts *o, int argc, char **argv)
 		cli_usage_error(_("scan needs one WORLD"));
 	if (!o->have_pose)
 		cli_usage_error(_("scan needs the scanner's pose: --pose X Y THETA_DEG"));
-	rc = load_world(o, argv[0], &world);
+	rc = sim_load_world(o, argv[0], &world);
 	if ((err = lm_lms_simulate_scan(&s, &o->model, rc, &o->pose, 0)) < 0)
 		cli_fail(err, _("simulation failed"));
 	if (o->output) {
@@ -420,16 +451,23 @@ int main(int argc, char **argv)
 	o.step_m = 0.5;
 	o.angle_step_deg = 1.0;
 	o.margin_m = 0.3;
+	o.steps = 500;
+	o.odo_scale = 1.02;
+	o.odo_drift_deg = 0.5;
+	o.odo_sigma_m = 0.03;
+	o.odo_sigma_deg = 1.5;
 	cli_init("lasmap-sim");
 	parse_options(&o, argc, argv);
 	if (optind >= argc)
-		cli_usage_error(_("expected a command: grid, scan or convert"));
+		cli_usage_error(_("expected a command: grid, scan, drive or convert"));
 	cmd = argv[optind++];
 	if (!strcmp(cmd, "grid"))
 		return cmd_grid(&o, argc - optind, argv + optind);
 	if (!strcmp(cmd, "scan"))
 		return cmd_scan(&o, argc - optind, argv + optind);
+	if (!strcmp(cmd, "drive"))
+		return sim_cmd_drive(&o, argc - optind, argv + optind);
 	if (!strcmp(cmd, "convert"))
 		return cmd_convert(&o, argc - optind, argv + optind);
-	cli_usage_error(_("unknown command '%s' (grid, scan or convert)"), cmd);
+	cli_usage_error(_("unknown command '%s' (grid, scan, drive or convert)"), cmd);
 }

@@ -26,6 +26,7 @@ CHECK_SUITES = \
 SHELL_TESTS = \
 	tests/align-cli.sh \
 	tests/map-cli.sh \
+	tests/sim-drive.sh \
 	tests/headers.sh \
 	tests/symbols.sh
 

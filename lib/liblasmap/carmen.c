@@ -316,3 +316,85 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 	}
 	return rc;
 }
+
+struct lm_carmen_writer {
+	lm__wfile f;
+	int bad;
+};
+
+int lm_carmen_writer_open(lm_carmen_writer **out, const char *path,
+			  const char *comment)
+{
+	lm_carmen_writer *w;
+	int rc;
+
+	if (!out || !path)
+		return lm_error_set(LM_EINVAL, "no log file given");
+	w = calloc(1, sizeof(*w));
+	if (!w)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	if ((rc = lm__wfile_open(&w->f, path)) < 0) {
+		free(w);
+		return rc;
+	}
+	if (comment && fprintf(w->f.f, "# %s\n", comment) < 0)
+		w->bad = 1;
+	*out = w;
+	return 0;
+}
+
+/* The trailer: "ipc_timestamp hostname logger_timestamp". */
+static int put_trailer(FILE *f, double t)
+{
+	return lm__fprintf(f, " %.6f lasmap %.6f\n", t, t) < 0;
+}
+
+int lm_carmen_write_odom(lm_carmen_writer *w, double t, const lm_pose *p)
+{
+	if (!w || !p)
+		return lm_error_set(LM_EINVAL, "no writer or pose given");
+	w->bad |= lm__fprintf(w->f.f, "ODOM %.6f %.6f %.6f 0 0 0", p->x, p->y, p->theta) < 0;
+	w->bad |= put_trailer(w->f.f, t);
+	return w->bad ? lm_error_set(LM_EIO, "%s: write failed", w->f.path) : 0;
+}
+
+int lm_carmen_write_flaser(lm_carmen_writer *w, double t, const lm_scan *s,
+			   const lm_pose *pose, const lm_pose *odom)
+{
+	size_t i;
+
+	if (!w || !s || !pose || !odom)
+		return lm_error_set(LM_EINVAL, "no writer, scan or pose given");
+	w->bad |= lm__fprintf(w->f.f, "FLASER %zu", s->n) < 0;
+	for (i = 0; i < s->n; i++)
+		w->bad |= lm__fprintf(w->f.f, " %.3f", s->status[i] == LM_RAY_VALID
+				      ? s->range[i] : LM_CARMEN_NO_ECHO_M) < 0;
+	w->bad |= lm__fprintf(w->f.f, " %.6f %.6f %.6f %.6f %.6f %.6f", pose->x, pose->y,
+			      pose->theta, odom->x, odom->y, odom->theta) < 0;
+	w->bad |= put_trailer(w->f.f, t);
+	return w->bad ? lm_error_set(LM_EIO, "%s: write failed", w->f.path) : 0;
+}
+
+int lm_carmen_writer_close(lm_carmen_writer *w)
+{
+	int rc;
+
+	if (!w)
+		return lm_error_set(LM_EINVAL, "no writer given");
+	if (w->bad) {
+		rc = lm_error_set(LM_EIO, "%s: write failed", w->f.path);
+		lm__wfile_abort(&w->f);
+	} else {
+		rc = lm__wfile_commit(&w->f);
+	}
+	free(w);
+	return rc;
+}
+
+void lm_carmen_writer_abort(lm_carmen_writer *w)
+{
+	if (!w)
+		return;
+	lm__wfile_abort(&w->f);
+	free(w);
+}

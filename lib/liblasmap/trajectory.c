@@ -29,6 +29,25 @@ int lm_trajectory_save(const lm_stamped_pose *p, size_t n, const char *path)
 	return lm__wfile_commit(&w);
 }
 
+int lm_relations_save(const lm_relation *r, size_t n, const char *path)
+{
+	lm__wfile w;
+	size_t i;
+	int rc;
+
+	if ((!r && n) || !path)
+		return lm_error_set(LM_EINVAL, "no relations or file given");
+	if ((rc = lm__wfile_open(&w, path)) < 0)
+		return rc;
+	for (i = 0; i < n; i++)
+		if (lm__fprintf(w.f, "%.6f %.6f %.6f %.6f 0 0 0 %.6f\n", r[i].t1, r[i].t2,
+				r[i].delta.x, r[i].delta.y, r[i].delta.theta) < 0) {
+			lm__wfile_abort(&w);
+			return lm_error_set(LM_EIO, "%s: write failed", path);
+		}
+	return lm__wfile_commit(&w);
+}
+
 /* Read lines of exactly `want` finite numbers into a growing array of
  * records of `size` bytes; `store` places the numbers in a record. */
 static int read_table(void **out, size_t *count, const char *path, size_t want,

@@ -82,6 +82,40 @@ LM_EXTERN(int) lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *rec);
 /** Close; NULL is ignored. */
 LM_EXTERN(void) lm_carmen_close(lm_carmen_reader *r);
 
+/** Opaque log writer (a temporary file renamed on lm_carmen_writer_close()). */
+typedef struct lm_carmen_writer lm_carmen_writer;
+
+/** Reading written for a ray without a point: a SICK's "no return" in cm
+ *  mode, which the reader's default takes as out of range. */
+#define LM_CARMEN_NO_ECHO_M 81.91
+
+/**
+ * Start writing a log to @p path (replaced atomically on close).
+ * @param comment a first "# ..." line, or NULL
+ */
+LM_EXTERN(int) lm_carmen_writer_open(lm_carmen_writer **out, const char *path,
+				     const char *comment);
+
+/** An ODOM line: the pose, zero velocities, the timestamp @p t_s (s). */
+LM_EXTERN(int) lm_carmen_write_odom(lm_carmen_writer *w, double t_s,
+				    const lm_pose *odom);
+
+/**
+ * A FLASER line of @p scan's readings (invalid rays as
+ * LM_CARMEN_NO_ECHO_M; the scan should span 180° from -90°, which is what
+ * the reader assumes), with @p pose as its x y theta and @p odom as its
+ * odometry.
+ */
+LM_EXTERN(int) lm_carmen_write_flaser(lm_carmen_writer *w, double t_s,
+				      const lm_scan *scan, const lm_pose *pose,
+				      const lm_pose *odom);
+
+/** Finish: flush, sync and rename into place. Frees @p w in any case. */
+LM_EXTERN(int) lm_carmen_writer_close(lm_carmen_writer *w);
+
+/** Abandon the log: the temporary file is removed. NULL is ignored. */
+LM_EXTERN(void) lm_carmen_writer_abort(lm_carmen_writer *w);
+
 LM_END_DECL
 
 #endif

@@ -51,6 +51,12 @@ LM_EXTERN(int) lm_trajectory_load(lm_stamped_pose **out, size_t *n,
 LM_EXTERN(int) lm_relations_load(lm_relation **out, size_t *n,
 				 const char *path);
 
+/**
+ * Write relations ("t1 t2 dx dy 0 0 0 dyaw" per line), replacing @p path
+ * atomically; '.' decimals.
+ */
+LM_EXTERN(int) lm_relations_save(const lm_relation *rel, size_t n, const char *path);
+
 /** The relation metric over a trajectory. */
 typedef struct lm_relation_stats {
 	size_t total;      /**< relations given */
