@@ -1,4 +1,5 @@
-/* lasmap-map: build a map from a CARMEN log by aligning its scans. */
+/* lasmap-map: build a map from a CARMEN log by aligning its scans: the
+ * options, reading the log, the main loop and the export. */
 #include "config.h"
 
 #include <getopt.h>
@@ -10,54 +11,7 @@
 #include <lasmap.h>
 
 #include "cli.h"
-
-enum mode { MODE_AUTO, MODE_CHAIN, MODE_MAP };
-enum laser { LASER_AUTO, LASER_FRONT, LASER_REAR, LASER_ROBOT };
-
-typedef struct settings {
-	const char *log, *trajectory, *pgm, *eps, *yaml, *save_map;
-	lm_map_convention convention;
-	double resolution_m;
-	int odometry;
-	lm_align_options align;
-	enum mode mode;
-	unsigned int window;
-	double min_score;
-	double max_dev_m, max_dev_deg;
-	double odo_sigma_m, odo_sigma_deg;
-	enum laser laser;
-	double max_range_m;
-	int quiet;
-	int loops;
-	double loop_radius_m;
-} settings;
-
-#define DEFAULT_WINDOW 10
-#define DEFAULT_MIN_SCORE 0.1
-#define DEFAULT_MAX_DEV_M 0.5
-#define DEFAULT_MAX_DEV_DEG 20.0
-#define DEFAULT_ODO_SIGMA_M 0.1
-#define DEFAULT_ODO_SIGMA_DEG 5.0
-/* An alignment's least-squares information counts each point as an
- * independent measurement; neighbouring points of a scan are anything but
- * (same surface, same calibration), so it is discounted before it meets
- * the odometry's. */
-#define INFO_DISCOUNT 100.0
-/* With no estimate, an alignment scoring below this is tried again from
- * the previous step's motion and with a wider shift window. */
-#define RETRY_SCORE 0.5
-#define RETRY_WINDOW_M 2.0
-/* Loop closing: a scan is compared with scans at least LOOP_GAP steps
- * older that the trajectory puts within the loop radius, against a local
- * map of LOOP_SPAN scans either side, with wide windows (drift); a match
- * scoring LOOP_SCORE or more becomes a robust edge of the pose graph. */
-#define DEFAULT_LOOP_RADIUS_M 3.0
-#define LOOP_GAP 30
-#define LOOP_SPAN 2
-#define LOOP_SCORE 0.7
-#define LOOP_WINDOW_M 2.0
-#define LOOP_WINDOW_DEG 45.0
-#define LOOP_ROUNDS 2
+#include "map-tool.h"
 
 static void usage(void)
 {
@@ -275,13 +229,6 @@ static int wanted(const settings *st, lm_carmen_kind k, lm_carmen_kind *chosen)
 	}
 }
 
-/* The scans of the log with their odometry and times. */
-typedef struct logscans {
-	lm_scan **scan;
-	lm_pose *odom;
-	size_t n, cap;
-} logscans;
-
 static void read_log(const settings *st, logscans *ls)
 {
 	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
@@ -313,33 +260,6 @@ static void read_log(const settings *st, logscans *ls)
 	lm_carmen_close(r);
 	if (ls->n == 0)
 		cli_fail(LM_EEMPTY, _("%s: no laser scans of the chosen kind"), st->log);
-}
-
-/* A view from pose at of the map's scans idx[0..n-1]. */
-static int local_view(lm_scan **out, const lm_map *map, const size_t *idx,
-		      size_t nidx, const lm_pose *at, double max_range)
-{
-	size_t cap = 0, n = 0, i, j;
-	lm_point *pts = NULL;
-	int rc;
-
-	for (i = 0; i < nidx; i++)
-		cap += lm_scan_size(lm_map_scan(map, idx[i]));
-	pts = malloc((cap ? cap : 1) * sizeof(*pts));
-	if (!pts)
-		return LM_ENOMEM;
-	for (i = 0; i < nidx; i++) {
-		const lm_scan *s = lm_map_scan(map, idx[i]);
-		lm_pose p = lm_map_pose(map, idx[i]);
-
-		for (j = 0; j < lm_scan_size(s); j++)
-			if (lm_scan_status(s, j) == LM_RAY_VALID)
-				pts[n++] = lm_pose_apply(&p, lm_scan_point(s, j));
-	}
-	/* Half-degree rays all round: the map behind the robot counts too. */
-	rc = lm_scan_new_view(out, pts, n, at, 720, -M_PI, M_PI / 360.0, max_range);
-	free(pts);
-	return rc;
 }
 
 static void export_map(const settings *st, const lm_map *map)
@@ -380,275 +300,6 @@ static void export_map(const settings *st, const lm_map *map)
 			st->pgm, info.width_px, info.height_px, info.resolution_m,
 			eo.yaml_path ? _(", YAML ") : "", eo.yaml_path ? eo.yaml_path : "");
 	free(yaml);
-}
-
-/* One way of aligning scan i: its motion from scan i-1, with the score
- * and the information of the alignment (in the frame the motion is
- * corrected in: scan i-1's for chain, the predicted pose's for map). */
-typedef struct attempt {
-	int rc;
-	double score;
-	lm_pose motion;     /* from scan i-1 */
-	lm_pose correction; /* est⁻¹ ⊕ motion: what the alignment changed */
-	double info[9];     /* over the correction's parameters */
-} attempt;
-
-/* Information over parameters p given over parameters q, where
- * δq = D δp, D = diag(R(angle), 1): Dᵀ Ω D. */
-static void reframe_info(double out[9], const double in[9], double angle)
-{
-	double c = cos(angle), s = sin(angle);
-	double D[3][3] = { { c, -s, 0 }, { s, c, 0 }, { 0, 0, 1 } }, t[3][3];
-	int i, j, k;
-
-	for (i = 0; i < 3; i++)
-		for (j = 0; j < 3; j++) {
-			t[i][j] = 0.0;
-			for (k = 0; k < 3; k++)
-				t[i][j] += in[3 * i + k] * D[k][j];
-		}
-	for (i = 0; i < 3; i++)
-		for (j = 0; j < 3; j++) {
-			out[3 * i + j] = 0.0;
-			for (k = 0; k < 3; k++)
-				out[3 * i + j] += D[k][i] * t[k][j];
-		}
-}
-
-typedef struct mapper {
-	const settings *st;
-	logscans *ls;
-	lm_aligner *al, *wide;
-	lm_map *map;
-	lm_stamped_pose *traj;
-	size_t *good, ngood;   /* accepted scans: the map mode's local map */
-	lm_pose *step;         /* step[i]: the motion from scan i-1 to i */
-	double (*step_info)[9];/* its information, over its parameters */
-} mapper;
-
-static void try_align(mapper *m, size_t i, enum mode mode, const lm_pose *est,
-		      lm_aligner *al, attempt *out)
-{
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
-	lm_align_result r;
-
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
-	if (mode == MODE_CHAIN) {
-		out->rc = lm_aligner_run(al, &r, m->ls->scan[i - 1], m->ls->scan[i], est);
-		if (out->rc < 0)
-			return;
-		out->motion = r.pose;
-		out->correction = lm_pose_between(est, &r.pose);
-		/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
-		out->score = r.score;
-		reframe_info(out->info, r.information, est->theta);
-		return;
-	} else {
-		size_t first = m->ngood > m->st->window ? m->ngood - m->st->window : 0;
-		lm_pose predicted = lm_pose_compose(&m->traj[i - 1].pose, est);
-		lm_scan *view = NULL;
-
-		/* The map as the scanner would see it where the estimate puts it. */
-		out->rc = local_view(&view, m->map, m->good + first, m->ngood - first,
-				     &predicted, lm_scan_max_range(m->ls->scan[i]));
-		if (out->rc == 0)
-			out->rc = lm_aligner_run(al, &r, view, m->ls->scan[i], &zero);
-		lm_scan_free(view);
-		if (out->rc < 0)
-			return;
-		out->correction = r.pose;
-		out->motion = lm_pose_compose(est, &r.pose);
-	}
-	out->score = r.score;
-	memcpy(out->info, r.information, sizeof(out->info));
-}
-
-/* Scan i against scan i-2, for when scan i-1 is the trouble (a person in
- * front, a view that shares little): the motion from scan i-1 follows. */
-static void try_skip(mapper *m, size_t i, const lm_pose *est, attempt *out)
-{
-	lm_pose prev = lm_pose_between(&m->traj[i - 2].pose, &m->traj[i - 1].pose);
-	lm_pose est2 = lm_pose_compose(&prev, est);
-	lm_align_result r;
-
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
-	out->rc = lm_aligner_run(m->al, &r, m->ls->scan[i - 2], m->ls->scan[i], &est2);
-	if (out->rc < 0)
-		return;
-	{
-		lm_pose g = lm_pose_compose(&m->traj[i - 2].pose, &r.pose);
-
-		out->motion = lm_pose_between(&m->traj[i - 1].pose, &g);
-	}
-	out->correction = lm_pose_between(est, &out->motion);
-	out->score = r.score;
-	{
-		/* Its information is over the pose from scan i-2: motion =
-		 * prev⁻¹ ⊕ r, so δmotion = D(-prev.θ) δr, and δr = D(prev.θ)
-		 * D(est.θ) δcorrection. */
-		double mid[9];
-
-		reframe_info(mid, r.information, prev.theta);
-		reframe_info(out->info, mid, est->theta);
-	}
-}
-
-static int acceptable(const mapper *m, const attempt *a, const lm_pose *est)
-{
-	lm_pose dev;
-
-	if (a->rc < 0 || a->score < m->st->min_score)
-		return 0;
-	if (!m->st->odometry)
-		return 1;
-	dev = lm_pose_between(est, &a->motion);
-	return hypot(dev.x, dev.y) <= m->st->max_dev_m &&
-	       fabs(LM_RAD2DEG(dev.theta)) <= m->st->max_dev_deg;
-}
-
-/* Blend the alignment's correction with the odometry's "no correction"
- * by their information, so that the odometry decides only where the
- * scans leave the pose free. */
-static lm_pose fuse_odometry(const mapper *m, const attempt *a, const lm_pose *est,
-			     double info_out[9])
-{
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
-	double sm = m->st->odo_sigma_m, sr = LM_DEG2RAD(m->st->odo_sigma_deg);
-	double odo[9] = { 1.0 / (sm * sm), 0, 0, 0, 1.0 / (sm * sm), 0, 0, 0, 1.0 / (sr * sr) };
-	double info[9];
-	lm_pose c;
-	int k;
-
-	for (k = 0; k < 9; k++)
-		info[k] = a->info[k] / INFO_DISCOUNT;
-	if (info[0] == 0.0 && info[4] == 0.0 && info[8] == 0.0) {
-		/* The histogram method gives no information: take its answer at
-		 * 5 cm and 1°, far surer than the odometry in every direction. */
-		memset(info, 0, sizeof(info));
-		info[0] = info[4] = 1.0 / (0.05 * 0.05);
-		info[8] = 1.0 / (LM_DEG2RAD(1.0) * LM_DEG2RAD(1.0));
-	}
-	for (k = 0; k < 9; k++)
-		info_out[k] = info[k] + (m->st->odometry ? odo[k] : 0.0);
-	if (!m->st->odometry)
-		return a->motion;
-	if (lm_pose_fuse(&c, &a->correction, info, &zero, odo) < 0)
-		return a->motion;
-	return lm_pose_compose(est, &c);
-}
-
-/* The information of a step that fell back to the odometry (or, with no
- * odometry, to a guess): the odometry's, or next to nothing. */
-static void fallback_info(const mapper *m, double info[9])
-{
-	double sm = m->st->odometry ? m->st->odo_sigma_m : 1.0;
-	double sr = LM_DEG2RAD(m->st->odometry ? m->st->odo_sigma_deg : 30.0);
-
-	memset(info, 0, 9 * sizeof(*info));
-	info[0] = info[4] = 1.0 / (sm * sm);
-	info[8] = 1.0 / (sr * sr);
-}
-
-/* Look for a place scan i saw before; add the match as a robust edge. */
-static int find_loop(mapper *m, lm_graph *g, lm_aligner *al, size_t i)
-{
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
-	const lm_pose *ti = &m->traj[i].pose;
-	size_t j, best[2] = { (size_t)-1, (size_t)-1 }, found = 0, k;
-	double bd[2] = { INFINITY, INFINITY };
-
-	if (i < LOOP_GAP)
-		return 0;
-	/* The two nearest older places, far apart in time from each other. */
-	for (j = 0; j + LOOP_GAP <= i; j++) {
-		const lm_pose *tj = &m->traj[j].pose;
-		double d = hypot(ti->x - tj->x, ti->y - tj->y);
-
-		if (d > m->st->loop_radius_m ||
-		    fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
-			continue;
-		if (d < bd[0]) {
-			if (best[0] == (size_t)-1 || j - best[0] >= LOOP_GAP) {
-				best[1] = best[0];
-				bd[1] = bd[0];
-			}
-			best[0] = j;
-			bd[0] = d;
-		} else if (d < bd[1] && j - best[0] >= LOOP_GAP) {
-			best[1] = j;
-			bd[1] = d;
-		}
-	}
-	for (k = 0; k < 2; k++) {
-		size_t idx[2 * LOOP_SPAN + 1], n = 0, c;
-		lm_align_result r;
-		lm_scan *view = NULL;
-		lm_pose g_i, z;
-		double info[9], dl[9];
-		int l;
-
-		if (best[k] == (size_t)-1)
-			continue;
-		j = best[k];
-		for (c = j >= LOOP_SPAN ? j - LOOP_SPAN : 0; c <= j + LOOP_SPAN && c + LOOP_GAP <= i; c++)
-			idx[n++] = c;
-		if (local_view(&view, m->map, idx, n, ti, lm_scan_max_range(m->ls->scan[i])) < 0)
-			continue;
-		if (lm_aligner_run(al, &r, view, m->ls->scan[i], &zero) == 0 &&
-		    r.score >= LOOP_SCORE) {
-			g_i = lm_pose_compose(ti, &r.pose);
-			z = lm_pose_between(&m->traj[j].pose, &g_i);
-			/* The information is over i's pose in its own predicted
-			 * frame; the edge's parameters are in j's frame. */
-			for (l = 0; l < 9; l++)
-				dl[l] = r.information[l] / INFO_DISCOUNT;
-			reframe_info(info, dl, -lm_angle_wrap(ti->theta - m->traj[j].pose.theta));
-			if (lm_graph_add_edge(g, j, i, &z, info, 1) == 0)
-				found++;
-		}
-		lm_scan_free(view);
-	}
-	return (int)found;
-}
-
-/* Loop closing: the steps and the loops found make a pose graph; its
- * optimum becomes the trajectory. Returns the loop edges kept. */
-static size_t close_loops(mapper *m, lm_aligner *al, size_t *outliers)
-{
-	lm_graph_report rep = { 0 };
-	size_t n = m->ls->n, i, loops = 0, round;
-
-	*outliers = 0;
-	for (round = 0; round < LOOP_ROUNDS; round++) {
-		lm_graph *g;
-		size_t found = 0;
-
-		if (lm_graph_new(&g, n) < 0)
-			cli_fail(LM_ENOMEM, _("cannot close loops"));
-		for (i = 0; i < n; i++)
-			lm_graph_set_pose(g, i, &m->traj[i].pose);
-		for (i = 1; i < n; i++)
-			if (lm_graph_add_edge(g, i - 1, i, &m->step[i], m->step_info[i], 0) < 0)
-				cli_fail(LM_EINVAL, _("cannot close loops"));
-		for (i = LOOP_GAP; i < n; i++)
-			found += (size_t)find_loop(m, g, al, i);
-		if (found == 0 || lm_graph_optimize(g, &rep, NULL) < 0) {
-			lm_graph_free(g);
-			break;
-		}
-		for (i = 0; i < n; i++) {
-			lm_pose p = lm_graph_pose(g, i);
-
-			m->traj[i].pose = p;
-			lm_map_set_pose(m->map, i, &p);
-		}
-		loops = found - rep.outliers;
-		*outliers = rep.outliers;
-		lm_graph_free(g);
-	}
-	return loops;
 }
 
 int main(int argc, char **argv)
@@ -710,29 +361,29 @@ int main(int argc, char **argv)
 		attempt a, b;
 		int ok;
 
-		try_align(&m, i, st.mode, &est, m.al, &a);
+		map_try_align(&m, i, st.mode, &est, m.al, &a);
 		if (!st.odometry && a.score < RETRY_SCORE) {
 			/* No estimate: try the last motion, then a wider search. */
-			try_align(&m, i, st.mode, &last_motion, m.al, &b);
+			map_try_align(&m, i, st.mode, &last_motion, m.al, &b);
 			if (b.score > a.score)
 				a = b;
-			try_align(&m, i, st.mode, &est, m.wide, &b);
+			map_try_align(&m, i, st.mode, &est, m.wide, &b);
 			if (b.score > a.score)
 				a = b;
 			retried++;
 		}
-		ok = acceptable(&m, &a, &est);
+		ok = map_acceptable(&m, &a, &est);
 		if (!ok && st.mode == MODE_MAP) {
 			/* The local map may be what is wrong: the previous scan alone. */
-			try_align(&m, i, MODE_CHAIN, &est, m.al, &b);
-			if (acceptable(&m, &b, &est)) {
+			map_try_align(&m, i, MODE_CHAIN, &est, m.al, &b);
+			if (map_acceptable(&m, &b, &est)) {
 				a = b;
 				ok = 1;
 			}
 		}
 		if (!ok && i >= 2) {
-			try_skip(&m, i, &est, &b);
-			if (acceptable(&m, &b, &est)) {
+			map_try_skip(&m, i, &est, &b);
+			if (map_acceptable(&m, &b, &est)) {
 				a = b;
 				ok = 1;
 			}
@@ -745,14 +396,14 @@ int main(int argc, char **argv)
 			double info_c[9];
 
 			motion = st.odometry ? est : last_motion;
-			fallback_info(&m, info_c);
-			reframe_info(m.step_info[i], info_c, -motion.theta);
+			map_fallback_info(&m, info_c);
+			map_reframe_info(m.step_info[i], info_c, -motion.theta);
 		} else {
 			double info_c[9];
 
-			motion = fuse_odometry(&m, &a, &est, info_c);
+			motion = map_fuse_odometry(&m, &a, &est, info_c);
 			/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
-			reframe_info(m.step_info[i], info_c, -est.theta);
+			map_reframe_info(m.step_info[i], info_c, -est.theta);
 		}
 		{
 			/* A floor, so that no direction is left without any. */
@@ -782,7 +433,7 @@ int main(int argc, char **argv)
 		lo.window_deg = LOOP_WINDOW_DEG;
 		if ((rc = lm_aligner_new(&loop_al, &lo)) < 0)
 			cli_fail(rc, _("cannot close loops"));
-		loops = close_loops(&m, loop_al, &loop_outliers);
+		loops = map_close_loops(&m, loop_al, &loop_outliers);
 		lm_aligner_free(loop_al);
 	}
 	el = cli_now() - t0;
