@@ -118,4 +118,50 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose);
 
+/* ---- the aligner's workspace (align.c, align-curves.c) ---- */
+
+typedef struct buf {
+	double *v;
+	size_t n, cap;
+} buf;
+
+struct lm_aligner {
+	lm_align_options o;
+	size_t nang;               /* angle bins over 180° */
+	buf ang_ref, ang_cur;
+	buf rot;                   /* correlation against rotation */
+	double rot_x0;             /* rotation of rot.v[0] (deg) */
+	buf hx_ref, hx_cur, hy_ref, hy_cur, cx, cy;
+	double hx_ref_x0, hx_cur_x0, hy_ref_x0, hy_cur_x0; /* (m) */
+	double cx_x0, cy_x0;       /* shift of c*.v[0] (m) */
+	lm_point *pr, *pc, *tmp;   /* valid points of ref, cur; scratch */
+	size_t nr, nc;
+	int have_curves;
+};
+
+typedef struct peak {
+	double x;     /* position (deg or m), with sub-bin offset when refined */
+	double value;
+} peak;
+
+int lm__buf_size(buf *b, size_t n);
+/* The angle histogram of points into h (refined: line tolerance and
+ * splatting); returns the segments counted. */
+int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n);
+/* Local maxima of c (abscissa x0 + i·dx), strongest first, at most max. */
+size_t lm__local_maxima(peak *out, size_t max, const double *c, size_t n,
+			double x0, double dx, int subbin);
+/* a->rot over rotations within the window around est_deg. */
+int lm__rotation_curve(lm_aligner *a, double est_deg);
+/* The reference's main direction (deg, [-90, 90)). */
+double lm__main_direction(const lm_aligner *a);
+/* Both shift curves for rotation th and main direction mu (rad); with
+ * normals, the points are weighted per axis. */
+int lm__shift_curves(lm_aligner *a, double th, double mu, const lm_pose *est,
+		     const lm_point *nr, const lm_point *nc);
+/* The strongest shift peak (m) of a curve, or LM_ENOTFOUND. */
+int lm__best_shift(const buf *cv, double x0, double w, double *t);
+/* The pose of rotation th and shifts (tx, ty) in the main-direction frame. */
+lm_pose lm__pose_from(double th, double mu, double tx, double ty);
+
 #endif

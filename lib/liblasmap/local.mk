@@ -28,6 +28,7 @@ include_HEADERS = lib/liblasmap/lasmap.h
 
 noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
 lib_liblasmap_liblasmap_core_la_SOURCES = \
+	lib/liblasmap/align-curves.c \
 	lib/liblasmap/align-private.h \
 	lib/liblasmap/align-refine.c \
 	lib/liblasmap/align-surface.c \
