@@ -27,6 +27,7 @@ SHELL_TESTS = \
 	tests/align-cli.sh \
 	tests/map-cli.sh \
 	tests/po.sh \
+	tests/sim-drive.sh \
 	tests/headers.sh \
 	tests/symbols.sh
 
