@@ -33,8 +33,8 @@ static void usage(void)
 		 "                                the original's histogram method, or the\n"
 		 "                                refined one that checks several hypotheses\n"
 		 "                                (default: refined, the more accurate)\n"));
-	printf(_("      --projection-filter       drop what each scan cannot see of the other\n"
-		 "                                at the estimate first (default: off)\n"));
+	printf(_("      --projection-filter       first remove from each scan what the other\n"
+		 "                                cannot see from the estimate (default: off)\n"));
 	printf(_("  -j, --json                    print a JSON object instead\n"));
 	printf(_("  -h, --help                    show this help and exit\n"));
 	printf(_("  -V, --version                 show the version and exit\n\n"));

@@ -20,7 +20,8 @@ static void usage(void)
 {
 	printf(_("Usage: %s grid WORLD -o SET [OPTION]...\n"
 		 "       %s scan WORLD --pose X Y THETA_DEG [OPTION]...\n"
-		 "       %s drive WORLD -o LOG [--relations FILE] [--truth FILE] [OPTION]...\n"
+		 "       %s drive WORLD -o LOG [--relations FILE] [--truth FILE]\n"
+		 "             [OPTION]...\n"
 		 "       %s convert IN OUT [--format binary|text]\n"),
 	       cli_program(), cli_program(), cli_program(), cli_program());
 	printf(_("Simulate a SICK LMS in WORLD (a map_server YAML file or a PGM image).\n\n"
@@ -56,7 +57,7 @@ static void usage(void)
 		 "      --fov DEG              180 or 100 (default 180)\n"
 		 "      --units mm|cm          mm: 1 mm up to 8.191 m; cm: 1 cm up to 81.91 m\n"
 		 "                             (default mm)\n"
-		 "      --max-range M          readings at or beyond are no echo (default:\n"
+		 "      --max-range M          readings at or beyond M are no echo (default:\n"
 		 "                             8.191 m in mm units, 81.91 m in cm units)\n"
 		 "      --noise M              sigma of the range noise (default 0.01 m)\n"
 		 "      --seed N               noise seed (default 1)\n"

@@ -10,7 +10,9 @@ AM_TESTS_ENVIRONMENT = \
 	top_srcdir='$(abs_top_srcdir)'; export top_srcdir; \
 	top_builddir='$(abs_top_builddir)'; export top_builddir; \
 	CC='$(CC)'; export CC; CXX='$(CXX)'; export CXX; \
-	CK_DEFAULT_TIMEOUT=120; export CK_DEFAULT_TIMEOUT;
+	CK_DEFAULT_TIMEOUT=120; export CK_DEFAULT_TIMEOUT; \
+	LASMAP_LOCALEDIR=/nonexistent-lasmap-locale; export LASMAP_LOCALEDIR; \
+	LANGUAGE=; export LANGUAGE;
 
 CHECK_SUITES = \
 	tests/check_align \
