@@ -61,7 +61,7 @@ summaries() { # dir label
 		line=$(grep -E '^[0-9]+%: Checks: ' "$log" | tail -n 1 || true)
 		res=$(grep -E '^(PASS|FAIL|SKIP|ERROR|XFAIL|XPASS):? ' "$log.trs" 2>/dev/null |
 			head -n 1 || true)
-		[ -n "$line" ] || line=$(grep -E '^[a-z/-]+: .*(status|passed|skipped)' "$log" | tail -n 1 || true)
+		[ -n "$line" ] || line=$(grep -E '^[a-z/ -]+: .*(status|passed|skipped)' "$log" | tail -n 1 || true)
 		printf '  %-24s %s\n' "$name" "${line:-$(sed -n '$p' "$log")}"
 	done
 }
