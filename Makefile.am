@@ -27,3 +27,4 @@ include $(srcdir)/tests/local.mk
 include $(srcdir)/bench/local.mk
 include $(srcdir)/src/export.mk
 include $(srcdir)/tests/raycast.mk
+include $(srcdir)/src/pca.mk

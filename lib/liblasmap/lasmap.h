@@ -20,5 +20,6 @@
 #include "lasmap/world.h"
 #include "lasmap/raycast.h"
 #include "lasmap/lms-model.h"
+#include "lasmap/pca.h"
 
 #endif

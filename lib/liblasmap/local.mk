@@ -21,6 +21,9 @@ lasmap_public_headers += \
 	lib/liblasmap/lasmap/scanset.h \
 	lib/liblasmap/lasmap/world.h
 
+lasmap_public_headers += \
+	lib/liblasmap/lasmap/pca.h
+
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
 include_HEADERS = lib/liblasmap/lasmap.h
@@ -68,6 +71,14 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/world-private.h \
 	lib/liblasmap/world-yaml.c \
 	lib/liblasmap/world.c
+lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/lm-le.h \
+	lib/liblasmap/pca-build.c \
+	lib/liblasmap/pca-io.c \
+	lib/liblasmap/pca-locate.c \
+	lib/liblasmap/pca-private.h \
+	lib/liblasmap/pca-search.c \
+	lib/liblasmap/pca.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
 	$(YAML_CFLAGS)

@@ -1,0 +1,364 @@
+/**
+ * @file lasmap/pca.h
+ * @brief Absolute localization by principal components of a scan set
+ *        ("eigenscans", sections 3.2, 4.2 and 6.2.1 of the original).
+ *
+ * A PCA is built from a scan set simulated over a dense grid of poses:
+ * each scan is one row of N ranges; the mean scan and the N × N
+ * covariance of the rows are computed, the covariance is decomposed with
+ * LAPACK's `ssyev` (single precision, as the original), and the
+ * eigenvectors with the largest eigenvalues are kept as the rows of the
+ * "feature vector" (K × N): the fewest that hold a given share of the
+ * variance, or a fixed number. Every scan of the set is then projected:
+ * column j of the "final data" (K × M) is feature_vector × (scan j − mean).
+ *
+ * To localize a live scan it is projected the same way and compared with
+ * every projected scan by Euclidean distance; the nearest give the
+ * candidate poses (lm_pca_localize(), the original's method). The
+ * verified method (lm_pca_locator) checks many of those candidates by
+ * simulating the scan each would see in the world map and aligning the
+ * live scan to it, and reports the refined pose of the best.
+ *
+ * Rays without echo: a range that is +inf, NaN, not positive or not below
+ * the set's maximum range counts as exactly the maximum range, when
+ * building and when localizing alike (an LMS reports "no echo" at its
+ * range limit, and a wall beyond the limit looks the same).
+ *
+ * The covariance is computed with BLAS level 3 (`ssyrk`) on blocks of
+ * scans streamed from the file, each block centred on the first block's
+ * mean and its product accumulated in double precision, so that sets of
+ * millions of scans keep single-precision accuracy; a set larger than
+ * memory is read twice (once for the covariance, once to project).
+ *
+ * File format: docs/formats.md, "PCA file". All poses REP-103 (m, m,
+ * rad, counter-clockwise), in the world frame of the set.
+ */
+#ifndef LASMAP_PCA_H
+#define LASMAP_PCA_H
+
+#include <stdint.h>
+
+#include "lasmap/common.h"
+#include "lasmap/scan.h"
+#include "lasmap/scanset.h"
+#include "lasmap/world.h"
+
+LM_BEGIN_DECL
+
+/** Opaque PCA of a scan set. */
+typedef struct lm_pca lm_pca;
+
+/**
+ * Progress of a long computation: @p fraction in [0, 1] of the phase
+ * named @p phase ("covariance", "eigenvectors", "projection").
+ */
+typedef void (*lm_pca_progress_fn)(void *ctx, double fraction,
+				   const char *phase);
+
+/** How a PCA is built. Initialise with LM_PCA_OPTIONS_INIT. */
+typedef struct lm_pca_options {
+	unsigned int version; /**< LM_PCA_OPTIONS_VERSION */
+	/** Keep the fewest eigenvectors whose eigenvalues hold at least
+	 *  this share of the variance, in (0, 1]: 0.99, the original's. */
+	double variance;
+	/** Keep exactly this many eigenvectors instead (1..N); 0 = use
+	 *  the variance rule. */
+	size_t eigens;
+	/** Scans per BLAS block: 4096. */
+	size_t block_scans;
+	/** Keep the scans read for the covariance in memory for the
+	 *  projection if they take at most this many bytes (1 GiB);
+	 *  otherwise read the file a second time. */
+	size_t cache_bytes;
+	/** The world map the set was simulated in, recorded in the PCA for
+	 *  the verified localization (lm_pca_set_world()); NULL = none. */
+	const char *world_path;
+	/** Called now and then; NULL = silent. */
+	lm_pca_progress_fn progress;
+	void *progress_ctx;
+} lm_pca_options;
+
+#define LM_PCA_OPTIONS_VERSION 1
+#define LM_PCA_OPTIONS_INIT \
+	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
+
+/** Times of the phases of the last build (s). */
+typedef struct lm_pca_timing {
+	double read_s;       /**< reading and decoding the set (both passes) */
+	double covariance_s; /**< centring and ssyrk/accumulation */
+	double eigen_s;      /**< ssyev and sorting */
+	double projection_s; /**< projecting every scan (sgemm) */
+} lm_pca_timing;
+
+/** The phase times of the build that made @p pca (zero after a load). */
+LM_EXTERN(lm_pca_timing) lm_pca_build_timing(const lm_pca *pca);
+
+/**
+ * Build the PCA of a scan set file (binary or text, see lasmap/scanset.h).
+ * @param out receives the PCA (free with lm_pca_free())
+ * @param set_path the scan set: at least 2 scans
+ * @param options NULL for the defaults
+ * @return 0; LM_EINVAL (bad option); the reader's LM_EIO, LM_EFORMAT or
+ *         LM_ECORRUPT (the detail names file and scan); LM_EEMPTY (fewer
+ *         than 2 scans, or scans that do not vary); LM_EEXTERNAL (ssyev
+ *         failed); LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_build(lm_pca **out, const char *set_path,
+			    const lm_pca_options *options);
+
+/** As lm_pca_build(), from a reader positioned anywhere (it is rewound). */
+LM_EXTERN(int) lm_pca_build_reader(lm_pca **out, lm_scanset_reader *reader,
+				   const lm_pca_options *options);
+
+/**
+ * As lm_pca_build(), from @p count scans in memory.
+ * @param ranges count × geometry->rays ranges, scan after scan (m)
+ * @param poses count poses, or NULL (all zero)
+ * @param geometry rays, start angle, step and maximum range of the scans
+ *        (its count is ignored)
+ */
+LM_EXTERN(int) lm_pca_build_rows(lm_pca **out, const float *ranges,
+				 const lm_pose *poses, size_t count,
+				 const lm_scanset_info *geometry,
+				 const lm_pca_options *options);
+
+/** Free a PCA; NULL is ignored. */
+LM_EXTERN(void) lm_pca_free(lm_pca *pca);
+
+/**
+ * Save to @p path (replaced atomically), in the format of
+ * docs/formats.md: little-endian whatever the host, with checksums.
+ * @return 0 or LM_EIO
+ */
+LM_EXTERN(int) lm_pca_save(const lm_pca *pca, const char *path);
+
+/**
+ * Load a PCA file. Everything is checked before use: the magic and
+ * version, the header's checksum, sizes that agree with the header and
+ * with the file's length, each section's name, length and checksum,
+ * finite values and decreasing eigenvalues.
+ * @return 0; LM_EIO (cannot read); LM_EFORMAT (not a PCA file, truncated,
+ *         bad header); LM_EUNSUPPORTED (a later version); LM_ECORRUPT (a
+ *         checksum or a value is wrong). The detail names the file and
+ *         the byte offset: "env.pca: offset 4160: final_data: checksum
+ *         mismatch".
+ */
+LM_EXTERN(int) lm_pca_load(lm_pca **out, const char *path);
+
+/* ---------------------------------------------------------- accessors */
+
+/** N: the dimension of the scans and of the covariance (pca_mat_dim). */
+LM_EXTERN(size_t) lm_pca_dim(const lm_pca *pca);
+/** K: eigenvectors kept (num_eigens). */
+LM_EXTERN(size_t) lm_pca_eigens(const lm_pca *pca);
+/** M: scans of the set (num_muestras). */
+LM_EXTERN(size_t) lm_pca_count(const lm_pca *pca);
+/** The scan geometry (rays = N, count = M, start angle, step, max range). */
+LM_EXTERN(const lm_scanset_info *) lm_pca_geometry(const lm_pca *pca);
+/** The N eigenvalues of the covariance, decreasing (m²). */
+LM_EXTERN(const float *) lm_pca_eigenvalues(const lm_pca *pca);
+/** The share of the variance the K kept eigenvalues hold, in [0, 1]. */
+LM_EXTERN(double) lm_pca_variance_held(const lm_pca *pca);
+/** The mean scan: N ranges (m). */
+LM_EXTERN(const float *) lm_pca_mean(const lm_pca *pca);
+/** The feature vector: K rows of N, row 0 the principal eigenvector. */
+LM_EXTERN(const float *) lm_pca_feature_vector(const lm_pca *pca);
+/** The final data: the K × M matrix whose column j is scan j projected,
+ *  stored column by column: scan j's K coordinates start at j·K. */
+LM_EXTERN(const float *) lm_pca_final_data(const lm_pca *pca);
+/** The M poses of the set's scans. */
+LM_EXTERN(const lm_pose *) lm_pca_poses(const lm_pca *pca);
+
+/**
+ * The covariance the PCA was built from (N × N, row-major, m²); only for
+ * a PCA built in this process (files do not keep it).
+ * @return 0, or LM_ENOTFOUND for a loaded PCA
+ */
+LM_EXTERN(int) lm_pca_covariance(double *out, const lm_pca *pca);
+
+/**
+ * The world map recorded with the PCA.
+ * @param path receives the path as recorded (borrowed), or NULL if none
+ * @param checksum receives lm_pca_world_checksum() of it (may be NULL)
+ * @return 0, or LM_ENOTFOUND when no world is recorded
+ */
+LM_EXTERN(int) lm_pca_world(const lm_pca *pca, const char **path,
+			    uint32_t *checksum);
+
+/**
+ * Record the world map the set was simulated in: its path and the
+ * checksum of its grid, computed by loading it.
+ * @return 0, the world loader's status, or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_set_world(lm_pca *pca, const char *world_path);
+
+/* ------------------------------------------------------- the method */
+
+/**
+ * The variance rule: the fewest leading values of @p eigenvalues
+ * (decreasing; negative round-off counts as 0) whose sum holds at least
+ * @p variance of the total, in (0, 1].
+ * @return the count (1..n), or 0 for bad arguments or a zero total
+ */
+LM_EXTERN(size_t) lm_pca_eigens_for_variance(const float *eigenvalues,
+					     size_t n, double variance);
+
+/**
+ * Ranges as the PCA sees them: the no-echo rule of the file comment
+ * applied to @p n = N ranges.
+ */
+LM_EXTERN(void) lm_pca_clamp(const lm_pca *pca, float *out,
+			     const float *ranges);
+
+/**
+ * Whether scans of @p rays rays, from @p start_angle every @p step (rad),
+ * are what the PCA was built from (to within a thousandth of a step; the
+ * maximum range may differ: ranges are clamped to the PCA's).
+ * @return 0, or LM_EMISMATCH with a detail saying what differs
+ */
+LM_EXTERN(int) lm_pca_check_geometry(const lm_pca *pca, size_t rays,
+				     double start_angle, double step);
+
+/**
+ * The ranges of a polar scan in the PCA's geometry: valid rays give
+ * their reading, the others the maximum range.
+ * @param out N ranges (m)
+ * @return 0, or LM_EMISMATCH when the scan's rays, start angle or step
+ *         differ from the set's (the detail says which)
+ */
+LM_EXTERN(int) lm_pca_scan_ranges(float *out, const lm_pca *pca,
+				  const lm_scan *scan);
+
+/**
+ * Project N ranges (no-echo rule applied): out = feature_vector ×
+ * (ranges − mean).
+ * @param out K coordinates
+ */
+LM_EXTERN(void) lm_pca_project(const lm_pca *pca, float *out,
+			       const float *ranges);
+
+/** A candidate pose. */
+typedef struct lm_pca_candidate {
+	lm_pose pose;    /**< world pose (m, m, rad) */
+	double distance; /**< Euclidean distance in eigenspace (m) */
+	/** Verified method: the alignment score of the live scan on the
+	 *  world seen from pose, in [0, 1]; the plain method: -1. */
+	double score;
+	size_t index;    /**< the set's scan that proposed it */
+} lm_pca_candidate;
+
+/**
+ * The original's localization: project @p ranges and return the @p k
+ * scans of the set nearest in eigenspace, nearest first.
+ * @param out room for @p k candidates
+ * @param k how many (>= 1)
+ * @param ranges N ranges (m; +inf for no echo)
+ * @return the number of candidates written (min(k, M)), or LM_EINVAL
+ */
+LM_EXTERN(int) lm_pca_localize(lm_pca_candidate *out, size_t k,
+			       const lm_pca *pca, const float *ranges);
+
+/**
+ * lm_pca_localize() for @p n scans at once, with level-3 BLAS (sgemm) on
+ * blocks of queries.
+ * @param out room for n × k candidates: those of scan 0 first
+ * @param ranges n × N ranges, scan after scan
+ * @return min(k, M) (the candidates written per scan), LM_EINVAL or
+ *         LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_localize_batch(lm_pca_candidate *out, size_t k,
+				     const lm_pca *pca, const float *ranges,
+				     size_t n);
+
+/* ------------------------------------------- the verified method */
+
+/** How lm_pca_locate() localizes. */
+typedef enum lm_pca_method {
+	LM_PCA_PLAIN = 0,   /**< eigenspace neighbours only (no world needed) */
+	LM_PCA_VERIFIED = 1 /**< neighbours checked by alignment in the world */
+} lm_pca_method;
+
+/** Options of lm_pca_locator. Initialise with LM_PCA_LOCATE_OPTIONS_INIT. */
+typedef struct lm_pca_locate_options {
+	unsigned int version;  /**< LM_PCA_LOCATE_OPTIONS_VERSION */
+	lm_pca_method method;  /**< LM_PCA_VERIFIED, the more reliable */
+	/** People near the robot: a ray shorter by more than this than the
+	 *  PCA's reconstruction of the scan is taken as occluded and
+	 *  replaced by the reconstruction before projecting (three rounds)
+	 *  (m): 0.3. 0 = project the scan as it is (the original). */
+	double occlusion_m;
+	/** Eigenspace neighbours proposed: 1024. */
+	size_t proposals;
+	/** The proposals are re-ranked by a trimmed distance in beam space
+	 *  to their reconstructions: the mean of the smallest `trim` share
+	 *  of the squared range differences: 0.8. 1 = keep the eigenspace
+	 *  order (the original). */
+	double trim;
+	/** Verified method: distinct poses verified, best re-ranked first:
+	 *  64. Poses within dedup_m and dedup_deg of a better one are the
+	 *  same place for the alignment and are skipped. */
+	size_t candidates;
+	double dedup_m;        /**< 0.5 (m), the grid step of the default grid */
+	double dedup_deg;      /**< 3 (deg) */
+	/** Verified method: each candidate is checked by aligning the live
+	 *  scan (histogram method) to the scan simulated at the candidate;
+	 *  the `refined` best are aligned again with the refined method,
+	 *  twice, simulating at the refined pose in between: 4. */
+	size_t refined;
+	double window_m;       /**< alignment shift window (m): 0.75 */
+	double window_deg;     /**< alignment rotation window (deg): 10 */
+	unsigned int threads;  /**< candidates aligned in parallel; 0 = online CPUs */
+	/** Refuse a world whose checksum differs from the one the PCA
+	 *  records (1, the default); 0 = accept any. */
+	int check_world;
+} lm_pca_locate_options;
+
+#define LM_PCA_LOCATE_OPTIONS_VERSION 1
+#define LM_PCA_LOCATE_OPTIONS_INIT \
+	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 1024, 0.8, 64, \
+	  0.5, 3.0, 4, 0.75, 10.0, 0, 1 }
+
+/** Opaque localizer: a PCA, the world map and their workspaces. */
+typedef struct lm_pca_locator lm_pca_locator;
+
+/**
+ * A localizer. The PCA and the world are borrowed and must outlive it.
+ * @param out receives the localizer (free with lm_pca_locator_free())
+ * @param pca the PCA
+ * @param world the map the PCA's set was simulated in (required by the
+ *        verified method; may be NULL for the plain one)
+ * @param options NULL for the defaults
+ * @return 0; LM_EINVAL (a bad option, or no world for the verified
+ *         method); LM_EMISMATCH (the world's checksum is not the one
+ *         the PCA records); LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
+				  const lm_world *world,
+				  const lm_pca_locate_options *options);
+
+/** Free; NULL is ignored. */
+LM_EXTERN(void) lm_pca_locator_free(lm_pca_locator *loc);
+
+/**
+ * Localize one scan: the @p k best candidates, best first. Verified:
+ * ordered by alignment score, poses refined by the alignment (the
+ * `refined` best exactly, the others by the histogram alignment), the
+ * same place never twice. Plain: the re-ranked proposals, grid poses.
+ * @param out room for @p k candidates
+ * @param ranges N ranges (m; +inf for no echo)
+ * @return the number written (1..k), or LM_EINVAL, LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_locate(lm_pca_locator *loc, lm_pca_candidate *out,
+			     size_t k, const float *ranges);
+
+/**
+ * The CRC-32 (zlib's) of a world's grid, as recorded in PCA files:
+ * width and height (uint32), resolution and origin x, y, theta
+ * (float64), all little-endian, then one byte per cell (lm_cell), row
+ * iy = 0 first.
+ */
+LM_EXTERN(uint32_t) lm_pca_world_checksum(const lm_world *world);
+
+LM_END_DECL
+
+#endif

@@ -1,0 +1,401 @@
+/* Building a PCA: the covariance streamed over blocks of scans with
+ * ssyrk, its eigenvectors with ssyev, and the projection of every scan
+ * with sgemm. */
+#include "config.h"
+
+#include <cblas.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "lasmap/errors.h"
+#include "pca-private.h"
+
+static double now_s(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Where the scans come from: a reader, or rows in memory. */
+typedef struct source {
+	lm_scanset_reader *reader;
+	const float *rows;
+	const lm_pose *poses;
+	size_t count, next, n;
+} source;
+
+static int source_block(source *s, lm_pose *poses, float *ranges, size_t max,
+			size_t *got)
+{
+	size_t i, take;
+
+	if (s->reader)
+		return lm_scanset_reader_read_block(s->reader, poses, ranges, max, got);
+	take = s->count - s->next < max ? s->count - s->next : max;
+	memcpy(ranges, s->rows + s->next * s->n, take * s->n * sizeof(*ranges));
+	for (i = 0; i < take && poses; i++) {
+		lm_pose zero = { 0.0, 0.0, 0.0 };
+
+		poses[i] = s->poses ? s->poses[s->next + i] : zero;
+	}
+	s->next += take;
+	*got = take;
+	return 0;
+}
+
+static int source_rewind(source *s)
+{
+	s->next = 0;
+	return s->reader ? lm_scanset_reader_rewind(s->reader) : 0;
+}
+
+typedef struct build {
+	const lm_pca_options *o;
+	source *src;
+	size_t n, m, block;
+	double max_range;
+	float *cache;     /* m × n clamped ranges, or NULL */
+	float *buf;       /* block × n: rows read when there is no cache */
+	float *work;      /* block × n: centred rows */
+	float *prod;      /* n × n: one block's ssyrk */
+	double *acc;      /* n × n: sum of the products (upper triangle) */
+	double *sum;      /* n: sum of the centred rows */
+	float *shift;     /* n: the first block's mean */
+	lm_pose *poses;   /* m */
+	lm_pca_timing t;
+} build;
+
+static void progress(const build *b, double f, const char *phase)
+{
+	if (b->o->progress)
+		b->o->progress(b->o->progress_ctx, f, phase);
+}
+
+/* Read block `done` (b rows) into rows, clamped. */
+static int read_rows(build *b, size_t done, float **rows, size_t *got)
+{
+	double t0 = now_s();
+	float *dst = b->cache ? b->cache + done * b->n : b->buf;
+	size_t want = b->m - done < b->block ? b->m - done : b->block;
+	int rc;
+
+	rc = source_block(b->src, b->poses ? b->poses + done : NULL, dst, want, got);
+	if (rc < 0)
+		return rc;
+	if (*got == 0 && done < b->m)
+		return lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
+				    done, b->m);
+	lm__pca_clamp_inplace(dst, *got * b->n, b->max_range);
+	*rows = dst;
+	b->t.read_s += now_s() - t0;
+	return 0;
+}
+
+/* Pass 1: the sums and products of the rows, centred on the first
+ * block's mean so that float products stay small. */
+static int covariance_pass(build *b)
+{
+	size_t done = 0, got, i, j, n = b->n;
+	float *rows;
+	int rc;
+
+	while (done < b->m) {
+		double t0;
+
+		if ((rc = read_rows(b, done, &rows, &got)) < 0)
+			return rc;
+		t0 = now_s();
+		if (done == 0) {
+			for (j = 0; j < n; j++) {
+				double s = 0.0;
+
+				for (i = 0; i < got; i++)
+					s += rows[i * n + j];
+				b->shift[j] = (float)(s / (double)got);
+			}
+		}
+		for (i = 0; i < got; i++)
+			for (j = 0; j < n; j++) {
+				float v = rows[i * n + j] - b->shift[j];
+
+				b->work[i * n + j] = v;
+				b->sum[j] += v;
+			}
+		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n, (int)got,
+			    1.0f, b->work, (int)n, 0.0f, b->prod, (int)n);
+		for (i = 0; i < n; i++)
+			for (j = i; j < n; j++)
+				b->acc[i * n + j] += b->prod[i * n + j];
+		done += got;
+		b->t.covariance_s += now_s() - t0;
+		progress(b, (double)done / (double)b->m, "covariance");
+	}
+	return 0;
+}
+
+/* The covariance and the mean from the sums (in the PCA's arrays). */
+static void finish_covariance(build *b, lm_pca *p)
+{
+	size_t i, j, n = b->n;
+	double m = (double)b->m, *mc = b->sum;
+
+	for (j = 0; j < n; j++) {
+		mc[j] /= m;
+		p->mean[j] = (float)((double)b->shift[j] + mc[j]);
+	}
+	for (i = 0; i < n; i++)
+		for (j = i; j < n; j++) {
+			double c = (b->acc[i * n + j] - m * mc[i] * mc[j]) / (m - 1.0);
+
+			p->covariance[i * n + j] = c;
+			p->covariance[j * n + i] = c;
+		}
+}
+
+/* Eigenvectors of the covariance, decreasing; a sign fixed so that each
+ * vector's largest component is positive (ssyev's sign is arbitrary). */
+static int eigen(const lm_pca *p, float *vals, float *vecs)
+{
+	size_t n = p->n, i, j;
+	float *a = malloc(n * n * sizeof(*a)), *w = malloc(n * sizeof(*w));
+	lapack_int info;
+
+	if (!a || !w) {
+		free(a);
+		free(w);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (i = 0; i < n * n; i++)
+		a[i] = (float)p->covariance[i];
+	info = LAPACKE_ssyev(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, a,
+			     (lapack_int)n, w);
+	if (info != 0) {
+		free(a);
+		free(w);
+		return lm_error_set(LM_EEXTERNAL, "LAPACK ssyev failed (info %d)",
+				    (int)info);
+	}
+	/* Column c of a is the eigenvector of w[c], w increasing. */
+	for (i = 0; i < n; i++) {
+		size_t c = n - 1 - i, big = 0;
+		float sign;
+
+		vals[i] = w[c];
+		for (j = 1; j < n; j++)
+			if (fabsf(a[j * n + c]) > fabsf(a[big * n + c]))
+				big = j;
+		sign = a[big * n + c] < 0.0f ? -1.0f : 1.0f;
+		for (j = 0; j < n; j++)
+			vecs[i * n + j] = sign * a[j * n + c];
+	}
+	free(a);
+	free(w);
+	return 0;
+}
+
+/* Pass 2: project every scan into the final data. */
+static int projection_pass(build *b, lm_pca *p)
+{
+	size_t done = 0, got;
+	float *rows;
+	int rc;
+
+	if (!b->cache && (rc = source_rewind(b->src)) < 0)
+		return rc;
+	while (done < b->m) {
+		double t0;
+
+		if (b->cache) {
+			got = b->m - done < b->block ? b->m - done : b->block;
+			rows = b->cache + done * b->n;
+		} else {
+			lm_pose *keep = b->poses;
+
+			b->poses = NULL; /* read once already */
+			rc = read_rows(b, done, &rows, &got);
+			b->poses = keep;
+			if (rc < 0)
+				return rc;
+		}
+		t0 = now_s();
+		lm__pca_project_rows(p, p->final_data + done * p->k, rows, got, b->work);
+		done += got;
+		b->t.projection_s += now_s() - t0;
+		progress(b, (double)done / (double)b->m, "projection");
+	}
+	return 0;
+}
+
+static int check_options(const lm_pca_options *o, size_t n)
+{
+	if (o->version != LM_PCA_OPTIONS_VERSION)
+		return lm_error_set(LM_EINVAL, "PCA options version %u, expected %u",
+				    o->version, LM_PCA_OPTIONS_VERSION);
+	if (o->eigens == 0 && !(o->variance > 0.0 && o->variance <= 1.0))
+		return lm_error_set(LM_EINVAL,
+				    "the variance to keep must be in (0, 1], not %g",
+				    o->variance);
+	if (o->eigens > n)
+		return lm_error_set(LM_EINVAL,
+				    "%zu eigenvectors asked, the scans have only %zu rays",
+				    o->eigens, n);
+	if (o->block_scans < 1 || o->block_scans > ((size_t)1 << 24))
+		return lm_error_set(LM_EINVAL, "the block size must be 1 to 2^24 scans");
+	return 0;
+}
+
+static void build_free(build *b)
+{
+	free(b->cache);
+	free(b->buf);
+	free(b->work);
+	free(b->prod);
+	free(b->acc);
+	free(b->sum);
+	free(b->shift);
+}
+
+static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
+	       size_t m, const lm_pca_options *o)
+{
+	static const lm_pca_options defaults = LM_PCA_OPTIONS_INIT;
+	build b;
+	lm_pca *p = NULL, *full = NULL;
+	size_t n = geom->rays, k;
+	float *vals = NULL, *vecs = NULL;
+	double t0;
+	int rc;
+
+	if (!o)
+		o = &defaults;
+	if ((rc = check_options(o, n)) < 0)
+		return rc;
+	if (m < 2)
+		return lm_error_set(LM_EEMPTY, "a PCA needs at least 2 scans, the set has %zu", m);
+	memset(&b, 0, sizeof(b));
+	b.o = o;
+	b.src = src;
+	b.n = n;
+	b.m = m;
+	b.max_range = geom->max_range;
+	b.block = o->block_scans < m ? o->block_scans : m;
+	/* All arrays but the final data first: k is not known yet. */
+	if ((rc = lm__pca_alloc(&full, geom, 0, m, 1)) < 0)
+		return rc;
+	b.poses = full->poses;
+	if (src->reader && m <= o->cache_bytes / (n * sizeof(float)))
+		b.cache = malloc(m * n * sizeof(float));
+	if (!b.cache)
+		b.buf = malloc(b.block * n * sizeof(float));
+	b.work = malloc(b.block * n * sizeof(float));
+	b.prod = malloc(n * n * sizeof(float));
+	b.acc = calloc(n * n, sizeof(double));
+	b.sum = calloc(n, sizeof(double));
+	b.shift = malloc(n * sizeof(float));
+	vals = malloc(n * sizeof(float));
+	vecs = malloc(n * n * sizeof(float));
+	if ((!b.cache && !b.buf) || !b.work || !b.prod || !b.acc || !b.sum ||
+	    !b.shift || !vals || !vecs) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
+		goto done;
+	}
+	if ((rc = source_rewind(src)) < 0 || (rc = covariance_pass(&b)) < 0)
+		goto done;
+	finish_covariance(&b, full);
+	progress(&b, 0.0, "eigenvectors");
+	t0 = now_s();
+	if ((rc = eigen(full, vals, vecs)) < 0)
+		goto done;
+	k = o->eigens ? o->eigens : lm_pca_eigens_for_variance(vals, n, o->variance);
+	if (k == 0) {
+		rc = lm_error_set(LM_EEMPTY, "the scans do not vary: every eigenvalue is 0");
+		goto done;
+	}
+	b.t.eigen_s = now_s() - t0;
+	progress(&b, 1.0, "eigenvectors");
+	if ((rc = lm__pca_alloc(&p, geom, k, m, 0)) < 0)
+		goto done;
+	memcpy(p->mean, full->mean, n * sizeof(float));
+	memcpy(p->eigenvalues, vals, n * sizeof(float));
+	memcpy(p->feature, vecs, k * n * sizeof(float));
+	memcpy(p->poses, full->poses, m * sizeof(lm_pose));
+	p->covariance = full->covariance;
+	full->covariance = NULL;
+	if ((rc = projection_pass(&b, p)) < 0)
+		goto done;
+	lm__pca_norms(p);
+	if (o->world_path && (rc = lm_pca_set_world(p, o->world_path)) < 0)
+		goto done;
+	p->timing = b.t;
+	*out = p;
+	p = NULL;
+done:
+	lm_pca_free(p);
+	lm_pca_free(full);
+	build_free(&b);
+	free(vals);
+	free(vecs);
+	return rc;
+}
+
+int lm_pca_build_reader(lm_pca **out, lm_scanset_reader *r,
+			const lm_pca_options *o)
+{
+	const lm_scanset_info *in;
+	source s;
+
+	if (!out || !r)
+		return lm_error_set(LM_EINVAL, "no output or reader given");
+	in = lm_scanset_reader_info(r);
+	if (in->count > SIZE_MAX / in->rays)
+		return lm_error_set(LM_ENOMEM, "a set of %llu scans does not fit in memory",
+				    (unsigned long long)in->count);
+	memset(&s, 0, sizeof(s));
+	s.reader = r;
+	s.n = in->rays;
+	s.count = (size_t)in->count;
+	return run(out, &s, in, (size_t)in->count, o);
+}
+
+int lm_pca_build(lm_pca **out, const char *path, const lm_pca_options *o)
+{
+	lm_scanset_reader *r = NULL;
+	int rc;
+
+	if (!out || !path)
+		return lm_error_set(LM_EINVAL, "no output or set path given");
+	if ((rc = lm_scanset_reader_open(&r, path)) < 0)
+		return rc;
+	rc = lm_pca_build_reader(out, r, o);
+	lm_scanset_reader_close(r);
+	return rc;
+}
+
+int lm_pca_build_rows(lm_pca **out, const float *ranges, const lm_pose *poses,
+		      size_t count, const lm_scanset_info *g,
+		      const lm_pca_options *o)
+{
+	lm_scanset_info geom;
+	source s;
+
+	if (!out || !ranges || !g)
+		return lm_error_set(LM_EINVAL, "no output, ranges or geometry given");
+	if (g->rays < 1 || g->rays > LM_SCAN_MAX_RAYS || !(g->step > 0.0) ||
+	    !isfinite(g->step) || !isfinite(g->start_angle) ||
+	    !(g->max_range > 0.0) || !isfinite(g->max_range))
+		return lm_error_set(LM_EINVAL,
+				    "bad geometry: 1 to %d rays, a positive step and maximum range",
+				    LM_SCAN_MAX_RAYS);
+	geom = *g;
+	memset(&s, 0, sizeof(s));
+	s.rows = ranges;
+	s.poses = poses;
+	s.count = count;
+	s.n = g->rays;
+	return run(out, &s, &geom, count, o);
+}

@@ -1,0 +1,65 @@
+/* Internals of the PCA localization: the object, shared by the build,
+ * the file format, the search and the verified localization. Not
+ * installed. */
+#ifndef LM_PCA_PRIVATE_H
+#define LM_PCA_PRIVATE_H
+
+#include <stdint.h>
+
+#include "lasmap/pca.h"
+
+struct lm_pca {
+	lm_scanset_info geom; /* rays = n, count = m */
+	size_t n;             /* pca_mat_dim */
+	size_t k;             /* num_eigens */
+	size_t m;             /* num_muestras */
+	float *mean;          /* n */
+	float *feature;       /* k × n, row 0 the principal eigenvector */
+	float *final_data;    /* k × m stored column by column: scan j's k
+			       * coordinates at j·k */
+	float *eigenvalues;   /* n, decreasing */
+	lm_pose *poses;       /* m */
+	float *norms;         /* m: squared length of each final_data column */
+	double *covariance;   /* n × n after a build; NULL after a load */
+	char *world_path;     /* NULL when no world is recorded */
+	uint32_t world_crc;
+	lm_pca_timing timing;
+};
+
+/* An empty PCA of the given sizes with every array allocated (the
+ * covariance only if with_cov). */
+int lm__pca_alloc(lm_pca **out, const lm_scanset_info *geom, size_t k,
+		  size_t m, int with_cov);
+
+/* Fill pca->norms from the final data. */
+void lm__pca_norms(lm_pca *pca);
+
+/* Project `count` rows of clamped, uncentred ranges (count × n) into
+ * out (count × k: scan after scan) with sgemm; `work` holds count × n
+ * floats. */
+void lm__pca_project_rows(const lm_pca *pca, float *out, const float *rows,
+			  size_t count, float *work);
+
+/* A key and the position it belongs to; lm__pca_hit_up() orders them by
+ * increasing key, then position, for qsort. */
+typedef struct lm__pca_hit {
+	double key;
+	size_t pos;
+} lm__pca_hit;
+
+int lm__pca_hit_up(const void *a, const void *b);
+
+/* The k columns of the final data nearest to the projection q, nearest
+ * first: their indices and exact squared distances. `dots` holds m
+ * floats (NULL: allocated here). Returns how many (min(k, m)) or
+ * LM_ENOMEM. */
+int lm__pca_nearest(const lm_pca *pca, const float *q, size_t k, size_t *idx,
+		    double *d2, float *dots);
+
+/* Exact squared distance from q to column j of the final data. */
+double lm__pca_distance2(const lm_pca *pca, const float *q, size_t j);
+
+/* The no-echo rule on n values in place. */
+void lm__pca_clamp_inplace(float *r, size_t n, double max_range);
+
+#endif
