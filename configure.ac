@@ -33,6 +33,11 @@ PKG_CHECK_MODULES([BLAS], [openblas], [],
     [AC_MSG_ERROR([CBLAS not found: install libopenblas-dev])])])
 PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
   [AC_MSG_ERROR([LAPACKE not found: install liblapacke-dev])])
+dnl PCA: OpenBLAS's thread control (absent from other CBLAS builds).
+save_LIBS=$LIBS
+LIBS="$BLAS_LIBS $LIBS"
+AC_CHECK_FUNCS([openblas_set_num_threads openblas_get_num_threads])
+LIBS=$save_LIBS
 
 PKG_CHECK_MODULES([ZLIB], [zlib], [],
   [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])

@@ -10,6 +10,7 @@
  *       1, with Gaussian range noise (0.01 m) and people near the robot:
  *       SHARE (0.1) of the beams replaced by ranges of 0.5 to 2 m
  *
+ * --text writes the text format instead of the binary one.
  * Poses keep 0.2 m from obstacles. Prints what it wrote. */
 #include "config.h"
 
@@ -37,7 +38,7 @@ static void usage(void)
 {
 	fprintf(stderr, "usage: pca-sim grid WORLD OUT [--step M] [--heading DEG]\n"
 			"       pca-sim test WORLD OUT [--count N] [--seed S] [--occluded SHARE]\n"
-			"                    [--noise M] [--step M] [--anywhere]\n");
+			"                    [--noise M] [--step M] [--anywhere] [--text]\n");
 	exit(2);
 }
 
@@ -51,6 +52,7 @@ int main(int argc, char **argv)
 		{ "occluded", required_argument, NULL, 'o' },
 		{ "noise", required_argument, NULL, 'e' },
 		{ "anywhere", no_argument, NULL, 'a' },
+		{ "text", no_argument, NULL, 't' },
 		{ NULL, 0, NULL, 0 }
 	};
 	lm_lms_model m = LM_LMS_MODEL_INIT;
@@ -65,6 +67,7 @@ int main(int argc, char **argv)
 	double share = 0.1, step = 0.5, heading = 1.0, noise = 0.01;
 	unsigned long long seed = 1;
 	int grid, err, c, anywhere = 0;
+	lm_scanset_format format = LM_SCANSET_BINARY;
 
 	while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
 		switch (c) {
@@ -75,6 +78,7 @@ int main(int argc, char **argv)
 		case 'o': share = atof(optarg); break;
 		case 'e': noise = atof(optarg); break;
 		case 'a': anywhere = 1; break;
+		case 't': format = LM_SCANSET_TEXT; break;
 		default: usage();
 		}
 	}
@@ -105,7 +109,7 @@ int main(int argc, char **argv)
 	r = malloc(CHUNK * g.rays * sizeof(*r));
 	if (!r)
 		abort();
-	if ((err = lm_scanset_writer_open(&w, argv[optind + 2], &g, LM_SCANSET_BINARY)) < 0)
+	if ((err = lm_scanset_writer_open(&w, argv[optind + 2], &g, format)) < 0)
 		die(err, argv[optind + 2]);
 	for (done = 0; done < n; done += CHUNK) {
 		size_t take = n - done < CHUNK ? n - done : CHUNK;

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <limits.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <lasmap.h>
 
@@ -58,9 +59,9 @@ static void build_usage(void)
 	printf(_("      --world FILE     record the world map the set was simulated in,\n"
 		 "                       for the verified localization (default: none)\n"));
 	printf(_("      --block N        scans per BLAS block (default %zu)\n"), d.block_scans);
-	printf(_("      --memory MB      keep the scans in memory between the two passes\n"
-		 "                       if they take at most MB megabytes, or read the set\n"
-		 "                       twice (default %zu)\n"),
+	printf(_("      --memory MB      keep a text set in memory between the two passes\n"
+		 "                       if it takes at most MB megabytes (a binary set is\n"
+		 "                       read twice); 0 = read twice (default %zu)\n"),
 	       d.cache_bytes >> 20);
 	printf(_("  -q, --quiet          print no summary\n"));
 	printf(_("  -h, --help           show this help and exit\n\n"));
@@ -164,6 +165,13 @@ int pca_cmd_build(int argc, char **argv)
 	}
 	o.progress = on_progress;
 	o.progress_ctx = &b;
+	/* The set is read on a thread of its own beside the BLAS work:
+	 * leave it a processor (docs/BENCHMARKS.md). */
+	{
+		long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+
+		lm_pca_blas_threads(cpus > 2 ? (int)cpus - 1 : 1);
+	}
 	t0 = cli_now();
 	rc = lm_pca_build(&p, argv[optind], &o);
 	if (b.phase)
@@ -252,7 +260,7 @@ int pca_cmd_info(int argc, char **argv)
 		     n, LM_RAD2DEG(g->start_angle), LM_RAD2DEG(g->step), g->max_range);
 	cli_printf_c(_("eigenvectors (num_eigens):  %zu, holding %.2f %% of the variance\n"),
 		     lm_pca_eigens(p), 100.0 * lm_pca_variance_held(p));
-	cli_printf_c(_("total variance:             %.6g m^2\n"), total);
+	cli_printf_c(_("total variance:             %.3f m^2\n"), total);
 	if (lm_pca_world(p, &wpath, &crc) == 0)
 		cli_printf_c(_("world:                      %s (grid checksum %08x)\n"), wpath,
 			     (unsigned)crc);
@@ -264,7 +272,7 @@ int pca_cmd_info(int argc, char **argv)
 		double v = ev[i] > 0.0f ? ev[i] : 0.0;
 
 		sum += v;
-		cli_printf_c("%5zu %12.6g %8.4f %% %8.4f %%%s\n", i + 1, (double)ev[i],
+		cli_printf_c("%5zu %12.3f %8.4f %% %8.4f %%%s\n", i + 1, (double)ev[i],
 			     total > 0.0 ? 100.0 * v / total : 0.0,
 			     total > 0.0 ? 100.0 * sum / total : 0.0,
 			     i + 1 == lm_pca_eigens(p) && all ? _("  <- last kept") : "");

@@ -122,6 +122,9 @@ lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
 	}
 	if ((rc = lm_pca_locator_new(&loc, pca, w, &a->o)) < 0)
 		cli_fail(rc, _("cannot localize with this PCA"));
+	/* The localizer runs threads of its own around small BLAS calls:
+	 * BLAS threads would only compete with them (docs/BENCHMARKS.md). */
+	lm_pca_blas_threads(1);
 	*world_out = w;
 	return loc;
 }
@@ -348,13 +351,18 @@ static void eval_usage(void)
 	printf(_("Usage: %s eval [OPTION]... ENV.pca SET\n"), cli_program());
 	printf(_("Localize every scan of the scan set SET, whose poses are the truth, and\n"
 		 "report the share found within the tolerances and the median position and\n"
-		 "heading errors of the best candidate.\n\n"));
+		 "heading errors of the best candidate. The verified method also counts the\n"
+		 "misses the world cannot tell: those where the place found explains the\n"
+		 "scan as well as the true one (repeated rooms).\n\n"));
 	printf(_("      --max-error-m M     position tolerance (default 0.5 m)\n"));
 	printf(_("      --max-error-deg D   heading tolerance (default 10 deg)\n"));
 	printf(_("  -j, --json              print a JSON object instead\n"));
 	pca_locate_usage();
 	printf(_("  -h, --help              show this help and exit\n"));
 }
+
+/* Scores closer than this are the same fit. */
+#define ALIKE_SCORE 0.02
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -391,7 +399,7 @@ int pca_cmd_eval(int argc, char **argv)
 	lm_pca *pca;
 	source src;
 	double max_m = 0.5, max_deg = 10.0, *ep, *eh, t0, el;
-	size_t n = 0, good = 0, cap;
+	size_t n = 0, good = 0, cap, alike = 0;
 	int c, json = 0, got;
 
 	pca_locate_args_init(&a);
@@ -426,17 +434,28 @@ int pca_cmd_eval(int argc, char **argv)
 	if (!ep || !eh)
 		cli_fail(LM_ENOMEM, _("out of memory"));
 	cli_progress_start(&bar, _("evaluating"), src.count);
-	t0 = cli_now();
+	el = 0.0;
 	while (n < cap && source_next(&src, pca, r, &truth) > 0) {
+		t0 = cli_now();
 		if ((got = lm_pca_locate(loc, &cand, 1, r)) < 0)
 			cli_fail(got, _("cannot localize scan %zu"), n);
+		el += cli_now() - t0;
 		ep[n] = hypot(cand.pose.x - truth.x, cand.pose.y - truth.y);
 		eh[n] = fabs(LM_RAD2DEG(lm_angle_wrap(cand.pose.theta - truth.theta)));
-		good += ep[n] <= max_m && eh[n] <= max_deg;
+		if (ep[n] <= max_m && eh[n] <= max_deg) {
+			good++;
+		} else if (a.o.method == LM_PCA_VERIFIED) {
+			lm_pca_candidate at;
+
+			/* A miss the world cannot tell: the place found explains
+			 * the scan as well as the true one. */
+			if (lm_pca_locate_at(loc, &at, r, &truth) < 0 ||
+			    cand.score >= at.score - ALIKE_SCORE)
+				alike++;
+		}
 		n++;
 		cli_progress_update(&bar, n);
 	}
-	el = cli_now() - t0;
 	cli_progress_end(&bar);
 	if (n == 0)
 		cli_fail(LM_EEMPTY, _("%s holds no scan"), argv[optind + 1]);
@@ -446,11 +465,11 @@ int pca_cmd_eval(int argc, char **argv)
 		cli_printf_c("{\"scans\": %zu, \"method\": \"%s\", \"within\": %zu, "
 			     "\"share\": %.4f, \"max_error_m\": %g, \"max_error_deg\": %g, "
 			     "\"median_m\": %.4f, \"median_deg\": %.3f, \"p90_m\": %.4f, "
-			     "\"p90_deg\": %.3f, \"ms_per_scan\": %.2f}\n",
+			     "\"p90_deg\": %.3f, \"ms_per_scan\": %.2f, \"alike\": %zu}\n",
 			     n, a.o.method == LM_PCA_PLAIN ? "plain" : "verified", good,
 			     (double)good / (double)n, max_m, max_deg, quantile(ep, n, 0.5),
 			     quantile(eh, n, 0.5), quantile(ep, n, 0.9), quantile(eh, n, 0.9),
-			     1e3 * el / (double)n);
+			     1e3 * el / (double)n, alike);
 	else {
 		cli_printf_c(_("scans:         %zu\n"), n);
 		if (a.o.method == LM_PCA_PLAIN)
@@ -464,6 +483,9 @@ int pca_cmd_eval(int argc, char **argv)
 		cli_printf_c(_("median error:  %.3f m, %.2f deg (90th percentile %.3f m, %.2f deg)\n"),
 			     quantile(ep, n, 0.5), quantile(eh, n, 0.5), quantile(ep, n, 0.9),
 			     quantile(eh, n, 0.9));
+		if (a.o.method == LM_PCA_VERIFIED)
+			cli_printf_c(_("missed where the world looks alike: %zu (the pose found aligns as well as the true one, to %.2f)\n"),
+				     alike, ALIKE_SCORE);
 		cli_printf_c(_("time per scan: %.1f ms\n"), 1e3 * el / (double)n);
 	}
 	free(ep);

@@ -698,11 +698,19 @@ START_TEST(test_streaming)
 	lm_pose *poses;
 	float *x = read_set(&m, &poses), *far = malloc(big * 8 * sizeof(*far));
 	double ref[8][8], mean[8] = { 0 }, cov[64];
+	char text[4096];
 
-	/* Kept in memory or read twice: the very same numbers. */
+	snprintf(text, sizeof(text), "%s", tu_tmp("floor.txt"));
+
+	/* A text set kept in memory between the passes, read twice, and the
+	 * binary set: the very same numbers. */
 	twice.cache_bytes = 0;
+	ck_assert_int_eq(lm_scanset_convert(set_path, text, LM_SCANSET_TEXT), 0);
 	ck_assert_int_eq(lm_pca_build(&d, set_path, NULL), 0);
-	ck_assert_int_eq(lm_pca_build(&b, set_path, &twice), 0);
+	ck_assert_int_eq(lm_pca_build(&b, text, &twice), 0);
+	check_same(d, b);
+	lm_pca_free(b);
+	ck_assert_int_eq(lm_pca_build(&b, text, NULL), 0);
 	check_same(d, b);
 	/* Other blocks, or rows in memory: the same to float rounding. */
 	small.block_scans = 333;

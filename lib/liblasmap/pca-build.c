@@ -6,6 +6,8 @@
 #include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -60,11 +62,14 @@ typedef struct build {
 	size_t n, m, block;
 	double max_range;
 	float *cache;     /* m × n clamped ranges, or NULL */
-	float *buf;       /* block × n: rows read when there is no cache */
-	float *work;      /* block × n: centred rows */
-	float *prod;      /* n × n: one block's ssyrk */
-	double *acc;      /* n × n: sum of the products (upper triangle) */
-	double *sum;      /* n: sum of the centred rows */
+	float *buf;       /* block × n: rows read when there is no cache, */
+	float *buf2;      /* and the next block, read meanwhile */
+	float *work;      /* block × (n + 1): centred rows, then a 1 */
+	float *prod;      /* (n + 1)²: one block's ssyrk */
+	double *acc;      /* (n + 1)²: sum of the products (upper triangle);
+			   * its last column holds the sums of the centred
+			   * rows, thanks to the 1s */
+	double *sum;      /* n: mean of the centred rows, at the end */
 	float *shift;     /* n: the first block's mean */
 	lm_pose *poses;   /* m */
 	lm_pca_timing t;
@@ -76,41 +81,118 @@ static void progress(const build *b, double f, const char *phase)
 		b->o->progress(b->o->progress_ctx, f, phase);
 }
 
-/* Read block `done` (b rows) into rows, clamped. */
-static int read_rows(build *b, size_t done, float **rows, size_t *got)
-{
-	double t0 = now_s();
-	float *dst = b->cache ? b->cache + done * b->n : b->buf;
-	size_t want = b->m - done < b->block ? b->m - done : b->block;
-	int rc;
+/* ------------------------------------------------------ the feeder */
 
-	rc = source_block(b->src, b->poses ? b->poses + done : NULL, dst, want, got);
-	if (rc < 0)
-		return rc;
-	if (*got == 0 && done < b->m)
-		return lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
-				    done, b->m);
-	lm__pca_clamp_inplace(dst, *got * b->n, b->max_range);
-	*rows = dst;
-	b->t.read_s += now_s() - t0;
-	return 0;
+/* Blocks of scans read one ahead on a thread of their own, so that the
+ * reading of a block runs beside the BLAS work on the one before. */
+typedef struct feeder {
+	build *b;
+	int poses;          /* store the poses (pass 1) */
+	size_t next;        /* first scan of the block being read */
+	size_t done;        /* scans handed out */
+	float *bufs[2];     /* b->buf and b->buf2, or rows of the cache */
+	int slot;           /* buffer of the block being read */
+	pthread_t tid;
+	int running;
+	/* what the read found */
+	size_t got;
+	int rc;
+	double secs;
+	char detail[512];
+} feeder;
+
+static float *slot_rows(const feeder *f, int slot, size_t at)
+{
+	return f->b->cache ? f->b->cache + at * f->b->n : f->bufs[slot];
+}
+
+static void *read_ahead(void *arg)
+{
+	feeder *f = arg;
+	build *b = f->b;
+	size_t want = b->m - f->next < b->block ? b->m - f->next : b->block;
+	double t0 = now_s();
+
+	f->rc = source_block(b->src, f->poses ? b->poses + f->next : NULL,
+			     slot_rows(f, f->slot, f->next), want, &f->got);
+	if (f->rc == 0 && f->got == 0)
+		f->rc = lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
+				     f->next, b->m);
+	if (f->rc < 0)
+		snprintf(f->detail, sizeof(f->detail), "%s", lm_error_detail());
+	f->secs = now_s() - t0;
+	return NULL;
+}
+
+static void feeder_launch(feeder *f)
+{
+	/* Without a thread, read here: slower, never wrong. */
+	f->running = pthread_create(&f->tid, NULL, read_ahead, f) == 0;
+	if (!f->running)
+		read_ahead(f);
+}
+
+static void feeder_start(feeder *f, build *b, int poses)
+{
+	memset(f, 0, sizeof(*f));
+	f->b = b;
+	f->poses = poses;
+	f->bufs[0] = b->buf;
+	f->bufs[1] = b->buf2;
+	feeder_launch(f);
+}
+
+/* The next block: 1 and *rows, *got set; 0 at the end; or a status. */
+static int feeder_next(feeder *f, float **rows, size_t *got)
+{
+	build *b = f->b;
+	int slot = f->slot;
+
+	if (f->done >= b->m)
+		return 0;
+	if (f->running) {
+		pthread_join(f->tid, NULL);
+		f->running = 0;
+	}
+	b->t.read_s += f->secs;
+	if (f->rc < 0)
+		return lm_error_set(f->rc, "%s", f->detail);
+	*rows = slot_rows(f, slot, f->next);
+	*got = f->got;
+	f->done = f->next + f->got;
+	if (f->done < b->m) {
+		f->next = f->done;
+		f->slot = 1 - slot;
+		feeder_launch(f);
+	}
+	return 1;
+}
+
+/* Wait for a read still in flight (after an error). */
+static void feeder_stop(feeder *f)
+{
+	if (f->running)
+		pthread_join(f->tid, NULL);
+	f->running = 0;
 }
 
 /* Pass 1: the sums and products of the rows, centred on the first
- * block's mean so that float products stay small. */
+ * block's mean so that float products stay small. Each centred row gets
+ * a trailing 1, so that ssyrk sums the rows too. */
 static int covariance_pass(build *b)
 {
-	size_t done = 0, got, i, j, n = b->n;
+	size_t done = 0, got, i, j, n = b->n, n1 = n + 1;
+	const float mx = (float)b->max_range;
 	float *rows;
+	feeder f;
 	int rc;
 
-	while (done < b->m) {
-		double t0;
+	feeder_start(&f, b, 1);
+	while ((rc = feeder_next(&f, &rows, &got)) > 0) {
+		double t0 = now_s();
 
-		if ((rc = read_rows(b, done, &rows, &got)) < 0)
-			return rc;
-		t0 = now_s();
 		if (done == 0) {
+			lm__pca_clamp_inplace(rows, got * n, b->max_range);
 			for (j = 0; j < n; j++) {
 				double s = 0.0;
 
@@ -119,38 +201,45 @@ static int covariance_pass(build *b)
 				b->shift[j] = (float)(s / (double)got);
 			}
 		}
-		for (i = 0; i < got; i++)
-			for (j = 0; j < n; j++) {
-				float v = rows[i * n + j] - b->shift[j];
+		/* One pass: the no-echo rule, kept in the rows for the cache,
+		 * and the centring. */
+		for (i = 0; i < got; i++) {
+			float *row = rows + i * n, *w = b->work + i * n1;
 
-				b->work[i * n + j] = v;
-				b->sum[j] += v;
+			for (j = 0; j < n; j++) {
+				float v = row[j] > 0.0f && row[j] < mx ? row[j] : mx;
+
+				row[j] = v;
+				w[j] = v - b->shift[j];
 			}
-		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n, (int)got,
-			    1.0f, b->work, (int)n, 0.0f, b->prod, (int)n);
-		for (i = 0; i < n; i++)
-			for (j = i; j < n; j++)
-				b->acc[i * n + j] += b->prod[i * n + j];
+			w[n] = 1.0f;
+		}
+		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
+			    1.0f, b->work, (int)n1, 0.0f, b->prod, (int)n1);
+		for (i = 0; i < n1; i++)
+			for (j = i; j < n1; j++)
+				b->acc[i * n1 + j] += b->prod[i * n1 + j];
 		done += got;
 		b->t.covariance_s += now_s() - t0;
 		progress(b, (double)done / (double)b->m, "covariance");
 	}
-	return 0;
+	feeder_stop(&f);
+	return rc;
 }
 
 /* The covariance and the mean from the sums (in the PCA's arrays). */
 static void finish_covariance(build *b, lm_pca *p)
 {
-	size_t i, j, n = b->n;
+	size_t i, j, n = b->n, n1 = n + 1;
 	double m = (double)b->m, *mc = b->sum;
 
 	for (j = 0; j < n; j++) {
-		mc[j] /= m;
+		mc[j] = b->acc[j * n1 + n] / m;
 		p->mean[j] = (float)((double)b->shift[j] + mc[j]);
 	}
 	for (i = 0; i < n; i++)
 		for (j = i; j < n; j++) {
-			double c = (b->acc[i * n + j] - m * mc[i] * mc[j]) / (m - 1.0);
+			double c = (b->acc[i * n1 + j] - m * mc[i] * mc[j]) / (m - 1.0);
 
 			p->covariance[i * n + j] = c;
 			p->covariance[j * n + i] = c;
@@ -203,32 +292,36 @@ static int projection_pass(build *b, lm_pca *p)
 {
 	size_t done = 0, got;
 	float *rows;
+	feeder f;
 	int rc;
 
-	if (!b->cache && (rc = source_rewind(b->src)) < 0)
-		return rc;
-	while (done < b->m) {
-		double t0;
+	if (b->cache) {
+		/* The rows are there, clamped by pass 1. */
+		for (done = 0; done < b->m; done += got) {
+			double t0 = now_s();
 
-		if (b->cache) {
 			got = b->m - done < b->block ? b->m - done : b->block;
-			rows = b->cache + done * b->n;
-		} else {
-			lm_pose *keep = b->poses;
-
-			b->poses = NULL; /* read once already */
-			rc = read_rows(b, done, &rows, &got);
-			b->poses = keep;
-			if (rc < 0)
-				return rc;
+			lm__pca_project_rows(p, p->final_data + done * p->k,
+					     b->cache + done * b->n, got);
+			b->t.projection_s += now_s() - t0;
+			progress(b, (double)(done + got) / (double)b->m, "projection");
 		}
-		t0 = now_s();
-		lm__pca_project_rows(p, p->final_data + done * p->k, rows, got, b->work);
+		return 0;
+	}
+	if ((rc = source_rewind(b->src)) < 0)
+		return rc;
+	feeder_start(&f, b, 0);
+	while ((rc = feeder_next(&f, &rows, &got)) > 0) {
+		double t0 = now_s();
+
+		lm__pca_clamp_inplace(rows, got * b->n, b->max_range);
+		lm__pca_project_rows(p, p->final_data + done * p->k, rows, got);
 		done += got;
 		b->t.projection_s += now_s() - t0;
 		progress(b, (double)done / (double)b->m, "projection");
 	}
-	return 0;
+	feeder_stop(&f);
+	return rc;
 }
 
 static int check_options(const lm_pca_options *o, size_t n)
@@ -253,6 +346,7 @@ static void build_free(build *b)
 {
 	free(b->cache);
 	free(b->buf);
+	free(b->buf2);
 	free(b->work);
 	free(b->prod);
 	free(b->acc);
@@ -288,18 +382,23 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
 	if ((rc = lm__pca_alloc(&full, geom, 0, m, 1)) < 0)
 		return rc;
 	b.poses = full->poses;
-	if (src->reader && m <= o->cache_bytes / (n * sizeof(float)))
+	/* A text set is slow to parse: kept, if it fits. A binary one is
+	 * read again: that costs less than filling fresh memory with it. */
+	if (src->reader && lm_scanset_reader_format(src->reader) == LM_SCANSET_TEXT &&
+	    m <= o->cache_bytes / (n * sizeof(float)))
 		b.cache = malloc(m * n * sizeof(float));
-	if (!b.cache)
+	if (!b.cache) {
 		b.buf = malloc(b.block * n * sizeof(float));
-	b.work = malloc(b.block * n * sizeof(float));
-	b.prod = malloc(n * n * sizeof(float));
-	b.acc = calloc(n * n, sizeof(double));
+		b.buf2 = malloc(b.block * n * sizeof(float));
+	}
+	b.work = malloc(b.block * (n + 1) * sizeof(float));
+	b.prod = malloc((n + 1) * (n + 1) * sizeof(float));
+	b.acc = calloc((n + 1) * (n + 1), sizeof(double));
 	b.sum = calloc(n, sizeof(double));
 	b.shift = malloc(n * sizeof(float));
 	vals = malloc(n * sizeof(float));
 	vecs = malloc(n * n * sizeof(float));
-	if ((!b.cache && !b.buf) || !b.work || !b.prod || !b.acc || !b.sum ||
+	if ((!b.cache && (!b.buf || !b.buf2)) || !b.work || !b.prod || !b.acc || !b.sum ||
 	    !b.shift || !vals || !vecs) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
 		goto done;
@@ -326,6 +425,7 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
 	memcpy(p->poses, full->poses, m * sizeof(lm_pose));
 	p->covariance = full->covariance;
 	full->covariance = NULL;
+	lm__pca_prepare(p);
 	if ((rc = projection_pass(&b, p)) < 0)
 		goto done;
 	lm__pca_norms(p);

@@ -551,6 +551,7 @@ int lm_pca_load(lm_pca **out, const char *path)
 	    (rc = r_poses(&r, p->poses, p->m)) < 0 || (rc = r_world(&r, p)) < 0 ||
 	    (rc = check_values(&r, p, eig_off, feat_off)) < 0)
 		goto done;
+	lm__pca_prepare(p);
 	lm__pca_norms(p);
 	*out = p;
 	p = NULL;

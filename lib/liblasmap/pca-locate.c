@@ -17,6 +17,11 @@
 
 /* Rounds of "replace what looks occluded by the reconstruction". */
 #define FILL_ROUNDS 3
+/* The refined alignments start from the coarse one's pose, a few
+ * centimetres and a degree off at most when the place is right: few
+ * hypotheses suffice (a third of the default's time). */
+#define FINE_ROTATIONS 2
+#define FINE_SHIFTS 1
 
 static int key_down(const void *a, const void *b)
 {
@@ -138,6 +143,8 @@ static int make_aligners(lm_pca_locator *l)
 		if ((rc = lm_aligner_new(&l->coarse[i], &a)) < 0)
 			return rc;
 		a.method = LM_ALIGN_REFINED;
+		a.rotation_hypotheses = FINE_ROTATIONS;
+		a.shift_hypotheses = FINE_SHIFTS;
 		if ((rc = lm_aligner_new(&l->fine[i], &a)) < 0)
 			return rc;
 	}
@@ -401,12 +408,9 @@ static void stage2(void *ctx, size_t begin, size_t end)
 	size_t c;
 
 	for (c = begin; c < end; c++) {
-		lm_pose at = l->pose1[l->by1[c].pos], next;
+		lm_pose at = l->pose1[l->by1[c].pos];
 
-		/* Align to the world seen from the coarse pose, then once more
-		 * from the refined pose: the second scan is nearly the live one. */
-		align_at(l, a, &at, NULL, &next);
-		l->score2[c] = align_at(l, a, &next, NULL, &l->pose2[c]);
+		l->score2[c] = align_at(l, a, &at, NULL, &l->pose2[c]);
 	}
 }
 
@@ -475,13 +479,26 @@ static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 	qsort(l->by1, nc, sizeof(*l->by1), key_down);
 	s = l->o.refined < nc ? l->o.refined : nc;
 	run_parallel(l, s, stage2);
-	lm_scan_free(live);
-	l->live = NULL;
 	for (c = 0; c < s; c++) {
 		l->by2[c].key = l->score2[c];
 		l->by2[c].pos = c;
 	}
 	qsort(l->by2, s, sizeof(*l->by2), key_down);
+	/* The winner once more, from the world seen at its refined pose,
+	 * which is nearly the live scan's view. */
+	if (s > 0) {
+		lm_pose polished;
+		double sc;
+
+		c = l->by2[0].pos;
+		sc = align_at(l, l->fine[0], &l->pose2[c], NULL, &polished);
+		if (sc > 0.0) {
+			l->pose2[c] = polished;
+			l->score2[c] = sc;
+		}
+	}
+	lm_scan_free(live);
+	l->live = NULL;
 	/* The refined ones by their final score, then the others by the
 	 * coarse one. */
 	for (c = 0; c < s && n < k; c++) {
@@ -497,6 +514,33 @@ static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 		n += (size_t)add_unique(out, n, &cd, &l->o);
 	}
 	return (int)n;
+}
+
+int lm_pca_locate_at(lm_pca_locator *l, lm_pca_candidate *out,
+		     const float *ranges, const lm_pose *guess)
+{
+	lm_pose first, last;
+	lm_scan *live;
+	double s1, s2;
+	int rc;
+
+	if (!l || !out || !ranges || !guess || !l->rc)
+		return lm_error_set(LM_EINVAL, "locate at: no locator with a world, output, ranges or pose");
+	if ((rc = polar_scan(&live, &l->pca->geom, ranges)) < 0)
+		return rc;
+	l->live = live;
+	s1 = align_at(l, l->fine[0], guess, NULL, &first);
+	s2 = s1 > 0.0 ? align_at(l, l->fine[0], &first, NULL, &last) : 0.0;
+	lm_scan_free(live);
+	l->live = NULL;
+	if (!(s1 > 0.0))
+		return lm_error_set(LM_ENOTFOUND, "the scan does not align at that pose");
+	out->pose = s2 > 0.0 ? last : first;
+	out->pose.theta = lm_angle_wrap(out->pose.theta);
+	out->score = s2 > 0.0 ? s2 : s1;
+	out->distance = -1.0;
+	out->index = 0;
+	return 0;
 }
 
 int lm_pca_locate(lm_pca_locator *l, lm_pca_candidate *out, size_t k,

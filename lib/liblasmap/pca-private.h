@@ -20,6 +20,7 @@ struct lm_pca {
 	float *eigenvalues;   /* n, decreasing */
 	lm_pose *poses;       /* m */
 	float *norms;         /* m: squared length of each final_data column */
+	float *fmu;           /* k: feature × mean, see lm__pca_prepare() */
 	double *covariance;   /* n × n after a build; NULL after a load */
 	char *world_path;     /* NULL when no world is recorded */
 	uint32_t world_crc;
@@ -31,14 +32,18 @@ struct lm_pca {
 int lm__pca_alloc(lm_pca **out, const lm_scanset_info *geom, size_t k,
 		  size_t m, int with_cov);
 
+/* Fill pca->fmu once the mean and the feature vector are known. */
+void lm__pca_prepare(lm_pca *pca);
+
 /* Fill pca->norms from the final data. */
 void lm__pca_norms(lm_pca *pca);
 
-/* Project `count` rows of clamped, uncentred ranges (count × n) into
- * out (count × k: scan after scan) with sgemm; `work` holds count × n
- * floats. */
+/* Project `count` rows of clamped ranges (count × n) into out (count ×
+ * k: scan after scan) with sgemm: feature × row − feature × mean, which
+ * spares centring a copy of the rows (the rounding stays far below the
+ * distances between scans). Needs lm__pca_prepare(). */
 void lm__pca_project_rows(const lm_pca *pca, float *out, const float *rows,
-			  size_t count, float *work);
+			  size_t count);
 
 /* A key and the position it belongs to; lm__pca_hit_up() orders them by
  * increasing key, then position, for qsort. */

@@ -237,7 +237,7 @@ int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
 			  const float *ranges, size_t n)
 {
 	size_t cap, b0, i, kk;
-	float *rows = NULL, *work = NULL, *proj = NULL, *dots = NULL, *q = NULL;
+	float *rows = NULL, *proj = NULL, *dots = NULL, *q = NULL;
 	float qq[BATCH];
 	topk heaps[BATCH];
 	size_t *idx = NULL;
@@ -251,14 +251,13 @@ int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
 	cap = kk + MARGIN < p->m ? kk + MARGIN : p->m;
 	memset(heaps, 0, sizeof(heaps));
 	rows = malloc(BATCH * p->n * sizeof(*rows));
-	work = malloc(BATCH * p->n * sizeof(*work));
 	proj = malloc(BATCH * p->k * sizeof(*proj));
 	dots = malloc((size_t)BATCH * TILE * sizeof(*dots));
 	q = malloc(p->k * sizeof(*q));
 	idx = malloc(kk * sizeof(*idx));
 	d2 = malloc(kk * sizeof(*d2));
 	tmp = malloc(cap * sizeof(*tmp));
-	if (!rows || !work || !proj || !dots || !q || !idx || !d2 || !tmp) {
+	if (!rows || !proj || !dots || !q || !idx || !d2 || !tmp) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto done;
 	}
@@ -271,7 +270,7 @@ int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
 		memcpy(rows, ranges + b0 * p->n, nb * p->n * sizeof(*rows));
 		lm__pca_clamp_inplace(rows, nb * p->n, p->geom.max_range);
 		/* proj (nb × k): query after query */
-		lm__pca_project_rows(p, proj, rows, nb, work);
+		lm__pca_project_rows(p, proj, rows, nb);
 		for (i = 0; i < nb; i++) {
 			double s = 0.0;
 
@@ -305,7 +304,6 @@ done:
 		if (heaps[i].d)
 			topk_free(&heaps[i]);
 	free(rows);
-	free(work);
 	free(proj);
 	free(dots);
 	free(q);

@@ -39,10 +39,11 @@ int lm__pca_alloc(lm_pca **out, const lm_scanset_info *geom, size_t k,
 	p->eigenvalues = alloc_array(n, 1, sizeof(float));
 	p->poses = alloc_array(m, 1, sizeof(lm_pose));
 	p->norms = alloc_array(m, 1, sizeof(float));
+	p->fmu = alloc_array(k, 1, sizeof(float));
 	if (with_cov)
 		p->covariance = alloc_array(n, n, sizeof(double));
 	if (!p->mean || !p->feature || !p->final_data || !p->eigenvalues ||
-	    !p->poses || !p->norms || (with_cov && !p->covariance)) {
+	    !p->poses || !p->norms || !p->fmu || (with_cov && !p->covariance)) {
 		lm_pca_free(p);
 		return lm_error_set(LM_ENOMEM,
 				    "out of memory for a PCA of %zu scans, %zu eigenvectors",
@@ -62,9 +63,23 @@ void lm_pca_free(lm_pca *p)
 	free(p->eigenvalues);
 	free(p->poses);
 	free(p->norms);
+	free(p->fmu);
 	free(p->covariance);
 	free(p->world_path);
 	free(p);
+}
+
+void lm__pca_prepare(lm_pca *p)
+{
+	size_t i, j;
+
+	for (i = 0; i < p->k; i++) {
+		double s = 0.0;
+
+		for (j = 0; j < p->n; j++)
+			s += (double)p->feature[i * p->n + j] * p->mean[j];
+		p->fmu[i] = (float)s;
+	}
 }
 
 void lm__pca_norms(lm_pca *p)
@@ -237,6 +252,18 @@ size_t lm_pca_eigens_for_variance(const float *ev, size_t n, double variance)
 	return n;
 }
 
+int lm_pca_blas_threads(int threads)
+{
+#if HAVE_OPENBLAS_SET_NUM_THREADS && HAVE_OPENBLAS_GET_NUM_THREADS
+	if (threads > 0)
+		openblas_set_num_threads(threads);
+	return openblas_get_num_threads();
+#else
+	(void)threads;
+	return lm_error_set(LM_EUNSUPPORTED, "the BLAS library has no thread control");
+#endif
+}
+
 void lm__pca_clamp_inplace(float *r, size_t n, double max_range)
 {
 	float mx = (float)max_range;
@@ -291,17 +318,17 @@ int lm_pca_scan_ranges(float *out, const lm_pca *p, const lm_scan *s)
 }
 
 void lm__pca_project_rows(const lm_pca *p, float *out, const float *rows,
-			  size_t count, float *work)
+			  size_t count)
 {
 	size_t i, j;
 
-	for (i = 0; i < count; i++)
-		for (j = 0; j < p->n; j++)
-			work[i * p->n + j] = rows[i * p->n + j] - p->mean[j];
-	/* out (count × k) = work (count × n) · feature^T (n × k) */
+	/* out (count × k) = rows (count × n) · feature^T (n × k) − fmu */
 	cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)count, (int)p->k,
-		    (int)p->n, 1.0f, work, (int)p->n, p->feature, (int)p->n, 0.0f,
+		    (int)p->n, 1.0f, rows, (int)p->n, p->feature, (int)p->n, 0.0f,
 		    out, (int)p->k);
+	for (i = 0; i < count; i++)
+		for (j = 0; j < p->k; j++)
+			out[i * p->k + j] -= p->fmu[j];
 }
 
 void lm_pca_project(const lm_pca *p, float *out, const float *ranges)

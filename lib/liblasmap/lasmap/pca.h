@@ -27,8 +27,11 @@
  * The covariance is computed with BLAS level 3 (`ssyrk`) on blocks of
  * scans streamed from the file, each block centred on the first block's
  * mean and its product accumulated in double precision, so that sets of
- * millions of scans keep single-precision accuracy; a set larger than
- * memory is read twice (once for the covariance, once to project).
+ * millions of scans keep single-precision accuracy; the set is streamed
+ * twice (once for the covariance, once to project), so a set larger
+ * than memory works. Each block is read on a thread of its own while
+ * BLAS works on the previous one: leave that thread a processor
+ * (lm_pca_blas_threads() with one less than the processors).
  *
  * File format: docs/formats.md, "PCA file". All poses REP-103 (m, m,
  * rad, counter-clockwise), in the world frame of the set.
@@ -66,9 +69,11 @@ typedef struct lm_pca_options {
 	size_t eigens;
 	/** Scans per BLAS block: 4096. */
 	size_t block_scans;
-	/** Keep the scans read for the covariance in memory for the
-	 *  projection if they take at most this many bytes (1 GiB);
-	 *  otherwise read the file a second time. */
+	/** The covariance and the projection take one pass each over the
+	 *  set. A text set (slow to parse) is kept in memory between them
+	 *  if it takes at most this many bytes (1 GiB); a binary set is
+	 *  read twice, which costs less than filling fresh memory with it
+	 *  (docs/BENCHMARKS.md). 0 = always read twice. */
 	size_t cache_bytes;
 	/** The world map the set was simulated in, recorded in the PCA for
 	 *  the verified localization (lm_pca_set_world()); NULL = none. */
@@ -82,7 +87,8 @@ typedef struct lm_pca_options {
 #define LM_PCA_OPTIONS_INIT \
 	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
 
-/** Times of the phases of the last build (s). */
+/** Times of the phases of the last build (s); reading overlaps the
+ *  other phases. */
 typedef struct lm_pca_timing {
 	double read_s;       /**< reading and decoding the set (both passes) */
 	double covariance_s; /**< centring and ssyrk/accumulation */
@@ -270,6 +276,16 @@ LM_EXTERN(int) lm_pca_localize_batch(lm_pca_candidate *out, size_t k,
 				     const lm_pca *pca, const float *ranges,
 				     size_t n);
 
+/**
+ * The threads of the BLAS library (a process-wide setting of OpenBLAS):
+ * set them to @p threads first if it is > 0. The verified localization
+ * aligns candidates on threads of its own and does small BLAS calls, so
+ * one BLAS thread serves it best; the build gains from several.
+ * @return the number of threads, or LM_EUNSUPPORTED if the BLAS library
+ *         has no such control
+ */
+LM_EXTERN(int) lm_pca_blas_threads(int threads);
+
 /* ------------------------------------------- the verified method */
 
 /** How lm_pca_locate() localizes. */
@@ -350,6 +366,20 @@ LM_EXTERN(void) lm_pca_locator_free(lm_pca_locator *loc);
  */
 LM_EXTERN(int) lm_pca_locate(lm_pca_locator *loc, lm_pca_candidate *out,
 			     size_t k, const float *ranges);
+
+/**
+ * Check one pose: align the scan to the world seen from @p guess, twice
+ * (the second time from the refined pose), as the verified method does
+ * with its best candidate. Tells, for instance, whether a place the
+ * localization found explains the scan as well as another one.
+ * @param out receives the refined pose and its score (distance -1,
+ *        index 0)
+ * @param guess a pose near the scan's (world frame)
+ * @return 0; LM_EINVAL (no world, bad arguments); LM_ENOTFOUND when the
+ *         scan cannot be aligned there
+ */
+LM_EXTERN(int) lm_pca_locate_at(lm_pca_locator *loc, lm_pca_candidate *out,
+				const float *ranges, const lm_pose *guess);
 
 /**
  * The CRC-32 (zlib's) of a world's grid, as recorded in PCA files:
