@@ -54,6 +54,7 @@ struct lm_pca_locator {
 	lm_pose *pose2;       /* of by1[0..refined) */
 	double *score2;
 	lm__pca_hit *by2;
+	unsigned char *polished; /* of pose2: aligned a second time */
 	const lm_scan *live;
 };
 
@@ -122,6 +123,7 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->pose2);
 	free(l->score2);
 	free(l->by2);
+	free(l->polished);
 	free(l);
 }
 
@@ -202,9 +204,10 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->pose2 = malloc(v * sizeof(*l->pose2));
 	l->score2 = malloc(v * sizeof(*l->score2));
 	l->by2 = malloc(v * sizeof(*l->by2));
+	l->polished = malloc(v);
 	if (!l->dots || !l->idx || !l->d2 || !l->coef || !l->rec || !l->err || !l->ranked ||
 	    !l->order || !l->cand || !l->sims || !l->pose1 || !l->score1 ||
-	    !l->by1 || !l->pose2 || !l->score2 || !l->by2) {
+	    !l->by1 || !l->pose2 || !l->score2 || !l->by2 || !l->polished) {
 		lm_pca_locator_free(l);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
@@ -408,9 +411,9 @@ static void stage2(void *ctx, size_t begin, size_t end)
 	size_t c;
 
 	for (c = begin; c < end; c++) {
-		lm_pose at = l->pose1[l->by1[c].pos];
+		size_t i = l->by1[c].pos;
 
-		l->score2[c] = align_at(l, a, &at, NULL, &l->pose2[c]);
+		l->score2[c] = align_at(l, a, &l->pose1[i], NULL, &l->pose2[c]);
 	}
 }
 
@@ -484,32 +487,37 @@ static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 		l->by2[c].pos = c;
 	}
 	qsort(l->by2, s, sizeof(*l->by2), key_down);
-	/* The winner once more, from the world seen at its refined pose,
-	 * which is nearly the live scan's view. */
-	if (s > 0) {
-		lm_pose polished;
+	/* The leader once more, from the world seen at its refined pose,
+	 * which is nearly the live scan's view; until the leader is one so
+	 * polished (its score may fall below the runner-up's). */
+	memset(l->polished, 0, s);
+	while (s > 0 && !l->polished[l->by2[0].pos]) {
+		lm_pose better;
 		double sc;
 
 		c = l->by2[0].pos;
-		sc = align_at(l, l->fine[0], &l->pose2[c], NULL, &polished);
+		sc = align_at(l, l->fine[0], &l->pose2[c], NULL, &better);
 		if (sc > 0.0) {
-			l->pose2[c] = polished;
+			l->pose2[c] = better;
 			l->score2[c] = sc;
+			l->by2[0].key = sc;
 		}
+		l->polished[c] = 1;
+		qsort(l->by2, s, sizeof(*l->by2), key_down);
 	}
 	lm_scan_free(live);
 	l->live = NULL;
-	/* The refined ones by their final score, then the others by the
-	 * coarse one. */
-	for (c = 0; c < s && n < k; c++) {
-		size_t i = l->by2[c].pos;
-		lm_pca_candidate cd = result(l, l->by1[i].pos, l->pose2[i], l->score2[i]);
-
-		n += (size_t)add_unique(out, n, &cd, &l->o);
+	/* All by score: the refined ones by their final score (by1 order
+	 * position c < s is stage-2 entry c), the others by the coarse one. */
+	for (c = 0; c < nc; c++) {
+		l->by2[c].key = c < s ? l->score2[c] : l->score1[l->by1[c].pos];
+		l->by2[c].pos = c;
 	}
-	for (c = s; c < nc && n < k; c++) {
-		size_t i = l->by1[c].pos;
-		lm_pca_candidate cd = result(l, i, l->pose1[i], l->score1[i]);
+	qsort(l->by2, nc, sizeof(*l->by2), key_down);
+	for (c = 0; c < nc && n < k; c++) {
+		size_t at = l->by2[c].pos, i = l->by1[at].pos;
+		lm_pca_candidate cd = at < s ? result(l, i, l->pose2[at], l->score2[at])
+					     : result(l, i, l->pose1[i], l->score1[i]);
 
 		n += (size_t)add_unique(out, n, &cd, &l->o);
 	}

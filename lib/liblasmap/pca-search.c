@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "parallel.h"
 #include "pca-private.h"
 
 /* The fast distances |f|² − 2 q·f + |q|² lose a few float digits to
@@ -229,45 +230,43 @@ int lm_pca_localize(lm_pca_candidate *out, size_t k, const lm_pca *p,
 	return n;
 }
 
-/* Queries per sgemm, and set columns per tile of the distance matrix. */
+/* Queries per sgemm, and set columns per tile of the distance matrix
+ * (a 2 MB tile: fresh memory is costly to touch, so it stays small). */
 #define BATCH 256
-#define TILE 8192
+#define TILE 2048
 
-int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
-			  const float *ranges, size_t n)
+typedef struct batch {
+	const lm_pca *p;
+	lm_pca_candidate *out;
+	const float *ranges;
+	size_t n, k, kk, cap;
+	int failed;
+} batch;
+
+/* Queries [b0·BATCH, b1·BATCH) on one thread with buffers of its own. */
+static void batch_range(void *ctx, size_t b0, size_t b1)
 {
-	size_t cap, b0, i, kk;
-	float *rows = NULL, *proj = NULL, *dots = NULL, *q = NULL;
-	float qq[BATCH];
+	batch *bt = ctx;
+	const lm_pca *p = bt->p;
+	float *rows = malloc(BATCH * p->n * sizeof(*rows));
+	float *proj = malloc(BATCH * p->k * sizeof(*proj));
+	float *dots = malloc((size_t)BATCH * TILE * sizeof(*dots));
+	size_t *idx = malloc(bt->kk * sizeof(*idx)), b, i, j;
+	double *d2 = malloc(bt->kk * sizeof(*d2));
+	lm__pca_hit *tmp = malloc(bt->cap * sizeof(*tmp));
 	topk heaps[BATCH];
-	size_t *idx = NULL;
-	double *d2 = NULL;
-	lm__pca_hit *tmp = NULL;
-	int rc = 0;
+	float qq[BATCH];
 
-	if (!out || !p || (!ranges && n > 0) || k < 1)
-		return lm_error_set(LM_EINVAL, "localize: no output, PCA or ranges, or k = 0");
-	kk = k < p->m ? k : p->m;
-	cap = kk + MARGIN < p->m ? kk + MARGIN : p->m;
 	memset(heaps, 0, sizeof(heaps));
-	rows = malloc(BATCH * p->n * sizeof(*rows));
-	proj = malloc(BATCH * p->k * sizeof(*proj));
-	dots = malloc((size_t)BATCH * TILE * sizeof(*dots));
-	q = malloc(p->k * sizeof(*q));
-	idx = malloc(kk * sizeof(*idx));
-	d2 = malloc(kk * sizeof(*d2));
-	tmp = malloc(cap * sizeof(*tmp));
-	if (!rows || !proj || !dots || !q || !idx || !d2 || !tmp) {
-		rc = lm_error_set(LM_ENOMEM, "out of memory");
-		goto done;
-	}
+	if (!rows || !proj || !dots || !idx || !d2 || !tmp)
+		goto fail;
 	for (i = 0; i < BATCH; i++)
-		if ((rc = topk_init(&heaps[i], cap)) < 0)
-			goto done;
-	for (b0 = 0; b0 < n; b0 += BATCH) {
-		size_t nb = n - b0 < BATCH ? n - b0 : BATCH, t0, j;
+		if (topk_init(&heaps[i], bt->cap) < 0)
+			goto fail;
+	for (b = b0; b < b1; b++) {
+		size_t first = b * BATCH, nb = bt->n - first < BATCH ? bt->n - first : BATCH, t0;
 
-		memcpy(rows, ranges + b0 * p->n, nb * p->n * sizeof(*rows));
+		memcpy(rows, bt->ranges + first * p->n, nb * p->n * sizeof(*rows));
 		lm__pca_clamp_inplace(rows, nb * p->n, p->geom.max_range);
 		/* proj (nb × k): query after query */
 		lm__pca_project_rows(p, proj, rows, nb);
@@ -291,14 +290,15 @@ int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
 				topk_offer(&heaps[i], p, dots + i * nt, t0, nt, qq[i]);
 		}
 		for (i = 0; i < nb; i++) {
-			size_t got;
+			size_t got = topk_finish(&heaps[i], p, proj + i * p->k, bt->kk, idx,
+						 d2, tmp);
 
-			memcpy(q, proj + i * p->k, p->k * sizeof(*q));
-			got = topk_finish(&heaps[i], p, q, kk, idx, d2, tmp);
-			fill(out + (b0 + i) * k, p, idx, d2, got);
+			fill(bt->out + (first + i) * bt->k, p, idx, d2, got);
 		}
 	}
-	rc = (int)kk;
+	goto done;
+fail:
+	bt->failed = 1;
 done:
 	for (i = 0; i < BATCH; i++)
 		if (heaps[i].d)
@@ -306,9 +306,34 @@ done:
 	free(rows);
 	free(proj);
 	free(dots);
-	free(q);
 	free(idx);
 	free(d2);
 	free(tmp);
-	return rc;
+}
+
+int lm_pca_localize_batch(lm_pca_candidate *out, size_t k, const lm_pca *p,
+			  const float *ranges, size_t n)
+{
+	size_t blocks, per;
+	unsigned threads = lm__online_cpus();
+	batch bt;
+
+	if (!out || !p || (!ranges && n > 0) || k < 1)
+		return lm_error_set(LM_EINVAL, "localize: no output, PCA or ranges, or k = 0");
+	bt.p = p;
+	bt.out = out;
+	bt.ranges = ranges;
+	bt.n = n;
+	bt.k = k;
+	bt.kk = k < p->m ? k : p->m;
+	bt.cap = bt.kk + MARGIN < p->m ? bt.kk + MARGIN : p->m;
+	bt.failed = 0;
+	/* One contiguous share of the blocks per thread, so that each
+	 * allocates its buffers once. */
+	blocks = (n + BATCH - 1) / BATCH;
+	per = (blocks + threads - 1) / threads;
+	lm__parallel_for(blocks, per ? per : 1, threads, batch_range, &bt);
+	if (bt.failed)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	return (int)bt.kk;
 }

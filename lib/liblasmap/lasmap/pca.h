@@ -266,7 +266,8 @@ LM_EXTERN(int) lm_pca_localize(lm_pca_candidate *out, size_t k,
 
 /**
  * lm_pca_localize() for @p n scans at once, with level-3 BLAS (sgemm) on
- * blocks of queries.
+ * blocks of 256 queries, the blocks spread over one thread per
+ * processor (best with one BLAS thread, lm_pca_blas_threads()).
  * @param out room for n × k candidates: those of scan 0 first
  * @param ranges n × N ranges, scan after scan
  * @return min(k, M) (the candidates written per scan), LM_EINVAL or
@@ -357,9 +358,10 @@ LM_EXTERN(void) lm_pca_locator_free(lm_pca_locator *loc);
 
 /**
  * Localize one scan: the @p k best candidates, best first. Verified:
- * ordered by alignment score, poses refined by the alignment (the
- * `refined` best exactly, the others by the histogram alignment), the
- * same place never twice. Plain: the re-ranked proposals, grid poses.
+ * ordered by alignment score, poses corrected by the alignment (the
+ * `refined` best by the refined method, the others by the histogram
+ * method), the same place never twice. Plain: the re-ranked proposals,
+ * grid poses.
  * @param out room for @p k candidates
  * @param ranges N ranges (m; +inf for no echo)
  * @return the number written (1..k), or LM_EINVAL, LM_ENOMEM
