@@ -147,66 +147,95 @@ static double time_read(const char *path)
 	return now() - t0;
 }
 
+static double minimum(const double *v, size_t n)
+{
+	double m = v[0];
+	size_t i;
+
+	for (i = 1; i < n; i++)
+		if (v[i] < m)
+			m = v[i];
+	return m;
+}
+
 /* The covariance of COV_BLOCKS blocks in memory (its phase of a build),
- * and sgemm and ssyrk of the same shape on the same blocks. */
-static void covariance_vs_sgemm(const char *path)
+ * and sgemm and ssyrk of the same shape on the same blocks, interleaved,
+ * with `threads` BLAS threads. */
+#define COV_REPEATS 5
+
+static void covariance_vs_sgemm(const float *x, const lm_scanset_info *in, int threads)
 {
 	lm_pca_options o = LM_PCA_OPTIONS_INIT;
-	lm_scanset_reader *r = NULL;
-	const lm_scanset_info *in;
-	double tc[REPEATS], tg[REPEATS], ts[REPEATS], n, rows, fc, fg;
-	float *x, *c;
-	size_t got, i, b, k;
+	double tc[COV_REPEATS], tg[COV_REPEATS], ts[COV_REPEATS], n, rows, fc, fg, fs;
+	float *c;
+	size_t b, k, rays = in->rays;
 	lm_pca *p;
 
-	need(lm_scanset_reader_open(&r, path), path);
-	in = lm_scanset_reader_info(r);
-	n = (double)in->rays;
+	n = (double)rays;
 	rows = (double)COV_BLOCKS * BLOCK;
-	x = malloc((size_t)rows * in->rays * sizeof(*x));
-	c = malloc(in->rays * in->rays * sizeof(*c));
-	if (!x || !c)
+	c = malloc(rays * rays * sizeof(*c));
+	if (!c)
 		abort();
-	need(lm_scanset_reader_read_block(r, NULL, x, (size_t)rows, &got), path);
-	for (i = 0; i < got * in->rays; i++)
-		if (!(x[i] < (float)in->max_range))
-			x[i] = (float)in->max_range;
 	o.eigens = 1;
-	for (k = 0; k < REPEATS; k++) {
+	lm_pca_blas_threads(threads);
+	for (k = 0; k < COV_REPEATS; k++) {
 		double t0 = now();
 
 		for (b = 0; b < COV_BLOCKS; b++)
-			cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, (int)in->rays,
-				    (int)in->rays, BLOCK, 1.0f, x + b * BLOCK * in->rays,
-				    (int)in->rays, x + b * BLOCK * in->rays, (int)in->rays,
-				    0.0f, c, (int)in->rays);
+			cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, (int)rays, (int)rays,
+				    BLOCK, 1.0f, x + b * BLOCK * rays, (int)rays,
+				    x + b * BLOCK * rays, (int)rays, 0.0f, c, (int)rays);
 		tg[k] = now() - t0;
-		need(lm_pca_build_rows(&p, x, NULL, got, in, &o), "covariance");
+		need(lm_pca_build_rows(&p, x, NULL, (size_t)rows, in, &o), "covariance");
 		tc[k] = lm_pca_build_timing(p).covariance_s;
 		lm_pca_free(p);
 		t0 = now();
 		for (b = 0; b < COV_BLOCKS; b++)
-			cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)in->rays, BLOCK,
-				    1.0f, x + b * BLOCK * in->rays, (int)in->rays, 0.0f, c,
-				    (int)in->rays);
+			cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)rays, BLOCK, 1.0f,
+				    x + b * BLOCK * rays, (int)rays, 0.0f, c, (int)rays);
 		ts[k] = now() - t0;
 	}
-	/* ssyrk's work: the upper triangle and diagonal, n(n+1)/2 dot
-	 * products of `rows` multiply-adds; sgemm's: n² of them. */
-	fc = rows * n * (n + 1.0) / median(tc, REPEATS) / 1e9;
-	fg = rows * 2.0 * n * n / median(tg, REPEATS) / 1e9;
-	printf("covariance of %.0f scans of %.0f rays in memory (%d blocks of %d), median of %d:\n",
-	       rows, n, COV_BLOCKS, BLOCK, REPEATS);
-	printf("  covariance (centre, ssyrk, double sums): %6.1f GFLOP/s  (%.3f s)\n", fc,
-	       median(tc, REPEATS));
-	printf("  plain sgemm A^T A, same blocks:          %6.1f GFLOP/s  (%.3f s)\n", fg,
-	       median(tg, REPEATS));
-	printf("  bare ssyrk, same blocks:                 %6.1f GFLOP/s  (%.3f s)\n",
-	       rows * n * (n + 1.0) / median(ts, REPEATS) / 1e9, median(ts, REPEATS));
-	printf("  covariance / sgemm throughput: %.0f %% (wall time: covariance %.0f %% of sgemm's)\n",
-	       100.0 * fc / fg, 100.0 * median(tc, REPEATS) / median(tg, REPEATS));
-	free(x);
+	/* Useful work: ssyrk's upper triangle and diagonal, n(n+1)/2 dot
+	 * products of `rows` multiply-adds; sgemm's n² of them. */
+	fc = rows * n * (n + 1.0) / minimum(tc, COV_REPEATS) / 1e9;
+	fg = rows * 2.0 * n * n / minimum(tg, COV_REPEATS) / 1e9;
+	fs = rows * n * (n + 1.0) / minimum(ts, COV_REPEATS) / 1e9;
+	printf(" %d BLAS thread%s, best (median) of %d, interleaved:\n", threads,
+	       threads > 1 ? "s" : "", COV_REPEATS);
+	printf("  covariance (clamp, centre, ssyrk, double sums): %6.1f GFLOP/s (%.3f s, median %.3f s)\n",
+	       fc, minimum(tc, COV_REPEATS), median(tc, COV_REPEATS));
+	printf("  plain sgemm A^T A on the same blocks:           %6.1f GFLOP/s (%.3f s, median %.3f s)\n",
+	       fg, minimum(tg, COV_REPEATS), median(tg, COV_REPEATS));
+	printf("  bare ssyrk on the same blocks:                  %6.1f GFLOP/s (%.3f s)\n", fs,
+	       minimum(ts, COV_REPEATS));
+	printf("  covariance / sgemm: %.0f %% of the GFLOP/s; the covariance takes %.0f %% of sgemm's time\n",
+	       100.0 * fc / fg, 100.0 * minimum(tc, COV_REPEATS) / minimum(tg, COV_REPEATS));
 	free(c);
+}
+
+static void covariance_rounds(const char *path, int blas_default)
+{
+	lm_scanset_reader *r = NULL;
+	const lm_scanset_info *in;
+	size_t got, i, rows = (size_t)COV_BLOCKS * BLOCK;
+	float *x;
+
+	need(lm_scanset_reader_open(&r, path), path);
+	in = lm_scanset_reader_info(r);
+	x = malloc(rows * in->rays * sizeof(*x));
+	if (!x)
+		abort();
+	need(lm_scanset_reader_read_block(r, NULL, x, rows, &got), path);
+	for (i = 0; i < got * in->rays; i++)
+		if (!(x[i] < (float)in->max_range))
+			x[i] = (float)in->max_range;
+	printf("covariance of %zu scans of %zu rays in memory (%d blocks of %d):\n", got,
+	       in->rays, COV_BLOCKS, BLOCK);
+	covariance_vs_sgemm(x, in, 1);
+	if (blas_default > 1)
+		covariance_vs_sgemm(x, in, blas_default);
+	lm_pca_blas_threads(blas_default);
+	free(x);
 	lm_scanset_reader_close(r);
 }
 
@@ -231,16 +260,6 @@ static double time_read_all(const char *path, size_t m, size_t n)
 	return t0;
 }
 
-static double minimum(const double *v, size_t n)
-{
-	double m = v[0];
-	size_t i;
-
-	for (i = 1; i < n; i++)
-		if (v[i] < m)
-			m = v[i];
-	return m;
-}
 
 static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 {
@@ -299,21 +318,25 @@ static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 
 static void plain_rate(const lm_pca *p, const float *qr, size_t nq)
 {
-	size_t single = nq < 200 ? nq : 200, i;
+	size_t single = nq < 200 ? nq : 200, i, k;
 	lm_pca_candidate *c = malloc(nq * sizeof(*c));
-	double t0, tb, ts;
+	double tb[REPEATS], t0, ts;
 
 	if (!c)
 		abort();
-	t0 = now();
-	need(lm_pca_localize_batch(c, 1, p, qr, nq), "batch");
-	tb = now() - t0;
+	for (k = 0; k < REPEATS; k++) {
+		t0 = now();
+		need(lm_pca_localize_batch(c, 1, p, qr, nq), "batch");
+		tb[k] = now() - t0;
+	}
 	t0 = now();
 	for (i = 0; i < single; i++)
 		need(lm_pca_localize(c, 1, p, qr + i * lm_pca_dim(p)), "localize");
 	ts = now() - t0;
-	printf("  batch (sgemm, %zu queries):  %7.0f queries/s\n", nq, (double)nq / tb);
-	printf("  one at a time (sgemv, %zu):  %7.0f queries/s\n", single, (double)single / ts);
+	printf("  batch (sgemm, %zu queries, best (median) of %d): %7.0f (%.0f) queries/s\n", nq,
+	       REPEATS, (double)nq / minimum(tb, REPEATS), (double)nq / median(tb, REPEATS));
+	printf("  one at a time (sgemv, %zu queries):             %7.0f queries/s\n", single,
+	       (double)single / ts);
 	free(c);
 }
 
@@ -380,7 +403,7 @@ int main(int argc, char **argv)
 	qr = make_queries(w, step, nq, truth);
 
 	p = build_vs_read(set, m, blas_default);
-	covariance_vs_sgemm(set);
+	covariance_rounds(set, blas_default);
 	need(lm_pca_set_world(p, world), world);
 
 	printf("plain localization of scans between the grid points (1 cm noise, 10 %% occluded):\n");

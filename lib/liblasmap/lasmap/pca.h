@@ -319,8 +319,10 @@ typedef struct lm_pca_locate_options {
 	double dedup_deg;      /**< 3 (deg) */
 	/** Verified method: each candidate is checked by aligning the live
 	 *  scan (histogram method) to the scan simulated at the candidate;
-	 *  the `refined` best are aligned again with the refined method,
-	 *  twice, simulating at the refined pose in between: 4. */
+	 *  the `refined` best of those are aligned again with the refined
+	 *  method from the pose found, and the leader once more from the
+	 *  world simulated at its refined pose (until the leader is such a
+	 *  twice-aligned one): 4. */
 	size_t refined;
 	double window_m;       /**< alignment shift window (m): 0.75 */
 	double window_deg;     /**< alignment rotation window (deg): 10 */
