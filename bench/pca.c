@@ -320,7 +320,7 @@ static void plain_rate(const lm_pca *p, const float *qr, size_t nq)
 {
 	size_t single = nq < 200 ? nq : 200, i, k;
 	lm_pca_candidate *c = malloc(nq * sizeof(*c));
-	double tb[REPEATS], t0, ts;
+	double tb[REPEATS], t0, ts, c0 = cpu_now(), cpu;
 
 	if (!c)
 		abort();
@@ -329,12 +329,14 @@ static void plain_rate(const lm_pca *p, const float *qr, size_t nq)
 		need(lm_pca_localize_batch(c, 1, p, qr, nq), "batch");
 		tb[k] = now() - t0;
 	}
+	cpu = (cpu_now() - c0) / (double)(REPEATS * nq);
 	t0 = now();
 	for (i = 0; i < single; i++)
 		need(lm_pca_localize(c, 1, p, qr + i * lm_pca_dim(p)), "localize");
 	ts = now() - t0;
-	printf("  batch (sgemm, %zu queries, best (median) of %d): %7.0f (%.0f) queries/s\n", nq,
-	       REPEATS, (double)nq / minimum(tb, REPEATS), (double)nq / median(tb, REPEATS));
+	printf("  batch (sgemm, %zu queries, best (median) of %d): %7.0f (%.0f) queries/s, %.2f ms CPU per query\n",
+	       nq, REPEATS, (double)nq / minimum(tb, REPEATS), (double)nq / median(tb, REPEATS),
+	       1e3 * cpu);
 	printf("  one at a time (sgemv, %zu queries):             %7.0f queries/s\n", single,
 	       (double)single / ts);
 	free(c);

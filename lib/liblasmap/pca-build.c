@@ -201,18 +201,19 @@ static int covariance_pass(build *b)
 				b->shift[j] = (float)(s / (double)got);
 			}
 		}
-		/* One pass: the no-echo rule, kept in the rows for the cache,
-		 * and the centring. */
+		/* One pass: the no-echo rule (kept in the rows when they are
+		 * the cache) and the centring. */
 		for (i = 0; i < got; i++) {
 			float *row = rows + i * n, *w = b->work + i * n1;
 
 			for (j = 0; j < n; j++) {
 				float v = row[j] > 0.0f && row[j] < mx ? row[j] : mx;
 
-				row[j] = v;
 				w[j] = v - b->shift[j];
 			}
 			w[n] = 1.0f;
+			if (b->cache)
+				lm__pca_clamp_inplace(row, n, b->max_range);
 		}
 		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
 			    1.0f, b->work, (int)n1, 0.0f, b->prod, (int)n1);

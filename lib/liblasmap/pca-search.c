@@ -95,17 +95,23 @@ static void topk_push(topk *t, float d, size_t idx)
 	}
 }
 
-/* Offer m distances: base[j] = q·f_j for columns first + j. */
+/* Offer scans first..first+m, dots[j] = q·f of scan first + j. They
+ * rank by |f|² − 2 q·f: the squared distance less |q|², the same for all
+ * of one query's scans. */
 static void topk_offer(topk *t, const lm_pca *p, const float *dots, size_t first,
-		       size_t m, float qq)
+		       size_t m)
 {
+	const float *nr = p->norms + first;
+	float top = t->n < t->cap ? INFINITY : t->d[0];
 	size_t j;
 
 	for (j = 0; j < m; j++) {
-		float d = p->norms[first + j] - 2.0f * dots[j] + qq;
+		float d = nr[j] - 2.0f * dots[j];
 
-		if (t->n < t->cap || d < t->d[0])
+		if (d < top) {
 			topk_push(t, d, first + j);
+			top = t->n < t->cap ? INFINITY : t->d[0];
+		}
 	}
 }
 
@@ -151,16 +157,6 @@ static size_t topk_finish(const topk *t, const lm_pca *p, const float *q,
 	return n;
 }
 
-static float sq_norm(const float *q, size_t k)
-{
-	double s = 0.0;
-	size_t i;
-
-	for (i = 0; i < k; i++)
-		s += (double)q[i] * q[i];
-	return (float)s;
-}
-
 /* ---------------------------------------------------------- queries */
 
 int lm__pca_nearest(const lm_pca *p, const float *q, size_t k, size_t *idx,
@@ -181,7 +177,7 @@ int lm__pca_nearest(const lm_pca *p, const float *q, size_t k, size_t *idx,
 	/* dots (m) = final_data (m × k, scan after scan) · q */
 	cblas_sgemv(CblasRowMajor, CblasNoTrans, (int)p->m, (int)p->k, 1.0f,
 		    p->final_data, (int)p->k, q, 1, 0.0f, dots, 1);
-	topk_offer(&t, p, dots, 0, p->m, sq_norm(q, p->k));
+	topk_offer(&t, p, dots, 0, p->m);
 	n = topk_finish(&t, p, q, k, idx, d2, tmp);
 	topk_free(&t);
 	free(own);
@@ -251,11 +247,10 @@ static void batch_range(void *ctx, size_t b0, size_t b1)
 	float *rows = malloc(BATCH * p->n * sizeof(*rows));
 	float *proj = malloc(BATCH * p->k * sizeof(*proj));
 	float *dots = malloc((size_t)BATCH * TILE * sizeof(*dots));
-	size_t *idx = malloc(bt->kk * sizeof(*idx)), b, i, j;
+	size_t *idx = malloc(bt->kk * sizeof(*idx)), b, i;
 	double *d2 = malloc(bt->kk * sizeof(*d2));
 	lm__pca_hit *tmp = malloc(bt->cap * sizeof(*tmp));
 	topk heaps[BATCH];
-	float qq[BATCH];
 
 	memset(heaps, 0, sizeof(heaps));
 	if (!rows || !proj || !dots || !idx || !d2 || !tmp)
@@ -270,14 +265,8 @@ static void batch_range(void *ctx, size_t b0, size_t b1)
 		lm__pca_clamp_inplace(rows, nb * p->n, p->geom.max_range);
 		/* proj (nb × k): query after query */
 		lm__pca_project_rows(p, proj, rows, nb);
-		for (i = 0; i < nb; i++) {
-			double s = 0.0;
-
-			for (j = 0; j < p->k; j++)
-				s += (double)proj[i * p->k + j] * proj[i * p->k + j];
-			qq[i] = (float)s;
+		for (i = 0; i < nb; i++)
 			heaps[i].n = 0;
-		}
 		for (t0 = 0; t0 < p->m; t0 += TILE) {
 			size_t nt = p->m - t0 < TILE ? p->m - t0 : TILE;
 
@@ -287,7 +276,7 @@ static void batch_range(void *ctx, size_t b0, size_t b1)
 				    p->final_data + t0 * p->k, (int)p->k, 0.0f, dots,
 				    (int)nt);
 			for (i = 0; i < nb; i++)
-				topk_offer(&heaps[i], p, dots + i * nt, t0, nt, qq[i]);
+				topk_offer(&heaps[i], p, dots + i * nt, t0, nt);
 		}
 		for (i = 0; i < nb; i++) {
 			size_t got = topk_finish(&heaps[i], p, proj + i * p->k, bt->kk, idx,
