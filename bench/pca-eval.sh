@@ -11,7 +11,9 @@
 # random poses between the grid points, any heading, 1 cm range noise,
 # 10 % of the beams replaced by ranges of 0.5 to 2 m in runs of 6 to 18
 # beams (people near the robot); also poses anywhere in free space, and
-# poses without people. Found = within 0.5 m and 10 degrees.
+# poses without people. Found = within 0.5 m and 10 degrees. A miss where
+# the world looks alike: the pose found aligns as well as the true one
+# (lasmap-pca eval; the demo world repeats its rooms).
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$top/_build}" && pwd)
@@ -37,16 +39,18 @@ field() { # json name
 row() { # label pca set args...
 	label=$1 pca=$2 set=$3; shift 3
 	j=$("$tool" eval --json "$@" "$pca" "$set")
-	printf '| %s | %s of %s (%.1f %%) | %.3f m | %.2f deg | %.3f m | %.1f ms |\n' "$label" \
+	alike=$(field "$j" alike)
+	case " $* " in *" --method plain "*) alike="-" ;; esac
+	printf '| %s | %s of %s (%.1f %%) | %s | %.3f m | %.2f deg | %.3f m | %.1f ms |\n' "$label" \
 		"$(field "$j" within)" "$(field "$j" scans)" \
-		"$(awk "BEGIN { print 100 * $(field "$j" share) }")" \
+		"$(awk "BEGIN { print 100 * $(field "$j" share) }")" "$alike" \
 		"$(field "$j" median_m)" "$(field "$j" median_deg)" "$(field "$j" p90_m)" \
 		"$(field "$j" ms_per_scan)"
 }
 
 header() {
-	echo "| $1 | found | median position error | median heading error | 90th percentile position | time per scan |"
-	echo "|---|---|---|---|---|---|"
+	echo "| $1 | found | misses where the world looks alike | median position error | median heading error | 90th percentile position | time per scan |"
+	echo "|---|---|---|---|---|---|---|"
 }
 
 for v in 0.99 0.9 0.95 0.999; do

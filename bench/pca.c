@@ -202,7 +202,7 @@ static void covariance_vs_sgemm(const float *x, const lm_scanset_info *in, int t
 	fs = rows * n * (n + 1.0) / minimum(ts, COV_REPEATS) / 1e9;
 	printf(" %d BLAS thread%s, best (median) of %d, interleaved:\n", threads,
 	       threads > 1 ? "s" : "", COV_REPEATS);
-	printf("  covariance (clamp, centre, ssyrk, double sums): %6.1f GFLOP/s (%.3f s, median %.3f s)\n",
+	printf("  covariance pass (clamp, centre, ssyrk, sums):   %6.1f GFLOP/s (%.3f s, median %.3f s)\n",
 	       fc, minimum(tc, COV_REPEATS), median(tc, COV_REPEATS));
 	printf("  plain sgemm A^T A on the same blocks:           %6.1f GFLOP/s (%.3f s, median %.3f s)\n",
 	       fg, minimum(tg, COV_REPEATS), median(tg, COV_REPEATS));
@@ -308,8 +308,8 @@ static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 		       threads[i], threads[i] > 1 ? "s" : "", i == 0 ? " (lasmap-pca)" : "",
 		       mb, best, mb / mr, best / minimum(tr, REPEATS), mb / ma,
 		       median(cb[i], REPEATS));
-		printf("      last build: read %.3f s beside covariance %.3f s, eigenvectors %.3f s, projection %.3f s\n",
-		       t[i].read_s, t[i].covariance_s, t[i].eigen_s, t[i].projection_s);
+		printf("      last build: covariance pass %.3f s, eigenvectors %.3f s, projection pass %.3f s; reading beside them %.3f s\n",
+		       t[i].covariance_s, t[i].eigen_s, t[i].projection_s, t[i].read_s);
 	}
 	printf("  kept %zu eigenvectors, %.2f %% of the variance\n", lm_pca_eigens(p),
 	       100.0 * lm_pca_variance_held(p));

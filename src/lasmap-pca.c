@@ -72,19 +72,38 @@ static void build_usage(void)
 typedef struct bar {
 	cli_progress p;
 	const char *phase;
+	size_t scans;
 } bar;
+
+/* The library's phase names, for the catalogue. */
+static const char *const phase_names[] = {
+	N_("covariance"), N_("eigenvectors"), N_("projection")
+};
 
 static void on_progress(void *ctx, double f, const char *phase)
 {
 	bar *b = ctx;
+	size_t total = strcmp(phase, phase_names[1]) ? b->scans : 1;
 
 	if (b->phase != phase) {
 		if (b->phase)
 			cli_progress_end(&b->p);
 		b->phase = phase;
-		cli_progress_start(&b->p, phase, 1000);
+		cli_progress_start(&b->p, _(phase), total);
 	}
-	cli_progress_update(&b->p, (size_t)(f * 1000.0));
+	cli_progress_update(&b->p, (size_t)(f * (double)total + 0.5));
+}
+
+/* How many scans a set holds, for the progress bar (0 if unknown). */
+static size_t set_count(const char *path)
+{
+	lm_scanset_reader *r = NULL;
+	size_t n = 0;
+
+	if (lm_scanset_reader_open(&r, path) == 0)
+		n = (size_t)lm_scanset_reader_info(r)->count;
+	lm_scanset_reader_close(r);
+	return n;
 }
 
 static double file_mb(const char *path)
@@ -115,7 +134,7 @@ int pca_cmd_build(int argc, char **argv)
 	lm_pca *p = NULL;
 	double t0, t_save, total, asked;
 	uint32_t crc;
-	bar b = { { 0 }, NULL };
+	bar b = { { 0 }, NULL, 0 };
 	int quiet = 0, c, rc, variance_given = 0;
 	long v;
 
@@ -163,6 +182,7 @@ int pca_cmd_build(int argc, char **argv)
 			cli_fail(LM_EIO, _("cannot find the world map %s"), o.world_path);
 		o.world_path = world_abs;
 	}
+	b.scans = set_count(argv[optind]);
 	o.progress = on_progress;
 	o.progress_ctx = &b;
 	/* The set is read on a thread of its own beside the BLAS work:
@@ -204,8 +224,8 @@ int pca_cmd_build(int argc, char **argv)
 				     (unsigned)crc);
 		else
 			cli_printf_c(_("world:        none recorded (the verified method will need --world)\n"));
-		cli_printf_c(_("time:         read %.2f s, covariance %.2f s, eigenvectors %.2f s, projection %.2f s, save %.2f s; total %.2f s\n"),
-			     t.read_s, t.covariance_s, t.eigen_s, t.projection_s, t_save, total);
+		cli_printf_c(_("time:         covariance pass %.2f s, eigenvectors %.2f s, projection pass %.2f s (reading beside them %.2f s), save %.2f s; total %.2f s\n"),
+			     t.covariance_s, t.eigen_s, t.projection_s, t.read_s, t_save, total);
 	}
 	lm_pca_free(p);
 	free(world_abs);

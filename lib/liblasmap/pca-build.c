@@ -64,7 +64,8 @@ typedef struct build {
 	float *cache;     /* m × n clamped ranges, or NULL */
 	float *buf;       /* block × n: rows read when there is no cache, */
 	float *buf2;      /* and the next block, read meanwhile */
-	float *work;      /* block × (n + 1): centred rows, then a 1 */
+	float *work[2];   /* block × (n + 1): centred rows, then a 1 (one
+			   * per feeder slot) */
 	float *prod;      /* (n + 1)²: one block's ssyrk */
 	double *acc;      /* (n + 1)²: sum of the products (upper triangle);
 			   * its last column holds the sums of the centred
@@ -87,7 +88,7 @@ static void progress(const build *b, double f, const char *phase)
  * reading of a block runs beside the BLAS work on the one before. */
 typedef struct feeder {
 	build *b;
-	int poses;          /* store the poses (pass 1) */
+	int first_pass;     /* pass 1: store the poses, centre the rows */
 	size_t next;        /* first scan of the block being read */
 	size_t done;        /* scans handed out */
 	float *bufs[2];     /* b->buf and b->buf2, or rows of the cache */
@@ -106,20 +107,58 @@ static float *slot_rows(const feeder *f, int slot, size_t at)
 	return f->b->cache ? f->b->cache + at * f->b->n : f->bufs[slot];
 }
 
+/* Pass 1's preparation of a block, beside the BLAS work on the one
+ * before: the no-echo rule (kept in the rows when they are the cache),
+ * the first block's mean as the shift, and the centred rows with a
+ * trailing 1 into the slot's work buffer. */
+static void centre(build *b, float *rows, size_t got, size_t first, int slot)
+{
+	size_t i, j, n = b->n, n1 = n + 1;
+	const float mx = (float)b->max_range;
+	float *work = b->work[slot];
+
+	if (first == 0 || b->cache)
+		lm__pca_clamp_inplace(rows, got * n, b->max_range);
+	if (first == 0)
+		for (j = 0; j < n; j++) {
+			double s = 0.0;
+
+			for (i = 0; i < got; i++)
+				s += rows[i * n + j];
+			b->shift[j] = (float)(s / (double)got);
+		}
+	for (i = 0; i < got; i++) {
+		const float *row = rows + i * n;
+		float *w = work + i * n1;
+
+		for (j = 0; j < n; j++) {
+			float v = row[j] > 0.0f && row[j] < mx ? row[j] : mx;
+
+			w[j] = v - b->shift[j];
+		}
+		w[n] = 1.0f;
+	}
+}
+
 static void *read_ahead(void *arg)
 {
 	feeder *f = arg;
 	build *b = f->b;
 	size_t want = b->m - f->next < b->block ? b->m - f->next : b->block;
+	float *rows = slot_rows(f, f->slot, f->next);
 	double t0 = now_s();
 
-	f->rc = source_block(b->src, f->poses ? b->poses + f->next : NULL,
-			     slot_rows(f, f->slot, f->next), want, &f->got);
+	f->rc = source_block(b->src, f->first_pass ? b->poses + f->next : NULL, rows,
+			     want, &f->got);
 	if (f->rc == 0 && f->got == 0)
 		f->rc = lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
 				     f->next, b->m);
 	if (f->rc < 0)
 		snprintf(f->detail, sizeof(f->detail), "%s", lm_error_detail());
+	else if (f->first_pass)
+		centre(b, rows, f->got, f->next, f->slot);
+	else
+		lm__pca_clamp_inplace(rows, f->got * b->n, b->max_range);
 	f->secs = now_s() - t0;
 	return NULL;
 }
@@ -132,18 +171,19 @@ static void feeder_launch(feeder *f)
 		read_ahead(f);
 }
 
-static void feeder_start(feeder *f, build *b, int poses)
+static void feeder_start(feeder *f, build *b, int first_pass)
 {
 	memset(f, 0, sizeof(*f));
 	f->b = b;
-	f->poses = poses;
+	f->first_pass = first_pass;
 	f->bufs[0] = b->buf;
 	f->bufs[1] = b->buf2;
 	feeder_launch(f);
 }
 
-/* The next block: 1 and *rows, *got set; 0 at the end; or a status. */
-static int feeder_next(feeder *f, float **rows, size_t *got)
+/* The next block, prepared: 1 and *rows, *got, *slot set; 0 at the
+ * end; or a status. */
+static int feeder_next(feeder *f, float **rows, size_t *got, int *slot_out)
 {
 	build *b = f->b;
 	int slot = f->slot;
@@ -159,6 +199,7 @@ static int feeder_next(feeder *f, float **rows, size_t *got)
 		return lm_error_set(f->rc, "%s", f->detail);
 	*rows = slot_rows(f, slot, f->next);
 	*got = f->got;
+	*slot_out = slot;
 	f->done = f->next + f->got;
 	if (f->done < b->m) {
 		f->next = f->done;
@@ -181,50 +222,25 @@ static void feeder_stop(feeder *f)
  * a trailing 1, so that ssyrk sums the rows too. */
 static int covariance_pass(build *b)
 {
-	size_t done = 0, got, i, j, n = b->n, n1 = n + 1;
-	const float mx = (float)b->max_range;
+	size_t done = 0, got, i, j, n1 = b->n + 1;
 	float *rows;
 	feeder f;
-	int rc;
+	int rc, slot;
+
+	double t0 = now_s();
 
 	feeder_start(&f, b, 1);
-	while ((rc = feeder_next(&f, &rows, &got)) > 0) {
-		double t0 = now_s();
-
-		if (done == 0) {
-			lm__pca_clamp_inplace(rows, got * n, b->max_range);
-			for (j = 0; j < n; j++) {
-				double s = 0.0;
-
-				for (i = 0; i < got; i++)
-					s += rows[i * n + j];
-				b->shift[j] = (float)(s / (double)got);
-			}
-		}
-		/* One pass: the no-echo rule (kept in the rows when they are
-		 * the cache) and the centring. */
-		for (i = 0; i < got; i++) {
-			float *row = rows + i * n, *w = b->work + i * n1;
-
-			for (j = 0; j < n; j++) {
-				float v = row[j] > 0.0f && row[j] < mx ? row[j] : mx;
-
-				w[j] = v - b->shift[j];
-			}
-			w[n] = 1.0f;
-			if (b->cache)
-				lm__pca_clamp_inplace(row, n, b->max_range);
-		}
+	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
 		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
-			    1.0f, b->work, (int)n1, 0.0f, b->prod, (int)n1);
+			    1.0f, b->work[slot], (int)n1, 0.0f, b->prod, (int)n1);
 		for (i = 0; i < n1; i++)
 			for (j = i; j < n1; j++)
 				b->acc[i * n1 + j] += b->prod[i * n1 + j];
 		done += got;
-		b->t.covariance_s += now_s() - t0;
 		progress(b, (double)done / (double)b->m, "covariance");
 	}
 	feeder_stop(&f);
+	b->t.covariance_s = now_s() - t0;
 	return rc;
 }
 
@@ -292,36 +308,32 @@ static int eigen(const lm_pca *p, float *vals, float *vecs)
 static int projection_pass(build *b, lm_pca *p)
 {
 	size_t done = 0, got;
+	double t0 = now_s();
 	float *rows;
 	feeder f;
-	int rc;
+	int rc, slot;
 
 	if (b->cache) {
 		/* The rows are there, clamped by pass 1. */
 		for (done = 0; done < b->m; done += got) {
-			double t0 = now_s();
-
 			got = b->m - done < b->block ? b->m - done : b->block;
 			lm__pca_project_rows(p, p->final_data + done * p->k,
 					     b->cache + done * b->n, got);
-			b->t.projection_s += now_s() - t0;
 			progress(b, (double)(done + got) / (double)b->m, "projection");
 		}
+		b->t.projection_s = now_s() - t0;
 		return 0;
 	}
 	if ((rc = source_rewind(b->src)) < 0)
 		return rc;
 	feeder_start(&f, b, 0);
-	while ((rc = feeder_next(&f, &rows, &got)) > 0) {
-		double t0 = now_s();
-
-		lm__pca_clamp_inplace(rows, got * b->n, b->max_range);
+	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
 		lm__pca_project_rows(p, p->final_data + done * p->k, rows, got);
 		done += got;
-		b->t.projection_s += now_s() - t0;
 		progress(b, (double)done / (double)b->m, "projection");
 	}
 	feeder_stop(&f);
+	b->t.projection_s = now_s() - t0;
 	return rc;
 }
 
@@ -348,7 +360,8 @@ static void build_free(build *b)
 	free(b->cache);
 	free(b->buf);
 	free(b->buf2);
-	free(b->work);
+	free(b->work[0]);
+	free(b->work[1]);
 	free(b->prod);
 	free(b->acc);
 	free(b->sum);
@@ -392,14 +405,16 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
 		b.buf = malloc(b.block * n * sizeof(float));
 		b.buf2 = malloc(b.block * n * sizeof(float));
 	}
-	b.work = malloc(b.block * (n + 1) * sizeof(float));
+	b.work[0] = malloc(b.block * (n + 1) * sizeof(float));
+	b.work[1] = malloc(b.block * (n + 1) * sizeof(float));
 	b.prod = malloc((n + 1) * (n + 1) * sizeof(float));
 	b.acc = calloc((n + 1) * (n + 1), sizeof(double));
 	b.sum = calloc(n, sizeof(double));
 	b.shift = malloc(n * sizeof(float));
 	vals = malloc(n * sizeof(float));
 	vecs = malloc(n * n * sizeof(float));
-	if ((!b.cache && (!b.buf || !b.buf2)) || !b.work || !b.prod || !b.acc || !b.sum ||
+	if ((!b.cache && (!b.buf || !b.buf2)) || !b.work[0] || !b.work[1] ||
+	    !b.prod || !b.acc || !b.sum ||
 	    !b.shift || !vals || !vecs) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
 		goto done;

@@ -29,7 +29,8 @@
  * mean and its product accumulated in double precision, so that sets of
  * millions of scans keep single-precision accuracy; the set is streamed
  * twice (once for the covariance, once to project), so a set larger
- * than memory works. Each block is read on a thread of its own while
+ * than memory works (a text set, slow to parse, is kept in memory
+ * between the passes when it fits). Each block is read on a thread of its own while
  * BLAS works on the previous one: leave that thread a processor
  * (lm_pca_blas_threads() with one less than the processors).
  *
@@ -87,13 +88,14 @@ typedef struct lm_pca_options {
 #define LM_PCA_OPTIONS_INIT \
 	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
 
-/** Times of the phases of the last build (s); reading overlaps the
- *  other phases. */
+/** Times of the phases of the last build (s). */
 typedef struct lm_pca_timing {
-	double read_s;       /**< reading and decoding the set (both passes) */
-	double covariance_s; /**< centring and ssyrk/accumulation */
+	/** Reading, decoding, clamping and centring the blocks (both
+	 *  passes), on the thread that runs beside the others. */
+	double read_s;
+	double covariance_s; /**< pass 1, wall time: ssyrk and the double sums */
 	double eigen_s;      /**< ssyev and sorting */
-	double projection_s; /**< projecting every scan (sgemm) */
+	double projection_s; /**< pass 2, wall time: projecting every scan (sgemm) */
 } lm_pca_timing;
 
 /** The phase times of the build that made @p pca (zero after a load). */
@@ -337,7 +339,9 @@ typedef struct lm_pca_locate_options {
 	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 1024, 0.8, 64, \
 	  0.5, 3.0, 4, 0.75, 10.0, 0, 1 }
 
-/** Opaque localizer: a PCA, the world map and their workspaces. */
+/** Opaque localizer: a PCA, the world map and their workspaces. It
+ *  serves one query at a time (it spreads each query's candidates over
+ *  threads itself): use one localizer per calling thread. */
 typedef struct lm_pca_locator lm_pca_locator;
 
 /**
