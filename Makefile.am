@@ -29,3 +29,4 @@ include $(srcdir)/bench/local.mk
 include $(srcdir)/src/export.mk
 include $(srcdir)/tests/raycast.mk
 include $(srcdir)/drivers/sick/local.mk
+include $(srcdir)/src/pca.mk

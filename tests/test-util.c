@@ -1,6 +1,7 @@
 #include "config.h"
 
 #include <errno.h>
+#include <ftw.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,14 +69,36 @@ char *tu_read(const char *path, size_t *len)
 	return buf;
 }
 
+static int remove_entry(const char *path, const struct stat *st, int flag,
+			struct FTW *ftw)
+{
+	(void)st;
+	(void)flag;
+	(void)ftw;
+	return remove(path);
+}
+
+/* Each forked test makes its own tu_tmp directory; they all go under one
+ * directory per suite so that the run leaves nothing behind in /tmp. */
 int tu_run(Suite *s)
 {
-	SRunner *sr = srunner_create(s);
+	const char *base = getenv("TMPDIR");
+	char root[256];
+	int have_root;
+	SRunner *sr;
 	int failed;
 
+	snprintf(root, sizeof(root), "%s/lasmap-suite-XXXXXX",
+		 base && *base ? base : "/tmp");
+	have_root = mkdtemp(root) != NULL;
+	if (have_root)
+		setenv("TMPDIR", root, 1);
+	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);
 	failed = srunner_ntests_failed(sr);
 	srunner_free(sr);
+	if (have_root && !getenv("LASMAP_KEEP_TMP"))
+		nftw(root, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
 	return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
 }
 

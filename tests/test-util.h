@@ -18,7 +18,8 @@ void tu_write(const char *path, const char *text);
 /* Read a whole file into a malloc'd NUL-terminated buffer (*len bytes). */
 char *tu_read(const char *path, size_t *len);
 
-/* Run one suite; returns the process exit status. Honours CK_FORK etc. */
+/* Run one suite; returns the process exit status. Honours CK_FORK etc.
+ * Temporaries are removed afterwards unless LASMAP_KEEP_TMP is set. */
 int tu_run(Suite *s);
 
 /* Uniform and Gaussian numbers from a seeded generator (xorshift64*),

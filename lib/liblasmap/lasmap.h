@@ -21,5 +21,6 @@
 #include "lasmap/world.h"
 #include "lasmap/raycast.h"
 #include "lasmap/lms-model.h"
+#include "lasmap/pca.h"
 
 #endif
