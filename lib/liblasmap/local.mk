@@ -78,6 +78,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/world.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/lm-le.h \
+	lib/liblasmap/lm-hot.h \
 	lib/liblasmap/pca-build.c \
 	lib/liblasmap/pca-io.c \
 	lib/liblasmap/pca-locate.c \

@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "lasmap/errors.h"
+#include "lm-hot.h"
 #include "pca-private.h"
 
 static double now_s(void)
@@ -111,9 +112,25 @@ static float *slot_rows(const feeder *f, int slot, size_t at)
  * before: the no-echo rule (kept in the rows when they are the cache),
  * the first block's mean as the shift, and the centred rows with a
  * trailing 1 into the slot's work buffer. */
+LM_VECTORIZED static void centre_rows(float *restrict work, const float *restrict rows,
+				      size_t got, size_t n, const float *restrict shift,
+				      float mx)
+{
+	size_t i, j;
+
+	for (i = 0; i < got; i++) {
+		const float *row = rows + i * n;
+		float *w = work + i * (n + 1);
+
+		for (j = 0; j < n; j++)
+			w[j] = (row[j] > 0.0f && row[j] < mx ? row[j] : mx) - shift[j];
+		w[n] = 1.0f;
+	}
+}
+
 static void centre(build *b, float *rows, size_t got, size_t first, int slot)
 {
-	size_t i, j, n = b->n, n1 = n + 1;
+	size_t i, j, n = b->n;
 	const float mx = (float)b->max_range;
 	float *work = b->work[slot];
 
@@ -127,17 +144,7 @@ static void centre(build *b, float *rows, size_t got, size_t first, int slot)
 				s += rows[i * n + j];
 			b->shift[j] = (float)(s / (double)got);
 		}
-	for (i = 0; i < got; i++) {
-		const float *row = rows + i * n;
-		float *w = work + i * n1;
-
-		for (j = 0; j < n; j++) {
-			float v = row[j] > 0.0f && row[j] < mx ? row[j] : mx;
-
-			w[j] = v - b->shift[j];
-		}
-		w[n] = 1.0f;
-	}
+	centre_rows(work, rows, got, n, b->shift, mx);
 }
 
 static void *read_ahead(void *arg)

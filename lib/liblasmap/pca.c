@@ -9,6 +9,7 @@
 #include <zlib.h>
 
 #include "lasmap/errors.h"
+#include "lm-hot.h"
 #include "lm-le.h"
 #include "pca-private.h"
 
@@ -264,14 +265,13 @@ int lm_pca_blas_threads(int threads)
 #endif
 }
 
-void lm__pca_clamp_inplace(float *r, size_t n, double max_range)
+LM_VECTORIZED void lm__pca_clamp_inplace(float *r, size_t n, double max_range)
 {
 	float mx = (float)max_range;
 	size_t i;
 
 	for (i = 0; i < n; i++)
-		if (!(r[i] > 0.0f && r[i] < mx))
-			r[i] = mx;
+		r[i] = r[i] > 0.0f && r[i] < mx ? r[i] : mx;
 }
 
 void lm_pca_clamp(const lm_pca *p, float *out, const float *ranges)

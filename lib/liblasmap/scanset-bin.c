@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "lasmap/errors.h"
+#include "lm-hot.h"
 #include "scanset-private.h"
 
 enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, COUNT_OFFSET = 24 };
@@ -74,6 +75,15 @@ static float get_f32(const unsigned char *p)
 
 	memcpy(&f, &v, sizeof(f));
 	return f;
+}
+
+LM_VECTORIZED static void decode_ranges(float *restrict out,
+					const unsigned char *restrict p, size_t n)
+{
+	size_t i;
+
+	for (i = 0; i < n; i++)
+		out[i] = get_f32(p + 4 * i);
 }
 
 static size_t record_size(size_t rays)
@@ -183,7 +193,7 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 {
 	const unsigned char *p = r->rec;
-	size_t i, size = record_size(r->info.rays), ray;
+	size_t size = record_size(r->info.rays), ray;
 	const char *why;
 	lm_pose q;
 
@@ -195,8 +205,7 @@ int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 	q.x = get_f64(p);
 	q.y = get_f64(p + 8);
 	q.theta = get_f64(p + 16);
-	for (i = 0, p += 24; i < r->info.rays; i++, p += 4)
-		ranges[i] = get_f32(p);
+	decode_ranges(ranges, p + 24, r->info.rays);
 	if (lm__scanset_check_scan(&r->info, &q, ranges, &ray, &why) < 0) {
 		if (ray == r->info.rays)
 			return lm_error_set(LM_ECORRUPT, "%s: scan %llu: %s", r->path,

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "lm-hot.h"
 #include "scan-private.h"
 #include "scanset-private.h"
 
@@ -30,6 +31,21 @@ int lm__scanset_check_info(const lm_scanset_info *info, int code,
 	return 0;
 }
 
+/* Every range in [0, max] or +inf (NaN fails every comparison): one
+ * pass without branches, so that reading a set is not held up here. */
+LM_VECTORIZED static int all_valid(const float *r, size_t n, float maxf)
+{
+	int bad = 0;
+	size_t i;
+
+	for (i = 0; i < n; i++) {
+		float v = r[i];
+
+		bad |= (v != v) | (v < 0.0f) | ((v > maxf) & (v != INFINITY));
+	}
+	return !bad;
+}
+
 int lm__scanset_check_scan(const lm_scanset_info *info, const lm_pose *pose,
 			   const float *ranges, size_t *ray, const char **why)
 {
@@ -41,10 +57,11 @@ int lm__scanset_check_scan(const lm_scanset_info *info, const lm_pose *pose,
 		*why = "pose is not finite";
 		return LM_EINVAL;
 	}
+	if (all_valid(ranges, info->rays, maxf))
+		return 0;
 	for (i = 0; i < info->rays; i++) {
 		float v = ranges[i];
 
-		/* The common case first: one comparison pair per ray. */
 		if (v >= 0.0f && v <= maxf)
 			continue;
 		if (v == INFINITY)

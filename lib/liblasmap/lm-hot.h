@@ -1,0 +1,14 @@
+/* Hot loops written so that they vectorize. GCC's -O2 cost model keeps
+ * loops whose trip count is not a multiple of the vector width scalar;
+ * the few loops that stream whole scan sets ask for -O3 instead. Not
+ * installed. */
+#ifndef LM_HOT_H
+#define LM_HOT_H
+
+#if defined(__GNUC__) && !defined(__clang__)
+#define LM_VECTORIZED __attribute__((optimize("O3")))
+#else
+#define LM_VECTORIZED
+#endif
+
+#endif
