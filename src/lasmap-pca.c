@@ -56,6 +56,9 @@ static void build_usage(void)
 	printf(_("      --variance V     keep the fewest eigenvectors holding this share\n"
 		 "                       of the variance (default %g)\n"), d.variance);
 	printf(_("      --eigens K       keep exactly K eigenvectors instead\n"));
+	printf(_("      --max-range M    readings beyond M metres, like rays without echo,\n"
+		 "                       count as M; 0 = the set's maximum range\n"
+		 "                       (default %g)\n"), d.max_range_m);
 	printf(_("      --world FILE     record the world map the set was simulated in,\n"
 		 "                       for the verified localization (default: none)\n"));
 	printf(_("      --block N        scans per BLAS block (default %zu)\n"), d.block_scans);
@@ -120,6 +123,7 @@ int pca_cmd_build(int argc, char **argv)
 		{ "variance", required_argument, NULL, 'v' },
 		{ "eigens", required_argument, NULL, 'k' },
 		{ "world", required_argument, NULL, 'w' },
+		{ "max-range", required_argument, NULL, 'r' },
 		{ "block", required_argument, NULL, 'b' },
 		{ "memory", required_argument, NULL, 'm' },
 		{ "quiet", no_argument, NULL, 'q' },
@@ -154,6 +158,11 @@ int pca_cmd_build(int argc, char **argv)
 			o.eigens = (size_t)v;
 			break;
 		case 'w': o.world_path = optarg; break;
+		case 'r':
+			if (cli_parse_double(optarg, &o.max_range_m) < 0 || !(o.max_range_m >= 0.0) ||
+			    !isfinite(o.max_range_m))
+				cli_usage_error(_("--max-range must be a number of metres >= 0"));
+			break;
 		case 'b':
 			if (cli_parse_long(optarg, 1, 1L << 24, &v) < 0)
 				cli_usage_error(_("--block must be a whole number of scans"));

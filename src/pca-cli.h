@@ -47,7 +47,8 @@ enum {
 	PCA_OPT_PROPOSALS,
 	PCA_OPT_OCCLUSION,
 	PCA_OPT_TRIM,
-	PCA_OPT_THREADS
+	PCA_OPT_THREADS,
+	PCA_OPT_FIELD_WEIGHT
 };
 
 #define PCA_LOCATE_LONGOPTS \
@@ -59,6 +60,7 @@ enum {
 	{ "proposals", required_argument, NULL, PCA_OPT_PROPOSALS }, \
 	{ "occlusion", required_argument, NULL, PCA_OPT_OCCLUSION }, \
 	{ "trim", required_argument, NULL, PCA_OPT_TRIM }, \
-	{ "threads", required_argument, NULL, PCA_OPT_THREADS }
+	{ "threads", required_argument, NULL, PCA_OPT_THREADS }, \
+	{ "field-weight", required_argument, NULL, PCA_OPT_FIELD_WEIGHT }
 
 #endif

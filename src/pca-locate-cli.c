@@ -64,6 +64,11 @@ int pca_locate_option(pca_locate_args *a, int c, const char *arg)
 		a->o.trim = v;
 		a->trim_given = 1;
 		return 1;
+	case PCA_OPT_FIELD_WEIGHT:
+		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 1.0))
+			cli_usage_error(_("--field-weight must be a share in [0, 1]"));
+		a->o.field_weight = v;
+		return 1;
 	default:
 		return 0;
 	}
@@ -95,6 +100,11 @@ void pca_locate_usage(void)
 		 "                       share T of the squared range differences; 1 = keep\n"
 		 "                       the eigenspace order (default %g; plain: 1)\n"),
 	       d.trim);
+	printf(_("      --field-weight W verified: score each candidate by W times how\n"
+		 "                       near the scan's points land to the map's obstacles\n"
+		 "                       plus 1 - W times its alignment score; 0 = the\n"
+		 "                       alignment alone (default %g)\n"),
+	       d.field_weight);
 	printf(_("      --threads N      candidates aligned in parallel (default: one per\n"
 		 "                       processor)\n"));
 }

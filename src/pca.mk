@@ -11,7 +11,7 @@ PCA_BENCH_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/tests \
 PCA_BENCH_LIBS = lib/liblasmap/liblasmap-core.la $(CHECK_LIBS) -lm
 
 PCA_SHELL_TESTS = tests/pca-cli.sh
-EXTRA_DIST += $(PCA_SHELL_TESTS) bench/pca-eval.sh
+EXTRA_DIST += $(PCA_SHELL_TESTS) bench/pca-eval.sh bench/pca-intel.sh
 
 if HAVE_CHECK
 check_PROGRAMS += tests/check_pca

@@ -99,6 +99,47 @@ START_TEST(test_seed_vector)
 }
 END_TEST
 
+/* Readings beyond the PCA's maximum range count as that range, like
+ * rays without echo; the PCA records the range it used. */
+START_TEST(test_range_cap)
+{
+	static const lm_scanset_info g = { 3, 0, -1.0, 1.0, 80.0 };
+	static const float rows[4 * 3] = {
+		1.0f, 50.0f, INFINITY,
+		2.0f, 4.0f, 70.0f,
+		3.0f, 60.0f, 2.0f,
+		4.0f, 8.0f, INFINITY
+	};
+	lm_pca_options o = LM_PCA_OPTIONS_INIT, bad = LM_PCA_OPTIONS_INIT;
+	lm_pca *p = NULL;
+
+	ck_assert_double_eq(o.max_range_m, 12.0);
+	o.eigens = 1;
+	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &o), 0);
+	ck_assert_double_eq(lm_pca_geometry(p)->max_range, 12.0);
+	ck_assert_double_eq_tol(lm_pca_mean(p)[0], 2.5, 1e-6);
+	ck_assert_double_eq_tol(lm_pca_mean(p)[1], (12.0 + 4.0 + 12.0 + 8.0) / 4.0, 1e-5);
+	ck_assert_double_eq_tol(lm_pca_mean(p)[2], (12.0 + 12.0 + 2.0 + 12.0) / 4.0, 1e-5);
+	lm_pca_free(p);
+	/* 0: the set's own range; a cap above it changes nothing. */
+	o.max_range_m = 0.0;
+	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &o), 0);
+	ck_assert_double_eq(lm_pca_geometry(p)->max_range, 80.0);
+	ck_assert_double_eq_tol(lm_pca_mean(p)[1], (50.0 + 4.0 + 60.0 + 8.0) / 4.0, 1e-5);
+	lm_pca_free(p);
+	o.max_range_m = 100.0;
+	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &o), 0);
+	ck_assert_double_eq(lm_pca_geometry(p)->max_range, 80.0);
+	lm_pca_free(p);
+	p = NULL;
+	bad.max_range_m = -1.0;
+	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &bad), LM_EINVAL);
+	bad.max_range_m = NAN;
+	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &bad), LM_EINVAL);
+	ck_assert_ptr_null(p);
+}
+END_TEST
+
 /* ---------------------------------------------------- the variance rule */
 
 START_TEST(test_variance_rule)
@@ -171,6 +212,7 @@ START_TEST(test_crafted_spectrum)
 	for (c = 0; c < 4; c++)
 		total += sigma[c] * sigma[c];
 	o.variance = 0.9; /* 13 of 14.25 is 91.2 % */
+	o.max_range_m = 0.0; /* the rows reach 14 m: no cap */
 	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 16, &g, &o), 0);
 	ck_assert_uint_eq(lm_pca_eigens(p), 2);
 	for (c = 0; c < 4; c++)
@@ -701,6 +743,7 @@ START_TEST(test_streaming)
 	char text[4096];
 
 	snprintf(text, sizeof(text), "%s", tu_tmp("floor.txt"));
+	small.max_range_m = 0.0; /* rows far off, up to 20 m: no cap */
 
 	/* A text set kept in memory between the passes, read twice, and the
 	 * binary set: the very same numbers. */
@@ -908,6 +951,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(core, test_variance_rule);
 	tcase_add_test(core, test_crafted_spectrum);
 	tcase_add_test(core, test_no_echo);
+	tcase_add_test(core, test_range_cap);
 	tcase_add_test(core, test_build_errors);
 	suite_add_tcase(s, core);
 	tcase_add_unchecked_fixture(file, make_fixture, NULL);

@@ -165,15 +165,19 @@ check bad-variance 2 "$tool" build "$tmp/grid.lss" -o "$tmp/x.pca" --variance 1.
 check bad-method 2 "$tool" localize --method best "$tmp/env.pca" "$tmp/test.lss" && has bad-method err "--method"
 check bad-top 2 "$tool" localize --top 0 "$tmp/env.pca" "$tmp/test.lss"
 check bad-trim 2 "$tool" eval --trim 0 "$tmp/env.pca" "$tmp/test.lss"
+check bad-max-range 2 "$tool" build "$tmp/grid.lss" -o "$tmp/x.pca" --max-range -3 && has bad-max-range err "--max-range"
+check bad-field-weight 2 "$tool" eval --field-weight 2 "$tmp/env.pca" "$tmp/test.lss" && has bad-field-weight err "--field-weight"
 check one-arg 2 "$tool" localize "$tmp/env.pca"
 [ ! -e "$tmp/x.pca" ] || { echo "FAIL: a refused build wrote a file"; fails=$((fails + 1)); }
 
 # --help of every command: every option with its default.
 check help 0 "$tool" --help && has help out "localize ENV.pca SCANS"
 check help-build 0 "$tool" build --help && has help-build out "(default 0.99)" &&
-	has help-build out "(default 4096)" && has help-build out "(default 1024)"
+	has help-build out "(default 4096)" && has help-build out "(default 1024)" &&
+	has help-build out "(default 12)"
 check help-localize 0 "$tool" localize --help && has help-localize out "(default 64)" &&
-	has help-localize out "(default 1024)" && has help-localize out "(default 0.3; plain: 0)" &&
+	has help-localize out "(default 4096)" && has help-localize out "(default 0.3; plain: 0)" &&
+	has help-localize out "alignment alone (default 0.7)" &&
 	has help-localize out "(default: verified)" && has help-localize out "(default 1)"
 check help-eval 0 "$tool" eval --help && has help-eval out "(default 0.5 m)"
 

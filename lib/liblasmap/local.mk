@@ -81,6 +81,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/lm-hot.h \
 	lib/liblasmap/pca-build.c \
 	lib/liblasmap/pca-io.c \
+	lib/liblasmap/pca-field.c \
+	lib/liblasmap/pca-field.h \
 	lib/liblasmap/pca-locate.c \
 	lib/liblasmap/pca-private.h \
 	lib/liblasmap/pca-search.c \

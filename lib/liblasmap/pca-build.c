@@ -357,6 +357,10 @@ static int check_options(const lm_pca_options *o, size_t n)
 		return lm_error_set(LM_EINVAL,
 				    "%zu eigenvectors asked, the scans have only %zu rays",
 				    o->eigens, n);
+	if (!(o->max_range_m >= 0.0) || !isfinite(o->max_range_m))
+		return lm_error_set(LM_EINVAL,
+				    "the PCA's maximum range must be 0 (the set's) or positive, not %g",
+				    o->max_range_m);
 	if (o->block_scans < 1 || o->block_scans > ((size_t)1 << 24))
 		return lm_error_set(LM_EINVAL, "the block size must be 1 to 2^24 scans");
 	return 0;
@@ -375,9 +379,10 @@ static void build_free(build *b)
 	free(b->shift);
 }
 
-static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
+static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 	       size_t m, const lm_pca_options *o)
 {
+	lm_scanset_info capped = *set_geom, *geom = &capped;
 	static const lm_pca_options defaults = LM_PCA_OPTIONS_INIT;
 	build b;
 	lm_pca *p = NULL, *full = NULL;
@@ -397,6 +402,8 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *geom,
 	b.src = src;
 	b.n = n;
 	b.m = m;
+	if (o->max_range_m > 0.0 && o->max_range_m < geom->max_range)
+		geom->max_range = o->max_range_m;
 	b.max_range = geom->max_range;
 	b.block = o->block_scans < m ? o->block_scans : m;
 	/* All arrays but the final data first: k is not known yet. */

@@ -13,6 +13,7 @@
 #include "lasmap/pose.h"
 #include "lasmap/raycast.h"
 #include "parallel.h"
+#include "pca-field.h"
 #include "pca-private.h"
 
 /* Rounds of "replace what looks occluded by the reconstruction". */
@@ -32,6 +33,7 @@ struct lm_pca_locator {
 	const lm_pca *pca;
 	lm_pca_locate_options o;
 	lm_raycaster *rc;     /* NULL without a world */
+	lm__field field;      /* with a world: its likelihood field */
 	unsigned slots;       /* parallel workers */
 	lm_aligner **coarse;  /* per slot: histogram method */
 	lm_aligner **fine;    /* per slot: refined method */
@@ -56,6 +58,7 @@ struct lm_pca_locator {
 	lm__pca_hit *by2;
 	unsigned char *polished; /* of pose2: aligned a second time */
 	const lm_scan *live;
+	const float *live_ranges; /* the live scan, clamped to the PCA's range */
 };
 
 static int check_options(const lm_pca_locate_options *o)
@@ -66,6 +69,10 @@ static int check_options(const lm_pca_locate_options *o)
 	if (o->method != LM_PCA_PLAIN && o->method != LM_PCA_VERIFIED)
 		return lm_error_set(LM_EINVAL, "unknown localization method %d",
 				    (int)o->method);
+	if (!(o->field_weight >= 0.0 && o->field_weight <= 1.0))
+		return lm_error_set(LM_EINVAL, "the likelihood field's weight must be in [0, 1]");
+	if (!(o->field_sigma_m > 0.0) || !isfinite(o->field_sigma_m))
+		return lm_error_set(LM_EINVAL, "the likelihood field's sigma must be > 0 m");
 	if (!(o->occlusion_m >= 0.0) || !isfinite(o->occlusion_m))
 		return lm_error_set(LM_EINVAL, "the occlusion threshold must be >= 0 m");
 	if (o->proposals < 1 || o->proposals > 65536)
@@ -107,6 +114,7 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->coarse);
 	free(l->fine);
 	lm_raycaster_free(l->rc);
+	lm__field_free(&l->field);
 	free(l->dots);
 	free(l->idx);
 	free(l->d2);
@@ -213,6 +221,7 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	}
 	ro.threads = l->slots;
 	if (world && ((rc = lm_raycaster_new(&l->rc, world, &ro)) < 0 ||
+		      (rc = lm__field_build(&l->field, world)) < 0 ||
 		      (rc = make_aligners(l)) < 0)) {
 		lm_pca_locator_free(l);
 		return rc;
@@ -381,7 +390,9 @@ static double align_at(const lm_pca_locator *l, lm_aligner *a, const lm_pose *at
 	}
 	lm_scan_free(ref);
 	*out = lm_pose_compose(at, &res.pose);
-	return res.score;
+	return l->o.field_weight *
+		       lm__field_score(&l->field, g, l->live_ranges, out, l->o.field_sigma_m) +
+	       (1.0 - l->o.field_weight) * res.score;
 }
 
 typedef struct work {
@@ -474,6 +485,7 @@ static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 	if ((rc = polar_scan(&live, g, ranges)) < 0)
 		return rc;
 	l->live = live;
+	l->live_ranges = ranges;
 	run_parallel(l, nc, stage1);
 	for (c = 0; c < nc; c++) {
 		l->by1[c].key = l->score1[c];
@@ -537,6 +549,7 @@ int lm_pca_locate_at(lm_pca_locator *l, lm_pca_candidate *out,
 	if ((rc = polar_scan(&live, &l->pca->geom, ranges)) < 0)
 		return rc;
 	l->live = live;
+	l->live_ranges = ranges;
 	s1 = align_at(l, l->fine[0], guess, NULL, &first);
 	s2 = s1 > 0.0 ? align_at(l, l->fine[0], &first, NULL, &last) : 0.0;
 	lm_scan_free(live);

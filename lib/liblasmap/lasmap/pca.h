@@ -68,6 +68,13 @@ typedef struct lm_pca_options {
 	/** Keep exactly this many eigenvectors instead (1..N); 0 = use
 	 *  the variance rule. */
 	size_t eigens;
+	/** Readings beyond this range, like rays without echo, count as
+	 *  this range in the PCA (m): 12; 0 = the set's maximum range. A
+	 *  scanner of 80 m sees far through doors and windows that the map
+	 *  of a building does not know: its long readings, never seen
+	 *  alike twice, would outweigh the rest of the scan. The PCA
+	 *  records it as its maximum range (lm_pca_geometry()). */
+	double max_range_m;
 	/** Scans per BLAS block: 4096. */
 	size_t block_scans;
 	/** The covariance and the projection take one pass each over the
@@ -86,7 +93,7 @@ typedef struct lm_pca_options {
 
 #define LM_PCA_OPTIONS_VERSION 1
 #define LM_PCA_OPTIONS_INIT \
-	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
+	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 12.0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
 
 /** Times of the phases of the last build (s). */
 typedef struct lm_pca_timing {
@@ -249,8 +256,9 @@ LM_EXTERN(void) lm_pca_project(const lm_pca *pca, float *out,
 typedef struct lm_pca_candidate {
 	lm_pose pose;    /**< world pose (m, m, rad) */
 	double distance; /**< Euclidean distance in eigenspace (m) */
-	/** Verified method: the alignment score of the live scan on the
-	 *  world seen from pose, in [0, 1]; the plain method: -1. */
+	/** Verified method: how well the live scan fits the world seen
+	 *  from pose, in [0, 1] (lm_pca_locate_options.field_weight); the
+	 *  plain method: -1. */
 	double score;
 	size_t index;    /**< the set's scan that proposed it */
 } lm_pca_candidate;
@@ -306,7 +314,7 @@ typedef struct lm_pca_locate_options {
 	 *  replaced by the reconstruction before projecting (three rounds)
 	 *  (m): 0.3. 0 = project the scan as it is (the original). */
 	double occlusion_m;
-	/** Eigenspace neighbours proposed: 1024. */
+	/** Eigenspace neighbours proposed: 4096. */
 	size_t proposals;
 	/** The proposals are re-ranked by a trimmed distance in beam space
 	 *  to their reconstructions: the mean of the smallest `trim` share
@@ -326,6 +334,16 @@ typedef struct lm_pca_locate_options {
 	 *  world simulated at its refined pose (until the leader is such a
 	 *  twice-aligned one): 4. */
 	size_t refined;
+	/** Verified method: a candidate's score is
+	 *  field_weight × the likelihood field's + (1 − field_weight) × the
+	 *  alignment's: 0.7. The likelihood field: the mean over the live
+	 *  scan's rays of exp(−d² / 2 field_sigma_m²), d the distance from
+	 *  the ray's end, seen from the candidate, to the world's nearest
+	 *  obstacle. It forgives what the alignment with a simulated scan
+	 *  punishes: real scans see past chairs, doors and people that a
+	 *  real building's map holds. 0 = the alignment's score alone. */
+	double field_weight;
+	double field_sigma_m;  /**< 0.2 (m) */
 	double window_m;       /**< alignment shift window (m): 0.75 */
 	double window_deg;     /**< alignment rotation window (deg): 10 */
 	unsigned int threads;  /**< candidates aligned in parallel; 0 = online CPUs */
@@ -336,8 +354,8 @@ typedef struct lm_pca_locate_options {
 
 #define LM_PCA_LOCATE_OPTIONS_VERSION 1
 #define LM_PCA_LOCATE_OPTIONS_INIT \
-	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 1024, 0.8, 64, \
-	  0.5, 3.0, 4, 0.75, 10.0, 0, 1 }
+	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
+	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1 }
 
 /** Opaque localizer: a PCA, the world map and their workspaces. It
  *  serves one query at a time (it spreads each query's candidates over
