@@ -11,6 +11,7 @@
 
 #include <lasmap.h>
 
+#include "pca-field.h" /* internal: the likelihood field */
 #include "pca-sim.h"
 #include "test-util.h"
 
@@ -137,6 +138,49 @@ START_TEST(test_range_cap)
 	bad.max_range_m = NAN;
 	ck_assert_int_eq(lm_pca_build_rows(&p, rows, NULL, 4, &g, &bad), LM_EINVAL);
 	ck_assert_ptr_null(p);
+}
+END_TEST
+
+/* The likelihood field: a wall at x = 2 m (world rotated and shifted,
+ * to test the frames), a scan of three rays ending on it from the
+ * origin, and the same scan 0.1 m, 0.2 m and 1 m off. */
+START_TEST(test_field)
+{
+	static const lm_scanset_info g = { 4, 0, -0.2, 0.2, 8.0 };
+	lm_pose origin = { -1.0, -3.0, 0.0 }, at = { 0.0, 0.0, 0.0 };
+	float r[4];
+	lm__field f;
+	lm_world *w = NULL;
+	double s0, s1, s2, s3;
+	long iy;
+	size_t i;
+
+	ck_assert_int_eq(lm_world_new(&w, 80, 120, 0.05, &origin), 0);
+	for (iy = 0; iy < 120; iy++)
+		ck_assert_int_eq(lm_world_set_cell(w, 60, iy, LM_CELL_OCCUPIED), 0);
+	ck_assert_int_eq(lm__field_build(&f, w), 0);
+	/* The wall's cells span x in [2.0, 2.05): aim at x = 2.025. */
+	for (i = 0; i < 3; i++)
+		r[i] = (float)(2.025 / cos(g.start_angle + (double)i * g.step));
+	r[3] = INFINITY; /* no echo: not counted */
+	s0 = lm__field_score(&f, &g, r, &at, 0.2);
+	ck_assert_double_eq_tol(s0, 1.0, 1e-9);
+	at.x = 0.1;
+	s1 = lm__field_score(&f, &g, r, &at, 0.2);
+	at.x = -0.2;
+	s2 = lm__field_score(&f, &g, r, &at, 0.2);
+	at.x = 1.0;
+	s3 = lm__field_score(&f, &g, r, &at, 0.2);
+	ck_assert_double_lt(s1, s0);
+	ck_assert_double_lt(s2, s1);
+	ck_assert_double_lt(s3, 1e-3);
+	/* 0.1 m off, rounded to cells: exp(-d^2 / 0.08) with d 0.1 m. */
+	ck_assert_double_eq_tol(s1, exp(-0.01 / 0.08), 0.05);
+	for (i = 0; i < 4; i++)
+		r[i] = INFINITY;
+	ck_assert_double_eq(lm__field_score(&f, &g, r, &at, 0.2), 0.0);
+	lm__field_free(&f);
+	lm_world_free(w);
 }
 END_TEST
 
@@ -952,6 +996,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(core, test_crafted_spectrum);
 	tcase_add_test(core, test_no_echo);
 	tcase_add_test(core, test_range_cap);
+	tcase_add_test(core, test_field);
 	tcase_add_test(core, test_build_errors);
 	suite_add_tcase(s, core);
 	tcase_add_unchecked_fixture(file, make_fixture, NULL);
