@@ -260,12 +260,29 @@ static double time_read_all(const char *path, size_t m, size_t n)
 	return t0;
 }
 
+/* Fill fresh memory of the build's result size: on some virtual machines
+ * the first touch of a page costs far more than the arithmetic. */
+static double time_fresh(size_t bytes)
+{
+	double t0 = now();
+	volatile unsigned char *b = malloc(bytes);
+	size_t i;
+
+	if (!b)
+		abort();
+	for (i = 0; i < bytes; i += 4096)
+		b[i] = 1;
+	t0 = now() - t0;
+	free((void *)b);
+	return t0;
+}
 
 static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 {
 	int threads[2] = { 0, blas_default }, nt = blas_default > 1 ? 2 : 1, i;
 	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
 	double tr[REPEATS], ta[REPEATS], tb[2][REPEATS], cb[2][REPEATS], cr[REPEATS];
+	double tf[REPEATS];
 	double mr, ma;
 	lm_pca_timing t[2];
 	lm_pca *p = NULL;
@@ -292,6 +309,7 @@ static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 			cb[i][k] = cpu_now() - c0;
 			t[i] = lm_pca_build_timing(p);
 		}
+		tf[k] = time_fresh(m * (lm_pca_eigens(p) * sizeof(float) + sizeof(lm_pose)));
 	}
 	lm_pca_blas_threads(blas_default);
 	mr = median(tr, REPEATS);
@@ -311,6 +329,10 @@ static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 		printf("      last build: covariance pass %.3f s, eigenvectors %.3f s, projection pass %.3f s; reading beside them %.3f s\n",
 		       t[i].covariance_s, t[i].eigen_s, t[i].projection_s, t[i].read_s);
 	}
+	printf("  first touch of fresh memory the size of the result (%.0f MB): %.3f s;\n"
+	       "      the build without it: %.2f x streamed\n",
+	       (double)m * (double)(lm_pca_eigens(p) * sizeof(float) + sizeof(lm_pose)) / 1e6,
+	       median(tf, REPEATS), (median(tb[0], REPEATS) - median(tf, REPEATS)) / mr);
 	printf("  kept %zu eigenvectors, %.2f %% of the variance\n", lm_pca_eigens(p),
 	       100.0 * lm_pca_variance_held(p));
 	return p;

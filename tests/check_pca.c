@@ -894,6 +894,18 @@ START_TEST(test_geometry)
 	ck_assert_float_eq(r[7], (float)8.191);
 	ck_assert_float_eq(r[9], (float)8.191);
 	lm_scan_free(s);
+	/* CARMEN's 180 readings of a 181-ray fan: the last ray no echo;
+	 * two rays fewer is a mismatch. */
+	ck_assert_int_eq(lm_scan_new(&s, 180, -M_PI / 2, M_PI / 180, 8.191), 0);
+	for (i = 0; i < 180; i++)
+		lm_scan_set_range(s, i, 2.0);
+	ck_assert_int_eq(lm_pca_scan_ranges(r, p, s), 0);
+	ck_assert_float_eq(r[179], 2.0f);
+	ck_assert_float_eq(r[180], (float)8.191);
+	lm_scan_free(s);
+	ck_assert_int_eq(lm_scan_new(&s, 179, -M_PI / 2, M_PI / 180, 8.191), 0);
+	ck_assert_int_eq(lm_pca_scan_ranges(r, p, s), LM_EMISMATCH);
+	lm_scan_free(s);
 	lm_pca_free(p);
 }
 END_TEST

@@ -299,18 +299,23 @@ int lm_pca_check_geometry(const lm_pca *p, size_t rays, double start, double ste
 
 int lm_pca_scan_ranges(float *out, const lm_pca *p, const lm_scan *s)
 {
-	size_t i;
+	size_t i, have;
 	int rc;
 
 	if (!lm_scan_is_polar(s))
 		return lm_error_set(LM_EMISMATCH,
 				    "the scan has no polar geometry; the PCA needs %zu rays",
 				    p->n);
-	if ((rc = lm_pca_check_geometry(p, lm_scan_size(s), lm_scan_start_angle(s),
+	have = lm_scan_size(s);
+	/* CARMEN logs keep 180 of the LMS's 181 readings: the last ray
+	 * missing, the others where the PCA's are. */
+	if (have + 1 == p->n)
+		have = p->n;
+	if ((rc = lm_pca_check_geometry(p, have, lm_scan_start_angle(s),
 					lm_scan_step(s))) < 0)
 		return rc;
 	for (i = 0; i < p->n; i++)
-		out[i] = lm_scan_status(s, i) == LM_RAY_VALID
+		out[i] = i < lm_scan_size(s) && lm_scan_status(s, i) == LM_RAY_VALID
 				 ? (float)lm_scan_range(s, i)
 				 : (float)p->geom.max_range;
 	lm__pca_clamp_inplace(out, p->n, p->geom.max_range);

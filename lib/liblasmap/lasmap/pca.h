@@ -236,7 +236,10 @@ LM_EXTERN(int) lm_pca_check_geometry(const lm_pca *pca, size_t rays,
 
 /**
  * The ranges of a polar scan in the PCA's geometry: valid rays give
- * their reading, the others the maximum range.
+ * their reading, the others the maximum range. A scan of one ray fewer
+ * than the PCA, the others where the PCA's are, is taken as the PCA's
+ * with the last ray missing (no echo): CARMEN logs keep 180 of the
+ * LMS's 181 readings.
  * @param out N ranges (m)
  * @return 0, or LM_EMISMATCH when the scan's rays, start angle or step
  *         differ from the set's (the detail says which)
