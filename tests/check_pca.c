@@ -176,6 +176,12 @@ START_TEST(test_field)
 	ck_assert_double_lt(s3, 1e-3);
 	/* 0.1 m off, rounded to cells: exp(-d^2 / 0.08) with d 0.1 m. */
 	ck_assert_double_eq_tol(s1, exp(-0.01 / 0.08), 0.05);
+	/* Off the map, or not a pose at all: nothing lands. */
+	at.x = 1e300;
+	ck_assert_double_eq(lm__field_score(&f, &g, r, &at, 0.2), 0.0);
+	at.x = NAN;
+	ck_assert_double_eq(lm__field_score(&f, &g, r, &at, 0.2), 0.0);
+	at.x = 1.0;
 	for (i = 0; i < 4; i++)
 		r[i] = INFINITY;
 	ck_assert_double_eq(lm__field_score(&f, &g, r, &at, 0.2), 0.0);

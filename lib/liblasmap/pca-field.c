@@ -76,10 +76,12 @@ double lm__field_score(const lm__field *f, const lm_scanset_info *g,
 		a = at.theta + g->start_angle + (double)i * g->step;
 		x = (at.x + r * cos(a)) * cell;
 		y = (at.y + r * sin(a)) * cell;
-		ix = (long)floor(x);
-		iy = (long)floor(y);
-		if (ix < 0 || iy < 0 || (size_t)ix >= f->width || (size_t)iy >= f->height)
+		/* Off the grid (or not a number): no obstacle to land on. The
+		 * test comes before the conversion, which would overflow. */
+		if (!(x >= 0.0 && y >= 0.0 && x < (double)f->width && y < (double)f->height))
 			continue;
+		ix = (long)x;
+		iy = (long)y;
 		d = f->dist_m[(size_t)iy * f->width + (size_t)ix];
 		sum += exp(k * d * d);
 	}
