@@ -93,8 +93,9 @@ void pca_locate_usage(void)
 	printf(_("      --proposals R    eigenspace neighbours considered (default %zu)\n"),
 	       d.proposals);
 	printf(_("      --occlusion M    rays shorter than the PCA expects by more than M\n"
-		 "                       metres are taken as occluded (people) before\n"
-		 "                       projecting; 0 = off (default %g; plain: 0)\n"),
+		 "                       metres are taken as occluded (people), and rays\n"
+		 "                       without echo as unknown, before projecting;\n"
+		 "                       0 = off (default %g; plain: 0)\n"),
 	       d.occlusion_m);
 	printf(_("      --trim T         re-rank the proposals by the mean of the smallest\n"
 		 "                       share T of the squared range differences; 1 = keep\n"

@@ -239,6 +239,9 @@ static void fill_occluded(const lm_pca_locator *l, float *x, const float *x0,
 	const lm_pca *p = l->pca;
 	float rec[LM_SCAN_MAX_RAYS];
 	float occ = (float)l->o.occlusion_m;
+	/* A ray without echo, or beyond the PCA's range, says little in a
+	 * real building (glass, an open door, a far hall): filled too. */
+	float cap = (float)p->geom.max_range;
 	int round;
 	size_t j;
 
@@ -250,7 +253,7 @@ static void fill_occluded(const lm_pca_locator *l, float *x, const float *x0,
 		cblas_sgemv(CblasRowMajor, CblasTrans, (int)p->k, (int)p->n, 1.0f,
 			    p->feature, (int)p->n, q, 1, 1.0f, rec, 1);
 		for (j = 0; j < p->n; j++)
-			x[j] = x0[j] < rec[j] - occ ? rec[j] : x0[j];
+			x[j] = x0[j] < rec[j] - occ || x0[j] >= cap ? rec[j] : x0[j];
 	}
 }
 

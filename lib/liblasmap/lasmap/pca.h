@@ -314,7 +314,8 @@ typedef struct lm_pca_locate_options {
 	lm_pca_method method;  /**< LM_PCA_VERIFIED, the more reliable */
 	/** People near the robot: a ray shorter by more than this than the
 	 *  PCA's reconstruction of the scan is taken as occluded and
-	 *  replaced by the reconstruction before projecting (three rounds)
+	 *  replaced by the reconstruction before projecting (three rounds),
+	 *  and so is a ray without echo or at the PCA's maximum range
 	 *  (m): 0.3. 0 = project the scan as it is (the original). */
 	double occlusion_m;
 	/** Eigenspace neighbours proposed: 4096. */
