@@ -1,7 +1,8 @@
 #!/bin/sh
 # The LasMap demo: align two example scans, then simulate a robot's run
 # through an office floor, map it from its CARMEN log, export the map and
-# measure the trajectory's accuracy.
+# measure the trajectory's accuracy; finally localize every scan of the
+# run from scratch by PCA ("eigenscans").
 # Usage: data/demo.sh [BUILD_DIR]
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,7 +28,8 @@ echo "2. Mapping a simulated run through an office floor (data/office.yaml):"
 echo "   lasmap-sim drives a robot with a 361-ray LMS for 400 steps, its odometry"
 echo "   2 % long, drifting 0.5 degrees per step and noisy; lasmap-map maps the log."
 "$bin/lasmap-sim" drive "$top/data/office.yaml" -o "$out/office-run.log" \
-	--relations "$out/office-run.relations" --steps 400 --seed 1 2>&1 | sed 's/^/   /'
+	--relations "$out/office-run.relations" --truth "$out/office-run.truth" \
+	--steps 400 --seed 1 2>&1 | sed 's/^/   /'
 "$bin/lasmap-map" "$out/office-run.log" -o "$out/trajectory.txt" \
 	--map "$out/office-map.pgm" --map-format ros 2>&1 | sed 's/^/   /'
 echo "   Accuracy against the ground truth (relation metric):"
@@ -36,7 +38,30 @@ grep '^ODOM' "$out/office-run.log" | awk '{ print $8, $2, $3, $4 }' > "$out/odom
 echo "   The odometry alone:"
 "$bin/lasmap-eval" "$out/odometry.txt" "$out/office-run.relations" | tail -n 2 | sed 's/^/     /'
 echo
+echo "3. Where am I? PCA localization with no odometry and no previous pose"
+echo "   lasmap-sim simulates a scan every 0.5 m and 1 degree of the floor,"
+echo "   lasmap-pca builds their principal components and localizes each scan"
+echo "   of the run: the original's nearest neighbour in eigenspace (plain), and"
+echo "   candidates verified against the map (the default)."
+"$bin/lasmap-sim" grid "$top/data/office.yaml" -o "$out/office-grid.lss" 2>&1 | sed 's/^/   /'
+"$bin/lasmap-pca" build "$out/office-grid.lss" -o "$out/office.pca" \
+	--world "$top/data/office.yaml" 2>&1 | sed 's/^/   /'
+rm -f "$out/office-grid.lss" # 400 MB; the PCA file keeps what localizing needs
+for method in plain verified; do
+	"$bin/lasmap-pca" localize --method "$method" "$out/office.pca" \
+		"$out/office-run.log" > "$out/pca-$method.txt"
+	# Found: within 0.5 m and 10 degrees of the true pose.
+	LC_ALL=C awk -v m="$method" 'NR == FNR { x[NR] = $2; y[NR] = $3; t[NR] = $4; next }
+		{ k++; dx = $1 - x[k]; dy = $2 - y[k]; e = sqrt(dx * dx + dy * dy)
+		  a = $3 - t[k] * 180 / 3.14159265358979
+		  while (a > 180) a -= 360; while (a < -180) a += 360
+		  if (e <= 0.5 && a <= 10 && a >= -10) ok++ }
+		END { printf "   %-8s  %d of %d scans found within 0.5 m and 10 degrees (%.1f %%)\n",
+		      m, ok, k, 100 * ok / k }' "$out/office-run.truth" "$out/pca-$method.txt"
+done
+echo
 echo "Files: $out/office-run.log (the simulated CARMEN log),"
 echo "       $out/trajectory.txt (timestamp x y theta per scan),"
-echo "       $out/office-map.pgm and office-map.yaml (a ROS map_server map)."
+echo "       $out/office-map.pgm and office-map.yaml (a ROS map_server map),"
+echo "       $out/office.pca (the PCA) and pca-verified.txt (x y theta_deg distance)."
 echo "(x forward, y left, angles counter-clockwise; see README.md)"
