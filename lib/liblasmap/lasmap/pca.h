@@ -17,12 +17,15 @@
  * candidate poses (lm_pca_localize(), the original's method). The
  * verified method (lm_pca_locator) checks many of those candidates by
  * simulating the scan each would see in the world map and aligning the
- * live scan to it, and reports the refined pose of the best.
+ * live scan to it, scores each by that alignment and by how near the
+ * live scan's points land to the map's obstacles (a likelihood field),
+ * and reports the refined pose of the best.
  *
  * Rays without echo: a range that is +inf, NaN, not positive or not below
- * the set's maximum range counts as exactly the maximum range, when
- * building and when localizing alike (an LMS reports "no echo" at its
- * range limit, and a wall beyond the limit looks the same).
+ * the PCA's maximum range counts as exactly that range, when building
+ * and when localizing alike (an LMS reports "no echo" at its range
+ * limit, and a wall beyond the limit looks the same). The PCA's maximum
+ * range is the set's, capped at lm_pca_options.max_range_m (12 m).
  *
  * The covariance is computed with BLAS level 3 (`ssyrk`) on blocks of
  * scans streamed from the file, each block centred on the first block's
