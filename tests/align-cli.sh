@@ -8,17 +8,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-align-XXXXXX") || exit 99
 trap 'rm -rf "$tmp"' EXIT
 fails=0 n=0
 
-check() { # name expected-status command...
-	name=$1 want=$2; shift 2
-	n=$((n + 1))
-	"$@" >"$tmp/$name.out" 2>"$tmp/$name.err"
-	got=$?
-	if [ "$got" != "$want" ]; then
-		echo "FAIL $name: exit $got, expected $want"; cat "$tmp/$name.err"
-		fails=$((fails + 1)); return 1
-	fi
-	return 0
-}
+. "$top_srcdir/tests/cli-check.sh"
 
 golden() { # name args...
 	name=$1; shift

@@ -74,7 +74,7 @@ tests_check_xcorr_CFLAGS = $(TEST_CFLAGS)
 tests_check_xcorr_LDADD = $(TEST_LIBS)
 else
 TESTS += tests/no-check.sh
-EXTRA_DIST += tests/no-check.sh
+EXTRA_DIST += tests/no-check.sh tests/cli-check.sh
 endif
 
 TESTS += $(SHELL_TESTS)
