@@ -33,7 +33,7 @@ SHELL_TESTS = \
 	tests/headers.sh \
 	tests/symbols.sh
 
-EXTRA_DIST += $(SHELL_TESTS) tests/data
+EXTRA_DIST += $(SHELL_TESTS) tests/data tests/cli-check.sh
 
 if HAVE_CHECK
 check_LTLIBRARIES = tests/libtestutil.la
@@ -74,7 +74,7 @@ tests_check_xcorr_CFLAGS = $(TEST_CFLAGS)
 tests_check_xcorr_LDADD = $(TEST_LIBS)
 else
 TESTS += tests/no-check.sh
-EXTRA_DIST += tests/no-check.sh tests/cli-check.sh
+EXTRA_DIST += tests/no-check.sh
 endif
 
 TESTS += $(SHELL_TESTS)
