@@ -49,4 +49,36 @@ static inline double lm__get_f64(const unsigned char *p)
 	return d;
 }
 
+/* float32 arrays: a plain copy on little-endian hosts. */
+static inline void lm__put_f32s(unsigned char *dst, const float *src, size_t n)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+	memcpy(dst, src, n * 4);
+#else
+	size_t i;
+
+	for (i = 0; i < n; i++) {
+		uint32_t v;
+
+		memcpy(&v, &src[i], 4);
+		lm__put_u32(dst + 4 * i, v);
+	}
+#endif
+}
+
+static inline void lm__get_f32s(float *dst, const unsigned char *src, size_t n)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+	memcpy(dst, src, n * 4);
+#else
+	size_t i;
+
+	for (i = 0; i < n; i++) {
+		uint32_t v = lm__get_u32(src + 4 * i);
+
+		memcpy(&dst[i], &v, 4);
+	}
+#endif
+}
+
 #endif

@@ -30,37 +30,6 @@ static const char magic[8] = { 'L', 'M', 'P', 'C', 'A', 'E', 'N', 'V' };
 
 /* ------------------------------------------------------- byte order */
 
-/* float32 arrays: a plain copy on little-endian hosts. */
-static void encode_f32(unsigned char *dst, const float *src, size_t n)
-{
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-	memcpy(dst, src, n * 4);
-#else
-	size_t i;
-
-	for (i = 0; i < n; i++) {
-		uint32_t v;
-
-		memcpy(&v, &src[i], 4);
-		lm__put_u32(dst + 4 * i, v);
-	}
-#endif
-}
-
-static void decode_f32(float *dst, const unsigned char *src, size_t n)
-{
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-	memcpy(dst, src, n * 4);
-#else
-	size_t i;
-
-	for (i = 0; i < n; i++) {
-		uint32_t v = lm__get_u32(src + 4 * i);
-
-		memcpy(&dst[i], &v, 4);
-	}
-#endif
-}
 
 static uLong crc_update(uLong crc, const unsigned char *p, size_t n)
 {
@@ -122,7 +91,7 @@ static void w_floats(writer *w, const char *name, const float *v, size_t n)
 	for (done = 0; done < n; done += per) {
 		size_t take = n - done < per ? n - done : per;
 
-		encode_f32(w->buf, v + done, take);
+		lm__put_f32s(w->buf, v + done, take);
 		w_payload(w, w->buf, take * 4);
 	}
 	w_section_end(w);
@@ -321,7 +290,7 @@ static int r_floats(reader *r, const char *name, float *v, size_t n)
 
 		if ((rc = r_payload(r, r->buf, take * 4)) < 0)
 			return rc;
-		decode_f32(v + done, r->buf, take);
+		lm__get_f32s(v + done, r->buf, take);
 	}
 	if ((rc = r_section_end(r)) < 0)
 		return rc;

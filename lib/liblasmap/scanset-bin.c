@@ -10,81 +10,12 @@
 #include <sys/stat.h>
 
 #include "lasmap/errors.h"
-#include "lm-hot.h"
+#include "lm-le.h"
 #include "scanset-private.h"
 
 enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, COUNT_OFFSET = 24 };
 
 static const char magic[8] = { 'L', 'M', 'S', 'C', 'N', 'S', 'E', 'T' };
-
-static void put_u32(unsigned char *p, uint32_t v)
-{
-	p[0] = (unsigned char)v;
-	p[1] = (unsigned char)(v >> 8);
-	p[2] = (unsigned char)(v >> 16);
-	p[3] = (unsigned char)(v >> 24);
-}
-
-static void put_u64(unsigned char *p, uint64_t v)
-{
-	put_u32(p, (uint32_t)v);
-	put_u32(p + 4, (uint32_t)(v >> 32));
-}
-
-static uint32_t get_u32(const unsigned char *p)
-{
-	return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
-	       (uint32_t)p[3] << 24;
-}
-
-static uint64_t get_u64(const unsigned char *p)
-{
-	return (uint64_t)get_u32(p) | (uint64_t)get_u32(p + 4) << 32;
-}
-
-/* IEEE 754 bit patterns through memcpy (no aliasing tricks). */
-static void put_f64(unsigned char *p, double d)
-{
-	uint64_t v;
-
-	memcpy(&v, &d, sizeof(v));
-	put_u64(p, v);
-}
-
-static double get_f64(const unsigned char *p)
-{
-	uint64_t v = get_u64(p);
-	double d;
-
-	memcpy(&d, &v, sizeof(d));
-	return d;
-}
-
-static void put_f32(unsigned char *p, float f)
-{
-	uint32_t v;
-
-	memcpy(&v, &f, sizeof(v));
-	put_u32(p, v);
-}
-
-static float get_f32(const unsigned char *p)
-{
-	uint32_t v = get_u32(p);
-	float f;
-
-	memcpy(&f, &v, sizeof(f));
-	return f;
-}
-
-LM_VECTORIZED static void decode_ranges(float *restrict out,
-					const unsigned char *restrict p, size_t n)
-{
-	size_t i;
-
-	for (i = 0; i < n; i++)
-		out[i] = get_f32(p + 4 * i);
-}
 
 static size_t record_size(size_t rays)
 {
@@ -99,13 +30,13 @@ int lm__scanset_bin_begin(lm_scanset_writer *w)
 
 	memset(h, 0, sizeof(h));
 	memcpy(h, magic, sizeof(magic));
-	put_u32(h + 8, FORMAT_VERSION);
-	put_u32(h + 12, HEADER_SIZE);
-	put_u32(h + 16, (uint32_t)w->info.rays);
-	put_u64(h + COUNT_OFFSET, 0); /* patched on close */
-	put_f64(h + 32, w->info.start_angle);
-	put_f64(h + 40, w->info.step);
-	put_f64(h + 48, w->info.max_range);
+	lm__put_u32(h + 8, FORMAT_VERSION);
+	lm__put_u32(h + 12, HEADER_SIZE);
+	lm__put_u32(h + 16, (uint32_t)w->info.rays);
+	lm__put_u64(h + COUNT_OFFSET, 0); /* patched on close */
+	lm__put_f64(h + 32, w->info.start_angle);
+	lm__put_f64(h + 40, w->info.step);
+	lm__put_f64(h + 48, w->info.max_range);
 	w->rec = malloc(record_size(w->info.rays));
 	if (!w->rec)
 		return lm_error_set(LM_ENOMEM, "%s: out of memory", w->out.path);
@@ -119,13 +50,12 @@ int lm__scanset_bin_add(lm_scanset_writer *w, const lm_pose *pose,
 			const float *ranges)
 {
 	unsigned char *p = w->rec;
-	size_t i, size = record_size(w->info.rays);
+	size_t size = record_size(w->info.rays);
 
-	put_f64(p, pose->x);
-	put_f64(p + 8, pose->y);
-	put_f64(p + 16, pose->theta);
-	for (i = 0, p += 24; i < w->info.rays; i++, p += 4)
-		put_f32(p, ranges[i]);
+	lm__put_f64(p, pose->x);
+	lm__put_f64(p + 8, pose->y);
+	lm__put_f64(p + 16, pose->theta);
+	lm__put_f32s(p + 24, ranges, w->info.rays);
 	if (fwrite(w->rec, 1, size, w->out.f) != size)
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
 	return 0;
@@ -135,7 +65,7 @@ int lm__scanset_bin_finish(lm_scanset_writer *w)
 {
 	unsigned char c[8];
 
-	put_u64(c, w->count);
+	lm__put_u64(c, w->count);
 	if (fflush(w->out.f) != 0 || fseeko(w->out.f, COUNT_OFFSET, SEEK_SET) != 0 ||
 	    fwrite(c, 1, sizeof(c), w->out.f) != sizeof(c))
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
@@ -155,9 +85,9 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	memcpy(h, magic, sizeof(magic));
 	if (fread(h + 8, 1, HEADER_SIZE - 8, r->f) != HEADER_SIZE - 8)
 		return lm_error_set(LM_EFORMAT, "%s: truncated header", r->path);
-	version = get_u32(h + 8);
-	hsize = get_u32(h + 12);
-	rays = get_u32(h + 16);
+	version = lm__get_u32(h + 8);
+	hsize = lm__get_u32(h + 12);
+	rays = lm__get_u32(h + 16);
 	if (version != FORMAT_VERSION)
 		return lm_error_set(LM_EFORMAT, "%s: version %u, only %d is known",
 				    r->path, (unsigned)version, FORMAT_VERSION);
@@ -165,10 +95,10 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 		return lm_error_set(LM_EFORMAT, "%s: header size %u, expected %d",
 				    r->path, (unsigned)hsize, HEADER_SIZE);
 	r->info.rays = rays;
-	r->info.count = get_u64(h + COUNT_OFFSET);
-	r->info.start_angle = get_f64(h + 32);
-	r->info.step = get_f64(h + 40);
-	r->info.max_range = get_f64(h + 48);
+	r->info.count = lm__get_u64(h + COUNT_OFFSET);
+	r->info.start_angle = lm__get_f64(h + 32);
+	r->info.step = lm__get_f64(h + 40);
+	r->info.max_range = lm__get_f64(h + 48);
 	if ((rc = lm__scanset_check_info(&r->info, LM_EFORMAT, r->path)) < 0)
 		return rc;
 	if (fstat(fileno(r->f), &st) == 0 && S_ISREG(st.st_mode)) {
@@ -202,10 +132,10 @@ int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 				    (unsigned long long)r->next + 1,
 				    (unsigned long long)r->info.count,
 				    ferror(r->f) ? strerror(errno) : "file truncated");
-	q.x = get_f64(p);
-	q.y = get_f64(p + 8);
-	q.theta = get_f64(p + 16);
-	decode_ranges(ranges, p + 24, r->info.rays);
+	q.x = lm__get_f64(p);
+	q.y = lm__get_f64(p + 8);
+	q.theta = lm__get_f64(p + 16);
+	lm__get_f32s(ranges, p + 24, r->info.rays);
 	if (lm__scanset_check_scan(&r->info, &q, ranges, &ray, &why) < 0) {
 		if (ray == r->info.rays)
 			return lm_error_set(LM_ECORRUPT, "%s: scan %llu: %s", r->path,
