@@ -12,26 +12,9 @@
 
 #include "scene.h"
 #include "test-util.h"
+#include "bench-clock.h"
 
 #define PAIRS 60
-
-/* Processor time of this process (s): on a shared machine the wall clock
- * measures the other users as much as this program. */
-static double cpu_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double wall_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Run every pair `reps` times with one method; returns pairs per second
  * of processor time, and of wall time in *wall. */
@@ -47,13 +30,13 @@ static double rate(lm_align_method method, lm_scan **a, lm_scan **b, int reps,
 	o.method = method;
 	if (lm_aligner_new(&al, &o) < 0)
 		abort();
-	w0 = wall_now();
-	t0 = cpu_now();
+	w0 = bench_wall_s();
+	t0 = bench_cpu_s();
 	for (k = 0; k < reps; k++)
 		for (i = 0; i < PAIRS; i++)
 			lm_aligner_run(al, &r, a[i], b[i], NULL);
-	el = cpu_now() - t0;
-	*wall = (double)(reps * PAIRS) / (wall_now() - w0);
+	el = bench_cpu_s() - t0;
+	*wall = (double)(reps * PAIRS) / (bench_wall_s() - w0);
 	lm_aligner_free(al);
 	return (double)(reps * PAIRS) / el;
 }

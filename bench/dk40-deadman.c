@@ -12,14 +12,7 @@
 
 #include "lm-drive.h"
 #include "lm-md22-sim.h"
-
-static double now_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#include "bench-clock.h"
 
 int main(int argc, char **argv)
 {
@@ -46,7 +39,7 @@ int main(int argc, char **argv)
 		double late;
 
 		lm_drive_pad(d, LM_DRIVE_PAD_FORWARD, 50.0);
-		t0 = now_s();
+		t0 = bench_wall_s();
 		do {
 			nanosleep(&poll, NULL);
 			lm_md22_sim_state_get(sim, &st);
@@ -56,10 +49,10 @@ int main(int argc, char **argv)
 		worst = late > worst ? late : worst;
 		best = late < best ? late : best;
 	}
-	t0 = now_s();
+	t0 = bench_wall_s();
 	for (i = 0; i < n_cmd; i++)
 		lm_drive_velocity(d, 0.1 + 1e-4 * (i % 100), 0.0);
-	cmd_s = (now_s() - t0) / n_cmd;
+	cmd_s = (bench_wall_s() - t0) / n_cmd;
 	printf("deadman %u ms, %d trials: stop landed %.2f ms after the timeout on average "
 	       "(min %.2f, max %.2f)\n", deadman, trials, 1e3 * sum / trials, 1e3 * best, 1e3 * worst);
 	printf("one velocity command on the simulated bus (write + read-back): %.2f us\n", 1e6 * cmd_s);

@@ -20,6 +20,7 @@
 
 #include "pca-sim.h"
 #include "test-util.h"
+#include "bench-clock.h"
 
 #define REPEATS 3
 #define BLOCK 4096
@@ -35,22 +36,6 @@ static void cleanup(void)
 		unlink(tmp_set);
 	if (tmp_dir[0])
 		rmdir(tmp_dir);
-}
-
-static double now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double cpu_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void need(int rc, const char *what)
@@ -136,7 +121,7 @@ static double time_read(const char *path)
 	static float buf[BLOCK * LM_SCAN_MAX_RAYS];
 	static lm_pose poses[BLOCK];
 	lm_scanset_reader *r = NULL;
-	double t0 = now();
+	double t0 = bench_wall_s();
 	size_t got;
 
 	need(lm_scanset_reader_open(&r, path), path);
@@ -144,7 +129,7 @@ static double time_read(const char *path)
 		need(lm_scanset_reader_read_block(r, poses, buf, BLOCK, &got), path);
 	while (got > 0);
 	lm_scanset_reader_close(r);
-	return now() - t0;
+	return bench_wall_s() - t0;
 }
 
 static double minimum(const double *v, size_t n)
@@ -179,21 +164,21 @@ static void covariance_vs_sgemm(const float *x, const lm_scanset_info *in, int t
 	o.eigens = 1;
 	lm_pca_blas_threads(threads);
 	for (k = 0; k < COV_REPEATS; k++) {
-		double t0 = now();
+		double t0 = bench_wall_s();
 
 		for (b = 0; b < COV_BLOCKS; b++)
 			cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, (int)rays, (int)rays,
 				    BLOCK, 1.0f, x + b * BLOCK * rays, (int)rays,
 				    x + b * BLOCK * rays, (int)rays, 0.0f, c, (int)rays);
-		tg[k] = now() - t0;
+		tg[k] = bench_wall_s() - t0;
 		need(lm_pca_build_rows(&p, x, NULL, (size_t)rows, in, &o), "covariance");
 		tc[k] = lm_pca_build_timing(p).covariance_s;
 		lm_pca_free(p);
-		t0 = now();
+		t0 = bench_wall_s();
 		for (b = 0; b < COV_BLOCKS; b++)
 			cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)rays, BLOCK, 1.0f,
 				    x + b * BLOCK * rays, (int)rays, 0.0f, c, (int)rays);
-		ts[k] = now() - t0;
+		ts[k] = bench_wall_s() - t0;
 	}
 	/* Useful work: ssyrk's upper triangle and diagonal, n(n+1)/2 dot
 	 * products of `rows` multiply-adds; sgemm's n² of them. */
@@ -244,7 +229,7 @@ static void covariance_rounds(const char *path, int blas_default)
 static double time_read_all(const char *path, size_t m, size_t n)
 {
 	lm_scanset_reader *r = NULL;
-	double t0 = now();
+	double t0 = bench_wall_s();
 	float *x = malloc(m * n * sizeof(*x));
 	lm_pose *p = malloc(m * sizeof(*p));
 	size_t got;
@@ -254,7 +239,7 @@ static double time_read_all(const char *path, size_t m, size_t n)
 	need(lm_scanset_reader_open(&r, path), path);
 	need(lm_scanset_reader_read_block(r, p, x, m, &got), path);
 	lm_scanset_reader_close(r);
-	t0 = now() - t0;
+	t0 = bench_wall_s() - t0;
 	free(x);
 	free(p);
 	return t0;
@@ -264,7 +249,7 @@ static double time_read_all(const char *path, size_t m, size_t n)
  * the first touch of a page costs far more than the arithmetic. */
 static double time_fresh(size_t bytes)
 {
-	double t0 = now();
+	double t0 = bench_wall_s();
 	volatile unsigned char *b = malloc(bytes);
 	size_t i;
 
@@ -272,7 +257,7 @@ static double time_fresh(size_t bytes)
 		abort();
 	for (i = 0; i < bytes; i += 4096)
 		b[i] = 1;
-	t0 = now() - t0;
+	t0 = bench_wall_s() - t0;
 	free((void *)b);
 	return t0;
 }
@@ -292,21 +277,21 @@ static lm_pca *build_vs_read(const char *path, size_t m, int blas_default)
 	if (threads[1] == threads[0])
 		nt = 1;
 	for (k = 0; k < REPEATS; k++) {
-		double c0 = cpu_now();
+		double c0 = bench_cpu_s();
 
 		tr[k] = time_read(path);
-		cr[k] = cpu_now() - c0;
+		cr[k] = bench_cpu_s() - c0;
 		ta[k] = time_read_all(path, m, n);
 		for (i = 0; i < nt; i++) {
 			double t0;
 
 			lm_pca_blas_threads(threads[i]);
 			lm_pca_free(p);
-			c0 = cpu_now();
-			t0 = now();
+			c0 = bench_cpu_s();
+			t0 = bench_wall_s();
 			need(lm_pca_build(&p, path, NULL), "build");
-			tb[i][k] = now() - t0;
-			cb[i][k] = cpu_now() - c0;
+			tb[i][k] = bench_wall_s() - t0;
+			cb[i][k] = bench_cpu_s() - c0;
 			t[i] = lm_pca_build_timing(p);
 		}
 		tf[k] = time_fresh(m * (lm_pca_eigens(p) * sizeof(float) + sizeof(lm_pose)));
@@ -342,20 +327,20 @@ static void plain_rate(const lm_pca *p, const float *qr, size_t nq)
 {
 	size_t single = nq < 200 ? nq : 200, i, k;
 	lm_pca_candidate *c = malloc(nq * sizeof(*c));
-	double tb[REPEATS], t0, ts, c0 = cpu_now(), cpu;
+	double tb[REPEATS], t0, ts, c0 = bench_cpu_s(), cpu;
 
 	if (!c)
 		abort();
 	for (k = 0; k < REPEATS; k++) {
-		t0 = now();
+		t0 = bench_wall_s();
 		need(lm_pca_localize_batch(c, 1, p, qr, nq), "batch");
-		tb[k] = now() - t0;
+		tb[k] = bench_wall_s() - t0;
 	}
-	cpu = (cpu_now() - c0) / (double)(REPEATS * nq);
-	t0 = now();
+	cpu = (bench_cpu_s() - c0) / (double)(REPEATS * nq);
+	t0 = bench_wall_s();
 	for (i = 0; i < single; i++)
 		need(lm_pca_localize(c, 1, p, qr + i * lm_pca_dim(p)), "localize");
-	ts = now() - t0;
+	ts = bench_wall_s() - t0;
 	printf("  batch (sgemm, %zu queries, best (median) of %d): %7.0f (%.0f) queries/s, %.2f ms CPU per query\n",
 	       nq, REPEATS, (double)nq / minimum(tb, REPEATS), (double)nq / median(tb, REPEATS),
 	       1e3 * cpu);
@@ -373,19 +358,19 @@ static void verified_time(const lm_pca *p, const lm_world *w, const float *qr,
 	size_t i, good = 0;
 
 	need(lm_pca_locator_new(&loc, p, w, NULL), "locator");
-	c0 = cpu_now();
+	c0 = bench_cpu_s();
 	for (i = 0; i < nq; i++) {
-		double t0 = now();
+		double t0 = bench_wall_s();
 
 		need(lm_pca_locate(loc, &c, 1, qr + i * lm_pca_dim(p)), "locate");
-		t[i] = now() - t0;
+		t[i] = bench_wall_s() - t0;
 		sum += t[i];
 		good += hypot(c.pose.x - truth[i].x, c.pose.y - truth[i].y) <= 0.5 &&
 			fabs(lm_angle_wrap(c.pose.theta - truth[i].theta)) <= LM_DEG2RAD(10);
 	}
 	printf("  %5.1f ms mean, %5.1f ms median, %5.1f ms CPU per query; %zu of %zu within 0.5 m and 10 deg\n",
 	       1e3 * sum / (double)nq, 1e3 * median(t, nq),
-	       1e3 * (cpu_now() - c0) / (double)nq, good, nq);
+	       1e3 * (bench_cpu_s() - c0) / (double)nq, good, nq);
 	lm_pca_locator_free(loc);
 	free(t);
 }
@@ -418,9 +403,9 @@ int main(int argc, char **argv)
 	need(lm_world_load(&w, world, NULL), world);
 	printf("bench/pca: office world, grid %g m x %g deg, BLAS threads %d\n", step, heading,
 	       blas_default);
-	t0 = now();
+	t0 = bench_wall_s();
 	m = write_grid(set, w, step, heading);
-	printf("  simulated and wrote the set in %.1f s\n", now() - t0);
+	printf("  simulated and wrote the set in %.1f s\n", bench_wall_s() - t0);
 	truth = malloc(nq * sizeof(*truth));
 	if (!truth)
 		abort();

@@ -20,14 +20,7 @@
 #include <unistd.h>
 
 #include <lasmap.h>
-
-static double clock_s(clockid_t id)
-{
-	struct timespec ts;
-
-	clock_gettime(id, &ts);
-	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#include "bench-clock.h"
 
 static void die(const char *what)
 {
@@ -76,13 +69,13 @@ static timing best_time(const lm_raycaster *rc, const lm_pose *poses, size_t n,
 	int k;
 
 	for (k = 0; k < repeat; k++) {
-		double w0 = clock_s(CLOCK_MONOTONIC), c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+		double w0 = bench_wall_s(), c0 = bench_cpu_s();
 
 		if (lm_raycast_fans(rc, poses, n, rays, -M_PI / 2, M_PI / (double)(rays - 1),
 				    maxr, out) < 0)
 			die("casting");
-		w0 = clock_s(CLOCK_MONOTONIC) - w0;
-		c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
+		w0 = bench_wall_s() - w0;
+		c0 = bench_cpu_s() - c0;
 		if (w0 < best.wall) {
 			best.wall = w0;
 			best.cpu = c0;
@@ -181,10 +174,10 @@ int main(int argc, char **argv)
 	if (lm_raycaster_new(&plain, big, &opt) < 0)
 		die("caster");
 	opt.accelerate = 1;
-	t_build = clock_s(CLOCK_MONOTONIC);
+	t_build = bench_wall_s();
 	if (lm_raycaster_new(&one, big, &opt) < 0)
 		die("caster");
-	t_build = clock_s(CLOCK_MONOTONIC) - t_build;
+	t_build = bench_wall_s() - t_build;
 	opt.threads = threads;
 	if (lm_raycaster_new(&many, big, &opt) < 0)
 		die("caster");
