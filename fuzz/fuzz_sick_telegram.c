@@ -4,8 +4,7 @@
  * sizes come from the input itself, through both parser directions;
  * every scanner telegram found is decoded as a scan under each format and
  * handed to the interlace assembler, every host telegram is answered by
- * the emulated LMS (whose scans are then decoded too). Build with `make fuzz` (clang); `make check` replays the
- * corpus through the same function (tests/check_sick_fuzz.c).
+ * the emulated LMS (whose scans are then decoded too). See fuzz/README.md.
  */
 #include "config.h"
 
@@ -16,8 +15,7 @@
 #include "lm-sick-b0.h"
 #include "lm-sick-emu-proto.h"
 #include "lm-sick-telegram.h"
-
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+#include "fuzz.h"
 
 static const lm_sick_format formats[] = {
 	{ 180, 50, LM_SICK_UNIT_MM, 0 }, { 180, 100, LM_SICK_UNIT_CM, 0 },
@@ -111,7 +109,7 @@ static void run(const uint8_t *data, size_t size, uint8_t addr)
 	lm_sick_parser_free(p);
 }
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+FUZZ_ENTRY(sick_telegram)
 {
 	run(data, size, LM_SICK_ADDR_LMS);
 	run(data, size, LM_SICK_ADDR_HOST);

@@ -44,7 +44,7 @@ damaged = bytearray(b0(181, unit=1))
 damaged[100] ^= 0x40
 seeds["damaged-then-b0"] = bytes(damaged) + b0(181, unit=1)
 
-out = sys.argv[1] if len(sys.argv) > 1 else "corpus"
+out = sys.argv[1] if len(sys.argv) > 1 else "corpus/sick_telegram"
 os.makedirs(out, exist_ok=True)
 for name, data in seeds.items():
     with open(os.path.join(out, name), "wb") as f:

@@ -309,6 +309,7 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	size_t npts, nhead, i, k;
 	uint64_t total;
 	cli_progress bar;
+	const char *what = NULL;
 	double h;
 	int err;
 
@@ -333,29 +334,33 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 		cli_fail(err, _("cannot write the scan set"));
 	total = (uint64_t)npts * nhead;
 	cli_progress_start(&bar, _("simulating"), npts);
-	for (i = 0; i < npts; i++) {
+	/* A failure (a full disk) frees everything before it exits, so that
+	 * the sanitizers' leak check at exit finds nothing. */
+	for (i = 0; i < npts && !what; i++) {
 		/* One turn on the spot: its scans share their rays. */
 		if ((err = lm_lms_simulate_turn(&o->model, rc, pts[i].x, pts[i].y, nhead,
 						(uint64_t)i * nhead, poses, ranges)) < 0)
-			cli_fail(err, _("simulation failed"));
-		for (k = 0; k < nhead; k++)
+			what = _("simulation failed");
+		for (k = 0; k < nhead && !what; k++)
 			if ((err = lm_scanset_writer_add(wr, &poses[k],
-							 ranges + k * info.rays)) < 0) {
-				lm_scanset_writer_abort(wr);
-				cli_fail(err, _("cannot write the scan set"));
-			}
+							 ranges + k * info.rays)) < 0)
+				what = _("cannot write the scan set");
 		cli_progress_update(&bar, i + 1);
 	}
 	cli_progress_end(&bar);
-	if ((err = lm_scanset_writer_close(wr)) < 0)
-		cli_fail(err, _("cannot write the scan set"));
-	printf(_("%zu positions x %zu headings = %llu scans of %zu rays written to %s\n"),
-	       npts, nhead, (unsigned long long)total, info.rays, o->output);
+	if (what)
+		lm_scanset_writer_abort(wr);
+	else if ((err = lm_scanset_writer_close(wr)) < 0)
+		what = _("cannot write the scan set");
 	free(poses);
 	free(ranges);
 	free(pts);
 	lm_raycaster_free(rc);
 	lm_world_free(world);
+	if (what)
+		cli_fail(err, "%s", what);
+	printf(_("%zu positions x %zu headings = %llu scans of %zu rays written to %s\n"),
+	       npts, nhead, (unsigned long long)total, info.rays, o->output);
 	return CLI_EXIT_OK;
 }
 

@@ -345,13 +345,13 @@ int pca_cmd_localize(int argc, char **argv)
 		cli_progress_update(&bar, scan);
 	}
 	cli_progress_end(&bar);
-	if (scan == 0)
-		cli_fail(LM_EEMPTY, _("%s holds no scan"), argv[optind + 1]);
 	source_close(&src);
 	free(cand);
 	lm_pca_locator_free(loc);
 	lm_world_free(world);
 	lm_pca_free(pca);
+	if (scan == 0) /* after freeing: the sanitizers' leak check runs at exit */
+		cli_fail(LM_EEMPTY, _("%s holds no scan"), argv[optind + 1]);
 	return CLI_EXIT_OK;
 }
 

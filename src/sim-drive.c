@@ -147,6 +147,7 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 	rng r = { o->model.seed * 0x9E3779B97F4A7C15ULL + 12345 };
 	size_t n, k, nrel = 0;
 	char comment[512];
+	const char *what = NULL;
 	int err;
 
 	if (argc != 1)
@@ -194,39 +195,43 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 		cli_progress_update(&prog, k + 1);
 	}
 	cli_progress_end(&prog);
+	/* Past the log, a failure frees everything before it exits, so that
+	 * the sanitizers' leak check at exit finds nothing. */
 	if ((err = lm_carmen_writer_close(log)) < 0)
-		cli_fail(err, _("cannot write the log"));
-	if (o->truth) {
+		what = _("cannot write the log");
+	if (!what && o->truth) {
 		tt = malloc(n * sizeof(*tt));
 		if (!tt)
-			cli_fail(LM_ENOMEM, _("cannot write the true trajectory"));
-		for (k = 0; k < n; k++) {
+			err = LM_ENOMEM;
+		for (k = 0; tt && k < n; k++) {
 			tt[k].t = STEP_TIME_S * (double)k;
 			tt[k].pose = truth[k];
 		}
-		if ((err = lm_trajectory_save(tt, n, o->truth)) < 0)
-			cli_fail(err, _("cannot write the true trajectory"));
+		if (!tt || (err = lm_trajectory_save(tt, n, o->truth)) < 0)
+			what = _("cannot write the true trajectory");
 	}
-	if (o->relations) {
+	if (!what && o->relations) {
 		size_t g;
 
 		rel = malloc(n * (sizeof(gaps) / sizeof(gaps[0])) * sizeof(*rel));
 		if (!rel)
-			cli_fail(LM_ENOMEM, _("cannot write the relations"));
-		for (g = 0; g < sizeof(gaps) / sizeof(gaps[0]); g++)
+			err = LM_ENOMEM;
+		for (g = 0; rel && g < sizeof(gaps) / sizeof(gaps[0]); g++)
 			for (k = 0; k + gaps[g] < n; k++) {
 				rel[nrel].t1 = STEP_TIME_S * (double)k;
 				rel[nrel].t2 = STEP_TIME_S * (double)(k + gaps[g]);
 				rel[nrel].delta = lm_pose_between(&truth[k], &truth[k + gaps[g]]);
 				nrel++;
 			}
-		if ((err = lm_relations_save(rel, nrel, o->relations)) < 0)
-			cli_fail(err, _("cannot write the relations"));
+		if (!rel || (err = lm_relations_save(rel, nrel, o->relations)) < 0)
+			what = _("cannot write the relations");
 	}
 	free(tt);
 	free(rel);
 	free(truth);
 	lm_raycaster_free(rc);
 	lm_world_free(world);
+	if (what)
+		cli_fail(err, "%s", what);
 	return CLI_EXIT_OK;
 }

@@ -499,6 +499,49 @@ START_TEST(test_broken_yaml)
 }
 END_TEST
 
+/* Issue 15: 300,000 nested '[' under a key nobody reads kept libyaml busy
+ * for minutes; depth and size are now bounded, with the file and line. */
+START_TEST(test_yaml_bounds)
+{
+	static const unsigned char px[] = { 'P', '5', ' ', '1', ' ', '1', ' ',
+					    '2', '5', '5', '\n', 0 };
+	const char *head = "image: one.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n";
+	size_t n = 300000, h = strlen(head), i;
+	char *big = malloc(h + n + 32), yaml[4096];
+	lm_world *w;
+
+	ck_assert_ptr_nonnull(big);
+	write_bytes(tu_tmp("one.pgm"), px, sizeof(px));
+	snprintf(yaml, sizeof(yaml), "%s", tu_tmp("deep.yaml"));
+	memcpy(big, head, h);
+	memcpy(big + h, "unused: ", 8);
+	memset(big + h + 8, '[', n);
+	strcpy(big + h + 8 + n, "\n");
+	tu_write(yaml, big);
+	fails(yaml, LM_EFORMAT, "deep.yaml:4: nested deeper than 16 levels", NULL);
+	/* The limit itself: 15 levels under the top mapping load. */
+	memset(big + h + 8, '[', 15);
+	memset(big + h + 8 + 15, ']', 15);
+	strcpy(big + h + 8 + 30, "\n");
+	tu_write(yaml, big);
+	ck_assert_int_eq(lm_world_load(&w, yaml, NULL), 0);
+	lm_world_free(w);
+	memcpy(big + h + 8, "[{a: ", 5);
+	memset(big + h + 13, '[', 15);
+	strcpy(big + h + 28, "\n");
+	tu_write(yaml, big);
+	fails(yaml, LM_EFORMAT, "deep.yaml:4: nested deeper than 16 levels", NULL);
+	/* Size: a long comment is as refused as a long document. */
+	memcpy(big + h, "# ", 2);
+	for (i = h + 2; i < h + 70000; i++)
+		big[i] = 'x';
+	strcpy(big + i, "\n");
+	tu_write(yaml, big);
+	fails(yaml, LM_EFORMAT, "deep.yaml: larger than 65536 bytes", NULL);
+	free(big);
+}
+END_TEST
+
 static Suite *world_suite(void)
 {
 	Suite *s = suite_create("world");
@@ -515,6 +558,7 @@ static Suite *world_suite(void)
 	tcase_add_test(tc, test_new_cells_clearance);
 	tcase_add_test(tc, test_broken_pgm);
 	tcase_add_test(tc, test_broken_yaml);
+	tcase_add_test(tc, test_yaml_bounds);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -71,31 +71,8 @@ drivers_sick_lasmap_lms_SOURCES = drivers/sick/lasmap-lms.c
 drivers_sick_lasmap_lms_CPPFLAGS = $(CLI_CPPFLAGS) -I$(top_srcdir)/drivers/sick -I$(top_srcdir)/src
 drivers_sick_lasmap_lms_LDADD = drivers/sick/libsick.la $(CLI_LIBS) $(PTHREAD_LIBS)
 
-## The corpus replay runs the fuzz target under the normal compiler (and
-## under ASan/UBSan in the sanitizer build).
-check_PROGRAMS += tests/check_sick_fuzz
-tests_check_sick_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_sick_telegram.c
-tests_check_sick_fuzz_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir)/drivers/sick
-tests_check_sick_fuzz_LDADD = drivers/sick/libsick.la lib/liblasmap/liblasmap-core.la \
-	$(PTHREAD_LIBS) -lm
-TESTS += tests/check_sick_fuzz tests/sick-cli.sh tests/sick-headers.sh
-EXTRA_DIST += tests/sick-cli.sh tests/sick-headers.sh fuzz/corpus fuzz/make-seeds.py
-
-## `make fuzz`: the libFuzzer binary (clang), then run it, e.g.
-##   ./fuzz/fuzz_sick_telegram -max_total_time=600 fuzz/corpus
-FUZZ_CC = clang
-FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer,address,undefined
-fuzz_sick_sources = fuzz/fuzz_sick_telegram.c drivers/sick/telegram.c \
-	drivers/sick/b0.c drivers/sick/emu-proto.c lib/liblasmap/scan.c lib/liblasmap/pose.c \
-	lib/liblasmap/errors.c
-fuzz: fuzz/fuzz_sick_telegram
-fuzz/fuzz_sick_telegram: $(fuzz_sick_sources:%=$(srcdir)/%)
-	@mkdir -p fuzz
-	$(AM_V_CCLD)$(FUZZ_CC) $(FUZZ_CFLAGS) -I$(top_builddir) \
-		-I$(top_srcdir)/lib/liblasmap -I$(top_srcdir)/drivers/sick \
-		-o $@ $(fuzz_sick_sources:%=$(srcdir)/%) -lm
-CLEANFILES += fuzz/fuzz_sick_telegram
-.PHONY: fuzz
+TESTS += tests/sick-cli.sh tests/sick-headers.sh
+EXTRA_DIST += tests/sick-cli.sh tests/sick-headers.sh
 
 ## Benchmark (docs/BENCHMARKS.md): ./drivers/sick/sick-bench [SECONDS]
 noinst_PROGRAMS += drivers/sick/sick-bench

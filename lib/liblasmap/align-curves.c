@@ -79,11 +79,13 @@ int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n)
 
 /* Histogram of one coordinate (axis 0 = x, 1 = y) of points over bins of
  * width w starting at a multiple of w; linear splatting when `splat`;
- * each point weighted by wt[i] when wt is given. */
+ * each point weighted by wt[i] when wt is given. The points of a scan
+ * lie within LM_SCAN_RANGE_LIMIT_M of its sensor, but a caller's scan
+ * may have been moved anywhere: the size is checked, not assumed. */
 static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		      size_t n, int axis, double w, int splat)
 {
-	double lo = INFINITY, hi = -INFINITY;
+	double lo = INFINITY, hi = -INFINITY, span;
 	size_t i, nb;
 	int rc;
 
@@ -93,6 +95,11 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		if (v < lo) lo = v;
 		if (v > hi) hi = v;
 	}
+	span = (hi - lo) / w;
+	if (!(span <= LM__MAX_HIST_BINS) || !(fabs(lo / w) < LM__MAX_LAG))
+		return lm_error_set(LM_ERANGE,
+				    "the scan spans %g m or lies %g m away: too far to align "
+				    "in %g m bins", hi - lo, fmax(fabs(lo), fabs(hi)), w);
 	*x0 = (floor(lo / w) - 1.0) * w;
 	nb = (size_t)((hi - *x0) / w) + 3;
 	if ((rc = lm__buf_size(h, nb)) < 0)
@@ -101,6 +108,10 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		double u = ((axis ? p[i].y : p[i].x) - *x0) / w;
 		double g = wt ? wt[i] : 1.0;
 
+		/* u lies in [1, nb - 2) by construction; rounding cannot
+		 * take it out, but an index is never trusted unchecked. */
+		if (!(u >= 0.5 && u < (double)(nb - 1)))
+			continue;
 		if (splat) {
 			double f = (double)lm__ifloor(u - 0.5);
 			size_t k = (size_t)f;
@@ -262,8 +273,19 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 		return rc;
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
 	base = (*r0 - *c0) / w;
-	jlo = (long)floor(base - (t_est + a->o.window_m) / w + 1e-9);
-	jhi = (long)ceil(base - (t_est - a->o.window_m) / w - 1e-9);
+	{
+		double lo = floor(base - (t_est + a->o.window_m) / w + 1e-9);
+		double hi = ceil(base - (t_est - a->o.window_m) / w - 1e-9);
+
+		/* The lags are ints: an estimate far off the scans is refused
+		 * before it overflows them. */
+		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG))
+			return lm_error_set(LM_ERANGE,
+					    "the scans and the estimate lie too far apart "
+					    "to align in %g m bins", w);
+		jlo = (long)lo;
+		jhi = (long)hi;
+	}
 	n = (size_t)(jhi - jlo + 1);
 	if ((rc = lm__buf_size(cv, n)) < 0)
 		return rc;

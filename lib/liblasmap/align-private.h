@@ -120,6 +120,12 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 
 /* ---- the aligner's workspace (align.c, align-curves.c) ---- */
 
+/* Bounds of the x/y histograms and their correlation lags: a few tens of
+ * MB at most, and lags that fit an int with room to spare. Scans within
+ * LM_SCAN_RANGE_LIMIT_M of their sensor stay far inside them. */
+#define LM__MAX_HIST_BINS 4194304.0
+#define LM__MAX_LAG 1e9
+
 typedef struct buf {
 	double *v;
 	size_t n, cap;

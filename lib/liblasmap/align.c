@@ -294,6 +294,9 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		estimate = &zero;
 	if (!isfinite(estimate->x) || !isfinite(estimate->y) || !isfinite(estimate->theta))
 		return lm_error_set(LM_EINVAL, "the estimate is not finite");
+	if (!(hypot(estimate->x, estimate->y) <= LM_ALIGN_MAX_ESTIMATE_M))
+		return lm_error_set(LM_EINVAL, "the estimate (%g, %g) m lies beyond %g m",
+				    estimate->x, estimate->y, LM_ALIGN_MAX_ESTIMATE_M);
 	a->have_curves = 0;
 	memset(&res, 0, sizeof(res));
 	if (a->o.projection_filter) {

@@ -305,7 +305,7 @@ static int read_scan_line(reader *rd, size_t idx, lm_scan **out)
 		rc = lm_scan_new_points(out, zero, n);
 		free(zero);
 		if (rc == 0)
-			(*out)->max_range = g[0];
+			(*out)->max_range = fmin(g[0], LM_SCAN_RANGE_LIMIT_M);
 		return rc;
 	}
 }

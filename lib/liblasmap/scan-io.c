@@ -58,6 +58,12 @@ static int read_points(lm_scan **out, lm__lines *r, char *line)
 					  r->path, r->lineno);
 			goto out;
 		}
+		if (!(hypot(v[0], v[1]) <= LM_SCAN_RANGE_LIMIT_M)) {
+			rc = lm_error_set(LM_EFORMAT,
+					  "%s:%zu: the point lies beyond the %g m a scan can hold",
+					  r->path, r->lineno, LM_SCAN_RANGE_LIMIT_M);
+			goto out;
+		}
 		if (n == LM_SCAN_MAX_RAYS) {
 			rc = lm_error_set(LM_EFORMAT, "%s:%zu: more than %d points",
 					  r->path, r->lineno, LM_SCAN_MAX_RAYS);

@@ -53,7 +53,7 @@ int lm_scan_new(lm_scan **out, size_t n, double start_angle, double step,
 	s->polar = 1;
 	s->start_angle = start_angle;
 	s->step = step;
-	s->max_range = max_range;
+	s->max_range = fmin(max_range, LM_SCAN_RANGE_LIMIT_M);
 	for (i = 0; i < n; i++) {
 		s->range[i] = 0.0;
 		s->status[i] = LM_RAY_NO_ECHO;
@@ -75,6 +75,10 @@ int lm_scan_new_points(lm_scan **out, const lm_point *points, size_t n)
 	for (i = 0; i < n; i++)
 		if (!isfinite(points[i].x) || !isfinite(points[i].y))
 			return lm_error_set(LM_EINVAL, "point %zu is not finite", i);
+		else if (!(hypot(points[i].x, points[i].y) <= LM_SCAN_RANGE_LIMIT_M))
+			return lm_error_set(LM_EINVAL,
+					    "point %zu lies beyond the %g m a scan can hold",
+					    i, LM_SCAN_RANGE_LIMIT_M);
 	if ((rc = scan_alloc(&s, n)) < 0)
 		return rc;
 	for (i = 0; i < n; i++) {
@@ -114,7 +118,7 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		double r = sqrt(x * x + y * y), u;
 		long k;
 
-		if (!(r > 1e-3 && r < max_range))
+		if (!(r > 1e-3 && r < s->max_range))
 			continue;
 		u = (atan2(y, x) - start_angle) / step;
 		if (span >= 2.0 * M_PI - 1e-9) {

@@ -186,8 +186,11 @@ int lm_relations_evaluate(lm_relation_stats *out, const lm_stamped_pose *poses,
 	sorted = malloc((n ? n : 1) * sizeof(*sorted));
 	if (!sorted)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	memcpy(sorted, poses, n * sizeof(*sorted));
-	qsort(sorted, n, sizeof(*sorted), cmp_time);
+	if (n > 0) {
+		/* an empty trajectory may come as NULL, which memcpy refuses */
+		memcpy(sorted, poses, n * sizeof(*sorted));
+		qsort(sorted, n, sizeof(*sorted), cmp_time);
+	}
 	for (i = 0; i < nrel; i++) {
 		const lm_stamped_pose *a = at_time(sorted, n, rel[i].t1, max_dt);
 		const lm_stamped_pose *b = at_time(sorted, n, rel[i].t2, max_dt);

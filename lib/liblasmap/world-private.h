@@ -25,6 +25,20 @@ int lm__world_load_pgm(lm_world **out, const char *path,
 		       const lm__pgm_rule *rule, size_t max_cells,
 		       double resolution, const lm_pose *origin);
 
+/* What a map_server YAML file says. */
+typedef struct lm__map_yaml {
+	char *image;          /* as written (malloc'd) */
+	size_t image_line;
+	double resolution;
+	lm_pose origin;
+	lm__pgm_rule rule;
+} lm__map_yaml;
+
+/* Read a map_server YAML file, not the image (the fuzz target feeds its
+ * own); lm__map_yaml_clear() frees what *out holds. */
+int lm__map_yaml_read(lm__map_yaml *out, const char *path);
+void lm__map_yaml_clear(lm__map_yaml *m);
+
 /* Read a map_server YAML file and the image it names. */
 int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells);
 

@@ -90,6 +90,11 @@ typedef struct lm_align_options {
 	{ LM_ALIGN_OPTIONS_VERSION, LM_ALIGN_REFINED, 10, 1.0, 60.0, 0.01, \
 	  1.0, 0, 0.0, 0.03, 30.0, 6, 3, 0.1, 20 }
 
+/** The farthest motion estimate the aligner takes (m): far beyond any
+ *  two scans that can overlap (LM_SCAN_RANGE_LIMIT_M each), small enough
+ *  that its shift in histogram bins fits an int. */
+#define LM_ALIGN_MAX_ESTIMATE_M 1e5
+
 /** What an alignment found. */
 typedef struct lm_align_result {
 	lm_pose pose;          /**< the current scan's pose in the reference frame */
@@ -151,9 +156,14 @@ LM_EXTERN(void) lm_aligner_free(lm_aligner *a);
  * @param ref reference scan (its current points)
  * @param cur current scan (its current points)
  * @param estimate the current scan's pose in the reference frame as far
- *        as known; NULL = zero (the GUI's empty dialog)
+ *        as known, finite and within LM_ALIGN_MAX_ESTIMATE_M of the
+ *        origin (LM_EINVAL otherwise); NULL = zero (the GUI's empty dialog)
  * @return 0; LM_EEMPTY when a scan has too few valid points or no angle
- *         segments; LM_ENOTFOUND when no hypothesis overlaps at all
+ *         segments; LM_ENOTFOUND when no hypothesis overlaps at all;
+ *         LM_ERANGE when a scan's points spread too wide for the x/y
+ *         histograms (over 4 M bins: 41 km in the default 1 cm bins;
+ *         never for scans as read, which lie within
+ *         LM_SCAN_RANGE_LIMIT_M of their sensor)
  */
 LM_EXTERN(int) lm_aligner_run(lm_aligner *a, lm_align_result *out,
 			      const lm_scan *ref, const lm_scan *cur,

@@ -20,6 +20,16 @@ LM_BEGIN_DECL
 /** Most rays a scan may hold (a 270° scanner at 0.25°). */
 #define LM_SCAN_MAX_RAYS 1081
 
+/**
+ * The farthest a scan's measurement may lie from its sensor (m): far
+ * beyond any laser range finder (a SICK LMS 2xx reads at most 81.91 m),
+ * near enough that what is computed from a scan stays small (alignment
+ * histograms of a few million bins at most). A maximum range above it is
+ * taken as this limit, so that a farther reading is LM_RAY_OUT_OF_RANGE;
+ * point scans refuse a point farther than it from the sensor.
+ */
+#define LM_SCAN_RANGE_LIMIT_M 1000.0
+
 /** Why a ray carries no usable point. */
 typedef enum lm_ray_status {
 	LM_RAY_VALID = 0,        /**< a measured point */
@@ -38,7 +48,8 @@ typedef struct lm_scan lm_scan;
  * @param n number of rays, 1..LM_SCAN_MAX_RAYS
  * @param start_angle angle of ray 0 in the sensor frame (rad)
  * @param step angle between consecutive rays (rad, > 0)
- * @param max_range readings at or beyond it are out of range (m, > 0)
+ * @param max_range readings at or beyond it are out of range (m, > 0,
+ *        finite; above LM_SCAN_RANGE_LIMIT_M it is taken as that limit)
  * @return 0, LM_EINVAL or LM_ENOMEM
  */
 LM_EXTERN(int) lm_scan_new(lm_scan **out, size_t n, double start_angle,
@@ -49,7 +60,8 @@ LM_EXTERN(int) lm_scan_new(lm_scan **out, size_t n, double start_angle,
  * valid, its range and bearing derived from the point, and the scan is not
  * polar (lm_scan_is_polar() is 0).
  * @param out receives the new scan
- * @param points @p n points in the sensor frame (m)
+ * @param points @p n points in the sensor frame (m), finite and at most
+ *        LM_SCAN_RANGE_LIMIT_M from it (LM_EINVAL otherwise)
  * @param n 1..LM_SCAN_MAX_RAYS
  */
 LM_EXTERN(int) lm_scan_new_points(lm_scan **out, const lm_point *points,

@@ -67,13 +67,22 @@ typedef struct lm_world_options {
 LM_EXTERN(int) lm_world_new(lm_world **out, size_t width, size_t height,
 			    double resolution, const lm_pose *origin);
 
+/** A map_server YAML file larger than this is refused (bytes): the ones
+ *  map_server and map_saver write are a few hundred. */
+#define LM_WORLD_YAML_MAX_BYTES 65536
+/** ...and so is one nested deeper than this (sequences and mappings,
+ *  counting the top-level mapping), even under a key LasMap ignores. */
+#define LM_WORLD_YAML_MAX_DEPTH 16
+
 /**
  * Load a map: a ROS map_server YAML file (`image`, `resolution`,
  * `origin`, `negate`, `occupied_thresh`, `free_thresh`, `mode`) or a bare
  * PGM (P2 or P5, maxval 1..65535), told apart by the file's first bytes.
  * The YAML's `image` is relative to the YAML's directory. `mode` may be
  * `trinary` (the default) or `scale` (classified with the same
- * thresholds); `raw` is refused.
+ * thresholds); `raw` is refused. A YAML file above
+ * LM_WORLD_YAML_MAX_BYTES or nested deeper than LM_WORLD_YAML_MAX_DEPTH
+ * is LM_EFORMAT, refused as soon as the reader sees it.
  * @param out receives the world
  * @param path the YAML or PGM file
  * @param opt options, or NULL for LM_WORLD_OPTIONS_INIT
