@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <lasmap.h>
 
@@ -389,6 +390,48 @@ START_TEST(test_errors)
 }
 END_TEST
 
+/* Issue 15: a far point became an x/y histogram index unchecked (heap
+ * overflow, or hundreds of GB), and a far estimate overflowed the lags.
+ * Scans as read cannot hold far points any more; a caller's scan moved
+ * far apart must still get an error, not a crash. */
+START_TEST(test_far_scans)
+{
+	tu_scene sc;
+	lm_pose p = { 4.0, 3.0, 2.0 }, m = { -0.3, 0.25, LM_DEG2RAD(15) }, q;
+	lm_pose far_est = { 1e19, 0.0, 0.0 }, edge = { 0.0, -1e5, 0.0 };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_align_result r = { .score = 7 };
+	lm_scan *a, *b, *c;
+	int k, rc;
+
+	tu_scene_room(&sc);
+	tu_seed(17);
+	q = lm_pose_compose(&p, &m);
+	a = tu_scene_scan(&sc, &p, 361, 180, 8.191, NOISE_M);
+	b = tu_scene_scan(&sc, &q, 361, 180, 8.191, NOISE_M);
+	for (k = 0; k < 2; k++) {
+		o.method = k ? LM_ALIGN_REFINED : LM_ALIGN_HISTOGRAM;
+		ck_assert_int_eq(lm_align(&r, a, b, &far_est, &o), LM_EINVAL);
+		ck_assert(strstr(lm_error_detail(), "lies beyond 100000 m") != NULL);
+		/* At the bound: taken; the scans overlap there or not. */
+		rc = lm_align(&r, a, b, &edge, &o);
+		ck_assert_msg(rc == 0 || rc == LM_ENOTFOUND, "%d: %s", rc, lm_error_detail());
+		/* The current scan moved 1e9 m away: its histogram would start
+		 * 1e11 bins out. */
+		ck_assert_int_eq(lm_scan_copy(&c, b), 0);
+		lm_scan_translate(c, 1e9, 1e9);
+		r.score = 7;
+		ck_assert_int_eq(lm_align(&r, a, c, NULL, &o), LM_ERANGE);
+		ck_assert_double_eq(r.score, 7);
+		lm_scan_translate(c, 1e11, -1e11);
+		ck_assert_int_eq(lm_align(&r, c, a, NULL, &o), LM_ERANGE);
+		lm_scan_free(c);
+	}
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
 START_TEST(test_overlap)
 {
 	tu_scene sc;
@@ -423,6 +466,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_point_scans);
 	tcase_add_test(core, test_errors);
 	tcase_add_test(core, test_overlap);
+	tcase_add_test(core, test_far_scans);
 	suite_add_tcase(s, core);
 	return s;
 }

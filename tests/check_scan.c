@@ -359,10 +359,51 @@ START_TEST(test_too_many_points)
 	int i;
 
 	for (i = 0; i < LM_SCAN_MAX_RAYS + 1; i++)
-		fprintf(f, "%d 1\n", i);
+		fprintf(f, "%d.5 1\n", i / 2);
 	fclose(f);
 	ck_assert_int_eq(lm_scan_load(&s, path, LM_SCAN_FORMAT_AUTO), LM_EFORMAT);
 	ck_assert(strstr(lm_error_detail(), ":1082: more than 1081 points") != NULL);
+}
+END_TEST
+
+/* Issue 15: a reading of 1e20 under a maximum of 1e308 became a point
+ * 1e20 m away, which the aligner turned into histogram indices. Scans
+ * hold nothing beyond LM_SCAN_RANGE_LIMIT_M. */
+START_TEST(test_range_limit)
+{
+	lm_point far[2] = { { 1.0, 0.0 }, { 1e20, 1e20 } };
+	lm_scan *s = NULL;
+
+	ck_assert_int_eq(lm_scan_new(&s, 3, -1.0, 1.0, 1e308), 0);
+	ck_assert(lm_scan_max_range(s) == LM_SCAN_RANGE_LIMIT_M);
+	lm_scan_set_range(s, 0, 1e20);
+	lm_scan_set_range(s, 1, 999.0);
+	lm_scan_set_range(s, 2, 1000.0);
+	ck_assert_int_eq(lm_scan_status(s, 0), LM_RAY_OUT_OF_RANGE);
+	ck_assert_int_eq(lm_scan_status(s, 1), LM_RAY_VALID);
+	ck_assert_int_eq(lm_scan_status(s, 2), LM_RAY_OUT_OF_RANGE);
+	lm_scan_free(s);
+	s = NULL;
+	ck_assert_int_eq(lm_scan_new_points(&s, far, 2), LM_EINVAL);
+	ck_assert_ptr_null(s);
+	far[1].x = 700.0;
+	far[1].y = -700.0;
+	ck_assert_int_eq(lm_scan_new_points(&s, far, 2), 0);
+	lm_scan_free(s);
+	expect_load_error("1 2\n1e20 1e20\n", LM_EFORMAT,
+			  ":2: the point lies beyond the 1000 m a scan can hold");
+	expect_load_error("0 1001\n", LM_EFORMAT, ":1: the point lies beyond");
+	s = NULL;
+	{
+		const char *path = tu_tmp("far.polar");
+
+		tu_write(path, "POLAR 3 -90 90 1e308\n1e20 5 1e9\n");
+		ck_assert_int_eq(lm_scan_load(&s, path, LM_SCAN_FORMAT_AUTO), 0);
+	}
+	ck_assert_int_eq(lm_scan_valid_count(s), 1);
+	ck_assert_int_eq(lm_scan_status(s, 0), LM_RAY_OUT_OF_RANGE);
+	ck_assert_int_eq(lm_scan_status(s, 2), LM_RAY_OUT_OF_RANGE);
+	lm_scan_free(s);
 }
 END_TEST
 
@@ -471,6 +512,7 @@ static Suite *scan_suite(void)
 
 	tcase_add_test(core, test_polar_to_cartesian);
 	tcase_add_test(core, test_ray_status);
+	tcase_add_test(core, test_range_limit);
 	tcase_add_test(core, test_bad_geometry);
 	tcase_add_test(core, test_transforms);
 	tcase_add_test(core, test_reset_and_copy);
