@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <locale.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,9 +17,39 @@
 
 static const char *program = "lasmap";
 
+/* Interrupted: remove the library's temporary files, then die of the
+ * same signal so that the caller sees why. */
+static void on_fatal_signal(int sig)
+{
+	lm_output_remove_temporaries();
+	signal(sig, SIG_DFL);
+	raise(sig);
+}
+
+void cli_cleanup_on_signals(void)
+{
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP };
+	size_t i;
+
+	for (i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++) {
+		struct sigaction sa, old;
+
+		/* A signal ignored by whoever started us stays ignored. */
+		if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN)
+			continue;
+		memset(&sa, 0, sizeof(sa));
+		sa.sa_handler = on_fatal_signal;
+		sigemptyset(&sa.sa_mask);
+		sigaction(sigs[i], &sa, NULL);
+	}
+}
+
 void cli_init(const char *name)
 {
 	program = name;
+	cli_cleanup_on_signals();
+	/* cli_fail() exits in the middle of writes: leave nothing behind. */
+	atexit(lm_output_remove_temporaries);
 	setlocale(LC_ALL, "");
 #if ENABLE_NLS
 	{

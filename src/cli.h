@@ -22,8 +22,14 @@
 /* Exit codes shared by every tool. */
 enum { CLI_EXIT_OK = 0, CLI_EXIT_FAILURE = 1, CLI_EXIT_USAGE = 2 };
 
-/* Set the locale from the environment and bind the message catalogue. */
+/* Set the locale from the environment and bind the message catalogue;
+ * install cli_cleanup_on_signals() and remove the library's temporary
+ * files at exit. */
 void cli_init(const char *program_name);
+/* On SIGINT, SIGTERM and SIGHUP remove the library's temporary files
+ * and die of the signal (a tool with handlers of its own calls
+ * lm_output_remove_temporaries() from them instead). */
+void cli_cleanup_on_signals(void);
 const char *cli_program(void);
 
 /* Print "prog: message" and "Try 'prog --help'." and exit 2. */

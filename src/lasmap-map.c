@@ -262,37 +262,65 @@ static void read_log(const settings *st, logscans *ls)
 		cli_fail(LM_EEMPTY, _("%s: no laser scans of the chosen kind"), st->log);
 }
 
+/* The export the options ask for; *yaml is the YAML name to free. */
+static void export_options(const settings *st, lm_export_options *eo, char **yaml)
+{
+	*yaml = NULL;
+	eo->convention = st->convention;
+	eo->resolution_m = st->resolution_m;
+	eo->pgm_path = st->pgm;
+	eo->eps_path = st->eps;
+	if (st->convention == LM_MAP_CONVENTION_ROS) {
+		if (st->yaml) {
+			eo->yaml_path = st->yaml;
+		} else {
+			size_t len = strlen(st->pgm);
+			const char *dot = strrchr(st->pgm, '.');
+			size_t base = dot && !strchr(dot, '/') ? (size_t)(dot - st->pgm) : len;
+
+			*yaml = malloc(base + 6);
+			if (!*yaml)
+				cli_fail(LM_ENOMEM, _("cannot export the map"));
+			memcpy(*yaml, st->pgm, base);
+			memcpy(*yaml + base, ".yaml", 6);
+			eo->yaml_path = *yaml;
+		}
+	}
+}
+
+/* Every output can be made (and Ghostscript loads) before the work. */
+static void check_outputs(const settings *st)
+{
+	int rc;
+
+	if ((rc = lm_output_check(st->trajectory)) < 0)
+		cli_fail(rc, _("cannot write the trajectory"));
+	if (st->save_map && (rc = lm_output_check(st->save_map)) < 0)
+		cli_fail(rc, _("cannot save the map"));
+	if (st->pgm) {
+		lm_export_options eo = LM_EXPORT_OPTIONS_INIT;
+		char *yaml;
+
+		export_options(st, &eo, &yaml);
+		rc = lm_export_check(&eo);
+		free(yaml);
+		if (rc < 0)
+			cli_fail(rc, _("cannot export the map"));
+	}
+}
+
 static void export_map(const settings *st, const lm_map *map)
 {
 	lm_export_options eo = LM_EXPORT_OPTIONS_INIT;
 	lm_export_info info;
-	char *yaml = NULL;
+	char *yaml;
 	int rc;
 
 	if (st->save_map && (rc = lm_map_save(map, st->save_map)) < 0)
 		cli_fail(rc, _("cannot save the map"));
 	if (!st->pgm)
 		return;
-	eo.convention = st->convention;
-	eo.resolution_m = st->resolution_m;
-	eo.pgm_path = st->pgm;
-	eo.eps_path = st->eps;
-	if (st->convention == LM_MAP_CONVENTION_ROS) {
-		if (st->yaml) {
-			eo.yaml_path = st->yaml;
-		} else {
-			size_t len = strlen(st->pgm);
-			const char *dot = strrchr(st->pgm, '.');
-			size_t base = dot && !strchr(dot, '/') ? (size_t)(dot - st->pgm) : len;
-
-			yaml = malloc(base + 6);
-			if (!yaml)
-				cli_fail(LM_ENOMEM, _("cannot export the map"));
-			memcpy(yaml, st->pgm, base);
-			memcpy(yaml + base, ".yaml", 6);
-			eo.yaml_path = yaml;
-		}
-	}
+	export_options(st, &eo, &yaml);
 	if ((rc = lm_map_export(&info, map, &eo)) < 0)
 		cli_fail(rc, _("cannot export the map"));
 	if (!st->quiet)
@@ -311,6 +339,7 @@ int main(int argc, char **argv)
 	cli_progress prog;
 	size_t i, rejected = 0, failed = 0, retried = 0, loops = 0, loop_outliers = 0;
 	lm_pose last_motion = { 0.0, 0.0, 0.0 };
+	lm_output_batch *outputs;
 	double t0, el;
 	int rc;
 
@@ -329,6 +358,7 @@ int main(int argc, char **argv)
 	st.loops = 1;
 	st.loop_radius_m = DEFAULT_LOOP_RADIUS_M;
 	parse_args(&st, argc, argv);
+	check_outputs(&st);
 	if (st.mode == MODE_AUTO)
 		st.mode = MODE_CHAIN;
 	read_log(&st, &ls);
@@ -437,9 +467,15 @@ int main(int argc, char **argv)
 		lm_aligner_free(loop_al);
 	}
 	el = cli_now() - t0;
+	/* All the outputs or none: held until every one is written. */
+	if ((rc = lm_output_batch_new(&outputs)) < 0)
+		cli_fail(rc, _("cannot write the trajectory"));
 	if ((rc = lm_trajectory_save(m.traj, ls.n, st.trajectory)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
 	export_map(&st, m.map);
+	if ((rc = lm_output_batch_commit(outputs)) < 0)
+		cli_fail(rc, _("cannot write the outputs"));
+	lm_output_batch_free(outputs);
 	if (!st.quiet)
 		fprintf(stderr,
 			_("%s: %zu scans, %zu aligned, %zu rejected (%s used), %zu failed, "

@@ -97,13 +97,16 @@ static void on_progress(void *ctx, double f, const char *phase)
 	cli_progress_update(&b->p, (size_t)(f * (double)total + 0.5));
 }
 
-/* How many scans a set holds, for the progress bar (0 if unknown). */
+/* How many scans a set holds, for the progress bar (0 if unknown). A
+ * pipe can be read only once: by the build. */
 static size_t set_count(const char *path)
 {
 	lm_scanset_reader *r = NULL;
+	struct stat st;
 	size_t n = 0;
 
-	if (lm_scanset_reader_open(&r, path) == 0)
+	if (stat(path, &st) == 0 && S_ISREG(st.st_mode) &&
+	    lm_scanset_reader_open(&r, path) == 0)
 		n = (size_t)lm_scanset_reader_info(r)->count;
 	lm_scanset_reader_close(r);
 	return n;

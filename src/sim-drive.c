@@ -140,6 +140,7 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 	lm_world *world;
 	lm_raycaster *rc;
 	lm_carmen_writer *log;
+	lm_output_batch *outputs;
 	lm_pose *truth, odo = { 0.0, 0.0, 0.0 };
 	lm_stamped_pose *tt = NULL;
 	lm_relation *rel = NULL;
@@ -155,6 +156,14 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 		cli_usage_error(_("drive needs the log to write: -o LOG"));
 	if (o->model.fov_deg != 180.0)
 		cli_usage_error(_("drive writes FLASER lines, which are 180-degree scans: use --fov 180"));
+	/* Every output can be made before the drive, and all are renamed
+	 * into place together at the end. */
+	if ((err = lm_output_check(o->output)) < 0)
+		cli_fail(err, _("cannot write the log"));
+	if (o->truth && (err = lm_output_check(o->truth)) < 0)
+		cli_fail(err, _("cannot write the true trajectory"));
+	if (o->relations && (err = lm_output_check(o->relations)) < 0)
+		cli_fail(err, _("cannot write the relations"));
 	truth = malloc(o->steps * sizeof(*truth));
 	if (!truth)
 		cli_fail(LM_ENOMEM, _("cannot plan the drive"));
@@ -169,7 +178,8 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 		 "lasmap-sim drive %s: %zu scans, %zu beams; odometry x%g, %g deg/step drift, "
 		 "noise %g m %g deg", argv[0], n, o->model.beams, o->odo_scale, o->odo_drift_deg,
 		 o->odo_sigma_m, o->odo_sigma_deg);
-	if ((err = lm_carmen_writer_open(&log, o->output, comment)) < 0)
+	if ((err = lm_output_batch_new(&outputs)) < 0 ||
+	    (err = lm_carmen_writer_open(&log, o->output, comment)) < 0)
 		cli_fail(err, _("cannot write the log"));
 	cli_progress_start(&prog, _("driving"), n);
 	for (k = 0; k < n; k++) {
@@ -223,6 +233,9 @@ int sim_cmd_drive(const sim_opts *o, int argc, char **argv)
 		if ((err = lm_relations_save(rel, nrel, o->relations)) < 0)
 			cli_fail(err, _("cannot write the relations"));
 	}
+	if ((err = lm_output_batch_commit(outputs)) < 0)
+		cli_fail(err, _("cannot write the outputs"));
+	lm_output_batch_free(outputs);
 	free(tt);
 	free(rel);
 	free(truth);

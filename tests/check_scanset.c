@@ -460,8 +460,8 @@ START_TEST(test_broken_binary)
 }
 END_TEST
 
-/* A scan set read through a pipe: no size to check, so truncation shows
- * when the data runs out, naming the scan. */
+/* A scan set read through a pipe is read once, whole, into a copy: its
+ * size is then known, so truncation shows on opening. */
 START_TEST(test_truncated_stream)
 {
 	char path[4096], fifo[4096], cmd[16800];
@@ -474,7 +474,8 @@ START_TEST(test_truncated_stream)
 		 "(head -c %zu '%s' > '%s' &)", fifo, fifo, 64 + 3 * rec + 100,
 		 path, fifo);
 	ck_assert_int_eq(system(cmd), 0);
-	ck_assert_int_eq(next_fails(fifo, 4, "of 6: file truncated"), LM_EFORMAT);
+	ck_assert_int_eq(open_fails(fifo, "stream.fifo: the header gives 6 scans but "
+				    "the file holds 3 and a partial one"), LM_ECORRUPT);
 }
 END_TEST
 

@@ -24,9 +24,10 @@ int lm__export_write_eps(FILE *f, const lm_map *m, const lm__layout *l);
 int lm__gs_check(const char *library);
 
 /* Rasterize eps_path into out_path (a file the caller owns and renames)
- * and check that a whole w × h PGM P5 came out. */
+ * and check that a whole w × h PGM P5 came out. Errors name the file
+ * the user asked for (name), not the temporaries. */
 int lm__gs_render(const char *out_path, const char *eps_path, int w, int h,
-		  const char *library);
+		  const char *library, const char *name);
 
 /* The PGM's name with its extension replaced by ".yaml" (malloc'd). */
 char *lm__yaml_path_for(const char *pgm_path);

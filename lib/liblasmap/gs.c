@@ -156,7 +156,7 @@ static char *file_arg(const char *path)
 }
 
 static int run_gs(const gsapi *g, const char *out_path, const char *eps_path,
-		  int w, int h)
+		  int w, int h, const char *name)
 {
 	char geometry[64], *out_sw = output_arg(out_path), *in = file_arg(eps_path);
 	char *argv[16];
@@ -204,7 +204,7 @@ static int run_gs(const gsapi *g, const char *out_path, const char *eps_path,
 		code = code_exit;
 	if (code < 0)
 		rc = lm_error_set(LM_EEXTERNAL, "%s: Ghostscript failed (code %d): %s",
-				  eps_path, code, gs_message(&msg));
+				  name, code, gs_message(&msg));
 out:
 	free(out_sw);
 	free(in);
@@ -243,14 +243,14 @@ static long pnm_number(FILE *f)
 }
 
 /* Ghostscript succeeding is not enough: the page must be there, whole. */
-static int check_pgm(const char *path, const char *eps_path, int w, int h)
+static int check_pgm(const char *path, const char *name, int w, int h)
 {
 	FILE *f = fopen(path, "rb");
 	long pw, ph, maxval, start, end;
 	int ok;
 
 	if (!f)
-		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
+		return lm_error_set(LM_EIO, "%s: %s", name, strerror(errno));
 	ok = fgetc(f) == 'P' && fgetc(f) == '5';
 	pw = ok ? pnm_number(f) : -1;
 	ph = ok ? pnm_number(f) : -1;
@@ -263,12 +263,12 @@ static int check_pgm(const char *path, const char *eps_path, int w, int h)
 	    end - start != (long)w * h)
 		return lm_error_set(LM_EEXTERNAL,
 				    "%s: Ghostscript did not produce a %d x %d grey "
-				    "page (is there a showpage?)", eps_path, w, h);
+				    "page (is there a showpage?)", name, w, h);
 	return 0;
 }
 
 int lm__gs_render(const char *out_path, const char *eps_path, int w, int h,
-		  const char *library)
+		  const char *library, const char *name)
 {
 	gsapi g;
 	int rc;
@@ -277,9 +277,9 @@ int lm__gs_render(const char *out_path, const char *eps_path, int w, int h,
 		return lm_error_set(LM_EINVAL, "rasterizing needs files and a size");
 	if ((rc = gs_open(&g, library)) < 0)
 		return rc;
-	if ((rc = run_gs(&g, out_path, eps_path, w, h)) < 0)
+	if ((rc = run_gs(&g, out_path, eps_path, w, h, name)) < 0)
 		return rc;
-	return check_pgm(out_path, eps_path, w, h);
+	return check_pgm(out_path, name, w, h);
 }
 
 int lm_eps_to_pgm(const char *pgm_path, const char *eps_path, int width_px,
@@ -292,12 +292,12 @@ int lm_eps_to_pgm(const char *pgm_path, const char *eps_path, int width_px,
 		return lm_error_set(LM_EINVAL, "rasterizing needs files and a size");
 	if ((rc = lm__gs_check(ghostscript_library)) < 0)
 		return rc;
-	if ((rc = lm__wfile_open(&w, pgm_path)) < 0)
+	if ((rc = lm__wfile_open_staged(&w, pgm_path)) < 0)
 		return rc;
 	/* Ghostscript writes the temporary file by name; committing then
 	 * syncs and renames it. */
 	if ((rc = lm__gs_render(w.tmp, eps_path, width_px, height_px,
-				ghostscript_library)) < 0) {
+				ghostscript_library, pgm_path)) < 0) {
 		lm__wfile_abort(&w);
 		return rc;
 	}

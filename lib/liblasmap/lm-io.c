@@ -1,4 +1,5 @@
-/* Locale-independent text I/O, gzip-aware line reading, atomic writes. */
+/* Locale-independent text I/O and gzip-aware line reading (the atomic
+ * writes are in wfile.c). */
 #include "config.h"
 
 
@@ -140,9 +141,14 @@ int lm__fprint_double(FILE *f, const char *sep, double v)
 
 int lm__lines_open(lm__lines *r, const char *path)
 {
+	return lm__lines_open_as(r, path, path);
+}
+
+int lm__lines_open_as(lm__lines *r, const char *file, const char *path)
+{
 	memset(r, 0, sizeof(*r));
 	r->path = path;
-	r->gz = gzopen(path, "rb");
+	r->gz = gzopen(file, "rb");
 	if (!r->gz)
 		return lm_error_set(LM_EIO, "%s: %s", path,
 				    errno ? strerror(errno) : "cannot open");
@@ -176,7 +182,13 @@ int lm__lines_next(lm__lines *r, char **line)
 			int err;
 			const char *msg = gzerror((gzFile)r->gz, &err);
 
-			if (err != Z_OK && err != Z_BUF_ERROR)
+			/* zlib says Z_BUF_ERROR for compressed data that stops
+			 * before its end. */
+			if (err == Z_BUF_ERROR)
+				return lm_error_set(LM_EFORMAT,
+						    "%s:%zu: the gzip data is cut short",
+						    r->path, r->lineno + 1);
+			if (err != Z_OK)
 				return lm_error_set(LM_EIO, "%s:%zu: %s", r->path,
 						    r->lineno + 1, msg);
 			if (len == 0)
@@ -211,93 +223,4 @@ int lm__line_is_blank(const char *line)
 	while (*line == ' ' || *line == '\t' || *line == '\r')
 		line++;
 	return *line == '\0' || *line == '#';
-}
-
-int lm__wfile_open(lm__wfile *w, const char *path)
-{
-	size_t len = strlen(path);
-	int fd;
-
-	memset(w, 0, sizeof(*w));
-	w->path = strdup(path);
-	w->tmp = malloc(len + 16);
-	if (!w->path || !w->tmp) {
-		free(w->path);
-		free(w->tmp);
-		return lm_error_set(LM_ENOMEM, "%s: out of memory", path);
-	}
-	memcpy(w->tmp, path, len);
-	memcpy(w->tmp + len, ".tmp-XXXXXX", 12);
-	fd = mkstemp(w->tmp);
-	if (fd < 0) {
-		int e = errno;
-
-		free(w->path);
-		free(w->tmp);
-		memset(w, 0, sizeof(*w));
-		return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
-	}
-	/* mkstemp makes 0600; a map or scan file is ordinary user data. */
-	{
-		mode_t mask = umask(0);
-
-		umask(mask);
-		if (fchmod(fd, 0666 & ~mask) != 0) {
-			/* not fatal: the data is still written */
-		}
-	}
-	w->f = fdopen(fd, "w");
-	if (!w->f) {
-		int e = errno;
-
-		close(fd);
-		unlink(w->tmp);
-		free(w->path);
-		free(w->tmp);
-		memset(w, 0, sizeof(*w));
-		return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
-	}
-	return 0;
-}
-
-int lm__wfile_commit(lm__wfile *w)
-{
-	int e = 0;
-
-	if (!w->f)
-		return lm_error_set(LM_EINVAL, "file not open");
-	if (ferror(w->f) || fflush(w->f) != 0)
-		e = errno ? errno : EIO;
-	if (!e && fsync(fileno(w->f)) != 0 && errno != EINVAL)
-		e = errno;
-	if (fclose(w->f) != 0 && !e)
-		e = errno ? errno : EIO;
-	w->f = NULL;
-	if (!e && rename(w->tmp, w->path) != 0)
-		e = errno;
-	if (e) {
-		int rc = lm_error_set(LM_EIO, "%s: %s", w->path, strerror(e));
-
-		unlink(w->tmp);
-		free(w->tmp);
-		free(w->path);
-		memset(w, 0, sizeof(*w));
-		return rc;
-	}
-	free(w->tmp);
-	free(w->path);
-	memset(w, 0, sizeof(*w));
-	return 0;
-}
-
-void lm__wfile_abort(lm__wfile *w)
-{
-	if (w->f)
-		fclose(w->f);
-	if (w->tmp) {
-		unlink(w->tmp);
-		free(w->tmp);
-	}
-	free(w->path);
-	memset(w, 0, sizeof(*w));
 }

@@ -40,27 +40,72 @@ typedef struct lm__lines {
 } lm__lines;
 
 int lm__lines_open(lm__lines *r, const char *path);
+/* Open file but name path in messages (see lm__input). */
+int lm__lines_open_as(lm__lines *r, const char *file, const char *path);
 /* Next line without its newline: 1 and *line set, 0 at end of file, or a
  * negative status. A NUL byte inside a line is LM_EFORMAT. */
 int lm__lines_next(lm__lines *r, char **line);
 void lm__lines_close(lm__lines *r);
+
+/* An input opened by name: path itself when it is a regular file; for
+ * a pipe, /dev/stdin or a FIFO, a copy read once into an unlinked
+ * temporary file, reopened as `path` ("/proc/self/fd/N"). Messages
+ * should still name the file the user gave. */
+typedef struct lm__input {
+	const char *path; /* what to open */
+	int fd;           /* the copy, or -1 */
+	char name[32];
+} lm__input;
+
+int lm__input_open(lm__input *in, const char *path);
+void lm__input_close(lm__input *in);
 
 /* True if the line is empty, blank or a '#' comment. */
 int lm__line_is_blank(const char *line);
 
 /* A file written under a temporary name in the same directory and renamed
  * over the destination on commit, so that a failure never destroys the
- * previous file. */
+ * previous file; a destination that is not a regular file (a device, a
+ * FIFO, /dev/stdout) is written directly instead (see lasmap/output.h). */
 typedef struct lm__wfile {
 	FILE *f;
-	char *tmp;
-	char *path;
+	char *tmp;     /* temporary being written; NULL: writing path itself */
+	char *path;    /* destination as given, for messages */
+	char *target;  /* regular file tmp replaces; NULL: tmp is copied into path */
+	int slot;      /* lm__temp_register() id, or 0 */
 } lm__wfile;
 
 int lm__wfile_open(lm__wfile *w, const char *path);
-/* Flush, sync and rename; on any failure the temporary file is removed
- * and the destination left untouched. */
+/* For formats that seek back or files another library writes by name
+ * (w->tmp): always a temporary, copied on commit into a destination that
+ * is not a regular file. */
+int lm__wfile_open_staged(lm__wfile *w, const char *path);
+/* Flush, sync and rename (or copy); on any failure the temporary file is
+ * removed and the destination left untouched. Inside an
+ * lm_output_batch the finished temporary is handed to the batch. */
 int lm__wfile_commit(lm__wfile *w);
 void lm__wfile_abort(lm__wfile *w);
+
+/* Temporaries lm_output_remove_temporaries() unlinks: an id (1 or more),
+ * or 0 when the table is full or the name too long (then only a signal
+ * leaves the file behind). Unregistering 0 does nothing. */
+int lm__temp_register(const char *path);
+void lm__temp_unregister(int slot);
+
+/* Where a write to path should go: 1 and *target (malloc'd) = the
+ * regular or missing file to rename over, 0 = write path directly, or a
+ * negative status. */
+int lm__output_resolve(char **target, const char *path);
+
+/* Move the finished temporary into place (rename, or copy into a
+ * non-regular destination), unlink it and unregister it. */
+int lm__wfile_install(const char *tmp, const char *target, const char *path,
+		      int slot);
+
+/* If a batch is open on this thread, hand it the closed, finished file
+ * (ownership of its strings too) and return 1; else 0, or LM_ENOMEM. */
+int lm__output_batch_take(lm__wfile *w);
+/* Whether a batch is open on this thread. */
+int lm__output_batch_active(void);
 
 #endif

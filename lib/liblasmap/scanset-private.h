@@ -24,6 +24,7 @@ struct lm_scanset_reader {
 	lm_scanset_format format;
 	lm_scanset_info info;
 	char *path;
+	lm__input in;         /* what is opened: path, or a pipe's copy */
 	uint64_t next;        /* index of the next scan (0-based) */
 	FILE *f;              /* binary */
 	unsigned char *rec;   /* binary: one encoded scan */

@@ -215,7 +215,7 @@ int lm__scanset_text_open(lm_scanset_reader *r)
 
 	/* The pose reader walks over the ranges once, counting them, and is
 	 * left at the first pose; the range reader stops at the first scan. */
-	if ((rc = lm__lines_open(&r->poses, r->path)) < 0)
+	if ((rc = lm__lines_open_as(&r->poses, r->in.path, r->path)) < 0)
 		return rc;
 	if ((rc = read_header(&r->poses, &r->info)) < 0)
 		return rc;
@@ -231,7 +231,7 @@ int lm__scanset_text_open(lm_scanset_reader *r)
 				    "%s: the header gives %llu scans but %llu lines of ranges follow",
 				    r->path, (unsigned long long)r->info.count,
 				    (unsigned long long)lines);
-	if ((rc = lm__lines_open(&r->ranges, r->path)) < 0)
+	if ((rc = lm__lines_open_as(&r->ranges, r->in.path, r->path)) < 0)
 		return rc;
 	if ((rc = read_header(&r->ranges, &r->info)) < 0)
 		return rc;

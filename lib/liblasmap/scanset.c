@@ -95,7 +95,7 @@ int lm_scanset_writer_open(lm_scanset_writer **out, const char *path,
 	w->format = format;
 	w->info = *info;
 	w->info.count = 0;
-	if ((rc = lm__wfile_open(&w->out, path)) < 0) {
+	if ((rc = lm__wfile_open_staged(&w->out, path)) < 0) {
 		free(w);
 		return rc;
 	}
@@ -216,11 +216,17 @@ int lm_scanset_reader_open(lm_scanset_reader **out, const char *path)
 	if (!out || !path)
 		return lm_error_set(LM_EINVAL, "scan set: no file given");
 	r = calloc(1, sizeof(*r));
+	if (r)
+		r->in.fd = -1;
 	if (!r || !(r->path = strdup(path))) {
 		free(r);
 		return lm_error_set(LM_ENOMEM, "%s: out of memory", path);
 	}
-	r->f = fopen(path, "rb");
+	/* A pipe is read once, into a copy: the type is told by the first
+	 * bytes, a text set is read in two places and readers rewind. */
+	if ((rc = lm__input_open(&r->in, path)) < 0)
+		goto fail;
+	r->f = fopen(r->in.path, "rb");
 	if (!r->f) {
 		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 		goto fail;
@@ -325,6 +331,7 @@ void lm_scanset_reader_close(lm_scanset_reader *r)
 	if (r->f)
 		fclose(r->f);
 	lm__scanset_text_close(r);
+	lm__input_close(&r->in);
 	free(r->rec);
 	free(r->path);
 	free(r);

@@ -166,7 +166,7 @@ static int read_p2(pgm *p, lm_world *w, const unsigned char *table,
 	return 0;
 }
 
-int lm__world_load_pgm(lm_world **out, const char *path,
+int lm__world_load_pgm(lm_world **out, const char *file, const char *path,
 		       const lm__pgm_rule *rule, size_t max_cells,
 		       double resolution, const lm_pose *origin)
 {
@@ -176,7 +176,7 @@ int lm__world_load_pgm(lm_world **out, const char *path,
 	pgm p = { NULL, path, 1, 1 };
 	int rc, kind, after;
 
-	p.f = fopen(path, "rb");
+	p.f = fopen(file, "rb");
 	if (!p.f)
 		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 	if (next_char(&p) != 'P') {

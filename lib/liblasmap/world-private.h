@@ -20,13 +20,16 @@ typedef struct lm__pgm_rule {
 	double free_thresh;
 } lm__pgm_rule;
 
-/* Read a PGM (P2 or P5) into a new world with the given geometry. */
-int lm__world_load_pgm(lm_world **out, const char *path,
+/* Read a PGM (P2 or P5) into a new world with the given geometry.
+ * file is what to open, path the name messages give (lm__input). */
+int lm__world_load_pgm(lm_world **out, const char *file, const char *path,
 		       const lm__pgm_rule *rule, size_t max_cells,
 		       double resolution, const lm_pose *origin);
 
-/* Read a map_server YAML file and the image it names. */
-int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells);
+/* Read a map_server YAML file and the image it names (relative to the
+ * directory of path). */
+int lm__world_load_yaml(lm_world **out, const char *file, const char *path,
+			size_t max_cells);
 
 /* World point -> grid frame in cell units (not floored). */
 void lm__world_to_grid(const lm_world *w, double x, double y, double *gx,

@@ -220,7 +220,8 @@ static char *image_path(const char *yaml, const char *image)
 	return p;
 }
 
-int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells)
+int lm__world_load_yaml(lm_world **out, const char *file, const char *path,
+			size_t max_cells)
 {
 	map_yaml m;
 	lm_pose o;
@@ -232,7 +233,7 @@ int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells)
 	m.path = path;
 	m.rule.occupied_thresh = 0.65;
 	m.rule.free_thresh = 0.196;
-	f = fopen(path, "rb");
+	f = fopen(file, "rb");
 	if (!f)
 		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 	rc = parse(&m, f);
@@ -257,7 +258,7 @@ int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells)
 	o.x = m.origin[0];
 	o.y = m.origin[1];
 	o.theta = m.origin[2];
-	rc = lm__world_load_pgm(out, img, &m.rule, max_cells, m.resolution, &o);
+	rc = lm__world_load_pgm(out, img, img, &m.rule, max_cells, m.resolution, &o);
 	if (rc < 0) {
 		char why[400];
 

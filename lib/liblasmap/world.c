@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "lm-io.h"
 #include "world-private.h"
 
 int lm_world_new(lm_world **out, size_t width, size_t height,
@@ -47,30 +48,43 @@ int lm_world_load(lm_world **out, const char *path, const lm_world_options *opt)
 	static const lm_world_options defaults = LM_WORLD_OPTIONS_INIT;
 	unsigned char head[2] = { 0, 0 };
 	lm__pgm_rule rule;
+	lm__input in;
 	FILE *f;
+	int rc;
 
 	if (!out || !path)
 		return lm_error_set(LM_EINVAL, "world: no file given");
 	if (!opt)
 		opt = &defaults;
-	f = fopen(path, "rb");
-	if (!f)
-		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
+	if ((rc = lm__input_open(&in, path)) < 0)
+		return rc;
+	f = fopen(in.path, "rb");
+	if (!f) {
+		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
+		goto out;
+	}
 	if (fread(head, 1, 2, f) != 2)
 		head[0] = 0;
 	fclose(f);
-	if (!(head[0] == 'P' && head[1] >= '0' && head[1] <= '9'))
-		return lm__world_load_yaml(out, path, opt->max_cells);
+	if (!(head[0] == 'P' && head[1] >= '0' && head[1] <= '9')) {
+		rc = lm__world_load_yaml(out, in.path, path, opt->max_cells);
+		goto out;
+	}
 	if (!(opt->free_thresh >= 0.0 && opt->free_thresh <= opt->occupied_thresh &&
-	      opt->occupied_thresh <= 1.0))
-		return lm_error_set(LM_EINVAL,
-				    "%s: need 0 <= free_thresh <= occupied_thresh <= 1",
-				    path);
+	      opt->occupied_thresh <= 1.0)) {
+		rc = lm_error_set(LM_EINVAL,
+				  "%s: need 0 <= free_thresh <= occupied_thresh <= 1",
+				  path);
+		goto out;
+	}
 	rule.negate = opt->negate;
 	rule.occupied_thresh = opt->occupied_thresh;
 	rule.free_thresh = opt->free_thresh;
-	return lm__world_load_pgm(out, path, &rule, opt->max_cells,
-				  opt->resolution, &opt->origin);
+	rc = lm__world_load_pgm(out, in.path, path, &rule, opt->max_cells,
+				opt->resolution, &opt->origin);
+out:
+	lm__input_close(&in);
+	return rc;
 }
 
 int lm_world_copy(lm_world **out, const lm_world *w)

@@ -147,6 +147,14 @@ LM_EXTERN(int) lm_ros_yaml_save(const char *yaml_path,
 				const lm_export_info *info, int negate);
 
 /**
+ * Check, before any work, that lm_map_export() with @p opts could write
+ * its files: each output (the PGM, the EPS, the YAML it would write)
+ * can be made (lm_output_check()) and, for a PGM, Ghostscript loads.
+ * @return 0, LM_EINVAL, LM_EIO or LM_EEXTERNAL
+ */
+LM_EXTERN(int) lm_export_check(const lm_export_options *opts);
+
+/**
  * The whole export in one call: map → EPS → PGM (+ YAML), as the
  * options ask. Every output is made under a temporary name first and
  * renamed only when all of them are ready, so a failure (no Ghostscript,
