@@ -47,6 +47,7 @@ void cli_cleanup_on_signals(void)
 void cli_init(const char *name)
 {
 	program = name;
+	opterr = 0; /* cli_bad_option() says it, once */
 	cli_cleanup_on_signals();
 	/* cli_fail() exits in the middle of writes: leave nothing behind. */
 	atexit(lm_output_remove_temporaries);
@@ -81,16 +82,36 @@ void cli_usage_error(const char *fmt, ...)
 	exit(CLI_EXIT_USAGE);
 }
 
+void cli_bad_option(char **argv)
+{
+	const char *arg = argv[optind - 1];
+
+	if (arg[0] == '-' && arg[1] == '-') {
+		size_t n = strcspn(arg, "=");
+
+		if (optopt)
+			cli_usage_error(_("option '%.*s' needs an argument"), (int)n, arg);
+		cli_usage_error(_("unknown or ambiguous option '%.*s'"), (int)n, arg);
+	}
+	cli_usage_error(_("unknown option '-%c', or it lacks its argument"), optopt);
+}
+
 void cli_fail(int rc, const char *fmt, ...)
 {
 	const char *detail = lm_error_detail();
+	char msg[1024];
 	va_list ap;
 
-	fprintf(stderr, "%s: ", program);
 	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
+	vsnprintf(msg, sizeof(msg), fmt, ap);
 	va_end(ap);
-	fprintf(stderr, ": %s\n", detail && *detail ? detail : lm_strerror(rc));
+	if (!detail || !*detail)
+		detail = lm_strerror(rc);
+	/* Said once: no "out of memory: out of memory". */
+	if (strcmp(msg, detail) == 0)
+		fprintf(stderr, "%s: %s\n", program, msg);
+	else
+		fprintf(stderr, "%s: %s: %s\n", program, msg, detail);
 	exit(CLI_EXIT_FAILURE);
 }
 

@@ -35,6 +35,10 @@ const char *cli_program(void);
 /* Print "prog: message" and "Try 'prog --help'." and exit 2. */
 void cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
 
+/* After getopt returned '?': say which option is unknown or lacks its
+ * argument, as cli_usage_error() (getopt itself prints nothing). */
+void cli_bad_option(char **argv) __attribute__((noreturn));
+
 /* Print "prog: message: <lm_error_detail() or lm_strerror(rc)>" and
  * exit 1. */
 void cli_fail(int rc, const char *fmt, ...) __attribute__((format(printf, 2, 3), noreturn));

@@ -58,7 +58,7 @@ int main(int argc, char **argv)
 		case 'V':
 			printf("lasmap-eval (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 2)

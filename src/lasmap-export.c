@@ -95,7 +95,6 @@ int main(int argc, char **argv)
 	int c, rc;
 
 	cli_init("lasmap-export");
-	opterr = 0; /* one message, ours, in the usage-error format */
 	while ((c = getopt_long(argc, argv, "p:e:y:f:r:hV", longopts, NULL)) != -1) {
 		switch (c) {
 		case 'p': o.pgm_path = optarg; break;
@@ -117,8 +116,7 @@ int main(int argc, char **argv)
 		case 'h': usage(); return CLI_EXIT_OK;
 		case 'V': printf("lasmap-export (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option or missing argument: '%s'"),
-					 argv[optind - 1]);
+		default: cli_bad_option(argv);
 		}
 	}
 	if (optind != argc - 1)

@@ -200,7 +200,7 @@ static void parse_args(settings *st, int argc, char **argv)
 		case 'V':
 			printf("lasmap-map (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			exit(CLI_EXIT_OK);
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 1)

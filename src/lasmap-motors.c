@@ -113,7 +113,7 @@ static void parse(int argc, char **argv, opts *o)
 			break;
 		case 'h': usage(); exit(CLI_EXIT_OK);
 		case 'V': printf("lasmap-motors (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION); exit(CLI_EXIT_OK);
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (optind >= argc)

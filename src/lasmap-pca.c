@@ -3,6 +3,7 @@
  * batch tool). */
 #include "config.h"
 
+#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -178,7 +179,7 @@ int pca_cmd_build(int argc, char **argv)
 			break;
 		case 'q': quiet = 1; break;
 		case 'h': build_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 1)
@@ -191,7 +192,8 @@ int pca_cmd_build(int argc, char **argv)
 		/* Recorded absolute, so that the PCA works from any directory. */
 		world_abs = realpath(o.world_path, NULL);
 		if (!world_abs)
-			cli_fail(LM_EIO, _("cannot find the world map %s"), o.world_path);
+			cli_fail(lm_error_set(LM_EIO, "%s: %s", o.world_path, strerror(errno)),
+				 _("cannot find the world map"));
 		o.world_path = world_abs;
 	}
 	b.scans = set_count(argv[optind]);
@@ -276,7 +278,7 @@ int pca_cmd_info(int argc, char **argv)
 		switch (c) {
 		case 'a': all = 1; break;
 		case 'h': info_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 1)

@@ -235,7 +235,7 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 			printf("lasmap-sim (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			exit(CLI_EXIT_OK);
 		default:
-			cli_usage_error(_("unknown option"));
+			cli_bad_option(argv);
 		}
 	}
 	/* The LMS model has the last word on beams, field and range. */
@@ -271,7 +271,7 @@ static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count
 	long i, j;
 
 	if (!pts)
-		cli_fail(LM_ENOMEM, _("out of memory"));
+		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot lay out the grid"));
 	for (j = j0; j <= j1; j++)
 		for (i = i0; i <= i1; i++) {
 			double x = (double)i * o->step_m, y = (double)j * o->step_m;
@@ -285,7 +285,8 @@ static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count
 				lm_point *np = realloc(pts, 2 * cap * sizeof(*pts));
 
 				if (!np)
-					cli_fail(LM_ENOMEM, _("out of memory"));
+					cli_fail(lm_error_set(LM_ENOMEM, "out of memory"),
+						 _("cannot lay out the grid"));
 				pts = np;
 				cap *= 2;
 			}
@@ -326,7 +327,7 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	poses = malloc(nhead * sizeof(*poses));
 	ranges = malloc(nhead * info.rays * sizeof(float));
 	if (!poses || !ranges)
-		cli_fail(LM_ENOMEM, _("out of memory"));
+		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot simulate the grid"));
 	if ((err = lm_scanset_writer_open(&wr, o->output, &info,
 					  o->format ? (lm_scanset_format)o->format
 						    : format_for(o->output))) < 0)

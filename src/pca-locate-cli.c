@@ -147,6 +147,7 @@ typedef struct source {
 	lm_scanset_reader *set;
 	lm_carmen_reader *log;
 	lm_scan *one;
+	lm_input *in;  /* a pipe is read once: its type is told first */
 	size_t count;  /* scans to expect, 0 if unknown */
 	size_t served;
 } source;
@@ -192,6 +193,9 @@ static void source_open(source *s, const char *path, const lm_pca *pca)
 
 	memset(s, 0, sizeof(*s));
 	s->path = path;
+	if ((rc = lm_input_open(&s->in, path)) < 0)
+		cli_fail(rc, _("cannot read the scans"));
+	path = lm_input_path(s->in);
 	switch (sniff(path)) {
 	case KIND_SET:
 		if ((rc = lm_scanset_reader_open(&s->set, path)) < 0)
@@ -252,6 +256,7 @@ static void source_close(source *s)
 	lm_scanset_reader_close(s->set);
 	lm_carmen_close(s->log);
 	lm_scan_free(s->one);
+	lm_input_free(s->in);
 }
 
 /* --------------------------------------------------------- localize */
@@ -316,7 +321,7 @@ int pca_cmd_localize(int argc, char **argv)
 		case 'k': top = parse_count("--top", optarg, 1000); break;
 		case 'j': json = 1; break;
 		case 'h': localize_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 2)
@@ -326,7 +331,7 @@ int pca_cmd_localize(int argc, char **argv)
 	source_open(&src, argv[optind + 1], pca);
 	cand = malloc(top * sizeof(*cand));
 	if (!cand)
-		cli_fail(LM_ENOMEM, _("out of memory"));
+		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot localize"));
 	cli_progress_start(&bar, _("localizing"), src.count);
 	while (source_next(&src, pca, r, &pose) > 0) {
 		if ((n = lm_pca_locate(loc, cand, top, r)) < 0)
@@ -428,7 +433,7 @@ int pca_cmd_eval(int argc, char **argv)
 			break;
 		case 'j': json = 1; break;
 		case 'h': eval_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 2)
@@ -443,7 +448,7 @@ int pca_cmd_eval(int argc, char **argv)
 	ep = malloc(cap * sizeof(*ep));
 	eh = malloc(cap * sizeof(*eh));
 	if (!ep || !eh)
-		cli_fail(LM_ENOMEM, _("out of memory"));
+		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot evaluate"));
 	cli_progress_start(&bar, _("evaluating"), src.count);
 	el = 0.0;
 	while (n < cap && source_next(&src, pca, r, &truth) > 0) {

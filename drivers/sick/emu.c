@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
@@ -99,14 +100,38 @@ static void wake_thread(lm_sick_emu *e)
 
 /* ------------------------------------------------------------ the pty */
 
+/* Whether path may be (re)placed by the link to a slave: nothing there,
+ * a dangling link, or a link to a pseudo-terminal (one this emulator,
+ * or an earlier one, made). Anything else is someone's file. */
+static int link_replaceable(const char *path)
+{
+	char to[256];
+	struct stat st;
+	ssize_t n;
+
+	if (lstat(path, &st) != 0)
+		return errno == ENOENT;
+	if (!S_ISLNK(st.st_mode))
+		return 0;
+	if (stat(path, &st) != 0)
+		return 1;
+	n = readlink(path, to, sizeof(to) - 1);
+	if (n < 0)
+		return 0;
+	to[n] = '\0';
+	return strncmp(to, "/dev/pts/", 9) == 0 && S_ISCHR(st.st_mode);
+}
+
 static void close_pty(lm_sick_emu *e)
 {
+	struct stat st;
+
 	if (e->master >= 0)
 		close(e->master);
 	if (e->keep >= 0)
 		close(e->keep);
 	e->master = e->keep = -1;
-	if (e->link)
+	if (e->link && lstat(e->link, &st) == 0 && S_ISLNK(st.st_mode))
 		unlink(e->link);
 	e->present = 0;
 }
@@ -149,11 +174,22 @@ static int open_pty(lm_sick_emu *e)
 	if (e->link) {
 		char tmp[4096];
 
-		snprintf(tmp, sizeof(tmp), "%s.tmp", e->link);
-		unlink(tmp);
-		if (symlink(slave, tmp) < 0 || rename(tmp, e->link) < 0) {
+		if (!link_replaceable(e->link)) {
+			close(k);
+			close(m);
+			return lm_error_set(LM_EIO, "%s: already exists and is not a link to "
+					    "a pseudo-terminal: not replaced", e->link);
+		}
+		/* A name of our own: never someone's "LINK.tmp". */
+		snprintf(tmp, sizeof(tmp), "%s.tmp-%ld", e->link, (long)getpid());
+		e_ = 0;
+		if (symlink(slave, tmp) < 0) {
+			e_ = errno;
+		} else if (rename(tmp, e->link) < 0) {
 			e_ = errno;
 			unlink(tmp);
+		}
+		if (e_) {
 			close(k);
 			close(m);
 			return lm_error_set(LM_EIO, "%s: %s", e->link, strerror(e_));

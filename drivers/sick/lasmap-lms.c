@@ -1,6 +1,7 @@
 /* lasmap-lms: initialise a SICK LMS 2xx and print its scans. */
 #include "config.h"
 
+#include <errno.h>
 #include <getopt.h>
 #include <locale.h>
 #include <signal.h>
@@ -51,7 +52,8 @@ static void usage(void)
 		 "error.\n"));
 }
 
-static void print_scan(const lm_scan *s, locale_t c_loc)
+/* 0, or -1 when standard output is gone (errno says why). */
+static int print_scan(const lm_scan *s, locale_t c_loc)
 {
 	static const char *const words[] = { "", "max", "none", "dazzle", "filtered" };
 	locale_t old = uselocale(c_loc);
@@ -68,8 +70,8 @@ static void print_scan(const lm_scan *s, locale_t c_loc)
 			printf("%s%s", i ? " " : "", words[st]);
 	}
 	putchar('\n');
-	fflush(stdout);
 	uselocale(old);
+	return fflush(stdout) == 0 && !ferror(stdout) ? 0 : -1;
 }
 
 int main(int argc, char **argv)
@@ -147,7 +149,7 @@ int main(int argc, char **argv)
 			printf("lasmap-lms (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			return CLI_EXIT_OK;
 		default:
-			cli_usage_error(_("unknown option"));
+			cli_bad_option(argv);
 		}
 	}
 	if (optind + 1 != argc)
@@ -157,6 +159,9 @@ int main(int argc, char **argv)
 		cli_fail(rc, _("cannot use the scanner"));
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
+	/* A reader that goes away (| head) must not kill us before the
+	 * scanner is put back to its power-on rate and stopped. */
+	signal(SIGPIPE, SIG_IGN);
 	while (!stop_flag && (count == 0 || done < count)) {
 		lm_scan *scan = NULL;
 
@@ -171,7 +176,18 @@ int main(int argc, char **argv)
 			lm_sick_close(s);
 			cli_fail(rc, _("reading scans"));
 		}
-		print_scan(scan, c_loc);
+		if (print_scan(scan, c_loc) < 0) {
+			int e = errno;
+
+			lm_scan_free(scan);
+			lm_sick_close(s);
+			if (e == EPIPE) {
+				/* Die as a pipeline expects, the scanner restored. */
+				signal(SIGPIPE, SIG_DFL);
+				raise(SIGPIPE);
+			}
+			cli_fail(LM_EIO, _("cannot write the scans: %s"), strerror(e));
+		}
 		lm_scan_free(scan);
 		done++;
 	}

@@ -289,7 +289,7 @@ int main(int argc, char **argv)
 			printf("lms-emulator (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			return CLI_EXIT_OK;
 		default:
-			cli_usage_error(_("unknown option"));
+			cli_bad_option(argv);
 		}
 	}
 	if (optind < argc)

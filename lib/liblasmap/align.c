@@ -40,7 +40,7 @@ static int check_options(const lm_align_options *o)
 				    o->angle_bin_deg);
 	if (!(o->window_deg >= 0.0 && o->window_deg < 90.0))
 		return lm_error_set(LM_EINVAL,
-				    "the rotation window must be 0 to 90° (not %g°): "
+				    "the rotation window must be at least 0° and below 90° (not %g°): "
 				    "the angle histogram repeats every 180°",
 				    o->window_deg);
 	if (!(o->xy_bin_m >= 0.001 && o->xy_bin_m <= 1.0))

@@ -1,6 +1,7 @@
 /* CARMEN log reader. */
 #include "config.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -174,8 +175,9 @@ static int readings(tok *t, lm_scan *s, size_t n)
 		if ((rc = number(t, &v, "a range reading")) < 0)
 			return rc;
 		if (isnan(v) || v < 0)
-			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is negative",
-					    t->r->path, t->r->lines.lineno, t->what, i + 1);
+			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
+					    t->r->path, t->r->lines.lineno, t->what, i + 1,
+					    isnan(v) ? "not a number (nan)" : "negative");
 		lm_scan_set_range(s, i, v);
 	}
 	return 0;
@@ -319,8 +321,20 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 
 struct lm_carmen_writer {
 	lm__wfile f;
-	int bad;
+	int bad;   /* errno of the first failed write, or 0 */
 };
+
+/* Keep the reason of the first failure: later calls may change errno. */
+static void note(lm_carmen_writer *w, int failed)
+{
+	if (failed && !w->bad)
+		w->bad = errno ? errno : EIO;
+}
+
+static int write_status(const lm_carmen_writer *w)
+{
+	return w->bad ? lm_error_set(LM_EIO, "%s: %s", w->f.path, strerror(w->bad)) : 0;
+}
 
 int lm_carmen_writer_open(lm_carmen_writer **out, const char *path,
 			  const char *comment)
@@ -337,8 +351,8 @@ int lm_carmen_writer_open(lm_carmen_writer **out, const char *path,
 		free(w);
 		return rc;
 	}
-	if (comment && fprintf(w->f.f, "# %s\n", comment) < 0)
-		w->bad = 1;
+	if (comment)
+		note(w, fprintf(w->f.f, "# %s\n", comment) < 0);
 	*out = w;
 	return 0;
 }
@@ -353,9 +367,9 @@ int lm_carmen_write_odom(lm_carmen_writer *w, double t, const lm_pose *p)
 {
 	if (!w || !p)
 		return lm_error_set(LM_EINVAL, "no writer or pose given");
-	w->bad |= lm__fprintf(w->f.f, "ODOM %.6f %.6f %.6f 0 0 0", p->x, p->y, p->theta) < 0;
-	w->bad |= put_trailer(w->f.f, t);
-	return w->bad ? lm_error_set(LM_EIO, "%s: write failed", w->f.path) : 0;
+	note(w, lm__fprintf(w->f.f, "ODOM %.6f %.6f %.6f 0 0 0", p->x, p->y, p->theta) < 0);
+	note(w, put_trailer(w->f.f, t));
+	return write_status(w);
 }
 
 int lm_carmen_write_flaser(lm_carmen_writer *w, double t, const lm_scan *s,
@@ -365,14 +379,14 @@ int lm_carmen_write_flaser(lm_carmen_writer *w, double t, const lm_scan *s,
 
 	if (!w || !s || !pose || !odom)
 		return lm_error_set(LM_EINVAL, "no writer, scan or pose given");
-	w->bad |= lm__fprintf(w->f.f, "FLASER %zu", s->n) < 0;
+	note(w, lm__fprintf(w->f.f, "FLASER %zu", s->n) < 0);
 	for (i = 0; i < s->n; i++)
-		w->bad |= lm__fprintf(w->f.f, " %.3f", s->status[i] == LM_RAY_VALID
-				      ? s->range[i] : LM_CARMEN_NO_ECHO_M) < 0;
-	w->bad |= lm__fprintf(w->f.f, " %.6f %.6f %.6f %.6f %.6f %.6f", pose->x, pose->y,
-			      pose->theta, odom->x, odom->y, odom->theta) < 0;
-	w->bad |= put_trailer(w->f.f, t);
-	return w->bad ? lm_error_set(LM_EIO, "%s: write failed", w->f.path) : 0;
+		note(w, lm__fprintf(w->f.f, " %.3f", s->status[i] == LM_RAY_VALID
+				    ? s->range[i] : LM_CARMEN_NO_ECHO_M) < 0);
+	note(w, lm__fprintf(w->f.f, " %.6f %.6f %.6f %.6f %.6f %.6f", pose->x, pose->y,
+			    pose->theta, odom->x, odom->y, odom->theta) < 0);
+	note(w, put_trailer(w->f.f, t));
+	return write_status(w);
 }
 
 int lm_carmen_writer_close(lm_carmen_writer *w)
@@ -382,7 +396,7 @@ int lm_carmen_writer_close(lm_carmen_writer *w)
 	if (!w)
 		return lm_error_set(LM_EINVAL, "no writer given");
 	if (w->bad) {
-		rc = lm_error_set(LM_EIO, "%s: write failed", w->f.path);
+		rc = write_status(w);
 		lm__wfile_abort(&w->f);
 	} else {
 		rc = lm__wfile_commit(&w->f);

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "lasmap/errors.h"
+#include "lasmap/input.h"
 #include "lm-io.h"
 
 static int copy_fd(int to, int from)
@@ -83,4 +84,43 @@ void lm__input_close(lm__input *in)
 	if (in->fd >= 0)
 		close(in->fd);
 	in->fd = -1;
+}
+
+struct lm_input {
+	lm__input in;
+	char *path;
+};
+
+int lm_input_open(lm_input **out, const char *path)
+{
+	lm_input *in;
+	int rc;
+
+	if (!out || !path)
+		return lm_error_set(LM_EINVAL, "no input file given");
+	if (!(in = calloc(1, sizeof(*in))) || !(in->path = strdup(path))) {
+		free(in);
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", path);
+	}
+	if ((rc = lm__input_open(&in->in, path)) < 0) {
+		free(in->path);
+		free(in);
+		return rc;
+	}
+	*out = in;
+	return 0;
+}
+
+const char *lm_input_path(const lm_input *in)
+{
+	return in->in.fd >= 0 ? in->in.path : in->path;
+}
+
+void lm_input_free(lm_input *in)
+{
+	if (!in)
+		return;
+	lm__input_close(&in->in);
+	free(in->path);
+	free(in);
 }

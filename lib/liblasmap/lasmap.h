@@ -22,6 +22,7 @@
 #include "lasmap/raycast.h"
 #include "lasmap/lms-model.h"
 #include "lasmap/pca.h"
+#include "lasmap/input.h"
 #include "lasmap/output.h"
 
 #endif

@@ -142,8 +142,11 @@ static int read_polar(lm_scan **out, lm__lines *r, const char *header)
 	if (h[0] != floor(h[0]) || h[0] < 1 || h[0] > LM_SCAN_MAX_RAYS)
 		return lm_error_set(LM_EFORMAT, "%s:%zu: N must be a whole number 1..%d",
 				    r->path, r->lineno, LM_SCAN_MAX_RAYS);
-	if (!isfinite(h[1]) || !(h[2] > 0.0) || !isfinite(h[2]) ||
-	    !(h[3] > 0.0) || !isfinite(h[3]))
+	if (!isfinite(h[1]))
+		return lm_error_set(LM_EFORMAT,
+				    "%s:%zu: the start angle must be a finite number, not %g",
+				    r->path, r->lineno, h[1]);
+	if (!(h[2] > 0.0) || !isfinite(h[2]) || !(h[3] > 0.0) || !isfinite(h[3]))
 		return lm_error_set(LM_EFORMAT,
 				    "%s:%zu: the step and maximum range must be positive",
 				    r->path, r->lineno);

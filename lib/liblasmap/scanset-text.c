@@ -41,28 +41,38 @@ static int put_float(FILE *f, float v, const char *sep)
 
 /* ------------------------------------------------------------ writer */
 
+/* Keep the reason of the first failure: later calls change errno
+ * (lm__fprint_double() clears it, rewind() may), and "No space left on
+ * device" must not become "Success". */
+static void note(int *e, int failed)
+{
+	if (failed && !*e)
+		*e = errno ? errno : EIO;
+}
+
 int lm__scanset_text_begin(lm_scanset_writer *w)
 {
 	FILE *f = w->out.f;
-	int bad = 0;
+	int e = 0;
 
 	w->poses = tmpfile();
 	if (!w->poses)
 		return lm_error_set(LM_EIO, "%s: no temporary file for the poses: %s",
 				    w->out.path, strerror(errno));
 	setvbuf(f, NULL, _IOFBF, 1 << 20);
-	bad |= lm__fprintf(f, MAGIC " 1\nscans ") < 0;
+	note(&e, lm__fprintf(f, MAGIC " 1\nscans ") < 0);
 	w->count_pos = ftell(f);
-	bad |= lm__fprintf(f, "%*d\nrays %zu\nstart_rad", COUNT_WIDTH, 0,
-			   w->info.rays) < 0;
-	bad |= lm__fprint_double(f, " ", w->info.start_angle) < 0;
-	bad |= lm__fprintf(f, "\nstep_rad") < 0;
-	bad |= lm__fprint_double(f, " ", w->info.step) < 0;
-	bad |= lm__fprintf(f, "\nmax_range_m") < 0;
-	bad |= lm__fprint_double(f, " ", w->info.max_range) < 0;
-	bad |= lm__fprintf(f, "\nranges\n") < 0;
-	if (bad || w->count_pos < 0)
-		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	note(&e, lm__fprintf(f, "%*d\nrays %zu\nstart_rad", COUNT_WIDTH, 0,
+			     w->info.rays) < 0);
+	note(&e, lm__fprint_double(f, " ", w->info.start_angle) < 0);
+	note(&e, lm__fprintf(f, "\nstep_rad") < 0);
+	note(&e, lm__fprint_double(f, " ", w->info.step) < 0);
+	note(&e, lm__fprintf(f, "\nmax_range_m") < 0);
+	note(&e, lm__fprint_double(f, " ", w->info.max_range) < 0);
+	note(&e, lm__fprintf(f, "\nranges\n") < 0);
+	note(&e, w->count_pos < 0);
+	if (e)
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(e));
 	return 0;
 }
 
@@ -70,17 +80,17 @@ int lm__scanset_text_add(lm_scanset_writer *w, const lm_pose *pose,
 			 const float *ranges)
 {
 	size_t i;
-	int bad = 0;
+	int e = 0;
 
-	for (i = 0; i < w->info.rays && !bad; i++)
-		bad |= put_float(w->out.f, ranges[i], i ? " " : "") < 0;
-	bad |= fputc('\n', w->out.f) == EOF;
-	bad |= lm__fprint_double(w->poses, "", pose->x) < 0;
-	bad |= lm__fprint_double(w->poses, " ", pose->y) < 0;
-	bad |= lm__fprint_double(w->poses, " ", pose->theta) < 0;
-	bad |= fputc('\n', w->poses) == EOF;
-	if (bad)
-		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	for (i = 0; i < w->info.rays && !e; i++)
+		note(&e, put_float(w->out.f, ranges[i], i ? " " : "") < 0);
+	note(&e, fputc('\n', w->out.f) == EOF);
+	note(&e, lm__fprint_double(w->poses, "", pose->x) < 0);
+	note(&e, lm__fprint_double(w->poses, " ", pose->y) < 0);
+	note(&e, lm__fprint_double(w->poses, " ", pose->theta) < 0);
+	note(&e, fputc('\n', w->poses) == EOF);
+	if (e)
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(e));
 	return 0;
 }
 
@@ -88,19 +98,19 @@ int lm__scanset_text_finish(lm_scanset_writer *w)
 {
 	char buf[65536];
 	size_t got;
-	int bad = 0;
+	int e = 0;
 
-	bad |= lm__fprintf(w->out.f, "poses\n") < 0;
-	bad |= fflush(w->poses) != 0;
+	note(&e, lm__fprintf(w->out.f, "poses\n") < 0);
+	note(&e, fflush(w->poses) != 0);
 	rewind(w->poses);
-	while (!bad && (got = fread(buf, 1, sizeof(buf), w->poses)) > 0)
-		bad |= fwrite(buf, 1, got, w->out.f) != got;
-	bad |= ferror(w->poses) != 0;
-	bad |= fflush(w->out.f) != 0;
-	bad |= fseek(w->out.f, w->count_pos, SEEK_SET) != 0;
-	bad |= lm__fprintf(w->out.f, "%*" PRIu64, COUNT_WIDTH, w->count) < 0;
-	if (bad)
-		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
+	while (!e && (got = fread(buf, 1, sizeof(buf), w->poses)) > 0)
+		note(&e, fwrite(buf, 1, got, w->out.f) != got);
+	note(&e, ferror(w->poses) != 0);
+	note(&e, fflush(w->out.f) != 0);
+	note(&e, fseek(w->out.f, w->count_pos, SEEK_SET) != 0);
+	note(&e, lm__fprintf(w->out.f, "%*" PRIu64, COUNT_WIDTH, w->count) < 0);
+	if (e)
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(e));
 	return 0;
 }
 

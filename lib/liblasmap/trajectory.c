@@ -1,6 +1,7 @@
 /* Trajectory and relation files, and the relation metric. */
 #include "config.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,8 +24,10 @@ int lm_trajectory_save(const lm_stamped_pose *p, size_t n, const char *path)
 	for (i = 0; i < n; i++)
 		if (lm__fprintf(w.f, "%.6f %.6f %.6f %.6f\n", p[i].t, p[i].pose.x,
 				p[i].pose.y, p[i].pose.theta) < 0) {
+			int e = errno ? errno : EIO;
+
 			lm__wfile_abort(&w);
-			return lm_error_set(LM_EIO, "%s: write failed", path);
+			return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
 		}
 	return lm__wfile_commit(&w);
 }
@@ -42,8 +45,10 @@ int lm_relations_save(const lm_relation *r, size_t n, const char *path)
 	for (i = 0; i < n; i++)
 		if (lm__fprintf(w.f, "%.6f %.6f %.6f %.6f 0 0 0 %.6f\n", r[i].t1, r[i].t2,
 				r[i].delta.x, r[i].delta.y, r[i].delta.theta) < 0) {
+			int e = errno ? errno : EIO;
+
 			lm__wfile_abort(&w);
-			return lm_error_set(LM_EIO, "%s: write failed", path);
+			return lm_error_set(LM_EIO, "%s: %s", path, strerror(e));
 		}
 	return lm__wfile_commit(&w);
 }
