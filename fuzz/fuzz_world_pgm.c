@@ -25,7 +25,7 @@ FUZZ_ENTRY(world_pgm)
 		lm_world *w;
 
 		rule.negate = negate;
-		if (lm__world_load_pgm(&w, path, &rule, MAX_CELLS, 0.05, &origin) < 0)
+		if (lm__world_load_pgm(&w, path, path, &rule, MAX_CELLS, 0.05, &origin) < 0)
 			continue;
 		lm_world_count(w, LM_CELL_OCCUPIED);
 		lm_world_clearance(w, 0.0, 0.0, 1.0);

@@ -20,11 +20,11 @@ FUZZ_ENTRY(world_yaml)
 	n = fuzz_split(data, size, &img, &nimg);
 	if ((fd = fuzz_file(path, data, n)) < 0)
 		return 0;
-	if (lm__map_yaml_read(&m, path) == 0) {
+	if (lm__map_yaml_read(&m, path, path) == 0) {
 		if (img && (ifd = fuzz_file(ipath, img, nimg)) >= 0) {
 			lm_world *w;
 
-			if (lm__world_load_pgm(&w, ipath, &m.rule, MAX_CELLS,
+			if (lm__world_load_pgm(&w, ipath, ipath, &m.rule, MAX_CELLS,
 					       m.resolution, &m.origin) == 0) {
 				lm_world_bbox(w);
 				lm_world_free(w);

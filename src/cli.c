@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <locale.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,9 +17,40 @@
 
 static const char *program = "lasmap";
 
+/* Interrupted: remove the library's temporary files, then die of the
+ * same signal so that the caller sees why. */
+static void on_fatal_signal(int sig)
+{
+	lm_output_remove_temporaries();
+	signal(sig, SIG_DFL);
+	raise(sig);
+}
+
+void cli_cleanup_on_signals(void)
+{
+	static const int sigs[] = { SIGINT, SIGTERM, SIGHUP };
+	size_t i;
+
+	for (i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++) {
+		struct sigaction sa, old;
+
+		/* A signal ignored by whoever started us stays ignored. */
+		if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN)
+			continue;
+		memset(&sa, 0, sizeof(sa));
+		sa.sa_handler = on_fatal_signal;
+		sigemptyset(&sa.sa_mask);
+		sigaction(sigs[i], &sa, NULL);
+	}
+}
+
 void cli_init(const char *name)
 {
 	program = name;
+	opterr = 0; /* cli_bad_option() says it, once */
+	cli_cleanup_on_signals();
+	/* cli_fail() exits in the middle of writes: leave nothing behind. */
+	atexit(lm_output_remove_temporaries);
 	setlocale(LC_ALL, "");
 #if ENABLE_NLS
 	{
@@ -50,16 +82,36 @@ void cli_usage_error(const char *fmt, ...)
 	exit(CLI_EXIT_USAGE);
 }
 
+void cli_bad_option(char **argv)
+{
+	const char *arg = argv[optind - 1];
+
+	if (arg[0] == '-' && arg[1] == '-') {
+		size_t n = strcspn(arg, "=");
+
+		if (optopt)
+			cli_usage_error(_("option '%.*s' needs an argument"), (int)n, arg);
+		cli_usage_error(_("unknown or ambiguous option '%.*s'"), (int)n, arg);
+	}
+	cli_usage_error(_("unknown option '-%c', or it lacks its argument"), optopt);
+}
+
 void cli_fail(int rc, const char *fmt, ...)
 {
 	const char *detail = lm_error_detail();
+	char msg[1024];
 	va_list ap;
 
-	fprintf(stderr, "%s: ", program);
 	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
+	vsnprintf(msg, sizeof(msg), fmt, ap);
 	va_end(ap);
-	fprintf(stderr, ": %s\n", detail && *detail ? detail : lm_strerror(rc));
+	if (!detail || !*detail)
+		detail = lm_strerror(rc);
+	/* Said once: no "out of memory: out of memory". */
+	if (strcmp(msg, detail) == 0)
+		fprintf(stderr, "%s: %s\n", program, msg);
+	else
+		fprintf(stderr, "%s: %s: %s\n", program, msg, detail);
 	exit(CLI_EXIT_FAILURE);
 }
 

@@ -3,6 +3,7 @@
  * batch tool). */
 #include "config.h"
 
+#include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -97,13 +98,16 @@ static void on_progress(void *ctx, double f, const char *phase)
 	cli_progress_update(&b->p, (size_t)(f * (double)total + 0.5));
 }
 
-/* How many scans a set holds, for the progress bar (0 if unknown). */
+/* How many scans a set holds, for the progress bar (0 if unknown). A
+ * pipe can be read only once: by the build. */
 static size_t set_count(const char *path)
 {
 	lm_scanset_reader *r = NULL;
+	struct stat st;
 	size_t n = 0;
 
-	if (lm_scanset_reader_open(&r, path) == 0)
+	if (stat(path, &st) == 0 && S_ISREG(st.st_mode) &&
+	    lm_scanset_reader_open(&r, path) == 0)
 		n = (size_t)lm_scanset_reader_info(r)->count;
 	lm_scanset_reader_close(r);
 	return n;
@@ -175,7 +179,7 @@ int pca_cmd_build(int argc, char **argv)
 			break;
 		case 'q': quiet = 1; break;
 		case 'h': build_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 1)
@@ -188,7 +192,8 @@ int pca_cmd_build(int argc, char **argv)
 		/* Recorded absolute, so that the PCA works from any directory. */
 		world_abs = realpath(o.world_path, NULL);
 		if (!world_abs)
-			cli_fail(LM_EIO, _("cannot find the world map %s"), o.world_path);
+			cli_fail(lm_error_set(LM_EIO, "%s: %s", o.world_path, strerror(errno)),
+				 _("cannot find the world map"));
 		o.world_path = world_abs;
 	}
 	b.scans = set_count(argv[optind]);
@@ -273,7 +278,7 @@ int pca_cmd_info(int argc, char **argv)
 		switch (c) {
 		case 'a': all = 1; break;
 		case 'h': info_usage(); return CLI_EXIT_OK;
-		default: cli_usage_error(_("unknown option"));
+		default: cli_bad_option(argv);
 		}
 	}
 	if (argc - optind != 1)

@@ -293,7 +293,7 @@ void lm__map_yaml_clear(lm__map_yaml *m)
 	memset(m, 0, sizeof(*m));
 }
 
-int lm__map_yaml_read(lm__map_yaml *out, const char *path)
+int lm__map_yaml_read(lm__map_yaml *out, const char *file, const char *path)
 {
 	lm__map_yaml m;
 	unsigned seen = 0;
@@ -303,7 +303,7 @@ int lm__map_yaml_read(lm__map_yaml *out, const char *path)
 	memset(&m, 0, sizeof(m));
 	m.rule.occupied_thresh = 0.65;
 	m.rule.free_thresh = 0.196;
-	f = fopen(path, "rb");
+	f = fopen(file, "rb");
 	if (!f)
 		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 	rc = parse(&m, &seen, path, f);
@@ -340,19 +340,20 @@ static char *image_path(const char *yaml, const char *image)
 	return p;
 }
 
-int lm__world_load_yaml(lm_world **out, const char *path, size_t max_cells)
+int lm__world_load_yaml(lm_world **out, const char *file, const char *path,
+			size_t max_cells)
 {
 	lm__map_yaml m;
 	char *img;
 	int rc;
 
-	if ((rc = lm__map_yaml_read(&m, path)) < 0)
+	if ((rc = lm__map_yaml_read(&m, file, path)) < 0)
 		return rc;
 	if (!(img = image_path(path, m.image))) {
 		lm__map_yaml_clear(&m);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
-	rc = lm__world_load_pgm(out, img, &m.rule, max_cells, m.resolution, &m.origin);
+	rc = lm__world_load_pgm(out, img, img, &m.rule, max_cells, m.resolution, &m.origin);
 	if (rc < 0) {
 		char why[400];
 
