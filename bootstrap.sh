@@ -3,16 +3,24 @@
 #   ./bootstrap.sh         install what is missing, build, run the demo
 #   ./bootstrap.sh test    install what is missing, build, run every test
 #                          (normal build, sanitizer build, make distcheck)
+#                          and end with one line "N passed, N failed, N skipped"
 set -eu
 cd "$(dirname "$0")"
 mode=${1:-demo}
 case $mode in demo|test) ;; *) echo "usage: $0 [demo|test]" >&2; exit 2 ;; esac
 jobs=$(nproc 2>/dev/null || echo 2)
+as_root=""
+[ "$(id -u)" = 0 ] || as_root=sudo
 
 # ------------------------------------------------------------ packages
-pkgs="build-essential g++ autoconf automake libtool autopoint gettext
-pkg-config check libsubunit-dev libopenblas-dev liblapacke-dev zlib1g-dev
-locales gzip libi2c-dev kmod libyaml-dev libgs-dev"
+# One group per line: append a line for a new component.
+pkgs="
+build-essential g++ autoconf automake libtool autopoint gettext pkg-config
+check libsubunit-dev
+libopenblas-dev liblapacke-dev zlib1g-dev libyaml-dev libgs-dev
+locales gzip
+libi2c-dev kmod
+"
 missing=""
 for p in $pkgs; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
@@ -20,74 +28,195 @@ for p in $pkgs; do
 done
 if [ -n "$missing" ]; then
 	echo "== installing:$missing"
-	as_root=""
-	[ "$(id -u)" = 0 ] || as_root=sudo
-	$as_root apt-get update -q
-	DEBIAN_FRONTEND=noninteractive $as_root apt-get install -y -q \
-		--no-install-recommends $missing
+	# Wait for another apt (unattended upgrades, a second shell) to finish.
+	$as_root apt-get -o DPkg::Lock::Timeout=600 update -q
+	DEBIAN_FRONTEND=noninteractive $as_root apt-get -o DPkg::Lock::Timeout=600 \
+		install -y -q --no-install-recommends $missing
 fi
 
 # The tests write files under a Spanish locale (',' decimals) and check
-# that nothing changes: make sure that locale exists.
+# that nothing changes: make sure that locale exists (without it those
+# tests are skipped, and say so).
 if [ "$mode" = test ] && ! locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
 	echo "== generating the es_ES.UTF-8 locale"
-	as_root=""
-	[ "$(id -u)" = 0 ] || as_root=sudo
 	$as_root sed -i 's/^# *\(es_ES.UTF-8 UTF-8\)/\1/' /etc/locale.gen
 	grep -q '^es_ES.UTF-8 UTF-8' /etc/locale.gen ||
 		echo 'es_ES.UTF-8 UTF-8' | $as_root tee -a /etc/locale.gen >/dev/null
-	$as_root locale-gen
+	$as_root locale-gen >/dev/null
 fi
 
-# ------------------------------------------------------------ build
-[ -x configure ] && [ configure -nt configure.ac ] || ./autogen.sh >/dev/null
+# ------------------------------------------------------------ helpers
+t_start=$(date +%s)
+say() { # message...
+	el=$(($(date +%s) - t_start))
+	printf '== [%d:%02d] %s\n' $((el / 60)) $((el % 60)) "$*"
+}
+
+# Configure (once) and build in a directory; output to DIR/build.log.
 build() { # dir configure-args...
 	dir=$1; shift
 	mkdir -p "$dir"
-	echo "== building in $dir"
-	if ! (cd "$dir" && { [ -f Makefile ] || ../configure -q "$@"; } &&
-		make -s -j"$jobs") > "$dir/build.log" 2>&1; then
-		tail -n 40 "$dir/build.log"
-		echo "== build FAILED in $dir (whole log: $dir/build.log)"
-		exit 1
-	fi
+	(cd "$dir" && { [ -f Makefile ] || ../configure -q "$@"; } &&
+		make -s -j"$jobs") > "$dir/build.log" 2>&1
 }
 
+# make check in DIR, each test's result line as it finishes; the whole
+# output in DIR/check.log. Returns make's status.
+run_check() { # dir
+	rm -f "$1/check.status"
+	{ (cd "$1" && make -s -j"$jobs" check) 2>&1; echo $? > "$1/check.status"; } |
+		tee "$1/check.log" |
+		while IFS= read -r l; do
+			case $l in PASS:*|FAIL:*|SKIP:*|ERROR:*|XPASS:*|XFAIL:*) say "  $l" ;; esac
+		done
+	return "$(cat "$1/check.status" 2>/dev/null || echo 1)"
+}
+
+# Every test of a tree: a Check suite counts its checks (and the checks it
+# skipped, "skipped N"), any other test counts once by its result.
+tally() { # dir -> prints "passed failed skipped"
+	p=0 f=0 s=0 d=$1
+	for trs in "$d"/tests/*.trs; do
+		[ -f "$trs" ] || continue
+		log=${trs%.trs}.log
+		res=$(sed -n 's/^:test-result: //p' "$trs" | head -n 1)
+		line=$(grep -E '^[0-9]+%: Checks: ' "$log" 2>/dev/null | tail -n 1 || true)
+		if [ -n "$line" ]; then
+			set -- $(echo "$line" | sed 's/[^0-9 ]//g')
+			# "P%: Checks: N, Failures: F, Errors: E"; a skipped check
+			# ended early and passed.
+			k=$(sed -n 's/^.*: skipped \([0-9][0-9]*\) check.*/\1/p' "$log" | tail -n 1)
+			k=${k:-0}
+			p=$((p + $2 - $3 - $4 - k)); f=$((f + $3 + $4)); s=$((s + k))
+			case $res in PASS|XFAIL|SKIP) ;; *) [ $(($3 + $4)) -gt 0 ] || f=$((f + 1)) ;; esac
+		else
+			k=$(sed -n 's/^.*: skipped \([0-9][0-9]*\) check.*/\1/p' "$log" | tail -n 1)
+			s=$((s + ${k:-0}))
+			case $res in
+			PASS|XFAIL) p=$((p + 1)) ;;
+			SKIP) s=$((s + 1)) ;;
+			*) f=$((f + 1)) ;;
+			esac
+		fi
+	done
+	echo "$p $f $s"
+}
+
+# Each test's summary line (a Check suite's "Checks:" line, or a shell
+# test's last line).
 summaries() { # dir label
-	echo "== Check suites ($2)"
-	for log in "$1"/tests/*.log; do
-		[ -f "$log" ] || continue
+	say "results ($2)"
+	for trs in "$1"/tests/*.trs; do
+		[ -f "$trs" ] || continue
+		log=${trs%.trs}.log
 		name=$(basename "$log" .log)
+		res=$(sed -n 's/^:test-result: //p' "$trs" | head -n 1)
 		line=$(grep -E '^[0-9]+%: Checks: ' "$log" | tail -n 1 || true)
-		res=$(grep -E '^(PASS|FAIL|SKIP|ERROR|XFAIL|XPASS):? ' "$log.trs" 2>/dev/null |
-			head -n 1 || true)
-		[ -n "$line" ] || line=$(grep -E '^[a-z/ -]+: .*(status|passed|skipped)' "$log" | tail -n 1 || true)
-		printf '  %-24s %s\n' "$name" "${line:-$(sed -n '$p' "$log")}"
+		skip=$(grep -E ': skipped [0-9]+ check' "$log" | tail -n 1 || true)
+		[ -n "$line" ] || line=$(grep -v '^[[:space:]]*$' "$log" | sed -n '$p')
+		printf '  %-5s %-24s %s%s\n' "$res" "$name" "$line" "${skip:+ ($skip)}"
 	done
 }
 
-check() { # dir label
-	if (cd "$1" && make -s -j"$jobs" check >/dev/null 2>&1); then
-		summaries "$1" "$2"
-	else
-		summaries "$1" "$2"
-		echo "== FAILED ($2): test-suite.log follows"
-		cat "$1"/test-suite.log
-		exit 1
-	fi
+total_p=0 total_f=0 total_s=0
+add() { total_p=$((total_p + $1)); total_f=$((total_f + $2)); total_s=$((total_s + $3)); }
+
+finish() {
+	say "done"
+	echo "$total_p passed, $total_f failed, $total_s skipped"
+	[ "$total_f" = 0 ]
+	exit $?
 }
 
+# A phase that failed to build: its log's end, and one failure.
+build_failed() { # dir
+	tail -n 40 "$1/build.log"
+	say "build FAILED in $1 (whole log: $1/build.log)"
+	add 0 1 0
+}
+
+# After a tree's make check: its results, the failing logs, the counts.
+report() { # dir label check-status
+	summaries "$1" "$2"
+	set -- "$1" "$2" "$3" $(tally "$1")
+	say "$2: $4 passed, $5 failed, $6 skipped"
+	if [ "$3" != 0 ] || [ "$5" != 0 ]; then
+		say "FAILED ($2): test-suite.log follows"
+		cat "$1/test-suite.log" 2>/dev/null || tail -n 60 "$1/check.log"
+		[ "$5" != 0 ] || set -- "$1" "$2" "$3" "$4" 1 "$6"
+	fi
+	add "$4" "$5" "$6"
+}
+
+# Wait for a background job, saying every minute that it still runs.
+wait_for() { # pid label -> its exit status
+	while kill -0 "$1" 2>/dev/null; do
+		n=0
+		while [ $n -lt 60 ] && kill -0 "$1" 2>/dev/null; do sleep 1; n=$((n + 1)); done
+		kill -0 "$1" 2>/dev/null && say "$2: still running"
+	done
+	st=0
+	wait "$1" || st=$?
+	return $st
+}
+
+[ -x configure ] && [ configure -nt configure.ac ] || ./autogen.sh >/dev/null 2>&1
+
 if [ "$mode" = demo ]; then
-	build _build
+	say "building in _build"
+	build _build || { build_failed _build; exit 1; }
 	exec sh data/demo.sh _build
 fi
 
-build _build
-check _build "normal build"
-build _build-sanitizers --enable-sanitizers
-check _build-sanitizers "ASan + UBSan build"
-echo "== make distcheck"
-(cd _build && make -s -j"$jobs" distcheck > distcheck.log 2>&1) || {
-	tail -n 60 _build/distcheck.log
-	echo "== make distcheck FAILED (whole log: _build/distcheck.log)"; exit 1; }
-echo "== all tests passed"
+# ------------------------------------------------------------ test
+# 1. The normal tree. 2. Its tests, while the sanitizer tree builds (tests
+# wait on serial lines and timers: the cores have room). 3. The sanitizer
+# tree's tests, while make distcheck builds and tests the tarball.
+say "building in _build"
+normal_ok=1
+build _build || { build_failed _build; normal_ok=0; }
+
+san_pid=""
+say "building in _build-sanitizers (ASan + UBSan), in the background"
+build _build-sanitizers --enable-sanitizers & san_pid=$!
+
+if [ $normal_ok = 1 ]; then
+	say "make check in _build"
+	st=0
+	run_check _build || st=$?
+	report _build "normal build" $st
+fi
+
+san_ok=1
+wait_for "$san_pid" "building _build-sanitizers" || { build_failed _build-sanitizers; san_ok=0; }
+
+dist_pid=""
+if [ $normal_ok = 1 ]; then
+	say "make distcheck (from _build), in the background"
+	(cd _build && make -s -j"$jobs" distcheck \
+		DISTCHECK_CONFIGURE_FLAGS="--disable-dependency-tracking --enable-silent-rules" \
+		> distcheck.log 2>&1) & dist_pid=$!
+fi
+
+if [ $san_ok = 1 ]; then
+	say "make check in _build-sanitizers"
+	st=0
+	run_check _build-sanitizers || st=$?
+	report _build-sanitizers "ASan + UBSan build" $st
+fi
+
+if [ -n "$dist_pid" ]; then
+	st=0
+	wait_for "$dist_pid" "make distcheck" || st=$?
+	grep -E '^# (TOTAL|PASS|SKIP|FAIL|ERROR):' _build/distcheck.log | tr '\n' ' ' |
+		sed 's/^/  distcheck tests: /; s/ $/\n/'
+	if [ $st = 0 ]; then
+		say "make distcheck: passed"
+		add 1 0 0
+	else
+		tail -n 60 _build/distcheck.log
+		say "make distcheck FAILED (whole log: _build/distcheck.log)"
+		add 0 1 0
+	fi
+fi
+finish

@@ -1,12 +1,15 @@
 /* Command-line plumbing shared by the tools. */
 #include "config.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <limits.h>
 #include <locale.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -144,6 +147,84 @@ int cli_parse_long(const char *s, long lo, long hi, long *out)
 		return -1;
 	*out = v;
 	return 0;
+}
+
+void cli_parse_pose(const char *opt, const char *arg, int argc, char **argv,
+		    int *optind, double v[3])
+{
+	const char *c1 = strchr(arg, ','), *c2 = c1 ? strchr(c1 + 1, ',') : NULL;
+	int i, ok = 1;
+
+	/* Two commas: the one-word form. (One number has at most one comma,
+	 * its decimal separator in some locales.) */
+	if (c2 && !strchr(c2 + 1, ',')) {
+		char buf[3][128];
+		size_t len[3] = { (size_t)(c1 - arg), (size_t)(c2 - c1 - 1), strlen(c2 + 1) };
+		const char *from[3] = { arg, c1 + 1, c2 + 1 };
+
+		for (i = 0; i < 3; i++) {
+			if (len[i] >= sizeof(buf[i])) {
+				ok = 0;
+				break;
+			}
+			memcpy(buf[i], from[i], len[i]);
+			buf[i][len[i]] = '\0';
+			ok &= cli_parse_double(buf[i], &v[i]) == 0 && isfinite(v[i]);
+		}
+		if (!ok)
+			cli_usage_error(_("%s: not a number: '%s' (give X,Y,DEG or X Y DEG, finite numbers)"),
+					opt, arg);
+		return;
+	}
+	if (*optind + 2 > argc)
+		cli_usage_error(_("%s needs three numbers: X,Y,DEG or X Y DEG"), opt);
+	for (i = 0; i < 3; i++) {
+		const char *w = i == 0 ? arg : argv[*optind + i - 1];
+
+		if (cli_parse_double(w, &v[i]) < 0 || !isfinite(v[i]))
+			cli_usage_error(_("%s: not a number: '%s' (give X,Y,DEG or X Y DEG, finite numbers)"),
+					opt, w);
+	}
+	*optind += 2;
+}
+
+void cli_check_pgm_name(const char *opt, const char *path)
+{
+	static const char *const other[] = { ".png", ".jpg", ".jpeg", ".gif", ".tif",
+					     ".tiff", ".bmp", ".webp", ".ppm", ".pbm" };
+	const char *dot = strrchr(path, '.');
+	size_t i;
+
+	if (!dot || strchr(dot, '/'))
+		return;
+	for (i = 0; i < sizeof(other) / sizeof(other[0]); i++)
+		if (strcasecmp(dot, other[i]) == 0)
+			cli_usage_error(_("%s %s: the image is written as a binary PGM (P5), not %s; "
+					  "name it .pgm (then convert it, e.g. with pnmtopng)"),
+					opt, path, dot + 1);
+}
+
+/* "-5", "-0.2", "-.5", "-1e3", "-0,5": a negative number, not options. */
+static int negative_number(const char *s)
+{
+	double v;
+
+	return s[0] == '-' && (isdigit((unsigned char)s[1]) ||
+			       (s[1] == '.' && isdigit((unsigned char)s[2])) ||
+			       (s[1] == ',' && isdigit((unsigned char)s[2]))) &&
+	       cli_parse_double(s, &v) == 0;
+}
+
+int cli_getopt(int argc, char **argv, const char *shortopts,
+	       const struct option *longopts)
+{
+	/* Only at the start of a word: getopt is not inside a cluster of
+	 * short options then, and a number never starts one. */
+	if (optind < argc && negative_number(argv[optind])) {
+		optarg = argv[optind++];
+		return 1;
+	}
+	return getopt_long(argc, argv, shortopts, longopts, NULL);
 }
 
 double cli_now(void)

@@ -7,6 +7,7 @@
 #define LM_CLI_H
 
 #include <stddef.h>
+#include <getopt.h>
 #include <stdio.h>
 
 #include "config.h"
@@ -42,6 +43,24 @@ void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 int cli_parse_double(const char *s, double *out);
 /* A whole number in [lo, hi]. Returns 0 or -1. */
 int cli_parse_long(const char *s, long lo, long hi, long *out);
+
+/* A pose option's value, in either form the tools accept: one word
+ * "X,Y,DEG" ('.' decimals), or three words "X Y DEG" (the option's
+ * argument and the next two, which are consumed: *optind advances). Every
+ * value must be finite. Exits with a usage error naming @p opt. */
+void cli_parse_pose(const char *opt, const char *arg, int argc, char **argv,
+		    int *optind, double v[3]);
+
+/* The raster writers make a binary PGM: refuse a name that says another
+ * image format (map.png would be a PGM that viewers reject as PNG). */
+void cli_check_pgm_name(const char *opt, const char *path);
+
+/* getopt_long() for tools whose operands can be negative numbers: with
+ * @p shortopts starting with '-', operands come back in order as 1 (in
+ * optarg), and a word such as "-0.2" or "-5" is such an operand, not an
+ * option. After -1, the words from optind on are operands too ("--"). */
+int cli_getopt(int argc, char **argv, const char *shortopts,
+	       const struct option *longopts);
 
 /* printf to stdout with '.' decimals: what tools print is data. */
 int cli_printf_c(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

@@ -22,7 +22,7 @@ static void usage(void)
 		 "(one \"x y\" per line) or the polar format (a \"POLAR N START_DEG\n"
 		 "STEP_DEG MAX_RANGE_M\" line, then N readings), detected.\n\n"));
 	printf(_("  -e, --estimate X Y THETA_DEG  the motion as far as known (default: 0 0 0,\n"
-		 "                                as the GUI's empty dialog)\n"));
+		 "                                as the GUI's empty dialog; or X,Y,THETA_DEG)\n"));
 	printf(_("  -k, --k K                     angle segments from point i to i+K (default %u)\n"),
 	       d.k);
 	printf(_("  -w, --window-deg D            rotation search half-width (default %g)\n"),
@@ -77,14 +77,15 @@ int main(int argc, char **argv)
 	while ((c = getopt_long(argc, argv, "e:k:w:m:jhV", longopts, NULL)) != -1) {
 		switch (c) {
 		case 'e':
-			/* Three values: the option's argument and the next two words. */
-			if (optind + 2 > argc)
-				cli_usage_error(_("--estimate needs X Y THETA_DEG"));
-			est.x = parse_num("--estimate X", optarg);
-			est.y = parse_num("--estimate Y", argv[optind]);
-			est.theta = LM_DEG2RAD(parse_num("--estimate THETA_DEG", argv[optind + 1]));
-			optind += 2;
+		{
+			double v[3];
+
+			cli_parse_pose("--estimate", optarg, argc, argv, &optind, v);
+			est.x = v[0];
+			est.y = v[1];
+			est.theta = LM_DEG2RAD(v[2]);
 			break;
+		}
 		case 'k':
 			if (cli_parse_long(optarg, 1, 100, &k) < 0)
 				cli_usage_error(_("--k must be a whole number from 1 to 100"));
@@ -135,6 +136,15 @@ int main(int argc, char **argv)
 		cli_fail(rc, _("cannot read the current scan"));
 	if ((rc = lm_align(&r, ref, cur, &est, &o)) < 0)
 		cli_fail(rc, _("cannot align %s to %s"), argv[optind + 1], argv[optind]);
+	/* A zero score is no alignment: nothing of CUR lands on REF (an
+	 * estimate far off, say), and the pose printed would be a guess. */
+	if (!(r.score > 0.0)) {
+		fprintf(stderr, _("%s: cannot align %s to %s: they do not overlap at the pose found (score 0); try a nearer --estimate\n"),
+			cli_program(), argv[optind + 1], argv[optind]);
+		lm_scan_free(ref);
+		lm_scan_free(cur);
+		return CLI_EXIT_FAILURE;
+	}
 	if (json)
 		cli_printf_c("{\"dx\": %.4f, \"dy\": %.4f, \"dtheta_deg\": %.3f, "
 			     "\"score\": %.3f, \"matched\": %zu, \"points\": %zu, "

@@ -98,7 +98,7 @@ int main(int argc, char **argv)
 	opterr = 0; /* one message, ours, in the usage-error format */
 	while ((c = getopt_long(argc, argv, "p:e:y:f:r:hV", longopts, NULL)) != -1) {
 		switch (c) {
-		case 'p': o.pgm_path = optarg; break;
+		case 'p': cli_check_pgm_name("--pgm", optarg); o.pgm_path = optarg; break;
 		case 'e': o.eps_path = optarg; break;
 		case 'y': o.yaml_path = optarg; break;
 		case 'f':

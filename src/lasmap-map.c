@@ -181,7 +181,7 @@ static void parse_args(settings *st, int argc, char **argv)
 			if (!(st->max_range_m > 0.0))
 				cli_usage_error(_("--max-range must be positive"));
 			break;
-		case O_MAP: st->pgm = optarg; break;
+		case O_MAP: cli_check_pgm_name("--map", optarg); st->pgm = optarg; break;
 		case O_FORMAT:
 			if (!strcmp(optarg, "stage")) st->convention = LM_MAP_CONVENTION_STAGE;
 			else if (!strcmp(optarg, "ros")) st->convention = LM_MAP_CONVENTION_ROS;
@@ -210,8 +210,9 @@ static void parse_args(settings *st, int argc, char **argv)
 		cli_usage_error(_("-o TRAJECTORY is required"));
 	if (st->yaml && st->convention != LM_MAP_CONVENTION_ROS)
 		cli_usage_error(_("--yaml goes with --map-format ros"));
-	if ((st->eps || st->yaml) && !st->pgm)
-		cli_usage_error(_("--eps and --yaml go with --map"));
+	/* As lasmap-export: the EPS drawing alone is fine, a YAML is not. */
+	if (st->yaml && !st->pgm)
+		cli_usage_error(_("--yaml describes a raster: give --map too"));
 }
 
 static int wanted(const settings *st, lm_carmen_kind k, lm_carmen_kind *chosen)
@@ -271,13 +272,13 @@ static void export_map(const settings *st, const lm_map *map)
 
 	if (st->save_map && (rc = lm_map_save(map, st->save_map)) < 0)
 		cli_fail(rc, _("cannot save the map"));
-	if (!st->pgm)
+	if (!st->pgm && !st->eps)
 		return;
 	eo.convention = st->convention;
 	eo.resolution_m = st->resolution_m;
 	eo.pgm_path = st->pgm;
 	eo.eps_path = st->eps;
-	if (st->convention == LM_MAP_CONVENTION_ROS) {
+	if (st->convention == LM_MAP_CONVENTION_ROS && st->pgm) {
 		if (st->yaml) {
 			eo.yaml_path = st->yaml;
 		} else {
@@ -297,7 +298,7 @@ static void export_map(const settings *st, const lm_map *map)
 		cli_fail(rc, _("cannot export the map"));
 	if (!st->quiet)
 		fprintf(stderr, _("%s: map %s: %d x %d pixels at %g m%s%s\n"), cli_program(),
-			st->pgm, info.width_px, info.height_px, info.resolution_m,
+			st->pgm ? st->pgm : st->eps, info.width_px, info.height_px, info.resolution_m,
 			eo.yaml_path ? _(", YAML ") : "", eo.yaml_path ? eo.yaml_path : "");
 	free(yaml);
 }

@@ -2,6 +2,7 @@
  * Linux I2C adapter or on the simulated bus. */
 #include "config.h"
 
+#include <errno.h>
 #include <getopt.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -28,6 +29,8 @@ typedef struct opts {
 	double speed_pct;
 	double duration_s;
 	lm_drive_options drive;
+	char **args; /* the command and its arguments */
+	int nargs;
 } opts;
 
 static void usage(void)
@@ -85,18 +88,30 @@ static void parse(int argc, char **argv, opts *o)
 		{ "version", no_argument, NULL, 'V' },
 		{ NULL, 0, NULL, 0 }
 	};
+	unsigned long a;
 	char *end;
 	long n;
 	int c;
 
-	while ((c = getopt_long(argc, argv, "d:a:s:t:b:m:A:hV", longopts, NULL)) != -1) {
+	/* Operands are kept in order, in place (argv[0] is ours to reuse):
+	 * "velocity -0.2 0" takes a negative number as an argument. */
+	o->args = argv + 1;
+	o->nargs = 0;
+	while ((c = cli_getopt(argc, argv, "-d:a:s:t:b:m:A:hV", longopts)) != -1) {
 		switch (c) {
+		case 1: o->args[o->nargs++] = optarg; break;
 		case 'd': o->device = optarg; break;
 		case 'S': o->sim = 1; break;
 		case 'a':
-			o->address = (unsigned)strtoul(optarg, &end, 0);
-			if (*optarg == '\0' || *end != '\0')
+			errno = 0;
+			a = strtoul(optarg, &end, 0);
+			if (*optarg == '\0' || *end != '\0' || *optarg == '-')
 				cli_usage_error(_("--address: '%s' is not a number"), optarg);
+			/* Not cut to an unsigned: 0x100000058 is not 0x58. */
+			if (errno == ERANGE || a > 0xFF)
+				cli_usage_error(_("--address: %s is not an I2C address (the MD22's are 0x58-0x5F)"),
+						optarg);
+			o->address = (unsigned)a;
 			break;
 		case 's': o->speed_pct = number(optarg, "--speed"); break;
 		case 't':
@@ -116,7 +131,9 @@ static void parse(int argc, char **argv, opts *o)
 		default: cli_usage_error(_("unknown option"));
 		}
 	}
-	if (optind >= argc)
+	while (optind < argc)
+		o->args[o->nargs++] = argv[optind++];
+	if (o->nargs == 0)
 		cli_usage_error(_("no command given"));
 	if (!(o->speed_pct >= 0.0 && o->speed_pct <= 100.0))
 		cli_usage_error(_("--speed must be 0 to 100 %%"));
@@ -148,16 +165,18 @@ static void sleep_s(double s)
 }
 
 /* Keep the command in force for the duration, then stop. */
-static void drive_for(lm_drive *d, lm_md22 *m, double duration_s)
+static void drive_for(lm_drive *d, lm_md22 *m, double duration_s, double max_mps)
 {
 	lm_drive_status st;
 	double t0 = cli_now(), left;
 	int rc;
 
 	lm_drive_get_status(d, &st);
-	printf(_("left %d, right %d (%.3f m/s, %.3f rad/s)%s\n"), st.level_left,
-	       st.level_right, st.v_mps, st.w_radps,
-	       st.clamped ? _(", cut by the speed limit") : "");
+	/* MD22 levels (-128..127), each wheel's ground speed, the robot's. */
+	printf(_("left %d (%.3f m/s), right %d (%.3f m/s): %.3f m/s forward, %.3f rad/s turning%s\n"),
+	       st.level_left, st.level_left * max_mps / LM_DRIVE_MAX_LEVEL,
+	       st.level_right, st.level_right * max_mps / LM_DRIVE_MAX_LEVEL,
+	       st.v_mps, st.w_radps, st.clamped ? _(", cut by the speed limit") : "");
 	print_regs(m);
 	while ((left = duration_s - (cli_now() - t0)) > 0) {
 		sleep_s(left < REFRESH_MS / 1000.0 ? left : REFRESH_MS / 1000.0);
@@ -217,14 +236,14 @@ static void run(const opts *o, lm_md22 *m, int argc, char **argv)
 		puts(_("stopped"));
 		print_regs(m);
 	} else {
-		drive_for(d, m, o->duration_s);
+		drive_for(d, m, o->duration_s, o->drive.max_wheel_speed_mps);
 	}
 	lm_drive_free(d);
 }
 
 int main(int argc, char **argv)
 {
-	opts o = { "/dev/i2c-1", 0, LM_MD22_ADDR_MIN, 50.0, 1.0, LM_DRIVE_OPTIONS_INIT };
+	opts o = { "/dev/i2c-1", 0, LM_MD22_ADDR_MIN, 50.0, 1.0, LM_DRIVE_OPTIONS_INIT, NULL, 0 };
 	lm_md22_sim *sim = NULL;
 	lm_i2c_bus *bus;
 	lm_md22 *m;
@@ -243,7 +262,7 @@ int main(int argc, char **argv)
 	}
 	if ((rc = lm_md22_new(&m, bus, o.address)) < 0)
 		cli_fail(rc, _("cannot use the MD22"));
-	run(&o, m, argc - optind, argv + optind);
+	run(&o, m, o.nargs, o.args);
 	lm_md22_free(m);
 	lm_i2c_free(bus);
 	lm_md22_sim_free(sim);

@@ -42,7 +42,8 @@ static void usage(void)
 		 "      --step M               grid spacing (default 0.5 m)\n"
 		 "      --angle-step DEG       heading step, dividing 360 (default 1)\n"
 		 "      --margin M             least distance to an obstacle (default 0.3 m)\n"
-		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees)\n"
+		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees; or\n"
+		 "                             X,Y,THETA_DEG as one word)\n"
 		 "      --steps N              drive: scans to take (default 500), 0.5 m or\n"
 		 "                             30 degrees apart at most, 0.2 s apart\n"
 		 "      --relations FILE       drive: the relations 1, 2, 5, 10 and 20 steps\n"
@@ -159,15 +160,16 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 				cli_usage_error(_("--margin must not be negative"));
 			break;
 		case OPT_POSE:
-			/* Three values: the option's argument and the next two words. */
-			if (optind + 2 > argc)
-				cli_usage_error(_("--pose needs X Y THETA_DEG"));
-			o->pose.x = parse_num("--pose X", optarg);
-			o->pose.y = parse_num("--pose Y", argv[optind]);
-			o->pose.theta = LM_DEG2RAD(parse_num("--pose THETA_DEG", argv[optind + 1]));
+		{
+			double v[3];
+
+			cli_parse_pose("--pose", optarg, argc, argv, &optind, v);
+			o->pose.x = v[0];
+			o->pose.y = v[1];
+			o->pose.theta = LM_DEG2RAD(v[2]);
 			o->have_pose = 1;
-			optind += 2;
 			break;
+		}
 		case OPT_BEAMS:
 			if (cli_parse_long(optarg, 1, LM_SCAN_MAX_RAYS, &n) < 0)
 				cli_usage_error(_("--beams: not a beam count: '%s'"), optarg);
@@ -261,16 +263,37 @@ lm_raycaster *sim_load_world(const sim_opts *o, const char *path,
 /* ------------------------------------------------------------ grid */
 
 /* The grid points that are on a free cell and clear of obstacles. */
+/* Grid points looked at, at most: a step far below the map's cells
+ * only repeats cells, and would take hours (and overflow the indices). */
+#define GRID_MAX_POINTS 1e8
+/* Scans written, at most: 20 million scans of 361 rays are 29 GB. */
+#define GRID_MAX_SCANS 2e7
+
 static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count)
 {
 	lm_bbox b = lm_world_bbox(w);
-	long i0 = (long)ceil(b.xmin / o->step_m), i1 = (long)floor(b.xmax / o->step_m);
-	long j0 = (long)ceil(b.ymin / o->step_m), j1 = (long)floor(b.ymax / o->step_m);
+	double ci0 = ceil(b.xmin / o->step_m), ci1 = floor(b.xmax / o->step_m);
+	double cj0 = ceil(b.ymin / o->step_m), cj1 = floor(b.ymax / o->step_m);
+	double looked = (ci1 - ci0 + 1.0) * (cj1 - cj0 + 1.0);
+	long i0, i1, j0, j1, i, j;
 	size_t n = 0, cap = 1024;
-	lm_point *pts = malloc(cap * sizeof(*pts));
-	long i, j;
+	lm_point *pts;
 
-	if (!pts)
+	if (!(looked <= GRID_MAX_POINTS)) {
+		char many[32];
+
+		if (isfinite(looked))
+			snprintf(many, sizeof(many), "%.3g", looked);
+		else /* too many for a double: give the order of magnitude */
+			snprintf(many, sizeof(many), "10^%.0f",
+				 log10(b.xmax - b.xmin) + log10(b.ymax - b.ymin) -
+					 2.0 * log10(o->step_m));
+		cli_usage_error(_("--step %g m makes a grid of %s points over the map, more than %.0e: "
+				  "take a step of at least a cell"),
+				o->step_m, many, GRID_MAX_POINTS);
+	}
+	i0 = (long)ci0, i1 = (long)ci1, j0 = (long)cj0, j1 = (long)cj1;
+	if (!(pts = malloc(cap * sizeof(*pts))))
 		cli_fail(LM_ENOMEM, _("out of memory"));
 	for (j = j0; j <= j1; j++)
 		for (i = i0; i <= i1; i++) {
@@ -322,6 +345,15 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 	nhead = (size_t)floor(h + 0.5);
 	rc = sim_load_world(o, argv[0], &world);
 	pts = grid_points(world, o, &npts);
+	if (npts == 0) {
+		fprintf(stderr, _("%s: no grid point at --step %g m lies on a free cell %g m clear of obstacles: 0 scans\n"),
+			cli_program(), o->step_m, o->margin_m);
+		exit(CLI_EXIT_FAILURE);
+	}
+	if ((double)npts * (double)nhead > GRID_MAX_SCANS)
+		cli_usage_error(_("%zu positions x %zu headings = %.0f scans, more than %.0e: "
+				  "take a larger --step or --angle-step"),
+				npts, nhead, (double)npts * (double)nhead, GRID_MAX_SCANS);
 	lm_lms_model_geometry(&info, &o->model);
 	poses = malloc(nhead * sizeof(*poses));
 	ranges = malloc(nhead * info.rays * sizeof(float));

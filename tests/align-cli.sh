@@ -9,6 +9,7 @@ trap 'rm -rf "$tmp"' EXIT
 fails=0 n=0
 
 . "$top_srcdir/tests/cli-check.sh"
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 golden() { # name args...
 	name=$1; shift
@@ -34,13 +35,13 @@ golden estimate --estimate 0.4 -0.2 10 --k 6 "$data/room-ref.scan" "$data/room-c
 golden points "$data/room-ref.scan" "$gold/room-cur-points.txt"
 
 # The user's locale changes neither the output nor what input is accepted.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	check es 0 env LC_ALL=es_ES.UTF-8 "$tool" --estimate 0,4 -0,2 10 --k 6 \
 		"$data/room-ref.scan" "$data/room-cur.scan" &&
 		{ cmp -s "$tmp/es.out" "$gold/estimate.expected" ||
 			{ echo "FAIL es: output differs under es_ES"; fails=$((fails + 1)); }; }
 else
-	echo "FAIL es: the es_ES.UTF-8 locale is not installed (see README)"; fails=$((fails + 1))
+	skip_es 1
 fi
 
 # Unreadable input: exit 1, naming the file and line.

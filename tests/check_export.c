@@ -866,8 +866,7 @@ START_TEST(test_locale_independent)
 	ck_assert_int_eq(mkdir(c_dir, 0755), 0);
 	ck_assert_int_eq(mkdir(es_dir, 0755), 0);
 	export_all(c_dir, m);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	export_all(es_dir, m);
 	setlocale(LC_ALL, "C");
 	for (i = 0; i < sizeof(files) / sizeof(files[0]); i++) {

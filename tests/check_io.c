@@ -36,8 +36,7 @@ START_TEST(test_c_locale)
 	double v;
 	const char *end;
 
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	lm__snprintf(buf, sizeof(buf), "%.2f", 3.25);
 	ck_assert_str_eq(buf, "3.25");
 	ck_assert_int_eq(lm__strtod("2.5", &end, &v), 0);

@@ -371,8 +371,7 @@ START_TEST(test_save_locale_independent)
 	tu_seed(7);
 	m = varied_map();
 	ck_assert_int_eq(lm_map_save(m, a), 0);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	ck_assert_int_eq(lm_map_save(m, b), 0);
 	ck_assert_int_eq(lm_map_load(&back, a), 0);
 	setlocale(LC_ALL, "C");

@@ -443,8 +443,7 @@ START_TEST(test_round_trip)
 	snprintf(again, sizeof(again), "%s", tu_tmp("again.pca"));
 	snprintf(es, sizeof(es), "%s", tu_tmp("es.pca"));
 	ck_assert_int_eq(lm_pca_save(p, again), 0);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	ck_assert_int_eq(lm_pca_save(p, es), 0);
 	setlocale(LC_ALL, "C");
 	x = tu_read(pca_path, &lx);

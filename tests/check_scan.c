@@ -426,8 +426,7 @@ START_TEST(test_locale_independent)
 	snprintf(a, sizeof(a), "%s", tu_tmp("c-locale.txt"));
 	snprintf(b, sizeof(b), "%s", tu_tmp("es-locale.txt"));
 	ck_assert_int_eq(lm_scan_save_polar(s, a), 0);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	ck_assert_int_eq(lm_scan_save_polar(s, b), 0);
 	ck_assert_int_eq(lm_scan_load(&r, b, 0), 0);
 	ck_assert_double_eq_tol(lm_scan_range(r, 2), 1.5, 1e-12);

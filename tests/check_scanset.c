@@ -170,8 +170,7 @@ START_TEST(test_text_locale)
 	snprintf(a, sizeof(a), "%s", tu_tmp("c.txt"));
 	snprintf(b, sizeof(b), "%s", tu_tmp("es.txt"));
 	write_set(a, LM_SCANSET_TEXT, 3);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	write_set(b, LM_SCANSET_TEXT, 3);
 	check_set(b, LM_SCANSET_TEXT, 3);
 	setlocale(LC_ALL, "C");

@@ -20,8 +20,7 @@ START_TEST(test_roundtrip_and_locale)
 	snprintf(a, sizeof(a), "%s", tu_tmp("traj-c.txt"));
 	snprintf(b, sizeof(b), "%s", tu_tmp("traj-es.txt"));
 	ck_assert_int_eq(lm_trajectory_save(p, 3, a), 0);
-	ck_assert_msg(setlocale(LC_ALL, "es_ES.UTF-8") != NULL,
-		      "the es_ES.UTF-8 locale is not installed (see README)");
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
 	ck_assert_int_eq(lm_trajectory_save(p, 3, b), 0);
 	ck_assert_int_eq(lm_trajectory_load(&q, &n, b), 0);
 	setlocale(LC_ALL, "C");

@@ -15,6 +15,7 @@ status=0
 checks=0
 
 fail() { echo "FAIL: $*"; status=1; }
+. "${top_srcdir:?}/tests/es-locale.sh"
 same() { # golden actual
 	checks=$((checks + 1))
 	cmp -s "$1" "$2" || { fail "$2 differs from $(basename "$1")"; diff "$1" "$2" | head -n 6; }
@@ -58,7 +59,7 @@ absent stage.yaml
 
 # The same files under a locale with decimal commas, where the user may
 # type the resolution with a comma too.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	mkdir es
 	exits 0 env LC_ALL=es_ES.UTF-8 "$tool" room.lmap -f ros -r 0,05 \
 		--pgm es/room.pgm --eps es/room.eps
@@ -66,7 +67,7 @@ if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
 	same room.eps es/room.eps
 	same room.yaml es/room.yaml
 else
-	fail "the es_ES.UTF-8 locale is not installed (see README)"
+	skip_es 1
 fi
 
 # Ghostscript missing: a clear error, the previous files untouched.

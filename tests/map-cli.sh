@@ -11,6 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 fails=0 n=0
 
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 run() { # name expected-status command...
 	name=$1 want=$2; shift 2
@@ -60,7 +61,7 @@ run stage 0 "$map" -q "$data/room-loop.log" -o "$tmp/stage.traj" --map "$tmp/sta
 [ "$(head -c 2 "$tmp/stage.pgm")" = P5 ] && [ -s "$tmp/stage.eps" ] || fail "stage: no PGM or EPS"
 
 # Files do not depend on the user's locale.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	run es 0 env LC_ALL=es_ES.UTF-8 "$map" -q "$data/room-loop.log" -o "$tmp/es.traj" \
 		--map "$tmp/es.pgm" --map-format ros --resolution 0,05
 	cmp -s "$tmp/es.traj" "$tmp/ros.traj" || fail "es: trajectory differs under es_ES"
@@ -68,7 +69,7 @@ if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
 		{ sed 's/es.pgm/ros.pgm/' "$tmp/es.yaml" | cmp -s - "$tmp/ros.yaml" ||
 			fail "es: YAML differs under es_ES"; }
 else
-	fail "es: the es_ES.UTF-8 locale is not installed (see README)"
+	skip_es 1
 fi
 
 # lasmap-eval golden output.

@@ -12,6 +12,7 @@ LANGUAGE=
 export LC_ALL LANGUAGE
 status=0
 n=0
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 check() { # case args...
 	name=$1
@@ -41,7 +42,14 @@ check bad-pad --sim pad sideways
 check bad-speed --sim --speed 120 pad forward
 check no-adapter --device /dev/i2c-nonexistent-250 probe
 check no-command --sim
-LC_ALL=es_ES.UTF-8 check velocity-es --sim --duration 0 velocity 0,25 0
+check velocity-negative --sim --duration 0 velocity -0.2 -0.5
+check velocity-huge --sim --duration 0 velocity 1e308 1e308
+check address-wide --sim --address 0x100000058 probe
+if have_es; then
+	LC_ALL=es_ES.UTF-8 check velocity-es --sim --duration 0 velocity 0,25 0
+else
+	skip_es 1
+fi
 
 echo "motors-cli: $n cases, status $status"
 exit $status

@@ -12,6 +12,7 @@ trap 'rm -rf "$tmp"' EXIT
 fails=0 n=0
 
 . "$top_srcdir/tests/cli-check.sh"
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 same() { # name expected-file
 	if ! cmp -s "$tmp/$1.out" "$2"; then
@@ -112,13 +113,13 @@ check localize-polar 0 "$tool" localize --method plain "$tmp/env.pca" "$data/roo
 check localize-world 0 "$tool" localize --world "$data/office.yaml" "$tmp/bare.pca" "$tmp/test.lss"
 
 # The user's locale changes nothing, and its decimal comma is accepted.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	check es 0 env LC_ALL=es_ES.UTF-8 "$tool" localize --occlusion 0,3 "$tmp/env.pca" "$tmp/test.lss" &&
 		same es "$tmp/localize.out"
 	check es-info 0 env LC_ALL=es_ES.UTF-8 "$tool" info "$tmp/bare.pca" &&
 		same es-info "$tmp/info-bare.out"
 else
-	echo "FAIL es: the es_ES.UTF-8 locale is not installed (see README)"; fails=$((fails + 1))
+	skip_es 2
 fi
 
 # eval: the share found and the median errors.

@@ -18,6 +18,7 @@ unset LASMAP_LOCALEDIR
 fails=0 n=0
 
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 for tool in msgfmt msgattrib; do
 	command -v "$tool" >/dev/null || { echo "ERROR: $tool not found (package gettext)"; exit 99; }
@@ -55,9 +56,10 @@ if ! grep -q '^#define ENABLE_NLS 1' "$build/config.h"; then
 	[ "$fails" = 0 ] && exit 77
 	exit 1
 fi
-if ! locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
-	fail "the es_ES.UTF-8 locale is not installed (see README)"
+if ! have_es; then
+	echo "po: skipped the checks of the Spanish messages: the es_ES.UTF-8 locale is not installed (see README, Building by hand)"
 	echo "po: $((n - fails)) of $n checks passed"
+	[ "$fails" = 0 ] && exit 77
 	exit 1
 fi
 domain=$(sed -n 's/^#define GETTEXT_PACKAGE "\(.*\)"$/\1/p' "$build/config.h")

@@ -15,6 +15,7 @@ cleanup() {
 trap cleanup EXIT
 status=0
 fail() { echo "FAIL: $*"; status=1; }
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 LC_ALL=C "$bin/lms-emulator" --help > "$tmp/help1" || fail "lms-emulator --help exit"
 cmp -s "$tmp/help1" "$data/lms-emulator-help.txt" || { fail "lms-emulator --help differs"; diff "$data/lms-emulator-help.txt" "$tmp/help1"; }
@@ -30,10 +31,12 @@ while [ ! -e "$tmp/lms" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 LC_ALL=C "$bin/lasmap-lms" -b 500000 -r 1 -u mm -n 2 "$tmp/lms" > "$tmp/scan.c" ||
 	fail "lasmap-lms exit"
 cmp -s "$tmp/scan.c" "$data/room-scan.txt" || { fail "scan differs from the golden file"; diff "$data/room-scan.txt" "$tmp/scan.c" | head -5; }
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	LC_ALL=es_ES.UTF-8 "$bin/lasmap-lms" -b 38400 -r 1 -u mm -n 2 "$tmp/lms" > "$tmp/scan.es" ||
 		fail "lasmap-lms exit under es_ES"
 	cmp -s "$tmp/scan.es" "$data/room-scan.txt" || fail "es_ES output differs from C"
+else
+	skip_es 1
 fi
 kill "$emu_pid"
 wait "$emu_pid" 2>/dev/null

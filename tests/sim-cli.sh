@@ -11,6 +11,7 @@ passes=0
 
 ok() { passes=$((passes + 1)); }
 bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "${top_srcdir:?}/tests/es-locale.sh"
 
 # expect_status CODE WHAT CMD...: the command exits with CODE.
 expect_status() {
@@ -26,9 +27,11 @@ expect_status() {
 expect_status 0 "scan" "$sim" scan "$data/box.yaml" --pose 1.5 2 0 --beams 181 --noise 0
 cmp -s "$tmp/out" "$data/box-scan.expected" && ok || bad "scan differs from box-scan.expected"
 # The same with user input in a ',' locale: files stay in '.'.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	LC_ALL=es_ES.UTF-8 "$sim" scan "$data/box.yaml" --pose 1,5 2,0 0 --beams 181 --noise 0 >"$tmp/es" 2>&1
 	cmp -s "$tmp/es" "$data/box-scan.expected" && ok || bad "scan under es_ES differs"
+else
+	skip_es 1
 fi
 # To a file.
 expect_status 0 "scan -o" "$sim" scan "$data/box.yaml" --pose 1.5 2 0 --beams 181 --noise 0 -o "$tmp/one.scan"

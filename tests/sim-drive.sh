@@ -10,6 +10,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-drive-XXXXXX") || exit 99
 trap 'rm -rf "$tmp"' EXIT
 fails=0 n=0
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+. "${top_srcdir:?}/tests/es-locale.sh"
 run() { name=$1 want=$2; shift 2; n=$((n + 1))
 	"$@" >"$tmp/$name.out" 2>"$tmp/$name.err"; got=$?
 	[ "$got" = "$want" ] || { fail "$name: exit $got, expected $want"; cat "$tmp/$name.err"; return 1; }; }
@@ -31,12 +32,12 @@ acc=$("$eval" "$tmp/m.traj" "$tmp/d.rel" | awk '/translational/ { t = $3 } /rota
 echo "  mapped: $acc (m, deg); odometry alone $odo m"
 echo "$acc" | awk '{ exit !($1 <= 0.03 && $2 <= 0.3) }' || fail "map: $acc is not within 3 cm and 0.3 deg"
 # The same seed gives the same log, whatever the locale.
-if locale -a 2>/dev/null | grep -qi '^es_ES\.utf-\?8$'; then
+if have_es; then
 	run es 0 env LC_ALL=es_ES.UTF-8 "$sim" drive "$world" -o "$tmp/e.log" --steps 150 \
 		--beams 181 --seed 5
 	cmp -s "$tmp/d.log" "$tmp/e.log" || fail "es: the log differs under es_ES or between runs"
 else
-	fail "es: the es_ES.UTF-8 locale is not installed (see README)"
+	skip_es 1
 fi
 run seed 0 "$sim" drive "$world" -o "$tmp/s.log" --steps 150 --beams 181 --seed 6
 cmp -s "$tmp/d.log" "$tmp/s.log" && fail "seed: another seed gave the same drive"

@@ -80,6 +80,41 @@ static int remove_entry(const char *path, const struct stat *st, int flag,
 
 /* Each forked test makes its own tu_tmp directory; they all go under one
  * directory per suite so that the run leaves nothing behind in /tmp. */
+/* Skips are noted in a file of the suite's directory: forked tests
+ * cannot tell the parent otherwise. */
+static char skip_file[300];
+
+void tu_skip(const char *why)
+{
+	const char *f = skip_file[0] ? skip_file : getenv("LASMAP_TU_SKIPS");
+	FILE *out = f ? fopen(f, "a") : NULL;
+
+	if (out) {
+		fprintf(out, "%s\n", why);
+		fclose(out);
+	}
+}
+
+/* Print the skips of the run: "PROG: skipped N check(s): WHY". */
+static void report_skips(void)
+{
+	FILE *in = skip_file[0] ? fopen(skip_file, "r") : NULL;
+	char line[512], why[512] = "";
+	int n = 0;
+
+	if (!in)
+		return;
+	while (fgets(line, sizeof(line), in)) {
+		n++;
+		snprintf(why, sizeof(why), "%s", line);
+	}
+	fclose(in);
+	why[strcspn(why, "\n")] = '\0';
+	if (n > 0)
+		printf("%s: skipped %d check%s: %s\n", program_invocation_short_name, n,
+		       n == 1 ? "" : "s", why);
+}
+
 int tu_run(Suite *s)
 {
 	const char *base = getenv("TMPDIR");
@@ -91,12 +126,16 @@ int tu_run(Suite *s)
 	snprintf(root, sizeof(root), "%s/lasmap-suite-XXXXXX",
 		 base && *base ? base : "/tmp");
 	have_root = mkdtemp(root) != NULL;
-	if (have_root)
+	if (have_root) {
 		setenv("TMPDIR", root, 1);
+		snprintf(skip_file, sizeof(skip_file), "%s/skipped", root);
+		setenv("LASMAP_TU_SKIPS", skip_file, 1);
+	}
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);
 	failed = srunner_ntests_failed(sr);
 	srunner_free(sr);
+	report_skips();
 	if (have_root && !getenv("LASMAP_KEEP_TMP"))
 		nftw(root, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
 	return failed == 0 ? EXIT_SUCCESS : EXIT_FAILURE;

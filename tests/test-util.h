@@ -3,6 +3,7 @@
 #define LM_TEST_UTIL_H
 
 #include <check.h>
+#include <locale.h>
 #include <stdio.h>
 
 /* Path of a fixture under tests/data (static buffer). */
@@ -21,6 +22,22 @@ char *tu_read(const char *path, size_t *len);
 /* Run one suite; returns the process exit status. Honours CK_FORK etc.
  * Temporaries are removed afterwards unless LASMAP_KEEP_TMP is set. */
 int tu_run(Suite *s);
+
+/* Record that the running test skipped (the rest of) its checks, and
+ * why; tu_run() then prints "PROG: skipped N check(s): WHY" (counted by
+ * bootstrap.sh as skipped, not passed). */
+void tu_skip(const char *why);
+
+/* Switch the whole process to a locale, or skip the rest of the test
+ * (it returns, passing) when that locale is not installed. */
+#define TU_SETLOCALE_OR_SKIP(name)                                          \
+	do {                                                                \
+		if (!setlocale(LC_ALL, name)) {                             \
+			tu_skip("the " name " locale is not installed "     \
+				"(make it: see README, Building by hand)"); \
+			return;                                             \
+		}                                                           \
+	} while (0)
 
 /* Uniform and Gaussian numbers from a seeded generator (xorshift64*),
  * so that every random test is reproducible. */

@@ -64,19 +64,25 @@ int lm_drive_pad_wheels(lm_drive_pad_cmd cmd, double pct, double curve,
 int lm_drive_velocity_wheels(const lm_drive_options *o, double v, double w,
 			     double *left, double *right, int *clamped)
 {
-	double l, r, big;
+	double l, r, big, k;
 
 	if (!isfinite(v) || !isfinite(w))
 		return lm_error_set(LM_EINVAL, "drive: velocity (%g m/s, %g rad/s) is not finite", v, w);
-	l = (v - w * o->wheel_base_m / 2.0) / o->max_wheel_speed_mps;
-	r = (v + w * o->wheel_base_m / 2.0) / o->max_wheel_speed_mps;
-	big = fmax(fabs(l), fabs(r));
+	/* Work on v/k and w/k so that huge finite inputs (1e308) cannot
+	 * overflow to inf and then give inf * 0 = NaN. */
+	k = fmax(1.0, fmax(fabs(v), fabs(w)));
+	l = (v / k - w / k * o->wheel_base_m / 2.0) / o->max_wheel_speed_mps;
+	r = (v / k + w / k * o->wheel_base_m / 2.0) / o->max_wheel_speed_mps;
+	big = fmax(fabs(l), fabs(r)); /* the true largest is big * k */
 	if (clamped)
-		*clamped = big > o->speed_limit;
-	if (big > o->speed_limit) {
+		*clamped = big > o->speed_limit / k;
+	if (big > o->speed_limit / k) {
 		/* Scale both: the curvature v/w stays, the pace drops. */
 		l *= o->speed_limit / big;
 		r *= o->speed_limit / big;
+	} else {
+		l *= k;
+		r *= k;
 	}
 	*left = l;
 	*right = r;

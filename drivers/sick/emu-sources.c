@@ -52,6 +52,18 @@ int lm_sick_emu_replay_open(lm_sick_emu_replay **out, const char *path)
 		free(p);
 		return rc;
 	}
+	/* Read it through once: a bad scan found while streaming could only
+	 * be sent as an empty one, again at every round. */
+	{
+		lm_pose pose;
+
+		while ((rc = lm_scanset_reader_next(p->r, &pose, p->ranges)) > 0)
+			;
+		if (rc < 0 || (rc = lm_scanset_reader_rewind(p->r)) < 0) {
+			lm_sick_emu_replay_free(p);
+			return rc;
+		}
+	}
 	*out = p;
 	return 0;
 }

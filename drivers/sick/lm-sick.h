@@ -36,7 +36,9 @@ typedef struct lm_sick_options {
 	int res_cdeg;     /**< step: 100, 50, or 25 with 100° (1/100 deg) */
 	lm_sick_units units; /**< distance unit and range */
 	int interlaced;   /**< 1: stream each revolution (mode 0x2A) and
-			       assemble the interlaced scans here */
+			       assemble the interlaced scans here; at 0.5° and
+			       0.25° only at 500000 baud, the one rate that
+			       carries a telegram per revolution */
 	int realtime_indices; /**< 1: ask for telegram indices, which count
 				   the telegrams lost exactly */
 	int timeout_ms;   /**< reply timeout of ordinary requests (ms) */

@@ -51,12 +51,13 @@ static void usage(void)
 		 "                            across unplug/plug (default: none)\n"
 		 "    -b, --baud=RATE         power-on rate: 9600, 19200, 38400 or 500000\n"
 		 "                            (default 9600, the factory setting)\n"
-		 "    -u, --unit=UNIT         unit stored in the configuration: cm or mm\n"
+		 "    -u, --units=UNIT        unit stored in the configuration: cm or mm\n"
 		 "                            (default cm)\n"
 		 "        --streaming         start streaming scans, like a scanner that a\n"
 		 "                            previous program left running (default off)\n"
 		 "    -p, --pose=X,Y,DEG      scanner pose in the room: metres, metres,\n"
-		 "                            degrees counter-clockwise (default 0,0,0)\n"
+		 "                            degrees counter-clockwise (default 0,0,0);\n"
+		 "                            also --pose X Y DEG, three words\n"
 		 "    -m, --map=FILE          ray cast in this world: a map_server YAML file or\n"
 		 "                            a PGM (default: the room)\n"
 		 "    -r, --replay=FILE       replay this scan set, scan after scan, round\n"
@@ -101,7 +102,7 @@ static void parse_list(const char *arg, const char *what, double *v, int n)
 
 	snprintf(buf, sizeof(buf), "%s", arg);
 	for (p = buf; (tok = strtok_r(p, ",", &save)) != NULL; p = NULL) {
-		if (i == n || cli_parse_double(tok, &v[i]) < 0)
+		if (i == n || cli_parse_double(tok, &v[i]) < 0 || !isfinite(v[i]))
 			cli_usage_error(_("%s needs %d comma-separated numbers: '%s'"), what, n, arg);
 		i++;
 	}
@@ -145,10 +146,18 @@ static int command(lm_sick_emu *e, char *line, lm_sick_emu_faults *faults)
 		return 0;
 	if (strcmp(argv[0], "quit") == 0)
 		return 1;
-	if (strcmp(argv[0], "pose") == 0 && argc == 4 && cli_parse_double(argv[1], &v[0]) == 0 &&
-	    cli_parse_double(argv[2], &v[1]) == 0 && cli_parse_double(argv[3], &v[2]) == 0) {
-		lm_pose pose = { v[0], v[1], LM_DEG2RAD(v[2]) };
+	if (strcmp(argv[0], "pose") == 0) {
+		lm_pose pose;
 
+		if (argc != 4 || cli_parse_double(argv[1], &v[0]) < 0 ||
+		    cli_parse_double(argv[2], &v[1]) < 0 || cli_parse_double(argv[3], &v[2]) < 0 ||
+		    !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2])) {
+			cli_warn(_("pose needs three finite numbers X Y DEG; the pose is unchanged"));
+			return 0;
+		}
+		pose.x = v[0];
+		pose.y = v[1];
+		pose.theta = LM_DEG2RAD(v[2]);
 		lm_sick_emu_set_pose(e, &pose);
 	} else if (strcmp(argv[0], "faults") == 0 && argc == 3 &&
 		   cli_parse_double(argv[1], &v[0]) == 0 && cli_parse_double(argv[2], &v[1]) == 0 &&
@@ -182,7 +191,8 @@ int main(int argc, char **argv)
 	static const struct option longopts[] = {
 		{ "link", required_argument, NULL, 'l' },
 		{ "baud", required_argument, NULL, 'b' },
-		{ "unit", required_argument, NULL, 'u' },
+		{ "units", required_argument, NULL, 'u' },
+		{ "unit", required_argument, NULL, 'u' }, /* hidden: the old name */
 		{ "streaming", no_argument, NULL, OPT_STREAMING },
 		{ "pose", required_argument, NULL, 'p' },
 		{ "map", required_argument, NULL, 'm' },
@@ -238,7 +248,7 @@ int main(int argc, char **argv)
 			o.streaming = 1;
 			break;
 		case 'p':
-			parse_list(optarg, "--pose", v, 3);
+			cli_parse_pose("--pose", optarg, argc, argv, &optind, v);
 			o.pose.x = v[0];
 			o.pose.y = v[1];
 			o.pose.theta = LM_DEG2RAD(v[2]);

@@ -480,6 +480,21 @@ static int check_options(const lm_sick_options *o)
 				    o->fov_deg, o->res_cdeg / 100.0);
 	if (o->units != LM_SICK_UNITS_CM_80M && o->units != LM_SICK_UNITS_MM_8M)
 		return lm_error_set(LM_EINVAL, "unknown units %d", (int)o->units);
+	if (o->interlaced && o->res_cdeg != 100 && o->baud != 500000) {
+		/* Each revolution (75 Hz) measures one part of an interlaced
+		 * scan and is sent at once; the parts of a scan must come from
+		 * consecutive revolutions. Below 500000 baud one part's telegram
+		 * outlasts several revolutions, so the parts that get through
+		 * are far apart in time (or always the same one). */
+		size_t part = lm_sick_variant_values(o->fov_deg, 100);
+		double ms = (double)(2 * part + 10) * 10.0 / (double)o->baud * 1e3;
+
+		return lm_error_set(LM_EINVAL,
+				    "interlaced scans at %.2f° need 500000 baud: at %ld baud "
+				    "one revolution's telegram (%zu bytes) takes %.0f ms, "
+				    "%.1f revolutions of the mirror (13.3 ms each)",
+				    o->res_cdeg / 100.0, o->baud, 2 * part + 10, ms, ms / (1e3 / 75.0));
+	}
 	if (o->timeout_ms <= 0 || o->settle_ms < 0)
 		return lm_error_set(LM_EINVAL, "timeouts must be positive");
 	return 0;

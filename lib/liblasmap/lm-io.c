@@ -176,7 +176,13 @@ int lm__lines_next(lm__lines *r, char **line)
 			int err;
 			const char *msg = gzerror((gzFile)r->gz, &err);
 
-			if (err != Z_OK && err != Z_BUF_ERROR)
+			/* Z_BUF_ERROR: the gzip stream stopped before its end
+			 * (its trailer's CRC and length were never checked). */
+			if (err == Z_BUF_ERROR)
+				return lm_error_set(LM_ECORRUPT,
+						    "%s:%zu: gzip data truncated (%s)",
+						    r->path, r->lineno + 1, msg);
+			if (err != Z_OK)
 				return lm_error_set(LM_EIO, "%s:%zu: %s", r->path,
 						    r->lineno + 1, msg);
 			if (len == 0)

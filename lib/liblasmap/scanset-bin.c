@@ -94,6 +94,14 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	if (hsize != HEADER_SIZE)
 		return lm_error_set(LM_EFORMAT, "%s: header size %u, expected %d",
 				    r->path, (unsigned)hsize, HEADER_SIZE);
+	/* Flags and reserved bytes are 0 in version 1: anything else is a
+	 * newer writer's meaning this reader would silently ignore. */
+	if (lm__get_u32(h + 20) != 0)
+		return lm_error_set(LM_EFORMAT, "%s: header flags 0x%08x, expected 0",
+				    r->path, (unsigned)lm__get_u32(h + 20));
+	if (lm__get_u64(h + 56) != 0)
+		return lm_error_set(LM_EFORMAT, "%s: reserved header bytes 56-63 are not 0",
+				    r->path);
 	r->info.rays = rays;
 	r->info.count = lm__get_u64(h + COUNT_OFFSET);
 	r->info.start_angle = lm__get_f64(h + 32);

@@ -286,6 +286,16 @@ int lm__scanset_text_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 		lm__snprintf(what, sizeof(what), "ray %zu %s", i, why);
 		return bad_scan(r, LM_ECORRUPT, &r->ranges, what);
 	}
+	/* After the last scan only blank lines and comments may follow. */
+	if (r->next + 1 == in->count) {
+		if ((rc = next_line(&r->poses, &line)) < 0)
+			return rc;
+		if (rc > 0)
+			return lm_error_set(LM_ECORRUPT,
+					    "%s:%zu: more pose lines than the %llu scans",
+					    r->path, r->poses.lineno,
+					    (unsigned long long)in->count);
+	}
 	*pose = q;
 	r->next++;
 	return 1;

@@ -16,9 +16,27 @@
  * strongest local maxima of the angle correlation and the estimate
  * itself) and several shift peaks, refines each with sub-bin peak
  * interpolation and point-to-line least squares with outlier rejection,
- * and keeps the one with the best overlap: the share of the current
- * scan's points that land on the reference scan. That overlap is the
- * reported score, for both methods.
+ * and keeps the one with the best score (below).
+ *
+ * The score, for both methods, is a two-way visibility score, not the
+ * one-way overlap of lm_align_overlap(). Each scan's points are placed in
+ * the other's frame and compared with what the other scanner saw along
+ * their bearing. A point within d = match_distance_m of the other's surface
+ * lands, weighing (1 - e²/d²)² at distance e (1 on the surface, 0 at d); a
+ * point nearer to the other scanner than what that scanner saw there, by
+ * more than d, is a conflict (it saw through the point); a point beyond
+ * what it saw is hidden and not counted, and so is a point outside its
+ * field of view. Then
+ *
+ *     score = (landings(cur) + landings(ref) - 3 conflicts) / N,
+ *
+ * with N the current scan's valid points plus the reference points the
+ * current scanner could judge (landed, seen but missed, or conflicting),
+ * clamped to [0, 1]. 1 means both scans lie exactly on each other with
+ * nothing seen through; a pose that makes either scanner see through the
+ * other's walls loses three landings per such point. (Point scans have no
+ * bearings: their points count as landed or missed, never conflicting.)
+ * On the README's pair it is 0.932 where the overlap is 0.914.
  *
  * All poses are REP-103 (m, m, rad, counter-clockwise).
  */
@@ -93,8 +111,8 @@ typedef struct lm_align_options {
 /** What an alignment found. */
 typedef struct lm_align_result {
 	lm_pose pose;          /**< the current scan's pose in the reference frame */
-	double score;          /**< overlap in [0, 1]: share of current points on the reference */
-	size_t matched;        /**< current points that landed on the reference */
+	double score;          /**< two-way visibility score in [0, 1] (see the overview); not lm_align_overlap() */
+	size_t matched;        /**< current points within match_distance_m of the reference: matched / points is lm_align_overlap() */
 	size_t points;         /**< valid current points considered */
 	double main_direction; /**< the reference's main direction (rad) */
 	double rotation_peak;  /**< rotation of the chosen angle-correlation peak (rad) */
