@@ -18,7 +18,7 @@ one() { # label log args...
 	rate=$(awk -v ms="$ms" 'BEGIN { printf "%.0f", (ms > 0) ? 1000 / ms : 0 }')
 	acc=""
 	if [ -n "${rel:-}" ]; then
-		acc=$("$build/src/lasmap-eval" "$tmp/t.traj" "$rel" |
+		acc=$(LC_ALL=C "$build/src/lasmap-eval" "$tmp/t.traj" "$rel" |
 			awk '/translational/ { t = $3 } /rotational/ { r = $3 } END { printf "  %.4f m %.3f deg", t, r }')
 	fi
 	printf '  %-34s %5s scans %8s ms/scan %7s scans/s%s\n' "$label" "$scans" "$ms" "$rate" "$acc"

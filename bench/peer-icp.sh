@@ -20,7 +20,7 @@ libs=$(ls /usr/lib/*/libmrpt-*.so | sed 's|.*/lib\(mrpt-[a-z0-9_-]*\)\.so|-l\1|'
 g++ -O2 -std=c++17 $inc -I"$src/lib/liblasmap" -I"$build" "$src/bench/peer-icp.cpp" \
 	-o "$tmp/peer-icp" "$build/lib/liblasmap/.libs/liblasmap-core.a" $libs \
 	$(pkg-config --libs openblas lapacke zlib yaml-0.1) -ldl -lpthread
-ev() { "$build/src/lasmap-eval" "$1" "$intel/relations" |
+ev() { LC_ALL=C "$build/src/lasmap-eval" "$1" "$intel/relations" |
 	awk '/translational/ { t = $3 } /rotational/ { r = $3 } END { printf "%.4f m %.3f deg", t, r }'; }
 echo "bench/peer-icp: MRPT ICP (point-to-point) and lasmap-map on the Intel run"
 for cfg in "odometry 40 0.75 0.1" "odometry 100 0.5 0.05" "zero 100 0.5 0.05"; do

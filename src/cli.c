@@ -235,11 +235,30 @@ double cli_now(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static int progress_forced;
+
+void cli_progress_force(int on)
+{
+	progress_forced = on;
+}
+
+static int progress_shown(void)
+{
+	return progress_forced || isatty(STDERR_FILENO);
+}
+
+void cli_progress_note(const char *label)
+{
+	if (progress_shown())
+		fprintf(stderr, "%s...\n", label);
+}
+
 void cli_progress_start(cli_progress *p, const char *label, size_t total)
 {
-	p->enabled = isatty(STDERR_FILENO) && total > 0;
+	p->enabled = progress_shown();
 	p->total = total;
 	p->last_shown = (size_t)-1;
+	p->done = 0;
 	p->start_s = cli_now();
 	p->label = label;
 }
@@ -252,6 +271,22 @@ void cli_progress_update(cli_progress *p, size_t done)
 
 	if (!p->enabled)
 		return;
+	p->done = done;
+	if (p->total == 0) {
+		/* Unknown total: the count, at most ten times a second. */
+		size_t tenths;
+
+		el = cli_now() - p->start_s;
+		tenths = (size_t)(el * 10.0);
+		if (p->last_shown != (size_t)-1 && tenths <= p->last_shown)
+			return;
+		p->last_shown = tenths;
+		fputc('\r', stderr);
+		fprintf(stderr, _("%s: %zu done (%.0f s)"), p->label, done, el);
+		fputs("   ", stderr);
+		fflush(stderr);
+		return;
+	}
 	permille = done >= p->total ? 1000 : done * 1000 / p->total;
 	if (permille == p->last_shown)
 		return;
@@ -273,6 +308,11 @@ void cli_progress_end(cli_progress *p)
 {
 	if (!p->enabled)
 		return;
-	cli_progress_update(p, p->total);
+	if (p->total == 0) {
+		p->last_shown = (size_t)-1; /* show the final count */
+		cli_progress_update(p, p->done);
+	} else {
+		cli_progress_update(p, p->total);
+	}
 	fputc('\n', stderr);
 }

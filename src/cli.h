@@ -67,11 +67,14 @@ int cli_printf_c(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 int cli_snprintf_c(char *buf, size_t size, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 
-/* A progress bar on stderr, shown only when stderr is a terminal. */
+/* A progress bar on stderr, shown only when stderr is a terminal or
+ * when asked (cli_progress_force(1), the tools' --progress). With a
+ * total of 0 (unknown), a count of what is done. */
 typedef struct cli_progress {
 	int enabled;
 	size_t total;
 	size_t last_shown;
+	size_t done;
 	double start_s;
 	const char *label;
 } cli_progress;
@@ -79,6 +82,10 @@ typedef struct cli_progress {
 void cli_progress_start(cli_progress *p, const char *label, size_t total);
 void cli_progress_update(cli_progress *p, size_t done);
 void cli_progress_end(cli_progress *p);
+void cli_progress_force(int on);
+/* "label..." on stderr, on its own line, when progress is shown: for a
+ * long step before a bar can start. */
+void cli_progress_note(const char *label);
 
 /* Monotonic clock (s). */
 double cli_now(void);

@@ -78,10 +78,10 @@ int main(int argc, char **argv)
 			     LM_RAD2DEG(s.rot_mean), LM_RAD2DEG(s.rot_std), s.trans_max,
 			     LM_RAD2DEG(s.rot_max));
 	else {
-		cli_printf_c("relations matched: %zu of %zu\n", s.matched, s.total);
-		cli_printf_c("translational error: %.4f +- %.4f m (max %.4f)\n",
+		cli_printf_c(_("relations matched: %zu of %zu\n"), s.matched, s.total);
+		cli_printf_c(_("translational error: %.4f +- %.4f m (max %.4f)\n"),
 			     s.trans_mean, s.trans_std, s.trans_max);
-		cli_printf_c("rotational error:    %.3f +- %.3f deg (max %.3f)\n",
+		cli_printf_c(_("rotational error:    %.3f +- %.3f deg (max %.3f)\n"),
 			     LM_RAD2DEG(s.rot_mean), LM_RAD2DEG(s.rot_std),
 			     LM_RAD2DEG(s.rot_max));
 	}

@@ -52,7 +52,8 @@ static void usage(void)
 		 "                                the first laser kind in the log)\n"));
 	printf(_("      --max-range M             FLASER/RLASER readings at or beyond M\n"
 		 "                                are out of range (default 80)\n"));
-	printf(_("      --map OUT.pgm             export the map as a binary PGM\n"));
+	printf(_("      --map OUT.pgm             export the map as a binary PGM (P5; a\n"
+		 "                                name ending in .png is refused)\n"));
 	printf(_("      --map-format stage|ros    the original's Stage 1.3 convention\n"
 		 "                                (black free, white obstacles) or ROS\n"
 		 "                                map_server's with a YAML file\n"
@@ -61,7 +62,8 @@ static void usage(void)
 		 "                                stage, 0.05 for ros)\n"));
 	printf(_("      --yaml OUT.yaml           the ROS YAML file (default: the PGM's\n"
 		 "                                name with .yaml)\n"));
-	printf(_("      --eps OUT.eps             also keep the EPS drawing of the map\n"));
+	printf(_("      --eps OUT.eps             write the EPS drawing of the map (with or\n"
+		 "                                without --map)\n"));
 	printf(_("      --save-map OUT.lmap       save the map to carry on later\n"));
 	printf(_("  -q, --quiet                   no progress bar, no summary\n"));
 	printf(_("  -h, --help                    show this help and exit\n"));

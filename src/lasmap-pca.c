@@ -284,6 +284,8 @@ int pca_cmd_info(int argc, char **argv)
 	n = lm_pca_dim(p);
 	for (i = 0; i < n; i++)
 		total += ev[i] > 0.0f ? ev[i] : 0.0;
+	/* The original's field names, kept in the file format, glossed. */
+	cli_printf_c(_("(in parentheses: the field names of the original's PCA files)\n"));
 	cli_printf_c(_("scans (num_muestras):       %zu\n"), lm_pca_count(p));
 	cli_printf_c(_("dimension (pca_mat_dim):    %zu rays, from %.3f deg every %.3f deg, maximum range %.3f m\n"),
 		     n, LM_RAD2DEG(g->start_angle), LM_RAD2DEG(g->step), g->max_range);

@@ -42,6 +42,8 @@ static void usage(void)
 		 "      --step M               grid spacing (default 0.5 m)\n"
 		 "      --angle-step DEG       heading step, dividing 360 (default 1)\n"
 		 "      --margin M             least distance to an obstacle (default 0.3 m)\n"
+		 "      --progress             grid, convert: a progress bar even when standard\n"
+		 "                             error is not a terminal\n"
 		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees; or\n"
 		 "                             X,Y,THETA_DEG as one word)\n"
 		 "      --steps N              drive: scans to take (default 500), 0.5 m or\n"
@@ -106,7 +108,7 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		OPT_FORMAT = 256, OPT_STEP, OPT_ANGLE_STEP, OPT_MARGIN, OPT_POSE,
 		OPT_BEAMS, OPT_FOV, OPT_UNITS, OPT_MAX_RANGE, OPT_NOISE, OPT_SEED,
 		OPT_THREADS, OPT_RESOLUTION, OPT_NEGATE, OPT_STEPS, OPT_RELATIONS,
-		OPT_TRUTH, OPT_ODO
+		OPT_TRUTH, OPT_ODO, OPT_PROGRESS
 	};
 	static const struct option longopts[] = {
 		{ "output", required_argument, NULL, 'o' },
@@ -128,6 +130,7 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		{ "relations", required_argument, NULL, OPT_RELATIONS },
 		{ "truth", required_argument, NULL, OPT_TRUTH },
 		{ "odometry-error", required_argument, NULL, OPT_ODO },
+		{ "progress", no_argument, NULL, OPT_PROGRESS },
 		{ "help", no_argument, NULL, 'h' },
 		{ "version", no_argument, NULL, 'V' },
 		{ NULL, 0, NULL, 0 }
@@ -147,6 +150,9 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 				o->format = LM_SCANSET_TEXT;
 			else
 				cli_usage_error(_("--format must be 'binary' or 'text'"));
+			break;
+		case OPT_PROGRESS:
+			cli_progress_force(1);
 			break;
 		case OPT_STEP:
 			o->step_m = parse_positive("--step", optarg);
@@ -456,20 +462,39 @@ static int cmd_scan(const sim_opts *o, int argc, char **argv)
 static int cmd_convert(const sim_opts *o, int argc, char **argv)
 {
 	lm_scanset_format to = (lm_scanset_format)o->format;
+	float ranges[LM_SCAN_MAX_RAYS];
 	lm_scanset_reader *r;
+	lm_scanset_writer *w;
+	cli_progress bar;
+	lm_pose pose;
+	uint64_t done = 0;
 	int err;
 
 	if (argc != 2)
 		cli_usage_error(_("convert needs IN and OUT"));
-	if (!to) {
-		if ((err = lm_scanset_reader_open(&r, argv[0])) < 0)
-			cli_fail(err, _("cannot read the scan set"));
+	if ((err = lm_scanset_reader_open(&r, argv[0])) < 0)
+		cli_fail(err, _("cannot read the scan set"));
+	if (!to)
 		to = lm_scanset_reader_format(r) == LM_SCANSET_TEXT ? LM_SCANSET_BINARY
 								     : LM_SCANSET_TEXT;
-		lm_scanset_reader_close(r);
-	}
-	if ((err = lm_scanset_convert(argv[0], argv[1], to)) < 0)
+	/* lm_scanset_convert()'s loop, with a progress bar: a grid set
+	 * takes half a minute. */
+	if ((err = lm_scanset_writer_open(&w, argv[1], lm_scanset_reader_info(r), to)) < 0)
 		cli_fail(err, _("cannot convert %s"), argv[0]);
+	cli_progress_start(&bar, _("converting"), (size_t)lm_scanset_reader_info(r)->count);
+	while ((err = lm_scanset_reader_next(r, &pose, ranges)) > 0) {
+		if ((err = lm_scanset_writer_add(w, &pose, ranges)) < 0)
+			break;
+		cli_progress_update(&bar, (size_t)++done);
+	}
+	lm_scanset_reader_close(r);
+	if (err < 0) {
+		lm_scanset_writer_abort(w);
+		cli_fail(err, _("cannot convert %s"), argv[0]);
+	}
+	if ((err = lm_scanset_writer_close(w)) < 0)
+		cli_fail(err, _("cannot convert %s"), argv[0]);
+	cli_progress_end(&bar);
 	return CLI_EXIT_OK;
 }
 

@@ -48,7 +48,8 @@ enum {
 	PCA_OPT_OCCLUSION,
 	PCA_OPT_TRIM,
 	PCA_OPT_THREADS,
-	PCA_OPT_FIELD_WEIGHT
+	PCA_OPT_FIELD_WEIGHT,
+	PCA_OPT_PROGRESS
 };
 
 #define PCA_LOCATE_LONGOPTS \
@@ -61,6 +62,7 @@ enum {
 	{ "occlusion", required_argument, NULL, PCA_OPT_OCCLUSION }, \
 	{ "trim", required_argument, NULL, PCA_OPT_TRIM }, \
 	{ "threads", required_argument, NULL, PCA_OPT_THREADS }, \
-	{ "field-weight", required_argument, NULL, PCA_OPT_FIELD_WEIGHT }
+	{ "field-weight", required_argument, NULL, PCA_OPT_FIELD_WEIGHT }, \
+	{ "progress", no_argument, NULL, PCA_OPT_PROGRESS }
 
 #endif

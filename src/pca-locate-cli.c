@@ -47,6 +47,7 @@ int pca_locate_option(pca_locate_args *a, int c, const char *arg)
 			cli_usage_error(_("--method must be 'plain' or 'verified'"));
 		return 1;
 	case PCA_OPT_WORLD: a->world = arg; return 1;
+	case PCA_OPT_PROGRESS: cli_progress_force(1); return 1;
 	case PCA_OPT_NO_WORLD_CHECK: a->o.check_world = 0; return 1;
 	case PCA_OPT_CANDIDATES: a->o.candidates = parse_count("--candidates", arg, 65536); return 1;
 	case PCA_OPT_REFINED: a->o.refined = parse_count("--refined", arg, 65536); return 1;
@@ -108,6 +109,8 @@ void pca_locate_usage(void)
 	       d.field_weight);
 	printf(_("      --threads N      candidates aligned in parallel (default: one per\n"
 		 "                       processor)\n"));
+	printf(_("      --progress       a progress bar even when standard error is not a\n"
+		 "                       terminal\n"));
 }
 
 lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
@@ -125,6 +128,7 @@ lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
 		if (!a->trim_given)
 			a->o.trim = 1.0;
 	}
+	cli_progress_note(_("preparing the localizer"));
 	if (a->o.method == LM_PCA_VERIFIED) {
 		if (!path && lm_pca_world(pca, &path, NULL) < 0)
 			cli_fail(LM_EINVAL, _("the verified method needs the world map"));
