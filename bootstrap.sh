@@ -160,7 +160,10 @@ wait_for() { # pid label -> its exit status
 	return $st
 }
 
-[ -x configure ] && [ configure -nt configure.ac ] || ./autogen.sh >/dev/null 2>&1
+if ! { [ -x configure ] && [ configure -nt configure.ac ]; }; then
+	say "autogen.sh"
+	./autogen.sh > autogen.log 2>&1 || { cat autogen.log; say "autogen.sh FAILED"; exit 1; }
+fi
 
 if [ "$mode" = demo ]; then
 	say "building in _build"

@@ -407,6 +407,53 @@ START_TEST(test_overlap)
 }
 END_TEST
 
+/* The score is the two-way visibility score of lasmap/align.h, not the
+ * one-way overlap: on the README's pair 0.932 where the overlap is 0.914;
+ * matched / points is that overlap; and a current scan that sees through
+ * the reference's walls (a conflict weighs three landings) scores lower
+ * than its overlap says. */
+START_TEST(test_score_definition)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *ref, *cur;
+	lm_align_result r;
+	double ov;
+
+	ck_assert_int_eq(lm_scan_load(&ref, TOP_SRCDIR "/data/room-ref.scan", LM_SCAN_FORMAT_AUTO), 0);
+	ck_assert_int_eq(lm_scan_load(&cur, TOP_SRCDIR "/data/room-cur.scan", LM_SCAN_FORMAT_AUTO), 0);
+	ck_assert_int_eq(lm_align(&r, ref, cur, NULL, &o), 0);
+	ck_assert_int_eq(lm_align_overlap(&ov, ref, cur, &r.pose, o.match_distance_m), 0);
+	ck_assert_double_eq_tol(r.score, 0.932, 0.0005);
+	ck_assert_double_eq_tol(ov, 0.914, 0.0005);
+	ck_assert_double_eq_tol((double)r.matched / (double)r.points, ov, 1e-12);
+	lm_scan_free(cur);
+	{
+		/* The reference seen from its own pose but through a wall: a
+		 * point 1 m nearer than every reading of the middle rays. */
+		size_t i, n = lm_scan_size(ref);
+		lm_pose zero = { 0.0, 0.0, 0.0 };
+
+		ck_assert_int_eq(lm_scan_copy(&cur, ref), 0);
+		for (i = n / 3; i < 2 * n / 3; i++)
+			if (lm_scan_range(ref, i) > 2.0)
+				lm_scan_set_range(cur, i, lm_scan_range(ref, i) - 1.0);
+		ck_assert_int_eq(lm_align_overlap(&ov, ref, cur, &zero, o.match_distance_m), 0);
+		{
+			lm_aligner *al;
+
+			o.window_deg = 1.0;
+			o.window_m = 0.05;
+			ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+			ck_assert_int_eq(lm_aligner_run(al, &r, ref, cur, &zero), 0);
+			lm_aligner_free(al);
+		}
+		ck_assert_double_lt(r.score, (double)r.matched / (double)r.points - 0.1);
+	}
+	lm_scan_free(cur);
+	lm_scan_free(ref);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -423,6 +470,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_point_scans);
 	tcase_add_test(core, test_errors);
 	tcase_add_test(core, test_overlap);
+	tcase_add_test(core, test_score_definition);
 	suite_add_tcase(s, core);
 	return s;
 }

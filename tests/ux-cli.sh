@@ -13,6 +13,7 @@ cleanup() {
 }
 trap cleanup EXIT
 . "$top/tests/cli-check.sh"
+. "$top/tests/es-locale.sh"
 LC_ALL=C
 LANGUAGE=
 export LC_ALL LANGUAGE
@@ -87,6 +88,44 @@ check map-eps-only 0 "$map" -q "$top/data/room-loop.log" -o "$tmp/t.traj" --eps 
 head -c 11 "$tmp/m.eps" 2>/dev/null | grep -q '^%!PS-Adobe' || fail "map-eps-only: no EPS written"
 check map-yaml-alone 2 "$map" -q "$top/data/room-loop.log" -o "$tmp/t.traj" --yaml "$tmp/m.yaml" \
 	--map-format ros
+
+# ---------------------------------------------------------- 18: figures
+# The README quotes docs/BENCHMARKS.md: the Intel figures and the office
+# grid's size must be what BENCHMARKS.md says.
+readme=$(tr '\n' ' ' < "$top/README.md")
+n=$((n + 1))
+intel=$(echo "$readme" | sed -n 's/.*`docs\/BENCHMARKS.md` (\([0-9.]*\) m and \([0-9.]*\)° with odometry.*/\1 \2/p')
+set -- $intel
+if [ $# != 2 ]; then
+	fail "README: no '(X m and Y° with odometry' after docs/BENCHMARKS.md"
+else
+	grep -q "lasmap-map, defaults | odometry | \*\*$1 m\*\*.*\*\*$2°\*\*" "$top/docs/BENCHMARKS.md" ||
+		fail "README quotes $1 m and $2° but BENCHMARKS.md's defaults row says otherwise"
+fi
+n=$((n + 1))
+grid=$(sed -n 's/.*lasmap-sim grid data\/office.yaml -o grid.lss *# \([0-9,]*\) scans.*/\1/p' "$top/README.md")
+[ -n "$grid" ] && grep -q "office grid: $grid scans" "$top/docs/BENCHMARKS.md" ||
+	fail "README's office grid ($grid scans) is not BENCHMARKS.md's 'office grid: N scans'"
+
+# ---------------------------------------------------------- 20: progress, languages
+check convert-progress 0 "$sim" --progress convert "$tmp/set.lss" "$tmp/p.txt" &&
+	err_has convert-progress "converting"
+check convert-quiet 0 "$sim" convert "$tmp/set.lss" "$tmp/q.txt"
+[ -s "$tmp/convert-quiet.err" ] && fail "convert: a progress bar on a file"
+mkdir -p "$tmp/locale/es/LC_MESSAGES"
+domain=$(sed -n 's/^#define GETTEXT_PACKAGE "\(.*\)"$/\1/p' "$build/config.h")
+if [ -n "$domain" ] && msgfmt -o "$tmp/locale/es/LC_MESSAGES/$domain.mo" "$top/po/es.po" 2>/dev/null &&
+	grep -q '^#define ENABLE_NLS 1' "$build/config.h" && have_es; then
+	es() { env LASMAP_LOCALEDIR="$tmp/locale" LANGUAGE=es LC_ALL=es_ES.UTF-8 "$@"; }
+	check export-es 0 es "$export_" "$top/tests/data/export/room.lmap"
+	grep -E '\(-?[0-9]+,[0-9]+, ' "$tmp/export-es.out" && fail "export-es: a comma pair of comma decimals"
+	grep -q 'desde (-\?[0-9]*,[0-9]*; ' "$tmp/export-es.out" || { fail "export-es: no '(x; y)' pair"; cat "$tmp/export-es.out"; }
+	check eval-es 0 es "$build/src/lasmap-eval" "$top/tests/data/map/odometry.traj" \
+		"$top/data/room-loop.relations"
+	grep -q 'error de traslación' "$tmp/eval-es.out" || { fail "eval-es: not in Spanish"; cat "$tmp/eval-es.out"; }
+else
+	skip_es 2
+fi
 
 # ---------------------------------------------------------- 14: interlaced
 # The emulator at 9600 like a scanner at power-on; the driver switches.
