@@ -127,6 +127,23 @@ else
 	skip_es 2
 fi
 
+# ---------------------------------------------------------- 15, 16: the tree
+n=$((n + 1))
+[ -e "$top/0" ] && fail "a stray file named 0 at the top of the tree"
+if [ -f "$top/.gitignore" ] && command -v git >/dev/null &&
+	git -C "$top" rev-parse --git-dir >/dev/null 2>&1; then
+	n=$((n + 1))
+	git -C "$top" check-ignore -q _build/Makefile && git -C "$top" check-ignore -q _build-sanitizers/Makefile ||
+		fail ".gitignore does not ignore _build/ and _build-sanitizers/"
+fi
+# A Check suite without the Spanish locale: passes, and says it skipped.
+if [ -x "$build/tests/check_io" ]; then
+	mkdir -p "$tmp/noloc"
+	check noloc 0 env LOCPATH="$tmp/noloc" "$build/tests/check_io" &&
+		{ grep -q 'check_io: skipped 1 check: the es_ES.UTF-8 locale is not installed' "$tmp/noloc.out" ||
+		  { fail "noloc: no skip note"; cat "$tmp/noloc.out"; }; }
+fi
+
 # ---------------------------------------------------------- 14: interlaced
 # The emulator at 9600 like a scanner at power-on; the driver switches.
 "$emu" --link "$tmp/lms" --duration 120 < /dev/null > "$tmp/emu.out" 2>&1 &
