@@ -5,12 +5,12 @@
 #include <errno.h>
 #include <limits.h>
 #include <locale.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <time.h>
+#include <math.h>
 #include <unistd.h>
 
 #include <lasmap.h>

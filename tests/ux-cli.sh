@@ -56,7 +56,7 @@ gzip -c "$tmp/set.txt" > "$tmp/set.txt.gz"
 check gzip 0 "$sim" convert "$tmp/set.txt.gz" "$tmp/gz.lss"
 size=$(wc -c < "$tmp/set.txt.gz")
 head -c $((size - 8)) "$tmp/set.txt.gz" > "$tmp/cut.txt.gz"
-check gzip-cut 1 "$sim" convert "$tmp/cut.txt.gz" "$tmp/cut.lss" && err_has gzip-cut "truncated"
+check gzip-cut 1 "$sim" convert "$tmp/cut.txt.gz" "$tmp/cut.lss" && err_has gzip-cut "cut short"
 # Emulator: NaN poses, as an option or a command; a set with a bad scan.
 check emu-nan 2 "$emu" --pose nan,0,0 --duration 0.1 && err_has emu-nan "not a number"
 check emu-nan3 2 "$emu" --pose 1 nan 0 --duration 0.1

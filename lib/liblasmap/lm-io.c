@@ -176,12 +176,12 @@ int lm__lines_next(lm__lines *r, char **line)
 			int err;
 			const char *msg = gzerror((gzFile)r->gz, &err);
 
-			/* Z_BUF_ERROR: the gzip stream stopped before its end
-			 * (its trailer's CRC and length were never checked). */
+			/* zlib says Z_BUF_ERROR for compressed data that stops
+			 * before its end. */
 			if (err == Z_BUF_ERROR)
-				return lm_error_set(LM_ECORRUPT,
-						    "%s:%zu: gzip data truncated (%s)",
-						    r->path, r->lineno + 1, msg);
+				return lm_error_set(LM_EFORMAT,
+						    "%s:%zu: the gzip data is cut short",
+						    r->path, r->lineno + 1);
 			if (err != Z_OK)
 				return lm_error_set(LM_EIO, "%s:%zu: %s", r->path,
 						    r->lineno + 1, msg);
