@@ -28,6 +28,6 @@ include $(srcdir)/tests/local.mk
 include $(srcdir)/bench/local.mk
 include $(srcdir)/src/export.mk
 include $(srcdir)/tests/raycast.mk
+include $(srcdir)/tests/ux.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
-include $(srcdir)/tests/ux.mk

@@ -464,13 +464,13 @@ static Suite *align_suite(void)
 	tcase_add_test(acc, test_ambiguous_peak);
 	suite_add_tcase(s, acc);
 	tcase_add_test(core, test_identity_and_curves);
+	tcase_add_test(core, test_score_definition);
 	tcase_add_test(core, test_histogram_curves_peak_at_result);
 	tcase_add_test(core, test_estimate_moves_windows);
 	tcase_add_test(core, test_projection_filter_option);
 	tcase_add_test(core, test_point_scans);
 	tcase_add_test(core, test_errors);
 	tcase_add_test(core, test_overlap);
-	tcase_add_test(core, test_score_definition);
 	suite_add_tcase(s, core);
 	return s;
 }
