@@ -162,7 +162,10 @@ wait_for() { # pid label -> its exit status
 
 if ! { [ -x configure ] && [ configure -nt configure.ac ]; }; then
 	say "autogen.sh"
-	./autogen.sh > autogen.log 2>&1 || { cat autogen.log; say "autogen.sh FAILED"; exit 1; }
+	./autogen.sh > autogen.log 2>&1 || {
+		cat autogen.log; say "autogen.sh FAILED"
+		[ "$mode" = test ] && { add 0 1 0; finish; }
+		exit 1; }
 fi
 
 if [ "$mode" = demo ]; then
