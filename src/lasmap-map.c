@@ -52,7 +52,8 @@ static void usage(void)
 		 "                                the first laser kind in the log)\n"));
 	printf(_("      --max-range M             FLASER/RLASER readings at or beyond M\n"
 		 "                                are out of range (default 80)\n"));
-	printf(_("      --map OUT.pgm             export the map as a binary PGM\n"));
+	printf(_("      --map OUT.pgm             export the map as a binary PGM (P5; a\n"
+		 "                                name ending in .png is refused)\n"));
 	printf(_("      --map-format stage|ros    the original's Stage 1.3 convention\n"
 		 "                                (black free, white obstacles) or ROS\n"
 		 "                                map_server's with a YAML file\n"
@@ -61,7 +62,8 @@ static void usage(void)
 		 "                                stage, 0.05 for ros)\n"));
 	printf(_("      --yaml OUT.yaml           the ROS YAML file (default: the PGM's\n"
 		 "                                name with .yaml)\n"));
-	printf(_("      --eps OUT.eps             also keep the EPS drawing of the map\n"));
+	printf(_("      --eps OUT.eps             write the EPS drawing of the map (with or\n"
+		 "                                without --map)\n"));
 	printf(_("      --save-map OUT.lmap       save the map to carry on later\n"));
 	printf(_("  -q, --quiet                   no progress bar, no summary\n"));
 	printf(_("  -h, --help                    show this help and exit\n"));
@@ -181,7 +183,7 @@ static void parse_args(settings *st, int argc, char **argv)
 			if (!(st->max_range_m > 0.0))
 				cli_usage_error(_("--max-range must be positive"));
 			break;
-		case O_MAP: st->pgm = optarg; break;
+		case O_MAP: cli_check_pgm_name("--map", optarg); st->pgm = optarg; break;
 		case O_FORMAT:
 			if (!strcmp(optarg, "stage")) st->convention = LM_MAP_CONVENTION_STAGE;
 			else if (!strcmp(optarg, "ros")) st->convention = LM_MAP_CONVENTION_ROS;
@@ -210,8 +212,9 @@ static void parse_args(settings *st, int argc, char **argv)
 		cli_usage_error(_("-o TRAJECTORY is required"));
 	if (st->yaml && st->convention != LM_MAP_CONVENTION_ROS)
 		cli_usage_error(_("--yaml goes with --map-format ros"));
-	if ((st->eps || st->yaml) && !st->pgm)
-		cli_usage_error(_("--eps and --yaml go with --map"));
+	/* As lasmap-export: the EPS drawing alone is fine, a YAML is not. */
+	if (st->yaml && !st->pgm)
+		cli_usage_error(_("--yaml describes a raster: give --map too"));
 }
 
 static int wanted(const settings *st, lm_carmen_kind k, lm_carmen_kind *chosen)
@@ -270,7 +273,7 @@ static void export_options(const settings *st, lm_export_options *eo, char **yam
 	eo->resolution_m = st->resolution_m;
 	eo->pgm_path = st->pgm;
 	eo->eps_path = st->eps;
-	if (st->convention == LM_MAP_CONVENTION_ROS) {
+	if (st->convention == LM_MAP_CONVENTION_ROS && st->pgm) {
 		if (st->yaml) {
 			eo->yaml_path = st->yaml;
 		} else {
@@ -297,7 +300,7 @@ static void check_outputs(const settings *st)
 		cli_fail(rc, _("cannot write the trajectory"));
 	if (st->save_map && (rc = lm_output_check(st->save_map)) < 0)
 		cli_fail(rc, _("cannot save the map"));
-	if (st->pgm) {
+	if (st->pgm || st->eps) {
 		lm_export_options eo = LM_EXPORT_OPTIONS_INIT;
 		char *yaml;
 
@@ -318,14 +321,14 @@ static void export_map(const settings *st, const lm_map *map)
 
 	if (st->save_map && (rc = lm_map_save(map, st->save_map)) < 0)
 		cli_fail(rc, _("cannot save the map"));
-	if (!st->pgm)
+	if (!st->pgm && !st->eps)
 		return;
 	export_options(st, &eo, &yaml);
 	if ((rc = lm_map_export(&info, map, &eo)) < 0)
 		cli_fail(rc, _("cannot export the map"));
 	if (!st->quiet)
 		fprintf(stderr, _("%s: map %s: %d x %d pixels at %g m%s%s\n"), cli_program(),
-			st->pgm, info.width_px, info.height_px, info.resolution_m,
+			st->pgm ? st->pgm : st->eps, info.width_px, info.height_px, info.resolution_m,
 			eo.yaml_path ? _(", YAML ") : "", eo.yaml_path ? eo.yaml_path : "");
 	free(yaml);
 }
