@@ -127,7 +127,7 @@ for sig in TERM:15 HUP:1 INT:2; do
 	num=${sig#*:} sig=${sig%:*}
 	mkdir "sig$sig"
 	# A shell starts background jobs with SIGINT ignored: undo that.
-	env --default-signal=INT "$sim" grid "$world" -o "sig$sig/big.lss" --step 0.02 \
+	env --default-signal=INT "$sim" grid "$world" -o "sig$sig/big.lss" --step 0.1 \
 		--angle-step 0.5 >/dev/null 2>&1 &
 	p=$!
 	i=0
