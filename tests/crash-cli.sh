@@ -52,15 +52,21 @@ robotlaser() { # max-range first-reading time
 
 # 1. Far but finite points and readings, in every input path.
 echo '1e20 1e20' >"$tmp/far.txt"
-{ echo 'POLAR 361 -90 0.5 1e308'; readings 1e20; } >"$tmp/far.polar"
-{ echo 'POLAR 361 -90 0.5 1e308'; readings 1e9; } >"$tmp/far9.polar"
-{ echo 'POLAR 361 -90 0.5 1e308'; readings 1e12; } >"$tmp/far12.polar"
+# The room's second scan, declaring a huge maximum range, with one far
+# reading: the reading is out of range and the rest still aligns.
+far_room() { # first-reading
+	echo 'POLAR 361 -90 0.5 1e308'
+	tail -n +2 "$data/room-cur.scan" | awk -v f="$1" '{ $1 = f; print }'
+}
+far_room 1e20 >"$tmp/far.polar"
+far_room 1e9 >"$tmp/far9.polar"
+far_room 1e12 >"$tmp/far12.polar"
 clean far-points 1 "$bin/lasmap-align" "$tmp/far.txt" "$data/room-ref.scan" &&
 	stderr_has far-points "far.txt:1: the point lies beyond the 1000 m a scan can hold"
 for f in far far9 far12; do
 	for m in refined histogram; do
-		# The far reading is out of range: the rest of the scan aligns
-		# (or not), in a bounded amount of memory.
+		# The far reading is out of range: the rest of the scan aligns,
+		# in a bounded amount of memory.
 		if clean "$f-$m" 0 limited "$bin/lasmap-align" --method "$m" \
 			"$data/room-ref.scan" "$tmp/$f.polar"; then
 			[ "$(wc -l <"$tmp/$f-$m.out")" = 1 ] ||
