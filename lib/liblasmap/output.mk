@@ -10,3 +10,11 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 
 TESTS += tests/files-cli.sh
 EXTRA_DIST += tests/files-cli.sh
+
+if HAVE_CHECK
+check_PROGRAMS += tests/check_output
+TESTS += tests/check_output
+tests_check_output_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_output_CFLAGS = $(TEST_CFLAGS)
+tests_check_output_LDADD = $(TEST_LIBS)
+endif
