@@ -102,7 +102,7 @@ int lm_input_open(lm_input **out, const char *path)
 		free(in);
 		return lm_error_set(LM_ENOMEM, "%s: out of memory", path);
 	}
-	if ((rc = lm__input_open(&in->in, path)) < 0) {
+	if ((rc = lm__input_open(&in->in, in->path)) < 0) {
 		free(in->path);
 		free(in);
 		return rc;

@@ -224,7 +224,7 @@ int lm_scanset_reader_open(lm_scanset_reader **out, const char *path)
 	}
 	/* A pipe is read once, into a copy: the type is told by the first
 	 * bytes, a text set is read in two places and readers rewind. */
-	if ((rc = lm__input_open(&r->in, path)) < 0)
+	if ((rc = lm__input_open(&r->in, r->path)) < 0)
 		goto fail;
 	r->f = fopen(r->in.path, "rb");
 	if (!r->f) {
