@@ -113,7 +113,8 @@ summaries() { # dir label
 		res=$(sed -n 's/^:test-result: //p' "$trs" | head -n 1)
 		line=$(grep -E '^[0-9]+%: Checks: ' "$log" | tail -n 1 || true)
 		skip=$(grep -E ': skipped [0-9]+ check' "$log" | tail -n 1 || true)
-		[ -n "$line" ] || line=$(grep -v '^[[:space:]]*$' "$log" | sed -n '$p')
+		[ -n "$line" ] || line=$(grep -v -e '^[[:space:]]*$' -e ' (exit status: [0-9]*)$' "$log" |
+			sed -n '$p')
 		printf '  %-5s %-24s %s%s\n' "$res" "$name" "$line" "${skip:+ ($skip)}"
 	done
 }
