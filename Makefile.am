@@ -20,6 +20,7 @@ pkgconfig_DATA =
 pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
+include $(srcdir)/lib/liblasmap/protocol.mk
 include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/src/sim.mk

@@ -62,6 +62,14 @@ AS_IF([test "x$ac_cv_search_dlopen" != "xnone required"],
 LIBS=$save_LIBS
 AC_SUBST([DL_LIBS])
 
+dnl Robot protocol (lasmapd, lasmap/client.h): the schema is compiled with
+dnl protoc-c at build time and the codec links libprotobuf-c.
+PKG_CHECK_MODULES([PROTOBUF_C], [libprotobuf-c >= 1.4], [],
+  [AC_MSG_ERROR([libprotobuf-c not found: install libprotobuf-c-dev])])
+AC_PATH_PROG([PROTOC_C], [protoc-c], [no])
+AS_IF([test "x$PROTOC_C" = xno],
+      [AC_MSG_ERROR([protoc-c not found: install protobuf-c-compiler])])
+
 PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
   [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
 AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])

@@ -22,5 +22,7 @@
 #include "lasmap/raycast.h"
 #include "lasmap/lms-model.h"
 #include "lasmap/pca.h"
+#include "lasmap/protocol.h"
+#include "lasmap/client.h"
 
 #endif
