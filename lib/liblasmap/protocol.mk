@@ -38,3 +38,22 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/protocol-names.c \
 	lib/liblasmap/protocol-reader.c \
 	lib/liblasmap/protocol-scan.c
+lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/client-private.h \
+	lib/liblasmap/client.c \
+	lib/liblasmap/client-conn.c \
+	lib/liblasmap/client-msg.c
+
+if HAVE_CHECK
+PROTO_TEST_SOURCES = tests/proto-server.c tests/proto-server.h
+check_PROGRAMS += tests/check_protocol tests/check_client
+TESTS += tests/check_protocol tests/check_client
+tests_check_protocol_SOURCES = tests/check_protocol.c $(PROTO_TEST_SOURCES)
+tests_check_protocol_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS)
+tests_check_protocol_CFLAGS = $(TEST_CFLAGS) $(PTHREAD_CFLAGS)
+tests_check_protocol_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS) $(PTHREAD_LIBS)
+tests_check_client_SOURCES = tests/check_client.c $(PROTO_TEST_SOURCES)
+tests_check_client_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS)
+tests_check_client_CFLAGS = $(TEST_CFLAGS) $(PTHREAD_CFLAGS)
+tests_check_client_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS) $(PTHREAD_LIBS)
+endif
