@@ -3,7 +3,6 @@
  * test thread's requests (kick, inject, burst) are flags it picks up. */
 #include "config.h"
 
-#include <check.h>
 #include <errno.h>
 #include <math.h>
 #include <netinet/in.h>
@@ -23,6 +22,16 @@
 #include "proto-server.h"
 
 #define MAX_CONN 16
+
+/* Not ck_assert: the server also runs outside Check (tests/proto-serve). */
+#define PS_CHECK(cond)                                                        \
+	do {                                                                  \
+		if (!(cond)) {                                                \
+			fprintf(stderr, "proto-server: %s failed: %s\n", #cond,    \
+				strerror(errno));                             \
+			abort();                                              \
+		}                                                             \
+	} while (0)
 
 typedef struct conn {
 	int fd;
@@ -584,26 +593,26 @@ ps *ps_start(const ps_options *opt)
 	socklen_t len = sizeof(a);
 	int i, one = 1;
 
-	ck_assert_ptr_nonnull(s);
+	PS_CHECK(s != NULL);
 	s->opt = opt ? *opt : def;
 	s->silent = s->opt.silent;
 	s->res_cdeg = 50;
 	for (i = 0; i < MAX_CONN; i++)
 		s->c[i].fd = -1;
 	s->lfd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-	ck_assert_int_ge(s->lfd, 0);
+	PS_CHECK(s->lfd >= 0);
 	setsockopt(s->lfd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
 	memset(&a, 0, sizeof(a));
 	a.sin_family = AF_INET;
 	a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-	ck_assert_int_eq(bind(s->lfd, (struct sockaddr *)&a, sizeof(a)), 0);
-	ck_assert_int_eq(listen(s->lfd, 16), 0);
-	ck_assert_int_eq(getsockname(s->lfd, (struct sockaddr *)&a, &len), 0);
+	PS_CHECK(bind(s->lfd, (struct sockaddr *)&a, sizeof(a)) == 0);
+	PS_CHECK(listen(s->lfd, 16) == 0);
+	PS_CHECK(getsockname(s->lfd, (struct sockaddr *)&a, &len) == 0);
 	s->port = ntohs(a.sin_port);
 	snprintf(s->addr, sizeof(s->addr), "127.0.0.1:%d", s->port);
-	ck_assert_int_eq(pipe(s->wake), 0);
+	PS_CHECK(pipe(s->wake) == 0);
 	pthread_mutex_init(&s->mu, NULL);
-	ck_assert_int_eq(pthread_create(&s->th, NULL, loop, s), 0);
+	PS_CHECK(pthread_create(&s->th, NULL, loop, s) == 0);
 	return s;
 }
 
