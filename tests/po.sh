@@ -106,6 +106,7 @@ help "$build/src/lasmap-eval" "Uso: lasmap-eval [OPCIÓN]... TRAJECTORY RELATION
 help "$build/src/lasmap-export" "  -e, --eps=FILE           escribe (conserva) el dibujo EPS"
 help "$build/src/lasmap-sim" "  scan     escribe un scan en formato polar"
 help "$build/src/lasmap-motors" "Comandos:"
+help "$build/src/lasmap-client" "  photoscan FILE     guarda un scan en FILE (formato polar)"
 help "$build/drivers/sick/lasmap-lms" "Uso: lasmap-lms [OPCIÓN]... DEVICE"
 help "$build/drivers/sick/lms-emulator" "ESTADO DE SALIDA"
 
