@@ -57,3 +57,35 @@ tests_check_client_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS)
 tests_check_client_CFLAGS = $(TEST_CFLAGS) $(PTHREAD_CFLAGS)
 tests_check_client_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS) $(PTHREAD_LIBS)
 endif
+
+## The codec's and the client handler's fuzz target (fuzz/fuzz_protocol.c).
+## make check replays its corpus with the ordinary compiler (and under
+## ASan/UBSan in the sanitizer build), through the SICK target's replay
+## main given the corpus directory.
+check_PROGRAMS += tests/check_protocol_fuzz
+tests_check_protocol_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_protocol.c
+tests_check_protocol_fuzz_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS) \
+	-I$(top_srcdir)/lib/liblasmap
+tests_check_protocol_fuzz_LDADD = lib/liblasmap/liblasmap-core.la \
+	$(PROTOBUF_C_LIBS) $(PTHREAD_LIBS) -lm
+TESTS += tests/protocol-fuzz.sh
+EXTRA_DIST += tests/protocol-fuzz.sh fuzz/make-protocol-seeds.py fuzz/corpus/protocol
+
+## `make fuzz`: the libFuzzer binary (clang; the generated code and our
+## sources instrumented, the protobuf-c runtime not), then e.g.
+##   nice -n 19 ./fuzz/fuzz_protocol -max_total_time=600 NEW $(srcdir)/fuzz/corpus/protocol
+PROTO_FUZZ_CC = clang
+PROTO_FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer,address,undefined
+fuzz_protocol_sources = fuzz/fuzz_protocol.c lib/liblasmap/protocol.c \
+	lib/liblasmap/protocol-names.c lib/liblasmap/protocol-reader.c \
+	lib/liblasmap/protocol-scan.c lib/liblasmap/client.c \
+	lib/liblasmap/client-conn.c lib/liblasmap/client-msg.c \
+	lib/liblasmap/scan.c lib/liblasmap/pose.c lib/liblasmap/errors.c
+fuzz: fuzz/fuzz_protocol
+fuzz/fuzz_protocol: $(fuzz_protocol_sources:%=$(srcdir)/%) $(PROTO_GEN)
+	@mkdir -p fuzz
+	$(AM_V_CCLD)$(PROTO_FUZZ_CC) $(PROTO_FUZZ_CFLAGS) -I$(top_builddir) \
+		-I$(top_srcdir)/lib/liblasmap $(PROTO_CPPFLAGS) -o $@ \
+		$(fuzz_protocol_sources:%=$(srcdir)/%) \
+		lib/liblasmap/protocol/lasmap.pb-c.c $(PROTOBUF_C_LIBS) -lm
+CLEANFILES += fuzz/fuzz_protocol
