@@ -43,3 +43,21 @@ src_lasmapd_lasmapd_SOURCES = src/lasmapd/main.c
 src_lasmapd_lasmapd_CPPFLAGS = $(LASMAPD_CPPFLAGS)
 src_lasmapd_lasmapd_CFLAGS = $(AM_CFLAGS) $(PTHREAD_CFLAGS)
 src_lasmapd_lasmapd_LDADD = $(LASMAPD_LIBS)
+
+## The systemd unit and the example configuration (README, "Running on
+## the robot"). The unit goes under $(prefix)/lib/systemd/system, which is
+## systemd's directory for a /usr prefix.
+lasmapdconfdir = $(sysconfdir)/lasmap
+dist_lasmapdconf_DATA = data/lasmapd/lasmapd.conf.example
+systemdunitdir = $(prefix)/lib/systemd/system
+nodist_systemdunit_DATA = data/lasmapd/lasmapd.service
+EXTRA_DIST += data/lasmapd/lasmapd.service.in
+CLEANFILES += data/lasmapd/lasmapd.service
+data/lasmapd/lasmapd.service: $(srcdir)/data/lasmapd/lasmapd.service.in Makefile
+	$(AM_V_GEN)$(MKDIR_P) data/lasmapd && \
+	sed -e 's|@bindir[@]|$(bindir)|g' -e 's|@sysconfdir[@]|$(sysconfdir)|g' \
+		$(srcdir)/data/lasmapd/lasmapd.service.in > $@.tmp && mv $@.tmp $@
+
+## Tests (tests/): the command line and configuration.
+TESTS += tests/lasmapd-cli.sh
+EXTRA_DIST += tests/lasmapd-cli.sh

@@ -303,3 +303,49 @@ void lmd_broadcast_motor_status(lmd_server *s)
 	}
 	lmd_broadcast_state(s);
 }
+
+void lmd_broadcast_laser_config(lmd_server *s)
+{
+	Lm__Lasmap__Envelope env = LM__LASMAP__ENVELOPE__INIT;
+	Lm__Lasmap__LaserInfo li = LM__LASMAP__LASER_INFO__INIT;
+	lmd_laser_status st;
+	lmd_conn *c, *next;
+	char model[64];
+
+	if (!s->laser || s->config_seen == s->config_ticket)
+		return;
+	lmd_laser_status_get(s->laser, &st);
+	if (st.config_done != s->config_ticket)
+		return;
+	s->config_seen = s->config_ticket;
+	/* The geometry comes from the next scan; till then, the variant's. */
+	s->rays = 0;
+	s->scan_rate_hz = 0.0;
+	s->scans_in = 0;
+	for (c = s->conns; c; c = c->next)
+		if (c->id == s->config_conn && !c->closing) {
+			if (st.config_rc < 0)
+				lmd_conn_error(s, c, s->config_req,
+					       LM__LASMAP__ERROR_CODE__ERROR_DEVICE_FAULT, 0, NULL,
+					       "the laser refused the settings: %s", st.config_detail);
+			else if (s->config_req) {
+				Lm__Lasmap__Envelope ok_env = LM__LASMAP__ENVELOPE__INIT;
+				Lm__Lasmap__Ok ok = LM__LASMAP__OK__INIT;
+
+				ok_env.has_in_reply_to = 1;
+				ok_env.in_reply_to = s->config_req;
+				ok_env.body_case = LM__LASMAP__ENVELOPE__BODY_OK;
+				ok_env.ok = &ok;
+				lmd_conn_send_env(s, c, &ok_env, LMD_KIND_OTHER);
+			}
+			break;
+		}
+	lmd_fill_laser_info(s, &li, model, sizeof(model));
+	env.body_case = LM__LASMAP__ENVELOPE__BODY_LASER_INFO;
+	env.laser_info = &li;
+	for (c = s->conns; c; c = next) {
+		next = c->next;
+		if ((c->subs & LM_DEVICE_LASER) && !c->closing)
+			lmd_conn_send_env(s, c, &env, LMD_KIND_OTHER);
+	}
+}

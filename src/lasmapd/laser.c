@@ -2,6 +2,7 @@
 #include "config.h"
 
 #include <errno.h>
+#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
@@ -25,6 +26,11 @@ struct lmd_laser {
 	pthread_t thread;
 	pthread_mutex_t lock;
 	atomic_int stop;
+	lm_sick_options opt;
+	char *device;
+	atomic_int have_request;   /* a reconfiguration waits */
+	lm_sick_options request;
+	uint64_t ticket;
 	lm_scan *q[QUEUE_CAP];
 	size_t qhead, qlen;
 	lmd_laser_status st;
@@ -86,6 +92,47 @@ static void push(lmd_laser *l, lm_scan *scan)
 	wake(l);
 }
 
+/* A reconfiguration: the driver anew with the new options, or back to
+ * the old ones. */
+static void reconfigure(lmd_laser *l)
+{
+	lm_sick_options o;
+	uint64_t ticket;
+	lm_sick *fresh = NULL;
+	int rc;
+
+	pthread_mutex_lock(&l->lock);
+	o = l->request;
+	ticket = l->ticket;
+	pthread_mutex_unlock(&l->lock);
+	lm_sick_close(l->sick);
+	l->sick = NULL;
+	rc = lm_sick_open(&fresh, l->device, &o);
+	pthread_mutex_lock(&l->lock);
+	l->st.config_rc = rc;
+	snprintf(l->st.config_detail, sizeof(l->st.config_detail), "%s",
+		 rc < 0 ? lm_error_detail() : "");
+	pthread_mutex_unlock(&l->lock);
+	if (rc < 0) {
+		lmd_warn("laser: the new settings failed (%s); back to the old ones",
+			 l->st.config_detail);
+		while (!l->stop && lm_sick_open(&fresh, l->device, &l->opt) < 0)
+			poll(NULL, 0, 200);
+	} else {
+		l->opt = o;
+		lmd_info("laser: set up again: %d deg at %d/100 deg, %s", o.fov_deg, o.res_cdeg,
+			 o.units == LM_SICK_UNITS_MM_8M ? "mm" : "cm");
+	}
+	pthread_mutex_lock(&l->lock);
+	l->sick = fresh;
+	if (fresh)
+		l->st.info = *lm_sick_info_get(fresh);
+	l->have_request = 0;
+	l->st.config_done = ticket;
+	pthread_mutex_unlock(&l->lock);
+	wake(l);
+}
+
 static void *reader(void *arg)
 {
 	lmd_laser *l = arg;
@@ -93,7 +140,15 @@ static void *reader(void *arg)
 
 	while (!l->stop) {
 		lm_scan *scan = NULL;
-		int rc = lm_sick_read_scan(&scan, l->sick, READ_TIMEOUT_MS);
+		int rc;
+
+		if (l->have_request) {
+			reconfigure(l);
+			last = lmd_mono();
+			if (!l->sick)
+				break; /* stopping */
+		}
+		rc = lm_sick_read_scan(&scan, l->sick, READ_TIMEOUT_MS);
 
 		if (rc == 0) {
 			last = lmd_mono();
@@ -122,14 +177,23 @@ static void *reader(void *arg)
 int lmd_laser_start(lmd_laser **out, const char *device, const lm_sick_options *o, int event_fd)
 {
 	lmd_laser *l = calloc(1, sizeof(*l));
-	int rc;
+	int rc, attempt;
 
-	if (!l)
+	if (!l || !(l->device = strdup(device))) {
+		free(l);
 		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
 	l->event_fd = event_fd;
+	l->opt = o ? *o : (lm_sick_options)LM_SICK_OPTIONS_INIT;
 	pthread_mutex_init(&l->lock, NULL);
-	if ((rc = lm_sick_open(&l->sick, device, o)) < 0) {
+	/* A scanner still booting, or a loaded host, can miss a reply: a
+	 * few attempts before giving up. */
+	for (attempt = 0; (rc = lm_sick_open(&l->sick, device, o)) == LM_ETIMEOUT && attempt < 2;
+	     attempt++)
+		lmd_warn("laser: %s; trying again", lm_error_detail());
+	if (rc < 0) {
 		pthread_mutex_destroy(&l->lock);
+		free(l->device);
 		free(l);
 		return rc;
 	}
@@ -138,6 +202,7 @@ int lmd_laser_start(lmd_laser **out, const char *device, const lm_sick_options *
 	if (pthread_create(&l->thread, NULL, reader, l) != 0) {
 		lm_sick_close(l->sick);
 		pthread_mutex_destroy(&l->lock);
+		free(l->device);
 		free(l);
 		return lm_error_set(LM_ERROR, "cannot start the laser's thread");
 	}
@@ -158,7 +223,34 @@ void lmd_laser_free(lmd_laser *l)
 		l->qlen--;
 	}
 	pthread_mutex_destroy(&l->lock);
+	free(l->device);
 	free(l);
+}
+
+int lmd_laser_reconfigure(lmd_laser *l, const lm_sick_options *o, uint64_t ticket)
+{
+	int rc = 0;
+
+	pthread_mutex_lock(&l->lock);
+	if (l->have_request) {
+		rc = LM_EBUSY;
+	} else {
+		l->request = *o;
+		l->ticket = ticket;
+		l->have_request = 1;
+	}
+	pthread_mutex_unlock(&l->lock);
+	return rc;
+}
+
+lm_sick_options lmd_laser_options(lmd_laser *l)
+{
+	lm_sick_options o;
+
+	pthread_mutex_lock(&l->lock);
+	o = l->have_request ? l->request : l->opt;
+	pthread_mutex_unlock(&l->lock);
+	return o;
 }
 
 int lmd_laser_take(lmd_laser *l, lm_scan **out)

@@ -28,6 +28,9 @@ typedef struct lmd_laser_status {
 	lm_sick_info info;         /* what initialisation found */
 	uint64_t queue_overruns;   /* scans the event loop did not take in time */
 	unsigned changes;          /* bumped at every change of state */
+	uint64_t config_done;      /* ticket of the last reconfiguration carried out */
+	int config_rc;             /* its status */
+	char config_detail[256];   /* why it failed */
 } lmd_laser_status;
 
 /* Open and initialise the scanner on @p device (blocking: the driver finds
@@ -36,6 +39,16 @@ typedef struct lmd_laser_status {
  * driver's status (lm_error_detail() says why). */
 int lmd_laser_start(lmd_laser **out, const char *device, const lm_sick_options *o,
 		    int event_fd);
+
+/* Ask the reader thread to set the scanner up again with @p o (variant,
+ * units): it closes the driver and opens it anew, and on failure goes
+ * back to the settings it had. The result comes as a change of
+ * lmd_laser_status.config_done; @p ticket identifies the request there.
+ * Returns 0, or LM_EBUSY while another request is being carried out. */
+int lmd_laser_reconfigure(lmd_laser *l, const lm_sick_options *o, uint64_t ticket);
+
+/* The options the driver runs with. */
+lm_sick_options lmd_laser_options(lmd_laser *l);
 
 /* Stop the thread, close the scanner; NULL is ignored. */
 void lmd_laser_free(lmd_laser *l);

@@ -62,7 +62,8 @@ static void usage(void)
 		 "        --seed=N            seed of the odometry noise and faults (default 1)\n"
 		 "        --odometry-slip=F   fraction of the wheels' turning lost on the floor\n"
 		 "                            (default 0.02: the odometry runs 2 %% long)\n"
-		 "        --odometry-noise=S  odometry noise, m per square-root metre (default 0.01)\n"
+		 "        --odometry-noise=S  odometry noise, m per square-root metre\n"
+		 "                            (default 0.01)\n"
 		 "        --robot-radius=M    radius for collisions (default 0.25)\n"
 		 "        --sim-control       read fault commands on standard input (tests;\n"
 		 "                            see docs/protocol.md, \"Testing\")\n"
@@ -99,7 +100,8 @@ static void usage(void)
 		 "EXAMPLES\n"
 		 "    lasmapd --lms /dev/ttyUSB0 --i2c /dev/i2c-1\n"
 		 "    lasmapd --sim --start 8,3.5,0\n"
-		 "    lasmapd --sim /usr/share/lasmap/office.yaml --listen 127.0.0.1:0 --port-file p\n"
+		 "    lasmapd --sim /usr/share/lasmap/office.yaml --listen 127.0.0.1:0 \\\n"
+		 "        --port-file p\n"
 		 "\n"
 		 "EXIT STATUS\n"
 		 "    0 when stopped by SIGINT or SIGTERM (or --check passed), 1 if a device\n"
@@ -208,7 +210,7 @@ int main(int argc, char **argv)
 	if (config_path && lmd_config_load(&cfg, config_path, err, sizeof(err)) < 0)
 		cli_usage_error("%s", err);
 
-	while ((c = getopt_long(argc, argv, "+vhV", longopts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "vhV", longopts, NULL)) != -1) {
 		if (c >= OPT_KEY && c < OPT_KEY + NKEYS) {
 			set_or_die(&cfg, keys[c - OPT_KEY], optarg);
 			continue;
@@ -291,6 +293,8 @@ int main(int argc, char **argv)
 	so.res_cdeg = cfg.res_cdeg;
 	so.units = cfg.units_mm ? LM_SICK_UNITS_MM_8M : LM_SICK_UNITS_CM_80M;
 	so.restore = 0; /* leave it fast: the next start finds it at once */
+	if (cfg.sim)
+		so.timeout_ms = 2000; /* the emulator is a thread of a possibly loaded host */
 
 	if (lmd_server_init(&srv, &cfg, err, sizeof(err)) < 0) {
 		fprintf(stderr, "lasmapd: %s\n", err);

@@ -132,7 +132,7 @@ int lmd_server_init(lmd_server *s, const lmd_config *cfg, char *err, size_t errl
 		if (lmd_token_load(s->token, sizeof(s->token), cfg->token_file, err, errlen, &others) < 0)
 			return -1;
 		if (others)
-			lmd_warn("the token file %s can be read by others (chmod 600)", cfg->token_file);
+			lmd_warn("the token file %s can be read by every user (chmod o-r)", cfg->token_file);
 		s->need_token = 1;
 	}
 	if ((s->event_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) < 0) {
@@ -549,6 +549,7 @@ static void on_event(lmd_server *s)
 	while (read(s->event_fd, &n, sizeof(n)) > 0)
 		;
 	lmd_broadcast_laser_status(s);
+	lmd_broadcast_laser_config(s);
 	lmd_broadcast_scans(s);
 }
 

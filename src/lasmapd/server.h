@@ -65,6 +65,9 @@ typedef struct lmd_server {
 	double last_tick;
 	int stopping;
 	uint64_t scans_in;
+	/* a laser reconfiguration in progress */
+	uint64_t config_ticket, config_seen;
+	uint32_t config_conn, config_req;
 	unsigned bound_port;
 	/* the laser's geometry, from the first scan and initialisation */
 	unsigned rays;
@@ -107,6 +110,8 @@ void lmd_broadcast_scans(lmd_server *s);
 void lmd_broadcast_state(lmd_server *s);
 void lmd_broadcast_laser_status(lmd_server *s);
 void lmd_broadcast_motor_status(lmd_server *s);
+/* The laser was set up again: answer the request, tell the subscribers. */
+void lmd_broadcast_laser_config(lmd_server *s);
 int lmd_send_state(lmd_server *s, lmd_conn *c);
 int lmd_send_device_status(lmd_server *s, lmd_conn *c, unsigned device);
 /* Fill the laser and motor descriptions of a Welcome / LaserInfo. */

@@ -251,6 +251,51 @@ static int motion(lmd_server *s, lmd_conn *c, const Lm__Lasmap__Envelope *req)
 	return drive_result(s, c, req, rc);
 }
 
+/* SetLaserConfig: checked here, carried out by the laser's thread; the
+ * answer comes when it is done (lmd_broadcast_laser_config()). */
+static int laser_config(lmd_server *s, lmd_conn *c, const Lm__Lasmap__Envelope *req)
+{
+	const Lm__Lasmap__SetLaserConfig *lc = req->set_laser_config;
+	lm_sick_options o;
+
+	if (!s->laser)
+		return lmd_conn_error(s, c, rid(req), E(DEVICE_UNAVAILABLE), 0, NULL,
+				      "this server has no laser");
+	o = lmd_laser_options(s->laser);
+	if (lc->has_fov_deg && lc->fov_deg) {
+		if (lc->fov_deg != 180 && lc->fov_deg != 100)
+			return lmd_conn_error(s, c, rid(req), E(BAD_ARGUMENT), 0, NULL,
+					      "the field of view is 180 or 100 degrees");
+		o.fov_deg = (int)lc->fov_deg;
+	}
+	if (lc->has_resolution_cdeg && lc->resolution_cdeg) {
+		if (lc->resolution_cdeg != 100 && lc->resolution_cdeg != 50 &&
+		    lc->resolution_cdeg != 25)
+			return lmd_conn_error(s, c, rid(req), E(BAD_ARGUMENT), 0, NULL,
+					      "the resolution is 100, 50 or 25 hundredths of a degree");
+		o.res_cdeg = (int)lc->resolution_cdeg;
+	}
+	if (o.res_cdeg == 25 && o.fov_deg != 100)
+		return lmd_conn_error(s, c, rid(req), E(UNSUPPORTED), 0, NULL,
+				      "0.25 degree steps need the 100 degree field");
+	if (lc->has_units && lc->units == LM__LASMAP__RANGE_UNITS__UNITS_CM)
+		o.units = LM_SICK_UNITS_CM_80M;
+	else if (lc->has_units && lc->units == LM__LASMAP__RANGE_UNITS__UNITS_MM)
+		o.units = LM_SICK_UNITS_MM_8M;
+	else if (lc->has_units && lc->units != LM__LASMAP__RANGE_UNITS__UNITS_UNKNOWN)
+		return lmd_conn_error(s, c, rid(req), E(BAD_ARGUMENT), 0, NULL,
+				      "the units are cm or mm");
+	if (s->config_ticket != s->config_seen ||
+	    lmd_laser_reconfigure(s->laser, &o, s->config_ticket + 1) < 0)
+		return lmd_conn_error(s, c, rid(req), E(DEVICE_UNAVAILABLE), 0, NULL,
+				      "the laser is being set up for another request");
+	s->config_ticket++;
+	s->config_conn = c->id;
+	s->config_req = rid(req);
+	lmd_info("client %u (%s) sets the laser up again", (unsigned)c->id, c->name);
+	return 0;
+}
+
 int lmd_session_handle(lmd_server *s, lmd_conn *c, Lm__Lasmap__Envelope *req)
 {
 	int rc;
@@ -285,9 +330,7 @@ int lmd_session_handle(lmd_server *s, lmd_conn *c, Lm__Lasmap__Envelope *req)
 	case LM__LASMAP__ENVELOPE__BODY_UNSUBSCRIBE:
 		return subscribe(s, c, req, 0);
 	case LM__LASMAP__ENVELOPE__BODY_SET_LASER_CONFIG:
-		return lmd_conn_error(s, c, rid(req), E(UNSUPPORTED), 0, NULL,
-				      "the laser's configuration is set when lasmapd starts "
-				      "(--resolution, --units)");
+		return laser_config(s, c, req);
 	case LM__LASMAP__ENVELOPE__BODY_ACQUIRE_MOTORS:
 		if ((rc = motors_busy(s, c, req)))
 			return rc < 0 ? -1 : 0;

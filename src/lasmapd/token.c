@@ -31,7 +31,7 @@ int lmd_token_load(char *out, size_t outlen, const char *path, char *err, size_t
 		return -1;
 	}
 	if (world_readable)
-		*world_readable = (st.st_mode & (S_IRGRP | S_IROTH)) != 0;
+		*world_readable = (st.st_mode & S_IROTH) != 0;
 	n = read(fd, buf, sizeof(buf) - 1);
 	close(fd);
 	if (n < 0) {

@@ -10,8 +10,8 @@
 
 /* Read the token: the file's first line, without its newline, 16 to
  * LMD_TOKEN_MAX bytes. Returns 0, or -1 with a message in @p err (which
- * never holds the token). Warns through @p warn (may be NULL) when the
- * file can be read by others. */
+ * never holds the token). Sets *@p world_readable (may be NULL) when
+ * every user may read the file. */
 int lmd_token_load(char *out, size_t outlen, const char *path, char *err, size_t errlen,
 		   int *world_readable);
 
