@@ -61,3 +61,45 @@ data/lasmapd/lasmapd.service: $(srcdir)/data/lasmapd/lasmapd.service.in Makefile
 ## Tests (tests/): the command line and configuration.
 TESTS += tests/lasmapd-cli.sh
 EXTRA_DIST += tests/lasmapd-cli.sh
+
+## The fuzz target of the server's connection handling. `make check`
+## replays its corpus (fuzz/corpus-lasmapd) under the normal compiler (and
+## ASan/UBSan in the sanitizer build); `make fuzz-lasmapd` builds the
+## libFuzzer binary with clang, to run e.g.
+##   ./fuzz/fuzz_lasmapd_conn -max_total_time=600 work fuzz/corpus-lasmapd
+check_PROGRAMS += tests/check_lasmapd_fuzz
+tests_check_lasmapd_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_lasmapd_conn.c
+tests_check_lasmapd_fuzz_CPPFLAGS = $(LASMAPD_CPPFLAGS) -I$(top_srcdir)/src/lasmapd -DTOP_SRCDIR=\"$(abs_top_srcdir)\" \
+	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus-lasmapd\" -DFUZZ_NAME=\"check_lasmapd_fuzz\"
+tests_check_lasmapd_fuzz_CFLAGS = $(AM_CFLAGS) $(PTHREAD_CFLAGS)
+tests_check_lasmapd_fuzz_LDADD = $(LASMAPD_LIBS)
+TESTS += tests/check_lasmapd_fuzz
+EXTRA_DIST += fuzz/corpus-lasmapd fuzz/make-lasmapd-seeds.c
+
+fuzz_lasmapd_sources = fuzz/fuzz_lasmapd_conn.c src/lasmapd/server.c src/lasmapd/session.c \
+	src/lasmapd/broadcast.c src/lasmapd/outq.c src/lasmapd/token.c \
+	lib/liblasmap/protocol.c lib/liblasmap/protocol-reader.c lib/liblasmap/protocol-scan.c \
+	lib/liblasmap/protocol-names.c
+fuzz-lasmapd: fuzz/fuzz_lasmapd_conn
+fuzz/fuzz_lasmapd_conn: $(fuzz_lasmapd_sources:%=$(srcdir)/%) src/lasmapd/liblasmapd.la \
+		lib/liblasmap/liblasmap-core.la
+	@mkdir -p fuzz
+	$(AM_V_CCLD)$(FUZZ_CC) $(FUZZ_CFLAGS) -I$(top_builddir) -I$(top_builddir)/lib/liblasmap/protocol \
+		-I$(top_srcdir)/lib/liblasmap -I$(top_srcdir)/src -I$(top_srcdir)/src/lasmapd \
+		-I$(top_srcdir)/drivers/sick -I$(top_srcdir)/drivers/dk40 $(PROTOBUF_C_CFLAGS) \
+		-DLOCALEDIR=\"$(localedir)\" -o $@ $(fuzz_lasmapd_sources:%=$(srcdir)/%) \
+		lib/liblasmap/protocol/lasmap.pb-c.c \
+		src/lasmapd/.libs/liblasmapd.a src/.libs/libcli.a drivers/sick/.libs/libsick.a \
+		drivers/dk40/.libs/libdk40.a lib/liblasmap/.libs/liblasmap-core.a \
+		$(PROTOBUF_C_LIBS) $(I2C_LIBS) $(BLAS_LIBS) $(LAPACKE_LIBS) $(ZLIB_LIBS) \
+		$(YAML_LIBS) $(DL_LIBS) $(LIBINTL) -pthread -lm
+## The seeds: sessions a client could send (fuzz/make-lasmapd-seeds.c).
+fuzz-lasmapd-seeds: lib/liblasmap/liblasmap-core.la
+	$(AM_V_CCLD)$(CC) -I$(top_builddir) -I$(top_builddir)/lib/liblasmap/protocol \
+		-I$(top_srcdir)/lib/liblasmap $(PROTOBUF_C_CFLAGS) -o fuzz/make-lasmapd-seeds \
+		$(srcdir)/fuzz/make-lasmapd-seeds.c lib/liblasmap/.libs/liblasmap-core.a \
+		$(PROTOBUF_C_LIBS) $(BLAS_LIBS) $(LAPACKE_LIBS) $(ZLIB_LIBS) $(YAML_LIBS) \
+		$(DL_LIBS) -pthread -lm
+	./fuzz/make-lasmapd-seeds $(srcdir)/fuzz/corpus-lasmapd
+CLEANFILES += fuzz/fuzz_lasmapd_conn fuzz/make-lasmapd-seeds
+.PHONY: fuzz-lasmapd fuzz-lasmapd-seeds

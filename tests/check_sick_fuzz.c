@@ -12,6 +12,12 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
+/* Other fuzz targets reuse this replay with their own corpus. */
+#ifndef FUZZ_CORPUS
+#define FUZZ_CORPUS TOP_SRCDIR "/fuzz/corpus"
+#define FUZZ_NAME "check_sick_fuzz"
+#endif
+
 static int replay_file(const char *path)
 {
 	FILE *f = fopen(path, "rb");
@@ -64,7 +70,7 @@ int main(int argc, char **argv)
 	int i, n, total = 0;
 
 	if (argc == 1) {
-		n = replay(TOP_SRCDIR "/fuzz/corpus");
+		n = replay(FUZZ_CORPUS);
 		if (n < 0)
 			return 99;
 		total = n;
@@ -74,6 +80,6 @@ int main(int argc, char **argv)
 			return 99;
 		total += n;
 	}
-	printf("check_sick_fuzz: %d inputs, no crash\n", total);
+	printf("%s: %d inputs, no crash\n", FUZZ_NAME, total);
 	return total > 0 ? 0 : 99;
 }
