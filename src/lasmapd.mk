@@ -103,3 +103,22 @@ fuzz-lasmapd-seeds: lib/liblasmap/liblasmap-core.la
 	./fuzz/make-lasmapd-seeds $(srcdir)/fuzz/corpus-lasmapd
 CLEANFILES += fuzz/fuzz_lasmapd_conn fuzz/make-lasmapd-seeds
 .PHONY: fuzz-lasmapd fuzz-lasmapd-seeds
+
+## Integration tests: the real lasmapd --sim over TCP, with the client
+## library (tests/lasmapd-tu.c starts and stops the server).
+if HAVE_CHECK
+LASMAPD_CHECKS = tests/check_lasmapd tests/check_lasmapd_faults
+check_PROGRAMS += $(LASMAPD_CHECKS)
+TESTS += $(LASMAPD_CHECKS)
+LASMAPD_TEST_SOURCES = tests/lasmapd-tu.c tests/lasmapd-tu.h
+tests_check_lasmapd_SOURCES = tests/check_lasmapd.c $(LASMAPD_TEST_SOURCES)
+tests_check_lasmapd_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_lasmapd_CFLAGS = $(TEST_CFLAGS)
+tests_check_lasmapd_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS)
+tests_check_lasmapd_faults_SOURCES = tests/check_lasmapd_faults.c $(LASMAPD_TEST_SOURCES)
+tests_check_lasmapd_faults_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_lasmapd_faults_CFLAGS = $(TEST_CFLAGS)
+tests_check_lasmapd_faults_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS)
+# They run the server: build it first.
+$(tests_check_lasmapd_OBJECTS) $(tests_check_lasmapd_faults_OBJECTS): src/lasmapd/lasmapd$(EXEEXT)
+endif

@@ -92,8 +92,10 @@ int lmd_motors_tick(lmd_motors *m, double now_s)
 	m->last_tick_s = now_s;
 	if ((st.fault != 0) != (m->fault != 0)) {
 		changed = 1;
-		if (st.fault)
+		if (st.fault) {
 			lmd_warn("motors: stopped by a bus error: %s", st.fault_detail);
+			m->last_reset_s = now_s; /* the first retry a period later */
+		}
 		m->fault = st.fault;
 	}
 	if (st.fault && now_s - m->last_reset_s >= RESET_PERIOD_S) {
