@@ -5,7 +5,11 @@ src_lasmap_client_SOURCES = src/lasmap-client.c
 src_lasmap_client_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_client_LDADD = $(CLI_LIBS)
 
-EXTRA_DIST += tests/client-cli.sh
+EXTRA_DIST += tests/client-cli.sh tests/client-python.sh tests/client-python.py \
+	tests/client-lasmapd.sh
+# Against the real server (skipped, 77, when lasmapd is not built): a
+# Python client from the schema alone, and lasmap-client.
+TESTS += tests/client-python.sh tests/client-lasmapd.sh
 if HAVE_CHECK
 # The suites' protocol server as a program, for the command-line tests.
 check_PROGRAMS += tests/proto-serve

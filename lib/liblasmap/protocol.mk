@@ -61,15 +61,17 @@ endif
 ## The codec's and the client handler's fuzz target (fuzz/fuzz_protocol.c).
 ## make check replays its corpus with the ordinary compiler (and under
 ## ASan/UBSan in the sanitizer build), through the SICK target's replay
-## main given the corpus directory.
+## main pointed at fuzz/corpus/protocol.
 check_PROGRAMS += tests/check_protocol_fuzz
 tests_check_protocol_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_protocol.c
 tests_check_protocol_fuzz_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS) \
-	-I$(top_srcdir)/lib/liblasmap
+	-I$(top_srcdir)/lib/liblasmap \
+	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus/protocol\" \
+	-DFUZZ_NAME=\"check_protocol_fuzz\"
 tests_check_protocol_fuzz_LDADD = lib/liblasmap/liblasmap-core.la \
 	$(PROTOBUF_C_LIBS) $(PTHREAD_LIBS) -lm
-TESTS += tests/protocol-fuzz.sh
-EXTRA_DIST += tests/protocol-fuzz.sh fuzz/make-protocol-seeds.py fuzz/corpus/protocol
+TESTS += tests/check_protocol_fuzz
+EXTRA_DIST += fuzz/make-protocol-seeds.py fuzz/corpus/protocol
 
 ## `make fuzz`: the libFuzzer binary (clang; the generated code and our
 ## sources instrumented, the protobuf-c runtime not), then e.g.
