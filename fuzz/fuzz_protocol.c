@@ -84,6 +84,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	data += 2;
 	size -= 2;
 	o.max_events = 16;
+	o.out_buffer_bytes = 4096; /* the least: a fresh 256 KiB per input is slow */
 	if (lm_frame_reader_new(&r, limit) < 0)
 		return 0;
 	if (lm_client_new(&c, "127.0.0.1:1", &o) < 0) {

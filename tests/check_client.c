@@ -563,8 +563,21 @@ START_TEST(test_reconnect_auto)
 	ck_assert_int_le(lm_client_timeout_ms(c), 51);
 	ck_assert(wait_for(c, &ev, LM_CLIENT_EV_CONNECTED, 2000));
 	ck_assert_int_eq(ev.reconnected, 1);
-	/* Scans again without subscribing again; the motors stay released. */
-	ck_assert(wait_for(c, &ev, LM_CLIENT_EV_SCAN, 2000));
+	/* Scans again without subscribing again (the library's own request
+	 * gives no OK event); the motors stay released. */
+	{
+		double end = ps_now_ms() + 2000;
+		int scan = 0;
+
+		while (!scan && ps_now_ms() < end) {
+			lm_client_wait(c, 100);
+			while (!scan && lm_client_next_event(c, &ev) == 1) {
+				ck_assert_int_ne(ev.type, LM_CLIENT_EV_OK);
+				scan = ev.type == LM_CLIENT_EV_SCAN;
+			}
+		}
+		ck_assert(scan);
+	}
 	ck_assert(!lm_client_holds_motors(c));
 	ps_stats_get(s, &st);
 	ck_assert_int_eq(st.hellos, 2);

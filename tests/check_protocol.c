@@ -362,6 +362,20 @@ START_TEST(test_reader_malformed)
 	ck_assert_int_eq(lm_frame_reader_next(r, &env, &p, &left), LM_EFORMAT);
 	lm_frame_reader_free(r);
 	ck_assert_int_eq(lm_proto_decode(&env, bad + 4, 3), LM_EFORMAT);
+	/* A field numbered 0 (its tag in two bytes, which protobuf-c would
+	 * keep as unknown), at the top and inside a Ping: refused. */
+	{
+		static const uint8_t top[] = { 0x82, 0x00, 0x00 };
+		static const uint8_t nested[] = { 0x62, 0x03, 0x82, 0x00, 0x00 };
+		static const uint8_t fine[] = { 0x62, 0x03, 0x9a, 0x00, 0x00 };
+
+		ck_assert_int_eq(lm_proto_decode(&env, top, sizeof(top)), LM_EFORMAT);
+		ck_assert_ptr_nonnull(strstr(lm_error_detail(), "numbered 0"));
+		ck_assert_int_eq(lm_proto_decode(&env, nested, sizeof(nested)), LM_EFORMAT);
+		/* An unknown field 3 in the same long form is kept. */
+		ck_assert_int_eq(lm_proto_decode(&env, fine, sizeof(fine)), 0);
+		lm_proto_envelope_free(env);
+	}
 	ck_assert_int_eq(lm_proto_decode(NULL, bad, 3), LM_EINVAL);
 }
 END_TEST

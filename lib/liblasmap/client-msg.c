@@ -165,9 +165,11 @@ static void welcome(lm_client *c, const Lm__Lasmap__Welcome *w)
 	if (c->subs) {
 		unsigned subs = c->subs;
 
-		/* Restore what the caller had subscribed to; no Ok wanted. */
-		if (lm_client_subscribe(c, subs) == 0)
+		/* Restore what the caller had subscribed to; its Ok is ours. */
+		if (lm_client_subscribe(c, subs) == 0) {
+			c->resubscribe_id = c->last_id;
 			c->last_id = 0;
+		}
 	}
 }
 
@@ -192,6 +194,11 @@ static void error_msg(lm_client *c, const Lm__Lasmap__Envelope *env,
 	}
 	if (req && req == c->acquire_id)
 		c->acquire_id = 0;
+	/* A refused subscription is not restored on reconnection. */
+	if (req && req == c->subscribe_id) {
+		c->subs &= ~c->subscribe_bits;
+		c->subscribe_id = 0;
+	}
 	if (code == LM_PROTO_ERR_MOTORS_NOT_HELD || code == LM_PROTO_ERR_MOTORS_HELD) {
 		c->holds = 0;
 		c->motion = LM__MOTION_NONE;
@@ -226,6 +233,10 @@ static void ok_msg(lm_client *c, const Lm__Lasmap__Envelope *env)
 	if (req && req == c->release_id) {
 		c->holds = 0;
 		c->release_id = 0;
+	}
+	if (req && req == c->resubscribe_id) {
+		c->resubscribe_id = 0;
+		return;
 	}
 	if (req && (ev = lm__client_push(c, LM_CLIENT_EV_OK)))
 		ev->request = req;

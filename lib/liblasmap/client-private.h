@@ -44,6 +44,9 @@ struct lm_client {
 
 	uint32_t next_id, last_id;
 	uint32_t acquire_id, release_id;
+	uint32_t subscribe_id;  /* the last Subscribe, and what it asked */
+	unsigned subscribe_bits;
+	uint32_t resubscribe_id;/* ours, after a reconnection: no OK event */
 	unsigned subs;
 	int holds;
 	int last_error;

@@ -378,10 +378,13 @@ static int devices_msg(lm_client *c, unsigned devices, int subscribe)
 	}
 	if ((rc = lm__client_send(c, &env, 1)) < 0)
 		return rc;
-	if (subscribe)
+	if (subscribe) {
 		c->subs |= devices;
-	else
+		c->subscribe_id = c->last_id;
+		c->subscribe_bits = devices;
+	} else {
 		c->subs &= ~devices;
+	}
 	return 0;
 }
 

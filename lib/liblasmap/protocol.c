@@ -44,6 +44,36 @@ static void budget_free(void *data, void *p)
 	free(p);
 }
 
+/* protobuf-c keeps as unknown a field numbered 0 when its tag is written
+ * in more bytes than needed (it refuses the short form), and would then
+ * write it in the short form that nobody can read back. Field numbers
+ * start at 1: such a message is malformed, at any depth. */
+static int tags_valid(const ProtobufCMessage *m, int depth)
+{
+	const ProtobufCMessageDescriptor *d = m->descriptor;
+	unsigned i;
+
+	if (depth > 8)
+		return 0;
+	for (i = 0; i < m->n_unknown_fields; i++)
+		if (m->unknown_fields[i].tag == 0)
+			return 0;
+	for (i = 0; i < d->n_fields; i++) {
+		const ProtobufCFieldDescriptor *f = &d->fields[i];
+		const ProtobufCMessage *sub;
+
+		if (f->type != PROTOBUF_C_TYPE_MESSAGE || f->label == PROTOBUF_C_LABEL_REPEATED)
+			continue; /* the schema has no repeated messages */
+		if ((f->flags & PROTOBUF_C_FIELD_FLAG_ONEOF) &&
+		    *(const uint32_t *)((const char *)m + f->quantifier_offset) != f->id)
+			continue;
+		sub = *(ProtobufCMessage *const *)((const char *)m + f->offset);
+		if (sub && !tags_valid(sub, depth + 1))
+			return 0;
+	}
+	return 1;
+}
+
 int lm_proto_decode(struct Lm__Lasmap__Envelope **out, const uint8_t *payload,
 		    size_t len)
 {
@@ -63,6 +93,11 @@ int lm_proto_decode(struct Lm__Lasmap__Envelope **out, const uint8_t *payload,
 			return lm_error_set(LM_ENOMEM, "out of memory decoding a %zu-byte frame",
 					    len);
 		return lm_error_set(LM_EFORMAT, "malformed %zu-byte frame", len);
+	}
+	if (!tags_valid(&env->base, 0)) {
+		lm_proto_envelope_free(env);
+		return lm_error_set(LM_EFORMAT, "%zu-byte frame with a field numbered 0",
+				    len);
 	}
 	*out = env;
 	return 0;
