@@ -9,7 +9,9 @@ bad=$(nm -D --defined-only "$lib" | awk '$2 ~ /[TDBRW]/ {print $3}' |
 n=$(nm -D --defined-only "$lib" | grep -c ' T lm_')
 objs=$(find lib drivers -path '*/.libs/*.o' 2>/dev/null)
 [ -n "$objs" ] || { echo "symbols: no objects found"; exit 99; }
-bad_obj=$(nm -g --defined-only $objs | awk 'NF == 3 {print $3}' | grep -v '^lm_' | sort -u)
+# (ASan's ODR indicators, __odr_asan.NAME, are named after their global.)
+bad_obj=$(nm -g --defined-only $objs | awk 'NF == 3 {print $3}' | sed 's/^__odr_asan\.//' |
+	grep -v '^lm_' | sort -u)
 internal=$(nm -D --defined-only "$lib" | awk '{print $3}' | grep '^lm__' )
 status=0
 [ -z "$bad" ] || { echo "exported without lm_: $bad"; status=1; }
