@@ -18,9 +18,11 @@
  * Sending never blocks: commands are encoded into a bounded output buffer
  * (lm_client_options.out_buffer_bytes) that process() flushes; a command
  * that does not fit is refused with LM_EBUSY, and nothing half-written is
- * ever queued. The event queue is bounded too: when it is full the oldest
- * scan is dropped (counted in the next LM_CLIENT_EV_DROPPED), never a
- * state, error or connection event.
+ * ever queued. The event queue is bounded too (max_events): when it is
+ * full the oldest scan is dropped (counted in the next
+ * LM_CLIENT_EV_DROPPED); with no scan queued, the oldest position state
+ * (a newer one follows); only a queue full of other events loses its
+ * oldest event.
  *
  * Keep-alive: the client sends a Ping when it has sent nothing for
  * keepalive_ms and declares the server lost when it has heard nothing for
@@ -39,6 +41,14 @@
  * it every motion_refresh_ms, so a pad command lasts until stop as on the
  * original's pad, and a caller that stops calling process() (hung, killed)
  * lets the deadman stop the robot.
+ *
+ * In a GLib main loop: after every lm_client_process() (and after a
+ * connect or reconnect call), read lm_client_fd(), lm_client_poll_events()
+ * and lm_client_timeout_ms() again and update the watch (g_unix_fd_add()
+ * with G_IO_IN, plus G_IO_OUT when POLLOUT is asked; a timeout source for
+ * the milliseconds): the socket changes on every reconnection, is -1
+ * while waiting to retry, and POLLOUT is wanted only while output waits.
+ * Drain lm_client_next_event() after each process().
  *
  * Thread-safety: an lm_client is not thread-safe; call it from one thread
  * at a time (the GUI's main loop). Distinct clients are independent.
@@ -285,7 +295,9 @@ LM_EXTERN(void) lm_client_free(lm_client *c);
  * @return 0, LM_ETIMEOUT, LM_EIO (refused, unreachable, closed),
  *         LM_EPROTO (bad version, malformed reply), LM_EINVAL (bad
  *         token: lm_client_last_error() is LM_PROTO_ERR_BAD_TOKEN), or the
- *         mapped status of another Error; the detail has the server's text
+ *         mapped status of another Error; the detail has the server's text.
+ *         A failure leaves the client IDLE with no event queued, whatever
+ *         the reconnect option (the caller has the error in hand).
  */
 LM_EXTERN(int) lm_client_connect(lm_client *c, int timeout_ms);
 
