@@ -21,6 +21,7 @@ pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/lib/liblasmap/output.mk
+include $(srcdir)/lib/liblasmap/protocol.mk
 include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/src/sim.mk
@@ -33,3 +34,5 @@ include $(srcdir)/tests/ux.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
 include $(srcdir)/fuzz/local.mk
+include $(srcdir)/src/client.mk
+include $(srcdir)/src/lasmapd.mk

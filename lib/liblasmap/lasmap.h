@@ -24,5 +24,7 @@
 #include "lasmap/pca.h"
 #include "lasmap/input.h"
 #include "lasmap/output.h"
+#include "lasmap/protocol.h"
+#include "lasmap/client.h"
 
 #endif
