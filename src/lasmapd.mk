@@ -122,3 +122,13 @@ tests_check_lasmapd_faults_LDADD = $(TEST_LIBS) $(PROTOBUF_C_LIBS)
 # They run the server: build it first.
 $(tests_check_lasmapd_OBJECTS) $(tests_check_lasmapd_faults_OBJECTS): src/lasmapd/lasmapd$(EXEEXT)
 endif
+
+## bench/lasmapd: 50 clients at the LMS's fastest rate, one reading
+## nothing (docs/BENCHMARKS.md); `make bench` runs it for 60 s.
+LM_BENCHES += bench/lasmapd
+bench_lasmapd_SOURCES = bench/lasmapd.c
+bench_lasmapd_CPPFLAGS = $(AM_CPPFLAGS) $(PROTO_CPPFLAGS) -I$(top_srcdir)/drivers/sick \
+	-DLASMAPD_PATH=\"$(abs_top_builddir)/src/lasmapd/lasmapd\"
+bench_lasmapd_CFLAGS = $(AM_CFLAGS) $(PTHREAD_CFLAGS)
+bench_lasmapd_LDADD = drivers/sick/libsick.la lib/liblasmap/liblasmap-core.la \
+	$(PROTOBUF_C_LIBS) $(PTHREAD_LIBS) -lm

@@ -30,6 +30,7 @@
 #define READ_CHUNK 16384
 #define MAX_OTHER_FRAMES 256  /* replies waiting before a peer that reads nothing is cut */
 #define CLOSE_GRACE_S 2.0     /* a fatal error's frame gets this long to go out */
+#define SNDBUF_BYTES 65536    /* kernel send buffer of a client's socket */
 #define TICK_MS 10            /* timer period: motors, deadlines, state pacing */
 
 /* epoll tags: the low pointers stand for the fixed sources. */
@@ -433,7 +434,7 @@ static void accept_all(lmd_server *s)
 		socklen_t sl = sizeof(ss);
 		char host[INET6_ADDRSTRLEN] = "?", peer[64];
 		int fd = accept4(s->listen_fd, (struct sockaddr *)&ss, &sl,
-				 SOCK_NONBLOCK | SOCK_CLOEXEC), one = 1;
+				 SOCK_NONBLOCK | SOCK_CLOEXEC), one = 1, sndbuf = SNDBUF_BYTES;
 		lmd_conn *c;
 
 		if (fd < 0) {
@@ -450,6 +451,10 @@ static void accept_all(lmd_server *s)
 			inet_ntop(AF_INET6, &((struct sockaddr_in6 *)&ss)->sin6_addr, host, sizeof(host));
 		snprintf(peer, sizeof(peer), "%s", host);
 		setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+		/* A small kernel buffer: a slow client's backlog is then held in
+		 * its bounded queue, where the oldest scans go first, rather than
+		 * seconds of stale scans in the socket. */
+		setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof(sndbuf));
 		if (!(c = lmd_conn_add(s, fd, peer))) {
 			close(fd);
 			continue;
@@ -459,6 +464,13 @@ static void accept_all(lmd_server *s)
 			lmd_conn_error(s, c, 0, LM__LASMAP__ERROR_CODE__ERROR_TOO_MANY_CLIENTS, 1, NULL,
 				       "the server is full (%d clients)", s->cfg->max_clients);
 	}
+}
+
+static const char *close_reason(const lmd_conn *c)
+{
+	if (c->close_why)
+		return c->close_why;
+	return c->close_by == 0.0 ? "not reading its replies" : "closed after an error";
 }
 
 static void on_readable(lmd_server *s, lmd_conn *c)
@@ -488,7 +500,7 @@ static void on_readable(lmd_server *s, lmd_conn *c)
 			break;
 	}
 	if (c->closing && (lmd_outq_empty(&c->out) || c->close_by == 0.0))
-		lmd_conn_close(s, c, "closed after an error");
+		lmd_conn_close(s, c, close_reason(c));
 }
 
 static void on_writable(lmd_server *s, lmd_conn *c)
@@ -498,7 +510,7 @@ static void on_writable(lmd_server *s, lmd_conn *c)
 		return;
 	}
 	if (c->closing && lmd_outq_empty(&c->out)) {
-		lmd_conn_close(s, c, "closed after an error");
+		lmd_conn_close(s, c, close_reason(c));
 		return;
 	}
 	update_out_watch(s, c);
@@ -513,8 +525,7 @@ static void check_deadlines(lmd_server *s, double now)
 		next = c->next;
 		if (c->closing) {
 			if (c->close_by == 0.0 || now > c->close_by || lmd_outq_empty(&c->out))
-				lmd_conn_close(s, c, c->close_by == 0.0 ? "not reading" :
-							     "closed after an error");
+				lmd_conn_close(s, c, close_reason(c));
 			continue;
 		}
 		if (!c->welcomed && now - c->t_open > s->cfg->hello_timeout_s)

@@ -323,6 +323,7 @@ int lmd_session_handle(lmd_server *s, lmd_conn *c, Lm__Lasmap__Envelope *req)
 		return 0;
 	case LM__LASMAP__ENVELOPE__BODY_BYE:
 		c->closing = 1;
+		c->close_why = "said goodbye";
 		c->close_by = lmd_mono() + 1.0;
 		return -1;
 	case LM__LASMAP__ENVELOPE__BODY_SUBSCRIBE:
