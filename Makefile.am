@@ -31,4 +31,5 @@ include $(srcdir)/src/export.mk
 include $(srcdir)/tests/raycast.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
+include $(srcdir)/src/client.mk
 include $(srcdir)/src/lasmapd.mk
