@@ -60,8 +60,45 @@ for method in plain verified; do
 		      m, ok, k, 100 * ok / k }' "$out/office-run.truth" "$out/pca-$method.txt"
 done
 echo
+echo "4. The simulated robot: lasmapd --sim serves the office floor over TCP"
+echo "   (the emulated LMS on a pseudo-terminal, the simulated MD22, the same"
+echo "   drivers as the robot); lasmap-client takes a photoscan, drives 1.5 s"
+echo "   at 0.2 m/s turning left, takes another; lasmap-align compares the two"
+echo "   scans with the odometry, which slips 2 %."
+rm -f "$out/lasmapd.port"
+"$build/src/lasmapd/lasmapd" --sim "$top/data/office.yaml" --start 8 3.5 0 \
+	--listen 127.0.0.1:0 --port-file "$out/lasmapd.port" 2>"$out/lasmapd.log" &
+lasmapd_pid=$!
+trap 'kill $lasmapd_pid 2>/dev/null' EXIT INT TERM
+i=0
+while [ ! -s "$out/lasmapd.port" ]; do
+	i=$((i + 1))
+	if [ $i -gt 300 ] || ! kill -0 $lasmapd_pid 2>/dev/null; then
+		echo "demo: lasmapd did not start:" >&2; cat "$out/lasmapd.log" >&2; exit 1
+	fi
+	sleep 0.1
+done
+client() { "$bin/lasmap-client" --server "127.0.0.1:$(cat "$out/lasmapd.port")" --timeout 20 "$@"; }
+client photoscan "$out/before.scan"
+set -- $(client state)
+x0=$1 y0=$2 t0=$3
+client drive 0.2 0.25 --duration 1.5
+sleep 0.5 # the MD22's ramp to a stop
+client photoscan "$out/after.scan"
+set -- $(client state)
+est=$(LC_ALL=C awk -v x0="$x0" -v y0="$y0" -v t0="$t0" -v x1="$1" -v y1="$2" -v t1="$3" 'BEGIN {
+	r = t0 * 3.14159265358979 / 180; dx = x1 - x0; dy = y1 - y0
+	printf "%.4f %.4f %.3f", cos(r) * dx + sin(r) * dy, -sin(r) * dx + cos(r) * dy, t1 - t0 }')
+kill $lasmapd_pid 2>/dev/null; wait $lasmapd_pid 2>/dev/null || true
+trap - EXIT INT TERM
+set -- $est
+printf '   odometry   dx %7s m   dy %7s m   dtheta %7s deg\n' "$1" "$2" "$3"
+set -- $("$bin/lasmap-align" --estimate $est "$out/before.scan" "$out/after.scan")
+printf '   scans      dx %7s m   dy %7s m   dtheta %7s deg   score %s\n' "$1" "$2" "$3" "$4"
+echo
 echo "Files: $out/office-run.log (the simulated CARMEN log),"
 echo "       $out/trajectory.txt (timestamp x y theta per scan),"
 echo "       $out/office-map.pgm and office-map.yaml (a ROS map_server map),"
-echo "       $out/office.pca (the PCA) and pca-verified.txt (x y theta_deg distance)."
+echo "       $out/office.pca (the PCA) and pca-verified.txt (x y theta_deg distance),"
+echo "       $out/before.scan and after.scan (photoscans from lasmapd --sim)."
 echo "(x forward, y left, angles counter-clockwise; see README.md)"

@@ -66,7 +66,7 @@ static void usage(void)
 		 "                            (default 0.01)\n"
 		 "        --robot-radius=M    radius for collisions (default 0.25)\n"
 		 "        --sim-control       read fault commands on standard input (tests;\n"
-		 "                            see docs/protocol.md, \"Testing\")\n"
+		 "                            see docs/lasmapd.md, \"Testing\")\n"
 		 "\n"
 		 "MOTORS\n"
 		 "        --wheel-base=M      distance between the wheels (default 0.40)\n"

@@ -546,6 +546,19 @@ static void on_tick(lmd_server *s)
 		;
 	if (s->motors && lmd_motors_tick(s->motors, now))
 		lmd_broadcast_motor_status(s);
+	if (s->motors) {
+		lm_drive_status ds;
+
+		/* A deadman stop is told at once, not at the next period. */
+		lmd_motors_status(s->motors, &ds);
+		if (ds.deadman_stops != s->deadman_stops) {
+			s->deadman_stops = ds.deadman_stops;
+			if (s->holder)
+				lmd_info("motors: stopped by the deadman (client %u silent)",
+					 (unsigned)s->holder->id);
+			s->last_tick = 0.0;
+		}
+	}
 	if (now - s->last_tick >= 1.0 / s->cfg->state_hz - 0.5 * TICK_MS / 1000.0) {
 		s->last_tick = now;
 		lmd_broadcast_state(s);

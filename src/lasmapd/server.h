@@ -63,6 +63,7 @@ typedef struct lmd_server {
 	unsigned laser_changes;    /* last laser state change broadcast */
 	lmd_laser_state laser_state;
 	int motors_fault;
+	unsigned long deadman_stops; /* last seen, to tell a new one at once */
 	double last_tick;
 	int stopping;
 	uint64_t scans_in;

@@ -74,8 +74,9 @@ static int hello(lmd_server *s, lmd_conn *c, const Lm__Lasmap__Envelope *req)
 		}
 		c->name[i] = '\0';
 	}
-	if (h->has_max_frame_bytes && h->max_frame_bytes >= 1024)
-		c->peer_max_frame = h->max_frame_bytes;
+	if (h->has_max_frame_bytes && h->max_frame_bytes > 0)
+		c->peer_max_frame = h->max_frame_bytes < LM_PROTO_MAX_FRAME_LIMIT ?
+					    h->max_frame_bytes : LM_PROTO_MAX_FRAME_LIMIT;
 	c->welcomed = 1;
 	lmd_info("client %u (%s) from %s welcomed", (unsigned)c->id, c->name, c->peer);
 
