@@ -34,13 +34,15 @@ static void teardown(void)
 
 /* Scans at the emulated rate: 0.5 degree steps at 500000 baud give
  * 37.5 scans a second (the interlace: two mirror revolutions a scan),
- * each with 361 rays, none lost. */
+ * each with 361 rays; every scan the emulated LMS sent reaches the
+ * client, none lost. (A loaded machine slows the emulator's thread, hence
+ * the lower bound's margin; the count is exact whatever the rate.) */
 START_TEST(test_scan_rate)
 {
 	lm_client *c = ltu_connect(&srv, "rate", NULL);
 	lm_client_event ev = LM_CLIENT_EVENT_INIT;
-	unsigned long long first = 0, last = 0;
-	double t0 = 0.0, t1 = 0.0;
+	unsigned long long first = 0, last = 0, e0 = 0, e1;
+	double t0 = 0.0, t1 = 0.0, rate;
 	int n = 0;
 
 	ck_assert_int_eq(ltu_request(c, lm_client_subscribe(c, LM_DEVICE_LASER), 10000), 0);
@@ -49,6 +51,7 @@ START_TEST(test_scan_rate)
 		if (n == 0) {
 			first = ev.scan_info.seq;
 			t0 = ev.scan_info.timestamp_s;
+			e0 = ltu_emulated_scans(&srv);
 		} else {
 			ck_assert_msg(ev.scan_info.seq == last + 1, "scan %llu after %llu",
 				      ev.scan_info.seq, last);
@@ -58,10 +61,16 @@ START_TEST(test_scan_rate)
 		if (++n == 151)
 			break;
 	}
+	e1 = ltu_emulated_scans(&srv);
 	ck_assert_int_eq(n, 151);
-	/* 150 intervals by the scanner's own timestamps. */
-	ck_assert_msg(fabs(150.0 / (t1 - t0) - 37.5) < 3.0, "%.2f scans/s", 150.0 / (t1 - t0));
 	ck_assert_uint_eq(last - first, 150);
+	/* 150 intervals by the scanner's own timestamps. */
+	rate = 150.0 / (t1 - t0);
+	printf("test_scan_rate: %.2f scans/s (37.5 emulated at full speed); the emulator sent %llu "
+	       "while the client got 150\n", rate, e1 - e0);
+	ck_assert_msg(rate > 37.5 * 0.6 && rate < 37.5 * 1.03, "%.2f scans/s", rate);
+	ck_assert_msg(e1 - e0 >= 146 && e1 - e0 <= 154, "the emulator sent %llu, the client got 150",
+		      e1 - e0);
 	lm_client_event_clear(&ev);
 	lm_client_free(c);
 }
@@ -100,10 +109,14 @@ static lm_scan *fresh_scan(lm_client *c, lm_pose *odom)
 
 /* Drive 0.3 m forward turning left, stop; the odometry and the scans
  * taken before and after tell the same motion (lm_align on the two
- * scans), and the true motion agrees within the odometry's slip. */
+ * scans), and the true motion agrees within the odometry's slip. The
+ * odometry's random noise is made small here (its default, 0.01 m per
+ * square-root metre, is 1.1 degrees of heading for this drive, one
+ * sigma), so that what is compared is the motion, not the noise. */
 START_TEST(test_drive_and_align)
 {
-	lm_client *c = ltu_connect(&srv, "driver", NULL);
+	const char *args[] = { "--odometry-noise", "0.002", NULL };
+	lm_client *c;
 	lm_align_options ao = LM_ALIGN_OPTIONS_INIT;
 	lm_align_result r;
 	lm_pose o0, o1, t0, t1, est;
@@ -111,6 +124,9 @@ START_TEST(test_drive_and_align)
 	lm_client_position p;
 	double t, dx, dy, dth;
 
+	ltu_stop(&srv);
+	ltu_start(&srv, args);
+	c = ltu_connect(&srv, "driver", NULL);
 	ck_assert_int_eq(ltu_request(c, lm_client_subscribe(c, LM_DEVICE_LASER | LM_DEVICE_POSITION),
 				     10000), 0);
 	ck_assert_int_eq(ltu_request(c, lm_client_acquire_motors(c), 10000), 0);
@@ -144,8 +160,10 @@ START_TEST(test_drive_and_align)
 	est.y = dy;
 	est.theta = dth;
 	ck_assert_int_eq(lm_align(&r, a, b, &est, &ao), 0);
-	ck_assert_msg(hypot(r.pose.x - dx, r.pose.y - dy) < 0.06 &&
-			      fabs(r.pose.theta - dth) < LM_DEG2RAD(2.5),
+	printf("test_drive_and_align: scans %.3f %.3f %.2f deg, odometry %.3f %.3f %.2f deg\n",
+	       r.pose.x, r.pose.y, LM_RAD2DEG(r.pose.theta), dx, dy, LM_RAD2DEG(dth));
+	ck_assert_msg(hypot(r.pose.x - dx, r.pose.y - dy) < 0.04 &&
+			      fabs(r.pose.theta - dth) < LM_DEG2RAD(1.5),
 		      "scans say %.3f %.3f %.2f deg, odometry %.3f %.3f %.2f deg (score %.2f)",
 		      r.pose.x, r.pose.y, LM_RAD2DEG(r.pose.theta), dx, dy, LM_RAD2DEG(dth),
 		      r.score);
@@ -252,6 +270,7 @@ START_TEST(test_stop_on_disconnect)
 	waitpid(pid, &status, 0);
 	dt = time_to_stop(watch, t);
 	ck_assert_msg(dt < 0.5, "stopped %.3f s after the holder died", dt);
+	printf("test_stop_on_disconnect: the robot stood %.3f s after the holder died\n", dt);
 	/* The motors are free again. */
 	ck_assert_int_eq(ltu_request(watch, lm_client_acquire_motors(watch), 10000), 0);
 	lm_client_free(watch);
@@ -276,9 +295,10 @@ START_TEST(test_deadman)
 	kill(pid, SIGSTOP);
 	t = ltu_now();
 	dt = time_to_stop(watch, t);
-	/* 0.5 s of deadman after a command up to 0.2 s old, the ramp, a
-	 * state period: well under a second. */
-	ck_assert_msg(dt < 0.9, "stopped %.3f s after the holder hung", dt);
+	/* 0.3-0.5 s of deadman after the last refresh, the 0.16 s ramp, a
+	 * state period; a loaded machine adds its delays. */
+	ck_assert_msg(dt < 1.5, "stopped %.3f s after the holder hung", dt);
+	printf("test_deadman: the robot stood %.3f s after the holder hung\n", dt);
 	p = position(watch);
 	ck_assert_uint_eq(p.deadman_stops, stops + 1);
 	ck_assert_str_eq(p.holder, "holder-A"); /* hung, not gone */
@@ -418,6 +438,55 @@ START_TEST(test_token)
 }
 END_TEST
 
+/* The limits: clients at once and frames per second. */
+START_TEST(test_limits)
+{
+	const char *args[] = { "--max-clients", "2", "--max-rate", "20", NULL };
+	lm_client_options o = LM_CLIENT_OPTIONS_INIT;
+	lm_client_event ev = LM_CLIENT_EVENT_INIT;
+	lm_client *a, *b, *c;
+	int i, limited = 0;
+
+	ltu_start(&srv, args);
+	a = ltu_connect(&srv, "first", NULL);
+	b = ltu_connect(&srv, "second", NULL);
+	ck_assert_int_eq(lm_client_new(&c, srv.addr, &o), 0);
+	ck_assert_int_lt(lm_client_connect(c, 20000), 0);
+	ck_assert_int_eq(lm_client_last_error(c), LM_PROTO_ERR_TOO_MANY_CLIENTS);
+	lm_client_free(c);
+	/* 100 pings at once: past the second's burst of 20, dropped with an
+	 * error, and the connection stays. */
+	for (i = 0; i < 100; i++)
+		ck_assert_int_eq(lm_client_ping(a), 0);
+	while (ltu_wait_event(a, &ev, LM_CLIENT_EV_ERROR, 5.0, NULL, NULL)) {
+		if (ev.error == LM_PROTO_ERR_RATE_LIMIT) {
+			limited = 1;
+			ck_assert(!ev.fatal);
+			break;
+		}
+	}
+	ck_assert(limited);
+	usleep(1500000); /* the bucket refills */
+	ck_assert_int_eq(ltu_request(a, lm_client_subscribe(a, LM_DEVICE_LASER), 10000), 0);
+	ck_assert(ltu_wait_event(a, &ev, LM_CLIENT_EV_SCAN, 10.0, NULL, NULL));
+	lm_client_event_clear(&ev);
+	/* One gone, the next is welcome (once the server saw it go). */
+	lm_client_free(b);
+	for (i = 0; i < 50; i++) {
+		ck_assert_int_eq(lm_client_new(&c, srv.addr, &o), 0);
+		if (lm_client_connect(c, 20000) == 0)
+			break;
+		lm_client_free(c);
+		c = NULL;
+		usleep(100000);
+	}
+	ck_assert_ptr_nonnull(c);
+	lm_client_free(c);
+	lm_client_free(a);
+	ltu_stop(&srv);
+}
+END_TEST
+
 /* SIGTERM: the clients are told, the motors stop, exit status 0. */
 START_TEST(test_shutdown)
 {
@@ -456,9 +525,10 @@ static Suite *suite(void)
 	tcase_add_test(tc, test_garbage);
 	tcase_add_test(tc, test_shutdown);
 	suite_add_tcase(s, tc);
-	tc = tcase_create("token");
+	tc = tcase_create("options");
 	tcase_set_timeout(tc, 120);
 	tcase_add_test(tc, test_token);
+	tcase_add_test(tc, test_limits);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -224,6 +224,19 @@ void ltu_truth(ltu_server *s, lm_pose *truth, lm_pose *odom, double *v_mps)
 		*v_mps = v;
 }
 
+unsigned long long ltu_emulated_scans(ltu_server *s)
+{
+	char line[512];
+	unsigned long long n = 0;
+	const char *p;
+
+	ltu_control(s, "stats");
+	read_line(s, line, sizeof(line));
+	p = strstr(line, " emulated ");
+	ck_assert_msg(p && sscanf(p, " emulated %llu", &n) == 1, "bad stats line '%s'", line);
+	return n;
+}
+
 lm_client *ltu_connect(ltu_server *s, const char *name, const char *token)
 {
 	lm_client_options o = LM_CLIENT_OPTIONS_INIT;

@@ -35,6 +35,9 @@ void ltu_control(ltu_server *s, const char *cmd);
 /* The simulation's true pose, odometry and true speed ("state"). */
 void ltu_truth(ltu_server *s, lm_pose *truth, lm_pose *odom, double *v_mps);
 
+/* Scan telegrams the emulated LMS has sent so far ("stats"). */
+unsigned long long ltu_emulated_scans(ltu_server *s);
+
 /* A welcomed client named @p name (token may be NULL). Fails the test if
  * it cannot connect within 20 s. */
 lm_client *ltu_connect(ltu_server *s, const char *name, const char *token);

@@ -409,11 +409,14 @@ int lmd_conn_feed(lmd_server *s, lmd_conn *c, const uint8_t *data, size_t len)
 						      LM__LASMAP__ERROR_CODE__ERROR_MALFORMED, 1, NULL,
 					      "undecodable frame: %s", lm_error_detail());
 		if (!rate_ok(s, c, now)) {
-			if (now - c->t_rate_error >= 1.0) {
+			/* A request is always answered, so that its sender is not
+			 * left waiting; other frames are dropped with one error a
+			 * second at most. */
+			if ((env->has_id && env->id) || now - c->t_rate_error >= 1.0) {
 				c->t_rate_error = now;
 				lmd_conn_error(s, c, env->has_id ? env->id : 0,
 					       LM__LASMAP__ERROR_CODE__ERROR_RATE_LIMIT, 0, NULL,
-					       "more than %.0f frames per second; frames dropped",
+					       "more than %.0f frames per second; frame dropped",
 					       s->cfg->max_rate);
 			}
 			lm_proto_envelope_free(env);

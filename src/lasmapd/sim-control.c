@@ -96,12 +96,14 @@ void lmd_sim_control_line(lmd_server *s, char *line)
 	} else if (strcmp(argv[0], "stats") == 0 && argc == 1) {
 		lmd_laser_status ls;
 		lm_drive_status ds;
+		lm_sick_emu_stats es = lm_sick_emu_stats_get(lmd_sim_emu(s->sim));
 
 		lmd_laser_status_get(s->laser, &ls);
 		lmd_motors_status(s->motors, &ds);
-		cli_printf_c("laser %s scans %llu bad_frames %llu dropped_telegrams %llu "
+		cli_printf_c("laser %s emulated %llu scans %llu bad_frames %llu dropped_telegrams %llu "
 			     "reconnects %llu clients %d motors_fault %d deadman_stops %lu\n",
-			     lmd_laser_state_name(ls.state), (unsigned long long)ls.stats.scans,
+			     lmd_laser_state_name(ls.state), (unsigned long long)es.scans,
+			     (unsigned long long)ls.stats.scans,
 			     (unsigned long long)ls.stats.bad_frames,
 			     (unsigned long long)ls.stats.dropped_telegrams,
 			     (unsigned long long)ls.stats.reconnects, s->nconns, ds.fault,
