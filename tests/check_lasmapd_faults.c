@@ -103,6 +103,7 @@ START_TEST(test_corrupt_bytes)
 {
 	lm_client *c = laser_client();
 	tally t = { 0 };
+	unsigned long long e0, e1;
 
 	run_for(c, 1.0, &t);
 	ck_assert_int_gt(t.scans, 20);
@@ -114,9 +115,13 @@ START_TEST(test_corrupt_bytes)
 	ck_assert_msg(t.scans > 5 && t.scans < 100, "%d scans with corruption", t.scans);
 	ltu_control(&srv, "lms faults 0 0");
 	run_for(c, 0.5, &t);
+	/* Clean again: every scan the emulator sends arrives. */
 	memset(&t, 0, sizeof(t));
+	e0 = ltu_emulated_scans(&srv);
 	run_for(c, 2.0, &t);
-	ck_assert_msg(t.scans > 65, "%d scans after the corruption", t.scans);
+	e1 = ltu_emulated_scans(&srv);
+	ck_assert_msg(t.scans > 20 && (unsigned long long)t.scans + 3 >= e1 - e0,
+		      "%d scans after the corruption, %llu sent", t.scans, e1 - e0);
 	ck_assert(lm_client_get_state(c) == LM_CLIENT_READY);
 	lm_client_free(c);
 }
@@ -197,6 +202,8 @@ START_TEST(test_bus_error)
 	 * drive retries the stop every 100 ms until one gets through.) */
 	rc = ltu_request(c, lm_client_velocity(c, 0.3, 0.0), 10000);
 	ck_assert_msg(rc < 0, "a command went through a failed bus");
+	/* The client gives up driving (its stop fails too, the bus is down). */
+	ck_assert_int_lt(ltu_request(c, lm_client_stop(c), 10000), 0);
 	ltu_control(&srv, "i2c ok");
 	ck_assert_msg(until_device(c, 1, 10.0, &t), "no recovery reported: %s", ltu_log_tail(&srv));
 	/* The drive's retried stop went through. */
