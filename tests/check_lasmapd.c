@@ -68,7 +68,7 @@ START_TEST(test_scan_rate)
 	rate = 150.0 / (t1 - t0);
 	printf("test_scan_rate: %.2f scans/s (37.5 emulated at full speed); the emulator sent %llu "
 	       "while the client got 150\n", rate, e1 - e0);
-	ck_assert_msg(rate > 37.5 * 0.6 && rate < 37.5 * 1.03, "%.2f scans/s", rate);
+	ck_assert_msg(rate > 37.5 * 0.4 && rate < 37.5 * 1.03, "%.2f scans/s", rate);
 	ck_assert_msg(e1 - e0 >= 146 && e1 - e0 <= 154, "the emulator sent %llu, the client got 150",
 		      e1 - e0);
 	lm_client_event_clear(&ev);

@@ -258,9 +258,11 @@ int main(int argc, char **argv)
 			break;
 		case 'h':
 			usage();
+			lmd_config_free(&cfg);
 			return CLI_EXIT_OK;
 		case 'V':
 			printf("lasmapd (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
+			lmd_config_free(&cfg);
 			return CLI_EXIT_OK;
 		default:
 			cli_usage_error(_("unknown option"));

@@ -15,7 +15,6 @@
 #include <string.h>
 #include <sys/epoll.h>
 #include <sys/eventfd.h>
-#include <sys/signalfd.h>
 #include <sys/socket.h>
 #include <sys/timerfd.h>
 #include <unistd.h>
@@ -116,9 +115,22 @@ static int watch(lmd_server *s, int fd, uint32_t events, void *tag)
 	return epoll_ctl(s->epfd, EPOLL_CTL_ADD, fd, &ev);
 }
 
+static int sig_pipe[2] = { -1, -1 };
+
+static void on_signal(int sig)
+{
+	unsigned char b = (unsigned char)sig;
+	int saved = errno;
+
+	if (write(sig_pipe[1], &b, 1) < 0) {
+		/* full: a stop is already pending */
+	}
+	errno = saved;
+}
+
 int lmd_server_init(lmd_server *s, const lmd_config *cfg, char *err, size_t errlen)
 {
-	sigset_t mask;
+	struct sigaction sa;
 	struct itimerspec its;
 
 	memset(s, 0, sizeof(*s));
@@ -148,12 +160,20 @@ int lmd_server_init(lmd_server *s, const lmd_config *cfg, char *err, size_t errl
 	}
 	if (open_listener(s, err, errlen) < 0)
 		return -1;
-	sigemptyset(&mask);
-	sigaddset(&mask, SIGINT);
-	sigaddset(&mask, SIGTERM);
-	sigprocmask(SIG_BLOCK, &mask, NULL);
+	/* A handler and a pipe rather than a signalfd: a signalfd needs the
+	 * signals blocked in every thread, and libraries may have started
+	 * threads of their own before main(). */
+	if (pipe2(sig_pipe, O_NONBLOCK | O_CLOEXEC) < 0) {
+		snprintf(err, errlen, "pipe: %s", strerror(errno));
+		return -1;
+	}
+	s->signal_fd = sig_pipe[0];
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_signal;
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
 	signal(SIGPIPE, SIG_IGN);
-	s->signal_fd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
 	s->timer_fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
 	if (s->signal_fd < 0 || s->timer_fd < 0) {
 		snprintf(err, errlen, "signalfd/timerfd: %s", strerror(errno));
@@ -190,8 +210,13 @@ void lmd_server_fini(lmd_server *s)
 		close(s->event_fd);
 	if (s->timer_fd >= 0)
 		close(s->timer_fd);
-	if (s->signal_fd >= 0)
+	if (s->signal_fd >= 0) {
+		signal(SIGINT, SIG_DFL);
+		signal(SIGTERM, SIG_DFL);
 		close(s->signal_fd);
+		close(sig_pipe[1]);
+		sig_pipe[0] = sig_pipe[1] = -1;
+	}
 	if (s->epfd >= 0)
 		close(s->epfd);
 	memset(s->token, 0, sizeof(s->token));
@@ -476,10 +501,43 @@ static const char *close_reason(const lmd_conn *c)
 	return c->close_by == 0.0 ? "not reading its replies" : "closed after an error";
 }
 
+/* Everything was said to a connection that must end: shut our side and
+ * read until the peer closes (a close with its frames unread would send
+ * a reset, which can destroy what we sent before it reads it). */
+static void finish(lmd_server *s, lmd_conn *c)
+{
+	struct epoll_event ev;
+
+	if (c->fd < 0 || c->draining || c->close_by == 0.0 || s->epfd < 0) {
+		lmd_conn_close(s, c, close_reason(c));
+		return;
+	}
+	if (s->holder == c)
+		lmd_session_release(s, c, "its holder is being disconnected");
+	shutdown(c->fd, SHUT_WR);
+	c->draining = 1;
+	c->close_by = lmd_mono() + 1.0;
+	memset(&ev, 0, sizeof(ev));
+	ev.events = EPOLLIN | EPOLLRDHUP;
+	ev.data.ptr = c;
+	epoll_ctl(s->epfd, EPOLL_CTL_MOD, c->fd, &ev);
+	c->want_out = 0;
+}
+
 static void on_readable(lmd_server *s, lmd_conn *c)
 {
 	uint8_t buf[READ_CHUNK];
 	int rounds;
+
+	if (c->draining) {
+		ssize_t n;
+
+		while ((n = recv(c->fd, buf, sizeof(buf), MSG_DONTWAIT)) > 0)
+			;
+		if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
+			lmd_conn_close(s, c, close_reason(c));
+		return;
+	}
 
 	/* A few reads per turn, so one flooding peer cannot starve the others. */
 	for (rounds = 0; rounds < 4 && !c->closing; rounds++) {
@@ -503,7 +561,7 @@ static void on_readable(lmd_server *s, lmd_conn *c)
 			break;
 	}
 	if (c->closing && (lmd_outq_empty(&c->out) || c->close_by == 0.0))
-		lmd_conn_close(s, c, close_reason(c));
+		finish(s, c);
 }
 
 static void on_writable(lmd_server *s, lmd_conn *c)
@@ -513,7 +571,7 @@ static void on_writable(lmd_server *s, lmd_conn *c)
 		return;
 	}
 	if (c->closing && lmd_outq_empty(&c->out)) {
-		lmd_conn_close(s, c, close_reason(c));
+		finish(s, c);
 		return;
 	}
 	update_out_watch(s, c);
@@ -526,9 +584,16 @@ static void check_deadlines(lmd_server *s, double now)
 
 	for (c = s->conns; c; c = next) {
 		next = c->next;
-		if (c->closing) {
-			if (c->close_by == 0.0 || now > c->close_by || lmd_outq_empty(&c->out))
+		if (c->draining) {
+			if (now > c->close_by)
 				lmd_conn_close(s, c, close_reason(c));
+			continue;
+		}
+		if (c->closing) {
+			if (c->close_by == 0.0 || now > c->close_by)
+				lmd_conn_close(s, c, close_reason(c));
+			else if (lmd_outq_empty(&c->out))
+				finish(s, c);
 			continue;
 		}
 		if (!c->welcomed && now - c->t_open > s->cfg->hello_timeout_s)
@@ -630,7 +695,9 @@ static void shutdown_clients(lmd_server *s)
 			if (tag > TAG_CONTROL) {
 				lmd_conn *p = evs[i].data.ptr;
 
-				if (!p->dead && (evs[i].events & EPOLLOUT))
+				if (!p->dead && p->draining && (evs[i].events & EPOLLIN))
+					on_readable(s, p);
+				else if (!p->dead && (evs[i].events & EPOLLOUT))
 					on_writable(s, p);
 				else if (!p->dead && (evs[i].events & (EPOLLHUP | EPOLLERR | EPOLLRDHUP)))
 					lmd_conn_close(s, p, NULL);
@@ -668,10 +735,10 @@ int lmd_server_run(lmd_server *s)
 				on_tick(s);
 				break;
 			case TAG_SIGNAL: {
-				struct signalfd_siginfo si;
+				unsigned char sig;
 
-				if (read(s->signal_fd, &si, sizeof(si)) == sizeof(si)) {
-					lmd_info("signal %u: stopping", si.ssi_signo);
+				if (read(s->signal_fd, &sig, 1) == 1) {
+					lmd_info("signal %u: stopping", (unsigned)sig);
 					s->stopping = 1;
 				}
 				break;

@@ -37,6 +37,7 @@ typedef struct lmd_conn {
 	uint64_t dropped_told;     /* dropped scans the client was told of */
 	int closing;               /* a fatal error was queued: flush, then close */
 	const char *close_why;     /* for the log */
+	int draining;              /* our side shut: reading until the peer closes */
 	double close_by;           /* close even if unflushed past this */
 	int want_out;              /* EPOLLOUT is being watched */
 	unsigned laser_changes;    /* laser state last told */
