@@ -15,7 +15,6 @@
 #include <string.h>
 #include <sys/epoll.h>
 #include <sys/eventfd.h>
-#include <sys/signalfd.h>
 #include <sys/socket.h>
 #include <sys/timerfd.h>
 #include <unistd.h>
@@ -30,6 +29,7 @@
 #define READ_CHUNK 16384
 #define MAX_OTHER_FRAMES 256  /* replies waiting before a peer that reads nothing is cut */
 #define CLOSE_GRACE_S 2.0     /* a fatal error's frame gets this long to go out */
+#define SNDBUF_BYTES 65536    /* kernel send buffer of a client's socket */
 #define TICK_MS 10            /* timer period: motors, deadlines, state pacing */
 
 /* epoll tags: the low pointers stand for the fixed sources. */
@@ -115,9 +115,22 @@ static int watch(lmd_server *s, int fd, uint32_t events, void *tag)
 	return epoll_ctl(s->epfd, EPOLL_CTL_ADD, fd, &ev);
 }
 
+static int sig_pipe[2] = { -1, -1 };
+
+static void on_signal(int sig)
+{
+	unsigned char b = (unsigned char)sig;
+	int saved = errno;
+
+	if (write(sig_pipe[1], &b, 1) < 0) {
+		/* full: a stop is already pending */
+	}
+	errno = saved;
+}
+
 int lmd_server_init(lmd_server *s, const lmd_config *cfg, char *err, size_t errlen)
 {
-	sigset_t mask;
+	struct sigaction sa;
 	struct itimerspec its;
 
 	memset(s, 0, sizeof(*s));
@@ -147,12 +160,20 @@ int lmd_server_init(lmd_server *s, const lmd_config *cfg, char *err, size_t errl
 	}
 	if (open_listener(s, err, errlen) < 0)
 		return -1;
-	sigemptyset(&mask);
-	sigaddset(&mask, SIGINT);
-	sigaddset(&mask, SIGTERM);
-	sigprocmask(SIG_BLOCK, &mask, NULL);
+	/* A handler and a pipe rather than a signalfd: a signalfd needs the
+	 * signals blocked in every thread, and libraries may have started
+	 * threads of their own before main(). */
+	if (pipe2(sig_pipe, O_NONBLOCK | O_CLOEXEC) < 0) {
+		snprintf(err, errlen, "pipe: %s", strerror(errno));
+		return -1;
+	}
+	s->signal_fd = sig_pipe[0];
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_signal;
+	sigemptyset(&sa.sa_mask);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
 	signal(SIGPIPE, SIG_IGN);
-	s->signal_fd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
 	s->timer_fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
 	if (s->signal_fd < 0 || s->timer_fd < 0) {
 		snprintf(err, errlen, "signalfd/timerfd: %s", strerror(errno));
@@ -189,8 +210,13 @@ void lmd_server_fini(lmd_server *s)
 		close(s->event_fd);
 	if (s->timer_fd >= 0)
 		close(s->timer_fd);
-	if (s->signal_fd >= 0)
+	if (s->signal_fd >= 0) {
+		signal(SIGINT, SIG_DFL);
+		signal(SIGTERM, SIG_DFL);
 		close(s->signal_fd);
+		close(sig_pipe[1]);
+		sig_pipe[0] = sig_pipe[1] = -1;
+	}
 	if (s->epfd >= 0)
 		close(s->epfd);
 	memset(s->token, 0, sizeof(s->token));
@@ -408,11 +434,14 @@ int lmd_conn_feed(lmd_server *s, lmd_conn *c, const uint8_t *data, size_t len)
 						      LM__LASMAP__ERROR_CODE__ERROR_MALFORMED, 1, NULL,
 					      "undecodable frame: %s", lm_error_detail());
 		if (!rate_ok(s, c, now)) {
-			if (now - c->t_rate_error >= 1.0) {
+			/* A request is always answered, so that its sender is not
+			 * left waiting; other frames are dropped with one error a
+			 * second at most. */
+			if ((env->has_id && env->id) || now - c->t_rate_error >= 1.0) {
 				c->t_rate_error = now;
 				lmd_conn_error(s, c, env->has_id ? env->id : 0,
 					       LM__LASMAP__ERROR_CODE__ERROR_RATE_LIMIT, 0, NULL,
-					       "more than %.0f frames per second; frames dropped",
+					       "more than %.0f frames per second; frame dropped",
 					       s->cfg->max_rate);
 			}
 			lm_proto_envelope_free(env);
@@ -433,7 +462,7 @@ static void accept_all(lmd_server *s)
 		socklen_t sl = sizeof(ss);
 		char host[INET6_ADDRSTRLEN] = "?", peer[64];
 		int fd = accept4(s->listen_fd, (struct sockaddr *)&ss, &sl,
-				 SOCK_NONBLOCK | SOCK_CLOEXEC), one = 1;
+				 SOCK_NONBLOCK | SOCK_CLOEXEC), one = 1, sndbuf = SNDBUF_BYTES;
 		lmd_conn *c;
 
 		if (fd < 0) {
@@ -450,6 +479,10 @@ static void accept_all(lmd_server *s)
 			inet_ntop(AF_INET6, &((struct sockaddr_in6 *)&ss)->sin6_addr, host, sizeof(host));
 		snprintf(peer, sizeof(peer), "%s", host);
 		setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
+		/* A small kernel buffer: a slow client's backlog is then held in
+		 * its bounded queue, where the oldest scans go first, rather than
+		 * seconds of stale scans in the socket. */
+		setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof(sndbuf));
 		if (!(c = lmd_conn_add(s, fd, peer))) {
 			close(fd);
 			continue;
@@ -461,10 +494,50 @@ static void accept_all(lmd_server *s)
 	}
 }
 
+static const char *close_reason(const lmd_conn *c)
+{
+	if (c->close_why)
+		return c->close_why;
+	return c->close_by == 0.0 ? "not reading its replies" : "closed after an error";
+}
+
+/* Everything was said to a connection that must end: shut our side and
+ * read until the peer closes (a close with its frames unread would send
+ * a reset, which can destroy what we sent before it reads it). */
+static void finish(lmd_server *s, lmd_conn *c)
+{
+	struct epoll_event ev;
+
+	if (c->fd < 0 || c->draining || c->close_by == 0.0 || s->epfd < 0) {
+		lmd_conn_close(s, c, close_reason(c));
+		return;
+	}
+	if (s->holder == c)
+		lmd_session_release(s, c, "its holder is being disconnected");
+	shutdown(c->fd, SHUT_WR);
+	c->draining = 1;
+	c->close_by = lmd_mono() + 1.0;
+	memset(&ev, 0, sizeof(ev));
+	ev.events = EPOLLIN | EPOLLRDHUP;
+	ev.data.ptr = c;
+	epoll_ctl(s->epfd, EPOLL_CTL_MOD, c->fd, &ev);
+	c->want_out = 0;
+}
+
 static void on_readable(lmd_server *s, lmd_conn *c)
 {
 	uint8_t buf[READ_CHUNK];
 	int rounds;
+
+	if (c->draining) {
+		ssize_t n;
+
+		while ((n = recv(c->fd, buf, sizeof(buf), MSG_DONTWAIT)) > 0)
+			;
+		if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
+			lmd_conn_close(s, c, close_reason(c));
+		return;
+	}
 
 	/* A few reads per turn, so one flooding peer cannot starve the others. */
 	for (rounds = 0; rounds < 4 && !c->closing; rounds++) {
@@ -488,7 +561,7 @@ static void on_readable(lmd_server *s, lmd_conn *c)
 			break;
 	}
 	if (c->closing && (lmd_outq_empty(&c->out) || c->close_by == 0.0))
-		lmd_conn_close(s, c, "closed after an error");
+		finish(s, c);
 }
 
 static void on_writable(lmd_server *s, lmd_conn *c)
@@ -498,7 +571,7 @@ static void on_writable(lmd_server *s, lmd_conn *c)
 		return;
 	}
 	if (c->closing && lmd_outq_empty(&c->out)) {
-		lmd_conn_close(s, c, "closed after an error");
+		finish(s, c);
 		return;
 	}
 	update_out_watch(s, c);
@@ -511,10 +584,16 @@ static void check_deadlines(lmd_server *s, double now)
 
 	for (c = s->conns; c; c = next) {
 		next = c->next;
+		if (c->draining) {
+			if (now > c->close_by)
+				lmd_conn_close(s, c, close_reason(c));
+			continue;
+		}
 		if (c->closing) {
-			if (c->close_by == 0.0 || now > c->close_by || lmd_outq_empty(&c->out))
-				lmd_conn_close(s, c, c->close_by == 0.0 ? "not reading" :
-							     "closed after an error");
+			if (c->close_by == 0.0 || now > c->close_by)
+				lmd_conn_close(s, c, close_reason(c));
+			else if (lmd_outq_empty(&c->out))
+				finish(s, c);
 			continue;
 		}
 		if (!c->welcomed && now - c->t_open > s->cfg->hello_timeout_s)
@@ -535,6 +614,19 @@ static void on_tick(lmd_server *s)
 		;
 	if (s->motors && lmd_motors_tick(s->motors, now))
 		lmd_broadcast_motor_status(s);
+	if (s->motors) {
+		lm_drive_status ds;
+
+		/* A deadman stop is told at once, not at the next period. */
+		lmd_motors_status(s->motors, &ds);
+		if (ds.deadman_stops != s->deadman_stops) {
+			s->deadman_stops = ds.deadman_stops;
+			if (s->holder)
+				lmd_info("motors: stopped by the deadman (client %u silent)",
+					 (unsigned)s->holder->id);
+			s->last_tick = 0.0;
+		}
+	}
 	if (now - s->last_tick >= 1.0 / s->cfg->state_hz - 0.5 * TICK_MS / 1000.0) {
 		s->last_tick = now;
 		lmd_broadcast_state(s);
@@ -603,7 +695,9 @@ static void shutdown_clients(lmd_server *s)
 			if (tag > TAG_CONTROL) {
 				lmd_conn *p = evs[i].data.ptr;
 
-				if (!p->dead && (evs[i].events & EPOLLOUT))
+				if (!p->dead && p->draining && (evs[i].events & EPOLLIN))
+					on_readable(s, p);
+				else if (!p->dead && (evs[i].events & EPOLLOUT))
 					on_writable(s, p);
 				else if (!p->dead && (evs[i].events & (EPOLLHUP | EPOLLERR | EPOLLRDHUP)))
 					lmd_conn_close(s, p, NULL);
@@ -641,10 +735,10 @@ int lmd_server_run(lmd_server *s)
 				on_tick(s);
 				break;
 			case TAG_SIGNAL: {
-				struct signalfd_siginfo si;
+				unsigned char sig;
 
-				if (read(s->signal_fd, &si, sizeof(si)) == sizeof(si)) {
-					lmd_info("signal %u: stopping", si.ssi_signo);
+				if (read(s->signal_fd, &sig, 1) == 1) {
+					lmd_info("signal %u: stopping", (unsigned)sig);
 					s->stopping = 1;
 				}
 				break;

@@ -36,6 +36,8 @@ typedef struct lmd_conn {
 	double t_rate_error;       /* last rate-limit error sent */
 	uint64_t dropped_told;     /* dropped scans the client was told of */
 	int closing;               /* a fatal error was queued: flush, then close */
+	const char *close_why;     /* for the log */
+	int draining;              /* our side shut: reading until the peer closes */
 	double close_by;           /* close even if unflushed past this */
 	int want_out;              /* EPOLLOUT is being watched */
 	unsigned laser_changes;    /* laser state last told */
@@ -62,6 +64,7 @@ typedef struct lmd_server {
 	unsigned laser_changes;    /* last laser state change broadcast */
 	lmd_laser_state laser_state;
 	int motors_fault;
+	unsigned long deadman_stops; /* last seen, to tell a new one at once */
 	double last_tick;
 	int stopping;
 	uint64_t scans_in;

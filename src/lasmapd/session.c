@@ -74,8 +74,9 @@ static int hello(lmd_server *s, lmd_conn *c, const Lm__Lasmap__Envelope *req)
 		}
 		c->name[i] = '\0';
 	}
-	if (h->has_max_frame_bytes && h->max_frame_bytes >= 1024)
-		c->peer_max_frame = h->max_frame_bytes;
+	if (h->has_max_frame_bytes && h->max_frame_bytes > 0)
+		c->peer_max_frame = h->max_frame_bytes < LM_PROTO_MAX_FRAME_LIMIT ?
+					    h->max_frame_bytes : LM_PROTO_MAX_FRAME_LIMIT;
 	c->welcomed = 1;
 	lmd_info("client %u (%s) from %s welcomed", (unsigned)c->id, c->name, c->peer);
 
@@ -323,6 +324,7 @@ int lmd_session_handle(lmd_server *s, lmd_conn *c, Lm__Lasmap__Envelope *req)
 		return 0;
 	case LM__LASMAP__ENVELOPE__BODY_BYE:
 		c->closing = 1;
+		c->close_why = "said goodbye";
 		c->close_by = lmd_mono() + 1.0;
 		return -1;
 	case LM__LASMAP__ENVELOPE__BODY_SUBSCRIBE:
