@@ -30,3 +30,4 @@ include $(srcdir)/src/export.mk
 include $(srcdir)/tests/raycast.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
+include $(srcdir)/ui/local.mk

@@ -66,6 +66,31 @@ PKG_CHECK_MODULES([CHECK], [check >= 0.11], [have_check=yes],
   [have_check=no; AC_MSG_WARN([Check not found: make check will fail (install the check package)])])
 AM_CONDITIONAL([HAVE_CHECK], [test "x$have_check" = xyes])
 
+dnl ---------------------------------------------------------------- GUI
+dnl The desktop application `lasmap` (ui/): GTK 3 + GooCanvas 2; built when
+dnl they are found unless --disable-gui; --enable-gui makes them required.
+AC_ARG_ENABLE([gui],
+  [AS_HELP_STRING([--disable-gui], [do not build the GTK desktop application])],
+  [], [enable_gui=auto])
+build_gui=no
+AS_IF([test "x$enable_gui" != xno], [
+  PKG_CHECK_MODULES([GUI], [gtk+-3.0 >= 3.22 goocanvas-2.0 >= 2.0 gio-2.0 >= 2.56],
+    [build_gui=yes],
+    [AS_IF([test "x$enable_gui" = xyes],
+       [AC_MSG_ERROR([GTK 3 or GooCanvas 2 not found: install libgtk-3-dev libgoocanvas-2.0-dev])],
+       [AC_MSG_WARN([GTK 3 or GooCanvas 2 not found: the desktop application is not built])])])
+])
+AS_IF([test "x$build_gui" = xyes], [
+  AC_PATH_PROG([GLIB_COMPILE_RESOURCES], [glib-compile-resources])
+  AC_PATH_PROG([GLIB_COMPILE_SCHEMAS], [glib-compile-schemas])
+  AS_IF([test -z "$GLIB_COMPILE_RESOURCES" || test -z "$GLIB_COMPILE_SCHEMAS"],
+    [AC_MSG_ERROR([glib-compile-resources or glib-compile-schemas not found: install libglib2.0-dev-bin])])
+])
+dnl Checks of the installed metadata, run when the validators are there.
+AC_PATH_PROG([APPSTREAMCLI], [appstreamcli])
+AC_PATH_PROG([DESKTOP_FILE_VALIDATE], [desktop-file-validate])
+AM_CONDITIONAL([BUILD_GUI], [test "x$build_gui" = xyes])
+
 dnl ---------------------------------------------------------------- i18n
 AM_GNU_GETTEXT_VERSION([0.21])
 AM_GNU_GETTEXT([external])
@@ -102,4 +127,5 @@ AC_MSG_RESULT([
   sanitizers:   $enable_sanitizers
   check:        $have_check
   nls:          $USE_NLS
+  gui:          $build_gui
 ])

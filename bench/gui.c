@@ -1,0 +1,243 @@
+/* bench/gui: the cost of one live-scan update on the drawing area with a
+ * map of photoscans on it, at the LMS's fastest rate.
+ *
+ * 100 photoscans (361 rays, ray cast in data/office.yaml from poses on
+ * a grid of free places) are drawn as layers, then live scans (181 rays
+ * at 1°, cast from a robot driving a loop) arrive every 1/75 s from a
+ * timer, as lasmapd delivers them at 500 kbaud. For each update the
+ * program measures the call that updates the canvas plus the drawing that
+ * follows (the canvas's "draw" handler, which GooCanvas clips to what was
+ * invalidated), and counts the updates that could not be handled before
+ * the next was due (dropped). --mode recreate is the baseline: the live
+ * scan's item is destroyed and created again per scan, as the original
+ * program redrew its real-time scan, instead of changing its geometry in
+ * place.
+ *
+ * Usage: bench/gui [--mode inplace|recreate] [--scans N] [--photoscans N]
+ *                  [--rate HZ] [WORLD.yaml]      (needs a display)
+ */
+#include "config.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gtk/gtk.h>
+
+#include "bench/bench-clock.h"
+#include "lasmap-canvas.h"
+#include "lasmap-points-item.h"
+
+typedef struct bench {
+	LasmapCanvas *canvas;
+	lm_raycaster *rc;
+	lm_world *world;
+	gboolean recreate;
+	int total, done, late;
+	double rate_hz;
+	double t_start;        /* when the first scan was due */
+	double *update_ms;     /* per scan: call + the draws it caused */
+	double pending_call_ms;
+	int pending;           /* index of the scan waiting for its draw, -1 */
+	lm_scan *scan;
+	GMainLoop *loop;
+} bench;
+
+static double now_s(void)
+{
+	return bench_wall_s();
+}
+
+/* A scan of @rays over 180° cast from @pose. */
+static lm_scan *cast(const lm_raycaster *rc, const lm_pose *pose, size_t rays)
+{
+	double step = G_PI / (double)(rays - 1), max = 8.0;
+	lm_scan *s;
+	size_t i;
+
+	if (lm_scan_new(&s, rays, -G_PI / 2, step, max) != 0)
+		return NULL;
+	for (i = 0; i < rays; i++) {
+		double r = lm_raycast(rc, pose->x, pose->y,
+				      pose->theta - G_PI / 2 + (double)i * step, max);
+
+		if (isfinite(r) && r < max)
+			lm_scan_set_range(s, i, r);
+	}
+	return s;
+}
+
+/* The robot's pose at time @t (s): a loop round the office's corridor. */
+static lm_pose robot_at(const lm_world *w, double t)
+{
+	lm_bbox b = lm_world_bbox(w);
+	double cx = (b.xmin + b.xmax) / 2, cy = (b.ymin + b.ymax) / 2;
+	double a = 0.2 * t;
+	lm_pose p = { cx + 3.0 * cos(a), cy + 1.5 * sin(a), a + G_PI / 2 };
+
+	return p;
+}
+
+static gboolean on_draw_before(GtkWidget *w, cairo_t *cr, bench *b)
+{
+	(void)w, (void)cr;
+	b->pending_call_ms -= now_s() * 1000.0; /* add the draw's duration */
+	return FALSE;
+}
+
+static gboolean on_draw_after(GtkWidget *w, cairo_t *cr, bench *b)
+{
+	(void)w, (void)cr;
+	b->pending_call_ms += now_s() * 1000.0;
+	if (b->pending >= 0) {
+		b->update_ms[b->pending] = b->pending_call_ms;
+		b->pending = -1;
+	}
+	b->pending_call_ms = 0;
+	return FALSE;
+}
+
+static gboolean tick(gpointer data)
+{
+	bench *b = data;
+	double due = b->t_start + b->done / b->rate_hz, t = now_s(), t0;
+	lm_pose pose = robot_at(b->world, due - b->t_start);
+
+	if (b->done >= b->total) {
+		g_main_loop_quit(b->loop);
+		return G_SOURCE_REMOVE;
+	}
+	/* A scan whose successor is already due was not handled in time. */
+	if (t > due + 1.0 / b->rate_hz)
+		b->late++;
+	if (b->pending >= 0) /* its draw never came: count the call alone */
+		b->update_ms[b->pending] = b->pending_call_ms;
+	lm_scan_free(b->scan);
+	b->scan = cast(b->rc, &pose, 181);
+	t0 = now_s();
+	if (b->recreate) {
+		/* The baseline: a new item per scan, the old one destroyed. */
+		lasmap_canvas_remove_layer(b->canvas, "live");
+		lasmap_canvas_set_layer_scan(b->canvas, "live", b->scan, NULL,
+					     LASMAP_COLOUR_LIVE_SCAN);
+	} else {
+		lasmap_canvas_set_live_scan(b->canvas, b->scan, NULL);
+	}
+	b->pending_call_ms = (now_s() - t0) * 1000.0;
+	b->pending = b->done;
+	lasmap_canvas_set_robot_pose(b->canvas, &pose);
+	b->done++;
+	return G_SOURCE_CONTINUE;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+	const char *mode = "inplace", *world_path = TOP_SRCDIR "/data/office.yaml";
+	int photoscans = 100, n = 0, i;
+	lm_world_options wopt = LM_WORLD_OPTIONS_INIT;
+	bench b = { 0 };
+	GtkWidget *win, *scroller;
+	lm_bbox box;
+	double *sorted;
+	long ix, iy;
+
+	b.total = 750;
+	b.rate_hz = 75.0;
+	b.pending = -1;
+	gtk_init(&argc, &argv);
+	for (i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--mode") == 0 && i + 1 < argc)
+			mode = argv[++i];
+		else if (strcmp(argv[i], "--scans") == 0 && i + 1 < argc)
+			b.total = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--photoscans") == 0 && i + 1 < argc)
+			photoscans = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--rate") == 0 && i + 1 < argc)
+			b.rate_hz = atof(argv[++i]);
+		else if (argv[i][0] != '-')
+			world_path = argv[i];
+		else {
+			fprintf(stderr, "usage: %s [--mode inplace|recreate] [--scans N] "
+					"[--photoscans N] [--rate HZ] [WORLD]\n", argv[0]);
+			return 2;
+		}
+	}
+	b.recreate = strcmp(mode, "recreate") == 0;
+	if ((!b.recreate && strcmp(mode, "inplace") != 0) || b.total < 1 || photoscans < 0 ||
+	    !(b.rate_hz > 0)) {
+		fprintf(stderr, "%s: bad arguments\n", argv[0]);
+		return 2;
+	}
+	if (lm_world_load(&b.world, world_path, &wopt) != 0 ||
+	    lm_raycaster_new(&b.rc, b.world, NULL) != 0) {
+		fprintf(stderr, "%s: %s: %s\n", argv[0], world_path, lm_error_detail());
+		return 1;
+	}
+	b.update_ms = g_new0(double, b.total);
+
+	win = gtk_window_new(GTK_WINDOW_TOPLEVEL);
+	gtk_window_set_default_size(GTK_WINDOW(win), 1024, 720);
+	scroller = gtk_scrolled_window_new(NULL, NULL);
+	b.canvas = LASMAP_CANVAS(lasmap_canvas_new());
+	gtk_container_add(GTK_CONTAINER(scroller), GTK_WIDGET(b.canvas));
+	gtk_container_add(GTK_CONTAINER(win), scroller);
+	gtk_widget_show_all(win);
+
+	/* The map: photoscans from free places on a grid over the world. */
+	box = lm_world_bbox(b.world);
+	for (iy = 0; n < photoscans && iy < 20; iy++)
+		for (ix = 0; n < photoscans && ix < 24; ix++) {
+			lm_pose p = { box.xmin + (box.xmax - box.xmin) * (ix + 0.5) / 24.0,
+				      box.ymin + (box.ymax - box.ymin) * (iy + 0.5) / 20.0,
+				      0.3 * (double)(ix + iy) };
+			lm_scan *s;
+			char id[32];
+
+			if ((ix + iy) % 2 || lm_world_clearance(b.world, p.x, p.y, 1.0) < 0.3)
+				continue;
+			s = cast(b.rc, &p, 361);
+			snprintf(id, sizeof(id), "photoscan-%d", n);
+			lasmap_canvas_set_layer_scan(b.canvas, id, s, &p, LASMAP_COLOUR_GLOBAL_MAP);
+			lm_scan_free(s);
+			n++;
+		}
+	if (n < photoscans) {
+		fprintf(stderr, "%s: only %d free places for %d photoscans\n", argv[0], n, photoscans);
+		return 1;
+	}
+	lasmap_canvas_zoom_to_fit(b.canvas);
+	while (gtk_events_pending())
+		gtk_main_iteration();
+
+	g_signal_connect(b.canvas, "draw", G_CALLBACK(on_draw_before), &b);
+	g_signal_connect_after(b.canvas, "draw", G_CALLBACK(on_draw_after), &b);
+	b.loop = g_main_loop_new(NULL, FALSE);
+	b.t_start = now_s();
+	g_timeout_add_full(G_PRIORITY_DEFAULT, (guint)(1000.0 / b.rate_hz + 0.5), tick, &b, NULL);
+	g_main_loop_run(b.loop);
+
+	sorted = g_memdup2(b.update_ms, sizeof(double) * (size_t)b.total);
+	qsort(sorted, (size_t)b.total, sizeof(double), cmp_double);
+	printf("mode %s  photoscans %d (%zu points)  scans %d at %.1f Hz  zoom %.0f %%\n",
+	       mode, n, (size_t)n * 361, b.total, b.rate_hz, lasmap_canvas_get_zoom(b.canvas));
+	printf("update ms: median %.3f  p90 %.3f  p99 %.3f  max %.3f\n",
+	       sorted[b.total / 2], sorted[b.total * 9 / 10], sorted[b.total * 99 / 100],
+	       sorted[b.total - 1]);
+	printf("late (dropped) updates: %d of %d  (%.1f scans/s delivered)\n", b.late, b.total,
+	       b.total / (now_s() - b.t_start));
+	g_free(sorted);
+	g_free(b.update_ms);
+	lm_scan_free(b.scan);
+	lm_raycaster_free(b.rc);
+	lm_world_free(b.world);
+	gtk_widget_destroy(win);
+	return 0;
+}
