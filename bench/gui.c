@@ -34,19 +34,29 @@ typedef struct bench {
 	lm_raycaster *rc;
 	lm_world *world;
 	gboolean recreate;
-	int total, done, late;
+	int total, done, dropped, max_backlog, frames;
 	double rate_hz;
 	double t_start;        /* when the first scan was due */
-	double *update_ms;     /* per scan: call + the draws it caused */
-	double pending_call_ms;
-	int pending;           /* index of the scan waiting for its draw, -1 */
+	double *set_cpu_ms;    /* per scan: the canvas call (thread CPU) */
+	double *set_wall_ms;
+	double *draw_cpu_ms;   /* per frame: the canvas's draw (thread CPU) */
+	double *draw_wall_ms;
+	double draw_t0, draw_c0;
 	lm_scan *scan;
 	GMainLoop *loop;
 } bench;
 
+/* As the client's queue of events: beyond it the oldest scans go. */
+#define QUEUE 256
+
 static double now_s(void)
 {
 	return bench_wall_s();
+}
+
+static double cpu_s(void)
+{
+	return bench_clock_s(CLOCK_THREAD_CPUTIME_ID);
 }
 
 /* A scan of @rays over 180° cast from @pose. */
@@ -68,7 +78,7 @@ static lm_scan *cast(const lm_raycaster *rc, const lm_pose *pose, size_t rays)
 	return s;
 }
 
-/* The robot's pose at time @t (s): a loop round the office's corridor. */
+/* The robot's pose at time @t (s): a loop round the middle of the floor. */
 static lm_pose robot_at(const lm_world *w, double t)
 {
 	lm_bbox b = lm_world_bbox(w);
@@ -82,40 +92,29 @@ static lm_pose robot_at(const lm_world *w, double t)
 static gboolean on_draw_before(GtkWidget *w, cairo_t *cr, bench *b)
 {
 	(void)w, (void)cr;
-	b->pending_call_ms -= now_s() * 1000.0; /* add the draw's duration */
+	b->draw_t0 = now_s(), b->draw_c0 = cpu_s();
 	return FALSE;
 }
 
 static gboolean on_draw_after(GtkWidget *w, cairo_t *cr, bench *b)
 {
 	(void)w, (void)cr;
-	b->pending_call_ms += now_s() * 1000.0;
-	if (b->pending >= 0) {
-		b->update_ms[b->pending] = b->pending_call_ms;
-		b->pending = -1;
+	if (b->frames < b->total) {
+		b->draw_wall_ms[b->frames] = (now_s() - b->draw_t0) * 1000.0;
+		b->draw_cpu_ms[b->frames] = (cpu_s() - b->draw_c0) * 1000.0;
+		b->frames++;
 	}
-	b->pending_call_ms = 0;
 	return FALSE;
 }
 
-static gboolean tick(gpointer data)
+static void update(bench *b, int i)
 {
-	bench *b = data;
-	double due = b->t_start + b->done / b->rate_hz, t = now_s(), t0;
+	double due = b->t_start + i / b->rate_hz, t0, c0;
 	lm_pose pose = robot_at(b->world, due - b->t_start);
 
-	if (b->done >= b->total) {
-		g_main_loop_quit(b->loop);
-		return G_SOURCE_REMOVE;
-	}
-	/* A scan whose successor is already due was not handled in time. */
-	if (t > due + 1.0 / b->rate_hz)
-		b->late++;
-	if (b->pending >= 0) /* its draw never came: count the call alone */
-		b->update_ms[b->pending] = b->pending_call_ms;
 	lm_scan_free(b->scan);
 	b->scan = cast(b->rc, &pose, 181);
-	t0 = now_s();
+	t0 = now_s(), c0 = cpu_s();
 	if (b->recreate) {
 		/* The baseline: a new item per scan, the old one destroyed. */
 		lasmap_canvas_remove_layer(b->canvas, "live");
@@ -124,11 +123,38 @@ static gboolean tick(gpointer data)
 	} else {
 		lasmap_canvas_set_live_scan(b->canvas, b->scan, NULL);
 	}
-	b->pending_call_ms = (now_s() - t0) * 1000.0;
-	b->pending = b->done;
 	lasmap_canvas_set_robot_pose(b->canvas, &pose);
-	b->done++;
+	b->set_wall_ms[i] = (now_s() - t0) * 1000.0;
+	b->set_cpu_ms[i] = (cpu_s() - c0) * 1000.0;
+}
+
+/* Every scan due by now is handled, as the window handles the client's
+ * queued events; a backlog beyond the queue's size is dropped. */
+static gboolean tick(gpointer data)
+{
+	bench *b = data;
+	int due = (int)((now_s() - b->t_start) * b->rate_hz) + 1, backlog;
+
+	if (due > b->total)
+		due = b->total;
+	backlog = due - b->done;
+	b->max_backlog = MAX(b->max_backlog, backlog);
+	if (backlog > QUEUE) {
+		b->dropped += backlog - QUEUE;
+		b->done += backlog - QUEUE;
+	}
+	while (b->done < due)
+		update(b, b->done++);
+	if (b->done >= b->total) {
+		g_main_loop_quit(b->loop);
+		return G_SOURCE_REMOVE;
+	}
 	return G_SOURCE_CONTINUE;
+}
+
+static double pct(double *v, int n, int p)
+{
+	return n > 0 ? v[(n - 1) * p / 100] : 0.0;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -146,12 +172,11 @@ int main(int argc, char **argv)
 	bench b = { 0 };
 	GtkWidget *win, *scroller;
 	lm_bbox box;
-	double *sorted;
+	double elapsed;
 	long ix, iy;
 
 	b.total = 750;
 	b.rate_hz = 75.0;
-	b.pending = -1;
 	gtk_init(&argc, &argv);
 	for (i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--mode") == 0 && i + 1 < argc)
@@ -181,7 +206,10 @@ int main(int argc, char **argv)
 		fprintf(stderr, "%s: %s: %s\n", argv[0], world_path, lm_error_detail());
 		return 1;
 	}
-	b.update_ms = g_new0(double, b.total);
+	b.set_cpu_ms = g_new0(double, b.total);
+	b.set_wall_ms = g_new0(double, b.total);
+	b.draw_cpu_ms = g_new0(double, b.total);
+	b.draw_wall_ms = g_new0(double, b.total);
 
 	win = gtk_window_new(GTK_WINDOW_TOPLEVEL);
 	gtk_window_set_default_size(GTK_WINDOW(win), 1024, 720);
@@ -221,20 +249,36 @@ int main(int argc, char **argv)
 	g_signal_connect_after(b.canvas, "draw", G_CALLBACK(on_draw_after), &b);
 	b.loop = g_main_loop_new(NULL, FALSE);
 	b.t_start = now_s();
-	g_timeout_add_full(G_PRIORITY_DEFAULT, (guint)(1000.0 / b.rate_hz + 0.5), tick, &b, NULL);
+	g_timeout_add_full(G_PRIORITY_DEFAULT, (guint)(1000.0 / b.rate_hz), tick, &b, NULL);
 	g_main_loop_run(b.loop);
 
-	sorted = g_memdup2(b.update_ms, sizeof(double) * (size_t)b.total);
-	qsort(sorted, (size_t)b.total, sizeof(double), cmp_double);
-	printf("mode %s  photoscans %d (%zu points)  scans %d at %.1f Hz  zoom %.0f %%\n",
-	       mode, n, (size_t)n * 361, b.total, b.rate_hz, lasmap_canvas_get_zoom(b.canvas));
-	printf("update ms: median %.3f  p90 %.3f  p99 %.3f  max %.3f\n",
-	       sorted[b.total / 2], sorted[b.total * 9 / 10], sorted[b.total * 99 / 100],
-	       sorted[b.total - 1]);
-	printf("late (dropped) updates: %d of %d  (%.1f scans/s delivered)\n", b.late, b.total,
-	       b.total / (now_s() - b.t_start));
-	g_free(sorted);
-	g_free(b.update_ms);
+	elapsed = now_s() - b.t_start;
+	{
+		double *v[4] = { b.set_cpu_ms, b.draw_cpu_ms, b.set_wall_ms, b.draw_wall_ms };
+		int cnt[4] = { b.total - b.dropped, b.frames, b.total - b.dropped, b.frames };
+		const char *name[4] = { "canvas call, CPU", "draw, CPU", "canvas call, wall",
+					"draw, wall" };
+
+		printf("mode %s  photoscans %d (%d points)  zoom %.0f %%\n", mode, n, n * 361,
+		       lasmap_canvas_get_zoom(b.canvas));
+		printf("scans %d due at %.1f Hz over %.2f s: handled %d, dropped %d, "
+		       "largest backlog %d; frames drawn %d\n",
+		       b.total, b.rate_hz, elapsed, b.total - b.dropped, b.dropped,
+		       b.max_backlog, b.frames);
+		for (i = 0; i < 4; i++) {
+			double *sorted = g_memdup2(v[i], sizeof(double) * (size_t)MAX(cnt[i], 1));
+
+			qsort(sorted, (size_t)cnt[i], sizeof(double), cmp_double);
+			printf("  %-18s ms: median %.3f  p90 %.3f  p99 %.3f  max %.3f\n", name[i],
+			       pct(sorted, cnt[i], 50), pct(sorted, cnt[i], 90),
+			       pct(sorted, cnt[i], 99), pct(sorted, cnt[i], 100));
+			g_free(sorted);
+		}
+	}
+	g_free(b.set_cpu_ms);
+	g_free(b.set_wall_ms);
+	g_free(b.draw_cpu_ms);
+	g_free(b.draw_wall_ms);
 	lm_scan_free(b.scan);
 	lm_raycaster_free(b.rc);
 	lm_world_free(b.world);

@@ -40,7 +40,8 @@ echo "es.po: $(cat "$tmp/stats")"
 # file there exists (xgettext reads only what is listed).
 n=$((n + 1))
 (cd "$top" && grep -rlE -e '(^|[^A-Za-z0-9_])N?_\("' -e 'translatable="yes"' \
-	--include='*.c' --include='*.h' --include='*.ui' src drivers lib ui 2>/dev/null) |
+	--include='*.c' --include='*.h' --include='*.ui' src drivers lib ui 2>/dev/null;
+	ls ui/data/*.desktop.in ui/data/*.metainfo.xml.in 2>/dev/null) |
 	sort > "$tmp/marked"
 grep -v -e '^#' -e '^[[:space:]]*$' "$top/po/POTFILES.in" | sort > "$tmp/listed"
 if ! cmp -s "$tmp/marked" "$tmp/listed"; then

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "lasmap-canvas.h"
+#include "lasmap-cached-group.h"
 #include "lasmap-points-item.h"
 
 /* Half-size of the canvas until the content needs more (m). */
@@ -23,7 +24,7 @@ struct _LasmapCanvas {
 
 	GooCanvasItem *grid;
 	GooCanvasItem *axis_x, *axis_y, *label_x, *label_y;
-	GooCanvasItem *layers;   /* group of LasmapPointsItem */
+	GooCanvasItem *layers;   /* LasmapCachedGroup of LasmapPointsItem */
 	GooCanvasItem *trajectory;
 	GooCanvasItem *markers;  /* group of symbol groups */
 	GooCanvasItem *live;
@@ -223,11 +224,19 @@ static void grow_for_buf(LasmapCanvas *self, size_t n)
 	ensure_bounds(self, u1, v1, u2, v2);
 }
 
+/* Every change to a layer goes through here: the layers' image is
+ * rebuilt at the next paint. */
+static void layers_changed(LasmapCanvas *self)
+{
+	lasmap_cached_group_invalidate(LASMAP_CACHED_GROUP(self->layers));
+}
+
 static LasmapPointsItem *layer_get(LasmapCanvas *self, const char *id, guint32 rgba)
 {
 	LasmapPointsItem *item = g_hash_table_lookup(self->layer_by_id, id);
 
 	if (!item) {
+		layers_changed(self);
 		item = LASMAP_POINTS_ITEM(lasmap_points_item_new(self->layers, rgba, DOT_PX));
 		g_hash_table_insert(self->layer_by_id, g_strdup(id), item);
 	} else {
@@ -272,6 +281,7 @@ void lasmap_canvas_set_layer_scan(LasmapCanvas *self, const char *id, const lm_s
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	n = scan_to_units(self, scan, pose);
 	grow_for_buf(self, n);
+	layers_changed(self);
 	lasmap_points_item_set_points(layer_get(self, id, rgba),
 				      (const double *)(void *)self->buf->data, n);
 }
@@ -284,6 +294,7 @@ void lasmap_canvas_append_layer_scan(LasmapCanvas *self, const char *id, const l
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	n = scan_to_units(self, scan, pose);
 	grow_for_buf(self, n);
+	layers_changed(self);
 	lasmap_points_item_append_points(layer_get(self, id, rgba),
 					 (const double *)(void *)self->buf->data, n);
 }
@@ -300,6 +311,7 @@ void lasmap_canvas_set_layer_points(LasmapCanvas *self, const char *id, const lm
 	for (i = 0; i < n; i++)
 		lasmap_canvas_map_to_units(points[i].x, points[i].y, &d[2 * i], &d[2 * i + 1]);
 	grow_for_buf(self, n);
+	layers_changed(self);
 	lasmap_points_item_set_points(layer_get(self, id, rgba), d, n);
 }
 
@@ -310,6 +322,7 @@ void lasmap_canvas_set_layer_map(LasmapCanvas *self, const char *id, const lm_ma
 	size_t i, count;
 
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id && map);
+	layers_changed(self);
 	item = layer_get(self, id, rgba);
 	lasmap_points_item_set_points(item, NULL, 0);
 	count = lm_map_count(map);
@@ -328,8 +341,10 @@ void lasmap_canvas_set_layer_colour(LasmapCanvas *self, const char *id, guint32 
 
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	item = g_hash_table_lookup(self->layer_by_id, id);
-	if (item)
+	if (item) {
+		layers_changed(self);
 		lasmap_points_item_set_colour(item, rgba);
+	}
 }
 
 void lasmap_canvas_set_layer_visible(LasmapCanvas *self, const char *id, gboolean visible)
@@ -338,9 +353,11 @@ void lasmap_canvas_set_layer_visible(LasmapCanvas *self, const char *id, gboolea
 
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	item = g_hash_table_lookup(self->layer_by_id, id);
-	if (item)
+	if (item) {
+		layers_changed(self);
 		g_object_set(item, "visibility",
 			     visible ? GOO_CANVAS_ITEM_VISIBLE : GOO_CANVAS_ITEM_HIDDEN, NULL);
+	}
 }
 
 void lasmap_canvas_raise_layer(LasmapCanvas *self, const char *id)
@@ -349,8 +366,10 @@ void lasmap_canvas_raise_layer(LasmapCanvas *self, const char *id)
 
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	item = g_hash_table_lookup(self->layer_by_id, id);
-	if (item)
+	if (item) {
+		layers_changed(self);
 		goo_canvas_item_raise(item, NULL);
+	}
 }
 
 gboolean lasmap_canvas_has_layer(LasmapCanvas *self, const char *id)
@@ -382,6 +401,7 @@ void lasmap_canvas_remove_layer(LasmapCanvas *self, const char *id)
 	item = g_hash_table_lookup(self->layer_by_id, id);
 	if (!item)
 		return;
+	layers_changed(self);
 	g_hash_table_remove(self->layer_by_id, id);
 	goo_canvas_item_remove(item);
 }
@@ -389,6 +409,7 @@ void lasmap_canvas_remove_layer(LasmapCanvas *self, const char *id)
 void lasmap_canvas_clear_layers(LasmapCanvas *self)
 {
 	g_return_if_fail(LASMAP_IS_CANVAS(self));
+	layers_changed(self);
 	g_hash_table_remove_all(self->layer_by_id);
 	while (goo_canvas_item_get_n_children(self->layers) > 0)
 		goo_canvas_item_remove_child(self->layers, 0);
@@ -863,7 +884,8 @@ static void lasmap_canvas_init(LasmapCanvas *self)
 	self->label_y = goo_canvas_text_new(root, "y", 0, 0, -1, GOO_CANVAS_ANCHOR_NE,
 					    "fill-color-rgba", 0x606060ffu, "font", "Sans 9",
 					    "pointer-events", GOO_CANVAS_EVENTS_NONE, NULL);
-	self->layers = goo_canvas_group_new(root, "pointer-events", GOO_CANVAS_EVENTS_NONE, NULL);
+	self->layers = lasmap_cached_group_new(root);
+	g_object_set(self->layers, "pointer-events", GOO_CANVAS_EVENTS_NONE, NULL);
 	self->trajectory = goo_canvas_polyline_new(root, FALSE, 0,
 						   "stroke-color-rgba", LASMAP_COLOUR_TRAJECTORY,
 						   "visibility", GOO_CANVAS_ITEM_HIDDEN,

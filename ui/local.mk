@@ -19,7 +19,8 @@ UI_METAINFO_IN = ui/data/$(APP_ID).metainfo.xml.in
 ## The sources shared by the program and its bench/tests.
 UI_CORE_SOURCES = \
 	ui/lasmap-canvas.c ui/lasmap-canvas.h ui/lasmap-goo.h \
-	ui/lasmap-points-item.c ui/lasmap-points-item.h
+	ui/lasmap-points-item.c ui/lasmap-points-item.h \
+	ui/lasmap-cached-group.c ui/lasmap-cached-group.h
 
 EXTRA_DIST += $(UI_RESOURCE_XML) $(UI_RESOURCE_FILES) $(UI_SCHEMA) \
 	$(UI_DESKTOP_IN) $(UI_METAINFO_IN) ui/README.md
