@@ -33,3 +33,4 @@ include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
 include $(srcdir)/ui/local.mk
 include $(srcdir)/src/client.mk
+include $(srcdir)/src/lasmapd.mk
