@@ -1,6 +1,9 @@
 /* LasmapApplication; see lasmap-application.h. */
 #include "config.h"
 
+#include <signal.h>
+
+#include <glib-unix.h>
 #include <glib/gi18n.h>
 
 #include "lasmap-application.h"
@@ -164,6 +167,13 @@ static const struct { const char *action; const char *accels[3]; } accels[] = {
 	{ "win.grid-show", { "<Control>g", NULL } },
 };
 
+/* SIGINT, SIGTERM: end as Quit does, so that the demo server stops too. */
+static gboolean on_signal(gpointer data)
+{
+	g_application_quit(G_APPLICATION(data));
+	return G_SOURCE_CONTINUE;
+}
+
 static void startup(GApplication *app)
 {
 	GtkCssProvider *css;
@@ -183,6 +193,22 @@ static void startup(GApplication *app)
 	g_object_unref(css);
 	gtk_icon_theme_add_resource_path(gtk_icon_theme_get_default(), "/org/lasmap/LasMap/icons");
 	gtk_window_set_default_icon_name(LASMAP_APP_ID);
+	g_unix_signal_add(SIGINT, on_signal, app);
+	g_unix_signal_add(SIGTERM, on_signal, app);
+}
+
+/* The demo's lasmapd listens (connect to it) or has ended (say so). */
+static void on_demo_server(const char *address, const char *why, gpointer data)
+{
+	LasmapWindow *win = data;
+
+	if (address) {
+		lasmap_window_set_server(win, address);
+		lasmap_window_status(win, _("Demo: a simulated robot. Choose Laser ▸ Subscribe and "
+					    "Position ▸ Subscribe."));
+	} else {
+		lasmap_window_status(win, _("The simulated robot stopped: %s"), why);
+	}
 }
 
 static void activate(GApplication *app)
@@ -198,16 +224,6 @@ static void activate(GApplication *app)
 		gtk_window_present(win);
 		return;
 	}
-	if (self->demo) {
-		self->demo_server = lasmap_demo_server_start(self->lasmapd, self->world, &error);
-		if (!self->demo_server) {
-			g_printerr(_("%s: cannot start the demo server: %s\n"), g_get_prgname(),
-				   error->message);
-			g_error_free(error);
-		} else {
-			server = lasmap_demo_server_address(self->demo_server);
-		}
-	}
 	if (!server && !self->demo) {
 		settings = g_settings_new(LASMAP_APP_ID);
 		saved = g_settings_get_string(settings, "server");
@@ -215,11 +231,21 @@ static void activate(GApplication *app)
 		server = saved;
 	}
 	win = GTK_WINDOW(lasmap_window_new(GTK_APPLICATION(app), server));
-	if (self->demo_server)
-		lasmap_window_status(LASMAP_WINDOW(win),
-				     _("Demo: a simulated robot in %s. Choose Laser ▸ Subscribe and "
-				       "Position ▸ Subscribe."),
-				     self->world ? self->world : "office.yaml");
+	if (self->demo) {
+		self->demo_server = lasmap_demo_server_start(self->lasmapd, self->world,
+							     on_demo_server, win, &error);
+		if (!self->demo_server) {
+			char *msg = g_strdup_printf(_("Cannot start the demo server: %s"),
+						    error->message);
+
+			g_printerr("%s: %s\n", g_get_prgname(), msg);
+			lasmap_window_status(LASMAP_WINDOW(win), "%s", msg);
+			g_free(msg);
+			g_error_free(error);
+		} else {
+			lasmap_window_status(LASMAP_WINDOW(win), _("Starting the simulated robot…"));
+		}
+	}
 	gtk_window_present(win);
 	g_free(saved);
 }

@@ -810,6 +810,10 @@ static void lasmap_window_init(LasmapWindow *self)
 	lasmap_window_status(self, _("Choose Laser ▸ Subscribe to see the live scan, "
 				     "Position ▸ Subscribe to drive the robot."));
 
+	/* The keys drive the robot: the focus starts on the drawing area,
+	 * not in the zoom field. */
+	gtk_widget_grab_focus(GTK_WIDGET(self->canvas));
+
 	/* Workflow hooks attach here (gui-workflow). */
 }
 

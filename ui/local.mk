@@ -42,10 +42,7 @@ ui_libcanvas_la_CPPFLAGS = $(UI_CPPFLAGS)
 ui_libcanvas_la_CFLAGS = $(UI_CFLAGS)
 ui_libcanvas_la_LIBADD = lib/liblasmap/liblasmap.la $(GUI_LIBS) -lm
 
-## (Not built by default until liblasmap's client, lm_client_*, is
-## implemented: the program links against it.)
-EXTRA_PROGRAMS += ui/lasmap
-CLEANFILES += ui/lasmap
+bin_PROGRAMS += ui/lasmap
 ui_lasmap_SOURCES = \
 	ui/main.c \
 	ui/lasmap-application.c ui/lasmap-application.h \

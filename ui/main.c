@@ -7,28 +7,23 @@
 #include <glib/gi18n.h>
 
 #include "lasmap-application.h"
+#include "lasmap-demo-server.h"
 
-/* Run from the build tree, the schema compiled there (ui/) is used when
- * none is installed, through the documented GSETTINGS_SCHEMA_DIR. */
+/* Run from the build tree, the schema compiled there (ui/) comes first,
+ * through the documented GSETTINGS_SCHEMA_DIR (set before GSettings reads
+ * it). */
 static void find_schema(void)
 {
-	GSettingsSchemaSource *src = g_settings_schema_source_get_default();
-	GSettingsSchema *schema = src ? g_settings_schema_source_lookup(src, LASMAP_APP_ID, TRUE)
-				      : NULL;
-	char *built;
+	const char *old = g_getenv("GSETTINGS_SCHEMA_DIR");
+	char *dir, *path;
 
-	if (schema) {
-		g_settings_schema_unref(schema);
+	if (!lasmap_running_uninstalled())
 		return;
-	}
-	built = g_build_filename(LASMAP_BUILDDIR, "ui", "gschemas.compiled", NULL);
-	if (g_file_test(built, G_FILE_TEST_IS_REGULAR)) {
-		char *dir = g_path_get_dirname(built);
-
-		g_setenv("GSETTINGS_SCHEMA_DIR", dir, TRUE);
-		g_free(dir);
-	}
-	g_free(built);
+	dir = g_build_filename(LASMAP_BUILDDIR, "ui", NULL);
+	path = old && *old ? g_strconcat(dir, G_SEARCHPATH_SEPARATOR_S, old, NULL) : g_strdup(dir);
+	g_setenv("GSETTINGS_SCHEMA_DIR", path, TRUE);
+	g_free(path);
+	g_free(dir);
 }
 
 int main(int argc, char **argv)
