@@ -12,7 +12,8 @@ jobs=$(nproc 2>/dev/null || echo 2)
 # ------------------------------------------------------------ packages
 pkgs="build-essential g++ autoconf automake libtool autopoint gettext
 pkg-config check libsubunit-dev libopenblas-dev liblapacke-dev zlib1g-dev
-locales gzip libi2c-dev kmod libyaml-dev libgs-dev"
+locales gzip libi2c-dev kmod libyaml-dev libgs-dev
+libgtk-3-dev libgoocanvas-2.0-dev appstream desktop-file-utils xvfb xauth"
 missing=""
 for p in $pkgs; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
@@ -79,6 +80,19 @@ check() { # dir label
 
 if [ "$mode" = demo ]; then
 	build _build
+	# The desktop application when there is a display to show it on,
+	# else the command-line demo.
+	if [ ! -x _build/ui/lasmap ]; then
+		why="the desktop application was not built (no GTK 3 or GooCanvas 2)"
+	elif [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
+		why="no display (neither DISPLAY nor WAYLAND_DISPLAY is set)"
+	elif ! _build/ui/lasmap --check-display 2>/dev/null; then
+		why="the display ${WAYLAND_DISPLAY:-${DISPLAY:-}} cannot be opened"
+	else
+		echo "== starting the desktop application: lasmap --demo (a simulated robot)"
+		exec _build/ui/lasmap --demo
+	fi
+	echo "== $why: running the command-line demo instead"
 	exec sh data/demo.sh _build
 fi
 

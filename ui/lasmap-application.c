@@ -31,6 +31,8 @@ static const GOptionEntry options[] = {
 	  N_("FILE") },
 	{ "lasmapd", 0, G_OPTION_FLAG_HIDDEN, G_OPTION_ARG_FILENAME, NULL,
 	  "The lasmapd program --demo runs", "PATH" },
+	{ "check-display", 0, G_OPTION_FLAG_HIDDEN, G_OPTION_ARG_NONE, NULL,
+	  "Exit with status 0 if the display can be opened, 1 if not", NULL },
 	{ "version", 'V', 0, G_OPTION_ARG_NONE, NULL, N_("Show the version and exit"), NULL },
 	{ NULL }
 };
@@ -43,6 +45,9 @@ static int handle_local_options(GApplication *app, GVariantDict *opts)
 		g_print("lasmap %s\n", PACKAGE_VERSION);
 		return 0;
 	}
+	/* (For bootstrap.sh: is there a display to show the window on?) */
+	if (g_variant_dict_contains(opts, "check-display"))
+		return gtk_init_check(NULL, NULL) ? 0 : 1;
 	g_variant_dict_lookup(opts, "server", "s", &self->server);
 	g_variant_dict_lookup(opts, "world", "^ay", &self->world);
 	g_variant_dict_lookup(opts, "lasmapd", "^ay", &self->lasmapd);
