@@ -5,15 +5,18 @@
  * a grid of free places) are drawn as layers, then live scans (181 rays
  * at 1°, cast from a robot driving a loop) arrive every 1/75 s from a
  * timer, as lasmapd delivers them at 500 kbaud. For each update the
- * program measures the call that updates the canvas plus the drawing that
- * follows (the canvas's "draw" handler, which GooCanvas clips to what was
- * invalidated), and counts the updates that could not be handled before
- * the next was due (dropped). --mode recreate is the baseline: the live
+ * program measures the call that updates the canvas and, per frame, the
+ * drawing that follows (the canvas's "draw" handler, which GooCanvas clips
+ * to what was invalidated), in this thread's processor time and in wall
+ * time. Every scan due is handled, as the window handles the client's
+ * queued scans; a backlog beyond the client's queue (256) is dropped and
+ * counted. --mode recreate is the baseline: the live
  * scan's item is destroyed and created again per scan, as the original
  * program redrew its real-time scan, instead of changing its geometry in
- * place.
+ * place; --mode nocache changes it in place but paints the map's points
+ * at every redraw instead of from the layers' image of the view.
  *
- * Usage: bench/gui [--mode inplace|recreate] [--scans N] [--photoscans N]
+ * Usage: bench/gui [--mode inplace|nocache|recreate] [--scans N] [--photoscans N]
  *                  [--rate HZ] [WORLD.yaml]      (needs a display)
  */
 #include "config.h"
@@ -190,14 +193,14 @@ int main(int argc, char **argv)
 		else if (argv[i][0] != '-')
 			world_path = argv[i];
 		else {
-			fprintf(stderr, "usage: %s [--mode inplace|recreate] [--scans N] "
+			fprintf(stderr, "usage: %s [--mode inplace|nocache|recreate] [--scans N] "
 					"[--photoscans N] [--rate HZ] [WORLD]\n", argv[0]);
 			return 2;
 		}
 	}
 	b.recreate = strcmp(mode, "recreate") == 0;
-	if ((!b.recreate && strcmp(mode, "inplace") != 0) || b.total < 1 || photoscans < 0 ||
-	    !(b.rate_hz > 0)) {
+	if ((!b.recreate && strcmp(mode, "inplace") != 0 && strcmp(mode, "nocache") != 0) ||
+	    b.total < 1 || photoscans < 0 || !(b.rate_hz > 0)) {
 		fprintf(stderr, "%s: bad arguments\n", argv[0]);
 		return 2;
 	}
@@ -215,6 +218,7 @@ int main(int argc, char **argv)
 	gtk_window_set_default_size(GTK_WINDOW(win), 1024, 720);
 	scroller = gtk_scrolled_window_new(NULL, NULL);
 	b.canvas = LASMAP_CANVAS(lasmap_canvas_new());
+	lasmap_canvas_set_layer_cache(b.canvas, strcmp(mode, "nocache") != 0);
 	gtk_container_add(GTK_CONTAINER(scroller), GTK_WIDGET(b.canvas));
 	gtk_container_add(GTK_CONTAINER(win), scroller);
 	gtk_widget_show_all(win);

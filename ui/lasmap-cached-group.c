@@ -14,6 +14,7 @@ struct _LasmapCachedGroup {
 	GooCanvasBounds area; /* canvas units the image covers */
 	double scale;
 	guint builds;
+	gboolean disabled;
 };
 
 static GooCanvasItemIface *parent_iface;
@@ -27,6 +28,13 @@ void lasmap_cached_group_invalidate(LasmapCachedGroup *self)
 {
 	g_return_if_fail(LASMAP_IS_CACHED_GROUP(self));
 	g_clear_pointer(&self->image, cairo_surface_destroy);
+}
+
+void lasmap_cached_group_set_enabled(LasmapCachedGroup *self, gboolean enabled)
+{
+	g_return_if_fail(LASMAP_IS_CACHED_GROUP(self));
+	self->disabled = !enabled;
+	lasmap_cached_group_invalidate(self);
 }
 
 guint lasmap_cached_group_get_builds(LasmapCachedGroup *self)
@@ -97,7 +105,7 @@ static void cached_paint(GooCanvasItem *item, cairo_t *cr, const GooCanvasBounds
 	GooCanvas *canvas = goo_canvas_item_get_canvas(item);
 	GooCanvasBounds area;
 
-	if (!canvas || goo_canvas_item_get_n_children(item) == 0) {
+	if (self->disabled || !canvas || goo_canvas_item_get_n_children(item) == 0) {
 		parent_iface->paint(item, cr, bounds, scale);
 		return;
 	}

@@ -20,6 +20,8 @@ G_DECLARE_FINAL_TYPE(LasmapCachedGroup, lasmap_cached_group, LASMAP, CACHED_GROU
 
 GooCanvasItem *lasmap_cached_group_new(GooCanvasItem *parent);
 void lasmap_cached_group_invalidate(LasmapCachedGroup *self);
+/* FALSE: paint as a plain group (the benchmark's baseline). */
+void lasmap_cached_group_set_enabled(LasmapCachedGroup *self, gboolean enabled);
 /* Times the image was built (for tests and the benchmark). */
 guint lasmap_cached_group_get_builds(LasmapCachedGroup *self);
 

@@ -231,6 +231,13 @@ static void layers_changed(LasmapCanvas *self)
 	lasmap_cached_group_invalidate(LASMAP_CACHED_GROUP(self->layers));
 }
 
+void lasmap_canvas_set_layer_cache(LasmapCanvas *self, gboolean enabled)
+{
+	g_return_if_fail(LASMAP_IS_CANVAS(self));
+	lasmap_cached_group_set_enabled(LASMAP_CACHED_GROUP(self->layers), enabled);
+	gtk_widget_queue_draw(GTK_WIDGET(self));
+}
+
 static LasmapPointsItem *layer_get(LasmapCanvas *self, const char *id, guint32 rgba)
 {
 	LasmapPointsItem *item = g_hash_table_lookup(self->layer_by_id, id);

@@ -129,6 +129,10 @@ gboolean lasmap_canvas_get_grid_visible(LasmapCanvas *self);
 void lasmap_canvas_set_grid_spacing(LasmapCanvas *self, int metres);
 int lasmap_canvas_get_grid_spacing(LasmapCanvas *self);
 
+/* Whether the layers are painted from an image of the view (default
+ * TRUE); FALSE paints every point at every redraw (bench/gui's baseline). */
+void lasmap_canvas_set_layer_cache(LasmapCanvas *self, gboolean enabled);
+
 /* Canvas units (cm; GooCanvas x right, y down) of map point (@x_m, @y_m),
  * and back. */
 void lasmap_canvas_map_to_units(double x_m, double y_m, double *u, double *v);

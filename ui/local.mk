@@ -130,3 +130,7 @@ bench_gui_CPPFLAGS = $(UI_CPPFLAGS) -DTOP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_gui_CFLAGS = $(UI_CFLAGS)
 bench_gui_LDADD = ui/libcanvas.la lib/liblasmap/liblasmap.la $(GUI_LIBS) -lm
 endif
+
+## The installed metadata (tests/gui-install.sh: make install DESTDIR=).
+TESTS += tests/gui-install.sh
+EXTRA_DIST += tests/gui-install.sh
