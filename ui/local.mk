@@ -131,6 +131,7 @@ bench_gui_CFLAGS = $(UI_CFLAGS)
 bench_gui_LDADD = ui/libcanvas.la lib/liblasmap/liblasmap.la $(GUI_LIBS) -lm
 endif
 
-## The installed metadata (tests/gui-install.sh: make install DESTDIR=).
-TESTS += tests/gui-install.sh
-EXTRA_DIST += tests/gui-install.sh
+## The installed metadata (tests/gui-install.sh: make install DESTDIR=);
+## the shell end to end under Xvfb against lasmapd --sim (tests/gui-shell.sh).
+TESTS += tests/gui-install.sh tests/gui-shell.sh
+EXTRA_DIST += tests/gui-install.sh tests/gui-shell.sh tests/gui-shell.py
