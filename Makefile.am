@@ -34,5 +34,6 @@ include $(srcdir)/tests/ux.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
 include $(srcdir)/fuzz/local.mk
+include $(srcdir)/ui/local.mk
 include $(srcdir)/src/client.mk
 include $(srcdir)/src/lasmapd.mk

@@ -20,6 +20,10 @@ check libsubunit-dev
 libopenblas-dev liblapacke-dev zlib1g-dev libyaml-dev libgs-dev
 locales gzip
 libi2c-dev kmod
+protobuf-c-compiler libprotobuf-c-dev protobuf-compiler python3-protobuf
+libsuitesparse-dev
+libgtk-3-dev libgoocanvas-2.0-dev appstream desktop-file-utils
+xvfb xauth dbus dbus-x11 at-spi2-core python3-dogtail imagemagick
 "
 missing=""
 for p in $pkgs; do
@@ -172,6 +176,19 @@ fi
 if [ "$mode" = demo ]; then
 	say "building in _build"
 	build _build || { build_failed _build; exit 1; }
+	# The desktop application when there is a display to show it on,
+	# else the command-line demo.
+	if [ ! -x _build/ui/lasmap ]; then
+		why="the desktop application was not built (no GTK 3 or GooCanvas 2)"
+	elif [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
+		why="no display (neither DISPLAY nor WAYLAND_DISPLAY is set)"
+	elif ! _build/ui/lasmap --check-display 2>/dev/null; then
+		why="the display ${WAYLAND_DISPLAY:-${DISPLAY:-}} cannot be opened"
+	else
+		echo "== starting the desktop application: lasmap --demo (a simulated robot)"
+		exec _build/ui/lasmap --demo
+	fi
+	echo "== $why: running the command-line demo instead"
 	exec sh data/demo.sh _build
 fi
 
