@@ -1,0 +1,125 @@
+"""Helpers for driving the LasMap application through AT-SPI (dogtail):
+used by tests/gui-e2e.py and docs/screenshots.py. Import it before
+anything else from dogtail: it configures dogtail first."""
+
+import gettext
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from dogtail.config import config
+
+config.checkForA11y = False      # the session bus is ours; GTK has its bridge
+config.searchCutoffCount = 40    # tries before a widget is declared missing
+config.searchBackoffDuration = 0.25
+config.defaultDelay = 0.2
+config.actionDelay = 0.2
+config.typingDelay = 0.02
+config.logDebugToFile = False
+config.logDebugToStdOut = False
+
+from dogtail import predicate, rawinput, tree  # noqa: E402
+
+T0 = time.monotonic()
+
+
+def log(msg):
+    print("[%5.1f s] %s" % (time.monotonic() - T0, msg), flush=True)
+
+
+def fail(msg):
+    print("FAIL: " + msg, flush=True)
+    raise SystemExit(1)
+
+
+def wait_for(what, fn, timeout=30.0, step=0.2):
+    """Poll fn() until it returns something true; fail after timeout."""
+    end = time.monotonic() + timeout
+    while True:
+        try:
+            v = fn()
+        except Exception:  # the tree changes under us: try again
+            v = None
+        if v:
+            return v
+        if time.monotonic() > end:
+            fail("timed out after %.0f s waiting for %s" % (timeout, what))
+        time.sleep(step)
+
+
+class Names:
+    """Widget names in the run's language, from the compiled catalogue."""
+
+    def __init__(self, localedir, lang):
+        self.t = gettext.translation("lasmap", localedir, languages=[lang], fallback=True)
+
+    def __call__(self, msgid):
+        return self.t.gettext(msgid).replace("_", "")
+
+
+def find(node, name, role, timeout=20.0):
+    return wait_for("%s '%s'" % (role, name),
+                    lambda: node.findChild(predicate.GenericPredicate(name=name, roleName=role),
+                                           retry=False, requireResult=False),
+                    timeout)
+
+
+def menu(app, names, path):
+    """Click through a menu path, e.g. ('_File', '_Save Map…')."""
+    node = find(app, names(path[0]), "menu")
+    node.click()
+    for item in path[1:]:
+        node = find(app, names(item), "menu item")
+        wait_for("'%s' enabled" % names(item), lambda n=node: n.sensitive, 15)
+        node.click()
+
+
+def hold(node, seconds):
+    """Press the pointer on a widget and keep it down: the pad drives while
+    a button is held, as a user's does."""
+    x, y = node.position
+    w, h = node.size
+    cx, cy = x + w // 2, y + h // 2
+    rawinput.absoluteMotion(cx, cy)
+    rawinput.press(cx, cy, 1)
+    time.sleep(seconds)
+    rawinput.release(cx, cy, 1)
+
+
+
+def start_server(lasmapd, world, start, out):
+    """lasmapd --sim at @start ("x,y,deg") on a free loopback port:
+    (process, "127.0.0.1:PORT")."""
+    port_file = os.path.join(out, "port")
+    if os.path.exists(port_file):
+        os.unlink(port_file)
+    server = subprocess.Popen([lasmapd, "--sim", world, "--start", start,
+                               "--listen", "127.0.0.1:0", "--port-file", port_file],
+                              stdout=subprocess.DEVNULL, stderr=sys.stderr)
+    port = wait_for("lasmapd's port file",
+                    lambda: os.path.exists(port_file) and open(port_file).read().strip(), 20)
+    log("lasmapd --sim at 127.0.0.1:%s, start %s" % (port, start))
+    return server, "127.0.0.1:" + port
+
+
+def start_app(app, server, lang, extra=()):
+    """The application connected to @server: (process, its accessible node)."""
+    env = dict(os.environ)
+    env["LANGUAGE"] = lang
+    proc = subprocess.Popen([app, "--server", server] + list(extra), env=env)
+    node = wait_for("the application on the accessibility bus",
+                    lambda: tree.root.application("lasmap"), 40)
+    log("application up")
+    return proc, node
+
+
+def stop(*procs):
+    for p in procs:
+        if p and p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()

@@ -1,0 +1,58 @@
+## The map-building workflow of the desktop application (photoscans,
+## alignment, map files, automatic mapping, PCA), built into ui/lasmap,
+## and its tests: the model without a display (tests/check_session) and
+## the whole application under Xvfb, driven through AT-SPI (tests/gui-e2e.sh).
+
+UI_WORKFLOW_RESOURCE_XML = ui/lasmap-workflow.gresource.xml
+UI_WORKFLOW_RESOURCE_FILES = \
+	ui/lasmap-align-panel.ui \
+	ui/lasmap-estimate-dialog.ui \
+	ui/lasmap-pca-dialog.ui
+
+## The parts without GTK, shared with tests/check_session.
+UI_MODEL_SOURCES = \
+	ui/lasmap-session.c ui/lasmap-session.h \
+	ui/lasmap-estimate.c ui/lasmap-estimate.h \
+	ui/lasmap-pca-job.c ui/lasmap-pca-job.h
+
+UI_WORKFLOW_SOURCES = $(UI_MODEL_SOURCES) \
+	ui/lasmap-align-panel.c ui/lasmap-align-panel.h \
+	ui/lasmap-automap.c ui/lasmap-automap.h \
+	ui/lasmap-estimate-dialog.c ui/lasmap-estimate-dialog.h \
+	ui/lasmap-map-chooser.c ui/lasmap-map-chooser.h \
+	ui/lasmap-pca-controller.c ui/lasmap-pca-controller.h \
+	ui/lasmap-pca-dialog.c ui/lasmap-pca-dialog.h \
+	ui/lasmap-session-view.c ui/lasmap-session-view.h \
+	ui/lasmap-task-bar.c ui/lasmap-task-bar.h \
+	ui/lasmap-workflow.c ui/lasmap-workflow.h
+
+UI_WORKFLOW_TESTS = tests/gui-e2e.sh
+EXTRA_DIST += $(UI_WORKFLOW_RESOURCE_XML) $(UI_WORKFLOW_RESOURCE_FILES) \
+	$(UI_WORKFLOW_TESTS) tests/gui-e2e.py tests/gui_driver.py \
+	docs/screenshots.sh docs/screenshots.py
+
+if BUILD_GUI
+ui_lasmap_SOURCES += $(UI_WORKFLOW_SOURCES)
+nodist_ui_lasmap_SOURCES += ui/lasmap-workflow-resources.c
+ui_lasmap_CPPFLAGS += -I$(top_srcdir)
+ui_lasmap_LDADD += src/libcli.la
+
+ui/lasmap-workflow-resources.c: $(srcdir)/$(UI_WORKFLOW_RESOURCE_XML) \
+		$(addprefix $(srcdir)/,$(UI_WORKFLOW_RESOURCE_FILES))
+	$(AM_V_GEN)$(MKDIR_P) ui && $(GLIB_COMPILE_RESOURCES) --target=$@ \
+		--sourcedir=$(srcdir)/ui --generate-source \
+		--c-name lasmap_workflow $<
+BUILT_SOURCES += ui/lasmap-workflow-resources.c
+CLEANFILES += ui/lasmap-workflow-resources.c
+
+if HAVE_CHECK
+check_PROGRAMS += tests/check_session
+TESTS += tests/check_session
+tests_check_session_SOURCES = tests/check_session.c $(UI_MODEL_SOURCES)
+tests_check_session_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir) -I$(top_srcdir)/ui
+tests_check_session_CFLAGS = $(TEST_CFLAGS) $(GUI_CFLAGS)
+tests_check_session_LDADD = $(TEST_LIBS) src/libcli.la $(GUI_LIBS) $(LTLIBINTL)
+endif
+
+TESTS += $(UI_WORKFLOW_TESTS)
+endif
