@@ -53,11 +53,16 @@ static void plot_label(cairo_t *cr, double x, double y, const char *text, double
 	cairo_show_text(cr, text);
 }
 
+typedef struct {
+	double at;          /* abscissa (NAN = none) */
+	const char *name;   /* shown before the value */
+} Mark;
+
 /* One plot: its series scaled together, a frame, the abscissa's ends and
- * zero, and a red mark at each of @marks (NAN = none). */
+ * zero, and a red mark at each of @marks. */
 static void draw_plot(cairo_t *cr, double x, double y, double w, double h,
 		      const char *title, const Series *s, int ns,
-		      const double *marks, int nmarks, const char *unit)
+		      const Mark *marks, int nmarks, const char *unit)
 {
 	double xmin = INFINITY, xmax = -INFINITY, vmax = 0.0;
 	double px = x + 8, py = y + 16, pw = w - 16, ph = h - 34;
@@ -115,14 +120,20 @@ static void draw_plot(cairo_t *cr, double x, double y, double w, double h,
 	cairo_set_source_rgb(cr, 0.9, 0.0, 0.0);
 	cairo_set_line_width(cr, 1.5);
 	for (i = 0; i < nmarks; i++) {
-		if (!isfinite(marks[i]) || marks[i] < xmin || marks[i] > xmax)
+		double mx = marks[i].at;
+
+		if (!isfinite(mx) || mx < xmin || mx > xmax)
 			continue;
-		cairo_move_to(cr, SX(marks[i]), py);
-		cairo_line_to(cr, SX(marks[i]), py + ph);
+		cairo_move_to(cr, SX(mx), py);
+		cairo_line_to(cr, SX(mx), py + ph);
 		cairo_stroke(cr);
-		/* The number in the user's locale: it is for reading. */
-		g_snprintf(buf, sizeof buf, "%.2f", marks[i]);
-		plot_label(cr, SX(marks[i]) + 3, py + 12 + 12 * i, buf, 0.0);
+		/* The number in the user's locale: it is for reading. Labels on
+		 * the right half go to the left of their line. */
+		g_snprintf(buf, sizeof buf, "%s %.2f %s", marks[i].name, mx, unit);
+		if (SX(mx) > px + pw / 2)
+			plot_label(cr, SX(mx) - 3, py + 12 + 12 * i, buf, 1.0);
+		else
+			plot_label(cr, SX(mx) + 3, py + 12 + 12 * i, buf, 0.0);
 	}
 	cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
 	g_snprintf(buf, sizeof buf, "%g %s", xmin, unit);
@@ -151,7 +162,8 @@ static gboolean on_draw(GtkWidget *w, cairo_t *cr, gpointer data)
 	const lm_align_result *r = self->session ? lasmap_session_alignment(self->session) : NULL;
 	double W = gtk_widget_get_allocated_width(w), H = gtk_widget_get_allocated_height(w);
 	Series s[2];
-	double marks[2], cm, sm;
+	Mark marks[2];
+	double cm, sm;
 
 	cairo_set_source_rgb(cr, 1, 1, 1);
 	cairo_paint(cr);
@@ -162,13 +174,18 @@ static gboolean on_draw(GtkWidget *w, cairo_t *cr, gpointer data)
 	s[0] = (Series){ s[0].c, REF_RGB, _("first") };
 	get_curve(a, LM_CURVE_ANGLE_HIST_CUR, &s[1].c);
 	s[1] = (Series){ s[1].c, CUR_RGB, _("second") };
-	marks[0] = LM_RAD2DEG(r->main_direction);
+	marks[0] = (Mark){ LM_RAD2DEG(r->main_direction), _("main direction") };
 	draw_plot(cr, 0, 0, W, H / 3, _("Angle histograms"), s, 2, marks, 1, "°");
-	/* 4.8: the correlation against the rotation, the chosen peak. */
+	/* 4.8: the correlation against the rotation; the rotation found
+	 * (the refined method may have moved it off the peak it started
+	 * from, which is marked too). */
 	get_curve(a, LM_CURVE_ANGLE_XCORR, &s[0].c);
 	s[0] = (Series){ s[0].c, XCORR_RGB, _("correlation") };
-	marks[0] = LM_RAD2DEG(r->rotation_peak);
-	draw_plot(cr, 0, H / 3, W, H / 3, _("Rotation (cross-correlation)"), s, 1, marks, 1, "°");
+	marks[0] = (Mark){ LM_RAD2DEG(r->pose.theta), _("rotation") };
+	marks[1] = (Mark){ LM_RAD2DEG(r->rotation_peak), _("from peak") };
+	if (fabs(marks[1].at - marks[0].at) < 0.5)
+		marks[1].at = NAN;
+	draw_plot(cr, 0, H / 3, W, H / 3, _("Rotation (cross-correlation)"), s, 1, marks, 2, "°");
 	/* The shifts along the main direction and across it: the curves are
 	 * in the frame turned by -main_direction, where the shift is that
 	 * rotation of the pose's translation. */
@@ -178,8 +195,8 @@ static gboolean on_draw(GtkWidget *w, cairo_t *cr, gpointer data)
 	s[1] = (Series){ s[1].c, YCORR_RGB, "y" };
 	cm = cos(-r->main_direction);
 	sm = sin(-r->main_direction);
-	marks[0] = cm * r->pose.x - sm * r->pose.y;
-	marks[1] = sm * r->pose.x + cm * r->pose.y;
+	marks[0] = (Mark){ cm * r->pose.x - sm * r->pose.y, "x" };
+	marks[1] = (Mark){ sm * r->pose.x + cm * r->pose.y, "y" };
 	draw_plot(cr, 0, 2 * H / 3, W, H / 3, _("Translation (cross-correlation)"), s, 2,
 		  marks, 2, "m");
 	return TRUE;
