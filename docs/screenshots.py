@@ -11,8 +11,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
-from gui_driver import (Names, find, hold, log, menu, start_app,  # noqa: E402
-                        start_server, stop, tree, wait_for)
+from gui_driver import (Names, align, common_args, drive_and_photoscan,  # noqa: E402
+                        find, log, menu, start_app, start_server, stop, tree, wait_for)
 
 
 
@@ -31,11 +31,7 @@ def shot(app, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--app", required=True)
-    ap.add_argument("--lasmapd", required=True)
-    ap.add_argument("--world", required=True)
-    ap.add_argument("--start", default="12.5,9.5,0")
-    ap.add_argument("--out", required=True)
+    common_args(ap)
     ap.add_argument("--tmp", required=True)
     args = ap.parse_args()
     names = Names("/nonexistent", "en")
@@ -52,34 +48,14 @@ def main():
 
         photoscan.click()
         time.sleep(0.5)
-        hold(find(app, names("Forward"), "push button"), 1.5)
-        hold(find(app, names("Spin left"), "push button"), 0.5)
-        time.sleep(1.0)
-        wait_for("Photoscan enabled", lambda: photoscan.sensitive, 10)
-        photoscan.click()
-        find(app, names("_Align"), "push button").click()
-        dialog = find(tree.root.application("lasmap"),
-                      names("Enter the displacement estimates"), "dialog")
-        find(dialog, names("Estimate in y"), "text").text = "0.5"
-        find(dialog, names("Angular estimate"), "text").text = "-15"
-        find(dialog, names("_Align"), "push button").click()
-        result = find(app, names("Alignment result"), "label")
-        wait_for("the result", lambda: "%" in result.name, 20)
+        drive_and_photoscan(app, names, 1.5, 0.5)
+        align(app, names, {"Estimate in y": "0.5", "Angular estimate": "-15"})
         shot(app, os.path.join(args.out, "screenshot-align.png"))
-
         find(app, names("_Accept"), "push button").click()
         # Two more legs, aligned from the odometry, to grow the map.
         for _ in range(2):
-            hold(find(app, names("Forward"), "push button"), 1.5)
-            time.sleep(1.0)
-            wait_for("Photoscan enabled", lambda: photoscan.sensitive, 10)
-            photoscan.click()
-            find(app, names("_Align"), "push button").click()
-            dialog = find(tree.root.application("lasmap"),
-                          names("Enter the displacement estimates"), "dialog")
-            find(dialog, names("Use the _odometry"), "push button").click()
-            find(dialog, names("_Align"), "push button").click()
-            wait_for("the result", lambda: "%" in result.name, 20)
+            drive_and_photoscan(app, names, 1.5)
+            align(app, names, odometry=True)
             find(app, names("_Accept"), "push button").click()
 
         menu(app, names, ("P_CA", "_Compute PCA…"))

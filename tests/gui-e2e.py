@@ -20,8 +20,9 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_driver import (Names, fail, find, hold, log, menu, predicate,  # noqa: E402
-                        start_app, start_server, stop, tree, wait_for)
+from gui_driver import (Names, align, common_args, drive_and_photoscan,  # noqa: E402
+                        fail, find, log, menu, predicate, start_app, start_server,
+                        stop, tree, wait_for)
 
 
 # ------------------------------------------------------------- the PGMs
@@ -144,7 +145,7 @@ def check_ros(yaml_path, world, start):
 
 # -------------------------------------------------------------- the run
 
-def two_photoscans(app, names, lang, estimate=True):
+def two_photoscans(app, names, lang):
     """Laser > Subscribe, Photoscan, drive with the pad, Photoscan, Align
     with an estimate: returns the alignment's result text."""
     menu(app, names, ("_Laser", "_Subscribe"))
@@ -153,29 +154,12 @@ def two_photoscans(app, names, lang, estimate=True):
     log("live scans arriving")
     photoscan.click()
     time.sleep(0.5)
-    hold(find(app, names("Forward"), "push button"), 1.2)
-    hold(find(app, names("Spin left"), "push button"), 0.4)
-    time.sleep(1.0)  # the robot stops; a fresh scan arrives
-    log("robot driven with the pad")
-    wait_for("Photoscan enabled again", lambda: photoscan.sensitive, 10)
-    photoscan.click()
-    align = find(app, names("_Align"), "push button")
-    wait_for("Align enabled (two photoscans)", lambda: align.sensitive, 10)
-    align.click()
-    dialog = find(tree.root.application("lasmap"),
-                  names("Enter the displacement estimates"), "dialog")
-    if estimate:
-        # Forward about 0.4 m, turned left (anticlockwise: negative in the
-        # original's terms), typed with the locale's decimal separator.
-        sep = "," if lang == "es" else "."
-        find(dialog, names("Estimate in y"), "text").text = "0%s4" % sep
-        find(dialog, names("Angular estimate"), "text").text = "-10"
-    find(dialog, names("_Align"), "push button").click()
-    result = find(app, names("Alignment result"), "label")
-    text = wait_for("the alignment's result",
-                    lambda: result.name if "%" in result.name else None, 20)
-    log("aligned: %s" % text.replace("\n", " / "))
-    return text
+    drive_and_photoscan(app, names, 1.2, 0.4)
+    log("robot driven with the pad, second photoscan taken")
+    # Forward about 0.4 m, turned left (anticlockwise: negative in the
+    # original's terms), typed with the locale's decimal separator.
+    sep = "," if lang == "es" else "."
+    return align(app, names, {"Estimate in y": "0%s4" % sep, "Angular estimate": "-10"})
 
 
 def save_map(app, names, target):
@@ -232,13 +216,9 @@ def run(args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--app", required=True)
-    ap.add_argument("--lasmapd", required=True)
-    ap.add_argument("--world", required=True)
-    ap.add_argument("--start", default="12.5,9.5,0")
+    common_args(ap)
     ap.add_argument("--localedir", required=True)
     ap.add_argument("--lang", default="en")
-    ap.add_argument("--out", required=True)
     run(ap.parse_args())
 
 

@@ -123,3 +123,44 @@ def stop(*procs):
                 p.wait(10)
             except subprocess.TimeoutExpired:
                 p.kill()
+
+
+def common_args(ap):
+    """The options both scripts take."""
+    ap.add_argument("--app", required=True)
+    ap.add_argument("--lasmapd", required=True)
+    ap.add_argument("--world", required=True)
+    ap.add_argument("--start", default="12.5,9.5,0")
+    ap.add_argument("--out", required=True)
+
+
+def drive_and_photoscan(app, names, forward_s, spin_s=0.0):
+    """Hold the pad's Forward (then Spin left) down, wait for the robot to
+    stop, take a photoscan."""
+    hold(find(app, names("Forward"), "push button"), forward_s)
+    if spin_s:
+        hold(find(app, names("Spin left"), "push button"), spin_s)
+    time.sleep(1.0)  # the robot stops; a fresh scan arrives
+    photoscan = find(app, names("_Photoscan"), "push button")
+    wait_for("Photoscan enabled", lambda: photoscan.sensitive, 10)
+    photoscan.click()
+
+
+def align(app, names, fields=None, odometry=False):
+    """Align: the estimate dialog filled with @fields ({accessible name:
+    text}) or the odometry, then the panel's result text."""
+    button = find(app, names("_Align"), "push button")
+    wait_for("Align enabled (two photoscans)", lambda: button.sensitive, 10)
+    button.click()
+    dialog = find(tree.root.application("lasmap"),
+                  names("Enter the displacement estimates"), "dialog")
+    for name, text in (fields or {}).items():
+        find(dialog, names(name), "text").text = text
+    if odometry:
+        find(dialog, names("Use the _odometry"), "push button").click()
+    find(dialog, names("_Align"), "push button").click()
+    result = find(app, names("Alignment result"), "label")
+    text = wait_for("the alignment's result", lambda: result.name if "%" in result.name else None,
+                    20)
+    log("aligned: %s" % text.replace("\n", " / "))
+    return text

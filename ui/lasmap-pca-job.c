@@ -134,14 +134,19 @@ typedef struct {
 	double base, share;
 } BuildProgress;
 
+/* The build's phases, in order, as lm_pca_build() names them. */
+static const char *const phases[] = { N_("covariance"), N_("eigenvectors"), N_("projection") };
+
 static void build_progress(void *ctx, double fraction, const char *phase)
 {
 	BuildProgress *b = ctx;
-	/* The three passes weigh alike. */
-	double k = g_str_equal(phase, "covariance") ? 0 : g_str_equal(phase, "eigenvectors") ? 1 : 2;
+	guint k;
 
+	for (k = 0; k < G_N_ELEMENTS(phases) - 1 && !g_str_equal(phase, phases[k]); k++)
+		;
+	/* The three passes weigh alike. */
 	if (b->fn)
-		b->fn(b->base + b->share * (k + fraction) / 3.0, _(phase), b->data);
+		b->fn(b->base + b->share * (k + fraction) / 3.0, _(phases[k]), b->data);
 }
 
 lm_pca *lasmap_pca_job_run(const LasmapPcaJob *job, GCancellable *cancellable,
