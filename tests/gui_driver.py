@@ -66,13 +66,21 @@ def find(node, name, role, timeout=20.0):
                     timeout)
 
 
+MENU_ITEMS = ("menu item", "check menu item", "radio menu item")
+
+
 def menu(app, names, path):
-    """Click through a menu path, e.g. ('_File', '_Save Map…')."""
+    """Click through a menu path, e.g. ('_File', '_Save Map…'): each item is
+    looked for inside the menu before it (Subscribe is in two menus)."""
     node = find(app, names(path[0]), "menu")
     node.click()
     for item in path[1:]:
-        node = find(app, names(item), "menu item")
-        wait_for("'%s' enabled" % names(item), lambda n=node: n.sensitive, 15)
+        name = names(item)
+        parent = node
+        node = wait_for("menu item '%s'" % name, lambda: parent.findChild(
+            lambda n: n.name == name and n.roleName in MENU_ITEMS,
+            retry=False, requireResult=False), 15)
+        wait_for("'%s' enabled" % name, lambda n=node: n.sensitive, 15)
         node.click()
 
 
