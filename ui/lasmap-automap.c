@@ -21,6 +21,7 @@ struct _LasmapAutomap {
 	lm_pose key_global;     /* its pose in the map frame */
 	lm_pose key_odometry;   /* the odometry it was taken at */
 	guint added, refused;
+	double step_m, min_score;
 };
 
 G_DEFINE_TYPE(LasmapAutomap, lasmap_automap, G_TYPE_OBJECT)
@@ -99,7 +100,16 @@ static void lasmap_automap_class_init(LasmapAutomapClass *klass)
 
 static void lasmap_automap_init(LasmapAutomap *self)
 {
-	(void)self;
+	self->step_m = LASMAP_AUTOMAP_STEP_M;
+	self->min_score = LASMAP_AUTOMAP_MIN_SCORE;
+}
+
+void lasmap_automap_set_limits(LasmapAutomap *self, double step_m, double min_score)
+{
+	if (step_m > 0)
+		self->step_m = step_m;
+	if (min_score >= 0 && min_score <= 1)
+		self->min_score = min_score;
 }
 
 LasmapAutomap *lasmap_automap_new(LasmapSession *session)
@@ -159,7 +169,7 @@ static void align_done(GObject *src, GAsyncResult *res, gpointer data)
 	self->busy = FALSE;
 	if (!self->active || j->generation != self->generation || !self->session)
 		return;
-	if (j->rc == 0 && j->result.score >= LASMAP_AUTOMAP_MIN_SCORE) {
+	if (j->rc == 0 && j->result.score >= self->min_score) {
 		global = lm_pose_compose(&j->ref_global, &j->result.pose);
 		if (lasmap_session_add_scan(self->session, j->cur, &global, &j->odometry, NULL)) {
 			set_key(self, j->cur, &global, &j->odometry);
@@ -207,8 +217,8 @@ void lasmap_automap_feed(LasmapAutomap *self, const lm_scan *scan, const lm_pose
 		return;
 	}
 	motion = lm_pose_between(&self->key_odometry, odometry);
-	if (hypot(motion.x, motion.y) < LASMAP_AUTOMAP_STEP_M &&
-	    fabs(LM_RAD2DEG(motion.theta)) < LASMAP_AUTOMAP_STEP_DEG)
+	if (hypot(motion.x, motion.y) < self->step_m &&
+	    fabs(LM_RAD2DEG(motion.theta)) < self->step_m * (LASMAP_AUTOMAP_STEP_DEG / LASMAP_AUTOMAP_STEP_M))
 		return;
 	j = g_new0(Job, 1);
 	if (lm_scan_copy(&j->ref, self->key) < 0 || lm_scan_copy(&j->cur, scan) < 0) {

@@ -25,6 +25,9 @@ G_DECLARE_FINAL_TYPE(LasmapAutomap, lasmap_automap, LASMAP, AUTOMAP, GObject)
 #define LASMAP_AUTOMAP_MIN_SCORE 0.5
 
 LasmapAutomap *lasmap_automap_new(LasmapSession *session);
+/* Change the step (m; degrees are 40 times it: 20° for 0.5 m) and the
+ * least score accepted (0..1). */
+void lasmap_automap_set_limits(LasmapAutomap *self, double step_m, double min_score);
 void lasmap_automap_set_active(LasmapAutomap *self, gboolean active);
 gboolean lasmap_automap_get_active(LasmapAutomap *self);
 /* A live scan (sensor frame) and the odometry it was taken at. */

@@ -105,3 +105,9 @@ gboolean lasmap_estimate_dialog_get(LasmapEstimateDialog *self, lm_pose *estimat
 	*method = g_strcmp0(id, "histogram") == 0 ? LM_ALIGN_HISTOGRAM : LM_ALIGN_REFINED;
 	return TRUE;
 }
+
+void lasmap_estimate_dialog_set_method(LasmapEstimateDialog *self, lm_align_method method)
+{
+	gtk_combo_box_set_active_id(GTK_COMBO_BOX(self->method_combo),
+				    method == LM_ALIGN_HISTOGRAM ? "histogram" : "refined");
+}

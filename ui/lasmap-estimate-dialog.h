@@ -20,6 +20,9 @@ G_DECLARE_FINAL_TYPE(LasmapEstimateDialog, lasmap_estimate_dialog, LASMAP,
  * frame), offered by a button; NULL when unknown. */
 GtkWidget *lasmap_estimate_dialog_new(GtkWindow *parent, const lm_pose *odometry);
 
+/* Preselect the alignment method (the last one used). */
+void lasmap_estimate_dialog_set_method(LasmapEstimateDialog *self, lm_align_method method);
+
 /* The estimate as a library pose and the chosen method. FALSE, with the
  * offending field named in the dialog, when a field is not a number. */
 gboolean lasmap_estimate_dialog_get(LasmapEstimateDialog *self, lm_pose *estimate,

@@ -26,6 +26,7 @@ struct _LasmapWorkflow {
 	GtkWidget *panel;
 	GtkWidget *auto_toggle;
 	GtkWidget *estimate;         /* the open estimate dialog, if any */
+	GSettings *settings;         /* NULL when the schema is not installed */
 	GSimpleAction *photoscan, *delete_last, *align, *delete_map;
 	GSimpleAction *save_map, *open_map, *accept, *reject;
 };
@@ -40,6 +41,7 @@ static void lasmap_workflow_dispose(GObject *obj)
 	g_clear_object(&self->automap);
 	g_clear_object(&self->pca);
 	g_clear_object(&self->session);
+	g_clear_object(&self->settings);
 	G_OBJECT_CLASS(lasmap_workflow_parent_class)->dispose(obj);
 }
 
@@ -85,6 +87,31 @@ static void on_session_changed(LasmapSession *s, guint what, gpointer data)
 	(void)s;
 	(void)what;
 	update_actions(data);
+}
+
+/* A key of ours in the application's schema, if it has it. */
+static gboolean has_key(LasmapWorkflow *self, const char *key)
+{
+	g_autoptr(GSettingsSchema) schema = NULL;
+
+	if (!self->settings)
+		return FALSE;
+	g_object_get(self->settings, "settings-schema", &schema, NULL);
+	return schema && g_settings_schema_has_key(schema, key);
+}
+
+static void load_settings(LasmapWorkflow *self)
+{
+	GSettingsSchemaSource *src = g_settings_schema_source_get_default();
+	g_autoptr(GSettingsSchema) schema = src ? g_settings_schema_source_lookup(src, LASMAP_APP_ID, TRUE)
+						: NULL;
+
+	if (schema)
+		self->settings = g_settings_new(LASMAP_APP_ID);
+	if (has_key(self, "automap-step") && has_key(self, "automap-min-score"))
+		lasmap_automap_set_limits(self->automap,
+					  g_settings_get_double(self->settings, "automap-step"),
+					  g_settings_get_double(self->settings, "automap-min-score"));
 }
 
 static void error_dialog(LasmapWorkflow *self, const char *primary, const GError *e)
@@ -185,6 +212,9 @@ static void on_estimate_response(GtkDialog *d, int response, gpointer data)
 	self->estimate = NULL;
 	if (response != GTK_RESPONSE_OK)
 		return;
+	if (has_key(self, "align-method"))
+		g_settings_set_string(self->settings, "align-method",
+				      method == LM_ALIGN_HISTOGRAM ? "histogram" : "refined");
 	if (!lasmap_session_align(self->session, &est, method, &e)) {
 		error_dialog(self, _("The photoscans were not aligned"), e);
 		return;
@@ -207,6 +237,13 @@ static void on_align(GSimpleAction *a, GVariant *v, gpointer data)
 	}
 	odo = lasmap_session_odometry_motion(self->session, &motion);
 	self->estimate = lasmap_estimate_dialog_new(GTK_WINDOW(self->window), odo ? &motion : NULL);
+	if (has_key(self, "align-method")) {
+		g_autofree char *m = g_settings_get_string(self->settings, "align-method");
+
+		lasmap_estimate_dialog_set_method(LASMAP_ESTIMATE_DIALOG(self->estimate),
+						  g_str_equal(m, "histogram") ? LM_ALIGN_HISTOGRAM
+									     : LM_ALIGN_REFINED);
+	}
 	g_signal_connect(self->estimate, "response", G_CALLBACK(on_estimate_response), self);
 	gtk_widget_show(self->estimate);
 }
@@ -372,6 +409,7 @@ LasmapWorkflow *lasmap_workflow_attach(LasmapWindow *window)
 	self->session = lasmap_session_new();
 	self->view = lasmap_session_view_new(self->session, canvas);
 	self->automap = lasmap_automap_new(self->session);
+	load_settings(self);
 
 	self->photoscan = hook(self, "photoscan", G_CALLBACK(on_photoscan));
 	self->delete_last = hook(self, "delete-last", G_CALLBACK(on_delete_last));
