@@ -32,3 +32,4 @@ include $(srcdir)/tests/raycast.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
 include $(srcdir)/ui/local.mk
+include $(srcdir)/ui/workflow.mk

@@ -5,6 +5,7 @@
 
 #include "lasmap-application.h"
 #include "lasmap-demo-server.h"
+#include "lasmap-workflow.h"
 #include "lasmap-window.h"
 
 struct _LasmapApplication {
@@ -215,6 +216,8 @@ static void activate(GApplication *app)
 		server = saved;
 	}
 	win = GTK_WINDOW(lasmap_window_new(GTK_APPLICATION(app), server));
+	/* The map-building workflow plugs into the window's hooks. */
+	lasmap_workflow_attach(LASMAP_WINDOW(win));
 	if (self->demo_server)
 		lasmap_window_status(LASMAP_WINDOW(win),
 				     _("Demo: a simulated robot in %s. Choose Laser ▸ Subscribe and "
