@@ -41,43 +41,44 @@ def main():
         proc, app = start_app(args.app, address, "en")
         shot(app, os.path.join(args.out, "screenshot-empty.png"))
 
+        menu(app, names, ("_Position", "_Subscribe"))
         menu(app, names, ("_Laser", "_Subscribe"))
         photoscan = find(app, names("_Photoscan"), "push button")
         wait_for("live scans", lambda: photoscan.sensitive, 30)
         shot(app, os.path.join(args.out, "screenshot-live.png"))
 
-        photoscan.click()
+        photoscan.doActionNamed("click")
         time.sleep(0.5)
         drive_and_photoscan(app, names, 1.5, 0.5)
         align(app, names, {"Estimate in y": "0.5", "Angular estimate": "-15"})
         shot(app, os.path.join(args.out, "screenshot-align.png"))
-        find(app, names("_Accept"), "push button").click()
+        find(app, names("_Accept"), "push button").doActionNamed("click")
         # Two more legs, aligned from the odometry, to grow the map.
         for _ in range(2):
             drive_and_photoscan(app, names, 1.5)
             align(app, names, odometry=True)
-            find(app, names("_Accept"), "push button").click()
+            find(app, names("_Accept"), "push button").doActionNamed("click")
 
         menu(app, names, ("P_CA", "_Compute PCA…"))
         dialog = find(tree.root.application("lasmap"), names("Compute PCA"), "dialog")
         find(dialog, names("Grid step"), "spin button").text = "1"
         find(dialog, names("Heading step"), "spin button").text = "5"
-        find(dialog, names("C_ompute"), "push button").click()
+        find(dialog, names("C_ompute"), "push button").doActionNamed("click")
         save = find(tree.root.application("lasmap"), names("Save the PCA"), "dialog", 120)
-        find(save, names("_Don't save"), "push button").click()
+        find(save, names("_Don't save"), "push button").doActionNamed("click")
         menu(app, names, ("P_CA", "_Localize"))
         info = find(tree.root.application("lasmap"), names("The most likely pose of the laser"),
                     "alert", 60)
         log("localized: %s" % " / ".join(c.name for c in info.findChildren(
             lambda n: n.roleName == "label")))
-        info.findChildren(lambda n: n.roleName == "push button")[0].click()
-        find(app, "Zoom to fit", "push button").click()
+        info.findChildren(lambda n: n.roleName == "push button")[0].doActionNamed("click")
+        find(app, "Zoom to fit", "push button").doActionNamed("click")
         shot(app, os.path.join(args.out, "screenshot-pca.png"))
         menu(app, names, ("_File", "_Quit"))
         time.sleep(1)
         # Quitting with the unsaved map asks first.
         for d in tree.root.application("lasmap").findChildren(lambda n: n.roleName == "alert"):
-            d.findChildren(lambda n: n.roleName == "push button")[-1].click()
+            d.findChildren(lambda n: n.roleName == "push button")[-1].doActionNamed("click")
     finally:
         stop(proc, server)
 

@@ -16,13 +16,14 @@ from the compiled catalogue (so under es_ES they are the Spanish ones).
 import argparse
 import math
 import os
+import re
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gui_driver import (Names, align, common_args, drive_and_photoscan,  # noqa: E402
-                        fail, find, log, menu, predicate, start_app, start_server,
-                        stop, tree, wait_for)
+from gui_driver import (Names, align, choose_file, common_args,  # noqa: E402
+                        drive_and_photoscan, fail, find, log, menu, start_app,
+                        start_server, stop, tree, wait_for)
 
 
 # ------------------------------------------------------------- the PGMs
@@ -112,7 +113,7 @@ def check_stage(pnm):
     return white
 
 
-def check_ros(yaml_path, world, start):
+def check_ros(yaml_path, world, start, quiet=False):
     y = read_yaml(yaml_path)
     img = os.path.join(os.path.dirname(yaml_path), y["image"])
     w, h, maxval, pix = read_pgm(img)
@@ -134,6 +135,8 @@ def check_ros(yaml_path, world, start):
             wx, wy = sx + c * mx - s * my, sy + s * mx + c * my
             on_wall += world.near_wall(wx, wy, 0.15)
     share = on_wall / occupied if occupied else 0.0
+    if quiet:
+        return share
     log("ROS map %s: %d obstacle pixels, %.1f %% on the world's walls"
         % (img, occupied, 100 * share))
     if occupied < 200:
@@ -148,11 +151,12 @@ def check_ros(yaml_path, world, start):
 def two_photoscans(app, names, lang):
     """Laser > Subscribe, Photoscan, drive with the pad, Photoscan, Align
     with an estimate: returns the alignment's result text."""
+    menu(app, names, ("_Position", "_Subscribe"))
     menu(app, names, ("_Laser", "_Subscribe"))
     photoscan = find(app, names("_Photoscan"), "push button")
     wait_for("Photoscan to be enabled (live scans arriving)", lambda: photoscan.sensitive, 30)
     log("live scans arriving")
-    photoscan.click()
+    photoscan.doActionNamed("click")
     time.sleep(0.5)
     drive_and_photoscan(app, names, 1.2, 0.4)
     log("robot driven with the pad, second photoscan taken")
@@ -163,21 +167,18 @@ def two_photoscans(app, names, lang):
 
 
 def save_map(app, names, target):
-    menu(app, names, ("_File", "_Save Map…"))
-    chooser = find(tree.root.application("lasmap"), names("Save map"), "dialog")
-    entry = wait_for("the file name entry",
-                     lambda: chooser.findChildren(predicate.GenericPredicate(roleName="text"),
-                                                  showingOnly=True)[0])
-    entry.text = target
-    find(chooser, names("_Save"), "push button").click()
     made = target + ".pnm" if target.endswith(".eps") else target
+    if os.path.exists(made):
+        fail("%s is there before the save" % made)
+    menu(app, names, ("_File", "_Save Map…"))
+    choose_file(find(tree.root.application("lasmap"), names("Save map"), "dialog"), target)
     wait_for(made, lambda: os.path.exists(made), 30)
     log("saved %s" % made)
 
 
 def run(args):
     names = Names(args.localedir, args.lang)
-    os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.out)  # a fresh one: the files must be this run's
     eps = os.path.join(args.out, "mapa.eps")
     ros = os.path.join(args.out, "mapa.yaml")
     if args.lang == "es":
@@ -194,10 +195,14 @@ def run(args):
         server, address = start_server(args.lasmapd, args.world, args.start, args.out)
         app_proc, app = start_app(args.app, address, args.lang)
         text = two_photoscans(app, names, args.lang)
-        score = float(text.split("%")[0].split()[-1].replace(",", "."))
+        # x, y, angle, score, in the user's locale
+        x, y, angle, score = [float(v.replace(",", "."))
+                              for v in re.findall(r"-?\d+(?:[.,]\d+)?", text)[:4]]
+        if y < 0.15:
+            fail("the robot did not go forward between the photoscans: y = %.3f m" % y)
         if score < 50:
             fail("the alignment's score is only %.0f %%" % score)
-        find(app, names("_Accept"), "push button").click()
+        find(app, names("_Accept"), "push button").doActionNamed("click")
         save_map(app, names, eps)
         save_map(app, names, ros)
         menu(app, names, ("_File", "_Quit"))
@@ -210,7 +215,13 @@ def run(args):
     if not os.path.exists(eps):
         fail("no %s beside the PGM (the original's pair)" % eps)
     check_stage(eps + ".pnm")
-    check_ros(ros, World(args.world), (start[0], start[1], math.radians(start[2])))
+    world = World(args.world)
+    check_ros(ros, world, (start[0], start[1], math.radians(start[2])))
+    # The check tells a misplaced map: 30 cm and 5° off, far fewer hit.
+    off = check_ros(ros, world, (start[0] + 0.3, start[1], math.radians(start[2] + 5)), True)
+    log("the same map 0.3 m and 5° off: %.1f %% on the walls" % (100 * off))
+    if off > 0.6:
+        fail("the wall check does not tell a misplaced map (%.1f %%)" % (100 * off))
     log("PASS (%s)" % args.lang)
 
 

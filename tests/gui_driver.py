@@ -29,8 +29,15 @@ def log(msg):
     print("[%5.1f s] %s" % (time.monotonic() - T0, msg), flush=True)
 
 
+FAIL_SHOT = os.environ.get("LASMAP_GUI_FAIL_SHOT")
+
+
 def fail(msg):
     print("FAIL: " + msg, flush=True)
+    if FAIL_SHOT:
+        # What the screen showed, to see why.
+        subprocess.run(["import", "-window", "root", FAIL_SHOT], check=False)
+        print("screen saved as " + FAIL_SHOT, flush=True)
     raise SystemExit(1)
 
 
@@ -59,9 +66,14 @@ class Names:
         return self.t.gettext(msgid).replace("_", "")
 
 
+# Roles that count as one: a file chooser and an alert are dialogs too.
+ROLES = {"dialog": ("dialog", "file chooser", "alert")}
+
+
 def find(node, name, role, timeout=20.0):
+    roles = ROLES.get(role, (role,))
     return wait_for("%s '%s'" % (role, name),
-                    lambda: node.findChild(predicate.GenericPredicate(name=name, roleName=role),
+                    lambda: node.findChild(lambda n: n.name == name and n.roleName in roles,
                                            retry=False, requireResult=False),
                     timeout)
 
@@ -73,7 +85,7 @@ def menu(app, names, path):
     """Click through a menu path, e.g. ('_File', '_Save Map…'): each item is
     looked for inside the menu before it (Subscribe is in two menus)."""
     node = find(app, names(path[0]), "menu")
-    node.click()
+    node.doActionNamed("click")
     for item in path[1:]:
         name = names(item)
         parent = node
@@ -81,7 +93,9 @@ def menu(app, names, path):
             lambda n: n.name == name and n.roleName in MENU_ITEMS,
             retry=False, requireResult=False), 15)
         wait_for("'%s' enabled" % name, lambda n=node: n.sensitive, 15)
-        node.click()
+        # The item's own action: no pointer needed, whether or not the
+        # menu has been drawn yet.
+        node.doActionNamed("click")
 
 
 def hold(node, seconds):
@@ -133,6 +147,33 @@ def stop(*procs):
                 p.kill()
 
 
+def choose_file(dialog, path):
+    """Give a file chooser @path as a user does: in its name entry (Ctrl+L
+    first when it has none showing), then Enter. GTK's chooser only takes
+    a path from real key presses, and the keyboard goes where the pointer
+    is (there is no window manager)."""
+    def entries():
+        return [n for n in dialog.findChildren(lambda n: n.roleName == "text") if n.showing]
+
+    x, y = dialog.position
+    rawinput.absoluteMotion(x + 40, y + 40)
+    if not entries():
+        rawinput.keyCombo("<Control>l")
+    entry = wait_for("the file name entry", lambda: entries()[0], 10)
+    entry.text = path
+    ex, ey = entry.position
+    rawinput.absoluteMotion(ex + 5, ey + 5)
+    entry.grabFocus()
+    time.sleep(0.3)
+    rawinput.pressKey("End")
+    rawinput.typeText(" ")
+    rawinput.pressKey("BackSpace")
+    time.sleep(0.3)
+    rawinput.pressKey("Return")
+    # Out of the way of the menus the next step opens.
+    rawinput.absoluteMotion(1200, 850)
+
+
 def common_args(ap):
     """The options both scripts take."""
     ap.add_argument("--app", required=True)
@@ -151,7 +192,7 @@ def drive_and_photoscan(app, names, forward_s, spin_s=0.0):
     time.sleep(1.0)  # the robot stops; a fresh scan arrives
     photoscan = find(app, names("_Photoscan"), "push button")
     wait_for("Photoscan enabled", lambda: photoscan.sensitive, 10)
-    photoscan.click()
+    photoscan.doActionNamed("click")
 
 
 def align(app, names, fields=None, odometry=False):
@@ -159,16 +200,17 @@ def align(app, names, fields=None, odometry=False):
     text}) or the odometry, then the panel's result text."""
     button = find(app, names("_Align"), "push button")
     wait_for("Align enabled (two photoscans)", lambda: button.sensitive, 10)
-    button.click()
+    button.doActionNamed("click")
     dialog = find(tree.root.application("lasmap"),
                   names("Enter the displacement estimates"), "dialog")
     for name, text in (fields or {}).items():
         find(dialog, names(name), "text").text = text
     if odometry:
-        find(dialog, names("Use the _odometry"), "push button").click()
-    find(dialog, names("_Align"), "push button").click()
+        find(dialog, names("Use the _odometry"), "push button").doActionNamed("click")
+    find(dialog, names("_Align"), "push button").doActionNamed("click")
     result = find(app, names("Alignment result"), "label")
-    text = wait_for("the alignment's result", lambda: result.name if "%" in result.name else None,
+    # The label's name is fixed; its text is the result.
+    text = wait_for("the alignment's result", lambda: result.text if "%" in result.text else None,
                     20)
     log("aligned: %s" % text.replace("\n", " / "))
     return text

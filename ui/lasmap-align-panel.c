@@ -244,7 +244,13 @@ void lasmap_align_panel_set_session(LasmapAlignPanel *self, LasmapSession *sessi
 
 static void lasmap_align_panel_dispose(GObject *obj)
 {
-	lasmap_align_panel_set_session(LASMAP_ALIGN_PANEL(obj), NULL);
+	LasmapAlignPanel *self = LASMAP_ALIGN_PANEL(obj);
+
+	/* Let go of the session without touching the children any more. */
+	if (self->session) {
+		g_signal_handler_disconnect(self->session, self->changed_id);
+		g_clear_object(&self->session);
+	}
 	G_OBJECT_CLASS(lasmap_align_panel_parent_class)->dispose(obj);
 }
 
