@@ -12,13 +12,15 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from gui_driver import (Names, align, common_args, drive_and_photoscan,  # noqa: E402
-                        find, log, menu, start_app, start_server, stop, tree, wait_for)
+                        find, log, menu, rawinput, start_app, start_server, stop, tree,
+                        wait_for)
 
 
 
 def shot(app, path):
     """The application's main window, cropped from the X screen."""
-    time.sleep(1.0)  # let the canvas settle
+    rawinput.absoluteMotion(1270, 890)  # no tooltip in the picture
+    time.sleep(1.5)  # let the canvas settle
     frame = wait_for("the main window", lambda: [f for f in app.children
                                                  if f.roleName == "frame"][0], 10)
     x, y = frame.position
@@ -67,8 +69,8 @@ def main():
         save = find(tree.root.application("lasmap"), names("Save the PCA"), "dialog", 120)
         find(save, names("_Don't save"), "push button").doActionNamed("click")
         menu(app, names, ("P_CA", "_Localize"))
-        info = find(tree.root.application("lasmap"), names("The most likely pose of the laser"),
-                    "alert", 60)
+        info = wait_for("the pose dialog", lambda: tree.root.application("lasmap").findChild(
+            lambda n: n.roleName == "alert", retry=False, requireResult=False), 60)
         log("localized: %s" % " / ".join(c.name for c in info.findChildren(
             lambda n: n.roleName == "label")))
         info.findChildren(lambda n: n.roleName == "push button")[0].doActionNamed("click")

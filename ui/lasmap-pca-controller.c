@@ -6,6 +6,7 @@
 #include <glib/gi18n.h>
 #include <lasmap/errors.h>
 #include <lasmap/pca.h>
+#include <lasmap/pose.h>
 
 #include "lasmap-pca-controller.h"
 #include "lasmap-pca-dialog.h"
@@ -20,6 +21,9 @@ struct _LasmapPcaController {
 	lm_world *world;            /* the PCA's, for the verified method */
 	lm_pca_locator *locator;
 	gboolean computing, localizing;
+	/* World frame to map frame: where the world is drawn, from the last
+	 * localization of a scan whose place on the map is known. */
+	lm_pose world_to_map;
 	GSimpleAction *compute, *open, *localize;
 };
 
@@ -61,19 +65,31 @@ static void lasmap_pca_controller_class_init(LasmapPcaControllerClass *klass)
 
 static void lasmap_pca_controller_init(LasmapPcaController *self)
 {
-	(void)self;
+	self->world_to_map = (lm_pose){ 0, 0, 0 };
 }
 
-/* The scan Localize uses: the live one, else the last photoscan. */
-static const lm_scan *scan_to_localize(LasmapPcaController *self)
+/* The scan Localize uses: the live one, else the last photoscan; and,
+ * when known, where it is on the map (@at may be NULL). */
+static const lm_scan *scan_to_localize(LasmapPcaController *self, lm_pose *at,
+				       gboolean *placed)
 {
 	const lm_scan *s = NULL;
 	guint n = lasmap_session_photoscan_count(self->session);
+	lm_pose odo;
 
 	if (self->window && lasmap_window_get_laser_active(self->window))
 		s = lasmap_window_get_live_scan(self->window);
-	if (!s && n > 0)
+	if (s) {
+		odo = lm_scan_pose(s);
+		if (at)
+			*placed = lasmap_session_map_pose_at(self->session, &odo, at);
+	} else if (n > 0) {
 		s = lasmap_session_photoscan(self->session, n - 1);
+		if (at) {
+			*at = lasmap_session_photoscan_pose(self->session, n - 1);
+			*placed = TRUE;
+		}
+	}
 	return s;
 }
 
@@ -84,10 +100,11 @@ void lasmap_pca_controller_update(LasmapPcaController *self)
 	g_simple_action_set_enabled(self->compute, !self->computing);
 	g_simple_action_set_enabled(self->open, !self->computing);
 	g_simple_action_set_enabled(self->localize, self->pca && !self->localizing &&
-						   scan_to_localize(self) != NULL);
+						   scan_to_localize(self, NULL, NULL) != NULL);
 }
 
-/* The occupied cells of the world, drawn in grey under everything. */
+/* The occupied cells of the world, drawn in grey where the last
+ * localization puts the world on the map. */
 static void draw_world(LasmapPcaController *self)
 {
 	LasmapCanvas *canvas = lasmap_window_get_canvas(self->window);
@@ -106,6 +123,7 @@ static void draw_world(LasmapPcaController *self)
 			if (lm_world_cell(self->world, ix, iy) == LM_CELL_OCCUPIED) {
 				lm_point p = lm_world_cell_center(self->world, ix, iy);
 
+				p = lm_pose_apply(&self->world_to_map, p);
 				g_array_append_val(pts, p);
 			}
 	lasmap_canvas_set_layer_points(canvas, LASMAP_LAYER_PCA_WORLD,
@@ -121,6 +139,7 @@ static void set_pca(LasmapPcaController *self, lm_pca *pca)
 
 	drop_pca(self);
 	self->pca = pca;
+	self->world_to_map = (lm_pose){ 0, 0, 0 };
 	if (lm_pca_world(pca, &wpath, NULL) == 0 && lm_world_load(&self->world, wpath, NULL) < 0) {
 		lasmap_window_status(self->window, _("The PCA's world map %s cannot be read: "
 						     "localizing by the plain method"), wpath);
@@ -389,6 +408,8 @@ typedef struct {
 	float *ranges;
 	lm_pca_candidate cand[LASMAP_PCA_CANDIDATES];
 	int n;
+	gboolean placed;    /* the scan's map pose is known */
+	lm_pose at;         /* and is this */
 } Locate;
 
 static void locate_free(gpointer p)
@@ -437,22 +458,39 @@ static void locate_done(GObject *src, GAsyncResult *res, gpointer data)
 	}
 	canvas = lasmap_window_get_canvas(self->window);
 	lasmap_canvas_clear_markers(canvas);
+	/* Candidates are world poses: the world goes where the best one puts
+	 * the scan on the map (or stays as it is without a map). */
+	if (l->placed) {
+		lm_pose inv = lm_pose_inverse(&l->cand[0].pose);
+
+		self->world_to_map = lm_pose_compose(&l->at, &inv);
+	} else {
+		self->world_to_map = (lm_pose){ 0, 0, 0 };
+	}
+	draw_world(self);
 	others = g_string_new(NULL);
 	for (i = 0; i < l->n; i++) {
 		g_autofree char *label = NULL;
 		const lm_pca_candidate *c = &l->cand[i];
+		lm_pose on_map = lm_pose_compose(&self->world_to_map, &c->pose);
 
 		if (c->score >= 0)
 			label = g_strdup_printf("%d (%.0f %%)", i + 1, 100.0 * c->score);
 		else
 			label = g_strdup_printf("%d", i + 1);
-		lasmap_canvas_add_marker(canvas, &c->pose, LASMAP_COLOUR_CANDIDATE, label);
+		lasmap_canvas_add_marker(canvas, &on_map, LASMAP_COLOUR_CANDIDATE, label);
 		if (i > 0)
 			g_string_append_printf(others, "\n%d: x %.2f m, y %.2f m, %.1f°", i + 1,
 					       c->pose.x, c->pose.y, LM_RAD2DEG(c->pose.theta));
 	}
 	/* The best is where the robot is. */
-	lasmap_canvas_set_robot_pose(canvas, &l->cand[0].pose);
+	{
+		lm_pose best = lm_pose_compose(&self->world_to_map, &l->cand[0].pose);
+
+		lasmap_canvas_set_robot_pose(canvas, &best);
+	}
+	lasmap_window_status(self->window, _("Localized: x = %.2f m, y = %.2f m, heading %.1f°"),
+			     l->cand[0].pose.x, l->cand[0].pose.y, LM_RAD2DEG(l->cand[0].pose.theta));
 	if (l->cand[0].score >= 0)
 		text = g_strdup_printf(_("x = %.2f m, y = %.2f m, heading %.1f° (score %.0f %%)\n\n"
 					 "Other candidates:%s"),
@@ -472,8 +510,10 @@ static void locate_done(GObject *src, GAsyncResult *res, gpointer data)
 static void on_localize(GSimpleAction *a, GVariant *v, gpointer data)
 {
 	LasmapPcaController *self = data;
-	const lm_scan *s = scan_to_localize(self);
 	g_autoptr(GTask) task = NULL;
+	lm_pose at = { 0, 0, 0 };
+	gboolean placed = FALSE;
+	const lm_scan *s = scan_to_localize(self, &at, &placed);
 	Locate *l;
 	int rc;
 
@@ -482,6 +522,8 @@ static void on_localize(GSimpleAction *a, GVariant *v, gpointer data)
 	if (!self->pca || !self->locator || !s)
 		return;
 	l = g_new0(Locate, 1);
+	l->at = at;
+	l->placed = placed;
 	l->ranges = g_new(float, lm_pca_dim(self->pca));
 	if ((rc = lm_pca_scan_ranges(l->ranges, self->pca, s)) < 0) {
 		g_autoptr(GError) e = NULL;

@@ -69,6 +69,9 @@ gboolean lasmap_pca_dialog_get_job(LasmapPcaDialog *self, LasmapPcaJob *job)
 	job->world_path = chosen(self, self->world_chooser, _("Choose the world map."));
 	if (!job->world_path)
 		return FALSE;
+	/* Numbers typed but not yet entered count too. */
+	gtk_spin_button_update(GTK_SPIN_BUTTON(self->step_spin));
+	gtk_spin_button_update(GTK_SPIN_BUTTON(self->heading_spin));
 	job->step_m = gtk_spin_button_get_value(GTK_SPIN_BUTTON(self->step_spin));
 	job->angle_step_deg = gtk_spin_button_get_value(GTK_SPIN_BUTTON(self->heading_spin));
 	job->beams = g_strcmp0(beams, "181") == 0 ? 181 : 361;

@@ -114,6 +114,18 @@ const lm_scan *lasmap_session_photoscan(LasmapSession *self, guint i)
 	return i < self->shots ? self->shot[i].scan : NULL;
 }
 
+gboolean lasmap_session_map_pose_at(LasmapSession *self, const lm_pose *odometry,
+				    lm_pose *out)
+{
+	lm_pose motion;
+
+	if (self->shots == 0 || isnan(self->shot[0].odometry.x))
+		return FALSE;
+	motion = lm_pose_between(&self->shot[0].odometry, odometry);
+	*out = lm_pose_compose(&self->ref_pose, &motion);
+	return TRUE;
+}
+
 gboolean lasmap_session_photoscan_odometry(LasmapSession *self, guint i, lm_pose *out)
 {
 	if (i >= self->shots || isnan(self->shot[i].odometry.x))

@@ -75,6 +75,12 @@ void lasmap_session_clear(LasmapSession *self);
  * (in the reference frame); FALSE if either odometry is unknown. */
 gboolean lasmap_session_odometry_motion(LasmapSession *self, lm_pose *out);
 
+/* Where the robot is in the map frame when its odometry reads
+ * @odometry: the reference's pose composed with the odometry's motion
+ * since the reference; FALSE when the reference's odometry is unknown. */
+gboolean lasmap_session_map_pose_at(LasmapSession *self, const lm_pose *odometry,
+				    lm_pose *out);
+
 /* The robot's odometry when photoscan @i was taken; FALSE if unknown. */
 gboolean lasmap_session_photoscan_odometry(LasmapSession *self, guint i, lm_pose *out);
 

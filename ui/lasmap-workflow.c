@@ -315,15 +315,9 @@ static void on_open_map(GSimpleAction *a, GVariant *v, gpointer data)
 static gboolean live_pose(const lm_scan *scan, lm_pose *out, gpointer data)
 {
 	LasmapWorkflow *self = data;
-	lm_pose ref_odo, ref, motion, now;
+	lm_pose now = lm_scan_pose(scan);
 
-	if (!lasmap_session_photoscan_odometry(self->session, 0, &ref_odo))
-		return FALSE;
-	now = lm_scan_pose(scan);
-	ref = lasmap_session_photoscan_pose(self->session, 0);
-	motion = lm_pose_between(&ref_odo, &now);
-	*out = lm_pose_compose(&ref, &motion);
-	return TRUE;
+	return lasmap_session_map_pose_at(self->session, &now, out);
 }
 
 static gboolean unsaved(gpointer data)
@@ -423,7 +417,10 @@ LasmapWorkflow *lasmap_workflow_attach(LasmapWindow *window)
 	self->panel = lasmap_align_panel_new();
 	lasmap_align_panel_set_session(LASMAP_ALIGN_PANEL(self->panel), self->session);
 	gtk_widget_set_no_show_all(self->panel, TRUE);
-	gtk_box_pack_start(lasmap_window_get_panel_box(window), self->panel, TRUE, TRUE, 0);
+	/* gtk_container_add(): the window follows the panel box's "add". */
+	gtk_container_add(GTK_CONTAINER(lasmap_window_get_panel_box(window)), self->panel);
+	gtk_container_child_set(GTK_CONTAINER(lasmap_window_get_panel_box(window)), self->panel,
+				"expand", TRUE, "fill", TRUE, NULL);
 
 	self->auto_toggle = gtk_check_button_new_with_mnemonic(_("A_utomatic mapping"));
 	gtk_widget_set_tooltip_text(self->auto_toggle,
