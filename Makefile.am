@@ -32,4 +32,6 @@ include $(srcdir)/tests/raycast.mk
 include $(srcdir)/drivers/sick/local.mk
 include $(srcdir)/src/pca.mk
 include $(srcdir)/ui/local.mk
+include $(srcdir)/src/client.mk
+include $(srcdir)/src/lasmapd.mk
 include $(srcdir)/ui/workflow.mk

@@ -40,7 +40,8 @@ echo "es.po: $(cat "$tmp/stats")"
 # file there exists (xgettext reads only what is listed).
 n=$((n + 1))
 (cd "$top" && grep -rlE -e '(^|[^A-Za-z0-9_])N?_\("' -e 'translatable="yes"' \
-	--include='*.c' --include='*.h' --include='*.ui' src drivers lib ui 2>/dev/null) |
+	--include='*.c' --include='*.h' --include='*.ui' src drivers lib ui 2>/dev/null;
+	ls ui/data/*.desktop.in ui/data/*.metainfo.xml.in 2>/dev/null) |
 	sort > "$tmp/marked"
 grep -v -e '^#' -e '^[[:space:]]*$' "$top/po/POTFILES.in" | sort > "$tmp/listed"
 if ! cmp -s "$tmp/marked" "$tmp/listed"; then
@@ -106,6 +107,7 @@ help "$build/src/lasmap-eval" "Uso: lasmap-eval [OPCIÓN]... TRAJECTORY RELATION
 help "$build/src/lasmap-export" "  -e, --eps=FILE           escribe (conserva) el dibujo EPS"
 help "$build/src/lasmap-sim" "  scan     escribe un scan en formato polar"
 help "$build/src/lasmap-motors" "Comandos:"
+help "$build/src/lasmap-client" "  photoscan FILE     guarda un scan en FILE (formato polar)"
 help "$build/drivers/sick/lasmap-lms" "Uso: lasmap-lms [OPCIÓN]... DEVICE"
 help "$build/drivers/sick/lms-emulator" "ESTADO DE SALIDA"
 

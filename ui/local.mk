@@ -19,7 +19,8 @@ UI_METAINFO_IN = ui/data/$(APP_ID).metainfo.xml.in
 ## The sources shared by the program and its bench/tests.
 UI_CORE_SOURCES = \
 	ui/lasmap-canvas.c ui/lasmap-canvas.h ui/lasmap-goo.h \
-	ui/lasmap-points-item.c ui/lasmap-points-item.h
+	ui/lasmap-points-item.c ui/lasmap-points-item.h \
+	ui/lasmap-cached-group.c ui/lasmap-cached-group.h
 
 EXTRA_DIST += $(UI_RESOURCE_XML) $(UI_RESOURCE_FILES) $(UI_SCHEMA) \
 	$(UI_DESKTOP_IN) $(UI_METAINFO_IN) ui/README.md
@@ -41,10 +42,7 @@ ui_libcanvas_la_CPPFLAGS = $(UI_CPPFLAGS)
 ui_libcanvas_la_CFLAGS = $(UI_CFLAGS)
 ui_libcanvas_la_LIBADD = lib/liblasmap/liblasmap.la $(GUI_LIBS) -lm
 
-## (Not built by default until liblasmap's client, lm_client_*, is
-## implemented: the program links against it.)
-EXTRA_PROGRAMS += ui/lasmap
-CLEANFILES += ui/lasmap
+bin_PROGRAMS += ui/lasmap
 ui_lasmap_SOURCES = \
 	ui/main.c \
 	ui/lasmap-application.c ui/lasmap-application.h \
