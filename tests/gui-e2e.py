@@ -133,7 +133,7 @@ def check_ros(yaml_path, world, start, quiet=False):
             mx = ox + (col + 0.5) * res
             my = oy + (h - 1 - r + 0.5) * res
             wx, wy = sx + c * mx - s * my, sy + s * mx + c * my
-            on_wall += world.near_wall(wx, wy, 0.15)
+            on_wall += world.near_wall(wx, wy, 0.1)
     share = on_wall / occupied if occupied else 0.0
     if quiet:
         return share
@@ -217,10 +217,12 @@ def run(args):
     check_stage(eps + ".pnm")
     world = World(args.world)
     check_ros(ros, world, (start[0], start[1], math.radians(start[2])))
-    # The check tells a misplaced map: 30 cm and 5° off, far fewer hit.
-    off = check_ros(ros, world, (start[0] + 0.3, start[1], math.radians(start[2] + 5)), True)
-    log("the same map 0.3 m and 5° off: %.1f %% on the walls" % (100 * off))
-    if off > 0.6:
+    # The check tells a misplaced map: 20 cm along x and y and 3° off,
+    # far fewer pixels are within 10 cm of a wall.
+    off = check_ros(ros, world, (start[0] + 0.2, start[1] + 0.2, math.radians(start[2] + 3)),
+                    True)
+    log("the same map 0.2 m, 0.2 m and 3° off: %.1f %% on the walls" % (100 * off))
+    if off > 0.75:
         fail("the wall check does not tell a misplaced map (%.1f %%)" % (100 * off))
     log("PASS (%s)" % args.lang)
 
