@@ -217,12 +217,12 @@ def run(args):
     check_stage(eps + ".pnm")
     world = World(args.world)
     check_ros(ros, world, (start[0], start[1], math.radians(start[2])))
-    # The check tells a misplaced map: 20 cm along x and y and 3° off,
+    # The check tells a misplaced map: 30 cm along x and y and 3° off,
     # far fewer pixels are within 10 cm of a wall.
-    off = check_ros(ros, world, (start[0] + 0.2, start[1] + 0.2, math.radians(start[2] + 3)),
+    off = check_ros(ros, world, (start[0] + 0.3, start[1] + 0.3, math.radians(start[2] + 3)),
                     True)
-    log("the same map 0.2 m, 0.2 m and 3° off: %.1f %% on the walls" % (100 * off))
-    if off > 0.75:
+    log("the same map 0.3 m, 0.3 m and 3° off: %.1f %% on the walls" % (100 * off))
+    if off > 0.7:
         fail("the wall check does not tell a misplaced map (%.1f %%)" % (100 * off))
     log("PASS (%s)" % args.lang)
 
