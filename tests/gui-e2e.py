@@ -6,7 +6,8 @@ Run by tests/gui-e2e.sh inside Xvfb and a D-Bus session: starts lasmapd
 drives it with dogtail: Laser > Subscribe, Photoscan, the pad's Forward
 and Spin left held down with the pointer, a second Photoscan, Align with
 an estimate typed in the user's locale, Accept, File > Save Map... as the
-original's Stage pair and as ROS PGM + YAML, File > Quit. Then checks the
+original's Stage pair and as ROS PGM + YAML, (in English) Automatic mapping
+while driving on and a .lmap saved, File > Quit. Then checks the
 files: the Stage PGM is black with white walls, and the ROS map's
 obstacles, placed in the world by the start pose, lie on the world's
 walls. Widgets are found by their names in the run's language, read
@@ -22,7 +23,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gui_driver import (Names, align, choose_file, common_args,  # noqa: E402
-                        drive_and_photoscan, fail, find, log, menu, start_app,
+                        drive_and_photoscan, fail, find, hold, log, menu, start_app,
                         start_server, stop, tree, wait_for)
 
 
@@ -176,6 +177,28 @@ def save_map(app, names, target):
     log("saved %s" % made)
 
 
+def lmap_scans(path):
+    with open(path) as f:
+        for line in f:
+            if line.startswith("SCANS "):
+                return int(line.split()[1])
+    fail("%s has no SCANS line" % path)
+
+
+def automatic_mapping(app, names, lmap):
+    """Automatic mapping on, drive about 0.8 m (a new scan every 0.5 m):
+    scans join the map by themselves (the .lmap saved after has more than
+    the two accepted)."""
+    find(app, names("A_utomatic mapping"), "check box").doActionNamed("click")
+    hold(find(app, names("Forward"), "push button"), 3.0)
+    time.sleep(1.5)
+    save_map(app, names, lmap)
+    n = lmap_scans(lmap)
+    log("automatic mapping: the map has %d scans" % n)
+    if n < 3:
+        fail("automatic mapping added no scan to the 2 accepted")
+
+
 def run(args):
     names = Names(args.localedir, args.lang)
     os.makedirs(args.out)  # a fresh one: the files must be this run's
@@ -205,6 +228,8 @@ def run(args):
         find(app, names("_Accept"), "push button").doActionNamed("click")
         save_map(app, names, eps)
         save_map(app, names, ros)
+        if args.lang == "en":
+            automatic_mapping(app, names, os.path.join(args.out, "auto.lmap"))
         menu(app, names, ("_File", "_Quit"))
         wait_for("the application to quit", lambda: app_proc.poll() is not None, 20)
         log("application quit (status %d)" % app_proc.returncode)

@@ -44,7 +44,7 @@ fails=0
 run() { # LANG lang-code
 	start=$(date +%s)
 	echo "== LANG=$1"
-	LANG=$1 LC_ALL= LANGUAGE=$2 timeout -k 10 150 \
+	LANG=$1 LC_ALL= LANGUAGE=$2 timeout -k 10 240 \
 		xvfb-run -a -s "-screen 0 1280x900x24 -nolisten tcp" \
 		dbus-run-session -- /usr/bin/python3 "$top/tests/gui-e2e.py" \
 		--app "$app" --lasmapd "$lasmapd" --world "$top/data/office.yaml" \
