@@ -25,6 +25,16 @@ char *lasmap_map_chooser_target(const char *name, LasmapMapFormat filter,
 	return g_strconcat(name, ext[filter], NULL);
 }
 
+char *lasmap_chooser_take_path(GtkDialog *chooser, int response)
+{
+	char *path = NULL;
+
+	if (response == GTK_RESPONSE_ACCEPT)
+		path = gtk_file_chooser_get_filename(GTK_FILE_CHOOSER(chooser));
+	gtk_widget_destroy(GTK_WIDGET(chooser));
+	return path;
+}
+
 static GtkFileFilter *add_filter(GtkFileChooser *fc, const char *name,
 				 const char *const *patterns, LasmapMapFormat format)
 {
@@ -140,12 +150,9 @@ void lasmap_map_chooser_save(LasmapWindow *window, LasmapSession *session)
 static void on_open_response(GtkDialog *d, int response, gpointer data)
 {
 	Ctx *c = data;
-	g_autofree char *path = NULL;
+	g_autofree char *path = lasmap_chooser_take_path(d, response);
 	g_autoptr(GError) error = NULL;
 
-	if (response == GTK_RESPONSE_ACCEPT)
-		path = gtk_file_chooser_get_filename(GTK_FILE_CHOOSER(d));
-	gtk_widget_destroy(GTK_WIDGET(d));
 	if (!path)
 		return;
 	if (!lasmap_session_open(c->session, path, &error)) {

@@ -23,6 +23,10 @@ void lasmap_map_chooser_open(LasmapWindow *window, LasmapSession *session);
 char *lasmap_map_chooser_target(const char *name, LasmapMapFormat filter,
 				LasmapMapFormat *format);
 
+/* A file chooser's "response": the file chosen (free it) or NULL, the
+ * dialog destroyed either way. */
+char *lasmap_chooser_take_path(GtkDialog *chooser, int response);
+
 G_END_DECLS
 
 #endif

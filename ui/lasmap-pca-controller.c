@@ -8,6 +8,7 @@
 #include <lasmap/pca.h>
 #include <lasmap/pose.h>
 
+#include "lasmap-map-chooser.h"
 #include "lasmap-pca-controller.h"
 #include "lasmap-pca-dialog.h"
 #include "lasmap-pca-job.h"
@@ -245,12 +246,9 @@ static void compute_thread(GTask *task, gpointer src, gpointer data, GCancellabl
 static void on_save_pca(GtkDialog *d, int response, gpointer data)
 {
 	LasmapPcaController *self = data;
-	g_autofree char *path = NULL;
+	g_autofree char *path = lasmap_chooser_take_path(d, response);
 	int rc;
 
-	if (response == GTK_RESPONSE_ACCEPT)
-		path = gtk_file_chooser_get_filename(GTK_FILE_CHOOSER(d));
-	gtk_widget_destroy(GTK_WIDGET(d));
 	if (path && self->pca && self->window) {
 		if ((rc = lm_pca_save(self->pca, path)) < 0) {
 			g_autoptr(GError) e = NULL;
@@ -373,12 +371,9 @@ static void on_compute(GSimpleAction *a, GVariant *v, gpointer data)
 static void on_open_response(GtkDialog *d, int response, gpointer data)
 {
 	LasmapPcaController *self = data;
-	g_autofree char *path = NULL;
+	g_autofree char *path = lasmap_chooser_take_path(d, response);
 	g_autoptr(GError) error = NULL;
 
-	if (response == GTK_RESPONSE_ACCEPT)
-		path = gtk_file_chooser_get_filename(GTK_FILE_CHOOSER(d));
-	gtk_widget_destroy(GTK_WIDGET(d));
 	if (path && !lasmap_pca_controller_load(self, path, &error))
 		lasmap_window_error(self->window, _("The PCA file was not read"), error->message);
 }
