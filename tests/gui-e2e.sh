@@ -39,6 +39,11 @@ GSETTINGS_SCHEMA_DIR=$build/ui
 GSETTINGS_BACKEND=memory
 LASMAP_LOCALEDIR=$tmp/locale
 export GSETTINGS_SCHEMA_DIR GSETTINGS_BACKEND LASMAP_LOCALEDIR
+# Under --enable-sanitizers: what GTK, fontconfig and the accessibility
+# bridge keep until exit is no leak of ours, and LeakSanitizer would turn
+# the application's exit status into 23.
+ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0
+export ASAN_OPTIONS
 
 fails=0
 run() { # LANG lang-code
