@@ -65,7 +65,7 @@ static void lasmap_points_item_paint(GooCanvasItemSimple *simple, cairo_t *cr,
 	cairo_clip_extents(cr, &x1, &y1, &x2, &y2);
 	x1 -= size, y1 -= size, x2 += size, y2 += size;
 	cairo_new_path(cr);
-	for (i = 0; i < self->xy->len; i++) {
+	for (i = 0; i < self->xy->len / 2; i++) { /* len counts doubles */
 		double x = p[2 * i], y = p[2 * i + 1];
 
 		if (x < x1 || x > x2 || y < y1 || y > y2)
