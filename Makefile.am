@@ -37,3 +37,4 @@ include $(srcdir)/fuzz/local.mk
 include $(srcdir)/ui/local.mk
 include $(srcdir)/src/client.mk
 include $(srcdir)/src/lasmapd.mk
+include $(srcdir)/ui/workflow.mk

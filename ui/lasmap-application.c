@@ -8,6 +8,7 @@
 
 #include "lasmap-application.h"
 #include "lasmap-demo-server.h"
+#include "lasmap-workflow.h"
 #include "lasmap-window.h"
 
 struct _LasmapApplication {
@@ -236,6 +237,8 @@ static void activate(GApplication *app)
 		server = saved;
 	}
 	win = GTK_WINDOW(lasmap_window_new(GTK_APPLICATION(app), server));
+	/* The map-building workflow plugs into the window's hooks. */
+	lasmap_workflow_attach(LASMAP_WINDOW(win));
 	if (self->demo) {
 		self->demo_server = lasmap_demo_server_start(self->lasmapd, self->world,
 							     on_demo_server, win, &error);
