@@ -229,6 +229,48 @@ static int wanted(const settings *st, lm_carmen_kind k, lm_carmen_kind *chosen)
 	}
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* Some lasers write "no echo" as a reading (an LMS in centimetre mode:
+ * 51.15 m, below --max-range): the value that is the largest reading of
+ * most scans, a ceiling no surface makes. Those rays are out of range. */
+static void mark_no_echo(logscans *ls)
+{
+	double *mx = malloc(ls->n * sizeof(*mx)), ceil_m = 0.0;
+	size_t i, j, run = 0, best = 0;
+
+	if (!mx)
+		return;
+	for (i = 0; i < ls->n; i++) {
+		mx[i] = -1.0;
+		for (j = 0; j < lm_scan_size(ls->scan[i]); j++)
+			if (lm_scan_status(ls->scan[i], j) == LM_RAY_VALID &&
+			    lm_scan_range(ls->scan[i], j) > mx[i])
+				mx[i] = lm_scan_range(ls->scan[i], j);
+	}
+	qsort(mx, ls->n, sizeof(*mx), cmp_double);
+	for (i = 0; i < ls->n; i++) {
+		run = i > 0 && mx[i] == mx[i - 1] ? run + 1 : 1;
+		if (run > best) {
+			best = run;
+			ceil_m = mx[i];
+		}
+	}
+	free(mx);
+	if (ls->n < 10 || 2 * best <= ls->n || !(ceil_m > 0.0))
+		return;
+	for (i = 0; i < ls->n; i++)
+		for (j = 0; j < lm_scan_size(ls->scan[i]); j++)
+			if (lm_scan_status(ls->scan[i], j) == LM_RAY_VALID &&
+			    lm_scan_range(ls->scan[i], j) >= ceil_m)
+				lm_scan_invalidate(ls->scan[i], j, LM_RAY_OUT_OF_RANGE);
+}
+
 static void read_log(const settings *st, logscans *ls)
 {
 	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
@@ -260,6 +302,7 @@ static void read_log(const settings *st, logscans *ls)
 	lm_carmen_close(r);
 	if (ls->n == 0)
 		cli_fail(LM_EEMPTY, _("%s: no laser scans of the chosen kind"), st->log);
+	mark_no_echo(ls);
 }
 
 static void export_map(const settings *st, const lm_map *map)

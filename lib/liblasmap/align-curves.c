@@ -61,9 +61,11 @@ static void emit_angle(void *ctx, double deg)
 	}
 }
 
-int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n)
+int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n,
+		   const lm__surface *surf)
 {
 	int refined = a->o.method == LM_ALIGN_REFINED;
+	double tol = refined ? fmax(a->o.line_tolerance_m, surf->tol_m) : 0.0;
 	ang_ctx c;
 	int rc;
 
@@ -73,8 +75,12 @@ int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n)
 	c.n = a->nang;
 	c.bin_deg = a->o.angle_bin_deg;
 	c.splat = refined;
-	return lm__angle_segments(p, n, a->o.k, a->o.max_segment_m,
-				  refined ? a->o.line_tolerance_m : 0.0, emit_angle, &c);
+	/* The line test's tolerance grows with the scan's noise and range
+	 * (when the option asks for one at all). */
+	if (refined && a->o.line_tolerance_m == 0.0)
+		tol = 0.0;
+	return lm__angle_segments(p, n, a->o.k, a->o.max_segment_m, tol,
+				  tol > 0.0 ? surf->tol_per_m : 0.0, emit_angle, &c);
 }
 
 /* Histogram of one coordinate (axis 0 = x, 1 = y) of points over bins of

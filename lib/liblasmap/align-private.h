@@ -11,18 +11,32 @@
  * no line fits), and a nearest-point map: a grid whose cells hold the
  * index of the point nearest their centre, out to LM__NEAR_REACH, so that
  * the tens of thousands of queries an alignment makes are lookups. */
+/* Memory for nearest-point maps, kept by an aligner from one run to the
+ * next: a far-reaching scan's map is megabytes, and fresh pages for it
+ * each time cost more than filling it. */
+typedef struct lm__pool {
+	int *near;
+	float *best;
+	size_t cap;
+} lm__pool;
+
 typedef struct lm__surface {
 	size_t n;
 	lm_point *p;
 	unsigned char *link; /* link[i]: p[i]–p[i+1] is a surface segment */
 	long *ray_pt;        /* per ray of the scan: its point, or -1 */
 	size_t nrays;
+	/* How far a reading of this scan may stray from its surface: a
+	 * floor from the range noise and quantum, and a share of the range
+	 * from the beam's width (m, m per m of range). */
+	double tol_m, tol_per_m;
 	/* Built by lm__surface_prepare(), for least squares and for point
 	 * scans: */
 	lm_point *normal;
 	double x0, y0, cell;
 	long nx, ny;
 	int *near;           /* nx*ny point indices, -1 beyond reach */
+	lm__pool *pool;      /* where near lives, or NULL: its own */
 } lm__surface;
 
 /* How far the nearest-point map reaches from the points (m): the widest
@@ -34,8 +48,18 @@ typedef struct lm__surface {
  * and still count as one surface. */
 #define LM__GAP_REACH 0.3
 
-/* Points, links and the ray index: cheap. */
-int lm__surface_build(lm__surface *s, const lm_scan *scan);
+/* The range noise of one reading of the LMS (m, 1σ). */
+#define LM__RANGE_NOISE 0.01
+
+/* The scan's range quantum (m): the coarsest of 10, 5, 2, 1, 0.5, 0.2 and
+ * 0.1 cm that most of its readings are whole multiples of; 0 when none
+ * (a simulated or a point scan). */
+double lm__range_quantum(const lm_scan *scan);
+
+/* Points, links and the ray index: cheap. pool: NULL, or the memory
+ * the nearest-point map is to use. */
+int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool);
+void lm__pool_free(lm__pool *p);
 /* Normals and the nearest-point map, once; 0 or LM_ENOMEM. */
 int lm__surface_prepare(lm__surface *s);
 void lm__surface_free(lm__surface *s);
@@ -78,7 +102,7 @@ typedef struct lm__view {
 	size_t npts;
 } lm__view;
 
-int lm__view_build(lm__view *v, const lm_scan *scan);
+int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool);
 void lm__view_free(lm__view *v);
 
 /* What a view's scanner makes of a set of points placed by a pose. */
@@ -137,6 +161,7 @@ struct lm_aligner {
 	lm_point *pr, *pc, *tmp;   /* valid points of ref, cur; scratch */
 	size_t nr, nc;
 	int have_curves;
+	lm__pool pool[2];          /* the reference's and the current's maps */
 };
 
 typedef struct peak {
@@ -147,7 +172,8 @@ typedef struct peak {
 int lm__buf_size(buf *b, size_t n);
 /* The angle histogram of points into h (refined: line tolerance and
  * splatting); returns the segments counted. */
-int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n);
+int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n,
+		   const lm__surface *surf);
 /* Local maxima of c (abscissa x0 + i·dx), strongest first, at most max. */
 size_t lm__local_maxima(peak *out, size_t max, const double *c, size_t n,
 			double x0, double dx, int subbin);

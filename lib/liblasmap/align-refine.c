@@ -133,7 +133,7 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		 * so that the few points that pin a corridor's length still pull
 		 * from a few centimetres away, and narrows as the pose settles. */
 		sigma = 1.4826 * select_kth(res, m, m / 2);
-		keep = fmax(3.0 * sigma, fmax(0.03, 0.25 * pow(0.7, (double)it)));
+		keep = fmax(3.0 * sigma, fmax(s->tol_m, 0.25 * pow(0.7, (double)it)));
 		for (i = 0; i < m; i++) {
 			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
 
@@ -213,7 +213,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		if (pass == 1) {
 			if (m < 3)
 				break;
-			sigma = fmax(1.4826 * select_kth(res, m, m / 2), 0.01);
+			sigma = fmax(1.4826 * select_kth(res, m, m / 2), s->tol_m / 3.0);
 			keep = 3.0 * sigma;
 		}
 		for (i = 0; i < n; i++) {
@@ -226,8 +226,26 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			if (j < 0)
 				continue;
 			nn = s->normal[j];
-			if (nn.x == 0.0 && nn.y == 0.0)
+			if (nn.x == 0.0 && nn.y == 0.0) {
+				/* Point to point, at a quarter of the weight, as in
+				 * the refinement. */
+				double ux = p.x - pose->x, uy = p.y - pose->y;
+				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
+				int rr;
+
+				r = sqrt(d2);
+				if (pass == 0) {
+					res[m++] = r;
+					continue;
+				}
+				if (r > keep)
+					continue;
+				for (rr = 0; rr < 2; rr++)
+					for (k = 0; k < 3; k++)
+						for (l = 0; l < 3; l++)
+							A[k][l] += Jp[rr][k] * Jp[rr][l] / (sigma * sigma);
 				continue;
+			}
 			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
 			if (pass == 0) {
 				res[m++] = r;

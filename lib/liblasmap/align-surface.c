@@ -23,15 +23,31 @@ static double max_gap(const lm_scan *scan, double range)
 	return g > 1.0 ? 1.0 : g;
 }
 
+/* The normal of point i from its linked neighbours: two either side,
+ * more (up to five) while they span less than a few noise widths, where
+ * quantized readings would tilt the fit; none where they do not lie on a
+ * line to within the reading's tolerance (clutter, foliage): there the
+ * point is matched point to point. */
 static void fit_normal(lm__surface *s, size_t i)
 {
-	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0;
-	size_t lo = i, hi = i, j, m;
+	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
+	double r = hypot(s->p[i].x, s->p[i].y), tol = s->tol_m + s->tol_per_m * r;
+	size_t lo = i, hi = i, j, m, half = 2;
 
-	while (lo > 0 && i - lo < 2 && s->link[lo - 1])
-		lo--;
-	while (hi + 1 < s->n && hi - i < 2 && s->link[hi])
-		hi++;
+	for (;;) {
+		double dx, dy;
+
+		while (lo > 0 && i - lo < half && s->link[lo - 1])
+			lo--;
+		while (hi + 1 < s->n && hi - i < half && s->link[hi])
+			hi++;
+		dx = s->p[hi].x - s->p[lo].x;
+		dy = s->p[hi].y - s->p[lo].y;
+		if (half >= 5 || dx * dx + dy * dy >= span2 ||
+		    (i - lo < half && hi - i < half))
+			break;
+		half++;
+	}
 	m = hi - lo + 1;
 	if (m < 2) {
 		s->normal[i].x = s->normal[i].y = 0.0;
@@ -51,6 +67,17 @@ static void fit_normal(lm__surface *s, size_t i)
 		syy += dy * dy;
 	}
 	{
+		/* The spread across the principal axis, against the tolerance
+		 * (rms about a third of it on a true surface). */
+		double h = 0.5 * (sxx - syy);
+		double lmin = 0.5 * (sxx + syy) - sqrt(h * h + sxy * sxy);
+
+		if (m >= 3 && lmin > (double)m * tol * tol / 4.0) {
+			s->normal[i].x = s->normal[i].y = 0.0;
+			return;
+		}
+	}
+	{
 		/* Direction of the principal axis; the normal is across it. */
 		double a = 0.5 * atan2(2.0 * sxy, sxx - syy);
 
@@ -59,11 +86,36 @@ static void fit_normal(lm__surface *s, size_t i)
 	}
 }
 
-int lm__surface_build(lm__surface *s, const lm_scan *scan)
+double lm__range_quantum(const lm_scan *scan)
 {
+	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
+	size_t i, k, valid = 0, on[sizeof(q) / sizeof(q[0])] = { 0 };
+
+	for (i = 0; i < scan->n; i++) {
+		if (scan->status[i] != LM_RAY_VALID || !scan->range)
+			continue;
+		valid++;
+		for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
+			double u = scan->range[i] / q[k];
+
+			on[k] += fabs(u - floor(u + 0.5)) < 1e-3;
+		}
+	}
+	/* "Most": well above the half of the readings that a quantum of
+	 * half the size would put on its even multiples by chance. */
+	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++)
+		if (valid >= 10 && (double)on[k] >= 0.6 * (double)valid)
+			return q[k];
+	return 0.0;
+}
+
+int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
+{
+	double quantum;
 	size_t i, n = 0, *ray;
 
 	memset(s, 0, sizeof(*s));
+	s->pool = pool;
 	s->p = malloc(scan->n * sizeof(*s->p));
 	s->link = calloc(scan->n, 1);
 	s->ray_pt = malloc(scan->n * sizeof(*s->ray_pt));
@@ -71,6 +123,12 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan)
 	if (!s->p || !s->link || !s->ray_pt || !ray)
 		goto nomem;
 	s->nrays = scan->n;
+	/* A reading strays by its noise and up to half its quantum (uniform:
+	 * σ = q/√12), three sigmas; and across its bearing by a share of the
+	 * beam spacing, which grows with the range. */
+	quantum = scan->polar ? lm__range_quantum(scan) : 0.0;
+	s->tol_m = 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + quantum * quantum / 12.0);
+	s->tol_per_m = scan->polar ? scan->step / 8.0 : 0.0;
 	for (i = 0; i < scan->n; i++) {
 		s->ray_pt[i] = -1;
 		if (scan->status[i] != LM_RAY_VALID)
@@ -116,11 +174,11 @@ int lm__surface_prepare(lm__surface *s)
 		if (s->p[i].y < ymin) ymin = s->p[i].y;
 		if (s->p[i].y > ymax) ymax = s->p[i].y;
 	}
-	/* 6 cm cells while the map stays under ~1 M cells; coarser for scans
-	 * that reach far. */
+	/* 6 cm cells while the map stays under 250,000 cells (1 MB); coarser
+	 * for scans that reach far. */
 	w = xmax - xmin + 2 * LM__NEAR_REACH;
 	h = ymax - ymin + 2 * LM__NEAR_REACH;
-	c = fmax(0.06, sqrt(w * h / 1e6));
+	c = fmax(0.06, sqrt(w * h / 2.5e5));
 	reach = (long)ceil(LM__NEAR_REACH / c);
 	s->cell = c;
 	s->x0 = xmin - LM__NEAR_REACH;
@@ -128,11 +186,27 @@ int lm__surface_prepare(lm__surface *s)
 	s->nx = (long)ceil(w / c) + 1;
 	s->ny = (long)ceil(h / c) + 1;
 	ncell = (size_t)s->nx * (size_t)s->ny;
-	s->near = malloc(ncell * sizeof(*s->near));
-	best = malloc(ncell * sizeof(*best));
+	if (s->pool && s->pool->cap < ncell) {
+		lm__pool_free(s->pool);
+		s->pool->near = malloc(ncell * sizeof(*s->pool->near));
+		s->pool->best = malloc(ncell * sizeof(*s->pool->best));
+		if (!s->pool->near || !s->pool->best)
+			lm__pool_free(s->pool);
+		else
+			s->pool->cap = ncell;
+	}
+	if (s->pool) {
+		s->near = s->pool->near;
+		best = s->pool->best;
+	} else {
+		s->near = malloc(ncell * sizeof(*s->near));
+		best = malloc(ncell * sizeof(*best));
+	}
 	if (!s->near || !best) {
-		free(best);
-		free(s->near);
+		if (!s->pool) {
+			free(best);
+			free(s->near);
+		}
 		free(s->normal);
 		s->near = NULL;
 		s->normal = NULL;
@@ -167,8 +241,16 @@ int lm__surface_prepare(lm__surface *s)
 			}
 		}
 	}
-	free(best);
+	if (!s->pool)
+		free(best);
 	return 0;
+}
+
+void lm__pool_free(lm__pool *p)
+{
+	free(p->near);
+	free(p->best);
+	memset(p, 0, sizeof(*p));
 }
 
 void lm__surface_free(lm__surface *s)
@@ -177,7 +259,8 @@ void lm__surface_free(lm__surface *s)
 	free(s->normal);
 	free(s->link);
 	free(s->ray_pt);
-	free(s->near);
+	if (!s->pool)
+		free(s->near);
 	memset(s, 0, sizeof(*s));
 }
 

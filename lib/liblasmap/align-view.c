@@ -40,7 +40,7 @@ static int in_sensor_frame(const lm_scan *s)
 	return 1;
 }
 
-int lm__view_build(lm__view *v, const lm_scan *scan)
+int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
 {
 	size_t i;
 	int rc;
@@ -54,7 +54,7 @@ int lm__view_build(lm__view *v, const lm_scan *scan)
 	for (i = 0; i < scan->n; i++)
 		if (scan->status[i] == LM_RAY_VALID)
 			v->pts[v->npts++] = scan->point[i];
-	if ((rc = lm__surface_build(&v->surf, scan)) < 0 ||
+	if ((rc = lm__surface_build(&v->surf, scan, pool)) < 0 ||
 	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
 		lm__surface_free(&v->surf);
 		free(v->pts);
@@ -137,28 +137,32 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
-	double k = 1.0 / (d * d);
+	double per_m = v->surf.tol_per_m;
 	size_t i;
 
 	memset(out, 0, sizeof(*out));
 	for (i = 0; i < n; i += stride) {
 		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
 			       pose->y + sn * pts[i].x + c * pts[i].y };
-		double e2, rho, lo, hi, u = 0.0;
+		double e2, rho, lo, hi, u = 0.0, dd = d;
 
+		rho = sqrt(q.x * q.x + q.y * q.y);
+		/* Far points are spread wider by the beam: the match distance
+		 * grows with the range as the surface tolerance does. */
+		dd += per_m * rho;
 		if (v->polar) {
 			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
 			if (u < -0.5 || u > (double)s->n - 0.5)
 				continue; /* it did not look there */
 			e2 = projective_distance2(&v->surf, q, u);
 		} else {
-			double e = lm__surface_distance(&v->surf, q, d + LM__GAP_REACH);
+			double e = lm__surface_distance(&v->surf, q, dd + LM__GAP_REACH);
 
 			e2 = e * e;
 		}
-		if (e2 <= d * d) {
+		if (e2 <= dd * dd) {
 			/* Biweight: 1 on the surface, 0 at d, smooth between. */
-			double t = 1.0 - k * e2;
+			double t = 1.0 - e2 / (dd * dd);
 
 			out->matched++;
 			out->comparable++;
@@ -171,10 +175,9 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 		}
 		if (!bracket(s, u, &lo, &hi))
 			continue; /* its rays there say nothing */
-		rho = sqrt(q.x * q.x + q.y * q.y);
-		if (rho < lo - d)
+		if (rho < lo - dd)
 			out->conflicts++;  /* it saw through this point */
-		else if (rho <= hi + d)
+		else if (rho <= hi + dd)
 			out->comparable++; /* it saw this range, but nothing here */
 		/* else hidden behind what it saw */
 	}

@@ -104,6 +104,8 @@ void lm_aligner_free(lm_aligner *a)
 	free(a->cx.v);
 	free(a->cy.v);
 	free(a->pr);
+	lm__pool_free(&a->pool[0]);
+	lm__pool_free(&a->pool[1]);
 	free(a);
 }
 
@@ -313,13 +315,23 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 				  a->nr, a->nc);
 		goto out;
 	}
+	if ((rc = lm__view_build(&vr, ref, &a->pool[0])) < 0 ||
+	    (rc = lm__view_build(&vc, cur, &a->pool[1])) < 0)
+		goto out;
+	if (a->o.method == LM_ALIGN_HISTOGRAM) {
+		/* The original's score: a fixed match distance. */
+		vr.surf.tol_per_m = vc.surf.tol_per_m = 0.0;
+	}
 	{
-		int n1 = lm__angle_hist(a, &a->ang_ref, a->pr, a->nr);
-		int n2 = n1 < 0 ? n1 : lm__angle_hist(a, &a->ang_cur, a->pc, a->nc);
+		int n1 = lm__angle_hist(a, &a->ang_ref, a->pr, a->nr, &vr.surf);
+		int n2 = n1 < 0 ? n1 : lm__angle_hist(a, &a->ang_cur, a->pc, a->nc, &vc.surf);
 
 		if ((rc = n1 < 0 ? n1 : n2) < 0)
 			goto out;
-		if (n1 == 0 || n2 == 0) {
+		/* Without surfaces (foliage, a far and sparse view) the refined
+		 * method still refines the estimate point to point, and its
+		 * information says what that pinned down. */
+		if ((n1 == 0 || n2 == 0) && a->o.method == LM_ALIGN_HISTOGRAM) {
 			rc = lm_error_set(LM_EEMPTY, "no surface segments in the scans");
 			goto out;
 		}
@@ -327,8 +339,6 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(estimate->theta)))) < 0)
 		goto out;
 	mu_deg = lm__main_direction(a);
-	if ((rc = lm__view_build(&vr, ref)) < 0 || (rc = lm__view_build(&vc, cur)) < 0)
-		goto out;
 	if (a->o.method == LM_ALIGN_HISTOGRAM)
 		rc = run_histogram(a, &res, estimate, mu_deg);
 	else
@@ -406,9 +416,9 @@ int lm_align_overlap(double *out, const lm_scan *ref, const lm_scan *cur,
 
 	if (!out || !ref || !cur || !pose || !(match_distance_m > 0.0))
 		return lm_error_set(LM_EINVAL, "bad overlap arguments");
-	if ((rc = lm__view_build(&vr, ref)) < 0)
+	if ((rc = lm__view_build(&vr, ref, NULL)) < 0)
 		return rc;
-	if ((rc = lm__view_build(&vc, cur)) < 0) {
+	if ((rc = lm__view_build(&vc, cur, NULL)) < 0) {
 		lm__view_free(&vr);
 		return rc;
 	}

@@ -170,7 +170,7 @@ double lm_hist_mean(const lm_hist *h)
  * line_tol > 0, segments whose inner points stray from them (not one
  * surface); emit each direction folded to [-90°, 90°). */
 int lm__angle_segments(const lm_point *p, size_t n, unsigned int k,
-		       double max_seg, double line_tol,
+		       double max_seg, double line_tol, double tol_per_m,
 		       void (*emit)(void *ctx, double deg), void *ctx)
 {
 	double lim2 = max_seg > 0.0 ? max_seg * max_seg : INFINITY;
@@ -185,12 +185,15 @@ int lm__angle_segments(const lm_point *p, size_t n, unsigned int k,
 		if (l2 > lim2 || l2 == 0.0)
 			continue;
 		if (line_tol > 0.0) {
-			double inv = 1.0 / sqrt(l2);
+			double inv = 1.0 / sqrt(l2), tol = line_tol;
 			size_t j;
 
+			if (tol_per_m > 0.0)
+				tol += tol_per_m * sqrt(fmax(a->x * a->x + a->y * a->y,
+							     b->x * b->x + b->y * b->y));
 			for (j = i + 1; j < i + k; j++)
 				if (fabs((p[j].x - a->x) * dy - (p[j].y - a->y) * dx) * inv >
-				    line_tol)
+				    tol)
 					break;
 			if (j < i + k)
 				continue;
@@ -224,5 +227,5 @@ int lm_hist_angles(lm_hist *h, const lm_scan *s, unsigned int k,
 	for (i = 0; i < s->n; i++)
 		if (s->status[i] == LM_RAY_VALID)
 			pts[nv++] = s->point[i];
-	return lm__angle_segments(pts, nv, k, max_segment_m, 0.0, emit_into_hist, h);
+	return lm__angle_segments(pts, nv, k, max_segment_m, 0.0, 0.0, emit_into_hist, h);
 }
