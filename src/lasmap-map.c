@@ -1,5 +1,5 @@
-/* lasmap-map: build a map from a CARMEN log by aligning its scans: the
- * options, reading the log, the main loop and the export. */
+/* lasmap-map: build a map from a CARMEN log with liblasmap's incremental
+ * mapper: the options, reading the log, feeding the mapper, the export. */
 #include "config.h"
 
 #include <getopt.h>
@@ -11,10 +11,31 @@
 #include <lasmap.h>
 
 #include "cli.h"
-#include "map-tool.h"
+
+enum laser { LASER_AUTO, LASER_FRONT, LASER_REAR, LASER_ROBOT };
+
+typedef struct settings {
+	const char *log, *trajectory, *pgm, *eps, *yaml, *save_map;
+	lm_map_convention convention;
+	double resolution_m;
+	lm_mapper_options mo;
+	enum laser laser;
+	double max_range_m;
+	int quiet;
+} settings;
+
+/* The scans of the log with their odometry and times. */
+typedef struct logscans {
+	lm_scan **scan;
+	lm_pose *odom;
+	size_t n, cap;
+} logscans;
+
 
 static void usage(void)
 {
+	static const lm_mapper_options d = LM_MAPPER_OPTIONS_INIT;
+
 	printf(_("Usage: %s [OPTION]... LOG -o TRAJECTORY\n"), cli_program());
 	printf(_("Build a map from the laser scans of a CARMEN log (FLASER, RLASER or\n"
 		 "ROBOTLASER1 lines; gzip accepted): align each scan to the previous one\n"
@@ -31,22 +52,22 @@ static void usage(void)
 		 "                                view of the last scans' map (default:\n"
 		 "                                chain, the more accurate with loop closing)\n"));
 	printf(_("      --window N                scans in the map mode's local map\n"
-		 "                                (default %d)\n"), DEFAULT_WINDOW);
+		 "                                (default %d)\n"), (int)d.window);
 	printf(_("      --min-score S             reject alignments scoring below S (0..1,\n"
-		 "                                default %g)\n"), DEFAULT_MIN_SCORE);
+		 "                                default %g)\n"), d.min_score);
 	printf(_("      --max-deviation M DEG     with odometry, reject alignments that move\n"
 		 "                                more than M metres or DEG degrees away\n"
 		 "                                from it (default %g %g)\n"),
-	       DEFAULT_MAX_DEV_M, DEFAULT_MAX_DEV_DEG);
+	       d.max_deviation_m, d.max_deviation_deg);
 	printf(_("      --odometry-sigma M DEG    the odometry's noise per step, which\n"
 		 "                                decides along what the scans do not pin\n"
 		 "                                down, e.g. a corridor's length (default\n"
-		 "                                %g %g)\n"), DEFAULT_ODO_SIGMA_M, DEFAULT_ODO_SIGMA_DEG);
+		 "                                %g %g)\n"), d.odometry_sigma_m, d.odometry_sigma_deg);
 	printf(_("      --loop-closure on|off     find places seen before and optimize the\n"
 		 "                                whole trajectory to agree (default: on)\n"));
 	printf(_("      --loop-radius M           how far apart the trajectory may put two\n"
 		 "                                views of one place (default %g)\n"),
-	       DEFAULT_LOOP_RADIUS_M);
+	       d.loop_radius_m);
 	printf(_("      --laser auto|front|rear|robotlaser\n"
 		 "                                which laser lines to use (default: auto,\n"
 		 "                                the first laser kind in the log)\n"));
@@ -119,54 +140,54 @@ static void parse_args(settings *st, int argc, char **argv)
 		switch (c) {
 		case 'o': st->trajectory = optarg; break;
 		case O_ESTIMATE:
-			if (!strcmp(optarg, "odometry")) st->odometry = 1;
-			else if (!strcmp(optarg, "zero")) st->odometry = 0;
+			if (!strcmp(optarg, "odometry")) st->mo.use_odometry = 1;
+			else if (!strcmp(optarg, "zero")) st->mo.use_odometry = 0;
 			else cli_usage_error(_("--estimate must be 'odometry' or 'zero'"));
 			break;
 		case O_METHOD:
-			if (!strcmp(optarg, "histogram")) st->align.method = LM_ALIGN_HISTOGRAM;
-			else if (!strcmp(optarg, "refined")) st->align.method = LM_ALIGN_REFINED;
+			if (!strcmp(optarg, "histogram")) st->mo.align.method = LM_ALIGN_HISTOGRAM;
+			else if (!strcmp(optarg, "refined")) st->mo.align.method = LM_ALIGN_REFINED;
 			else cli_usage_error(_("--method must be 'histogram' or 'refined'"));
 			break;
 		case O_MODE:
-			if (!strcmp(optarg, "chain")) st->mode = MODE_CHAIN;
-			else if (!strcmp(optarg, "map")) st->mode = MODE_MAP;
+			if (!strcmp(optarg, "chain")) st->mo.mode = LM_MAPPER_CHAIN;
+			else if (!strcmp(optarg, "map")) st->mo.mode = LM_MAPPER_MAP;
 			else cli_usage_error(_("--mode must be 'chain' or 'map'"));
 			break;
 		case O_WINDOW:
 			if (cli_parse_long(optarg, 1, 10000, &v) < 0)
 				cli_usage_error(_("--window must be a whole number from 1 to 10000"));
-			st->window = (unsigned int)v;
+			st->mo.window = (unsigned int)v;
 			break;
 		case O_MIN_SCORE:
-			st->min_score = parse_num("--min-score", optarg);
-			if (st->min_score < 0.0 || st->min_score > 1.0)
+			st->mo.min_score = parse_num("--min-score", optarg);
+			if (st->mo.min_score < 0.0 || st->mo.min_score > 1.0)
 				cli_usage_error(_("--min-score must be between 0 and 1"));
 			break;
 		case O_MAX_DEV:
 			if (optind >= argc)
 				cli_usage_error(_("--max-deviation needs M and DEG"));
-			st->max_dev_m = parse_num("--max-deviation M", optarg);
-			st->max_dev_deg = parse_num("--max-deviation DEG", argv[optind++]);
-			if (!(st->max_dev_m > 0.0) || !(st->max_dev_deg > 0.0))
+			st->mo.max_deviation_m = parse_num("--max-deviation M", optarg);
+			st->mo.max_deviation_deg = parse_num("--max-deviation DEG", argv[optind++]);
+			if (!(st->mo.max_deviation_m > 0.0) || !(st->mo.max_deviation_deg > 0.0))
 				cli_usage_error(_("--max-deviation needs positive values"));
 			break;
 		case O_ODO_SIGMA:
 			if (optind >= argc)
 				cli_usage_error(_("--odometry-sigma needs M and DEG"));
-			st->odo_sigma_m = parse_num("--odometry-sigma M", optarg);
-			st->odo_sigma_deg = parse_num("--odometry-sigma DEG", argv[optind++]);
-			if (!(st->odo_sigma_m > 0.0) || !(st->odo_sigma_deg > 0.0))
+			st->mo.odometry_sigma_m = parse_num("--odometry-sigma M", optarg);
+			st->mo.odometry_sigma_deg = parse_num("--odometry-sigma DEG", argv[optind++]);
+			if (!(st->mo.odometry_sigma_m > 0.0) || !(st->mo.odometry_sigma_deg > 0.0))
 				cli_usage_error(_("--odometry-sigma needs positive values"));
 			break;
 		case O_LOOPS:
-			if (!strcmp(optarg, "on")) st->loops = 1;
-			else if (!strcmp(optarg, "off")) st->loops = 0;
+			if (!strcmp(optarg, "on")) st->mo.loop_closure = 1;
+			else if (!strcmp(optarg, "off")) st->mo.loop_closure = 0;
 			else cli_usage_error(_("--loop-closure must be 'on' or 'off'"));
 			break;
 		case O_LOOP_RADIUS:
-			st->loop_radius_m = parse_num("--loop-radius", optarg);
-			if (!(st->loop_radius_m > 0.0))
+			st->mo.loop_radius_m = parse_num("--loop-radius", optarg);
+			if (!(st->mo.loop_radius_m > 0.0))
 				cli_usage_error(_("--loop-radius must be positive"));
 			break;
 		case O_LASER:
@@ -345,161 +366,71 @@ static void export_map(const settings *st, const lm_map *map)
 	free(yaml);
 }
 
+static void on_progress(lm_mapper_stage stage, const lm_mapper_stats *stats,
+			void *payload)
+{
+	if (stage == LM_MAPPER_STAGE_STEP && stats->scans > 1)
+		cli_progress_update(payload, stats->scans - 1);
+}
+
 int main(int argc, char **argv)
 {
 	settings st = { 0 };
-	lm_align_options defaults = LM_ALIGN_OPTIONS_INIT, wide;
+	lm_mapper_options mo = LM_MAPPER_OPTIONS_INIT;
 	logscans ls = { 0 };
-	mapper m = { 0 };
+	lm_mapper *m;
+	lm_mapper_stats ms;
+	lm_stamped_pose *traj;
 	cli_progress prog;
-	size_t i, rejected = 0, failed = 0, retried = 0, loops = 0, loop_outliers = 0;
-	lm_pose last_motion = { 0.0, 0.0, 0.0 };
+	size_t i;
 	double t0, el;
 	int rc;
 
 	cli_init("lasmap-map");
-	st.odometry = 1;
-	st.align = defaults;
-	st.mode = MODE_AUTO;
-	st.window = DEFAULT_WINDOW;
-	st.min_score = DEFAULT_MIN_SCORE;
-	st.max_dev_m = DEFAULT_MAX_DEV_M;
-	st.max_dev_deg = DEFAULT_MAX_DEV_DEG;
-	st.odo_sigma_m = DEFAULT_ODO_SIGMA_M;
-	st.odo_sigma_deg = DEFAULT_ODO_SIGMA_DEG;
+	st.mo = mo;
 	st.max_range_m = 80.0;
 	st.convention = LM_MAP_CONVENTION_STAGE;
-	st.loops = 1;
-	st.loop_radius_m = DEFAULT_LOOP_RADIUS_M;
 	parse_args(&st, argc, argv);
-	if (st.mode == MODE_AUTO)
-		st.mode = MODE_CHAIN;
 	read_log(&st, &ls);
-
-	m.st = &st;
-	m.ls = &ls;
-	wide = st.align;
-	wide.window_m = RETRY_WINDOW_M > st.align.window_m ? RETRY_WINDOW_M : st.align.window_m;
-	m.traj = malloc(ls.n * sizeof(*m.traj));
-	m.good = malloc(ls.n * sizeof(*m.good));
-	m.step = calloc(ls.n, sizeof(*m.step));
-	m.step_info = calloc(ls.n, sizeof(*m.step_info));
-	if (!m.traj || !m.good || !m.step || !m.step_info || lm_map_new(&m.map) < 0)
+	mo = st.mo;
+	if (!st.quiet) {
+		mo.progress = on_progress;
+		mo.payload = &prog;
+	}
+	traj = malloc(ls.n * sizeof(*traj));
+	if (!traj)
 		cli_fail(LM_ENOMEM, _("cannot start"));
-	if ((rc = lm_aligner_new(&m.al, &st.align)) < 0 ||
-	    (rc = lm_aligner_new(&m.wide, &wide)) < 0)
+	if ((rc = lm_mapper_new(&m, &mo)) < 0)
 		cli_fail(rc, _("cannot start"));
-	m.traj[0].t = lm_scan_timestamp(ls.scan[0]);
-	m.traj[0].pose = (lm_pose){ 0.0, 0.0, 0.0 };
-	if ((rc = lm_map_add(m.map, ls.scan[0], &m.traj[0].pose)) < 0)
-		cli_fail(rc, _("cannot build the map"));
-	m.good[m.ngood++] = 0;
 	if (!st.quiet)
 		cli_progress_start(&prog, _("aligning"), ls.n - 1);
 	t0 = cli_now();
-	for (i = 1; i < ls.n; i++) {
-		static const lm_pose zero = { 0.0, 0.0, 0.0 };
-		lm_pose est = st.odometry ? lm_pose_between(&ls.odom[i - 1], &ls.odom[i]) : zero;
-		lm_pose motion;
-		attempt a, b;
-		int ok;
-
-		map_try_align(&m, i, st.mode, &est, m.al, &a);
-		if (!st.odometry && a.score < RETRY_SCORE) {
-			/* No estimate: try the last motion, then a wider search. */
-			map_try_align(&m, i, st.mode, &last_motion, m.al, &b);
-			if (b.score > a.score)
-				a = b;
-			map_try_align(&m, i, st.mode, &est, m.wide, &b);
-			if (b.score > a.score)
-				a = b;
-			retried++;
-		}
-		ok = map_acceptable(&m, &a, &est);
-		if (!ok && st.mode == MODE_MAP) {
-			/* The local map may be what is wrong: the previous scan alone. */
-			map_try_align(&m, i, MODE_CHAIN, &est, m.al, &b);
-			if (map_acceptable(&m, &b, &est)) {
-				a = b;
-				ok = 1;
-			}
-		}
-		if (!ok && i >= 2) {
-			map_try_skip(&m, i, &est, &b);
-			if (map_acceptable(&m, &b, &est)) {
-				a = b;
-				ok = 1;
-			}
-		}
-		if (a.rc < 0)
-			failed++;
-		else if (!ok)
-			rejected++;
-		if (!ok) {
-			double info_c[9];
-
-			motion = st.odometry ? est : last_motion;
-			map_fallback_info(&m, info_c);
-			map_reframe_info(m.step_info[i], info_c, -motion.theta);
-		} else {
-			double info_c[9];
-
-			motion = map_fuse_odometry(&m, &a, &est, info_c);
-			/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
-			map_reframe_info(m.step_info[i], info_c, -est.theta);
-		}
-		{
-			/* A floor, so that no direction is left without any. */
-			m.step_info[i][0] += 1e-2;
-			m.step_info[i][4] += 1e-2;
-			m.step_info[i][8] += 1e-2;
-		}
-		m.step[i] = motion;
-		if (ok)
-			last_motion = motion;
-		m.traj[i].t = lm_scan_timestamp(ls.scan[i]);
-		m.traj[i].pose = lm_pose_compose(&m.traj[i - 1].pose, &motion);
-		if ((rc = lm_map_add(m.map, ls.scan[i], &m.traj[i].pose)) < 0)
+	for (i = 0; i < ls.n; i++)
+		if ((rc = lm_mapper_add(m, ls.scan[i], &ls.odom[i])) < 0)
 			cli_fail(rc, _("cannot build the map"));
-		if (ok)
-			m.good[m.ngood++] = i;
-		if (!st.quiet)
-			cli_progress_update(&prog, i);
-	}
 	if (!st.quiet)
 		cli_progress_end(&prog);
-	if (st.loops) {
-		lm_align_options lo = st.align;
-		lm_aligner *loop_al;
-
-		lo.window_m = LOOP_WINDOW_M;
-		lo.window_deg = LOOP_WINDOW_DEG;
-		if ((rc = lm_aligner_new(&loop_al, &lo)) < 0)
-			cli_fail(rc, _("cannot close loops"));
-		loops = map_close_loops(&m, loop_al, &loop_outliers);
-		lm_aligner_free(loop_al);
-	}
+	if ((rc = lm_mapper_finish(m)) < 0)
+		cli_fail(rc, _("cannot close loops"));
 	el = cli_now() - t0;
-	if ((rc = lm_trajectory_save(m.traj, ls.n, st.trajectory)) < 0)
+	lm_mapper_get_stats(&ms, m);
+	if ((rc = lm_mapper_trajectory(traj, ls.n, m)) < 0 ||
+	    (rc = lm_trajectory_save(traj, ls.n, st.trajectory)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
-	export_map(&st, m.map);
+	export_map(&st, lm_mapper_map(m));
 	if (!st.quiet)
 		fprintf(stderr,
 			_("%s: %zu scans, %zu aligned, %zu rejected (%s used), %zu failed, "
 			  "%zu searched again, %zu loop closures (%zu discarded); %.2f ms per scan\n"),
-			cli_program(), ls.n, ls.n - 1 - rejected - failed, rejected,
-			st.odometry ? _("odometry") : _("previous motion"), failed, retried,
-			loops, loop_outliers, ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
+			cli_program(), ls.n, ms.aligned, ms.rejected,
+			mo.use_odometry ? _("odometry") : _("previous motion"), ms.failed, ms.retried,
+			ms.loops, ms.loop_outliers,
+			ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
 	for (i = 0; i < ls.n; i++)
 		lm_scan_free(ls.scan[i]);
 	free(ls.scan);
 	free(ls.odom);
-	free(m.traj);
-	free(m.good);
-	free(m.step);
-	free(m.step_info);
-	lm_map_free(m.map);
-	lm_aligner_free(m.al);
-	lm_aligner_free(m.wide);
+	free(traj);
+	lm_mapper_free(m);
 	return CLI_EXIT_OK;
 }

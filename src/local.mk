@@ -13,7 +13,7 @@ src_lasmap_align_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_align_LDADD = $(CLI_LIBS)
 
 bin_PROGRAMS += src/lasmap-map src/lasmap-eval
-src_lasmap_map_SOURCES = src/lasmap-map.c src/map-loops.c src/map-steps.c src/map-tool.h
+src_lasmap_map_SOURCES = src/lasmap-map.c
 src_lasmap_map_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_map_LDADD = $(CLI_LIBS)
 src_lasmap_eval_SOURCES = src/lasmap-eval.c

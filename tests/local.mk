@@ -20,6 +20,7 @@ CHECK_SUITES = \
 	tests/check_graph \
 	tests/check_histogram \
 	tests/check_io \
+	tests/check_mapper \
 	tests/check_pose \
 	tests/check_scan \
 	tests/check_trajectory \
@@ -63,6 +64,9 @@ tests_check_histogram_LDADD = $(TEST_LIBS)
 tests_check_io_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_io_CFLAGS = $(TEST_CFLAGS)
 tests_check_io_LDADD = $(TEST_LIBS)
+tests_check_mapper_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_mapper_CFLAGS = $(TEST_CFLAGS)
+tests_check_mapper_LDADD = $(TEST_LIBS)
 tests_check_pose_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_pose_CFLAGS = $(TEST_CFLAGS)
 tests_check_pose_LDADD = $(TEST_LIBS)

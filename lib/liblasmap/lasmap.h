@@ -22,5 +22,6 @@
 #include "lasmap/raycast.h"
 #include "lasmap/lms-model.h"
 #include "lasmap/pca.h"
+#include "lasmap/mapper.h"
 
 #endif

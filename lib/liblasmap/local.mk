@@ -25,6 +25,9 @@ lasmap_public_headers += \
 lasmap_public_headers += \
 	lib/liblasmap/lasmap/pca.h
 
+lasmap_public_headers += \
+	lib/liblasmap/lasmap/mapper.h
+
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
 include_HEADERS = lib/liblasmap/lasmap.h
@@ -87,6 +90,10 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/pca-private.h \
 	lib/liblasmap/pca-search.c \
 	lib/liblasmap/pca.c
+lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/mapper-loops.c \
+	lib/liblasmap/mapper-private.h \
+	lib/liblasmap/mapper.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
 	$(YAML_CFLAGS)

@@ -1,0 +1,162 @@
+/**
+ * @file lasmap/mapper.h
+ * @brief Incremental mapping: add scans as the robot drives, get the
+ *        corrected poses and the map.
+ *
+ * Each scan added is aligned to the previous one (or to a view of the
+ * last scans' map), starting from the odometry's motion or, without
+ * odometry, from no estimate at all; the alignment's correction is blended
+ * with the odometry by their information, so that the odometry decides
+ * only along what the scans leave free (a corridor's length). A step whose
+ * alignment is rejected (score below min_score, too far from the odometry)
+ * takes the odometry, or the previous motion, with the odometry's
+ * information. With loop closing on, places seen before become robust
+ * edges of a pose graph whose optimum becomes the trajectory: every
+ * loop_every scans as it goes, and at lm_mapper_finish().
+ *
+ * The mapper never prints; lm_mapper_options.progress reports what it
+ * does. All poses are REP-103 (m, m, rad), the first scan at the origin.
+ */
+#ifndef LASMAP_MAPPER_H
+#define LASMAP_MAPPER_H
+
+#include "lasmap/common.h"
+#include "lasmap/scan.h"
+#include "lasmap/align.h"
+#include "lasmap/map.h"
+#include "lasmap/trajectory.h"
+
+LM_BEGIN_DECL
+
+/** What a step is aligned to. */
+typedef enum lm_mapper_mode {
+	LM_MAPPER_CHAIN = 0, /**< the previous scan (the more accurate with loop closing) */
+	LM_MAPPER_MAP = 1    /**< a view of the last `window` accepted scans' map */
+} lm_mapper_mode;
+
+/** What the mapper is doing, for lm_mapper_progress_cb. */
+typedef enum lm_mapper_stage {
+	LM_MAPPER_STAGE_STEP = 0, /**< a scan was added and its step decided */
+	LM_MAPPER_STAGE_LOOPS = 1 /**< loop closing moved the trajectory */
+} lm_mapper_stage;
+
+/** Counts so far (lm_mapper_get_stats()). */
+typedef struct lm_mapper_stats {
+	size_t scans;         /**< scans added */
+	size_t aligned;       /**< steps taken from an alignment */
+	size_t rejected;      /**< steps whose alignment was rejected */
+	size_t failed;        /**< steps whose every alignment returned an error */
+	size_t retried;       /**< zero estimate: steps searched again, wider */
+	size_t loops;         /**< loop edges kept by the last optimization */
+	size_t loop_outliers; /**< loop edges it discarded */
+} lm_mapper_stats;
+
+/**
+ * Progress callback: called after each step and after each loop closing.
+ * @param stage what happened
+ * @param stats the counts after it
+ * @param payload lm_mapper_options.payload
+ */
+typedef void (*lm_mapper_progress_cb)(lm_mapper_stage stage,
+				      const lm_mapper_stats *stats, void *payload);
+
+/** Mapper options. Initialise with LM_MAPPER_OPTIONS_INIT. */
+typedef struct lm_mapper_options {
+	unsigned int version;    /**< LM_MAPPER_OPTIONS_VERSION */
+	/** The alignment of each step: LM_ALIGN_OPTIONS_INIT. */
+	lm_align_options align;
+	/** Start each alignment from the odometry's motion (1) or from no
+	 *  estimate (0, the GUI's empty dialog): 1. Without odometry given
+	 *  to lm_mapper_add() the estimate is zero whatever this says. */
+	int use_odometry;
+	/** What a step is aligned to: LM_MAPPER_CHAIN. */
+	lm_mapper_mode mode;
+	/** Scans in the map mode's local map: 10. */
+	unsigned int window;
+	/** Alignments scoring below this are rejected (0..1): 0.1. */
+	double min_score;
+	/** With odometry, alignments departing from it by more than these
+	 *  are rejected (m, deg): 0.5, 20. */
+	double max_deviation_m, max_deviation_deg;
+	/** The odometry's noise per step (m, deg), which decides along what
+	 *  the scans do not pin down: 0.1, 5. */
+	double odometry_sigma_m, odometry_sigma_deg;
+	/** Loop closing (0/1): 1. */
+	int loop_closure;
+	/** How far apart the trajectory may put two views of one place (m): 3. */
+	double loop_radius_m;
+	/** Close loops every this many scans as they come; 0 = only in
+	 *  lm_mapper_finish() (the batch tool): 0. */
+	unsigned int loop_every;
+	/** Called as the mapper works; NULL = none. */
+	lm_mapper_progress_cb progress;
+	void *payload;           /**< handed to progress */
+} lm_mapper_options;
+
+#define LM_MAPPER_OPTIONS_VERSION 1
+#define LM_MAPPER_OPTIONS_INIT \
+	{ LM_MAPPER_OPTIONS_VERSION, LM_ALIGN_OPTIONS_INIT, 1, LM_MAPPER_CHAIN, 10, \
+	  0.1, 0.5, 20.0, 0.1, 5.0, 1, 3.0, 0, NULL, NULL }
+
+/** Opaque incremental mapper. */
+typedef struct lm_mapper lm_mapper;
+
+/**
+ * A mapper with no scan yet.
+ * @param out receives the mapper
+ * @param options NULL for the defaults
+ * @return 0, LM_EINVAL (an option out of range, named in the detail) or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_mapper_new(lm_mapper **out, const lm_mapper_options *options);
+
+/** Free; NULL is ignored. */
+LM_EXTERN(void) lm_mapper_free(lm_mapper *m);
+
+/**
+ * Add the next scan (copied; its timestamp is kept) with the odometry's
+ * pose when it was taken, align it and place it.
+ * @param odometry the odometry's pose (any frame: only differences
+ *        between consecutive scans are used), or NULL when there is none
+ * @return 0; LM_EINVAL (no scan, non-finite odometry); LM_ENOMEM. A scan
+ *         that cannot be aligned is not an error: its step is taken from
+ *         the odometry and counted in lm_mapper_stats.
+ */
+LM_EXTERN(int) lm_mapper_add(lm_mapper *m, const lm_scan *scan,
+			     const lm_pose *odometry);
+
+/**
+ * Close the loops over all the scans added (when loop closing is on) and
+ * leave the trajectory at the graph's optimum. Scans may still be added
+ * afterwards.
+ * @return 0, or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_mapper_finish(lm_mapper *m);
+
+/** Scans added. */
+LM_EXTERN(size_t) lm_mapper_size(const lm_mapper *m);
+
+/**
+ * The corrected pose of scan @p i (0 = the first scan, at the origin).
+ * @return 0, or LM_EINVAL for an index out of range
+ */
+LM_EXTERN(int) lm_mapper_pose(lm_pose *out, const lm_mapper *m, size_t i);
+
+/**
+ * The whole trajectory: the scans' timestamps and corrected poses.
+ * @param out receives n = lm_mapper_size() poses
+ * @param max room in out
+ * @return 0, or LM_EINVAL when max is too small
+ */
+LM_EXTERN(int) lm_mapper_trajectory(lm_stamped_pose *out, size_t max,
+				    const lm_mapper *m);
+
+/** The map: every scan added at its corrected pose. Borrowed; valid
+ *  until the next call that changes the mapper. */
+LM_EXTERN(const lm_map *) lm_mapper_map(const lm_mapper *m);
+
+/** The counts so far. */
+LM_EXTERN(void) lm_mapper_get_stats(lm_mapper_stats *out, const lm_mapper *m);
+
+LM_END_DECL
+
+#endif

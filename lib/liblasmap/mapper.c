@@ -1,0 +1,454 @@
+/* Incremental mapper: options, the steps (aligning each scan to the
+ * previous one or to the local map, and what to make of the result), and
+ * the API. Loop closing is in mapper-loops.c. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lasmap/pose.h"
+#include "mapper-private.h"
+
+static const lm_pose zero_pose = { 0.0, 0.0, 0.0 };
+
+void lm__reframe_info(double out[9], const double in[9], double angle)
+{
+	double c = cos(angle), s = sin(angle);
+	double D[3][3] = { { c, -s, 0 }, { s, c, 0 }, { 0, 0, 1 } }, t[3][3];
+	int i, j, k;
+
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++) {
+			t[i][j] = 0.0;
+			for (k = 0; k < 3; k++)
+				t[i][j] += in[3 * i + k] * D[k][j];
+		}
+	for (i = 0; i < 3; i++)
+		for (j = 0; j < 3; j++) {
+			out[3 * i + j] = 0.0;
+			for (k = 0; k < 3; k++)
+				out[3 * i + j] += D[k][i] * t[k][j];
+		}
+}
+
+int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
+		   size_t nidx, const lm_pose *at, double max_range)
+{
+	size_t cap = 0, n = 0, i, j;
+	lm_point *pts = NULL;
+	int rc;
+
+	for (i = 0; i < nidx; i++)
+		cap += lm_scan_size(lm_map_scan(map, idx[i]));
+	pts = malloc((cap ? cap : 1) * sizeof(*pts));
+	if (!pts)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < nidx; i++) {
+		const lm_scan *s = lm_map_scan(map, idx[i]);
+		lm_pose p = lm_map_pose(map, idx[i]);
+
+		for (j = 0; j < lm_scan_size(s); j++)
+			if (lm_scan_status(s, j) == LM_RAY_VALID)
+				pts[n++] = lm_pose_apply(&p, lm_scan_point(s, j));
+	}
+	/* Half-degree rays all round: the map behind the robot counts too. */
+	rc = lm_scan_new_view(out, pts, n, at, 720, -M_PI, M_PI / 360.0, max_range);
+	free(pts);
+	return rc;
+}
+
+/* ------------------------------------------------------------ steps */
+
+static const lm_scan *scan_at(const lm_mapper *m, size_t i)
+{
+	return lm_map_scan(m->map, i);
+}
+
+static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
+		      lm_aligner *al, lm__attempt *out)
+{
+	lm_align_result r;
+
+	memset(out, 0, sizeof(*out));
+	out->score = -1.0;
+	if (mode == LM_MAPPER_CHAIN) {
+		out->rc = lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i), est);
+		if (out->rc < 0)
+			return;
+		out->motion = r.pose;
+		out->correction = lm_pose_between(est, &r.pose);
+		/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
+		out->score = r.score;
+		lm__reframe_info(out->info, r.information, est->theta);
+		return;
+	} else {
+		size_t first = m->ngood > m->o.window ? m->ngood - m->o.window : 0;
+		lm_pose predicted = lm_pose_compose(&m->traj[i - 1].pose, est);
+		lm_scan *view = NULL;
+
+		/* The map as the scanner would see it where the estimate puts it. */
+		out->rc = lm__local_view(&view, m->map, m->good + first, m->ngood - first,
+					 &predicted, lm_scan_max_range(scan_at(m, i)));
+		if (out->rc == 0)
+			out->rc = lm_aligner_run(al, &r, view, scan_at(m, i), &zero_pose);
+		lm_scan_free(view);
+		if (out->rc < 0)
+			return;
+		out->correction = r.pose;
+		out->motion = lm_pose_compose(est, &r.pose);
+	}
+	out->score = r.score;
+	memcpy(out->info, r.information, sizeof(out->info));
+}
+
+/* Scan i against scan i-2, for when scan i-1 is the trouble (a person in
+ * front, a view that shares little): the motion from scan i-1 follows. */
+static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
+{
+	lm_pose prev = lm_pose_between(&m->traj[i - 2].pose, &m->traj[i - 1].pose);
+	lm_pose est2 = lm_pose_compose(&prev, est);
+	lm_align_result r;
+
+	memset(out, 0, sizeof(*out));
+	out->score = -1.0;
+	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i), &est2);
+	if (out->rc < 0)
+		return;
+	{
+		lm_pose g = lm_pose_compose(&m->traj[i - 2].pose, &r.pose);
+
+		out->motion = lm_pose_between(&m->traj[i - 1].pose, &g);
+	}
+	out->correction = lm_pose_between(est, &out->motion);
+	out->score = r.score;
+	{
+		/* Its information is over the pose from scan i-2: motion =
+		 * prev⁻¹ ⊕ r, so δmotion = D(-prev.θ) δr, and δr = D(prev.θ)
+		 * D(est.θ) δcorrection. */
+		double mid[9];
+
+		lm__reframe_info(mid, r.information, prev.theta);
+		lm__reframe_info(out->info, mid, est->theta);
+	}
+}
+
+static int acceptable(const lm_mapper *m, const lm__attempt *a, const lm_pose *est,
+		      int odometry)
+{
+	lm_pose dev;
+
+	if (a->rc < 0 || a->score < m->o.min_score)
+		return 0;
+	if (!odometry)
+		return 1;
+	dev = lm_pose_between(est, &a->motion);
+	return hypot(dev.x, dev.y) <= m->o.max_deviation_m &&
+	       fabs(LM_RAD2DEG(dev.theta)) <= m->o.max_deviation_deg;
+}
+
+/* Blend the alignment's correction with the odometry's "no correction"
+ * by their information, so that the odometry decides only where the
+ * scans leave the pose free. */
+static lm_pose fuse_odometry(const lm_mapper *m, const lm__attempt *a, const lm_pose *est,
+			     int odometry, double info_out[9])
+{
+	double sm = m->o.odometry_sigma_m, sr = LM_DEG2RAD(m->o.odometry_sigma_deg);
+	double odo[9] = { 1.0 / (sm * sm), 0, 0, 0, 1.0 / (sm * sm), 0, 0, 0, 1.0 / (sr * sr) };
+	double info[9];
+	lm_pose c;
+	int k;
+
+	for (k = 0; k < 9; k++)
+		info[k] = a->info[k] / LM__INFO_DISCOUNT;
+	if (info[0] == 0.0 && info[4] == 0.0 && info[8] == 0.0) {
+		/* The histogram method gives no information: take its answer at
+		 * 5 cm and 1°, far surer than the odometry in every direction. */
+		memset(info, 0, sizeof(info));
+		info[0] = info[4] = 1.0 / (0.05 * 0.05);
+		info[8] = 1.0 / (LM_DEG2RAD(1.0) * LM_DEG2RAD(1.0));
+	}
+	for (k = 0; k < 9; k++)
+		info_out[k] = info[k] + (odometry ? odo[k] : 0.0);
+	if (!odometry)
+		return a->motion;
+	if (lm_pose_fuse(&c, &a->correction, info, &zero_pose, odo) < 0)
+		return a->motion;
+	return lm_pose_compose(est, &c);
+}
+
+/* The information of a step that fell back to the odometry (or, with no
+ * odometry, to a guess): the odometry's, or next to nothing. */
+static void fallback_info(const lm_mapper *m, int odometry, double info[9])
+{
+	double sm = odometry ? m->o.odometry_sigma_m : 1.0;
+	double sr = LM_DEG2RAD(odometry ? m->o.odometry_sigma_deg : 30.0);
+
+	memset(info, 0, 9 * sizeof(*info));
+	info[0] = info[4] = 1.0 / (sm * sm);
+	info[8] = 1.0 / (sr * sr);
+}
+
+/* Decide the step to scan i (already in the map) and place it. */
+static void place(lm_mapper *m, size_t i)
+{
+	int odometry = m->o.use_odometry && m->has_odom[i - 1] && m->has_odom[i];
+	lm_pose est = odometry ? lm_pose_between(&m->odom[i - 1], &m->odom[i]) : zero_pose;
+	lm_pose motion;
+	lm__attempt a, b;
+	int ok;
+
+	try_align(m, i, m->o.mode, &est, m->al, &a);
+	if (!odometry && a.score < LM__RETRY_SCORE) {
+		/* No estimate: try the last motion, then a wider search. */
+		try_align(m, i, m->o.mode, &m->last_motion, m->al, &b);
+		if (b.score > a.score)
+			a = b;
+		try_align(m, i, m->o.mode, &est, m->wide, &b);
+		if (b.score > a.score)
+			a = b;
+		m->st.retried++;
+	}
+	ok = acceptable(m, &a, &est, odometry);
+	if (!ok && m->o.mode == LM_MAPPER_MAP) {
+		/* The local map may be what is wrong: the previous scan alone. */
+		try_align(m, i, LM_MAPPER_CHAIN, &est, m->al, &b);
+		if (acceptable(m, &b, &est, odometry)) {
+			a = b;
+			ok = 1;
+		}
+	}
+	if (!ok && i >= 2) {
+		try_skip(m, i, &est, &b);
+		if (acceptable(m, &b, &est, odometry)) {
+			a = b;
+			ok = 1;
+		}
+	}
+	if (a.rc < 0)
+		m->st.failed++;
+	else if (!ok)
+		m->st.rejected++;
+	else
+		m->st.aligned++;
+	if (!ok) {
+		double info_c[9];
+
+		motion = odometry ? est : m->last_motion;
+		fallback_info(m, odometry, info_c);
+		lm__reframe_info(m->step_info[i], info_c, -motion.theta);
+	} else {
+		double info_c[9];
+
+		motion = fuse_odometry(m, &a, &est, odometry, info_c);
+		/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
+		lm__reframe_info(m->step_info[i], info_c, -est.theta);
+	}
+	/* A floor, so that no direction is left without any. */
+	m->step_info[i][0] += 1e-2;
+	m->step_info[i][4] += 1e-2;
+	m->step_info[i][8] += 1e-2;
+	m->step[i] = motion;
+	if (ok)
+		m->last_motion = motion;
+	m->traj[i].pose = lm_pose_compose(&m->traj[i - 1].pose, &motion);
+	lm_map_set_pose(m->map, i, &m->traj[i].pose);
+	if (ok)
+		m->good[m->ngood++] = i;
+}
+
+/* -------------------------------------------------------------- API */
+
+static int check_options(const lm_mapper_options *o)
+{
+	if (o->version != LM_MAPPER_OPTIONS_VERSION)
+		return lm_error_set(LM_EINVAL, "mapper options version %u, expected %u",
+				    o->version, LM_MAPPER_OPTIONS_VERSION);
+	if (o->mode != LM_MAPPER_CHAIN && o->mode != LM_MAPPER_MAP)
+		return lm_error_set(LM_EINVAL, "unknown mapper mode %d", (int)o->mode);
+	if (o->window < 1 || o->window > 10000)
+		return lm_error_set(LM_EINVAL, "the window must be 1..10000 scans, not %u",
+				    o->window);
+	if (!(o->min_score >= 0.0 && o->min_score <= 1.0))
+		return lm_error_set(LM_EINVAL, "the minimum score must be 0..1");
+	if (!(o->max_deviation_m > 0.0) || !(o->max_deviation_deg > 0.0) ||
+	    !(o->odometry_sigma_m > 0.0) || !(o->odometry_sigma_deg > 0.0) ||
+	    !(o->loop_radius_m > 0.0) || !isfinite(o->max_deviation_m) ||
+	    !isfinite(o->max_deviation_deg) || !isfinite(o->odometry_sigma_m) ||
+	    !isfinite(o->odometry_sigma_deg) || !isfinite(o->loop_radius_m))
+		return lm_error_set(LM_EINVAL,
+				    "deviations, odometry sigmas and the loop radius must be "
+				    "positive and finite");
+	return 0;
+}
+
+int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
+{
+	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
+	lm_align_options wide, loop;
+	lm_mapper *m;
+	int rc;
+
+	if (!out)
+		return lm_error_set(LM_EINVAL, "no output given");
+	if (!options)
+		options = &defaults;
+	if ((rc = check_options(options)) < 0)
+		return rc;
+	m = calloc(1, sizeof(*m));
+	if (!m)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	m->o = *options;
+	wide = loop = options->align;
+	wide.window_m = fmax(LM__RETRY_WINDOW_M, options->align.window_m);
+	loop.window_m = LM__LOOP_WINDOW_M;
+	loop.window_deg = LM__LOOP_WINDOW_DEG;
+	if ((rc = lm_aligner_new(&m->al, &options->align)) < 0 ||
+	    (rc = lm_aligner_new(&m->wide, &wide)) < 0 ||
+	    (rc = lm_aligner_new(&m->loop, &loop)) < 0 ||
+	    (rc = lm_map_new(&m->map)) < 0) {
+		lm_mapper_free(m);
+		return rc;
+	}
+	*out = m;
+	return 0;
+}
+
+void lm_mapper_free(lm_mapper *m)
+{
+	if (!m)
+		return;
+	lm_aligner_free(m->al);
+	lm_aligner_free(m->wide);
+	lm_aligner_free(m->loop);
+	lm_map_free(m->map);
+	free(m->traj);
+	free(m->odom);
+	free(m->has_odom);
+	free(m->good);
+	free(m->step);
+	free(m->step_info);
+	free(m);
+}
+
+#define GROW(p, cap) do { \
+		void *q_ = realloc((p), (cap) * sizeof(*(p))); \
+		if (!q_) \
+			return lm_error_set(LM_ENOMEM, "out of memory"); \
+		(p) = q_; \
+	} while (0)
+
+static int reserve(lm_mapper *m)
+{
+	size_t cap;
+
+	if (m->n < m->cap)
+		return 0;
+	cap = m->cap ? 2 * m->cap : 256;
+	GROW(m->traj, cap);
+	GROW(m->odom, cap);
+	GROW(m->has_odom, cap);
+	GROW(m->good, cap);
+	GROW(m->step, cap);
+	GROW(m->step_info, cap);
+	m->cap = cap;
+	return 0;
+}
+
+static void report(lm_mapper *m, lm_mapper_stage stage)
+{
+	if (m->o.progress)
+		m->o.progress(stage, &m->st, m->o.payload);
+}
+
+int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
+{
+	size_t i;
+	int rc;
+
+	if (!m || !scan)
+		return lm_error_set(LM_EINVAL, "no mapper or scan given");
+	if (odometry && (!isfinite(odometry->x) || !isfinite(odometry->y) ||
+			 !isfinite(odometry->theta)))
+		return lm_error_set(LM_EINVAL, "the odometry is not finite");
+	if ((rc = reserve(m)) < 0)
+		return rc;
+	i = m->n;
+	/* In the map first (at the previous pose): the map's copy, in the
+	 * sensor frame, is the one aligned. */
+	if ((rc = lm_map_add(m->map, scan, i ? &m->traj[i - 1].pose : &zero_pose)) < 0)
+		return rc;
+	m->n++;
+	m->traj[i].t = lm_scan_timestamp(scan);
+	m->traj[i].pose = zero_pose;
+	m->odom[i] = odometry ? *odometry : zero_pose;
+	m->has_odom[i] = odometry != NULL;
+	m->step[i] = zero_pose;
+	memset(m->step_info[i], 0, sizeof(m->step_info[i]));
+	m->st.scans = m->n;
+	if (i == 0)
+		m->good[m->ngood++] = 0;
+	else
+		place(m, i);
+	report(m, LM_MAPPER_STAGE_STEP);
+	if (m->o.loop_closure && m->o.loop_every && ++m->since_loops >= m->o.loop_every) {
+		m->since_loops = 0;
+		if ((rc = lm__mapper_close_loops(m)) < 0)
+			return rc;
+		report(m, LM_MAPPER_STAGE_LOOPS);
+	}
+	return 0;
+}
+
+int lm_mapper_finish(lm_mapper *m)
+{
+	int rc;
+
+	if (!m)
+		return lm_error_set(LM_EINVAL, "no mapper given");
+	if (!m->o.loop_closure || m->n < 2)
+		return 0;
+	m->since_loops = 0;
+	if ((rc = lm__mapper_close_loops(m)) < 0)
+		return rc;
+	report(m, LM_MAPPER_STAGE_LOOPS);
+	return 0;
+}
+
+size_t lm_mapper_size(const lm_mapper *m)
+{
+	return m ? m->n : 0;
+}
+
+int lm_mapper_pose(lm_pose *out, const lm_mapper *m, size_t i)
+{
+	if (!out || !m || i >= m->n)
+		return lm_error_set(LM_EINVAL, "no scan %zu in the mapper", i);
+	*out = m->traj[i].pose;
+	return 0;
+}
+
+int lm_mapper_trajectory(lm_stamped_pose *out, size_t max, const lm_mapper *m)
+{
+	if (!out || !m || max < m->n)
+		return lm_error_set(LM_EINVAL, "room for %zu poses, the mapper has %zu",
+				    max, m ? m->n : 0);
+	memcpy(out, m->traj, m->n * sizeof(*out));
+	return 0;
+}
+
+const lm_map *lm_mapper_map(const lm_mapper *m)
+{
+	return m ? m->map : NULL;
+}
+
+void lm_mapper_get_stats(lm_mapper_stats *out, const lm_mapper *m)
+{
+	if (!out)
+		return;
+	if (!m)
+		memset(out, 0, sizeof(*out));
+	else
+		*out = m->st;
+}
