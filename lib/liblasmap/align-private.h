@@ -30,6 +30,10 @@ typedef struct lm__surface {
 	 * floor from the range noise and quantum, and a share of the range
 	 * from the beam's width (m, m per m of range). */
 	double tol_m, tol_per_m;
+	/* The beam spacing (rad; 0 for a point scan): neighbours at range r
+	 * are r·spacing apart, which is how far from the nearest one a point
+	 * of a sparse surface may land when all is right. */
+	double spacing;
 	/* Built by lm__surface_prepare(), for least squares and for point
 	 * scans: */
 	lm_point *normal;
@@ -55,6 +59,11 @@ typedef struct lm__surface {
  * 0.1 cm that most of its readings are whole multiples of; 0 when none
  * (a simulated or a point scan). */
 double lm__range_quantum(const lm_scan *scan);
+
+/* Alignment errors are correlated along a surface over this length (m);
+ * a point scan's points are taken LM__POINT_GAP_M apart. */
+#define LM__CORRELATION_M 5.0
+#define LM__POINT_GAP_M 0.05
 
 /* Points, links and the ray index: cheap. pool: NULL, or the memory
  * the nearest-point map is to use. */

@@ -197,6 +197,16 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 	return it;
 }
 
+/* A point's share of an independent measurement: the errors of a scan's
+ * neighbouring points are anything but independent (one surface, one
+ * calibration), over about LM__CORRELATION_M; points that far apart are. */
+static double corr(const lm__surface *s, double range)
+{
+	double gap = s->spacing > 0.0 ? range * s->spacing : LM__POINT_GAP_M;
+
+	return fmin(1.0, gap / LM__CORRELATION_M);
+}
+
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
@@ -211,9 +221,8 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	/* First pass: the residual spread; second: the constraints within it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
-			if (m < 3)
-				break;
-			sigma = fmax(1.4826 * select_kth(res, m, m / 2), s->tol_m / 3.0);
+			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
+			sigma = fmax(sigma, s->tol_m / 3.0);
 			keep = 3.0 * sigma;
 		}
 		for (i = 0; i < n; i++) {
@@ -228,22 +237,22 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			nn = s->normal[j];
 			if (nn.x == 0.0 && nn.y == 0.0) {
 				/* Point to point, at a quarter of the weight, as in
-				 * the refinement. */
+				 * the refinement; its noise is the spread (set by the
+				 * point-to-line residuals) and the sampling: a point
+				 * may land anywhere between two neighbours. */
 				double ux = p.x - pose->x, uy = p.y - pose->y;
 				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
+				double gap = 0.5 * s->spacing * hypot(s->p[j].x, s->p[j].y);
+				double v = pass ? sigma * sigma + gap * gap / 3.0 : 0.0;
+				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
 				int rr;
 
-				r = sqrt(d2);
-				if (pass == 0) {
-					res[m++] = r;
-					continue;
-				}
-				if (r > keep)
+				if (pass == 0 || sqrt(d2) > 3.0 * sqrt(v))
 					continue;
 				for (rr = 0; rr < 2; rr++)
 					for (k = 0; k < 3; k++)
 						for (l = 0; l < 3; l++)
-							A[k][l] += Jp[rr][k] * Jp[rr][l] / (sigma * sigma);
+							A[k][l] += w * Jp[rr][k] * Jp[rr][l] / v;
 				continue;
 			}
 			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
@@ -256,9 +265,13 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			J[0] = nn.x;
 			J[1] = nn.y;
 			J[2] = -nn.x * (p.y - pose->y) + nn.y * (p.x - pose->x);
-			for (k = 0; k < 3; k++)
-				for (l = 0; l < 3; l++)
-					A[k][l] += J[k] * J[l] / (sigma * sigma);
+			{
+				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
+
+				for (k = 0; k < 3; k++)
+					for (l = 0; l < 3; l++)
+						A[k][l] += w * J[k] * J[l] / (sigma * sigma);
+			}
 		}
 	}
 	for (k = 0; k < 3; k++)

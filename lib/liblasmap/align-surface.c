@@ -129,6 +129,7 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	quantum = scan->polar ? lm__range_quantum(scan) : 0.0;
 	s->tol_m = 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + quantum * quantum / 12.0);
 	s->tol_per_m = scan->polar ? scan->step / 8.0 : 0.0;
+	s->spacing = scan->polar ? fabs(scan->step) : 0.0;
 	for (i = 0; i < scan->n; i++) {
 		s->ray_pt[i] = -1;
 		if (scan->status[i] != LM_RAY_VALID)

@@ -70,10 +70,10 @@ void lm__view_free(lm__view *v)
 	memset(v, 0, sizeof(*v));
 }
 
-/* The readings of the two rays that bracket fractional ray u (lo <= hi):
- * a reading, or the maximum range for a ray that came back empty. Returns
- * 0 when the rays say nothing there (outside the field of view, no echo,
- * dazzle, filtered). Using both rays means a point on a surface seen at a
+/* The readings of the two rays that bracket fractional ray u (lo <= hi).
+ * Returns 0 when the rays say nothing there (outside the field of view,
+ * dazzle, filtered, and no echo: glass and dark surfaces return none at
+ * any range, so an empty ray is no proof of free space). Using both rays means a point on a surface seen at a
  * grazing angle between them is neither free space nor hidden. */
 static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 {
@@ -88,8 +88,6 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 			return 0;
 		if (s->status[j] == LM_RAY_VALID)
 			r = s->range[j];
-		else if (s->status[j] == LM_RAY_OUT_OF_RANGE)
-			r = s->max_range;
 		else
 			return 0;
 		if (r < *lo) *lo = r;
@@ -175,7 +173,10 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 		}
 		if (!bracket(s, u, &lo, &hi))
 			continue; /* its rays there say nothing */
-		if (rho < lo - dd)
+		/* Free space is claimed with twice the margin: a far surface
+		 * seen at a grazing angle moves a lot in range for a little
+		 * turn. */
+		if (rho < lo - 2.0 * dd)
 			out->conflicts++;  /* it saw through this point */
 		else if (rho <= hi + dd)
 			out->comparable++; /* it saw this range, but nothing here */

@@ -9,7 +9,7 @@
  * independent measurement; neighbouring points of a scan are anything but
  * (same surface, same calibration), so it is discounted before it meets
  * the odometry's. */
-#define LM__INFO_DISCOUNT 100.0
+#define LM__INFO_DISCOUNT 1.0
 /* With no estimate, an alignment scoring below this is tried again from
  * the previous step's motion and with a wider shift window. */
 #define LM__RETRY_SCORE 0.5
