@@ -12,7 +12,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 # ------------------------------------------------------------ packages
 pkgs="build-essential g++ autoconf automake libtool autopoint gettext
 pkg-config check libsubunit-dev libopenblas-dev liblapacke-dev zlib1g-dev
-locales gzip libi2c-dev kmod libyaml-dev libgs-dev"
+locales gzip libi2c-dev kmod libyaml-dev libgs-dev libsuitesparse-dev"
 missing=""
 for p in $pkgs; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||

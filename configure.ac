@@ -51,6 +51,12 @@ AC_CHECK_LIB([i2c], [i2c_smbus_read_byte_data], [I2C_LIBS=-li2c],
 AC_SUBST([I2C_LIBS])
 dnl Map export: ROS YAML with libyaml; Ghostscript is opened at run time
 dnl (dlopen), so only its header is needed to build.
+dnl Pose graphs: CHOLMOD's sparse Cholesky (SuiteSparse; no pkg-config file).
+AC_CHECK_HEADER([suitesparse/cholmod.h], [],
+  [AC_MSG_ERROR([CHOLMOD not found: install libsuitesparse-dev])])
+AC_CHECK_LIB([cholmod], [cholmod_start], [CHOLMOD_LIBS=-lcholmod],
+  [AC_MSG_ERROR([CHOLMOD not found: install libsuitesparse-dev])])
+AC_SUBST([CHOLMOD_LIBS])
 PKG_CHECK_MODULES([YAML], [yaml-0.1], [],
   [AC_MSG_ERROR([libyaml not found: install libyaml-dev])])
 AC_CHECK_HEADER([ghostscript/iapi.h], [],

@@ -19,7 +19,7 @@ libs=$(ls /usr/lib/*/libmrpt-*.so | sed 's|.*/lib\(mrpt-[a-z0-9_-]*\)\.so|-l\1|'
 # shellcheck disable=SC2086
 g++ -O2 -std=c++17 $inc -I"$src/lib/liblasmap" -I"$build" "$src/bench/peer-icp.cpp" \
 	-o "$tmp/peer-icp" "$build/lib/liblasmap/.libs/liblasmap-core.a" $libs \
-	$(pkg-config --libs openblas lapacke zlib yaml-0.1) -ldl -lpthread
+	$(pkg-config --libs openblas lapacke zlib yaml-0.1) -lcholmod -ldl -lpthread
 ev() { "$build/src/lasmap-eval" "$1" "$intel/relations" |
 	awk '/translational/ { t = $3 } /rotational/ { r = $3 } END { printf "%.4f m %.3f deg", t, r }'; }
 echo "bench/peer-icp: MRPT ICP (point-to-point) and lasmap-map on the Intel run"

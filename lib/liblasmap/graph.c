@@ -1,11 +1,13 @@
-/* Pose-graph optimization: Gauss–Newton, node 0 fixed, banded Cholesky
- * after a reverse Cuthill–McKee ordering. */
+/* Pose-graph optimization: Gauss–Newton, node 0 fixed, each step solved
+ * by CHOLMOD's sparse Cholesky factorization (SuiteSparse). */
 #include "config.h"
 
-#include <lapacke.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <suitesparse/cholmod.h>
 
 #include "lasmap/errors.h"
 #include "lasmap/graph.h"
@@ -245,13 +247,28 @@ out:
 	return rc;
 }
 
+/* The normal equations of one iteration as CHOLMOD triplets (upper
+ * triangle; duplicates are summed when they become a sparse matrix). */
+static void add_entry(cholmod_triplet *T, size_t i, size_t j, double v)
+{
+	size_t k = T->nnz++;
+
+	((int *)T->i)[k] = (int)i;
+	((int *)T->j)[k] = (int)j;
+	((double *)T->x)[k] = v;
+}
+
 int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		      const lm_graph_options *options)
 {
 	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep = { 0 };
-	size_t *pos = NULL, hb = 0, N, kd, ldab, k;
-	double *ab = NULL, *rhs = NULL;
+	size_t *pos = NULL, hb = 0, N, k;
+	double *rhs = NULL;
+	cholmod_common cc;
+	cholmod_triplet *T = NULL;
+	cholmod_factor *L = NULL;
+	cholmod_dense *B = NULL;
 	unsigned int it;
 	int rc;
 
@@ -265,22 +282,29 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		return lm_error_set(LM_EEMPTY, "the graph has no edge");
 	if (g->n == 1)
 		return 0;
+	if (3 * g->n > (size_t)INT_MAX / 8 || g->ne > (size_t)INT_MAX / 64)
+		return lm_error_set(LM_EINVAL, "the pose graph is too large");
 	pos = malloc(g->n * sizeof(*pos));
 	if (!pos)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	if ((rc = order_nodes(g, pos, &hb)) < 0)
-		goto out;
+	/* The ordering is kept for the report's bandwidth; CHOLMOD orders the
+	 * factorization itself (AMD), so loops across the whole run cost
+	 * fill, not a band as wide as the run. */
+	if ((rc = order_nodes(g, pos, &hb)) < 0) {
+		free(pos);
+		return rc;
+	}
 	N = 3 * (g->n - 1);
-	kd = 3 * hb + 2;
-	if (kd > N - 1)
-		kd = N - 1;
-	ldab = kd + 1;
-	ab = malloc(ldab * N * sizeof(*ab));
-	rhs = malloc(N * sizeof(*rhs));
-	if (!ab || !rhs) {
-		rc = lm_error_set(LM_ENOMEM, "out of memory (half-bandwidth %zu)", kd);
+	cholmod_start(&cc);
+	cc.print = 0;
+	cc.error_handler = NULL;
+	T = cholmod_allocate_triplet(N, N, 21 * g->ne + N, 1, CHOLMOD_REAL, &cc);
+	B = cholmod_zeros(N, 1, CHOLMOD_REAL, &cc);
+	if (!T || !B) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
+	rhs = B->x;
 	for (k = 0; k < g->ne; k++) {
 		double r[3];
 
@@ -288,11 +312,17 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		rep.chi2_before += chi2(&g->e[k], r);
 	}
 	for (it = 0; it < options->iterations; it++) {
-		double step = 0.0;
-		lapack_int info;
+		double step = 0.0, *diag;
+		cholmod_sparse *A;
+		cholmod_dense *X;
 
-		memset(ab, 0, ldab * N * sizeof(*ab));
+		T->nnz = 0;
 		memset(rhs, 0, N * sizeof(*rhs));
+		diag = calloc(N, sizeof(*diag));
+		if (!diag) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
+			goto out;
+		}
 		for (k = 0; k < g->ne; k++) {
 			edge *e = &g->e[k];
 			double r[3], Ja[3][3], Jb[3][3], WJ[2][3][3], Wr[3];
@@ -339,7 +369,10 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 								continue;
 							for (l = 0; l < 3; l++)
 								h += J[s][l][i] * WJ[t][l][j];
-							ab[kd + vi - vj + vj * ldab] += h;
+							if (vi == vj)
+								diag[vi] += h;
+							else
+								add_entry(T, vi, vj, h);
 						}
 					}
 				}
@@ -348,23 +381,39 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		/* A touch of damping keeps a barely constrained direction from
 		 * making the system singular. */
 		for (k = 0; k < N; k++)
-			ab[kd + k * ldab] += 1e-9 * (1.0 + fabs(ab[kd + k * ldab]));
-		info = LAPACKE_dpbsv(LAPACK_COL_MAJOR, 'U', (lapack_int)N, (lapack_int)kd,
-				     1, ab, (lapack_int)ldab, rhs, (lapack_int)N);
-		if (info != 0) {
-			rc = lm_error_set(LM_EEXTERNAL,
-					  "the pose graph's system is not positive definite (LAPACK %d)",
-					  (int)info);
+			add_entry(T, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
+		free(diag);
+		A = cholmod_triplet_to_sparse(T, T->nnz, &cc);
+		if (!A) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
+			goto out;
+		}
+		if (!L)
+			L = cholmod_analyze(A, &cc);
+		if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 || L->minor < L->n) {
+			cholmod_free_sparse(&A, &cc);
+			rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
+				lm_error_set(LM_ENOMEM, "out of memory") :
+				lm_error_set(LM_EEXTERNAL,
+					     "the pose graph's system is not positive definite "
+					     "(CHOLMOD %d)", cc.status);
+			goto out;
+		}
+		cholmod_free_sparse(&A, &cc);
+		X = cholmod_solve(CHOLMOD_A, L, B, &cc);
+		if (!X) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
 			goto out;
 		}
 		for (k = 1; k < g->n; k++) {
-			const double *d = &rhs[3 * pos[k]];
+			const double *d = (const double *)X->x + 3 * pos[k];
 
 			g->x[k].x += d[0];
 			g->x[k].y += d[1];
 			g->x[k].theta = lm_angle_wrap(g->x[k].theta + d[2]);
 			step = fmax(step, fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2]))));
 		}
+		cholmod_free_dense(&X, &cc);
 		rep.iterations = it + 1;
 		if (step < options->tolerance)
 			break;
@@ -381,8 +430,10 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	if (report)
 		*report = rep;
 out:
+	cholmod_free_factor(&L, &cc);
+	cholmod_free_triplet(&T, &cc);
+	cholmod_free_dense(&B, &cc);
+	cholmod_finish(&cc);
 	free(pos);
-	free(ab);
-	free(rhs);
 	return rc;
 }

@@ -99,7 +99,7 @@ lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(YAML_CFLAGS)
 lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
 	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm \
-	$(YAML_LIBS) $(DL_LIBS)
+	$(YAML_LIBS) $(DL_LIBS) $(CHOLMOD_LIBS)
 
 lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
 lib_liblasmap_liblasmap_la_SOURCES =
