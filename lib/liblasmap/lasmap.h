@@ -26,5 +26,6 @@
 #include "lasmap/output.h"
 #include "lasmap/protocol.h"
 #include "lasmap/client.h"
+#include "lasmap/mapper.h"
 
 #endif
