@@ -393,9 +393,8 @@ START_TEST(test_garbage)
 	ck_assert(send_raw(srv.addr, huge, sizeof(huge)));
 	ck_assert(send_raw(srv.addr, bad_pb, sizeof(bad_pb)));
 	ck_assert(send_raw(srv.addr, ping_first, sizeof(ping_first)));
-	/* The bystander lost nothing meanwhile. */
-	while (ltu_wait_event(c, &ev, LM_CLIENT_EV_SCAN, 0.2, count_scans, &scans))
-		scans++;
+	/* The bystander lost nothing meanwhile: every scan since seq0. */
+	ltu_wait_event(c, &ev, -1, 0.5, count_scans, &scans);
 	ck_assert(lm_client_get_state(c) == LM_CLIENT_READY);
 	ck_assert(ltu_wait_event(c, &ev, LM_CLIENT_EV_SCAN, 10.0, NULL, NULL));
 	ck_assert_uint_eq(ev.scan_info.seq - seq0, (unsigned long long)scans + 1);
