@@ -63,8 +63,11 @@ def start_server(port):
     pf = os.path.join(args.tmp, "port")
     if os.path.exists(pf):
         os.unlink(pf)
+    # Exact odometry: the test judges the commands the pad sends, not
+    # the simulated wheels' noise.
     p = subprocess.Popen([args.lasmapd, "--sim", args.world, "--listen",
-                          "127.0.0.1:%d" % port, "--port-file", pf],
+                          "127.0.0.1:%d" % port, "--port-file", pf,
+                          "--odometry-noise", "0", "--odometry-slip", "0"],
                          stderr=open(os.path.join(args.tmp, "lasmapd.log"), "a"))
     procs.append(p)
     port = int(wait_for("lasmapd's port file",
