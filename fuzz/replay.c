@@ -20,6 +20,15 @@
 
 typedef int (*entry)(const uint8_t *data, size_t size);
 
+#ifdef FUZZ_ONE_TARGET
+/* A target whose sources need more than the library (the protocol's, the
+ * server's) gets a replay program of its own, built from this file with
+ * FUZZ_ONE_TARGET (its name) and FUZZ_CORPUS (its corpus). */
+static const struct target {
+	const char *name;
+	entry run;
+} targets[] = { { FUZZ_ONE_TARGET, LLVMFuzzerTestOneInput } };
+#else
 static const struct target {
 	const char *name;
 	entry run;
@@ -28,6 +37,7 @@ static const struct target {
 #include "targets.h"
 #undef FUZZ_TARGET
 };
+#endif
 
 /* libFuzzer's -max_len stays far below this; so do the seeds. */
 #define REPLAY_MAX_BYTES (4u << 20)
@@ -88,7 +98,11 @@ static int replay_target(const struct target *t, char **paths, int npaths,
 	int i, n, total = 0;
 
 	if (npaths == 0) {
+#ifdef FUZZ_CORPUS
+		snprintf(corpus, sizeof(corpus), "%s", FUZZ_CORPUS);
+#else
 		snprintf(corpus, sizeof(corpus), "%s/fuzz/corpus/%s", TOP_SRCDIR, t->name);
+#endif
 		n = replay(t->run, corpus, buf);
 		if (n == 0)
 			fprintf(stderr, "%s: no input\n", corpus);

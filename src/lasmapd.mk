@@ -68,9 +68,9 @@ EXTRA_DIST += tests/lasmapd-cli.sh
 ## libFuzzer binary with clang, to run e.g.
 ##   ./fuzz/fuzz_lasmapd_conn -max_total_time=600 work fuzz/corpus-lasmapd
 check_PROGRAMS += tests/check_lasmapd_fuzz
-tests_check_lasmapd_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_lasmapd_conn.c
+tests_check_lasmapd_fuzz_SOURCES = fuzz/replay.c fuzz/fuzz_lasmapd_conn.c
 tests_check_lasmapd_fuzz_CPPFLAGS = $(LASMAPD_CPPFLAGS) -I$(top_srcdir)/src/lasmapd -DTOP_SRCDIR=\"$(abs_top_srcdir)\" \
-	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus-lasmapd\" -DFUZZ_NAME=\"check_lasmapd_fuzz\"
+	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus-lasmapd\" -DFUZZ_ONE_TARGET=\"lasmapd_conn\" -I$(top_srcdir)/fuzz
 tests_check_lasmapd_fuzz_CFLAGS = $(AM_CFLAGS) $(PTHREAD_CFLAGS)
 tests_check_lasmapd_fuzz_LDADD = $(LASMAPD_LIBS)
 TESTS += tests/check_lasmapd_fuzz

@@ -60,14 +60,14 @@ endif
 
 ## The codec's and the client handler's fuzz target (fuzz/fuzz_protocol.c).
 ## make check replays its corpus with the ordinary compiler (and under
-## ASan/UBSan in the sanitizer build), through the SICK target's replay
-## main pointed at fuzz/corpus/protocol.
+## ASan/UBSan in the sanitizer build), through
+## fuzz/replay.c built for this one target (FUZZ_ONE_TARGET, FUZZ_CORPUS).
 check_PROGRAMS += tests/check_protocol_fuzz
-tests_check_protocol_fuzz_SOURCES = tests/check_sick_fuzz.c fuzz/fuzz_protocol.c
+tests_check_protocol_fuzz_SOURCES = fuzz/replay.c fuzz/fuzz_protocol.c
 tests_check_protocol_fuzz_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS) \
 	-I$(top_srcdir)/lib/liblasmap \
 	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus/protocol\" \
-	-DFUZZ_NAME=\"check_protocol_fuzz\"
+	-DFUZZ_ONE_TARGET=\"protocol\" -I$(top_srcdir)/fuzz
 tests_check_protocol_fuzz_LDADD = lib/liblasmap/liblasmap-core.la \
 	$(PROTOBUF_C_LIBS) $(PTHREAD_LIBS) -lm
 TESTS += tests/check_protocol_fuzz
