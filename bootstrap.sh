@@ -195,7 +195,9 @@ fi
 # ------------------------------------------------------------ test
 # 1. The normal tree. 2. Its tests, while the sanitizer tree builds (tests
 # wait on serial lines and timers: the cores have room). 3. The sanitizer
-# tree's tests, while make distcheck builds and tests the tarball.
+# tree's tests. 4. make distcheck. Steps 3 and 4 do not overlap: ASan
+# tests of serial lines, timers and the GUI beside a whole second build
+# and test run overloaded two cores until rates and deadlines slipped.
 say "building in _build"
 normal_ok=1
 build _build || { build_failed _build; normal_ok=0; }
@@ -214,19 +216,19 @@ fi
 san_ok=1
 wait_for "$san_pid" "building _build-sanitizers" || { build_failed _build-sanitizers; san_ok=0; }
 
-dist_pid=""
-if [ $normal_ok = 1 ]; then
-	say "make distcheck (from _build), in the background"
-	(cd _build && make -s -j"$jobs" distcheck \
-		DISTCHECK_CONFIGURE_FLAGS="--disable-dependency-tracking --enable-silent-rules" \
-		> distcheck.log 2>&1) & dist_pid=$!
-fi
-
 if [ $san_ok = 1 ]; then
 	say "make check in _build-sanitizers"
 	st=0
 	run_check _build-sanitizers || st=$?
 	report _build-sanitizers "ASan + UBSan build" $st
+fi
+
+dist_pid=""
+if [ $normal_ok = 1 ]; then
+	say "make distcheck (from _build)"
+	(cd _build && make -s -j"$jobs" distcheck \
+		DISTCHECK_CONFIGURE_FLAGS="--disable-dependency-tracking --enable-silent-rules" \
+		> distcheck.log 2>&1) & dist_pid=$!
 fi
 
 if [ -n "$dist_pid" ]; then

@@ -23,6 +23,13 @@ static double expected_rate(long baud, size_t values, int parts)
 	return 1.0 / (ceil(line / period - 1e-9) * period);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
 static const struct { long baud; int res; } rate_cases[] = {
 	{ 38400, 50 }, { 500000, 50 }, { 500000, 100 },
 };
@@ -35,18 +42,26 @@ START_TEST(test_scan_rate)
 	lm_sick_options o = stu_options(baud, 180, res, LM_SICK_UNITS_MM_8M);
 	lm_sick *s = stu_open(e, &o);
 	size_t n = lm_sick_variant_values(180, res);
-	double want = expected_rate(baud, n, res == 50 ? 2 : 1), t0 = 0.0, t1 = 0.0;
-	int k, count = (int)ceil(want) + 1;
+	double want = expected_rate(baud, n, res == 50 ? 2 : 1), t_prev = 0.0;
+	int k, count = 2 * (int)ceil(want) + 1;
+	double *gap = calloc((size_t)count, sizeof(*gap));
 
+	ck_assert_ptr_nonnull(gap);
 	for (k = 0; k < count; k++) {
 		lm_scan *scan = stu_read(s);
+		double t = lm_scan_timestamp(scan);
 
-		if (k == 0)
-			t0 = lm_scan_timestamp(scan);
-		t1 = lm_scan_timestamp(scan);
+		if (k > 0)
+			gap[k - 1] = t - t_prev;
+		t_prev = t;
 		lm_scan_free(scan);
 	}
-	ck_assert_double_eq_tol((count - 1) / (t1 - t0), want, want * 0.08);
+	/* The median gap, not the mean: on a loaded machine a scan the host
+	 * read late (or lost to a full pty) stretches one gap, and that is
+	 * the host's doing, not the line's. */
+	qsort(gap, (size_t)(count - 1), sizeof(*gap), cmp_double);
+	ck_assert_double_eq_tol(1.0 / gap[(count - 1) / 2], want, want * 0.08);
+	free(gap);
 	lm_sick_close(s);
 	lm_sick_emu_free(e);
 }

@@ -117,42 +117,53 @@ menu("Position", "Subscribe")
 wait_for("the pad to become sensitive", lambda: pad_fwd.sensitive)
 log("laser and position subscribed, pad sensitive")
 
-# The arrow key held drives forward; released, the robot stops.
-canvas = app.child(roleName="layered pane") if False else None
-x0 = odometry(port)
+# The arrow key held drives forward; released, the robot stops. Each
+# step waits for its effect (with a deadline) rather than sleeping a
+# fixed time, so that a loaded machine is slower but not wrong.
+def dist(p, q):
+    return ((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2) ** 0.5
+
+
+def settled():
+    a = odometry(port)
+    time.sleep(0.5)
+    b = odometry(port)
+    return b if dist(a, b) <= 0.005 and abs(b[2] - a[2]) < 0.5 else None
+
+
+x0 = wait_for("the robot to stand still", settled)
 rawinput.holdKey("Up")
-time.sleep(1.5)
-moving = odometry(port)
+moving = wait_for("holding Up to drive the robot 0.1 m",
+                  lambda: (lambda p: p if dist(p, x0) >= 0.1 else None)(odometry(port)))
 rawinput.releaseKey("Up")
-time.sleep(0.6)
-after = odometry(port)
-time.sleep(0.6)
-still = odometry(port)
-d = ((moving[0] - x0[0]) ** 2 + (moving[1] - x0[1]) ** 2) ** 0.5
-log("Up held 1.5 s: moved %.3f m; after release %.4f m more" %
-    (d, ((still[0] - after[0]) ** 2 + (still[1] - after[1]) ** 2) ** 0.5))
-if d < 0.1:
-    fail("holding Up did not drive the robot (%.3f m)" % d)
-if abs(still[0] - after[0]) > 0.005 or abs(still[1] - after[1]) > 0.005:
-    fail("the robot did not stop when Up was released")
+t_release = time.monotonic()
+still = wait_for("the robot to stop when Up was released", settled, 10)
+log("Up held: moved %.3f m, turned %.1f deg; stopped %.1f s after release" %
+    (dist(moving, x0), moving[2] - x0[2], time.monotonic() - t_release))
 if abs(moving[2] - x0[2]) > 5:
     fail("Up turned the robot (%.1f deg)" % (moving[2] - x0[2]))
+if dist(still, x0) > 3.0:
+    fail("the robot went on after Up was released (%.2f m)" % dist(still, x0))
+
 
 # The pad's Spin left held turns the robot anticlockwise, in Real mode
 # (pad commands) too.
+def turned_from(a0):
+    turn = (odometry(port)[2] - a0 + 540) % 360 - 180
+    if turn <= -5:
+        fail("Spin left turned the robot clockwise (%.1f deg)" % turn)
+    return turn if turn >= 5 else None
+
+
 menu("Position", "Real robot")
 spin = app.child(name="Spin left", roleName="push button")
-a0 = odometry(port)[2]
+a0 = wait_for("the robot to stand still", settled)[2]
 (sx, sy), (sw, sh) = spin.position, spin.size
 rawinput.press(sx + sw // 2, sy + sh // 2)
-time.sleep(1.2)
+turn = wait_for("Spin left to turn the robot anticlockwise 5 deg", lambda: turned_from(a0))
 rawinput.release(sx + sw // 2, sy + sh // 2)
-time.sleep(0.6)
-a1 = odometry(port)[2]
-turn = (a1 - a0 + 540) % 360 - 180
-log("Spin left held 1.2 s (Real robot: pad commands): turned %.1f deg" % turn)
-if turn < 5:
-    fail("Spin left did not turn the robot anticlockwise (%.1f deg)" % turn)
+wait_for("the robot to stop when Spin left was released", settled, 10)
+log("Spin left held (Real robot: pad commands): turned %.1f deg" % turn)
 menu("Position", "Stage simulator")
 
 # The pointer's position in metres, and the wheel zoom.
