@@ -280,30 +280,36 @@ gboolean lasmap_canvas_get_live_scan_visible(LasmapCanvas *self)
 	return self->live_visible;
 }
 
-void lasmap_canvas_set_layer_scan(LasmapCanvas *self, const char *id, const lm_scan *scan,
-				  const lm_pose *pose, guint32 rgba)
+/* A scan's points in canvas units, in the layer @id (made if new):
+ * replacing its points or appended to them. */
+static void put_layer_scan(LasmapCanvas *self, const char *id, const lm_scan *scan,
+			   const lm_pose *pose, guint32 rgba, gboolean append)
 {
+	LasmapPointsItem *layer;
 	size_t n;
 
-	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
 	n = scan_to_units(self, scan, pose);
 	grow_for_buf(self, n);
 	layers_changed(self);
-	lasmap_points_item_set_points(layer_get(self, id, rgba),
-				      (const double *)(void *)self->buf->data, n);
+	layer = layer_get(self, id, rgba);
+	if (append)
+		lasmap_points_item_append_points(layer, (const double *)(void *)self->buf->data, n);
+	else
+		lasmap_points_item_set_points(layer, (const double *)(void *)self->buf->data, n);
+}
+
+void lasmap_canvas_set_layer_scan(LasmapCanvas *self, const char *id, const lm_scan *scan,
+				  const lm_pose *pose, guint32 rgba)
+{
+	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
+	put_layer_scan(self, id, scan, pose, rgba, FALSE);
 }
 
 void lasmap_canvas_append_layer_scan(LasmapCanvas *self, const char *id, const lm_scan *scan,
 				     const lm_pose *pose, guint32 rgba)
 {
-	size_t n;
-
 	g_return_if_fail(LASMAP_IS_CANVAS(self) && id);
-	n = scan_to_units(self, scan, pose);
-	grow_for_buf(self, n);
-	layers_changed(self);
-	lasmap_points_item_append_points(layer_get(self, id, rgba),
-					 (const double *)(void *)self->buf->data, n);
+	put_layer_scan(self, id, scan, pose, rgba, TRUE);
 }
 
 void lasmap_canvas_set_layer_points(LasmapCanvas *self, const char *id, const lm_point *points,

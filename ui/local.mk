@@ -134,4 +134,4 @@ endif
 ## The installed metadata (tests/gui-install.sh: make install DESTDIR=);
 ## the shell end to end under Xvfb against lasmapd --sim (tests/gui-shell.sh).
 TESTS += tests/gui-install.sh tests/gui-shell.sh
-EXTRA_DIST += tests/gui-install.sh tests/gui-shell.sh tests/gui-shell.py
+EXTRA_DIST += tests/gui-install.sh tests/gui-shell.sh tests/gui-shell.py tests/gui-env.sh
