@@ -12,9 +12,9 @@
 #include <lasmap.h>
 
 #include "test-util.h"
-#include "ui/lasmap-estimate.h"
-#include "ui/lasmap-pca-job.h"
-#include "ui/lasmap-session.h"
+#include "lasmap-estimate.h"
+#include "lasmap-pca-job.h"
+#include "lasmap-session.h"
 
 static lm_scan *room(const char *name)
 {

@@ -18,15 +18,20 @@ UI_METAINFO_IN = ui/data/$(APP_ID).metainfo.xml.in
 
 ## The sources shared by the program and its bench/tests.
 UI_CORE_SOURCES = \
-	ui/lasmap-canvas.c ui/lasmap-canvas.h ui/lasmap-goo.h \
-	ui/lasmap-points-item.c ui/lasmap-points-item.h \
-	ui/lasmap-cached-group.c ui/lasmap-cached-group.h
+	ui/canvas/lasmap-canvas.c ui/canvas/lasmap-canvas.h ui/canvas/lasmap-goo.h \
+	ui/canvas/lasmap-points-item.c ui/canvas/lasmap-points-item.h \
+	ui/canvas/lasmap-cached-group.c ui/canvas/lasmap-cached-group.h
+
+## One folder a concept: the canvas, the robot (connection, driving), the
+## map-building workflow, the PCA; the shell stays at the top.
+UI_FOLDERS_CPPFLAGS = -I$(top_srcdir)/ui/canvas -I$(top_srcdir)/ui/robot \
+	-I$(top_srcdir)/ui/mapping -I$(top_srcdir)/ui/pca
 
 EXTRA_DIST += $(UI_RESOURCE_XML) $(UI_RESOURCE_FILES) $(UI_SCHEMA) \
 	$(UI_DESKTOP_IN) $(UI_METAINFO_IN) ui/README.md
 
 if BUILD_GUI
-UI_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/ui -I$(top_builddir)/ui \
+UI_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/ui -I$(top_builddir)/ui $(UI_FOLDERS_CPPFLAGS) \
 	-DLOCALEDIR=\"$(localedir)\" -DBINDIR=\"$(bindir)\" \
 	-DPKGDATADIR=\"$(pkgdatadir)\" \
 	-DLASMAP_BUILDDIR=\"$(abs_top_builddir)\" \
@@ -47,10 +52,10 @@ ui_lasmap_SOURCES = \
 	ui/main.c \
 	ui/lasmap-application.c ui/lasmap-application.h \
 	ui/lasmap-window.c ui/lasmap-window.h \
-	ui/lasmap-nav-pad.c ui/lasmap-nav-pad.h \
-	ui/lasmap-drive.c ui/lasmap-drive.h \
-	ui/lasmap-connection.c ui/lasmap-connection.h \
-	ui/lasmap-demo-server.c ui/lasmap-demo-server.h
+	ui/robot/lasmap-nav-pad.c ui/robot/lasmap-nav-pad.h \
+	ui/robot/lasmap-drive.c ui/robot/lasmap-drive.h \
+	ui/robot/lasmap-connection.c ui/robot/lasmap-connection.h \
+	ui/robot/lasmap-demo-server.c ui/robot/lasmap-demo-server.h
 nodist_ui_lasmap_SOURCES = ui/lasmap-resources.c ui/lasmap-resources.h
 ui_lasmap_CPPFLAGS = $(UI_CPPFLAGS)
 ui_lasmap_CFLAGS = $(UI_CFLAGS)

@@ -5,26 +5,26 @@
 
 UI_WORKFLOW_RESOURCE_XML = ui/lasmap-workflow.gresource.xml
 UI_WORKFLOW_RESOURCE_FILES = \
-	ui/lasmap-align-panel.ui \
-	ui/lasmap-estimate-dialog.ui \
-	ui/lasmap-pca-dialog.ui
+	ui/mapping/lasmap-align-panel.ui \
+	ui/mapping/lasmap-estimate-dialog.ui \
+	ui/pca/lasmap-pca-dialog.ui
 
 ## The parts without GTK, shared with tests/check_session.
 UI_MODEL_SOURCES = \
-	ui/lasmap-session.c ui/lasmap-session.h \
-	ui/lasmap-estimate.c ui/lasmap-estimate.h \
-	ui/lasmap-pca-job.c ui/lasmap-pca-job.h
+	ui/mapping/lasmap-session.c ui/mapping/lasmap-session.h \
+	ui/mapping/lasmap-estimate.c ui/mapping/lasmap-estimate.h \
+	ui/pca/lasmap-pca-job.c ui/pca/lasmap-pca-job.h
 
 UI_WORKFLOW_SOURCES = $(UI_MODEL_SOURCES) \
-	ui/lasmap-align-panel.c ui/lasmap-align-panel.h \
-	ui/lasmap-automap.c ui/lasmap-automap.h \
-	ui/lasmap-estimate-dialog.c ui/lasmap-estimate-dialog.h \
-	ui/lasmap-map-chooser.c ui/lasmap-map-chooser.h \
-	ui/lasmap-pca-controller.c ui/lasmap-pca-controller.h \
-	ui/lasmap-pca-dialog.c ui/lasmap-pca-dialog.h \
-	ui/lasmap-session-view.c ui/lasmap-session-view.h \
-	ui/lasmap-task-bar.c ui/lasmap-task-bar.h \
-	ui/lasmap-workflow.c ui/lasmap-workflow.h
+	ui/mapping/lasmap-align-panel.c ui/mapping/lasmap-align-panel.h \
+	ui/mapping/lasmap-automap.c ui/mapping/lasmap-automap.h \
+	ui/mapping/lasmap-estimate-dialog.c ui/mapping/lasmap-estimate-dialog.h \
+	ui/mapping/lasmap-map-chooser.c ui/mapping/lasmap-map-chooser.h \
+	ui/pca/lasmap-pca-controller.c ui/pca/lasmap-pca-controller.h \
+	ui/pca/lasmap-pca-dialog.c ui/pca/lasmap-pca-dialog.h \
+	ui/mapping/lasmap-session-view.c ui/mapping/lasmap-session-view.h \
+	ui/mapping/lasmap-task-bar.c ui/mapping/lasmap-task-bar.h \
+	ui/mapping/lasmap-workflow.c ui/mapping/lasmap-workflow.h
 
 UI_WORKFLOW_TESTS = tests/gui-e2e.sh
 EXTRA_DIST += $(UI_WORKFLOW_RESOURCE_XML) $(UI_WORKFLOW_RESOURCE_FILES) \
@@ -49,7 +49,7 @@ if HAVE_CHECK
 check_PROGRAMS += tests/check_session
 TESTS += tests/check_session
 tests_check_session_SOURCES = tests/check_session.c $(UI_MODEL_SOURCES)
-tests_check_session_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir) -I$(top_srcdir)/ui
+tests_check_session_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir) -I$(top_srcdir)/ui $(UI_FOLDERS_CPPFLAGS)
 tests_check_session_CFLAGS = $(TEST_CFLAGS) $(GUI_CFLAGS)
 tests_check_session_LDADD = $(TEST_LIBS) src/libcli.la $(GUI_LIBS) $(LTLIBINTL)
 endif
