@@ -233,7 +233,31 @@ static int write_points(FILE *f, const lm_scan *s)
 	return 0;
 }
 
-int lm_scan_save_points(const lm_scan *s, const char *path)
+/* Copies what @path holds into @to, ending it with a newline; a missing
+ * file copies nothing. */
+static int copy_old(FILE *to, const char *path)
+{
+	FILE *old = fopen(path, "rb");
+	char buf[65536];
+	size_t got;
+	int last = '\n', failed;
+
+	if (!old)
+		return errno == ENOENT ? 0 : -1;
+	while ((got = fread(buf, 1, sizeof(buf), old)) > 0) {
+		if (fwrite(buf, 1, got, to) != got)
+			break;
+		last = buf[got - 1];
+	}
+	failed = ferror(old) || ferror(to);
+	fclose(old);
+	if (!failed && last != '\n' && fputc('\n', to) == EOF)
+		failed = 1;
+	return failed ? -1 : 0;
+}
+
+/* The scan's points into @path, after what it holds when @append. */
+static int put_points(const lm_scan *s, const char *path, int append)
 {
 	lm__wfile w;
 	int rc;
@@ -242,7 +266,7 @@ int lm_scan_save_points(const lm_scan *s, const char *path)
 		return lm_error_set(LM_EINVAL, "no scan or file given");
 	if ((rc = lm__wfile_open(&w, path)) < 0)
 		return rc;
-	if (write_points(w.f, s) < 0) {
+	if ((append && copy_old(w.f, path) < 0) || write_points(w.f, s) < 0) {
 		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 		lm__wfile_abort(&w);
 		return rc;
@@ -250,47 +274,14 @@ int lm_scan_save_points(const lm_scan *s, const char *path)
 	return lm__wfile_commit(&w);
 }
 
+int lm_scan_save_points(const lm_scan *s, const char *path)
+{
+	return put_points(s, path, 0);
+}
+
 int lm_scan_append_points(const lm_scan *s, const char *path)
 {
-	lm__wfile w;
-	FILE *old;
-	int rc;
-
-	if (!s || !path)
-		return lm_error_set(LM_EINVAL, "no scan or file given");
-	if ((rc = lm__wfile_open(&w, path)) < 0)
-		return rc;
-	old = fopen(path, "rb");
-	if (old) {
-		char buf[65536];
-		size_t got;
-		int last = '\n';
-
-		while ((got = fread(buf, 1, sizeof(buf), old)) > 0) {
-			if (fwrite(buf, 1, got, w.f) != got)
-				break;
-			last = buf[got - 1];
-		}
-		if (ferror(old) || ferror(w.f)) {
-			rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
-			fclose(old);
-			lm__wfile_abort(&w);
-			return rc;
-		}
-		fclose(old);
-		if (last != '\n')
-			fputc('\n', w.f);
-	} else if (errno != ENOENT) {
-		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
-		lm__wfile_abort(&w);
-		return rc;
-	}
-	if (write_points(w.f, s) < 0) {
-		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
-		lm__wfile_abort(&w);
-		return rc;
-	}
-	return lm__wfile_commit(&w);
+	return put_points(s, path, 1);
 }
 
 int lm_scan_save_polar(const lm_scan *s, const char *path)
