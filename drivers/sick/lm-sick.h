@@ -9,8 +9,9 @@
  *
  * Scans are in the sensor frame (REP-103): beam 0 on the right (-90° for
  * a 180° field), ranges in metres, the reserved codes as invalid rays,
- * and the time the telegram's last byte was read as timestamp (s since
- * the epoch, CLOCK_REALTIME). One lm_sick is used by one thread.
+ * and the time the telegram's last byte arrived as timestamp (s since
+ * the epoch, CLOCK_REALTIME: the read's time, less the line time of the
+ * bytes read after it). One lm_sick is used by one thread.
  */
 #ifndef LM_SICK_H
 #define LM_SICK_H

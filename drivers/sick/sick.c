@@ -148,12 +148,23 @@ static void enqueue(lm_sick *s, lm_scan *scan)
 	s->st.scans++;
 }
 
+/* When the telegram just parsed ended: the read's time less the line
+ * time of the bytes that came after it in the same read. When the host
+ * reads late, several telegrams come in one read; each keeps its own
+ * time rather than all taking the read's. */
+static double telegram_end_time(const lm_sick *s)
+{
+	size_t tail = lm_sick_parser_pending(s->parser) + (s->rx_len - s->rx_off);
+
+	if (s->info.baud <= 0)
+		return s->rx_time;
+	return s->rx_time - (double)tail * 10.0 / (double)s->info.baud;
+}
+
 /* Count the telegrams missing before this index. The index wraps at 256,
  * so a long silence is measured in telegram intervals as well. */
-static void count_index(lm_sick *s, uint8_t idx)
+static void count_index(lm_sick *s, uint8_t idx, double t)
 {
-	double t = s->rx_time;
-
 	if (s->have_index) {
 		unsigned gap = (uint8_t)(idx - s->last_index - 1);
 		double dt = t - s->last_index_t;
@@ -179,6 +190,7 @@ static void take_scan(lm_sick *s)
 	const lm_sick_format *f = &s->info.format;
 	lm_sick_b0 *b = &s->b0;
 	lm_scan *scan = NULL;
+	double t = telegram_end_time(s);
 	int rc;
 
 	if (lm_sick_b0_parse(b, &s->t) < 0 || b->unit != f->unit) {
@@ -186,7 +198,7 @@ static void take_scan(lm_sick *s)
 		return;
 	}
 	if (b->has_indices)
-		count_index(s, b->telegram_index);
+		count_index(s, b->telegram_index, t);
 	if (s->opt.interlaced) {
 		uint64_t before = s->il.incomplete;
 
@@ -195,11 +207,11 @@ static void take_scan(lm_sick *s)
 		if (rc == 1)
 			rc = lm_sick_values_to_scan(&scan, s->il.values,
 						    lm_sick_variant_values(f->fov_deg, f->res_cdeg),
-						    f, s->rx_time);
+						    f, t);
 	} else if (b->partial) {
 		rc = LM_EMISMATCH;
 	} else {
-		rc = lm_sick_values_to_scan(&scan, b->values, b->n, f, s->rx_time);
+		rc = lm_sick_values_to_scan(&scan, b->values, b->n, f, t);
 	}
 	if (rc < 0)
 		s->st.rejected++;
