@@ -2,7 +2,7 @@
 # The PCA localization in a real building: the Intel Research Lab run
 # (910 real SICK scans of 180 beams, with ground truth). The world map is
 # drawn from the run itself (every scan at its ground-truth pose,
-# lasmap-export --format ros), the PCA set is simulated in that map on the
+# lasmap-map --poses gt.txt, lasmap-export --format ros), the PCA set is simulated in that map on the
 # default grid (0.5 m, 1 degree; 181 beams in cm mode, the 181st real beam
 # taken as no echo), and every real scan is then localized from scratch.
 # Found = within 0.5 m and 10 degrees of the ground truth. Prints a
@@ -17,13 +17,13 @@ pca="$build/src/lasmap-pca"
 for f in "$intel/gt.txt" "$intel/scans.log"; do
 	[ -r "$f" ] || { echo "pca-intel: cannot read $f" >&2; exit 2; }
 done
-for t in lasmap-pca lasmap-sim lasmap-export; do
+for t in lasmap-map lasmap-pca lasmap-sim lasmap-export; do
 	[ -x "$build/src/$t" ] || { echo "pca-intel: build src/$t first" >&2; exit 2; }
 done
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-pca-intel-XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
-LC_ALL=C awk -f "$top/bench/carmen-gt-map.awk" "$intel/gt.txt" "$intel/scans.log" > "$tmp/intel.lmap"
+"$build/src/lasmap-map" -q "$intel/scans.log" --poses "$intel/gt.txt" --save-map "$tmp/intel.lmap"
 "$build/src/lasmap-export" --format ros -p "$tmp/intel.pgm" "$tmp/intel.lmap" >&2
 "$build/src/lasmap-sim" grid "$tmp/intel.yaml" -o "$tmp/grid.lss" --beams 181 --units cm >&2
 

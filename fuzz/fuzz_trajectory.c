@@ -1,6 +1,8 @@
 /* libFuzzer target: trajectories and relations files, read as both and
  * evaluated against each other (what lasmap-eval does). The input may be
- * a trajectory, FUZZ_SEP, and relations. */
+ * a trajectory, FUZZ_SEP, and relations; a trajectory that passes
+ * lm_trajectory_check() is also looked up at every relation's times
+ * (what lasmap-map --poses does with the scans' times). */
 #include "config.h"
 
 #include <stdlib.h>
@@ -37,6 +39,18 @@ FUZZ_ENTRY(trajectory)
 
 		lm_relations_evaluate(&st, poses, np, rel, nr, 0.5);
 		lm_relations_evaluate(&st, poses, np, rel, nr, 1e300);
+	}
+	if (lm_trajectory_check(poses, np) == 0) {
+		lm_trajectory_at_options o = LM_TRAJECTORY_AT_OPTIONS_INIT;
+		size_t i;
+
+		o.max_gap_s = 1e300;
+		for (i = 0; i < nr; i++) {
+			lm_pose q;
+
+			lm_trajectory_pose_at(&q, NULL, poses, np, rel[i].t1, NULL);
+			lm_trajectory_pose_at(&q, NULL, poses, np, rel[i].t2, &o);
+		}
 	}
 	free(poses);
 	free(rel);

@@ -7,7 +7,7 @@ src_lasmap_export_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_export_LDADD = $(CLI_LIBS)
 
 EXPORT_SHELL_TESTS = tests/export-cli.sh
-EXTRA_DIST += $(EXPORT_SHELL_TESTS) bench/carmen-gt-map.awk
+EXTRA_DIST += $(EXPORT_SHELL_TESTS)
 
 if HAVE_CHECK
 EXPORT_SUITES = tests/check_map tests/check_export

@@ -15,7 +15,8 @@
 enum laser { LASER_AUTO, LASER_FRONT, LASER_REAR, LASER_ROBOT };
 
 typedef struct settings {
-	const char *log, *trajectory, *pgm, *eps, *yaml, *save_map;
+	const char *log, *trajectory, *pgm, *eps, *yaml, *save_map, *poses;
+	lm_trajectory_at_options at;
 	lm_map_convention convention;
 	double resolution_m;
 	lm_mapper_options mo;
@@ -36,13 +37,25 @@ static void usage(void)
 {
 	static const lm_mapper_options d = LM_MAPPER_OPTIONS_INIT;
 
-	printf(_("Usage: %s [OPTION]... LOG -o TRAJECTORY\n"), cli_program());
+	printf(_("Usage: %s [OPTION]... LOG -o TRAJECTORY\n"
+		 "  or:  %s [OPTION]... LOG --poses TRAJ --map|--eps|--save-map|-o OUT\n"),
+	       cli_program(), cli_program());
 	printf(_("Build a map from the laser scans of a CARMEN log (FLASER, RLASER or\n"
 		 "ROBOTLASER1 lines; gzip accepted): align each scan to the previous one\n"
 		 "or to the map built so far, compose the poses, and write one line\n"
 		 "\"timestamp x y theta\" per scan to TRAJECTORY (seconds, metres,\n"
 		 "radians), and the map if asked.\n\n"));
-	printf(_("  -o, --output TRAJECTORY       where to write the poses (required)\n"));
+	printf(_("  -o, --output TRAJECTORY       where to write the poses (required unless\n"
+		 "                                --poses is given)\n"));
+	printf(_("      --poses TRAJ              do not align: draw the map with the poses\n"
+		 "                                of TRAJ (\"timestamp x y theta\" per line,\n"
+		 "                                as -o writes or a ground truth's gt.txt),\n"
+		 "                                matched to the scans by timestamp\n"));
+	printf(_("      --max-gap S               with --poses, a scan between two poses at\n"
+		 "                                most S seconds apart gets their\n"
+		 "                                interpolation; one in a wider gap or\n"
+		 "                                outside TRAJ is left out (default %g)\n"),
+	       ((lm_trajectory_at_options)LM_TRAJECTORY_AT_OPTIONS_INIT).max_gap_s);
 	printf(_("      --estimate odometry|zero  start each alignment from the log's\n"
 		 "                                odometry, or from no estimate at all, as\n"
 		 "                                the GUI's empty dialog (default: odometry)\n"));
@@ -110,7 +123,8 @@ static void parse_args(settings *st, int argc, char **argv)
 {
 	enum { O_ESTIMATE = 256, O_METHOD, O_MODE, O_WINDOW, O_MIN_SCORE, O_MAX_DEV, O_ODO_SIGMA,
 	       O_LOOPS, O_LOOP_RADIUS,
-	       O_LASER, O_MAX_RANGE, O_MAP, O_FORMAT, O_RES, O_YAML, O_EPS, O_SAVE };
+	       O_LASER, O_MAX_RANGE, O_MAP, O_FORMAT, O_RES, O_YAML, O_EPS, O_SAVE,
+	       O_POSES, O_MAX_GAP };
 	static const struct option longopts[] = {
 		{ "output", required_argument, NULL, 'o' },
 		{ "estimate", required_argument, NULL, O_ESTIMATE },
@@ -130,6 +144,8 @@ static void parse_args(settings *st, int argc, char **argv)
 		{ "yaml", required_argument, NULL, O_YAML },
 		{ "eps", required_argument, NULL, O_EPS },
 		{ "save-map", required_argument, NULL, O_SAVE },
+		{ "poses", required_argument, NULL, O_POSES },
+		{ "max-gap", required_argument, NULL, O_MAX_GAP },
 		{ "quiet", no_argument, NULL, 'q' },
 		{ "help", no_argument, NULL, 'h' },
 		{ "version", no_argument, NULL, 'V' },
@@ -218,6 +234,12 @@ static void parse_args(settings *st, int argc, char **argv)
 		case O_YAML: st->yaml = optarg; break;
 		case O_EPS: st->eps = optarg; break;
 		case O_SAVE: st->save_map = optarg; break;
+		case O_POSES: st->poses = optarg; break;
+		case O_MAX_GAP:
+			st->at.max_gap_s = parse_num("--max-gap", optarg);
+			if (st->at.max_gap_s < 0.0)
+				cli_usage_error(_("--max-gap must not be negative"));
+			break;
 		case 'q': st->quiet = 1; break;
 		case 'h': usage(); exit(CLI_EXIT_OK);
 		case 'V':
@@ -229,8 +251,10 @@ static void parse_args(settings *st, int argc, char **argv)
 	if (argc - optind != 1)
 		cli_usage_error(_("expected one log file"));
 	st->log = argv[optind];
-	if (!st->trajectory)
+	if (!st->trajectory && !st->poses)
 		cli_usage_error(_("-o TRAJECTORY is required"));
+	if (st->poses && !st->trajectory && !st->pgm && !st->eps && !st->save_map)
+		cli_usage_error(_("--poses needs an output: -o, --map, --eps or --save-map"));
 	if (st->yaml && st->convention != LM_MAP_CONVENTION_ROS)
 		cli_usage_error(_("--yaml goes with --map-format ros"));
 	/* As lasmap-export: the EPS drawing alone is fine, a YAML is not. */
@@ -360,7 +384,7 @@ static void check_outputs(const settings *st)
 {
 	int rc;
 
-	if ((rc = lm_output_check(st->trajectory)) < 0)
+	if (st->trajectory && (rc = lm_output_check(st->trajectory)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
 	if (st->save_map && (rc = lm_output_check(st->save_map)) < 0)
 		cli_fail(rc, _("cannot save the map"));
@@ -397,6 +421,94 @@ static void export_map(const settings *st, const lm_map *map)
 	free(yaml);
 }
 
+/* --poses: the scans with no pose in TRAJ, named (the first few) so
+ * that a wrong file or a clock offset shows at once. */
+static void warn_missing(const settings *st, const logscans *ls, const char *missing,
+			 size_t nmissing)
+{
+	char list[256];
+	size_t i, shown = 0, len = 0;
+
+	list[0] = '\0';
+	for (i = 0; i < ls->n && shown < 5; i++)
+		if (missing[i]) {
+			int w = cli_snprintf_c(list + len, sizeof(list) - len, "%s%zu (%.6f s)",
+					       shown ? ", " : "", i + 1,
+					       lm_scan_timestamp(ls->scan[i]));
+
+			if (w < 0 || (size_t)w >= sizeof(list) - len)
+				break;
+			len += (size_t)w;
+			shown++;
+		}
+	cli_warn(_("%zu of %zu scans have no pose in %s within --max-gap %g s and are "
+		   "left out: %s%s"), nmissing, ls->n, st->poses, st->at.max_gap_s, list,
+		 nmissing > shown ? ", ..." : "");
+}
+
+/* --poses: every scan drawn at its pose in TRAJ, none aligned. */
+static void draw_with_poses(const settings *st, const logscans *ls)
+{
+	lm_stamped_pose *gt, *used;
+	size_t ngt, i, nused = 0, ninterp = 0;
+	char *missing;
+	lm_output_batch *outputs;
+	lm_map *map;
+	int rc;
+
+	if ((rc = lm_trajectory_load(&gt, &ngt, st->poses)) < 0)
+		cli_fail(rc, _("cannot read the poses"));
+	if ((rc = lm_trajectory_check(gt, ngt)) < 0)
+		cli_fail(rc, _("%s: cannot use these poses"), st->poses);
+	used = malloc(ls->n * sizeof(*used));
+	missing = calloc(ls->n, 1);
+	if (!used || !missing || (rc = lm_map_new(&map)) < 0)
+		cli_fail(LM_ENOMEM, _("cannot start"));
+	for (i = 0; i < ls->n; i++) {
+		double t = lm_scan_timestamp(ls->scan[i]);
+		lm_trajectory_at_kind kind;
+		lm_pose p;
+
+		rc = lm_trajectory_pose_at(&p, &kind, gt, ngt, t, &st->at);
+		if (rc == LM_ENOTFOUND) {
+			missing[i] = 1;
+			continue;
+		}
+		if (rc < 0 || (rc = lm_map_add(map, ls->scan[i], &p)) < 0)
+			cli_fail(rc, _("cannot build the map"));
+		ninterp += kind == LM_TRAJECTORY_AT_INTERPOLATED;
+		used[nused].t = t;
+		used[nused].pose = p;
+		nused++;
+	}
+	if (nused == 0) {
+		lm_error_clear();
+		cli_fail(LM_ENOTFOUND,
+			 _("no scan of %s has a pose in %s: the scans run from %.6f to %.6f s, "
+			   "the poses from %.6f to %.6f s"), st->log, st->poses,
+			 lm_scan_timestamp(ls->scan[0]), lm_scan_timestamp(ls->scan[ls->n - 1]),
+			 gt[0].t, gt[ngt - 1].t);
+	}
+	if (nused < ls->n)
+		warn_missing(st, ls, missing, ls->n - nused);
+	if ((rc = lm_output_batch_new(&outputs)) < 0)
+		cli_fail(rc, _("cannot write the outputs"));
+	if (st->trajectory && (rc = lm_trajectory_save(used, nused, st->trajectory)) < 0)
+		cli_fail(rc, _("cannot write the trajectory"));
+	export_map(st, map);
+	if ((rc = lm_output_batch_commit(outputs)) < 0)
+		cli_fail(rc, _("cannot write the outputs"));
+	lm_output_batch_free(outputs);
+	if (!st->quiet)
+		fprintf(stderr, _("%s: %zu scans, %zu at their pose in %s (%zu interpolated), "
+				  "%zu left out (no pose)\n"), cli_program(), ls->n, nused,
+			st->poses, ninterp, ls->n - nused);
+	lm_map_free(map);
+	free(missing);
+	free(used);
+	free(gt);
+}
+
 static void on_progress(lm_mapper_stage stage, const lm_mapper_stats *stats,
 			void *payload)
 {
@@ -408,6 +520,7 @@ int main(int argc, char **argv)
 {
 	settings st = { 0 };
 	lm_mapper_options mo = LM_MAPPER_OPTIONS_INIT;
+	lm_trajectory_at_options at = LM_TRAJECTORY_AT_OPTIONS_INIT;
 	logscans ls = { 0 };
 	lm_mapper *m;
 	lm_mapper_stats ms;
@@ -420,11 +533,20 @@ int main(int argc, char **argv)
 
 	cli_init("lasmap-map");
 	st.mo = mo;
+	st.at = at;
 	st.max_range_m = 80.0;
 	st.convention = LM_MAP_CONVENTION_STAGE;
 	parse_args(&st, argc, argv);
 	check_outputs(&st);
 	read_log(&st, &ls);
+	if (st.poses) {
+		draw_with_poses(&st, &ls);
+		for (i = 0; i < ls.n; i++)
+			lm_scan_free(ls.scan[i]);
+		free(ls.scan);
+		free(ls.odom);
+		return CLI_EXIT_OK;
+	}
 	mo = st.mo;
 	if (!st.quiet) {
 		mo.progress = on_progress;

@@ -103,6 +103,83 @@ START_TEST(test_relations_metric)
 }
 END_TEST
 
+START_TEST(test_check)
+{
+	lm_stamped_pose p[3] = { { 0.0, { 0, 0, 0 } }, { 0.2, { 1, 0, 0 } }, { 0.4, { 2, 0, 0 } } };
+
+	ck_assert_int_eq(lm_trajectory_check(p, 3), 0);
+	ck_assert_int_eq(lm_trajectory_check(p, 0), LM_EEMPTY);
+	ck_assert_int_eq(lm_trajectory_check(NULL, 2), LM_EINVAL);
+	p[2].t = 0.2;
+	ck_assert_int_eq(lm_trajectory_check(p, 3), LM_EFORMAT);
+	ck_assert_msg(strstr(lm_error_detail(), "pose 3: time 0.200000 is not after") != NULL,
+		      "detail: %s", lm_error_detail());
+	p[2].t = 0.1;
+	ck_assert_int_eq(lm_trajectory_check(p, 3), LM_EFORMAT);
+	p[2].t = 0.4;
+	p[1].pose.y = NAN;
+	ck_assert_int_eq(lm_trajectory_check(p, 3), LM_EFORMAT);
+	ck_assert_msg(strstr(lm_error_detail(), "pose 2: not finite") != NULL,
+		      "detail: %s", lm_error_detail());
+}
+END_TEST
+
+START_TEST(test_pose_at)
+{
+	/* A gap of 0.4 s between 0.2 and 0.6, one of 1 s after; the heading
+	 * crosses ±180° between 0.2 and 0.6. */
+	lm_stamped_pose p[4] = { { 0.0, { 0, 0, 0 } }, { 0.2, { 1, 0, LM_DEG2RAD(170) } },
+				 { 0.6, { 3, 2, LM_DEG2RAD(-170) } }, { 1.6, { 4, 2, 0 } } };
+	lm_trajectory_at_options o = LM_TRAJECTORY_AT_OPTIONS_INIT;
+	lm_trajectory_at_kind kind = LM_TRAJECTORY_AT_INTERPOLATED;
+	lm_pose q = { 7, 7, 7 };
+
+	/* Exact, and within match_s on either side: the nearest pose. */
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, &kind, p, 4, 0.2, NULL), 0);
+	ck_assert_int_eq(kind, LM_TRAJECTORY_AT_MATCHED);
+	ck_assert_double_eq(q.x, 1.0);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, &kind, p, 4, 0.5995, NULL), 0);
+	ck_assert_int_eq(kind, LM_TRAJECTORY_AT_MATCHED);
+	ck_assert_double_eq(q.x, 3.0);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 1.6009, NULL), 0);
+	ck_assert_double_eq(q.x, 4.0);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, -0.0005, NULL), 0);
+	ck_assert_double_eq(q.x, 0.0);
+	/* Interpolated, the heading by the shorter turn through 180°. */
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, &kind, p, 4, 0.3, NULL), 0);
+	ck_assert_int_eq(kind, LM_TRAJECTORY_AT_INTERPOLATED);
+	ck_assert_double_eq_tol(q.x, 1.5, 1e-12);
+	ck_assert_double_eq_tol(q.y, 0.5, 1e-12);
+	ck_assert_double_eq_tol(fabs(q.theta), LM_DEG2RAD(175), 1e-12);
+	ck_assert(q.theta > 0);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 0.5, NULL), 0);
+	ck_assert_double_eq_tol(q.theta, LM_DEG2RAD(-175), 1e-12);
+	/* Wider gaps and outside the trajectory: not found, out untouched. */
+	q.x = 7;
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 1.0, NULL), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, -0.01, NULL), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 1.61, NULL), LM_ENOTFOUND);
+	ck_assert_double_eq(q.x, 7.0);
+	o.max_gap_s = 1.0;
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 1.1, &o), 0);
+	ck_assert_double_eq_tol(q.x, 3.5, 1e-12);
+	o.max_gap_s = 0.0;
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 0.1, &o), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 0.2, &o), 0);
+	/* One pose; none; bad arguments. */
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p + 3, 1, 1.6, NULL), 0);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p + 3, 1, 1.7, NULL), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 0, 0.0, NULL), LM_ENOTFOUND);
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, NAN, NULL), LM_EINVAL);
+	ck_assert_int_eq(lm_trajectory_pose_at(NULL, NULL, p, 4, 0.0, NULL), LM_EINVAL);
+	o.max_gap_s = -1.0;
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 0.0, &o), LM_EINVAL);
+	o.max_gap_s = 0.5;
+	o.version = 99;
+	ck_assert_int_eq(lm_trajectory_pose_at(&q, NULL, p, 4, 0.0, &o), LM_EINVAL);
+}
+END_TEST
+
 static Suite *trajectory_suite(void)
 {
 	Suite *s = suite_create("trajectory");
@@ -111,6 +188,8 @@ static Suite *trajectory_suite(void)
 	tcase_add_test(tc, test_roundtrip_and_locale);
 	tcase_add_test(tc, test_malformed);
 	tcase_add_test(tc, test_relations_metric);
+	tcase_add_test(tc, test_check);
+	tcase_add_test(tc, test_pose_at);
 	suite_add_tcase(s, tc);
 	return s;
 }

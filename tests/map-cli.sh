@@ -78,6 +78,50 @@ run eval-text 0 "$eval" "$fix/odometry.traj" "$data/room-loop.relations" &&
 run eval-json 0 "$eval" --json "$fix/odometry.traj" "$data/room-loop.relations" &&
 	{ cmp -s "$tmp/eval-json.out" "$fix/eval-json.expected" || fail "eval-json: output differs"; }
 
+# --poses: the map drawn from a trajectory, no alignment. The mapper's
+# own trajectory gives back the mapper's map, but for the pixels the
+# file's rounding to the micrometre moves (1 of 539,004 here).
+run poses-own 0 "$map" -q "$data/room-loop.log" --poses "$tmp/refined.traj" \
+	-o "$tmp/poses-own.traj" --map "$tmp/poses-own.pgm" --save-map "$tmp/poses-own.lmap"
+run poses-ref 0 "$map" -q "$data/room-loop.log" -o "$tmp/poses-ref.traj" --map "$tmp/poses-ref.pgm"
+[ "$(wc -c < "$tmp/poses-own.pgm")" = "$(wc -c < "$tmp/poses-ref.pgm")" ] &&
+	[ "$(cmp -l "$tmp/poses-own.pgm" "$tmp/poses-ref.pgm" | wc -l)" -le 10 ] ||
+	fail "poses-own: map differs from the mapper's"
+cmp -s "$tmp/poses-own.traj" "$tmp/refined.traj" || fail "poses-own: trajectory not kept"
+[ "$(grep -c '^POSE' "$tmp/poses-own.lmap")" = 40 ] || fail "poses-own: expected 40 scans in the map"
+# A trajectory with gaps (tests/data/map/README.md): one scan interpolated,
+# nine left out and named; the poses used are the golden trajectory.
+run poses-gap 0 "$map" "$data/room-loop.log" --poses "$fix/gap-poses.traj" \
+	-o "$tmp/poses-gap.traj" --save-map "$tmp/poses-gap.lmap" &&
+	{ cmp -s "$tmp/poses-gap.traj" "$fix/gap-poses.expected" || fail "poses-gap: trajectory differs"; }
+stderr_has poses-gap "40 scans, 31 at their pose"
+stderr_has poses-gap "(1 interpolated), 9 left out (no pose)"
+stderr_has poses-gap "9 (2.000000 s), 10 (2.250000 s), 34 (8.250000 s)"
+[ "$(grep -c '^POSE' "$tmp/poses-gap.lmap")" = 31 ] || fail "poses-gap: expected 31 scans in the map"
+run poses-nogap 0 "$map" -q "$data/room-loop.log" --poses "$fix/gap-poses.traj" --max-gap 0 \
+	-o "$tmp/poses-nogap.traj"
+[ "$(wc -l < "$tmp/poses-nogap.traj")" = 30 ] || fail "poses-nogap: expected 30 poses"
+# Bad poses: nothing written.
+printf 'garbage\n' > "$tmp/p-garbage.traj"
+printf '0 0 0 0\n0.25 nan 0 0\n' > "$tmp/p-nan.traj"
+printf '0 0 0 0\n0.5 1 0 0\n0.25 2 0 0\n' > "$tmp/p-order.traj"
+: > "$tmp/p-empty.traj"
+printf '100 0 0 0\n' > "$tmp/p-far.traj"
+run poses-garbage 1 "$map" -q "$data/room-loop.log" --poses "$tmp/p-garbage.traj" --save-map "$tmp/p.lmap" &&
+	stderr_has poses-garbage 'p-garbage.traj:1: not a number'
+run poses-nan 1 "$map" -q "$data/room-loop.log" --poses "$tmp/p-nan.traj" --save-map "$tmp/p.lmap" &&
+	stderr_has poses-nan 'p-nan.traj:2: numbers must be finite'
+run poses-order 1 "$map" -q "$data/room-loop.log" --poses "$tmp/p-order.traj" --save-map "$tmp/p.lmap" &&
+	stderr_has poses-order 'pose 3: time 0.250000 is not after'
+run poses-empty 1 "$map" -q "$data/room-loop.log" --poses "$tmp/p-empty.traj" --save-map "$tmp/p.lmap" &&
+	stderr_has poses-empty 'no pose'
+run poses-far 1 "$map" -q "$data/room-loop.log" --poses "$tmp/p-far.traj" --save-map "$tmp/p.lmap" &&
+	stderr_has poses-far 'the poses from 100.000000'
+[ ! -e "$tmp/p.lmap" ] || fail "poses errors: a map was written"
+run poses-noout 2 "$map" "$data/room-loop.log" --poses "$fix/gap-poses.traj" &&
+	stderr_has poses-noout "--poses needs an output"
+run poses-badgap 2 "$map" "$data/room-loop.log" --poses "$fix/gap-poses.traj" -o "$tmp/x.traj" --max-gap -1
+
 # Errors.
 run missing 1 "$map" "$tmp/none.log" -o "$tmp/x.traj" && stderr_has missing "none.log"
 printf 'ODOM 0 0 0 0 0 0 0 h 0\nFLASER 3 1 1 x 0 0 0 0 0 0 0 h 0\n' > "$tmp/bad.log"

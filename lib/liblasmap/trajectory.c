@@ -229,3 +229,74 @@ int lm_relations_evaluate(lm_relation_stats *out, const lm_stamped_pose *poses,
 	out->rot_max = rmax;
 	return 0;
 }
+
+int lm_trajectory_check(const lm_stamped_pose *p, size_t n)
+{
+	size_t i;
+
+	if (!p && n)
+		return lm_error_set(LM_EINVAL, "no trajectory given");
+	if (n == 0)
+		return lm_error_set(LM_EEMPTY, "the trajectory has no pose");
+	for (i = 0; i < n; i++) {
+		if (!isfinite(p[i].t) || !isfinite(p[i].pose.x) || !isfinite(p[i].pose.y) ||
+		    !isfinite(p[i].pose.theta))
+			return lm_error_set(LM_EFORMAT, "pose %zu: not finite", i + 1);
+		if (i > 0 && !(p[i].t > p[i - 1].t))
+			return lm_error_set(LM_EFORMAT,
+					    "pose %zu: time %.6f is not after the previous pose's %.6f"
+					    " (times must increase)", i + 1, p[i].t, p[i - 1].t);
+	}
+	return 0;
+}
+
+int lm_trajectory_pose_at(lm_pose *out, lm_trajectory_at_kind *kind,
+			  const lm_stamped_pose *p, size_t n, double t,
+			  const lm_trajectory_at_options *options)
+{
+	static const lm_trajectory_at_options defaults = LM_TRAJECTORY_AT_OPTIONS_INIT;
+	const lm_trajectory_at_options *o = options ? options : &defaults;
+	size_t lo = 0, hi = n;
+	const lm_stamped_pose *a, *b;
+	double f;
+
+	if (!out || (!p && n) || !isfinite(t))
+		return lm_error_set(LM_EINVAL, "no pose, no trajectory or no time given");
+	if (o->version != LM_TRAJECTORY_AT_OPTIONS_VERSION || !(o->match_s >= 0.0) ||
+	    !(o->max_gap_s >= 0.0) || !isfinite(o->match_s) || !isfinite(o->max_gap_s))
+		return lm_error_set(LM_EINVAL, "bad trajectory lookup options");
+	/* lo = the first pose later than t. */
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+
+		if (p[mid].t <= t)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	a = lo > 0 ? &p[lo - 1] : NULL;
+	b = lo < n ? &p[lo] : NULL;
+	if (a && b && b->t - t < t - a->t)
+		a = NULL;
+	if (a && t - a->t <= o->match_s) {
+		*out = a->pose;
+	} else if (b && b->t - t <= o->match_s) {
+		*out = b->pose;
+	} else {
+		if (lo == 0 || lo == n || p[lo].t - p[lo - 1].t > o->max_gap_s)
+			return lm_error_set(LM_ENOTFOUND, "no pose at %.6f s", t);
+		a = &p[lo - 1];
+		b = &p[lo];
+		f = (t - a->t) / (b->t - a->t);
+		out->x = a->pose.x + f * (b->pose.x - a->pose.x);
+		out->y = a->pose.y + f * (b->pose.y - a->pose.y);
+		out->theta = lm_angle_wrap(a->pose.theta +
+					   f * lm_angle_wrap(b->pose.theta - a->pose.theta));
+		if (kind)
+			*kind = LM_TRAJECTORY_AT_INTERPOLATED;
+		return 0;
+	}
+	if (kind)
+		*kind = LM_TRAJECTORY_AT_MATCHED;
+	return 0;
+}

@@ -57,6 +57,52 @@ LM_EXTERN(int) lm_relations_load(lm_relation **out, size_t *n,
  */
 LM_EXTERN(int) lm_relations_save(const lm_relation *rel, size_t n, const char *path);
 
+/**
+ * Check that a trajectory can be looked up by time: at least one pose,
+ * finite fields, times strictly increasing.
+ * @return 0; LM_EINVAL (no array); LM_EEMPTY (no pose); LM_EFORMAT
+ *         naming the first pose (1 = first) whose time is not after the
+ *         previous one's, or whose fields are not finite
+ */
+LM_EXTERN(int) lm_trajectory_check(const lm_stamped_pose *poses, size_t n);
+
+/** How lm_trajectory_pose_at() finds a pose. LM_TRAJECTORY_AT_OPTIONS_INIT. */
+typedef struct lm_trajectory_at_options {
+	unsigned int version; /**< LM_TRAJECTORY_AT_OPTIONS_VERSION */
+	/** A pose this close in time is taken as it is (s): 0.001 (the
+	 *  files' microseconds, rounded). */
+	double match_s;
+	/** Otherwise the pose is interpolated between the poses before and
+	 *  after, when they are at most this far apart (s): 0.5; 0 = never. */
+	double max_gap_s;
+} lm_trajectory_at_options;
+
+#define LM_TRAJECTORY_AT_OPTIONS_VERSION 1
+#define LM_TRAJECTORY_AT_OPTIONS_INIT { LM_TRAJECTORY_AT_OPTIONS_VERSION, 0.001, 0.5 }
+
+/** How lm_trajectory_pose_at() found its pose. */
+typedef enum lm_trajectory_at_kind {
+	LM_TRAJECTORY_AT_MATCHED = 0,     /**< a pose within match_s */
+	LM_TRAJECTORY_AT_INTERPOLATED = 1 /**< between two poses within max_gap_s */
+} lm_trajectory_at_kind;
+
+/**
+ * The pose of a trajectory at time @p t_s: the nearest pose within
+ * match_s, else the linear interpolation (the heading by the shorter
+ * turn) between the poses before and after when they are within
+ * max_gap_s of each other.
+ * @param out receives the pose
+ * @param kind receives how it was found; NULL = not wanted
+ * @param poses a trajectory that passes lm_trajectory_check()
+ * @param options NULL for the defaults
+ * @return 0; LM_ENOTFOUND when the time is outside the trajectory or in
+ *         a wider gap (out untouched); LM_EINVAL (bad options, no array,
+ *         non-finite time)
+ */
+LM_EXTERN(int) lm_trajectory_pose_at(lm_pose *out, lm_trajectory_at_kind *kind,
+				     const lm_stamped_pose *poses, size_t n, double t_s,
+				     const lm_trajectory_at_options *options);
+
 /** The relation metric over a trajectory. */
 typedef struct lm_relation_stats {
 	size_t total;      /**< relations given */
