@@ -1,12 +1,14 @@
 /* libFuzzer target: scan sets in both formats (binary .lss and text,
  * plain or gzip): the header, every scan as ranges and as lm_scan, a
- * rewind and a block read. */
+ * rewind and a block read, and the world the set carries (read after a
+ * scan, so that the reader must come back to the next one). */
 #include "config.h"
 
 #include <stdlib.h>
 
 #include "lasmap/scan.h"
 #include "lasmap/scanset.h"
+#include "lasmap/world.h"
 #include "fuzz.h"
 
 /* Enough to cover the loops; a long valid set is not more interesting. */
@@ -33,6 +35,13 @@ FUZZ_ENTRY(scanset)
 	if (ranges) {
 		size_t got;
 
+		lm_world *w;
+
+		if (lm_scanset_reader_next(r, poses, ranges) > 0 &&
+		    lm_scanset_reader_world(&w, r) == 0) {
+			lm_world_count(w, LM_CELL_OCCUPIED);
+			lm_world_free(w);
+		}
 		for (i = 0; i < MAX_SCANS && lm_scanset_reader_next(r, poses, ranges) > 0; i++)
 			;
 		if (lm_scanset_reader_rewind(r) == 0) {

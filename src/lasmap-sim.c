@@ -371,6 +371,11 @@ static int cmd_grid(const sim_opts *o, int argc, char **argv)
 					  o->format ? (lm_scanset_format)o->format
 						    : format_for(o->output))) < 0)
 		cli_fail(err, _("cannot write the scan set"));
+	/* The set carries its world, so that lasmap-pca build needs no --world. */
+	if ((err = lm_scanset_writer_set_world(wr, world)) < 0) {
+		lm_scanset_writer_abort(wr);
+		cli_fail(err, _("cannot write the scan set"));
+	}
 	total = (uint64_t)npts * nhead;
 	cli_progress_start(&bar, _("simulating"), npts);
 	/* A failure (a full disk) frees everything before it exits, so that
@@ -487,6 +492,10 @@ static int cmd_convert(const sim_opts *o, int argc, char **argv)
 	 * takes half a minute. */
 	if ((err = lm_scanset_writer_open(&w, argv[1], lm_scanset_reader_info(r), to)) < 0)
 		cli_fail(err, _("cannot convert %s"), argv[0]);
+	if ((err = lm_scanset_copy_world(w, r)) < 0) {
+		lm_scanset_writer_abort(w);
+		cli_fail(err, _("cannot convert %s"), argv[0]);
+	}
 	cli_progress_start(&bar, _("converting"), (size_t)lm_scanset_reader_info(r)->count);
 	while ((err = lm_scanset_reader_next(r, &pose, ranges)) > 0) {
 		if ((err = lm_scanset_writer_add(w, &pose, ranges)) < 0)

@@ -552,6 +552,294 @@ START_TEST(test_broken_text)
 }
 END_TEST
 
+/* ------------------------------------------------------------ world */
+
+/* A small world with cells of all three kinds, not symmetric, off the
+ * origin and turned, so that a row or axis swapped shows. */
+static lm_world *make_world(void)
+{
+	lm_pose o = { -1.25, 2.5, 0.125 };
+	lm_world *w;
+	long ix, iy;
+
+	ck_assert_int_eq(lm_world_new(&w, 7, 5, 0.05, &o), 0);
+	for (iy = 0; iy < 5; iy++)
+		for (ix = 0; ix < 7; ix++)
+			lm_world_set_cell(w, ix, iy, (lm_cell)((ix * 3 + iy * iy) % 3));
+	lm_world_set_cell(w, 0, 0, LM_CELL_OCCUPIED);
+	return w;
+}
+
+static void assert_same_world(const lm_world *a, const lm_world *b)
+{
+	long ix, iy;
+
+	ck_assert_uint_eq(lm_world_width(a), lm_world_width(b));
+	ck_assert_uint_eq(lm_world_height(a), lm_world_height(b));
+	ck_assert_double_eq(lm_world_resolution(a), lm_world_resolution(b));
+	ck_assert_double_eq(lm_world_origin(a).x, lm_world_origin(b).x);
+	ck_assert_double_eq(lm_world_origin(a).y, lm_world_origin(b).y);
+	ck_assert_double_eq(lm_world_origin(a).theta, lm_world_origin(b).theta);
+	for (iy = 0; iy < (long)lm_world_height(a); iy++)
+		for (ix = 0; ix < (long)lm_world_width(a); ix++)
+			ck_assert_int_eq(lm_world_cell(a, ix, iy), lm_world_cell(b, ix, iy));
+}
+
+static void write_world_set(const char *path, lm_scanset_format f, unsigned count,
+			    const lm_world *world)
+{
+	float r[LM_SCAN_MAX_RAYS];
+	lm_scanset_writer *w = NULL;
+	lm_pose p;
+	unsigned k;
+
+	ck_assert_int_eq(lm_scanset_writer_open(&w, path, &geom181, f), 0);
+	ck_assert_int_eq(lm_scanset_writer_set_world(w, world), 0);
+	for (k = 0; k < count; k++) {
+		make_scan(k, geom181.rays, &p, r);
+		ck_assert_int_eq(lm_scanset_writer_add(w, &p, r), 0);
+	}
+	/* Too late now: the text format holds it in the header. */
+	ck_assert_int_eq(lm_scanset_writer_set_world(w, world), count ? LM_EINVAL : 0);
+	ck_assert_int_eq(lm_scanset_writer_close(w), 0);
+}
+
+START_TEST(test_world_round_trip)
+{
+	static const lm_scanset_format fmt[2] = { LM_SCANSET_BINARY, LM_SCANSET_TEXT };
+	lm_world *world = make_world(), *got, *loaded;
+	float r[LM_SCAN_MAX_RAYS];
+	lm_scanset_reader *rd;
+	lm_pose p;
+	char path[4096], conv[4096];
+	int i;
+
+	for (i = 0; i < 2; i++) {
+		snprintf(path, sizeof(path), "%s", tu_tmp(i ? "world.txt" : "world.lss"));
+		snprintf(conv, sizeof(conv), "%s", tu_tmp(i ? "world-c.lss" : "world-c.txt"));
+		write_world_set(path, fmt[i], 4, world);
+		/* The scans read as in a set without a world. */
+		check_set(path, fmt[i], 4);
+		ck_assert_int_eq(lm_scanset_reader_open(&rd, path), 0);
+		ck_assert_int_eq(lm_scanset_reader_has_world(rd), 1);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 1);
+		/* Asked between scans, the reader carries on where it was. */
+		ck_assert_msg(lm_scanset_reader_world(&got, rd) == 0, "%s", lm_error_detail());
+		assert_same_world(got, world);
+		lm_world_free(got);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 1);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 1);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 1);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 0);
+		ck_assert_int_eq(lm_scanset_reader_rewind(rd), 0);
+		ck_assert_int_eq(lm_scanset_reader_next(rd, &p, r), 1);
+		ck_assert_int_eq(lm_scanset_reader_world(&got, rd), 0);
+		assert_same_world(got, world);
+		lm_world_free(got);
+		lm_scanset_reader_close(rd);
+		/* lm_world_load() takes the set for its world. */
+		ck_assert_msg(lm_world_load(&loaded, path, NULL) == 0, "%s", lm_error_detail());
+		assert_same_world(loaded, world);
+		lm_world_free(loaded);
+		/* Conversion keeps it, both ways. */
+		ck_assert_int_eq(lm_scanset_convert(path, conv, fmt[1 - i]), 0);
+		check_set(conv, fmt[1 - i], 4);
+		ck_assert_int_eq(lm_world_load(&loaded, conv, NULL), 0);
+		assert_same_world(loaded, world);
+		lm_world_free(loaded);
+	}
+	/* Binary -> text -> binary gives the same bytes, world included. */
+	snprintf(path, sizeof(path), "%s", tu_tmp("world-c.txt"));
+	snprintf(conv, sizeof(conv), "%s", tu_tmp("world-cc.lss"));
+	ck_assert_int_eq(lm_scanset_convert(path, conv, LM_SCANSET_BINARY), 0);
+	{
+		size_t la, lb;
+		char *a = tu_read(conv, &lb), *b;
+
+		snprintf(path, sizeof(path), "%s", tu_tmp("world.lss"));
+		b = tu_read(path, &la);
+
+		ck_assert_uint_eq(la, lb);
+		ck_assert_mem_eq(a, b, la);
+		free(a);
+		free(b);
+	}
+	/* A world and no scan. */
+	write_world_set(path, LM_SCANSET_TEXT, 0, world);
+	ck_assert_int_eq(lm_world_load(&loaded, path, NULL), 0);
+	lm_world_free(loaded);
+	write_world_set(path, LM_SCANSET_BINARY, 0, world);
+	ck_assert_int_eq(lm_world_load(&loaded, path, NULL), 0);
+	lm_world_free(loaded);
+	lm_world_free(world);
+}
+END_TEST
+
+START_TEST(test_world_absent)
+{
+	lm_world *got = (lm_world *)0x1;
+	lm_scanset_reader *rd;
+	const char *path = tu_tmp("noworld.lss");
+	int i;
+
+	for (i = 0; i < 2; i++) {
+		write_set(path, i ? LM_SCANSET_TEXT : LM_SCANSET_BINARY, 2);
+		ck_assert_int_eq(lm_scanset_reader_open(&rd, path), 0);
+		ck_assert_int_eq(lm_scanset_reader_has_world(rd), 0);
+		ck_assert_int_eq(lm_scanset_reader_world(&got, rd), LM_ENOTFOUND);
+		ck_assert_ptr_eq(got, (lm_world *)0x1);
+		lm_scanset_reader_close(rd);
+		ck_assert_int_eq(lm_world_load(&got, path, NULL), LM_ENOTFOUND);
+		ck_assert_msg(strstr(lm_error_detail(), "records no world") != NULL, "%s",
+			      lm_error_detail());
+	}
+	ck_assert_int_eq(lm_scanset_writer_set_world(NULL, NULL), LM_EINVAL);
+}
+END_TEST
+
+/* Reading the world of @p path fails with a detail holding @p part. */
+static int world_fails(const char *path, const char *part)
+{
+	lm_scanset_reader *rd;
+	lm_world *got = NULL;
+	int rc = lm_scanset_reader_open(&rd, path);
+
+	if (rc == 0) {
+		rc = lm_scanset_reader_world(&got, rd);
+		lm_scanset_reader_close(rd);
+	}
+	ck_assert_int_lt(rc, 0);
+	ck_assert_ptr_null(got);
+	ck_assert_msg(strstr(lm_error_detail(), part) != NULL, "detail \"%s\" lacks \"%s\"",
+		      lm_error_detail(), part);
+	return rc;
+}
+
+/* A text set of no scan whose header ends with @p rest fails to open. */
+static void text_world_fails(const char *path, const char *rest, const char *part)
+{
+	char text[512];
+
+	snprintf(text, sizeof(text), "LASMAP-SCANSET 1\nscans 0\nrays 1\nstart_rad 0\n"
+		 "step_rad 1\nmax_range_m 8\n%s", rest);
+	tu_write(path, text);
+	ck_assert_int_eq(open_fails(path, part), LM_EFORMAT);
+}
+
+START_TEST(test_world_broken)
+{
+	const size_t rec = 24 + 4 * 181, at = 64 + 2 * rec;
+	lm_world *world = make_world();
+	char path[4096], text[4096], *all, *t;
+	unsigned char b[8];
+	size_t len;
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s", tu_tmp("wbroken.lss"));
+	write_world_set(path, LM_SCANSET_BINARY, 2, world);
+	all = tu_read(path, &len);
+	ck_assert_mem_eq(all + at, "LMSSWRLD", 8);
+	ck_assert_int_eq(all[20], 1);
+	/* Cut anywhere: refused on opening. */
+	f = fopen(path, "wb");
+	fwrite(all, 1, len - 1, f);
+	fclose(f);
+	ck_assert_int_eq(open_fails(path, "compressed bytes announced"), LM_ECORRUPT);
+	f = fopen(path, "wb");
+	fwrite(all, 1, at + 20, f);
+	fclose(f);
+	ck_assert_int_eq(open_fails(path, "ends before it"), LM_EFORMAT);
+	f = fopen(path, "wb");
+	fwrite(all, 1, at, f);
+	fclose(f);
+	ck_assert_int_eq(open_fails(path, "ends before it"), LM_EFORMAT);
+	/* The flag without a block, a block without the flag, unknown flags. */
+	f = fopen(path, "wb");
+	fwrite(all, 1, len, f);
+	fclose(f);
+	b[0] = 0;
+	patch(path, 20, b, 1);
+	ck_assert_int_eq(open_fails(path, "and a partial one"), LM_ECORRUPT);
+	b[0] = 3;
+	patch(path, 20, b, 1);
+	ck_assert_int_eq(open_fails(path, "header flags 0x00000003"), LM_EFORMAT);
+	b[0] = 1;
+	patch(path, 20, b, 1);
+	/* Bad geometry, checked before anything is allocated. */
+	memset(b, 0xff, 4);
+	patch(path, (long)(at + 8), b, 4);
+	ck_assert_int_eq(open_fails(path, "cells (1 to"), LM_EFORMAT);
+	memset(b, 0, 4);
+	patch(path, (long)(at + 8), b, 4);
+	ck_assert_int_eq(open_fails(path, "0 x 5 cells"), LM_EFORMAT);
+	patch(path, (long)(at + 8), all + at + 8, 4);
+	memset(b, 0xff, 8);
+	patch(path, (long)(at + 16), b, 8);
+	ck_assert_int_eq(open_fails(path, "resolution"), LM_EFORMAT);
+	patch(path, (long)(at + 16), all + at + 16, 8);
+	patch(path, (long)(at + 32), b, 8);
+	ck_assert_int_eq(open_fails(path, "origin"), LM_EFORMAT);
+	patch(path, (long)(at + 32), all + at + 32, 8);
+	patch(path, (long)(at), "LMSSWRLX", 8);
+	ck_assert_int_eq(open_fails(path, "no world block"), LM_EFORMAT);
+	patch(path, (long)(at), all + at, 8);
+	/* Damaged cells: the compressed stream's check, a cell of 3. */
+	b[0] = (unsigned char)(all[len - 3] ^ 0x55);
+	patch(path, (long)(len - 3), b, 1);
+	ck_assert_int_eq(world_fails(path, "the compressed cells are damaged"), LM_ECORRUPT);
+	free(all);
+	{
+		unsigned char cells[35], z[128];
+		uLongf zl = sizeof(z);
+
+		memset(cells, 0, sizeof(cells));
+		cells[12] = 3;
+		ck_assert_int_eq(compress2(z, &zl, cells, sizeof(cells), 6), Z_OK);
+		write_world_set(path, LM_SCANSET_BINARY, 2, world);
+		all = tu_read(path, &len);
+		f = fopen(path, "wb");
+		fwrite(all, 1, at + 48, f);
+		memset(b, 0, 8);
+		b[0] = (unsigned char)zl;
+		fwrite(b, 1, 8, f);
+		fwrite(z, 1, zl, f);
+		fclose(f);
+		free(all);
+		ck_assert_int_eq(world_fails(path, "cell 12 holds 3"), LM_ECORRUPT);
+	}
+	/* Text: a bad cell, a short row, rows missing, twice, bad numbers. */
+	snprintf(text, sizeof(text), "%s", tu_tmp("wbroken.txt"));
+	write_world_set(text, LM_SCANSET_TEXT, 1, world);
+	all = tu_read(text, NULL);
+	t = strstr(all, "world ");
+	ck_assert_ptr_nonnull(t);
+	t = strchr(t, '\n') + 1;
+	t[3] = '#';
+	tu_write(text, all);
+	ck_assert_int_eq(open_fails(text, "cell 4 is '#'"), LM_EFORMAT);
+	t[3] = '.';
+	t[6] = '\n';
+	tu_write(text, all);
+	ck_assert_int_eq(open_fails(text, "a row of 6 cells, not 7"), LM_EFORMAT);
+	free(all);
+	text_world_fails(text, "world 2 3 0.05 0 0 0\n..\n..\nranges\nposes\n",
+			 "a row of 6 cells, not 2");
+	text_world_fails(text, "world 2 3 0.05 0 0 0\n..\n..\n",
+			 "world: 2 of 3 rows");
+	text_world_fails(text, "world 1 1 0.05 0 0 0\n.\nworld 1 1 0.05 0 0 0\n.\nranges\nposes\n",
+			 "\"world\" given twice");
+	text_world_fails(text, "world 100000 100000 0.05 0 0 0\n",
+			 "100000 x 100000 cells");
+	text_world_fails(text, "world 1 1 nan 0 0 0\n.\nranges\nposes\n",
+			 "resolution");
+	text_world_fails(text, "world 1 1.5 0.05 0 0 0\n.\nranges\nposes\n",
+			 "1 x 2 cells");
+	text_world_fails(text, "world 1 1 0.05 0 0\n.\nranges\nposes\n",
+			 "\"world\" needs width");
+	lm_world_free(world);
+}
+END_TEST
+
 static Suite *scanset_suite(void)
 {
 	Suite *s = suite_create("scanset");
@@ -569,6 +857,9 @@ static Suite *scanset_suite(void)
 	tcase_add_test(tc, test_broken_binary);
 	tcase_add_test(tc, test_truncated_stream);
 	tcase_add_test(tc, test_broken_text);
+	tcase_add_test(tc, test_world_round_trip);
+	tcase_add_test(tc, test_world_absent);
+	tcase_add_test(tc, test_world_broken);
 	suite_add_tcase(s, tc);
 	return s;
 }

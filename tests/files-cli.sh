@@ -164,11 +164,13 @@ wait $emu_pid 2>/dev/null
 pids=""
 
 # ---- 10: inputs through a pipe.
-"$pca" build ref.lss -o ref.pca >/dev/null || exit 99
-cat ref.lss | "$pca" build /dev/stdin -o pipe.pca >/dev/null
+# (The world named: a set read from a pipe cannot be named as the
+# world's file, as one read from its file is.)
+"$pca" build ref.lss -o ref.pca --world "$world" >/dev/null || exit 99
+cat ref.lss | "$pca" build /dev/stdin -o pipe.pca --world "$world" >/dev/null
 cmp -s ref.pca pipe.pca || fail "pipe-set: the PCA of a piped binary set differs"
 "$sim" grid "$world" -o set.txt --angle-step 30 >/dev/null || exit 99
-gzip -c set.txt | "$pca" build /dev/stdin -o pipe2.pca >/dev/null
+gzip -c set.txt | "$pca" build /dev/stdin -o pipe2.pca --world "$world" >/dev/null
 cmp -s ref.pca pipe2.pca || fail "pipe-text: the PCA of a piped gzip text set differs"
 "$sim" scan "$pgm" --pose 0.5 0.5 0 > pgm.ref || exit 99
 cat "$pgm" | "$sim" scan /dev/stdin --pose 0.5 0.5 0 > pgm.got

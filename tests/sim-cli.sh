@@ -54,6 +54,39 @@ expect_status 0 "grid binary" "$sim" grid "$data/box.yaml" -o "$tmp/direct.lss" 
 cmp -s "$tmp/set.lss" "$tmp/direct.lss" && ok || bad "converted and direct binary sets differ"
 [ "$(head -c 8 "$tmp/direct.lss")" = LMSCNSET ] && ok || bad "binary set has no magic"
 
+# The set carries the world it was simulated in (the cells, in the
+# golden file above): lasmap-pca build records it without --world, and
+# the set still works once moved away from the world's files.
+pca=$top_builddir/src/lasmap-pca
+mkdir "$tmp/w" "$tmp/moved"
+cp "$data/box.yaml" "$data/box.pgm" "$tmp/w/"
+"$sim" grid "$tmp/w/box.yaml" -o "$tmp/moved/wgrid.lss" --step 0.5 --angle-step 30 --beams 181 \
+	--noise 0 >/dev/null || bad "grid for the world test"
+"$sim" scan "$tmp/w/box.yaml" --pose 2.1 1.4 40 --beams 181 --noise 0 -o "$tmp/q.scan" ||
+	bad "scan for the world test"
+rm -r "$tmp/w"
+expect_status 0 "build with the set's world" "$pca" build "$tmp/moved/wgrid.lss" -o "$tmp/w.pca" --eigens 8
+grep -q "^world: *$tmp/moved/wgrid.lss (grid checksum" "$tmp/out" && ok ||
+	{ bad "build did not record the set's world"; cat "$tmp/out"; }
+expect_status 0 "localize with the set's world" "$pca" localize "$tmp/w.pca" "$tmp/q.scan"
+awk '{ exit !($1 > 2.0 && $1 < 2.2 && $2 > 1.3 && $2 < 1.5 && $3 > 35 && $3 < 45) }' "$tmp/out" &&
+	ok || { bad "localize with the set's world: $(cat "$tmp/out")"; }
+# --world overrides it; a text copy carries it too.
+expect_status 0 "build --world" "$pca" build -q "$tmp/moved/wgrid.lss" -o "$tmp/w2.pca" --eigens 8 \
+	--world "$data/box.yaml"
+expect_status 0 "info --world" "$pca" info "$tmp/w2.pca"
+grep -q "^world: .*/box.yaml" "$tmp/out" && ok || bad "--world did not override the set's world"
+expect_status 0 "convert with the world" "$sim" convert "$tmp/moved/wgrid.lss" "$tmp/wgrid.txt"
+grep -q "^world 24 16 0.25 0 0 0$" "$tmp/wgrid.txt" && ok || bad "the text copy lost the world"
+# A set without a world and no --world: nothing recorded, and the
+# verified localization says what it needs.
+awk '/^world / { skip = $3; next } skip > 0 { skip--; next } { print }' "$tmp/wgrid.txt" \
+	> "$tmp/bare.txt"
+expect_status 0 "build without any world" "$pca" build "$tmp/bare.txt" -o "$tmp/bare.pca" --eigens 8
+grep -q "world: *none recorded" "$tmp/out" && ok || { bad "a world was recorded"; cat "$tmp/out"; }
+expect_status 1 "localize without any world" "$pca" localize "$tmp/bare.pca" "$tmp/q.scan"
+grep -q "needs the world map" "$tmp/err" && ok || { bad "no-world message"; cat "$tmp/err"; }
+
 # Noise: reproducible whatever the threads, changed by the seed.
 "$sim" grid "$data/box.yaml" -o "$tmp/n1.lss" --step 1 --angle-step 30 --threads 1 >/dev/null &&
 "$sim" grid "$data/box.yaml" -o "$tmp/n2.lss" --step 1 --angle-step 30 --threads 3 >/dev/null &&

@@ -74,6 +74,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/scanset-bin.c \
 	lib/liblasmap/scanset-private.h \
 	lib/liblasmap/scanset-text.c \
+	lib/liblasmap/scanset-world.c \
 	lib/liblasmap/scanset.c \
 	lib/liblasmap/world-pgm.c \
 	lib/liblasmap/world-private.h \

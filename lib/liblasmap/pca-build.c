@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "lasmap/errors.h"
@@ -495,15 +496,32 @@ int lm_pca_build_reader(lm_pca **out, lm_scanset_reader *r,
 int lm_pca_build(lm_pca **out, const char *path, const lm_pca_options *o)
 {
 	lm_scanset_reader *r = NULL;
+	lm_pca *p = NULL;
 	int rc;
 
 	if (!out || !path)
 		return lm_error_set(LM_EINVAL, "no output or set path given");
 	if ((rc = lm_scanset_reader_open(&r, path)) < 0)
 		return rc;
-	rc = lm_pca_build_reader(out, r, o);
+	rc = lm_pca_build_reader(&p, r, o);
+	/* No world given: the set's own, recorded as the set's absolute
+	 * path (lm_world_load() reads a set's world), when the set is a
+	 * file that can be read again. */
+	if (rc == 0 && !(o && o->world_path) && lm_scanset_reader_has_world(r)) {
+		char *abs = realpath(path, NULL);
+		struct stat st;
+
+		if (abs && stat(abs, &st) == 0 && S_ISREG(st.st_mode))
+			rc = lm_pca_set_world(p, abs);
+		free(abs);
+	}
 	lm_scanset_reader_close(r);
-	return rc;
+	if (rc < 0) {
+		lm_pca_free(p);
+		return rc;
+	}
+	*out = p;
+	return 0;
 }
 
 int lm_pca_build_rows(lm_pca **out, const float *ranges, const lm_pose *poses,

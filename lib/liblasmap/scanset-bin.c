@@ -13,7 +13,10 @@
 #include "lm-le.h"
 #include "scanset-private.h"
 
-enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, COUNT_OFFSET = 24 };
+enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, FLAGS_OFFSET = 20, COUNT_OFFSET = 24 };
+
+/* Header flag: a world block follows the last scan (scanset-world.c). */
+#define FLAG_WORLD 1u
 
 static const char magic[8] = { 'L', 'M', 'S', 'C', 'N', 'S', 'E', 'T' };
 
@@ -63,10 +66,14 @@ int lm__scanset_bin_add(lm_scanset_writer *w, const lm_pose *pose,
 
 int lm__scanset_bin_finish(lm_scanset_writer *w)
 {
-	unsigned char c[8];
+	unsigned char c[12];
+	int rc;
 
-	lm__put_u64(c, w->count);
-	if (fflush(w->out.f) != 0 || fseeko(w->out.f, COUNT_OFFSET, SEEK_SET) != 0 ||
+	if (w->world && (rc = lm__scanset_world_bin_write(w->out.f, w->world, w->out.path)) < 0)
+		return rc;
+	lm__put_u32(c, w->world ? FLAG_WORLD : 0);
+	lm__put_u64(c + 4, w->count);
+	if (fflush(w->out.f) != 0 || fseeko(w->out.f, FLAGS_OFFSET, SEEK_SET) != 0 ||
 	    fwrite(c, 1, sizeof(c), w->out.f) != sizeof(c))
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(errno));
 	return 0;
@@ -80,6 +87,7 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	unsigned char h[HEADER_SIZE];
 	uint32_t version, hsize, rays;
 	struct stat st;
+	uint32_t flags;
 	int rc;
 
 	memcpy(h, magic, sizeof(magic));
@@ -94,11 +102,13 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	if (hsize != HEADER_SIZE)
 		return lm_error_set(LM_EFORMAT, "%s: header size %u, expected %d",
 				    r->path, (unsigned)hsize, HEADER_SIZE);
-	/* Flags and reserved bytes are 0 in version 1: anything else is a
-	 * newer writer's meaning this reader would silently ignore. */
-	if (lm__get_u32(h + 20) != 0)
-		return lm_error_set(LM_EFORMAT, "%s: header flags 0x%08x, expected 0",
-				    r->path, (unsigned)lm__get_u32(h + 20));
+	/* Flags other than the world's and reserved bytes other than 0 are
+	 * a newer writer's meaning this reader would silently ignore. */
+	flags = lm__get_u32(h + FLAGS_OFFSET);
+	if (flags & ~FLAG_WORLD)
+		return lm_error_set(LM_EFORMAT, "%s: header flags 0x%08x, only 0x%x is known",
+				    r->path, (unsigned)flags, FLAG_WORLD);
+	r->has_world = (flags & FLAG_WORLD) != 0;
 	if (lm__get_u64(h + 56) != 0)
 		return lm_error_set(LM_EFORMAT, "%s: reserved header bytes 56-63 are not 0",
 				    r->path);
@@ -113,7 +123,23 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 		uint64_t size = (uint64_t)st.st_size - HEADER_SIZE;
 		uint64_t rec = record_size(rays);
 
-		if (size % rec != 0 || size / rec != r->info.count)
+		/* With a world, the scans end where the header says and the
+		 * world block must fill the rest exactly. */
+		if (r->has_world) {
+			if (r->info.count > size / rec)
+				return lm_error_set(LM_ECORRUPT,
+						    "%s: the header gives %llu scans but the file holds %llu",
+						    r->path, (unsigned long long)r->info.count,
+						    (unsigned long long)(size / rec));
+			r->world_off = HEADER_SIZE + r->info.count * rec;
+			r->world_left = size - r->info.count * rec;
+			if (fseeko(r->f, (off_t)r->world_off, SEEK_SET) != 0)
+				return lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
+			if ((rc = lm__scanset_world_bin_check(r->f, r->path, r->world_left)) < 0)
+				return rc;
+			if (fseeko(r->f, HEADER_SIZE, SEEK_SET) != 0)
+				return lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
+		} else if (size % rec != 0 || size / rec != r->info.count)
 			return lm_error_set(LM_ECORRUPT,
 					    "%s: the header gives %llu scans but the file holds %llu%s",
 					    r->path,
@@ -121,6 +147,9 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 					    (unsigned long long)(size / rec),
 					    size % rec ? " and a partial one" : "");
 	}
+	if (r->has_world && r->world_off == 0)
+		return lm_error_set(LM_EFORMAT, "%s: the world of a set is read from a regular file",
+				    r->path);
 	r->rec = malloc(record_size(rays));
 	if (!r->rec)
 		return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
@@ -155,6 +184,26 @@ int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 	*pose = q;
 	r->next++;
 	return 1;
+}
+
+int lm__scanset_bin_world(lm_world **out, lm_scanset_reader *r)
+{
+	off_t at = ftello(r->f);
+	lm_world *w = NULL;
+	int rc;
+
+	/* Read from where the block is, then back to the next scan. */
+	if (at < 0 || fseeko(r->f, (off_t)r->world_off, SEEK_SET) != 0)
+		return lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
+	rc = lm__scanset_world_bin_read(&w, r->f, r->path, r->world_left);
+	if (fseeko(r->f, at, SEEK_SET) != 0 && rc == 0)
+		rc = lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
+	if (rc < 0) {
+		lm_world_free(w);
+		return rc;
+	}
+	*out = w;
+	return 0;
 }
 
 int lm__scanset_bin_rewind(lm_scanset_reader *r)

@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "lasmap/scanset.h"
+#include "lasmap/world.h"
 #include "lm-io.h"
 
 struct lm_scanset_writer {
@@ -18,6 +19,8 @@ struct lm_scanset_writer {
 	unsigned char *rec;   /* binary: one encoded scan */
 	FILE *poses;          /* text: pose lines, appended on close */
 	long count_pos;       /* text: offset of the fixed-width count */
+	lm_world *world;      /* the world to record, or NULL */
+	int body;             /* text: the "ranges" line is written */
 };
 
 struct lm_scanset_reader {
@@ -31,6 +34,10 @@ struct lm_scanset_reader {
 	lm__lines ranges;     /* text: at the next line of ranges */
 	lm__lines poses;      /* text: at the next pose line */
 	double *vals;         /* text: one parsed line */
+	int has_world;        /* the set records a world */
+	uint64_t world_off;   /* binary: offset of the world block */
+	uint64_t world_left;  /* binary: bytes from there to the end */
+	lm_world *world;      /* text: the world, read with the header */
 };
 
 /* Header checks shared by both formats: 0, or @p code with a detail that
@@ -52,6 +59,21 @@ int lm__scanset_bin_finish(lm_scanset_writer *w);
 int lm__scanset_bin_open(lm_scanset_reader *r);
 int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges);
 int lm__scanset_bin_rewind(lm_scanset_reader *r);
+int lm__scanset_bin_world(lm_world **out, lm_scanset_reader *r);
+
+/* The world a set carries (scanset-world.c). Binary: a block of
+ * LM__SCANSET_WORLD_HEADER bytes (magic "LMSSWRLD", uint32 width and
+ * height, float64 resolution and origin x y theta, uint64 length L), then
+ * L bytes of zlib-compressed cells; `left` is the bytes from the block to
+ * the end of the file, which must be exactly the block. Text: the line
+ * "world W H RES X Y THETA" (already read, in `line`), then H lines of W
+ * cells; out NULL = check and skip. */
+#define LM__SCANSET_WORLD_HEADER 56
+int lm__scanset_world_bin_write(FILE *f, const lm_world *w, const char *path);
+int lm__scanset_world_bin_check(FILE *f, const char *path, uint64_t left);
+int lm__scanset_world_bin_read(lm_world **out, FILE *f, const char *path, uint64_t left);
+int lm__scanset_world_text_write(FILE *f, const lm_world *w);
+int lm__scanset_world_text_read(lm_world **out, lm__lines *l, const char *line);
 
 /* Text format (scanset-text.c). */
 int lm__scanset_text_begin(lm_scanset_writer *w);
@@ -61,5 +83,6 @@ int lm__scanset_text_finish(lm_scanset_writer *w);
 int lm__scanset_text_open(lm_scanset_reader *r);
 int lm__scanset_text_next(lm_scanset_reader *r, lm_pose *pose, float *ranges);
 void lm__scanset_text_close(lm_scanset_reader *r);
+int lm__scanset_text_world(lm_world **out, lm_scanset_reader *r);
 
 #endif

@@ -69,10 +69,28 @@ int lm__scanset_text_begin(lm_scanset_writer *w)
 	note(&e, lm__fprint_double(f, " ", w->info.step) < 0);
 	note(&e, lm__fprintf(f, "\nmax_range_m") < 0);
 	note(&e, lm__fprint_double(f, " ", w->info.max_range) < 0);
-	note(&e, lm__fprintf(f, "\nranges\n") < 0);
+	note(&e, fputc('\n', f) == EOF);
 	note(&e, w->count_pos < 0);
 	if (e)
 		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(e));
+	return 0;
+}
+
+/* The end of the header, written with the first scan (or on close), so
+ * that a world recorded before it goes in the header. */
+static int body(lm_scanset_writer *w)
+{
+	int e = 0, rc;
+
+	if (w->body)
+		return 0;
+	if (w->world && (rc = lm__scanset_world_text_write(w->out.f, w->world)) < 0)
+		return rc == LM_EIO ? lm_error_set(LM_EIO, "%s: %s", w->out.path,
+						   strerror(errno ? errno : EIO)) : rc;
+	note(&e, lm__fprintf(w->out.f, "ranges\n") < 0);
+	if (e)
+		return lm_error_set(LM_EIO, "%s: %s", w->out.path, strerror(e));
+	w->body = 1;
 	return 0;
 }
 
@@ -80,8 +98,10 @@ int lm__scanset_text_add(lm_scanset_writer *w, const lm_pose *pose,
 			 const float *ranges)
 {
 	size_t i;
-	int e = 0;
+	int e = 0, rc;
 
+	if ((rc = body(w)) < 0)
+		return rc;
 	for (i = 0; i < w->info.rays && !e; i++)
 		note(&e, put_float(w->out.f, ranges[i], i ? " " : "") < 0);
 	note(&e, fputc('\n', w->out.f) == EOF);
@@ -98,8 +118,10 @@ int lm__scanset_text_finish(lm_scanset_writer *w)
 {
 	char buf[65536];
 	size_t got;
-	int e = 0;
+	int e = 0, rc;
 
+	if ((rc = body(w)) < 0)
+		return rc;
 	note(&e, lm__fprintf(w->out.f, "poses\n") < 0);
 	note(&e, fflush(w->poses) != 0);
 	rewind(w->poses);
@@ -156,8 +178,10 @@ static int whole(double v, double max)
 	return v >= 0.0 && v <= max && v == floor(v);
 }
 
-/* Read the header up to the "ranges" line. */
-static int read_header(lm__lines *l, lm_scanset_info *info)
+/* Read the header up to the "ranges" line. A world block is read into
+ * *world when world is not NULL, else checked and skipped. */
+static int read_header(lm__lines *l, lm_scanset_info *info, lm_world **world,
+		       int *has_world)
 {
 	static const char *const keys[] = {
 		"scans", "rays", "start_rad", "step_rad", "max_range_m"
@@ -176,7 +200,17 @@ static int read_header(lm__lines *l, lm_scanset_info *info)
 	if (!is_word(line + strlen(MAGIC), " 1"))
 		return lm_error_set(LM_EFORMAT, "%s:%zu: only version 1 is known",
 				    l->path, l->lineno);
+	*has_world = 0;
 	while ((rc = next_line(l, &line)) > 0 && !is_word(line, "ranges")) {
+		if (strncmp(line, "world", 5) == 0 && (line[5] == ' ' || line[5] == '\t')) {
+			if (*has_world)
+				return lm_error_set(LM_EFORMAT, "%s:%zu: \"world\" given twice",
+						    l->path, l->lineno);
+			if ((rc = lm__scanset_world_text_read(world, l, line)) < 0)
+				return rc;
+			*has_world = 1;
+			continue;
+		}
 		for (k = 0; k < 5; k++) {
 			size_t n = strlen(keys[k]);
 
@@ -227,7 +261,8 @@ int lm__scanset_text_open(lm_scanset_reader *r)
 	 * left at the first pose; the range reader stops at the first scan. */
 	if ((rc = lm__lines_open_as(&r->poses, r->in.path, r->path)) < 0)
 		return rc;
-	if ((rc = read_header(&r->poses, &r->info)) < 0)
+	if ((rc = read_header(&r->poses, &r->info, r->world ? NULL : &r->world,
+			      &r->has_world)) < 0)
 		return rc;
 	while ((rc = next_line(&r->poses, &line)) > 0 && !is_word(line, "poses"))
 		lines++;
@@ -243,7 +278,7 @@ int lm__scanset_text_open(lm_scanset_reader *r)
 				    (unsigned long long)lines);
 	if ((rc = lm__lines_open_as(&r->ranges, r->in.path, r->path)) < 0)
 		return rc;
-	if ((rc = read_header(&r->ranges, &r->info)) < 0)
+	if ((rc = read_header(&r->ranges, &r->info, NULL, &r->has_world)) < 0)
 		return rc;
 	if (!r->vals && !(r->vals = malloc(r->info.rays * sizeof(double))))
 		return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
@@ -319,4 +354,9 @@ void lm__scanset_text_close(lm_scanset_reader *r)
 		lm__lines_close(&r->poses);
 	free(r->vals);
 	r->vals = NULL;
+}
+
+int lm__scanset_text_world(lm_world **out, lm_scanset_reader *r)
+{
+	return lm_world_copy(out, r->world);
 }

@@ -163,8 +163,31 @@ uint64_t lm_scanset_writer_count(const lm_scanset_writer *w)
 	return w ? w->count : 0;
 }
 
+int lm_scanset_writer_set_world(lm_scanset_writer *w, const lm_world *world)
+{
+	lm_world *c;
+	int rc;
+
+	if (!w || !world)
+		return lm_error_set(LM_EINVAL, "scan set: no writer or world");
+	/* The text format keeps it in the header, before the scans. */
+	if (w->count > 0 || w->body)
+		return lm_error_set(LM_EINVAL, "%s: the world is recorded before the first scan",
+				    w->out.path);
+	if (lm_world_width(world) > UINT32_MAX || lm_world_height(world) > UINT32_MAX ||
+	    lm_world_width(world) * lm_world_height(world) > LM_WORLD_MAX_CELLS_DEFAULT)
+		return lm_error_set(LM_EINVAL, "%s: a world of %zu x %zu cells is too large to record",
+				    w->out.path, lm_world_width(world), lm_world_height(world));
+	if ((rc = lm_world_copy(&c, world)) < 0)
+		return rc;
+	lm_world_free(w->world);
+	w->world = c;
+	return 0;
+}
+
 static void writer_free(lm_scanset_writer *w)
 {
+	lm_world_free(w->world);
 	if (w->poses)
 		fclose(w->poses);
 	free(w->rec);
@@ -260,6 +283,21 @@ lm_scanset_format lm_scanset_reader_format(const lm_scanset_reader *r)
 	return r ? r->format : LM_SCANSET_BINARY;
 }
 
+int lm_scanset_reader_has_world(const lm_scanset_reader *r)
+{
+	return r && r->has_world;
+}
+
+int lm_scanset_reader_world(lm_world **out, lm_scanset_reader *r)
+{
+	if (!out || !r)
+		return lm_error_set(LM_EINVAL, "scan set: no reader or output");
+	if (!r->has_world)
+		return lm_error_set(LM_ENOTFOUND, "%s: the scan set records no world", r->path);
+	return r->format == LM_SCANSET_BINARY ? lm__scanset_bin_world(out, r)
+					      : lm__scanset_text_world(out, r);
+}
+
 int lm_scanset_reader_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 {
 	if (!r || !pose || !ranges)
@@ -331,6 +369,7 @@ void lm_scanset_reader_close(lm_scanset_reader *r)
 	if (r->f)
 		fclose(r->f);
 	lm__scanset_text_close(r);
+	lm_world_free(r->world);
 	lm__input_close(&r->in);
 	free(r->rec);
 	free(r->path);
@@ -338,6 +377,22 @@ void lm_scanset_reader_close(lm_scanset_reader *r)
 }
 
 /* ------------------------------------------------------------ convert */
+
+int lm_scanset_copy_world(lm_scanset_writer *w, lm_scanset_reader *r)
+{
+	lm_world *world;
+	int rc;
+
+	if (!w || !r)
+		return lm_error_set(LM_EINVAL, "scan set: no writer or reader");
+	if (!r->has_world)
+		return 0;
+	if ((rc = lm_scanset_reader_world(&world, r)) < 0)
+		return rc;
+	rc = lm_scanset_writer_set_world(w, world);
+	lm_world_free(world);
+	return rc;
+}
 
 int lm_scanset_convert(const char *in_path, const char *out_path,
 		       lm_scanset_format format)
@@ -355,9 +410,10 @@ int lm_scanset_convert(const char *in_path, const char *out_path,
 		lm_scanset_reader_close(r);
 		return rc;
 	}
-	while ((rc = lm_scanset_reader_next(r, &pose, ranges)) > 0)
-		if ((rc = lm_scanset_writer_add(w, &pose, ranges)) < 0)
-			break;
+	if ((rc = lm_scanset_copy_world(w, r)) == 0)
+		while ((rc = lm_scanset_reader_next(r, &pose, ranges)) > 0)
+			if ((rc = lm_scanset_writer_add(w, &pose, ranges)) < 0)
+				break;
 	lm_scanset_reader_close(r);
 	if (rc < 0) {
 		lm_scanset_writer_abort(w);

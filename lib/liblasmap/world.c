@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "lasmap/scanset.h"
 #include "lm-io.h"
 #include "world-private.h"
 
@@ -43,10 +44,32 @@ int lm_world_new(lm_world **out, size_t width, size_t height,
 	return 0;
 }
 
+/* The world a scan set records (lasmap/scanset.h). */
+static int load_from_set(lm_world **out, const char *file, size_t max_cells)
+{
+	lm_scanset_reader *r;
+	lm_world *w;
+	int rc;
+
+	if ((rc = lm_scanset_reader_open(&r, file)) < 0)
+		return rc;
+	rc = lm_scanset_reader_world(&w, r);
+	lm_scanset_reader_close(r);
+	if (rc < 0)
+		return rc;
+	if (w->width * w->height > max_cells) {
+		lm_world_free(w);
+		return lm_error_set(LM_ERANGE, "%s: the world holds more than %zu cells", file,
+				    max_cells);
+	}
+	*out = w;
+	return 0;
+}
+
 int lm_world_load(lm_world **out, const char *path, const lm_world_options *opt)
 {
 	static const lm_world_options defaults = LM_WORLD_OPTIONS_INIT;
-	unsigned char head[2] = { 0, 0 };
+	unsigned char head[14] = { 0 };
 	lm__pgm_rule rule;
 	lm__input in;
 	FILE *f;
@@ -63,9 +86,15 @@ int lm_world_load(lm_world **out, const char *path, const lm_world_options *opt)
 		rc = lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
 		goto out;
 	}
-	if (fread(head, 1, 2, f) != 2)
+	if (fread(head, 1, sizeof(head), f) < 2)
 		head[0] = 0;
 	fclose(f);
+	/* A scan set (binary, text or gzip'd text) gives the world it carries. */
+	if (memcmp(head, "LMSCNSET", 8) == 0 || memcmp(head, "LASMAP-SCANSET", 14) == 0 ||
+	    (head[0] == 0x1f && head[1] == 0x8b)) {
+		rc = load_from_set(out, in.path, opt->max_cells);
+		goto out;
+	}
 	if (!(head[0] == 'P' && head[1] >= '0' && head[1] <= '9')) {
 		rc = lm__world_load_yaml(out, in.path, path, opt->max_cells);
 		goto out;

@@ -87,7 +87,9 @@ typedef struct lm_pca_options {
 	 *  (docs/BENCHMARKS.md). 0 = always read twice. */
 	size_t cache_bytes;
 	/** The world map the set was simulated in, recorded in the PCA for
-	 *  the verified localization (lm_pca_set_world()); NULL = none. */
+	 *  the verified localization (lm_pca_set_world()); NULL = the
+	 *  world the set records, if any (lm_pca_build() on a set file:
+	 *  recorded as the set's absolute path), else none. */
 	const char *world_path;
 	/** Called now and then; NULL = silent. */
 	lm_pca_progress_fn progress;

@@ -27,7 +27,7 @@
  *            8    4  uint32 version (1)
  *           12    4  uint32 header size (64)
  *           16    4  uint32 rays per scan N (1..LM_SCAN_MAX_RAYS)
- *           20    4  uint32 flags (0)
+ *           20    4  uint32 flags (0, or 1: a world follows the scans)
  *           24    8  uint64 number of scans
  *           32    8  float64 start angle (rad)
  *           40    8  float64 angular step (rad, > 0)
@@ -35,7 +35,9 @@
  *           56    8  reserved (0)
  *
  *   then per scan the pose as 3 float64 (x m, y m, theta rad) and the N
- *   ranges as float32 (24 + 4 N bytes per scan).
+ *   ranges as float32 (24 + 4 N bytes per scan), then, with flag 1, the
+ *   world block (docs/formats.md): its geometry and its cells compressed
+ *   with zlib.
  *
  * - **text** (LM_SCANSET_TEXT), '.' decimals in any locale, '#' comments:
  *
@@ -45,6 +47,9 @@
  *       start_rad START
  *       step_rad STEP
  *       max_range_m MAX
+ *       world W H RES X Y THETA optional: the world, then H lines of W
+ *       .X?...                  cells (. free, X occupied, ? unknown),
+ *       ...                     the top row first
  *       ranges
  *       r0 r1 ... rN-1          one line per scan (m, "inf" = no echo)
  *       ...
@@ -56,6 +61,11 @@
  *   the ranges so that the writer can stream. A gzip-compressed text
  *   file is read as well.
  *
+ * A set may carry the world map it was simulated in
+ * (lm_scanset_writer_set_world(), lm_scanset_reader_world()): the cells
+ * themselves, not a file name, so that the set still works once moved to
+ * another machine. lm_world_load() reads a set's world too.
+ *
  * Both writers write to a temporary file that replaces the destination
  * only when lm_scanset_writer_close() succeeds.
  */
@@ -66,6 +76,7 @@
 
 #include "lasmap/common.h"
 #include "lasmap/scan.h"
+#include "lasmap/world.h"
 
 LM_BEGIN_DECL
 
@@ -102,6 +113,15 @@ LM_EXTERN(int) lm_scanset_writer_open(lm_scanset_writer **out,
 				      const char *path,
 				      const lm_scanset_info *info,
 				      lm_scanset_format format);
+
+/**
+ * Record the world the scans are simulated in (copied; its cells are
+ * stored in the set). Before the first scan; again replaces it.
+ * @return 0, LM_EINVAL (after a scan, or a world above
+ *         LM_WORLD_MAX_CELLS_DEFAULT cells) or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_scanset_writer_set_world(lm_scanset_writer *w,
+					   const lm_world *world);
 
 /**
  * Append one scan.
@@ -162,6 +182,25 @@ lm_scanset_reader_info(const lm_scanset_reader *r);
 LM_EXTERN(lm_scanset_format)
 lm_scanset_reader_format(const lm_scanset_reader *r);
 
+/** 1 if the set records a world, else 0. */
+LM_EXTERN(int) lm_scanset_reader_has_world(const lm_scanset_reader *r);
+
+/**
+ * The world the set records. Its block was checked when the set was
+ * opened (lengths against the file); the cells are read here.
+ * @param out receives a new world (free with lm_world_free())
+ * @return 0; LM_ENOTFOUND when the set records none; LM_EFORMAT or
+ *         LM_ECORRUPT (damaged cells), LM_ENOMEM, LM_EIO
+ */
+LM_EXTERN(int) lm_scanset_reader_world(lm_world **out, lm_scanset_reader *r);
+
+/**
+ * Record the world of @p r, if it has one, in @p w (before w's first
+ * scan): what a program that copies or filters a set does.
+ * @return 0 (also when r has no world) or a negative status
+ */
+LM_EXTERN(int) lm_scanset_copy_world(lm_scanset_writer *w, lm_scanset_reader *r);
+
 /**
  * The next scan.
  * @param r the reader
@@ -205,7 +244,7 @@ LM_EXTERN(void) lm_scanset_reader_close(lm_scanset_reader *r);
 
 /**
  * Copy a scan set into another file in @p format (the original's
- * `datafile2binaryfile`, and its reverse). The output replaces @p out_path
+ * `datafile2binaryfile`, and its reverse), with its world. The output replaces @p out_path
  * only if every scan was read and written.
  * @return 0 or the first failure's status
  */

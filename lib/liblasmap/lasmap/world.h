@@ -83,6 +83,9 @@ LM_EXTERN(int) lm_world_new(lm_world **out, size_t width, size_t height,
  * thresholds); `raw` is refused. A YAML file above
  * LM_WORLD_YAML_MAX_BYTES or nested deeper than LM_WORLD_YAML_MAX_DEPTH
  * is LM_EFORMAT, refused as soon as the reader sees it.
+ * A scan set that records the world it was simulated in
+ * (lm_scanset_writer_set_world(), told by its first bytes) gives that
+ * world; one that records none is LM_ENOTFOUND.
  * @param out receives the world
  * @param path the YAML or PGM file
  * @param opt options, or NULL for LM_WORLD_OPTIONS_INIT
