@@ -38,3 +38,4 @@ include $(srcdir)/ui/local.mk
 include $(srcdir)/src/client.mk
 include $(srcdir)/src/lasmapd.mk
 include $(srcdir)/ui/workflow.mk
+include $(srcdir)/src/track.mk

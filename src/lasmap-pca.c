@@ -27,7 +27,9 @@ static void usage(void)
 		 "  info ENV.pca            show a PCA file: geometry, counts, eigenvalues\n"
 		 "  localize ENV.pca SCANS  print the most likely pose of every scan\n"
 		 "  eval ENV.pca SET        localize every scan of a set with known poses\n"
-		 "                          and report how many were found\n\n"
+		 "                          and report how many were found\n"
+		 "  track ENV.pca LOG       follow the robot through a log from an unknown\n"
+		 "                          start: one pose and state per scan\n\n"
 		 "'%s COMMAND --help' describes a command's options.\n"),
 	       cli_program());
 }
@@ -325,7 +327,7 @@ int main(int argc, char **argv)
 
 	cli_init("lasmap-pca");
 	if (argc < 2)
-		cli_usage_error(_("expected a command: build, info, localize or eval"));
+		cli_usage_error(_("expected a command: build, info, localize, eval or track"));
 	cmd = argv[1];
 	if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help")) {
 		usage();
@@ -343,5 +345,7 @@ int main(int argc, char **argv)
 		return pca_cmd_localize(argc - 1, argv + 1);
 	if (!strcmp(cmd, "eval"))
 		return pca_cmd_eval(argc - 1, argv + 1);
-	cli_usage_error(_("unknown command '%s': expected build, info, localize or eval"), cmd);
+	if (!strcmp(cmd, "track"))
+		return pca_cmd_track(argc - 1, argv + 1);
+	cli_usage_error(_("unknown command '%s': expected build, info, localize, eval or track"), cmd);
 }

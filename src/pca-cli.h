@@ -9,6 +9,7 @@ int pca_cmd_build(int argc, char **argv);
 int pca_cmd_info(int argc, char **argv);
 int pca_cmd_localize(int argc, char **argv);
 int pca_cmd_eval(int argc, char **argv);
+int pca_cmd_track(int argc, char **argv);
 
 /* Load a PCA file or exit 1 with the loader's detail. */
 lm_pca *pca_load_or_fail(const char *path);

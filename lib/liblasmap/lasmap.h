@@ -27,5 +27,6 @@
 #include "lasmap/protocol.h"
 #include "lasmap/client.h"
 #include "lasmap/mapper.h"
+#include "lasmap/tracker.h"
 
 #endif
