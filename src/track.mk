@@ -7,3 +7,12 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/track-model.h \
 	lib/liblasmap/tracker.c
 src_lasmap_pca_SOURCES += src/pca-track-cli.c
+
+if HAVE_CHECK
+check_PROGRAMS += tests/check_tracker
+TESTS += tests/check_tracker
+tests_check_tracker_SOURCES = tests/check_tracker.c tests/pca-sim.c tests/pca-sim.h
+tests_check_tracker_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_tracker_CFLAGS = $(TEST_CFLAGS)
+tests_check_tracker_LDADD = $(TEST_LIBS)
+endif

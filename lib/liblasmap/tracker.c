@@ -279,6 +279,7 @@ static int add_seeds(lm_tracker *t, size_t n, double entry)
 static void prune(lm_tracker *t)
 {
 	size_t i, j, kept = 0;
+	double top;
 
 	qsort(t->h, t->nh, sizeof(*t->h), by_weight);
 	for (i = 0; i < t->nh; i++) {
@@ -301,8 +302,9 @@ static void prune(lm_tracker *t)
 			break;
 		t->next[kept++] = *h;
 	}
+	top = kept ? t->next[0].logw : 0.0;
 	for (i = 0; i < kept; i++)
-		t->next[i].logw -= t->next[0].logw;
+		t->next[i].logw -= top;
 	memcpy(t->h, t->next, kept * sizeof(*t->h));
 	t->nh = kept;
 }
