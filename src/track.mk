@@ -16,3 +16,11 @@ tests_check_tracker_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_tracker_CFLAGS = $(TEST_CFLAGS)
 tests_check_tracker_LDADD = $(TEST_LIBS)
 endif
+
+## The uniform-cloud baseline (AMCL's way), run by bench/track.sh.
+EXTRA_PROGRAMS += bench/track-uniform
+CLEANFILES += bench/track-uniform
+bench_track_uniform_SOURCES = bench/track-uniform.c
+bench_track_uniform_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/lib/liblasmap
+bench_track_uniform_LDADD = lib/liblasmap/liblasmap-core.la -lm
+EXTRA_DIST += bench/track.sh bench/track-score.awk

@@ -4,9 +4,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef LM_TRACK_DEBUG
-#include <stdio.h>
-#endif
 
 #include "lasmap/errors.h"
 #include "lasmap/tracker.h"
@@ -384,12 +381,6 @@ int lm_tracker_add_ranges(lm_tracker *t, lm_tracker_estimate *out,
 		rc = 0;
 	if (rc < 0)
 		return rc;
-#ifdef LM_TRACK_DEBUG
-	for (i = 0; i < t->nh; i++)
-		fprintf(stderr, "scan %zu h%zu %.2f %.2f %.1f logw %.2f score %.3f fit %.2f gain %.2f age %zu\n",
-			t->scans + 1, i, t->h[i].pose.x, t->h[i].pose.y, LM_RAD2DEG(t->h[i].pose.theta),
-			t->h[i].logw, t->h[i].score, t->h[i].fit, t->h[i].gain, t->h[i].age);
-#endif
 	prune(t);
 	judge(t, out);
 	t->scans++;

@@ -63,7 +63,7 @@ typedef struct lm_tracker_options {
 	/** ...and, when localized, every `seed_every` scans: 2 (the ones
 	 *  kept alive to notice a kidnapping). */
 	size_t keep_seeds;
-	size_t seed_every;      /**< 4 */
+	size_t seed_every;      /**< 8 */
 	/** Eigenspace neighbours the PCA proposes per query: 512. */
 	size_t proposals;
 	/** Beams used per scan, spread evenly over the scan: 90. */
@@ -79,7 +79,9 @@ typedef struct lm_tracker_options {
 	 *  0.3 (the walls of a map drawn from scans are thick). 0 = off (the
 	 *  likelihood field alone). */
 	double through_m;
-	/** A contradicted beam's likelihood: 0.005 (below `floor`). */
+	/** A contradicted beam's likelihood: 0.05 (below `floor`, not far:
+	 *  a pose where the beams meet nothing at all must not beat the
+	 *  true pose whose map has a few obstacles too many). */
 	double through_likelihood;
 	/** How many independent beams a scan is worth: the scan's mean log
 	 *  likelihood times this is its evidence (beams of one scan are not
@@ -95,7 +97,7 @@ typedef struct lm_tracker_options {
 	double odom_rot;
 	double odom_deg_per_m;
 	/** A PCA newcomer enters this much log-weight below the leader (20)
-	 *  and, after a drop of the fit, this much (10). */
+	 *  and, after a drop of the fit, this much (15). */
 	double entry;
 	double entry_lost;
 	/** Hypotheses more than this below the leader are dropped: 25. */
@@ -125,8 +127,8 @@ typedef struct lm_tracker_options {
 
 #define LM_TRACKER_OPTIONS_VERSION 1
 #define LM_TRACKER_OPTIONS_INIT \
-	{ LM_TRACKER_OPTIONS_VERSION, 24, 10, 2, 4, 512, 90, 40.0, 0.1, 0.1, \
-	  0.3, 0.005, 12.0, 0.05, 0.2, 2.0, 0.2, 3.0, 20.0, 10.0, 25.0, 10.0, 0.95, 3, \
+	{ LM_TRACKER_OPTIONS_VERSION, 24, 10, 2, 8, 512, 90, 40.0, 0.1, 0.1, \
+	  0.3, 0.05, 12.0, 0.05, 0.2, 2.0, 0.2, 3.0, 20.0, 15.0, 25.0, 10.0, 0.95, 3, \
 	  0.3, 0.4, 2, 0.25, 5.0, 1 }
 
 /** The answer for one scan. */
