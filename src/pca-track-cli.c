@@ -76,6 +76,28 @@ static void dashed(char *out, size_t size, const char *name)
 	out[i] = '\0';
 }
 
+/* Help text in the description column (23), lines of at most 79. */
+static void wrap(const char *text)
+{
+	const char *s = text;
+
+	while (*s) {
+		const char *end = s, *cut = NULL;
+
+		while (*end && end - s < 79 - 23) {
+			if (*end == ' ')
+				cut = end;
+			end++;
+		}
+		if (!*end)
+			cut = end;
+		else if (!cut)
+			cut = end;
+		printf("%23s%.*s\n", "", (int)(cut - s), s);
+		s = *cut ? cut + 1 : cut;
+	}
+}
+
 static void track_usage(void)
 {
 	lm_tracker_options d = LM_TRACKER_OPTIONS_INIT;
@@ -95,7 +117,7 @@ static void track_usage(void)
 	for (i = 0; i < N_TRACK_OPTS; i++) {
 		const track_opt *t = &track_opts[i];
 		const char *p = (const char *)&d + t->offset;
-		char name[64], def[32];
+		char name[64], def[32], text[512];
 
 		dashed(name, sizeof(name), t->name);
 		if (t->is_count)
@@ -103,7 +125,8 @@ static void track_usage(void)
 		else
 			cli_snprintf_c(def, sizeof(def), "%g", *(const double *)p);
 		printf("      --%s=V\n", name);
-		printf(_("                       %s (default %s)\n"), _(t->help), def);
+		snprintf(text, sizeof(text), _("%s (default %s)"), _(t->help), def);
+		wrap(text);
 	}
 	printf(_("      --progress       a progress bar even when standard error is not a\n"
 		 "                       terminal\n"));

@@ -24,3 +24,6 @@ bench_track_uniform_SOURCES = bench/track-uniform.c
 bench_track_uniform_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/lib/liblasmap
 bench_track_uniform_LDADD = lib/liblasmap/liblasmap-core.la -lm
 EXTRA_DIST += bench/track.sh bench/track-score.awk
+
+TESTS += tests/track-cli.sh
+EXTRA_DIST += tests/track-cli.sh
