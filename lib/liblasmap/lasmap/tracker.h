@@ -31,6 +31,10 @@
  *
  * All poses REP-103 (m, m, rad, counter-clockwise) in the world frame of
  * the PCA; odometry steps in the robot's frame at the previous scan.
+ *
+ * A tracker is one thread's work: it starts no threads, and its PCA
+ * queries are small BLAS calls, best with lm_pca_blas_threads(1). Use
+ * one tracker per thread.
  */
 #ifndef LASMAP_TRACKER_H
 #define LASMAP_TRACKER_H
