@@ -63,7 +63,8 @@ static void build_usage(void)
 		 "                       count as M; 0 = the set's maximum range\n"
 		 "                       (default %g)\n"), d.max_range_m);
 	printf(_("      --world FILE     record the world map the set was simulated in,\n"
-		 "                       for the verified localization (default: none)\n"));
+		 "                       for the verified localization (default: the world\n"
+		 "                       the set carries, if any)\n"));
 	printf(_("      --block N        scans per BLAS block (default %zu)\n"), d.block_scans);
 	printf(_("      --memory MB      keep a text set in memory between the two passes\n"
 		 "                       if it takes at most MB megabytes (a binary set is\n"

@@ -27,7 +27,12 @@ cp "$data/office.yaml" "$data/office.pgm" "$tmp/" &&
 "$sim" grid "$tmp/office.yaml" -o "$tmp/grid.lss" --beams 181 --units cm --step 1 \
 	--angle-step 5 >/dev/null 2>&1 &&
 "$tool" build -q "$tmp/grid.lss" -o "$tmp/env.pca" --world "$tmp/office.yaml" &&
-"$tool" build -q "$tmp/grid.lss" -o "$tmp/bare.pca" &&
+"$sim" convert "$tmp/grid.lss" "$tmp/grid.txt" >/dev/null 2>&1 &&
+# The same set without the world it carries (the text form's world block
+# dropped), for a PCA with no world recorded.
+awk '/^world /{skip = $3 + 1} skip > 0 {skip--; next} {print}' "$tmp/grid.txt" \
+	> "$tmp/bare.txt" &&
+"$tool" build -q "$tmp/bare.txt" -o "$tmp/bare.pca" &&
 "$sim" drive "$tmp/office.yaml" -o "$tmp/drive.log" --truth "$tmp/truth.txt" --beams 181 \
 	--units cm --steps 40 --seed 4 >/dev/null 2>&1 ||
 	{ echo "FAIL: cannot make the fixture"; exit 1; }
