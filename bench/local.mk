@@ -30,3 +30,5 @@ bench: $(LM_BENCHES) $(bin_PROGRAMS)
 bench-peer: $(bin_PROGRAMS) lib/liblasmap/liblasmap-core.la
 	@sh $(srcdir)/bench/peer-icp.sh . $(srcdir)
 .PHONY: bench-peer
+EXTRA_DIST += bench/gt-world.sh
+EXTRA_DIST += bench/peer-sim.sh bench/peer-sim.cpp bench/pca-numpy.py

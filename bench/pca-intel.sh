@@ -1,10 +1,11 @@
 #!/bin/sh
 # The PCA localization in a real building: the Intel Research Lab run
 # (910 real SICK scans of 180 beams, with ground truth). The world map is
-# drawn from the run itself (every scan at its ground-truth pose,
-# lasmap-map --poses gt.txt, lasmap-export --format ros), the PCA set is simulated in that map on the
-# default grid (0.5 m, 1 degree; 181 beams in cm mode, the 181st real beam
-# taken as no echo), and every real scan is then localized from scratch.
+# drawn from the run itself (every scan at its ground-truth pose, by
+# bench/gt-world.sh: lasmap-map --poses gt.txt, lasmap-export --format
+# ros), the PCA set is simulated in that map on the default grid (0.5 m,
+# 1 degree; 181 beams in cm mode, the 181st real beam taken as no echo),
+# and every real scan is then localized from scratch.
 # Found = within 0.5 m and 10 degrees of the ground truth. Prints a
 # Markdown table (docs/BENCHMARKS.md). Takes about five minutes.
 #
@@ -23,32 +24,13 @@ done
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-pca-intel-XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
-"$build/src/lasmap-map" -q "$intel/scans.log" --poses "$intel/gt.txt" --save-map "$tmp/intel.lmap"
-"$build/src/lasmap-export" --format ros -p "$tmp/intel.pgm" "$tmp/intel.lmap" >&2
-"$build/src/lasmap-sim" grid "$tmp/intel.yaml" -o "$tmp/grid.lss" --beams 181 --units cm >&2
-
-# The real scans as a scan set with their true poses: readings of 80 m
-# and more (the LMS's "no echo" in cm mode) and the missing 181st beam
-# are +inf.
-LC_ALL=C awk '
-	FNR == NR { x[NR] = $2; y[NR] = $3; t[NR] = $4; next }
-	$1 == "FLASER" {
-		k++; line = ""
-		for (i = 3; i < 3 + $2; i++)
-			line = line ($i + 0 >= 80 || $i + 0 <= 0 ? "inf" : $i) " "
-		r[k] = line "inf"
-	}
-	END {
-		print "LASMAP-SCANSET 1"; print "scans " k; print "rays 181"
-		print "start_rad -1.5707963267948966"; print "step_rad 0.017453292519943295"
-		print "max_range_m 81.91"; print "ranges"
-		for (i = 1; i <= k; i++) print r[i]
-		print "poses"
-		for (i = 1; i <= k; i++) print x[i], y[i], t[i]
-	}' "$intel/gt.txt" "$intel/scans.log" > "$tmp/real.txt"
-
-"$pca" build -q "$tmp/grid.lss" -o "$tmp/capped.pca" --world "$tmp/intel.yaml"
-"$pca" build -q "$tmp/grid.lss" -o "$tmp/full.pca" --world "$tmp/intel.yaml" --max-range 0
+# The world, the grid, its PCA and the real scans, in the ground
+# truth's frame (bench/gt-world.sh), and the PCA of full readings.
+sh "$top/bench/gt-world.sh" -b "$build" "$intel" "$tmp/intel" >/dev/null 2>&1 ||
+	{ echo "pca-intel: bench/gt-world.sh failed" >&2; exit 1; }
+mv "$tmp/intel.pca" "$tmp/capped.pca"
+mv "$tmp/intel-real.txt" "$tmp/real.txt"
+"$pca" build -q "$tmp/intel-grid.lss" -o "$tmp/full.pca" --max-range 0
 
 field() { # json name
 	printf '%s\n' "$1" | sed -n "s/.*\"$2\": \([^,}]*\).*/\1/p"
