@@ -37,11 +37,12 @@ check grid-empty 1 "$sim" grid "$top/tests/data/sim/box.yaml" --step 50 -o "$tmp
 [ -e "$tmp/g.lss" ] && fail "grid: a refused grid left a file"
 check grid 0 "$sim" grid "$top/tests/data/sim/box.yaml" --step 1 --angle-step 90 \
 	--beams 181 --noise 0 -o "$tmp/set.lss"
-# Binary header: flags (offset 20) and reserved bytes (56-63) must be 0.
+# Binary header: flags (offset 20) other than 1 (a world follows the
+# scans) and reserved bytes (56-63) other than 0 are refused.
 patch() { # in out offset byte
 	cp "$1" "$2" && printf "$4" | dd of="$2" bs=1 seek="$3" conv=notrunc 2>/dev/null
 }
-patch "$tmp/set.lss" "$tmp/flags.lss" 20 '\001'
+patch "$tmp/set.lss" "$tmp/flags.lss" 20 '\002'
 check flags 1 "$sim" convert "$tmp/flags.lss" "$tmp/flags.txt" && err_has flags "flags"
 patch "$tmp/set.lss" "$tmp/reserved.lss" 60 '\377'
 check reserved 1 "$sim" convert "$tmp/reserved.lss" "$tmp/reserved.txt" && err_has reserved "reserved"
