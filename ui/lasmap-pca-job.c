@@ -93,7 +93,8 @@ static gboolean simulate(const LasmapPcaJob *job, const char *set_path,
 	}
 	poses = g_new(lm_pose, heads);
 	ranges = g_new(float, heads * info.rays);
-	if ((err = lm_scanset_writer_open(&wr, set_path, &info, LM_SCANSET_BINARY)) < 0) {
+	if ((err = lm_scanset_writer_open(&wr, set_path, &info, LM_SCANSET_BINARY)) < 0 ||
+	    (err = lm_scanset_writer_set_world(wr, world)) < 0) {
 		lasmap_set_lm_error(error, err, _("Cannot write the scan set"));
 		goto out;
 	}
