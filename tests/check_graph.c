@@ -121,6 +121,54 @@ START_TEST(test_consistent_graph_stays)
 }
 END_TEST
 
+/* A graph grown node by node optimizes to the graph made whole. */
+START_TEST(test_grown_graph)
+{
+	enum { SIDE = 6, N = 4 * SIDE };
+	lm_graph *whole, *grown;
+	lm_pose p = { 0, 0, 0 }, bad = { 0, NAN, 0 };
+	size_t i;
+
+	tu_seed(9);
+	ck_assert_int_eq(lm_graph_new(&whole, N + 1), 0);
+	ck_assert_int_eq(lm_graph_new(&grown, 1), 0);
+	ck_assert_int_eq(lm_graph_add_node(grown, &bad), LM_EINVAL);
+	for (i = 1; i <= N; i++) {
+		lm_pose a = true_pose(i - 1, SIDE), b = true_pose(i, SIDE);
+		lm_pose z = lm_pose_between(&a, &b);
+
+		z.x += 0.03 + tu_gauss(0.01);
+		z.theta += LM_DEG2RAD(1.0);
+		p = lm_pose_compose(&p, &z);
+		lm_graph_set_pose(whole, i, &p);
+		ck_assert_int_eq(lm_graph_add_node(grown, &p), 0);
+		ck_assert_uint_eq(lm_graph_size(grown), i + 1);
+		ck_assert_int_eq(lm_graph_add_edge(whole, i - 1, i, &z, ODO_INFO, 0), 0);
+		ck_assert_int_eq(lm_graph_add_edge(grown, i - 1, i, &z, ODO_INFO, 0), 0);
+	}
+	{
+		lm_pose a = true_pose(0, SIDE), b = true_pose(N, SIDE);
+		lm_pose z = lm_pose_between(&a, &b);
+
+		ck_assert_int_eq(lm_graph_add_edge(whole, 0, N, &z, LOOP_INFO, 1), 0);
+		ck_assert_int_eq(lm_graph_add_edge(grown, 0, N, &z, LOOP_INFO, 1), 0);
+	}
+	ck_assert_int_eq(lm_graph_optimize(whole, NULL, NULL), 0);
+	ck_assert_int_eq(lm_graph_optimize(grown, NULL, NULL), 0);
+	for (i = 0; i <= N; i++) {
+		lm_pose u = lm_graph_pose(whole, i), v = lm_graph_pose(grown, i);
+
+		ck_assert_double_eq(u.x, v.x);
+		ck_assert_double_eq(u.y, v.y);
+		ck_assert_double_eq(u.theta, v.theta);
+	}
+	/* Closed: the end is back at the start. */
+	ck_assert_double_lt(hypot(lm_graph_pose(grown, N).x, lm_graph_pose(grown, N).y), 0.05);
+	lm_graph_free(whole);
+	lm_graph_free(grown);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -153,6 +201,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_loop_closing);
 	tcase_add_test(tc, test_false_loop_is_discarded);
 	tcase_add_test(tc, test_consistent_graph_stays);
+	tcase_add_test(tc, test_grown_graph);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

@@ -1,13 +1,17 @@
 /* The incremental mapper: a drive of two laps of a room with biased
- * odometry, with and without odometry, loop closing as it goes, the
- * progress callback, errors. */
+ * odometry, with and without odometry, loop closing as it goes, the same
+ * trajectory with and without the loop worker thread, the grid over the
+ * poses against a brute-force search, the progress callback, errors. */
 #include "config.h"
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
+#include <time.h>
 
 #include <lasmap.h>
 
+#include "mapper-private.h"
 #include "scene.h"
 #include "test-util.h"
 
@@ -125,7 +129,7 @@ START_TEST(test_drive_with_odometry)
 	ck_assert_uint_ge(st.aligned, N - 3);
 	ck_assert_uint_gt(st.loops, 0);
 	ck_assert_uint_eq(c.steps, N);
-	ck_assert_uint_eq(c.loops, 1);
+	ck_assert_uint_ge(c.loops, 1);
 	worst(m, 1, &et, &er);
 	ck_assert_double_lt(et, 0.03);
 	ck_assert_double_lt(er, LM_DEG2RAD(1.0));
@@ -165,8 +169,10 @@ START_TEST(test_drive_without_odometry_loops_as_it_goes)
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
 	for (i = 0; i < N; i++)
 		ck_assert_int_eq(lm_mapper_add(m, d.scan[i], NULL), 0);
-	/* Loops were closed along the way, before any finish. */
-	ck_assert_uint_eq(c.loops, N / 20);
+	/* Loops were closed along the way, before any finish, at most once
+	 * every 20 scans. */
+	ck_assert_uint_ge(c.loops, 1);
+	ck_assert_uint_le(c.loops, N / 20);
 	lm_mapper_get_stats(&st, m);
 	ck_assert_uint_gt(st.loops, 0);
 	ck_assert_uint_eq(st.failed, 0);
@@ -175,6 +181,131 @@ START_TEST(test_drive_without_odometry_loops_as_it_goes)
 	ck_assert_double_lt(er, LM_DEG2RAD(1.0));
 	lm_mapper_free(m);
 	free_drive(&d);
+}
+END_TEST
+
+/* Progress that takes its time at random, so that the worker thread is
+ * now ahead of the chain, now behind it. */
+static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *payload)
+{
+	struct timespec ts = { 0, 0 };
+
+	(void)stage;
+	(void)st;
+	(void)payload;
+	ts.tv_nsec = (long)tu_uniform(0.0, 3e6);
+	nanosleep(&ts, NULL);
+}
+
+static void map_drive(const drive *d, int thread, int slow, lm_stamped_pose *traj,
+		      lm_mapper_stats *st)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	size_t i;
+
+	o.loop_thread = thread;
+	o.loop_every = 10;
+	if (slow)
+		o.progress = dawdle;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < N; i++)
+		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_int_eq(lm_mapper_trajectory(traj, N, m), 0);
+	lm_mapper_get_stats(st, m);
+	lm_mapper_free(m);
+}
+
+START_TEST(test_same_with_and_without_the_thread)
+{
+	static drive d;
+	static lm_stamped_pose alone[N], beside[N], slow[N];
+	lm_mapper_stats s0, s1, s2;
+
+	make_drive(&d);
+	map_drive(&d, 0, 0, alone, &s0);
+	map_drive(&d, 1, 0, beside, &s1);
+	map_drive(&d, 1, 1, slow, &s2);
+	ck_assert_uint_gt(s0.loops, 0);
+	/* Bit for bit: the worker's answers are applied at fixed scans. */
+	ck_assert_mem_eq(alone, beside, sizeof(alone));
+	ck_assert_mem_eq(alone, slow, sizeof(alone));
+	ck_assert_mem_eq(&s0, &s1, sizeof(s0));
+	ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+	free_drive(&d);
+}
+END_TEST
+
+static int cmp_size(const void *a, const void *b)
+{
+	size_t x = *(const size_t *)a, y = *(const size_t *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* The grid over the poses finds exactly the poses a brute-force search
+ * finds, after the poses moved, for small and huge discs. */
+START_TEST(test_index_against_brute_force)
+{
+	enum { NP = 3000, NQ = 400 };
+	static double x[NP], y[NP];
+	static size_t got[NP], want[NP];
+	lm__pindex ix;
+	size_t i, q;
+
+	tu_seed(21);
+	lm__pindex_init(&ix, 3.0);
+	for (i = 0; i < NP; i++) {
+		/* Clusters (places visited again and again) and a wide spread. */
+		if (i % 3 == 0) {
+			x[i] = tu_uniform(-200.0, 200.0);
+			y[i] = tu_uniform(-200.0, 200.0);
+		} else {
+			x[i] = 10.0 * (double)(i % 7) + tu_gauss(1.5);
+			y[i] = -5.0 * (double)(i % 5) + tu_gauss(1.5);
+		}
+		if (i == 17)
+			x[i] = -1e15; /* nonsense far away stays findable */
+		ck_assert_int_eq(lm__pindex_add(&ix, x[i], y[i]), 0);
+	}
+	for (q = 0; q < NQ; q++) {
+		double qx, qy, r = q % 10 == 0 ? tu_uniform(100.0, 500.0) : tu_uniform(0.0, 8.0);
+		size_t limit = (size_t)tu_uniform(0.0, NP + 10.0), n, nb = 0;
+
+		if (q % 50 == 25) {
+			/* The poses move, as the pose graph corrects them. */
+			for (i = 0; i < NP; i += 1 + (size_t)tu_uniform(0.0, 3.0)) {
+				x[i] += tu_gauss(4.0);
+				y[i] += tu_gauss(4.0);
+				ck_assert_int_eq(lm__pindex_move(&ix, i, x[i], y[i]), 0);
+			}
+		}
+		if (q % 2) {
+			i = (size_t)tu_uniform(0.0, NP - 1.0);
+			qx = x[i];
+			qy = y[i];
+		} else {
+			qx = tu_uniform(-210.0, 210.0);
+			qy = tu_uniform(-210.0, 210.0);
+		}
+		n = lm__pindex_within(&ix, qx, qy, r, limit, got, NP);
+		for (i = 0; i < NP && i < limit; i++)
+			if (hypot(x[i] - qx, y[i] - qy) <= r)
+				want[nb++] = i;
+		ck_assert_uint_eq(n, nb);
+		qsort(got, n, sizeof(*got), cmp_size);
+		ck_assert_mem_eq(got, want, n * sizeof(*got));
+		/* A short output takes the count all the same. */
+		ck_assert_uint_eq(lm__pindex_within(&ix, qx, qy, r, limit, got, 1), nb);
+	}
+	{
+		size_t one;
+
+		ck_assert_uint_eq(lm__pindex_within(&ix, x[17], y[17], 1.0, NP, &one, 1), 1);
+		ck_assert_uint_eq(one, 17);
+	}
+	lm__pindex_free(&ix);
 }
 END_TEST
 
@@ -198,6 +329,14 @@ START_TEST(test_errors)
 	o.loop_radius_m = -1.0;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
 	o.loop_radius_m = 3.0;
+	o.loop_tries = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
+	o.loop_tries = LM__LOOP_MAX_TRIES + 1;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
+	o.loop_tries = 2;
+	o.loop_thread = 2;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
+	o.loop_thread = -1;
 	o.align.k = 0;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
 	ck_assert_ptr_null(m);
@@ -228,6 +367,8 @@ static Suite *mapper_suite(void)
 	tcase_set_timeout(tc, 300);
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
+	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

@@ -22,7 +22,7 @@ typedef struct edge {
 } edge;
 
 struct lm_graph {
-	size_t n;
+	size_t n, ncap;
 	lm_pose *x;
 	edge *e;
 	size_t ne, cap;
@@ -39,7 +39,7 @@ int lm_graph_new(lm_graph **out, size_t nodes)
 		free(g);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
-	g->n = nodes;
+	g->n = g->ncap = nodes;
 	*out = g;
 	return 0;
 }
@@ -54,6 +54,23 @@ void lm_graph_free(lm_graph *g)
 }
 
 size_t lm_graph_size(const lm_graph *g) { return g->n; }
+
+int lm_graph_add_node(lm_graph *g, const lm_pose *p)
+{
+	if (!g || !p || !isfinite(p->x) || !isfinite(p->y) || !isfinite(p->theta))
+		return lm_error_set(LM_EINVAL, "no graph or a non-finite pose");
+	if (g->n == g->ncap) {
+		size_t cap = 2 * g->ncap;
+		lm_pose *q = realloc(g->x, cap * sizeof(*q));
+
+		if (!q)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		g->x = q;
+		g->ncap = cap;
+	}
+	g->x[g->n++] = *p;
+	return 0;
+}
 size_t lm_graph_edges(const lm_graph *g) { return g->ne; }
 
 int lm_graph_set_pose(lm_graph *g, size_t i, const lm_pose *p)

@@ -91,8 +91,10 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/pca-search.c \
 	lib/liblasmap/pca.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
+	lib/liblasmap/mapper-index.c \
 	lib/liblasmap/mapper-loops.c \
 	lib/liblasmap/mapper-private.h \
+	lib/liblasmap/mapper-worker.c \
 	lib/liblasmap/mapper.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \

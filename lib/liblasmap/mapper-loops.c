@@ -1,4 +1,11 @@
-/* Incremental mapper: loop closing over a pose graph. */
+/* Incremental mapper: loop closing as the scans come. Each scan placed
+ * becomes a node of a pose graph kept for the whole run, tied to the
+ * previous one by its step; its loop candidates come from a grid hash
+ * over the poses, within a radius that grows with the chain's drift since
+ * the map last held it; the alignments against them run in the worker
+ * (mapper-worker.c) and their answers become robust edges LOOP_LAG scans
+ * later; the graph is solved, from where it is, when new edges came and
+ * enough scans passed. */
 #include "config.h"
 
 #include <math.h>
@@ -6,109 +13,349 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
-#include "lasmap/graph.h"
 #include "lasmap/pose.h"
 #include "mapper-private.h"
+#include "parallel.h"
 
-/* Look for a place scan i saw before; add the match as a robust edge. */
-static int find_loop(lm_mapper *m, lm_graph *g, size_t i)
+int lm__loops_init(lm_mapper *m)
 {
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
+	lm_align_options loop = m->o.align;
+	int threaded = m->o.loop_thread < 0 ? lm__online_cpus() > 1 : m->o.loop_thread;
+	int rc;
+
+	loop.window_m = LM__LOOP_WINDOW_M;
+	loop.window_deg = LM__LOOP_WINDOW_DEG;
+	lm__pindex_init(&m->index, m->o.loop_radius_m);
+	if ((rc = lm__loop_queue_init(&m->queue, &loop, threaded)) < 0)
+		return rc;
+	m->queue_up = 1;
+	return 0;
+}
+
+void lm__loops_free(lm_mapper *m)
+{
+	if (m->queue_up)
+		lm__loop_queue_free(&m->queue);
+	m->queue_up = 0;
+	lm__pindex_free(&m->index);
+	lm_graph_free(m->graph);
+	m->graph = NULL;
+	free(m->cand);
+	m->cand = NULL;
+}
+
+/* ------------------------------------------------------------ drift */
+
+/* Inverse of a symmetric 3×3 matrix; a singular one is inverted on its
+ * diagonal (a direction with no information at all gets a huge
+ * variance, not a crash). */
+static void invert3(double out[9], const double a[9])
+{
+	double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8];
+	double c02 = a[3] * a[7] - a[4] * a[6];
+	double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+	int k;
+
+	if (!(fabs(det) > 1e-300) || !isfinite(det)) {
+		memset(out, 0, 9 * sizeof(*out));
+		for (k = 0; k < 3; k++)
+			out[4 * k] = a[4 * k] > 0.0 ? 1.0 / a[4 * k] : 1e6;
+		return;
+	}
+	out[0] = c00 / det;
+	out[1] = c01 / det;
+	out[2] = c02 / det;
+	out[3] = c01 / det;
+	out[4] = (a[0] * a[8] - a[2] * a[6]) / det;
+	out[5] = (a[2] * a[3] - a[0] * a[5]) / det;
+	out[6] = c02 / det;
+	out[7] = out[5];
+	out[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+}
+
+/* cov[i] from cov[i-1] and step i: Σ = F Σ Fᵀ + G Q Gᵀ in the world
+ * frame, F the composition's Jacobian over the previous pose, G its
+ * Jacobian over the step, Q the step's covariance. */
+static void propagate(lm_mapper *m, size_t i)
+{
+	const lm_pose *a = &m->traj[i - 1].pose, *b = &m->traj[i].pose;
+	double c = cos(a->theta), s = sin(a->theta);
+	double F[9] = { 1, 0, -(b->y - a->y), 0, 1, b->x - a->x, 0, 0, 1 };
+	double G[9] = { c, -s, 0, s, c, 0, 0, 0, 1 };
+	double Q[9], t[9], out[9];
+	const double *P = m->cov[i - 1];
+	int r, k, l;
+
+	invert3(Q, m->step_info[i]);
+	for (r = 0; r < 3; r++)
+		for (k = 0; k < 3; k++) {
+			double v = 0.0;
+
+			for (l = 0; l < 3; l++)
+				v += F[3 * r + l] * P[3 * l + k];
+			t[3 * r + k] = v;
+		}
+	for (r = 0; r < 3; r++)
+		for (k = 0; k < 3; k++) {
+			double v = 0.0, w = 0.0;
+
+			for (l = 0; l < 3; l++)
+				v += t[3 * r + l] * F[3 * k + l];
+			for (l = 0; l < 3; l++) {
+				int p;
+
+				for (p = 0; p < 3; p++)
+					w += G[3 * r + l] * Q[3 * l + p] * G[3 * k + p];
+			}
+			out[3 * r + k] = v + w;
+		}
+	memcpy(m->cov[i], out, sizeof(out));
+}
+
+/* How far from scan i's pose to look: the loop radius and the drift's
+ * largest standard deviation in position, LOOP_SIGMAS of it. */
+static double search_radius(const lm_mapper *m, size_t i)
+{
+	const double *P = m->cov[i];
+	double h = 0.5 * (P[0] - P[4]);
+	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
+	double r = m->o.loop_radius_m + LM__LOOP_SIGMAS * sqrt(fmax(lmax, 0.0));
+
+	return fmin(r, LM__LOOP_RADIUS_GROWTH * m->o.loop_radius_m);
+}
+
+/* ------------------------------------------------------------ search */
+
+static int cand_room(lm_mapper *m, size_t n)
+{
+	size_t *q;
+
+	if (n <= m->ncand_cap)
+		return 0;
+	q = realloc(m->cand, 2 * n * sizeof(*q));
+	if (!q)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	m->cand = q;
+	m->ncand_cap = 2 * n;
+	return 0;
+}
+
+/* Up to loop_tries older scans near scan i, the nearest first, each at
+ * least LOOP_GAP scans from the others chosen (two views of one visit
+ * say little more than one). Returns how many, in chosen[]. */
+static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
+{
 	const lm_pose *ti = &m->traj[i].pose;
-	size_t j, best[2] = { (size_t)-1, (size_t)-1 }, found = 0, k;
-	double bd[2] = { INFINITY, INFINITY };
+	double r = search_radius(m, i);
+	size_t n, k, c, limit = i + 1 - LM__LOOP_GAP;
+	int rc;
+
+	n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
+	if (n > m->ncand_cap) {
+		if ((rc = cand_room(m, n)) < 0)
+			return rc;
+		n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
+	}
+	*nchosen = 0;
+	while (*nchosen < m->o.loop_tries) {
+		size_t best = (size_t)-1;
+		double bd = INFINITY;
+
+		for (k = 0; k < n; k++) {
+			size_t j = m->cand[k];
+			const lm_pose *tj = &m->traj[j].pose;
+			double d = hypot(ti->x - tj->x, ti->y - tj->y);
+			int near = 0;
+
+			if (fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
+				continue;
+			for (c = 0; c < *nchosen && !near; c++)
+				near = (j > chosen[c] ? j - chosen[c] : chosen[c] - j) < LM__LOOP_GAP;
+			/* Ties go to the older scan, whatever order the index gave. */
+			if (!near && (d < bd || (d == bd && j < best))) {
+				bd = d;
+				best = j;
+			}
+		}
+		if (best == (size_t)-1)
+			break;
+		chosen[(*nchosen)++] = best;
+	}
+	return 0;
+}
+
+/* Scan i's loop search: the views of the places near it, as a job. */
+static int submit(lm_mapper *m, size_t i)
+{
+	size_t chosen[LM__LOOP_MAX_TRIES], nchosen, k;
+	const lm_scan *scan = lm_map_scan(m->map, i);
+	lm__loop_job *job;
+	int rc;
 
 	if (i < LM__LOOP_GAP)
 		return 0;
-	/* The two nearest older places, far apart in time from each other. */
-	for (j = 0; j + LM__LOOP_GAP <= i; j++) {
-		const lm_pose *tj = &m->traj[j].pose;
-		double d = hypot(ti->x - tj->x, ti->y - tj->y);
+	if ((rc = candidates(m, i, chosen, &nchosen)) < 0)
+		return rc;
+	if (nchosen == 0)
+		return 0;
+	job = lm__loop_queue_tail(&m->queue);
+	if (!job) /* cannot happen: jobs are applied LOOP_LAG scans on */
+		return lm_error_set(LM_EINVAL, "the loop queue is full");
+	job->i = i;
+	job->ti = m->traj[i].pose;
+	job->scan = scan;
+	for (k = 0; k < nchosen; k++) {
+		size_t j = chosen[k], idx[2 * LM__LOOP_SPAN + 1], n = 0, c;
+		lm__loop_try *t = &job->t[job->ntries];
 
-		if (d > m->o.loop_radius_m ||
-		    fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
-			continue;
-		if (d < bd[0]) {
-			if (best[0] == (size_t)-1 || j - best[0] >= LM__LOOP_GAP) {
-				best[1] = best[0];
-				bd[1] = bd[0];
-			}
-			best[0] = j;
-			bd[0] = d;
-		} else if (d < bd[1] && j - best[0] >= LM__LOOP_GAP) {
-			best[1] = j;
-			bd[1] = d;
+		for (c = j >= LM__LOOP_SPAN ? j - LM__LOOP_SPAN : 0;
+		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++)
+			idx[n++] = c;
+		rc = lm__local_view(&t->view, m->map, idx, n, &job->ti, lm_scan_max_range(scan));
+		if (rc == LM_ENOMEM) {
+			size_t q;
+
+			for (q = 0; q < job->ntries; q++)
+				lm_scan_free(job->t[q].view);
+			memset(job, 0, sizeof(*job));
+			return rc;
 		}
+		if (rc < 0) /* nothing to see there */
+			continue;
+		t->j = j;
+		t->tj = m->traj[j].pose;
+		job->ntries++;
 	}
-	for (k = 0; k < 2; k++) {
-		size_t idx[2 * LM__LOOP_SPAN + 1], n = 0, c;
-		lm_align_result r;
-		lm_scan *view = NULL;
+	if (job->ntries == 0)
+		return 0;
+	lm__loop_queue_push(&m->queue);
+	return 0;
+}
+
+/* A computed search: its good matches become robust edges. */
+static int apply(lm_mapper *m, const lm__loop_job *job)
+{
+	size_t k;
+	int rc;
+
+	for (k = 0; k < job->ntries; k++) {
+		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;
 		double info[9], dl[9];
 		int l;
 
-		if (best[k] == (size_t)-1)
+		if (t->rc < 0 || t->score < LM__LOOP_SCORE)
 			continue;
-		j = best[k];
-		for (c = j >= LM__LOOP_SPAN ? j - LM__LOOP_SPAN : 0;
-		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++)
-			idx[n++] = c;
-		if (lm__local_view(&view, m->map, idx, n, ti,
-				   lm_scan_max_range(lm_map_scan(m->map, i))) < 0)
-			continue;
-		if (lm_aligner_run(m->loop, &r, view, lm_map_scan(m->map, i), &zero) == 0 &&
-		    r.score >= LM__LOOP_SCORE) {
-			g_i = lm_pose_compose(ti, &r.pose);
-			z = lm_pose_between(&m->traj[j].pose, &g_i);
-			/* The information is over i's pose in its own predicted
-			 * frame; the edge's parameters are in j's frame. */
-			for (l = 0; l < 9; l++)
-				dl[l] = r.information[l] / LM__INFO_DISCOUNT;
-			lm__reframe_info(info, dl,
-					 -lm_angle_wrap(ti->theta - m->traj[j].pose.theta));
-			if (lm_graph_add_edge(g, j, i, &z, info, 1) == 0)
-				found++;
-		}
-		lm_scan_free(view);
-	}
-	return (int)found;
-}
-
-int lm__mapper_close_loops(lm_mapper *m)
-{
-	lm_graph_report rep = { 0 };
-	size_t n = m->n, i, round;
-
-	for (round = 0; round < LM__LOOP_ROUNDS; round++) {
-		lm_graph *g;
-		size_t found = 0;
-		int rc;
-
-		if ((rc = lm_graph_new(&g, n)) < 0)
+		g_i = lm_pose_compose(&job->ti, &t->pose);
+		z = lm_pose_between(&t->tj, &g_i);
+		/* The information is over i's pose in its own predicted frame;
+		 * the edge's parameters are in j's frame. */
+		for (l = 0; l < 9; l++)
+			dl[l] = t->info[l] / LM__INFO_DISCOUNT;
+		lm__reframe_info(info, dl, -lm_angle_wrap(job->ti.theta - t->tj.theta));
+		rc = lm_graph_add_edge(m->graph, t->j, job->i, &z, info, 1);
+		if (rc == LM_ENOMEM)
 			return rc;
-		for (i = 0; i < n; i++)
-			lm_graph_set_pose(g, i, &m->traj[i].pose);
-		for (i = 1; i < n; i++)
-			if ((rc = lm_graph_add_edge(g, i - 1, i, &m->step[i], m->step_info[i], 0)) < 0) {
-				lm_graph_free(g);
-				return rc;
-			}
-		for (i = LM__LOOP_GAP; i < n; i++)
-			found += (size_t)find_loop(m, g, i);
-		if (found == 0 || lm_graph_optimize(g, &rep, NULL) < 0) {
-			lm_graph_free(g);
-			break;
-		}
-		for (i = 0; i < n; i++) {
-			lm_pose p = lm_graph_pose(g, i);
-
-			m->traj[i].pose = p;
-			lm_map_set_pose(m->map, i, &p);
-		}
-		m->st.loops = found - rep.outliers;
-		m->st.loop_outliers = rep.outliers;
-		lm_graph_free(g);
+		if (rc < 0)
+			continue;
+		m->loop_edges++;
+		m->new_edges++;
+		if (job->i > m->newest_loop)
+			m->newest_loop = job->i;
 	}
 	return 0;
+}
+
+/* ------------------------------------------------------------ solve */
+
+/* Solve the graph from where it is; the trajectory, the map and the
+ * index follow, and the drift starts again from the newest loop. Returns
+ * 1 when the poses moved, 0 when the graph could not be solved (they
+ * stay), LM_ENOMEM. */
+static int solve(lm_mapper *m)
+{
+	lm_graph_report rep;
+	size_t k;
+	int rc;
+
+	m->new_edges = 0;
+	m->since_loops = 0;
+	rc = lm_graph_optimize(m->graph, &rep, NULL);
+	if (rc == LM_ENOMEM)
+		return rc;
+	if (rc < 0)
+		return 0;
+	for (k = 0; k < m->n; k++) {
+		lm_pose p = lm_graph_pose(m->graph, k);
+
+		m->traj[k].pose = p;
+		lm_map_set_pose(m->map, k, &p);
+		if ((rc = lm__pindex_move(&m->index, k, p.x, p.y)) < 0)
+			return rc;
+	}
+	m->st.loops = m->loop_edges - rep.outliers;
+	m->st.loop_outliers = rep.outliers;
+	m->anchor = m->newest_loop;
+	memset(m->cov[m->anchor], 0, sizeof(m->cov[m->anchor]));
+	for (k = m->anchor + 1; k < m->n; k++)
+		propagate(m, k);
+	return 1;
+}
+
+static size_t solve_every(const lm_mapper *m)
+{
+	size_t every = m->n / LM__LOOP_SOLVES;
+
+	if (m->o.loop_every)
+		return m->o.loop_every;
+	return every > LM__LOOP_MIN_EVERY ? every : LM__LOOP_MIN_EVERY;
+}
+
+int lm__loops_added(lm_mapper *m, size_t i)
+{
+	const lm_pose *p = &m->traj[i].pose;
+	lm__loop_job *job;
+	int rc, solved = 0;
+
+	if (i == 0) {
+		if ((rc = lm_graph_new(&m->graph, 1)) < 0)
+			return rc;
+		memset(m->cov[0], 0, sizeof(m->cov[0]));
+		return lm__pindex_add(&m->index, p->x, p->y);
+	}
+	if ((rc = lm_graph_add_node(m->graph, p)) < 0 ||
+	    (rc = lm_graph_add_edge(m->graph, i - 1, i, &m->step[i], m->step_info[i], 0)) < 0 ||
+	    (rc = lm__pindex_add(&m->index, p->x, p->y)) < 0)
+		return rc;
+	propagate(m, i);
+	m->since_loops++;
+	while (lm__loop_queue_next(&m->queue) + LM__LOOP_LAG <= i) {
+		job = lm__loop_queue_head(&m->queue, m->loop);
+		rc = apply(m, job);
+		lm__loop_queue_pop(&m->queue);
+		if (rc < 0)
+			return rc;
+	}
+	if (m->new_edges && m->since_loops >= solve_every(m) && (rc = solve(m)) != 0) {
+		if (rc < 0)
+			return rc;
+		solved = 1;
+	}
+	if ((rc = submit(m, i)) < 0)
+		return rc;
+	return solved;
+}
+
+int lm__loops_finish(lm_mapper *m)
+{
+	lm__loop_job *job;
+	int rc;
+
+	while ((job = lm__loop_queue_head(&m->queue, m->loop))) {
+		rc = apply(m, job);
+		lm__loop_queue_pop(&m->queue);
+		if (rc < 0)
+			return rc;
+	}
+	return m->new_edges ? solve(m) : 0;
 }

@@ -3,6 +3,9 @@
 #ifndef LM_MAPPER_PRIVATE_H
 #define LM_MAPPER_PRIVATE_H
 
+#include <pthread.h>
+
+#include "lasmap/graph.h"
 #include "lasmap/mapper.h"
 
 /* An alignment's least-squares information counts each point as an
@@ -15,15 +18,112 @@
 #define LM__RETRY_SCORE 0.5
 #define LM__RETRY_WINDOW_M 2.0
 /* Loop closing: a scan is compared with scans at least LOOP_GAP steps
- * older that the trajectory puts within the loop radius, against a local
- * map of LOOP_SPAN scans either side, with wide windows (drift); a match
- * scoring LOOP_SCORE or more becomes a robust edge of the pose graph. */
+ * older that the trajectory puts within the loop radius (grown by
+ * LOOP_SIGMAS of the drift since the map last held it, up to
+ * LOOP_RADIUS_GROWTH times the radius), against a local map of LOOP_SPAN
+ * scans either side, with wide windows (drift); a match scoring
+ * LOOP_SCORE or more becomes a robust edge of the pose graph. */
 #define LM__LOOP_GAP 30
 #define LM__LOOP_SPAN 2
 #define LM__LOOP_SCORE 0.7
 #define LM__LOOP_WINDOW_M 2.0
 #define LM__LOOP_WINDOW_DEG 45.0
-#define LM__LOOP_ROUNDS 2
+#define LM__LOOP_SIGMAS 3.0
+#define LM__LOOP_RADIUS_GROWTH 3.0
+#define LM__LOOP_MAX_TRIES 8
+/* The search for scan i's loops is made when it is added and its answer
+ * applied LOOP_LAG scans later, whoever computed it: the result does not
+ * depend on how fast the worker thread was. */
+#define LM__LOOP_LAG 16
+/* With no fixed loop_every, the graph is solved when new loop edges came
+ * and at least max(LOOP_MIN_EVERY, scans / LOOP_SOLVES) scans were added
+ * since the last solve: a solve costs time linear in the scans, and so
+ * do all of them together. */
+#define LM__LOOP_MIN_EVERY 25
+#define LM__LOOP_SOLVES 20
+
+/* Grid hash over the poses (mapper-index.c). */
+typedef struct lm__pindex_cell {
+	long cx, cy;
+	size_t head; /* first node in the cell, SIZE_MAX for none */
+	int used;
+} lm__pindex_cell;
+
+typedef struct lm__pindex_node {
+	double x, y;
+	size_t slot, prev, next;
+} lm__pindex_node;
+
+typedef struct lm__pindex {
+	double cell_m;
+	lm__pindex_cell *slot; /* open addressing, a power of two of them */
+	size_t nslot, ncells;
+	lm__pindex_node *node;
+	size_t n, cap;
+} lm__pindex;
+
+void lm__pindex_init(lm__pindex *ix, double cell_m);
+void lm__pindex_free(lm__pindex *ix);
+/* Node n (the next index) at (x, y). 0 or LM_ENOMEM. */
+int lm__pindex_add(lm__pindex *ix, double x, double y);
+/* Node i is now at (x, y). 0 or LM_ENOMEM. */
+int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y);
+/* The nodes below limit within r of (x, y), in no particular order: the
+ * first max of them into out; returns how many there are. */
+size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
+			 size_t limit, size_t *out, size_t max);
+
+/* One loop alignment to try: scan i against the map around scan j. */
+typedef struct lm__loop_try {
+	size_t j;
+	lm_pose tj;     /* j's pose when the search was made */
+	lm_scan *view;  /* the map around j as seen from i's pose then */
+	int rc;         /* the alignment's answer */
+	double score;
+	lm_pose pose;   /* the correction of i's pose */
+	double info[9];
+} lm__loop_try;
+
+enum { LM__JOB_FREE, LM__JOB_QUEUED, LM__JOB_RUNNING, LM__JOB_DONE };
+
+/* The loop search of one scan, made when the scan was added. */
+typedef struct lm__loop_job {
+	size_t i;
+	lm_pose ti;
+	const lm_scan *scan; /* the map's copy, which never moves */
+	size_t ntries;
+	lm__loop_try t[LM__LOOP_MAX_TRIES];
+	int state;           /* LM__JOB_*, under the worker's lock */
+} lm__loop_job;
+
+/* Loop jobs in order of scan, computed by a worker thread or by the
+ * caller's when it needs an answer first (mapper-worker.c). */
+typedef struct lm__loop_queue {
+	lm__loop_job ring[LM__LOOP_LAG + 1];
+	size_t head, count;
+	lm_aligner *al;      /* the worker's own */
+	pthread_t tid;
+	pthread_mutex_t mu;
+	pthread_cond_t cv;
+	int threaded, stop;
+} lm__loop_queue;
+
+/* Start the queue, with a worker thread when threaded (and when one can
+ * be started: without, the caller's thread does the work, to the same
+ * result). 0, LM_ENOMEM or LM_EINVAL (bad aligner options). */
+int lm__loop_queue_init(lm__loop_queue *q, const lm_align_options *loop, int threaded);
+void lm__loop_queue_free(lm__loop_queue *q);
+/* The job to fill at the tail, or NULL when the ring is full. */
+lm__loop_job *lm__loop_queue_tail(lm__loop_queue *q);
+/* Hand the tail job (filled) over. */
+void lm__loop_queue_push(lm__loop_queue *q);
+/* The scan of the head job, or SIZE_MAX - LOOP_LAG when empty. */
+size_t lm__loop_queue_next(const lm__loop_queue *q);
+/* The head job, computed (by the caller's thread with al if nobody had
+ * started it), or NULL when empty. */
+lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al);
+/* Drop the head job (after using it). */
+void lm__loop_queue_pop(lm__loop_queue *q);
 
 /* One way of aligning scan i: its motion from scan i-1, with the score
  * and the information of the alignment (in the frame the motion is
@@ -48,8 +148,20 @@ struct lm_mapper {
 	lm_pose *step;          /* step[i]: the motion from scan i-1 to i */
 	double (*step_info)[9]; /* its information, over its parameters */
 	lm_pose last_motion;
-	size_t since_loops;     /* scans added since loops were last closed */
+	size_t since_loops;     /* scans added since the graph was last solved */
 	lm_mapper_stats st;
+	/* Loop closing (when on). */
+	lm_graph *graph;        /* the chain's edges and the loops' */
+	lm__pindex index;       /* the poses, for loop candidates */
+	lm__loop_queue queue;
+	int queue_up;
+	double (*cov)[9];       /* cov[i]: the chain's drift since the anchor */
+	size_t anchor;          /* the newest scan tied to the map by a solve */
+	size_t newest_loop;     /* the newest scan with a loop edge */
+	size_t new_edges;       /* loop edges not yet solved */
+	size_t loop_edges;      /* loop edges in the graph */
+	size_t *cand;           /* scratch for candidates */
+	size_t ncand_cap;
 };
 
 /* Information over parameters p given over parameters q, where
@@ -60,8 +172,13 @@ void lm__reframe_info(double out[9], const double in[9], double angle);
 int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
 		   size_t nidx, const lm_pose *at, double max_range);
 
-/* Loop closing over every scan so far (mapper-loops.c); the trajectory
- * and the map move to the graph's optimum. 0 or LM_ENOMEM. */
-int lm__mapper_close_loops(lm_mapper *m);
+/* Loop closing (mapper-loops.c). Start and stop its state. */
+int lm__loops_init(lm_mapper *m);
+void lm__loops_free(lm_mapper *m);
+/* Scan i was placed: its chain edge, its drift, its loop search, and
+ * what searches LOOP_LAG scans old found. 0 or LM_ENOMEM. */
+int lm__loops_added(lm_mapper *m, size_t i);
+/* Every search applied and the graph solved if anything is new. */
+int lm__loops_finish(lm_mapper *m);
 
 #endif

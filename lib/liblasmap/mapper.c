@@ -280,6 +280,12 @@ static int check_options(const lm_mapper_options *o)
 		return lm_error_set(LM_EINVAL,
 				    "deviations, odometry sigmas and the loop radius must be "
 				    "positive and finite");
+	if (o->loop_tries < 1 || o->loop_tries > LM__LOOP_MAX_TRIES)
+		return lm_error_set(LM_EINVAL, "the loop tries must be 1..%d, not %u",
+				    LM__LOOP_MAX_TRIES, o->loop_tries);
+	if (o->loop_thread < -1 || o->loop_thread > 1)
+		return lm_error_set(LM_EINVAL, "loop_thread must be -1, 0 or 1, not %d",
+				    o->loop_thread);
 	return 0;
 }
 
@@ -307,7 +313,8 @@ int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 	if ((rc = lm_aligner_new(&m->al, &options->align)) < 0 ||
 	    (rc = lm_aligner_new(&m->wide, &wide)) < 0 ||
 	    (rc = lm_aligner_new(&m->loop, &loop)) < 0 ||
-	    (rc = lm_map_new(&m->map)) < 0) {
+	    (rc = lm_map_new(&m->map)) < 0 ||
+	    (options->loop_closure && (rc = lm__loops_init(m)) < 0)) {
 		lm_mapper_free(m);
 		return rc;
 	}
@@ -319,6 +326,7 @@ void lm_mapper_free(lm_mapper *m)
 {
 	if (!m)
 		return;
+	lm__loops_free(m);
 	lm_aligner_free(m->al);
 	lm_aligner_free(m->wide);
 	lm_aligner_free(m->loop);
@@ -329,6 +337,7 @@ void lm_mapper_free(lm_mapper *m)
 	free(m->good);
 	free(m->step);
 	free(m->step_info);
+	free(m->cov);
 	free(m);
 }
 
@@ -352,6 +361,7 @@ static int reserve(lm_mapper *m)
 	GROW(m->good, cap);
 	GROW(m->step, cap);
 	GROW(m->step_info, cap);
+	GROW(m->cov, cap);
 	m->cap = cap;
 	return 0;
 }
@@ -392,11 +402,11 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 	else
 		place(m, i);
 	report(m, LM_MAPPER_STAGE_STEP);
-	if (m->o.loop_closure && m->o.loop_every && ++m->since_loops >= m->o.loop_every) {
-		m->since_loops = 0;
-		if ((rc = lm__mapper_close_loops(m)) < 0)
+	if (m->o.loop_closure) {
+		if ((rc = lm__loops_added(m, i)) < 0)
 			return rc;
-		report(m, LM_MAPPER_STAGE_LOOPS);
+		if (rc > 0)
+			report(m, LM_MAPPER_STAGE_LOOPS);
 	}
 	return 0;
 }
@@ -409,10 +419,10 @@ int lm_mapper_finish(lm_mapper *m)
 		return lm_error_set(LM_EINVAL, "no mapper given");
 	if (!m->o.loop_closure || m->n < 2)
 		return 0;
-	m->since_loops = 0;
-	if ((rc = lm__mapper_close_loops(m)) < 0)
+	if ((rc = lm__loops_finish(m)) < 0)
 		return rc;
-	report(m, LM_MAPPER_STAGE_LOOPS);
+	if (rc > 0)
+		report(m, LM_MAPPER_STAGE_LOOPS);
 	return 0;
 }
 

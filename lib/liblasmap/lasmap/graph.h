@@ -10,8 +10,9 @@
  * of the edges' squared, information-weighted errors; edges marked robust
  * (loop closures, which can be wrong) are reweighted with a Cauchy kernel
  * so that a false one cannot tear the map. The linear systems are solved
- * by LAPACK's banded Cholesky after a reverse Cuthill–McKee ordering of
- * the nodes, which keeps a long trajectory with a few loops cheap.
+ * by CHOLMOD's sparse Cholesky factorization (SuiteSparse), from the
+ * poses as they are: a graph grown by a few nodes and edges since its
+ * last optimization starts next to its optimum.
  */
 #ifndef LASMAP_GRAPH_H
 #define LASMAP_GRAPH_H
@@ -54,6 +55,12 @@ LM_EXTERN(int) lm_graph_new(lm_graph **out, size_t nodes);
 
 /** Free; NULL is ignored. */
 LM_EXTERN(void) lm_graph_free(lm_graph *g);
+
+/**
+ * Add a node (numbered lm_graph_size() before the call) at pose @p p.
+ * @return 0, LM_EINVAL (a non-finite pose) or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_graph_add_node(lm_graph *g, const lm_pose *p);
 
 /** Number of nodes. */
 LM_EXTERN(size_t) lm_graph_size(const lm_graph *g);

@@ -11,8 +11,13 @@
  * alignment is rejected (score below min_score, too far from the odometry)
  * takes the odometry, or the previous motion, with the odometry's
  * information. With loop closing on, places seen before become robust
- * edges of a pose graph whose optimum becomes the trajectory: every
- * loop_every scans as it goes, and at lm_mapper_finish().
+ * edges of a pose graph whose optimum becomes the trajectory, as it goes
+ * and at lm_mapper_finish(). The places are looked up in a grid over the
+ * poses, within the loop radius grown by the chain's drift; their
+ * alignments run in a thread beside the chain (loop_thread) and are
+ * applied a fixed number of scans later, so the trajectory is the same
+ * whether the thread ran or not, fast or slow. The callback and every
+ * change to the poses happen in the caller's thread.
  *
  * The mapper never prints; lm_mapper_options.progress reports what it
  * does. All poses are REP-103 (m, m, rad), the first scan at the origin.
@@ -85,18 +90,27 @@ typedef struct lm_mapper_options {
 	int loop_closure;
 	/** How far apart the trajectory may put two views of one place (m): 3. */
 	double loop_radius_m;
-	/** Close loops every this many scans as they come; 0 = only in
-	 *  lm_mapper_finish() (the batch tool): 0. */
+	/** Solve the pose graph at most every this many scans when new loop
+	 *  edges came; 0 = a schedule that grows with the run (every 25
+	 *  scans, or every twentieth of the run so far), so that all the
+	 *  solves together cost time linear in the scans: 0. */
 	unsigned int loop_every;
 	/** Called as the mapper works; NULL = none. */
 	lm_mapper_progress_cb progress;
 	void *payload;           /**< handed to progress */
+	/** Loop alignments tried per scan at most, against places seen at
+	 *  different times (1..8): 2. */
+	unsigned int loop_tries;
+	/** Loop alignments in a worker thread beside the chain (1), in the
+	 *  caller's thread (0), or in a thread when more than one processor
+	 *  is online (-1): -1. The trajectory is the same either way. */
+	int loop_thread;
 } lm_mapper_options;
 
 #define LM_MAPPER_OPTIONS_VERSION 1
 #define LM_MAPPER_OPTIONS_INIT \
 	{ LM_MAPPER_OPTIONS_VERSION, LM_ALIGN_OPTIONS_INIT, 1, LM_MAPPER_CHAIN, 10, \
-	  0.1, 0.5, 20.0, 0.1, 5.0, 1, 3.0, 0, NULL, NULL }
+	  0.1, 0.5, 20.0, 0.1, 5.0, 1, 3.0, 0, NULL, NULL, 2, -1 }
 
 /** Opaque incremental mapper. */
 typedef struct lm_mapper lm_mapper;
@@ -125,7 +139,7 @@ LM_EXTERN(int) lm_mapper_add(lm_mapper *m, const lm_scan *scan,
 			     const lm_pose *odometry);
 
 /**
- * Close the loops over all the scans added (when loop closing is on) and
+ * Apply the loop searches still pending (when loop closing is on) and
  * leave the trajectory at the graph's optimum. Scans may still be added
  * afterwards.
  * @return 0, or LM_ENOMEM

@@ -1,0 +1,219 @@
+/* A grid hash over the mapper's poses, for loop candidates: each node
+ * sits in the list of its square cell; a query visits only the cells a
+ * disc covers, so finding the places near a pose does not look at every
+ * older one. Nodes move when the pose graph corrects them. */
+#include "config.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "mapper-private.h"
+
+#define NONE SIZE_MAX
+
+/* Cells beyond this many cell sizes from the origin are clamped onto the
+ * border (a pose a million cells away is nonsense, not a reason to
+ * overflow). */
+#define CELL_LIMIT 1000000000.0
+
+static long cell_of(double v, double cell)
+{
+	double c = floor(v / cell);
+
+	if (!(c > -CELL_LIMIT))
+		c = -CELL_LIMIT;
+	if (c > CELL_LIMIT)
+		c = CELL_LIMIT;
+	return (long)c;
+}
+
+static size_t hash_cell(long cx, long cy)
+{
+	uint64_t h = (uint64_t)cx * 0x9E3779B97F4A7C15u ^ (uint64_t)cy * 0xC2B2AE3D27D4EB4Fu;
+
+	return (size_t)(h ^ (h >> 29));
+}
+
+void lm__pindex_init(lm__pindex *ix, double cell_m)
+{
+	memset(ix, 0, sizeof(*ix));
+	ix->cell_m = cell_m;
+}
+
+void lm__pindex_free(lm__pindex *ix)
+{
+	free(ix->slot);
+	free(ix->node);
+	memset(ix, 0, sizeof(*ix));
+}
+
+/* The slot of cell (cx, cy), or NONE. */
+static size_t lookup(const lm__pindex *ix, long cx, long cy)
+{
+	size_t mask, s;
+
+	if (ix->nslot == 0)
+		return NONE;
+	mask = ix->nslot - 1;
+	for (s = hash_cell(cx, cy) & mask; ix->slot[s].used; s = (s + 1) & mask)
+		if (ix->slot[s].cx == cx && ix->slot[s].cy == cy)
+			return s;
+	return NONE;
+}
+
+/* The slot of cell (cx, cy), a new empty one if absent; the table has
+ * room (at most half full). */
+static size_t find_slot(lm__pindex *ix, long cx, long cy)
+{
+	size_t s = lookup(ix, cx, cy), mask = ix->nslot - 1;
+
+	if (s != NONE)
+		return s;
+	for (s = hash_cell(cx, cy) & mask; ix->slot[s].used; s = (s + 1) & mask)
+		;
+	ix->slot[s].used = 1;
+	ix->slot[s].cx = cx;
+	ix->slot[s].cy = cy;
+	ix->slot[s].head = NONE;
+	ix->ncells++;
+	return s;
+}
+
+static int rehash(lm__pindex *ix, size_t cap)
+{
+	lm__pindex_cell *old = ix->slot;
+	size_t oldcap = ix->nslot, k;
+
+	ix->slot = malloc(cap * sizeof(*ix->slot));
+	if (!ix->slot) {
+		ix->slot = old;
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (k = 0; k < cap; k++)
+		ix->slot[k].head = NONE, ix->slot[k].used = 0;
+	ix->nslot = cap;
+	ix->ncells = 0;
+	/* Cells keep their lists; only their slots move, so the nodes'
+	 * slot numbers are rewritten. */
+	for (k = 0; k < oldcap; k++) {
+		size_t s, v;
+
+		if (!old[k].used)
+			continue;
+		s = find_slot(ix, old[k].cx, old[k].cy);
+		ix->slot[s].head = old[k].head;
+		for (v = old[k].head; v != NONE; v = ix->node[v].next)
+			ix->node[v].slot = s;
+	}
+	free(old);
+	return 0;
+}
+
+static void unlink_node(lm__pindex *ix, size_t i)
+{
+	lm__pindex_node *v = &ix->node[i];
+
+	if (v->prev != NONE)
+		ix->node[v->prev].next = v->next;
+	else
+		ix->slot[v->slot].head = v->next;
+	if (v->next != NONE)
+		ix->node[v->next].prev = v->prev;
+}
+
+static int link_node(lm__pindex *ix, size_t i, double x, double y)
+{
+	long cx = cell_of(x, ix->cell_m), cy = cell_of(y, ix->cell_m);
+	lm__pindex_node *v = &ix->node[i];
+	size_t s;
+	int rc;
+
+	/* At most half full, so that probes stay short. */
+	if (2 * (ix->ncells + 1) > ix->nslot &&
+	    (rc = rehash(ix, ix->nslot ? 2 * ix->nslot : 64)) < 0)
+		return rc;
+	s = find_slot(ix, cx, cy);
+	v->x = x;
+	v->y = y;
+	v->slot = s;
+	v->prev = NONE;
+	v->next = ix->slot[s].head;
+	if (v->next != NONE)
+		ix->node[v->next].prev = i;
+	ix->slot[s].head = i;
+	return 0;
+}
+
+int lm__pindex_add(lm__pindex *ix, double x, double y)
+{
+	if (ix->n == ix->cap) {
+		size_t cap = ix->cap ? 2 * ix->cap : 256;
+		lm__pindex_node *q = realloc(ix->node, cap * sizeof(*q));
+
+		if (!q)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		ix->node = q;
+		ix->cap = cap;
+	}
+	if (link_node(ix, ix->n, x, y) < 0)
+		return LM_ENOMEM;
+	ix->n++;
+	return 0;
+}
+
+int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y)
+{
+	lm__pindex_cell *c = &ix->slot[ix->node[i].slot];
+
+	if (c->cx == cell_of(x, ix->cell_m) && c->cy == cell_of(y, ix->cell_m)) {
+		ix->node[i].x = x;
+		ix->node[i].y = y;
+		return 0;
+	}
+	unlink_node(ix, i);
+	return link_node(ix, i, x, y);
+}
+
+static size_t take(const lm__pindex *ix, size_t v, double x, double y, double r,
+		   size_t *out, size_t max, size_t n)
+{
+	if (hypot(ix->node[v].x - x, ix->node[v].y - y) > r)
+		return n;
+	if (n < max)
+		out[n] = v;
+	return n + 1;
+}
+
+size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
+			 size_t limit, size_t *out, size_t max)
+{
+	long cx0, cx1, cy0, cy1, cx, cy;
+	size_t n = 0, v;
+
+	if (!(r >= 0.0) || ix->n == 0)
+		return 0;
+	cx0 = cell_of(x - r, ix->cell_m);
+	cx1 = cell_of(x + r, ix->cell_m);
+	cy0 = cell_of(y - r, ix->cell_m);
+	cy1 = cell_of(y + r, ix->cell_m);
+	if ((double)(cx1 - cx0 + 1) * (double)(cy1 - cy0 + 1) > (double)ix->n) {
+		/* A disc wider than the nodes are many: every node, once. */
+		for (v = 0; v < ix->n && v < limit; v++)
+			n = take(ix, v, x, y, r, out, max, n);
+		return n;
+	}
+	for (cx = cx0; cx <= cx1; cx++)
+		for (cy = cy0; cy <= cy1; cy++) {
+			size_t s = lookup(ix, cx, cy);
+
+			if (s == NONE)
+				continue;
+			for (v = ix->slot[s].head; v != NONE; v = ix->node[v].next)
+				if (v < limit)
+					n = take(ix, v, x, y, r, out, max, n);
+		}
+	return n;
+}

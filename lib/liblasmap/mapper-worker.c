@@ -1,0 +1,205 @@
+/* Loop closing beside the chain: a queue of loop searches in order of
+ * scan, worked through by a thread of their own. Every job holds all it
+ * needs (the views, the poses at the time), so its answer is the same
+ * whichever thread computes it and whenever: the caller's thread takes
+ * the oldest job itself when it needs the answer and nobody has started
+ * it, and waits only for a job already being computed. */
+#include "config.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "mapper-private.h"
+
+static void run_job(lm__loop_job *job, lm_aligner *al)
+{
+	static const lm_pose zero = { 0.0, 0.0, 0.0 };
+	size_t k;
+
+	for (k = 0; k < job->ntries; k++) {
+		lm__loop_try *t = &job->t[k];
+		lm_align_result r;
+
+		t->rc = t->view ? lm_aligner_run(al, &r, t->view, job->scan, &zero) : LM_EINVAL;
+		t->score = -1.0;
+		if (t->rc < 0)
+			continue;
+		t->score = r.score;
+		t->pose = r.pose;
+		memcpy(t->info, r.information, sizeof(t->info));
+	}
+}
+
+static lm__loop_job *at(lm__loop_queue *q, size_t k)
+{
+	return &q->ring[(q->head + k) % (LM__LOOP_LAG + 1)];
+}
+
+static void *worker(void *arg)
+{
+	lm__loop_queue *q = arg;
+
+	pthread_mutex_lock(&q->mu);
+	for (;;) {
+		lm__loop_job *job = NULL;
+		size_t k;
+
+		for (k = 0; k < q->count && !job; k++)
+			if (at(q, k)->state == LM__JOB_QUEUED)
+				job = at(q, k);
+		if (!job) {
+			if (q->stop)
+				break;
+			pthread_cond_wait(&q->cv, &q->mu);
+			continue;
+		}
+		job->state = LM__JOB_RUNNING;
+		pthread_mutex_unlock(&q->mu);
+		run_job(job, q->al);
+		pthread_mutex_lock(&q->mu);
+		job->state = LM__JOB_DONE;
+		pthread_cond_broadcast(&q->cv);
+	}
+	pthread_mutex_unlock(&q->mu);
+	return NULL;
+}
+
+int lm__loop_queue_init(lm__loop_queue *q, const lm_align_options *loop, int threaded)
+{
+	int rc;
+
+	memset(q, 0, sizeof(*q));
+	if (!threaded)
+		return 0;
+	if ((rc = lm_aligner_new(&q->al, loop)) < 0)
+		return rc;
+	if (pthread_mutex_init(&q->mu, NULL) != 0) {
+		lm_aligner_free(q->al);
+		q->al = NULL;
+		return 0; /* no thread: the caller's does the work */
+	}
+	if (pthread_cond_init(&q->cv, NULL) != 0) {
+		pthread_mutex_destroy(&q->mu);
+		lm_aligner_free(q->al);
+		q->al = NULL;
+		return 0;
+	}
+	if (pthread_create(&q->tid, NULL, worker, q) != 0) {
+		pthread_cond_destroy(&q->cv);
+		pthread_mutex_destroy(&q->mu);
+		lm_aligner_free(q->al);
+		q->al = NULL;
+		return 0;
+	}
+	q->threaded = 1;
+	return 0;
+}
+
+static void clear_job(lm__loop_job *job)
+{
+	size_t k;
+
+	for (k = 0; k < job->ntries; k++)
+		lm_scan_free(job->t[k].view);
+	memset(job, 0, sizeof(*job));
+}
+
+void lm__loop_queue_free(lm__loop_queue *q)
+{
+	size_t k;
+
+	if (q->threaded) {
+		pthread_mutex_lock(&q->mu);
+		q->stop = 1;
+		/* Nothing still queued needs computing. */
+		for (k = 0; k < q->count; k++)
+			if (at(q, k)->state == LM__JOB_QUEUED)
+				at(q, k)->state = LM__JOB_DONE;
+		pthread_cond_broadcast(&q->cv);
+		pthread_mutex_unlock(&q->mu);
+		pthread_join(q->tid, NULL);
+		pthread_cond_destroy(&q->cv);
+		pthread_mutex_destroy(&q->mu);
+	}
+	for (k = 0; k < q->count; k++)
+		clear_job(at(q, k));
+	lm_aligner_free(q->al);
+	memset(q, 0, sizeof(*q));
+}
+
+lm__loop_job *lm__loop_queue_tail(lm__loop_queue *q)
+{
+	lm__loop_job *job;
+
+	if (q->count == LM__LOOP_LAG + 1)
+		return NULL;
+	job = at(q, q->count);
+	memset(job, 0, sizeof(*job));
+	return job;
+}
+
+void lm__loop_queue_push(lm__loop_queue *q)
+{
+	lm__loop_job *job = at(q, q->count);
+
+	if (!q->threaded) {
+		job->state = LM__JOB_QUEUED;
+		q->count++;
+		return;
+	}
+	pthread_mutex_lock(&q->mu);
+	job->state = job->ntries ? LM__JOB_QUEUED : LM__JOB_DONE;
+	q->count++;
+	pthread_cond_broadcast(&q->cv);
+	pthread_mutex_unlock(&q->mu);
+}
+
+size_t lm__loop_queue_next(const lm__loop_queue *q)
+{
+	/* The main thread alone writes a job's scan, before pushing it. */
+	return q->count ? q->ring[q->head].i : SIZE_MAX - LM__LOOP_LAG;
+}
+
+lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
+{
+	lm__loop_job *job;
+	int mine = 0;
+
+	if (q->count == 0)
+		return NULL;
+	job = at(q, 0);
+	if (!q->threaded) {
+		if (job->state == LM__JOB_QUEUED)
+			run_job(job, al);
+		job->state = LM__JOB_DONE;
+		return job;
+	}
+	pthread_mutex_lock(&q->mu);
+	if (job->state == LM__JOB_QUEUED) {
+		job->state = LM__JOB_RUNNING;
+		mine = 1;
+	}
+	while (!mine && job->state != LM__JOB_DONE)
+		pthread_cond_wait(&q->cv, &q->mu);
+	pthread_mutex_unlock(&q->mu);
+	if (mine) {
+		run_job(job, al);
+		pthread_mutex_lock(&q->mu);
+		job->state = LM__JOB_DONE;
+		pthread_mutex_unlock(&q->mu);
+	}
+	return job;
+}
+
+void lm__loop_queue_pop(lm__loop_queue *q)
+{
+	if (q->threaded)
+		pthread_mutex_lock(&q->mu);
+	clear_job(at(q, 0));
+	q->head = (q->head + 1) % (LM__LOOP_LAG + 1);
+	q->count--;
+	if (q->threaded)
+		pthread_mutex_unlock(&q->mu);
+}
