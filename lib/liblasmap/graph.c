@@ -315,6 +315,11 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	cholmod_start(&cc);
 	cc.print = 0;
 	cc.error_handler = NULL;
+	/* A pose graph's factor is thin (a chain with loops): the supernodal
+	 * method's dense blocks are tiny, and the threaded BLAS under them
+	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
+	 * one does the same work in milliseconds. */
+	cc.supernodal = CHOLMOD_SIMPLICIAL;
 	T = cholmod_allocate_triplet(N, N, 21 * g->ne + N, 1, CHOLMOD_REAL, &cc);
 	B = cholmod_zeros(N, 1, CHOLMOD_REAL, &cc);
 	if (!T || !B) {

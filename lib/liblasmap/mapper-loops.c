@@ -194,6 +194,10 @@ static int submit(lm_mapper *m, size_t i)
 
 	if (i < LM__LOOP_GAP)
 		return 0;
+	if (m->loop_edges && m->newest_loop + LM__LOOP_HELD >= i &&
+	    i - m->last_search < LM__LOOP_HELD_STRIDE)
+		return 0;
+	m->last_search = i;
 	if ((rc = candidates(m, i, chosen, &nchosen)) < 0)
 		return rc;
 	if (nchosen == 0)
@@ -235,16 +239,19 @@ static int submit(lm_mapper *m, size_t i)
 /* A computed search: its good matches become robust edges. */
 static int apply(lm_mapper *m, const lm__loop_job *job)
 {
+	double least = LM__LOOP_SCORE;
 	size_t k;
 	int rc;
 
+	if (m->st.aligned)
+		least = fmin(least, LM__LOOP_SCORE_REL * m->step_scores / (double)m->st.aligned);
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;
 		double info[9], dl[9];
 		int l;
 
-		if (t->rc < 0 || t->score < LM__LOOP_SCORE)
+		if (t->rc < 0 || t->score < least)
 			continue;
 		g_i = lm_pose_compose(&job->ti, &t->pose);
 		z = lm_pose_between(&t->tj, &g_i);

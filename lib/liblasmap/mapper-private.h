@@ -26,6 +26,9 @@
 #define LM__LOOP_GAP 30
 #define LM__LOOP_SPAN 2
 #define LM__LOOP_SCORE 0.7
+/* ... or, where even consecutive scans agree less (coarse ranges, open
+ * spaces), LOOP_SCORE_REL of the steps' mean score. */
+#define LM__LOOP_SCORE_REL 0.9
 #define LM__LOOP_WINDOW_M 2.0
 #define LM__LOOP_WINDOW_DEG 45.0
 #define LM__LOOP_SIGMAS 3.0
@@ -40,6 +43,11 @@
  * since the last solve: a solve costs time linear in the scans, and so
  * do all of them together. */
 #define LM__LOOP_MIN_EVERY 25
+/* While the chain is held by the map (a loop edge came in the last
+ * LOOP_HELD scans) a search every LOOP_HELD_STRIDE scans keeps it so;
+ * once it is not, every scan searches. */
+#define LM__LOOP_HELD (2 * LM__LOOP_LAG)
+#define LM__LOOP_HELD_STRIDE 4
 #define LM__LOOP_SOLVES 20
 
 /* Grid hash over the poses (mapper-index.c). */
@@ -148,6 +156,7 @@ struct lm_mapper {
 	lm_pose *step;          /* step[i]: the motion from scan i-1 to i */
 	double (*step_info)[9]; /* its information, over its parameters */
 	lm_pose last_motion;
+	double step_scores;     /* the accepted steps' scores, summed */
 	size_t since_loops;     /* scans added since the graph was last solved */
 	lm_mapper_stats st;
 	/* Loop closing (when on). */
@@ -158,6 +167,7 @@ struct lm_mapper {
 	double (*cov)[9];       /* cov[i]: the chain's drift since the anchor */
 	size_t anchor;          /* the newest scan tied to the map by a solve */
 	size_t newest_loop;     /* the newest scan with a loop edge */
+	size_t last_search;     /* the newest scan searched for loops */
 	size_t new_edges;       /* loop edges not yet solved */
 	size_t loop_edges;      /* loop edges in the graph */
 	size_t *cand;           /* scratch for candidates */

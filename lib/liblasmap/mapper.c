@@ -254,8 +254,10 @@ static void place(lm_mapper *m, size_t i)
 		m->last_motion = motion;
 	m->traj[i].pose = lm_pose_compose(&m->traj[i - 1].pose, &motion);
 	lm_map_set_pose(m->map, i, &m->traj[i].pose);
-	if (ok)
+	if (ok) {
 		m->good[m->ngood++] = i;
+		m->step_scores += a.score;
+	}
 }
 
 /* -------------------------------------------------------------- API */
