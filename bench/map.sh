@@ -3,9 +3,12 @@
 # odometry alone and (where Debian's libmrpt-slam-dev is installed) with
 # MRPT's ICP fed the same pairs: relation error, failed steps, wall and
 # processor time per scan; then the growth on simulated runs of the office
-# world. DATA=dir of kits (default ../shared/data next to the tree; each
-# kit a folder with scans.log, odom.txt, relations); GROWTH="1000 4000
-# 16000" the simulated run lengths (GROWTH= to skip).
+# world, with the loop-closing share; then a 4,791-scan, 361-beam
+# simulated run (the fr079 size) beside MRPT's ICP classic. DATA=dir of
+# kits (default ../shared/data next to the tree; each kit a folder with
+# scans.log, odom.txt, relations; DATA=none to skip); GROWTH="1000 4000
+# 16000" the simulated run lengths (GROWTH= to skip); SIM360=4791 the
+# scans of the 361-beam run (SIM360= to skip).
 set -eu
 build=${1:-.}
 src=${2:-$(dirname "$0")/..}
@@ -13,6 +16,7 @@ map="$build/src/lasmap-map"
 eval_="$build/src/lasmap-eval"
 data=${DATA:-$src/../shared/data}
 growth=${GROWTH-1000 4000 16000}
+sim360=${SIM360-4791}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-bench-XXXXXX")
 trap 'rm -rf "$tmp"' EXIT INT TERM
 
@@ -21,15 +25,18 @@ err() { # traj relations: "0.0497 m 0.583°"
 		awk '/translational/ { t = $3 } /rotational/ { r = $3 } END { printf "%.4f m %.3f°", t, r }'
 }
 
-# Run a command, keep its standard error, print "wall cpu" seconds.
+# Run a command, keep its standard error, print "wall cpu" seconds (the
+# processor time from GNU time; without it, wall time only and cpu 0).
 timed() { # command...
+	if [ -x /usr/bin/time ]; then
+		/usr/bin/time -f '%e %U %S' -o "$tmp/time" "$@" 2> "$tmp/err" >/dev/null
+		awk '{ printf "%.2f %.2f", $1, $2 + $3 }' "$tmp/time"
+		return
+	fi
 	s=$(date +%s.%N)
-	c0=$(awk '{ print $14 + $15 + $16 + $17 }' /proc/$$/stat)
 	"$@" 2> "$tmp/err" >/dev/null
-	c1=$(awk '{ print $14 + $15 + $16 + $17 }' /proc/$$/stat)
 	e=$(date +%s.%N)
-	awk -v s="$s" -v e="$e" -v c="$((c1 - c0))" -v hz="$(getconf CLK_TCK)" \
-		'BEGIN { printf "%.2f %.2f", e - s, c / hz }'
+	awk -v s="$s" -v e="$e" 'BEGIN { printf "%.2f 0", e - s }'
 }
 
 ours() { # label log relations scans args...
@@ -54,7 +61,8 @@ if [ -f /usr/include/mrpt/slam/include/mrpt/slam/CICP.h ]; then
 fi
 
 echo "bench/map: lasmap-map per kit (relation error mean, translational and rotational)"
-for kit in "$src/data/room-loop" "$data"/*/; do
+[ "$data" = none ] && kits="" || kits=$(ls -d "$data"/*/ 2>/dev/null || true)
+for kit in "$src/data/room-loop" $kits; do
 	kit=${kit%/}
 	if [ -f "$kit.log" ]; then
 		log=$kit.log rel=$kit.relations odom=""
@@ -81,21 +89,47 @@ for kit in "$src/data/room-loop" "$data"/*/; do
 	fi
 done
 
-[ -n "$growth" ] || exit 0
-echo "bench/map: growth on simulated drives of the office world (seed 7)"
-for n in $growth; do
-	"$build/src/lasmap-sim" drive "$src/data/office.yaml" -o "$tmp/g.log" \
-		--relations "$tmp/g.rel" --steps "$n" --seed 7 >/dev/null 2>&1
-	mem=""
+# Wall, processor seconds and peak memory of one lasmap-map run:
+# "wall cpu rss_kb" (peak memory only with GNU time).
+measured() { # log args...
+	log=$1; shift
 	if [ -x /usr/bin/time ]; then
-		set -- $(/usr/bin/time -f '%e %U %S %M' "$map" "$tmp/g.log" -o "$tmp/g.traj" 2>&1 |
-			tail -n 1)
-		mem=", peak $(($4 / 1024)) MB"
-		set -- "$1" "$(awk -v u="$2" -v s="$3" 'BEGIN { print u + s }')"
+		/usr/bin/time -f '%e %U %S %M' "$map" "$log" -o "$tmp/g.traj" -q "$@" 2>&1 |
+			tail -n 1 | awk '{ printf "%s %.2f %s", $1, $2 + $3, $4 }'
 	else
-		set -- $(timed "$map" "$tmp/g.log" -o "$tmp/g.traj")
+		printf '%s 0' "$(timed "$map" "$log" -o "$tmp/g.traj" -q "$@")"
 	fi
-	printf '  %6d scans: %8.2f s wall %8.2f s cpu, %6.2f ms/scan%s; %s\n' "$n" "$1" "$2" \
-		"$(awk -v w="$1" -v n="$n" 'BEGIN { print 1000 * w / n }')" "$mem" \
-		"$(err "$tmp/g.traj" "$tmp/g.rel")"
-done
+}
+
+if [ -n "$growth" ]; then
+	echo "bench/map: growth on simulated drives of the office world (seed 7)"
+	echo "  scans   wall s    cpu s  peak MB  ms/scan  (no loop closing: wall s, cpu s)  relation error"
+	prev_n="" prev_w=""
+	for n in $growth; do
+		"$build/src/lasmap-sim" drive "$src/data/office.yaml" -o "$tmp/g.log" \
+			--relations "$tmp/g.rel" --steps "$n" --seed 7 >/dev/null 2>&1
+		set -- $(measured "$tmp/g.log")
+		w=$1 c=$2 mb=$(($3 / 1024))
+		e=$(err "$tmp/g.traj" "$tmp/g.rel")
+		set -- $(measured "$tmp/g.log" --loop-closure off)
+		printf '  %6d %8.2f %8.2f %8d %8.2f  (%8.2f %8.2f)  %s\n' "$n" "$w" "$c" "$mb" \
+			"$(awk -v w="$w" -v n="$n" 'BEGIN { print 1000 * w / n }')" "$1" "$2" "$e"
+		[ -n "$prev_n" ] && awk -v a="$w" -v b="$prev_w" -v n="$n" -v p="$prev_n" \
+			'BEGIN { printf "         %d scans / %d scans: %.2f x the time\n", n, p, a / b }'
+		prev_n=$n prev_w=$w
+	done
+fi
+
+[ -n "$sim360" ] || exit 0
+echo "bench/map: a $sim360-scan, 361-beam simulated run of the office world (seed 7)"
+"$build/src/lasmap-sim" drive "$src/data/office.yaml" -o "$tmp/s.log" \
+	--relations "$tmp/s.rel" --steps "$sim360" --beams 361 --seed 7 >/dev/null 2>&1
+ours "defaults" "$tmp/s.log" "$tmp/s.rel" "$sim360"
+ours "no loop closing" "$tmp/s.log" "$tmp/s.rel" "$sim360" --loop-closure off
+if [ -n "$peer" ]; then
+	set -- $(timed "$peer" "$tmp/s.log" "$tmp/p.traj" odometry)
+	printf '  %-30s %s                %6.2f ms/scan wall %6.2f cpu  (%s s)\n' \
+		"MRPT ICP classic, odometry" "$(err "$tmp/p.traj" "$tmp/s.rel")" \
+		"$(awk -v w="$1" -v n="$sim360" 'BEGIN { print 1000 * w / n }')" \
+		"$(awk -v c="$2" -v n="$sim360" 'BEGIN { print 1000 * c / n }')" "$1"
+fi

@@ -140,14 +140,28 @@ static int cand_room(lm_mapper *m, size_t n)
 	return 0;
 }
 
-/* Up to loop_tries older scans near scan i, the nearest first, each at
- * least LOOP_GAP scans from the others chosen (two views of one visit
- * say little more than one). Returns how many, in chosen[]. */
+static int near_chosen(size_t j, const size_t *chosen, size_t nchosen)
+{
+	size_t c;
+
+	for (c = 0; c < nchosen; c++)
+		if ((j > chosen[c] ? j - chosen[c] : chosen[c] - j) < LM__LOOP_GAP)
+			return 1;
+	return 0;
+}
+
+/* Up to loop_tries older scans near scan i, each from a different visit
+ * of the place (at least LOOP_GAP scans from the others chosen), the
+ * oldest visits first and, within a visit, the nearest pose. Tying new
+ * scans to the first visits rather than to the latest keeps the graph a
+ * map with chains hanging on it: a place driven through a hundred times
+ * otherwise ties every visit to the next, and the factorization's fill
+ * grows with the square of the scans. Returns how many, in chosen[]. */
 static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
 {
 	const lm_pose *ti = &m->traj[i].pose;
 	double r = search_radius(m, i);
-	size_t n, k, c, limit = i + 1 - LM__LOOP_GAP;
+	size_t n, k, limit = i + 1 - LM__LOOP_GAP;
 	int rc;
 
 	n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
@@ -156,29 +170,38 @@ static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
 			return rc;
 		n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
 	}
+	/* Drop the views that face away; the rest in no order. */
+	for (k = 0; k < n;) {
+		const lm_pose *tj = &m->traj[m->cand[k]].pose;
+
+		if (fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
+			m->cand[k] = m->cand[--n];
+		else
+			k++;
+	}
 	*nchosen = 0;
 	while (*nchosen < m->o.loop_tries) {
-		size_t best = (size_t)-1;
+		size_t first = (size_t)-1, best = (size_t)-1;
 		double bd = INFINITY;
 
+		for (k = 0; k < n; k++)
+			if (m->cand[k] < first && !near_chosen(m->cand[k], chosen, *nchosen))
+				first = m->cand[k];
+		if (first == (size_t)-1)
+			break;
 		for (k = 0; k < n; k++) {
 			size_t j = m->cand[k];
 			const lm_pose *tj = &m->traj[j].pose;
 			double d = hypot(ti->x - tj->x, ti->y - tj->y);
-			int near = 0;
 
-			if (fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
+			if (j - first >= LM__LOOP_GAP || j < first || near_chosen(j, chosen, *nchosen))
 				continue;
-			for (c = 0; c < *nchosen && !near; c++)
-				near = (j > chosen[c] ? j - chosen[c] : chosen[c] - j) < LM__LOOP_GAP;
 			/* Ties go to the older scan, whatever order the index gave. */
-			if (!near && (d < bd || (d == bd && j < best))) {
+			if (d < bd || (d == bd && j < best)) {
 				bd = d;
 				best = j;
 			}
 		}
-		if (best == (size_t)-1)
-			break;
 		chosen[(*nchosen)++] = best;
 	}
 	return 0;
