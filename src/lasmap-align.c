@@ -68,6 +68,7 @@ int main(int argc, char **argv)
 	};
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
 	lm_pose est = { 0.0, 0.0, 0.0 };
+	int have_est = 0; /* none given: the aligner searches around zero */
 	lm_align_result r;
 	lm_scan *ref = NULL, *cur = NULL;
 	int json = 0, c, rc;
@@ -84,6 +85,7 @@ int main(int argc, char **argv)
 			est.x = v[0];
 			est.y = v[1];
 			est.theta = LM_DEG2RAD(v[2]);
+			have_est = 1;
 			break;
 		}
 		case 'k':
@@ -134,7 +136,7 @@ int main(int argc, char **argv)
 		cli_fail(rc, _("cannot read the reference scan"));
 	if ((rc = lm_scan_load(&cur, argv[optind + 1], LM_SCAN_FORMAT_AUTO)) < 0)
 		cli_fail(rc, _("cannot read the current scan"));
-	if ((rc = lm_align(&r, ref, cur, &est, &o)) < 0)
+	if ((rc = lm_align(&r, ref, cur, have_est ? &est : NULL, &o)) < 0)
 		cli_fail(rc, _("cannot align %s to %s"), argv[optind + 1], argv[optind]);
 	/* A zero score is no alignment: nothing of CUR lands on REF (an
 	 * estimate far off, say), and the pose printed would be a guess. */

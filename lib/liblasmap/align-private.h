@@ -4,6 +4,8 @@
 #ifndef LM_ALIGN_PRIVATE_H
 #define LM_ALIGN_PRIVATE_H
 
+#include <math.h>
+
 #include "lasmap/align.h"
 
 /* The valid points of a scan in ray order, the segments joining
@@ -34,9 +36,15 @@ typedef struct lm__surface {
 	 * are r·spacing apart, which is how far from the nearest one a point
 	 * of a sparse surface may land when all is right. */
 	double spacing;
-	/* Built by lm__surface_prepare(), for least squares and for point
-	 * scans: */
+	/* The scan's first bearing and step (rad), and whether its points
+	 * are its own readings (lm__view.polar): then a point is associated
+	 * with what the scanner saw along its bearing, by ray index, with no
+	 * map to build (projective association). */
+	double start_angle, step;
+	int projective;
+	/* Built by lm__surface_normals(): */
 	lm_point *normal;
+	/* Built by lm__surface_prepare(), for point scans: */
 	double x0, y0, cell;
 	long nx, ny;
 	int *near;           /* nx*ny point indices, -1 beyond reach */
@@ -69,6 +77,8 @@ double lm__range_quantum(const lm_scan *scan);
  * the nearest-point map is to use. */
 int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool);
 void lm__pool_free(lm__pool *p);
+/* Normals, once; 0 or LM_ENOMEM. */
+int lm__surface_normals(lm__surface *s);
 /* Normals and the nearest-point map, once; 0 or LM_ENOMEM. */
 int lm__surface_prepare(lm__surface *s);
 void lm__surface_free(lm__surface *s);
@@ -78,6 +88,11 @@ void lm__surface_free(lm__surface *s);
  * squared distance. Needs lm__surface_prepare(). */
 long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
 			 double *d2);
+
+/* The point a least-squares step pairs q with: for a projective surface,
+ * the nearest of the points on the rays about q's bearing (O(1), no map);
+ * else the nearest point by the map. -1 when none lies within r (m). */
+long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2);
 
 /* Distance from q to the surface (nearest point and its linked segments),
  * or INFINITY beyond r. */
@@ -93,8 +108,29 @@ static inline long lm__ifloor(double x)
 }
 
 /* atan2 to within 1e-6 rad, several times faster than libm's: enough to
- * find the ray a bearing falls on. */
-double lm__atan2(double y, double x);
+ * find the ray a bearing falls on. Inline: the pairing of every point
+ * of every least-squares iteration takes one. */
+static inline double lm__atan2(double y, double x)
+{
+	double ax = __builtin_fabs(x), ay = __builtin_fabs(y), lo, hi, t, t2, r;
+
+	if (ax == 0.0 && ay == 0.0)
+		return 0.0;
+	lo = ax < ay ? ax : ay;
+	hi = ax < ay ? ay : ax;
+	t = lo / hi;
+	t2 = t * t;
+	/* Odd minimax polynomial for atan on [0, 1] (error < 1e-6 rad). */
+	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
+	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
+	      t2 * 0.00681183))))));
+	if (ay > ax)
+		r = M_PI_2 - r;
+	if (x < 0.0)
+		r = M_PI - r;
+	return y < 0.0 ? -r : r;
+}
+
 
 /* Distance from q to the segment a–b, and its square. */
 double lm__segment_distance(lm_point a, lm_point b, lm_point q);
@@ -176,7 +212,19 @@ struct lm_aligner {
 	lm_point *pr, *pc, *tmp;   /* valid points of ref, cur; scratch */
 	size_t nr, nc;
 	int have_curves;
-	lm__pool pool[2];          /* the reference's and the current's maps */
+	/* The views of the last two scans, kept for the next run: in a chain
+	 * of scans each is the current scan once and the reference next. A
+	 * view is reused when its scan's content hashes the same. */
+	lm__view view[2];
+	unsigned long long key[2];
+	int keyed[2];
+	lm__pool pool[2];          /* the two views' maps */
+	int vref, vcur;            /* the last run's slots */
+	/* The shift curves of the last refined run's answer are drawn when
+	 * asked for (lm_aligner_curve()): no alignment needs them. */
+	int shifts_drawn;
+	double win_th, win_mu;
+	lm_pose win_est;
 };
 
 typedef struct peak {

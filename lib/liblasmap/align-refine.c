@@ -89,6 +89,16 @@ static int solve3(double A[3][3], const double b[3], double x[3])
 	return 0;
 }
 
+/* How far from q its pair may lie (m): r, and for a projective pairing
+ * half the gap between two rays at q's range, where a sparse surface
+ * leaves its nearest point. (The map's pairs reach LM__NEAR_REACH.) */
+static double reach(const lm__surface *s, lm_point q, double r)
+{
+	if (!s->projective)
+		return r;
+	return r + 0.5 * s->spacing * sqrt(q.x * q.x + q.y * q.y);
+}
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
@@ -105,14 +115,14 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 	for (it = 0; it < max_iter; it++) {
 		double c = cos(pose->theta), sn = sin(pose->theta);
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
-		double sigma, keep, wsum = 0.0;
+		double sigma, keep, sched, wsum = 0.0;
 		size_t i, m = 0, used = 0;
 
 		for (i = 0; i < n; i++) {
 			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
 				       pose->y + sn * pts[i].x + c * pts[i].y };
 			double d2;
-			long j = lm__surface_nearest(s, p, dmax, &d2);
+			long j = lm__surface_pair(s, p, reach(s, p, dmax), &d2);
 
 			if (j < 0)
 				continue;
@@ -133,7 +143,8 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		 * so that the few points that pin a corridor's length still pull
 		 * from a few centimetres away, and narrows as the pose settles. */
 		sigma = 1.4826 * select_kth(res, m, m / 2);
-		keep = fmax(3.0 * sigma, fmax(s->tol_m, 0.25 * pow(0.7, (double)it)));
+		sched = 0.25 * pow(0.6, (double)it);
+		keep = fmax(3.0 * sigma, fmax(s->tol_m, sched));
 		for (i = 0; i < m; i++) {
 			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
 
@@ -146,33 +157,50 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			break;
 		cx /= wsum;
 		cy /= wsum;
-		for (i = 0; i < m; i++) {
-			const pair *q = &pr[i];
-			double ux = q->p.x - cx, uy = q->p.y - cy;
-			double w = 1.0 / (1.0 + (q->r / keep) * (q->r / keep));
-			double J[2][3], e[2];
-			int rows, r, k, l;
+		/* The normal equations, their six distinct entries written out:
+		 * the one loop every pair of every iteration goes through. */
+		{
+			double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+			double b0 = 0, b1 = 0, b2 = 0, ik2 = 1.0 / (keep * keep);
 
-			if (q->n.x != 0.0 || q->n.y != 0.0) {
-				J[0][0] = q->n.x;
-				J[0][1] = q->n.y;
-				J[0][2] = -q->n.x * uy + q->n.y * ux;
-				e[0] = q->n.x * (q->p.x - q->q.x) + q->n.y * (q->p.y - q->q.y);
-				rows = 1;
-			} else {
-				/* Isolated points pull less than surfaces. */
-				J[0][0] = 0.5; J[0][1] = 0; J[0][2] = -0.5 * uy;
-				J[1][0] = 0; J[1][1] = 0.5; J[1][2] = 0.5 * ux;
-				e[0] = 0.5 * (q->p.x - q->q.x);
-				e[1] = 0.5 * (q->p.y - q->q.y);
-				rows = 2;
-			}
-			for (r = 0; r < rows; r++)
-				for (k = 0; k < 3; k++) {
-					b[k] -= w * J[r][k] * e[r];
-					for (l = 0; l < 3; l++)
-						A[k][l] += w * J[r][k] * J[r][l];
+			for (i = 0; i < m; i++) {
+				const pair *q = &pr[i];
+				double ux = q->p.x - cx, uy = q->p.y - cy;
+				double w = 1.0 / (1.0 + q->r * q->r * ik2);
+				double ex = q->p.x - q->q.x, ey = q->p.y - q->q.y;
+
+				if (q->n.x != 0.0 || q->n.y != 0.0) {
+					double j0 = q->n.x, j1 = q->n.y;
+					double j2 = -q->n.x * uy + q->n.y * ux;
+					double e = j0 * ex + j1 * ey;
+
+					a00 += w * j0 * j0;
+					a01 += w * j0 * j1;
+					a02 += w * j0 * j2;
+					a11 += w * j1 * j1;
+					a12 += w * j1 * j2;
+					a22 += w * j2 * j2;
+					b0 -= w * j0 * e;
+					b1 -= w * j1 * e;
+					b2 -= w * j2 * e;
+				} else {
+					/* Isolated points pull less than surfaces:
+					 * both rows at half, so a quarter of the weight. */
+					double v = 0.25 * w;
+
+					a00 += v;
+					a02 -= v * uy;
+					a11 += v;
+					a12 += v * ux;
+					a22 += v * (ux * ux + uy * uy);
+					b0 -= v * ex;
+					b1 -= v * ey;
+					b2 -= v * (-uy * ex + ux * ey);
 				}
+			}
+			A[0][0] = a00; A[0][1] = A[1][0] = a01; A[0][2] = A[2][0] = a02;
+			A[1][1] = a11; A[1][2] = A[2][1] = a12; A[2][2] = a22;
+			b[0] = b0; b[1] = b1; b[2] = b2;
 		}
 		if (solve3(A, b, x) < 0)
 			break;
@@ -188,8 +216,11 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		/* Tighten the search once the big moves are done. */
 		if (it >= 2)
 			dmax = fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
-		if (it >= 6 && fabs(x[0]) < 1e-5 && fabs(x[1]) < 1e-5 &&
-		    fabs(x[2]) < 1e-6)
+		/* Done when the kernel has narrowed to the residuals and the
+		 * pose moves by less than a tenth of a millimetre (and a
+		 * thousandth of a degree) more. */
+		if (sched <= keep && fabs(x[0]) < 1e-4 && fabs(x[1]) < 1e-4 &&
+		    fabs(x[2]) < 2e-5)
 			break;
 	}
 	free(pr);
@@ -230,7 +261,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				       pose->y + sn * pts[i].x + c * pts[i].y };
 			lm_point nn;
 			double d2, r, J[3];
-			long j = lm__surface_nearest(s, p, 0.2, &d2);
+			long j = lm__surface_pair(s, p, reach(s, p, 0.2), &d2);
 
 			if (j < 0)
 				continue;

@@ -130,6 +130,8 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->tol_m = 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + quantum * quantum / 12.0);
 	s->tol_per_m = scan->polar ? scan->step / 8.0 : 0.0;
 	s->spacing = scan->polar ? fabs(scan->step) : 0.0;
+	s->start_angle = scan->start_angle;
+	s->step = scan->step;
 	for (i = 0; i < scan->n; i++) {
 		s->ray_pt[i] = -1;
 		if (scan->status[i] != LM_RAY_VALID)
@@ -155,6 +157,20 @@ nomem:
 	return lm_error_set(LM_ENOMEM, "out of memory");
 }
 
+int lm__surface_normals(lm__surface *s)
+{
+	size_t i;
+
+	if (s->normal || s->n == 0)
+		return 0;
+	s->normal = malloc(s->n * sizeof(*s->normal));
+	if (!s->normal)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < s->n; i++)
+		fit_normal(s, i);
+	return 0;
+}
+
 int lm__surface_prepare(lm__surface *s)
 {
 	double xmin = INFINITY, ymin = INFINITY, xmax = -INFINITY, ymax = -INFINITY;
@@ -162,14 +178,13 @@ int lm__surface_prepare(lm__surface *s)
 	long reach, cx, cy;
 	float *best;
 	size_t i, ncell;
+	int rc;
 
-	if (s->normal || s->n == 0)
+	if (s->near || s->n == 0)
 		return 0;
-	s->normal = malloc(s->n * sizeof(*s->normal));
-	if (!s->normal)
-		return lm_error_set(LM_ENOMEM, "out of memory");
+	if ((rc = lm__surface_normals(s)) < 0)
+		return rc;
 	for (i = 0; i < s->n; i++) {
-		fit_normal(s, i);
 		if (s->p[i].x < xmin) xmin = s->p[i].x;
 		if (s->p[i].x > xmax) xmax = s->p[i].x;
 		if (s->p[i].y < ymin) ymin = s->p[i].y;
@@ -208,9 +223,7 @@ int lm__surface_prepare(lm__surface *s)
 			free(best);
 			free(s->near);
 		}
-		free(s->normal);
 		s->near = NULL;
-		s->normal = NULL;
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
 	memset(s->near, 0xff, ncell * sizeof(*s->near));
@@ -287,6 +300,41 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
 	return i;
 }
 
+long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2)
+{
+	double a, u, best;
+	long k, j, i, hit = -1, nr = (long)s->nrays;
+
+	if (!s->projective)
+		return lm__surface_nearest(s, q, r, d2);
+	/* The bearing as a ray index: the rays bracketing it and one either
+	 * side hold the points of whatever surface the scanner saw there. */
+	a = lm__atan2(q.y, q.x) - s->start_angle;
+	if (a * s->step < 0.0 && fabs(a) > 0.5 * fabs(s->step))
+		a += s->step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI;
+	u = a / s->step;
+	if (!(u > -1.5 && u < (double)nr + 0.5))
+		return -1;
+	k = lm__ifloor(u);
+	best = r * r;
+	for (j = k - 1; j <= k + 2; j++) {
+		double dx, dy, e;
+
+		if (j < 0 || j >= nr || (i = s->ray_pt[j]) < 0)
+			continue;
+		dx = s->p[i].x - q.x;
+		dy = s->p[i].y - q.y;
+		e = dx * dx + dy * dy;
+		if (e <= best) {
+			best = e;
+			hit = i;
+		}
+	}
+	if (hit >= 0)
+		*d2 = best;
+	return hit;
+}
+
 double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
 {
 	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
@@ -317,25 +365,4 @@ double lm__surface_distance(const lm__surface *s, lm_point q, double r)
 	if ((size_t)i + 1 < s->n && s->link[i])
 		d = fmin(d, lm__segment_distance(s->p[i], s->p[i + 1], q));
 	return d;
-}
-
-double lm__atan2(double y, double x)
-{
-	double ax = fabs(x), ay = fabs(y), lo, hi, t, t2, r;
-
-	if (ax == 0.0 && ay == 0.0)
-		return 0.0;
-	lo = ax < ay ? ax : ay;
-	hi = ax < ay ? ay : ax;
-	t = lo / hi;
-	t2 = t * t;
-	/* Odd minimax polynomial for atan on [0, 1] (error < 1e-6 rad). */
-	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
-	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
-	      t2 * 0.00681183))))));
-	if (ay > ax)
-		r = M_PI_2 - r;
-	if (x < 0.0)
-		r = M_PI - r;
-	return y < 0.0 ? -r : r;
 }

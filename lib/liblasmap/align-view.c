@@ -54,7 +54,9 @@ int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
 	for (i = 0; i < scan->n; i++)
 		if (scan->status[i] == LM_RAY_VALID)
 			v->pts[v->npts++] = scan->point[i];
-	if ((rc = lm__surface_build(&v->surf, scan, pool)) < 0 ||
+	rc = lm__surface_build(&v->surf, scan, pool);
+	v->surf.projective = v->polar;
+	if (rc < 0 ||
 	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
 		lm__surface_free(&v->surf);
 		free(v->pts);

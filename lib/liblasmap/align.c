@@ -21,6 +21,12 @@
 /* Refined method: rotation peaks weaker than this share of the strongest
  * are not tried. */
 #define WEAK_PEAK 0.1
+/* Refined method: least squares from the estimate alone is the answer
+ * when it puts at least this score's worth of the scans on each other
+ * (half their points landing, nothing seen through): the estimate was
+ * good, as odometry's usually is, and the hypotheses are searched only
+ * when it was not. */
+#define LOCAL_ACCEPT 0.5
 static int check_options(const lm_align_options *o)
 {
 	double nb;
@@ -104,6 +110,8 @@ void lm_aligner_free(lm_aligner *a)
 	free(a->cx.v);
 	free(a->cy.v);
 	free(a->pr);
+	lm__view_free(&a->view[0]);
+	lm__view_free(&a->view[1]);
 	lm__pool_free(&a->pool[0]);
 	lm__pool_free(&a->pool[1]);
 	free(a);
@@ -167,8 +175,28 @@ static int near_pose(const lm_pose *a, const lm_pose *b)
 	       fabs(lm_angle_wrap(a->theta - b->theta)) < LM_DEG2RAD(0.5);
 }
 
+/* The angle-correlation peak nearest rotation th (rad): the one an answer
+ * found by least squares from the estimate stands for. */
+static double nearest_peak(const lm_aligner *a, double th)
+{
+	peak pk[64];
+	double deg = LM_RAD2DEG(lm_angle_wrap(th)), best = th, bd = INFINITY;
+	size_t m = lm__local_maxima(pk, 64, a->rot.v, a->rot.n, a->rot_x0,
+				    a->o.angle_bin_deg, 1), i;
+
+	for (i = 0; i < m; i++) {
+		double d = fabs(lm_angle_wrap(LM_DEG2RAD(pk[i].x - deg)));
+
+		if (d < bd) {
+			bd = d;
+			best = LM_DEG2RAD(pk[i].x);
+		}
+	}
+	return best;
+}
+
 static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
-		       double mu_deg, lm__view *vr, lm__view *vc)
+		       int trusted, double mu_deg, lm__view *vr, lm__view *vc)
 {
 	peak rots[65], px[16], py[16];
 	hyp *hy;
@@ -179,10 +207,33 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	unsigned int S = a->o.shift_hypotheses;
 	int rc, have_est = 0;
 
-	/* Normals weigh the shift histograms; the map serves least squares. */
-	if ((rc = lm__surface_prepare(&vr->surf)) < 0 ||
-	    (rc = lm__surface_prepare(&vc->surf)) < 0)
+	lm_pose local = *est;
+	unsigned int local_it;
+	double local_score;
+	size_t local_matched;
+
+	/* Normals weigh the shift histograms and serve least squares. */
+	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
+	    (rc = lm__surface_normals(&vc->surf)) < 0)
 		return rc;
+	if (trusted) {
+		local_it = lm__refine(&vr->surf, a->pc, a->nc, &local, LM__NEAR_REACH,
+				      a->o.max_iterations);
+		local.theta = lm_angle_wrap(local.theta);
+	} else {
+		local_it = 0; /* no estimate: it is only one hypothesis */
+	}
+	local_score = lm__consistency(vr, vc, &local, a->o.match_distance_m, 1,
+				      &local_matched);
+	if (trusted && local_score >= LOCAL_ACCEPT) {
+		res->pose = local;
+		res->score = local_score;
+		res->matched = local_matched;
+		res->iterations = local_it;
+		res->hypotheses = 1;
+		res->rotation_peak = nearest_peak(a, local.theta);
+		return 0;
+	}
 	nrot = lm__local_maxima(rots, a->o.rotation_hypotheses, a->rot.v, a->rot.n,
 			    a->rot_x0, a->o.angle_bin_deg, 1);
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
@@ -224,8 +275,14 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 			}
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
-	res->hypotheses = 0;
-	for (i = 0; i < nh && res->hypotheses < REFINE_CANDIDATES; i++) {
+	/* The local answer competes with the hypotheses'. */
+	res->hypotheses = 1;
+	best_score = local_score;
+	res->pose = local;
+	res->matched = local_matched;
+	res->iterations = local_it;
+	res->rotation_peak = nearest_peak(a, local.theta);
+	for (i = 0; i < nh && res->hypotheses <= REFINE_CANDIDATES; i++) {
 		lm_pose p = hy[i].pose;
 		unsigned int it;
 		size_t matched;
@@ -243,11 +300,13 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		{
 			/* Least squares can slide along a corridor; keep the
 			 * histogram's own answer when it was the better one. */
+			size_t m0;
 			double before = lm__consistency(vr, vc, &hy[i].pose,
-							a->o.match_distance_m, 1, NULL);
+							a->o.match_distance_m, 1, &m0);
 
 			if (before > score) {
 				score = before;
+				matched = m0;
 				p = hy[i].pose;
 				it = 0;
 			}
@@ -256,15 +315,13 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		if (score > best_score) {
 			best_score = score;
 			res->pose = p;
+			res->matched = matched;
 			res->iterations = it;
 			res->rotation_peak = LM_DEG2RAD(hy[i].rot_deg);
 		}
 	}
-	rc = res->hypotheses > 0 ? 0 :
-		lm_error_set(LM_ENOTFOUND, "no hypothesis puts the scans on each other");
-	if (rc == 0)
-		rc = lm__shift_curves(a, res->rotation_peak, mu, est, vr->surf.normal,
-				  vc->surf.normal); /* the winner's curves */
+	res->score = best_score;
+	rc = 0;
 out:
 	free(hy);
 	return rc;
@@ -280,15 +337,89 @@ static size_t valid_points(lm_point *out, const lm_scan *s)
 	return n;
 }
 
+/* FNV-1a over what a scan's view is made of: its geometry, readings and
+ * statuses. */
+static unsigned long long scan_key(const lm_scan *s)
+{
+	unsigned long long h = 1469598103934665603ULL, w;
+	size_t i;
+
+#define MIX(x) do { memcpy(&w, &(x), sizeof(w)); h = (h ^ w) * 1099511628211ULL; } while (0)
+	w = (unsigned long long)s->n * 2u + (unsigned long long)(s->polar != 0);
+	h = (h ^ w) * 1099511628211ULL;
+	MIX(s->start_angle);
+	MIX(s->step);
+	for (i = 0; i < s->n; i++) {
+		h = (h ^ s->status[i]) * 1099511628211ULL;
+		if (s->range)
+			MIX(s->range[i]);
+		MIX(s->point[i].x);
+		MIX(s->point[i].y);
+	}
+#undef MIX
+	return h;
+}
+
+static int find_view(const lm_aligner *a, unsigned long long k, int not)
+{
+	int i;
+
+	for (i = 0; i < 2; i++)
+		if (i != not && a->keyed[i] && a->key[i] == k)
+			return i;
+	return -1;
+}
+
+/* Slot `i` made the view of `scan`, unless it already is. */
+static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long long k)
+{
+	int rc;
+
+	if (a->keyed[i] && a->key[i] == k) {
+		a->view[i].scan = scan; /* the same content; maybe another copy */
+		return 0;
+	}
+	lm__view_free(&a->view[i]);
+	a->keyed[i] = 0;
+	if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0)
+		return rc;
+	if (a->o.method == LM_ALIGN_HISTOGRAM) {
+		/* The original's score: a fixed match distance. */
+		a->view[i].surf.tol_per_m = 0.0;
+	}
+	a->key[i] = k;
+	a->keyed[i] = 1;
+	return 0;
+}
+
+/* The views of ref and cur, reusing the last run's where they match. */
+static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
+{
+	unsigned long long kr = scan_key(ref), kc = scan_key(cur);
+	int ir = find_view(a, kr, -1), ic, rc;
+
+	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);
+	if (ir < 0)
+		ir = ic == 0 ? 1 : 0;
+	if (ic < 0)
+		ic = kc == kr ? ir : 1 - ir;
+	if ((rc = load_view(a, ir, ref, kr)) < 0 ||
+	    (ic != ir && (rc = load_view(a, ic, cur, kc)) < 0))
+		return rc;
+	a->vref = ir;
+	a->vcur = ic;
+	return 0;
+}
+
 int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		   const lm_scan *cur, const lm_pose *estimate)
 {
 	static const lm_pose zero = { 0.0, 0.0, 0.0 };
 	lm_scan *rf = NULL, *cf = NULL;
-	lm__view vr = { 0 }, vc = { 0 };
+	lm__view *vr, *vc;
 	lm_align_result res;
 	double mu_deg;
-	int rc;
+	int rc, trusted = estimate != NULL;
 
 	if (!a || !out || !ref || !cur)
 		return lm_error_set(LM_EINVAL, "no aligner, result or scans given");
@@ -318,16 +449,13 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 				  a->nr, a->nc);
 		goto out;
 	}
-	if ((rc = lm__view_build(&vr, ref, &a->pool[0])) < 0 ||
-	    (rc = lm__view_build(&vc, cur, &a->pool[1])) < 0)
+	if ((rc = get_views(a, ref, cur)) < 0)
 		goto out;
-	if (a->o.method == LM_ALIGN_HISTOGRAM) {
-		/* The original's score: a fixed match distance. */
-		vr.surf.tol_per_m = vc.surf.tol_per_m = 0.0;
-	}
+	vr = &a->view[a->vref];
+	vc = &a->view[a->vcur];
 	{
-		int n1 = lm__angle_hist(a, &a->ang_ref, a->pr, a->nr, &vr.surf);
-		int n2 = n1 < 0 ? n1 : lm__angle_hist(a, &a->ang_cur, a->pc, a->nc, &vc.surf);
+		int n1 = lm__angle_hist(a, &a->ang_ref, a->pr, a->nr, &vr->surf);
+		int n2 = n1 < 0 ? n1 : lm__angle_hist(a, &a->ang_cur, a->pc, a->nc, &vc->surf);
 
 		if ((rc = n1 < 0 ? n1 : n2) < 0)
 			goto out;
@@ -345,22 +473,31 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	if (a->o.method == LM_ALIGN_HISTOGRAM)
 		rc = run_histogram(a, &res, estimate, mu_deg);
 	else
-		rc = run_refined(a, &res, estimate, mu_deg, &vr, &vc);
+		rc = run_refined(a, &res, estimate, trusted, mu_deg, vr, vc);
 	if (rc < 0)
 		goto out;
 	res.main_direction = LM_DEG2RAD(mu_deg);
 	res.points = a->nc;
-	res.score = lm__consistency(&vr, &vc, &res.pose, a->o.match_distance_m, 1,
-				    &res.matched);
-	if (a->o.method == LM_ALIGN_REFINED)
-		lm__information(res.information, &vr.surf, a->pc, a->nc, &res.pose);
+	if (a->o.method == LM_ALIGN_HISTOGRAM)
+		res.score = lm__consistency(vr, vc, &res.pose, a->o.match_distance_m, 1,
+					    &res.matched);
+	else
+		lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
 	a->have_curves = 1;
+	a->shifts_drawn = a->o.method == LM_ALIGN_HISTOGRAM;
+	a->win_th = res.rotation_peak;
+	a->win_mu = LM_DEG2RAD(mu_deg);
+	a->win_est = *estimate;
 	*out = res;
 out:
-	lm__view_free(&vr);
-	lm__view_free(&vc);
+	if (rf) {
+		/* The filtered copies go: their views cannot serve again. */
+		a->keyed[0] = a->keyed[1] = 0;
+		if (rc < 0)
+			a->have_curves = 0;
+	}
 	lm_scan_free(rf);
 	lm_scan_free(cf);
 	return rc;
@@ -375,6 +512,19 @@ int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 		return lm_error_set(LM_EINVAL, "no such curve");
 	if (!a->have_curves)
 		return lm_error_set(LM_ENOTFOUND, "no alignment has run yet");
+	if (which >= LM_CURVE_X_HIST_REF && !a->shifts_drawn) {
+		/* Drawn now, from what the run kept: the points, the views'
+		 * normals and the answer. The aligner is the caller's, not
+		 * const memory; drawing changes no result. */
+		lm_aligner *w = (lm_aligner *)a;
+		int rc = lm__shift_curves(w, a->win_th, a->win_mu, &a->win_est,
+					  a->view[a->vref].surf.normal,
+					  a->view[a->vcur].surf.normal);
+
+		if (rc < 0)
+			return rc;
+		w->shifts_drawn = 1;
+	}
 	dx = a->o.xy_bin_m;
 	switch (which) {
 	case LM_CURVE_ANGLE_HIST_REF: b = &a->ang_ref; x0 = -90.0; dx = a->o.angle_bin_deg; break;

@@ -13,7 +13,6 @@
 /* Look for a place scan i saw before; add the match as a robust edge. */
 static int find_loop(lm_mapper *m, lm_graph *g, size_t i)
 {
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
 	const lm_pose *ti = &m->traj[i].pose;
 	size_t j, best[2] = { (size_t)-1, (size_t)-1 }, found = 0, k;
 	double bd[2] = { INFINITY, INFINITY };
@@ -57,7 +56,7 @@ static int find_loop(lm_mapper *m, lm_graph *g, size_t i)
 		if (lm__local_view(&view, m->map, idx, n, ti,
 				   lm_scan_max_range(lm_map_scan(m->map, i))) < 0)
 			continue;
-		if (lm_aligner_run(m->loop, &r, view, lm_map_scan(m->map, i), &zero) == 0 &&
+		if (lm_aligner_run(m->loop, &r, view, lm_map_scan(m->map, i), NULL) == 0 &&
 		    r.score >= LM__LOOP_SCORE) {
 			g_i = lm_pose_compose(ti, &r.pose);
 			z = lm_pose_between(&m->traj[j].pose, &g_i);

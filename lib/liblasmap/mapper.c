@@ -66,15 +66,18 @@ static const lm_scan *scan_at(const lm_mapper *m, size_t i)
 	return lm_map_scan(m->map, i);
 }
 
+/* trusted: est is a prior worth refining (odometry, the last motion);
+ * else the aligner is told there is none and searches. */
 static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
-		      lm_aligner *al, lm__attempt *out)
+		      int trusted, lm_aligner *al, lm__attempt *out)
 {
 	lm_align_result r;
 
 	memset(out, 0, sizeof(*out));
 	out->score = -1.0;
 	if (mode == LM_MAPPER_CHAIN) {
-		out->rc = lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i), est);
+		out->rc = lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
+					 trusted ? est : NULL);
 		if (out->rc < 0)
 			return;
 		out->motion = r.pose;
@@ -92,7 +95,8 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 		out->rc = lm__local_view(&view, m->map, m->good + first, m->ngood - first,
 					 &predicted, lm_scan_max_range(scan_at(m, i)));
 		if (out->rc == 0)
-			out->rc = lm_aligner_run(al, &r, view, scan_at(m, i), &zero_pose);
+			out->rc = lm_aligner_run(al, &r, view, scan_at(m, i),
+						 trusted ? &zero_pose : NULL);
 		lm_scan_free(view);
 		if (out->rc < 0)
 			return;
@@ -105,7 +109,8 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 
 /* Scan i against scan i-2, for when scan i-1 is the trouble (a person in
  * front, a view that shares little): the motion from scan i-1 follows. */
-static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
+static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
+		     lm__attempt *out)
 {
 	lm_pose prev = lm_pose_between(&m->traj[i - 2].pose, &m->traj[i - 1].pose);
 	lm_pose est2 = lm_pose_compose(&prev, est);
@@ -113,7 +118,8 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *ou
 
 	memset(out, 0, sizeof(*out));
 	out->score = -1.0;
-	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i), &est2);
+	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i),
+				 trusted ? &est2 : NULL);
 	if (out->rc < 0)
 		return;
 	{
@@ -199,13 +205,13 @@ static void place(lm_mapper *m, size_t i)
 	lm__attempt a, b;
 	int ok;
 
-	try_align(m, i, m->o.mode, &est, m->al, &a);
+	try_align(m, i, m->o.mode, &est, odometry, m->al, &a);
 	if (!odometry && a.score < LM__RETRY_SCORE) {
 		/* No estimate: try the last motion, then a wider search. */
-		try_align(m, i, m->o.mode, &m->last_motion, m->al, &b);
+		try_align(m, i, m->o.mode, &m->last_motion, 1, m->al, &b);
 		if (b.score > a.score)
 			a = b;
-		try_align(m, i, m->o.mode, &est, m->wide, &b);
+		try_align(m, i, m->o.mode, &est, 0, m->wide, &b);
 		if (b.score > a.score)
 			a = b;
 		m->st.retried++;
@@ -213,14 +219,14 @@ static void place(lm_mapper *m, size_t i)
 	ok = acceptable(m, &a, &est, odometry);
 	if (!ok && m->o.mode == LM_MAPPER_MAP) {
 		/* The local map may be what is wrong: the previous scan alone. */
-		try_align(m, i, LM_MAPPER_CHAIN, &est, m->al, &b);
+		try_align(m, i, LM_MAPPER_CHAIN, &est, odometry, m->al, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
 		}
 	}
 	if (!ok && i >= 2) {
-		try_skip(m, i, &est, &b);
+		try_skip(m, i, &est, odometry, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;

@@ -175,7 +175,12 @@ LM_EXTERN(void) lm_aligner_free(lm_aligner *a);
  * @param cur current scan (its current points)
  * @param estimate the current scan's pose in the reference frame as far
  *        as known, finite and within LM_ALIGN_MAX_ESTIMATE_M of the
- *        origin (LM_EINVAL otherwise); NULL = zero (the GUI's empty dialog)
+ *        origin (LM_EINVAL otherwise); NULL = none (the GUI's empty
+ *        dialog): searched around zero. The refined method first refines
+ *        a given estimate by least squares and takes that when it scores
+ *        at least 0.5 (an estimate such as odometry's is usually that
+ *        good); only otherwise, or with no estimate, does it search the
+ *        histogram hypotheses, the refined estimate among them.
  * @return 0; LM_EEMPTY when a scan has too few valid points or no angle
  *         segments; LM_ENOTFOUND when no hypothesis overlaps at all;
  *         LM_ERANGE when a scan's points spread too wide for the x/y
