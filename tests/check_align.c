@@ -456,6 +456,99 @@ END_TEST
  * matched / points is that overlap; and a current scan that sees through
  * the reference's walls (a conflict weighs three landings) scores lower
  * than its overlap says. */
+static void add_wall(tu_scene *s, double x0, double y0, double x1, double y1)
+{
+	tu_segment *g = &s->seg[s->nseg++];
+
+	g->x0 = x0;
+	g->y0 = y0;
+	g->x1 = x1;
+	g->y1 = y1;
+}
+
+/* A large hall (44 m × 30 m, a few pillars and a slanted wall) scanned
+ * with 181 beams to 50 m, its ranges rounded to 5 cm as the Edmonton
+ * scanner's are: the refinement, started from an odometry-like estimate
+ * 15 cm and 3° off, must recover the motion within 3 cm and 0.3°. */
+START_TEST(test_sparse_quantized)
+{
+	tu_scene sc;
+	lm_pose ref = { 12.0, 9.0, 0.2 }, motion = { 0.9, 0.25, LM_DEG2RAD(8.0) };
+	lm_pose cur = lm_pose_compose(&ref, &motion);
+	lm_pose est = { motion.x + 0.12, motion.y - 0.09, motion.theta + LM_DEG2RAD(3.0) };
+	lm_scan *a, *b, *s[2];
+	lm_align_result r;
+	size_t i, k;
+	int p;
+
+	memset(&sc, 0, sizeof(sc));
+	add_wall(&sc, 0, 0, 44, 0);
+	add_wall(&sc, 44, 0, 44, 22);
+	add_wall(&sc, 44, 22, 36, 30);
+	add_wall(&sc, 36, 30, 0, 30);
+	add_wall(&sc, 0, 30, 0, 0);
+	sc.outer_end = sc.nseg;
+	for (p = 0; p < 6; p++) {
+		double x = 6.0 + 6.5 * p, y = p % 2 ? 18.0 : 4.0;
+
+		add_wall(&sc, x, y, x + 0.6, y);
+		add_wall(&sc, x + 0.6, y, x + 0.6, y + 0.6);
+		add_wall(&sc, x + 0.6, y + 0.6, x, y + 0.6);
+		add_wall(&sc, x, y + 0.6, x, y);
+	}
+	tu_seed(13);
+	a = tu_scene_scan(&sc, &ref, 181, 180, 50.0, 0.01);
+	b = tu_scene_scan(&sc, &cur, 181, 180, 50.0, 0.01);
+	s[0] = a;
+	s[1] = b;
+	for (k = 0; k < 2; k++)
+		for (i = 0; i < lm_scan_size(s[k]); i++)
+			if (lm_scan_status(s[k], i) == LM_RAY_VALID)
+				ck_assert_int_eq(lm_scan_set_range(s[k], i,
+					0.05 * floor(lm_scan_range(s[k], i) / 0.05 + 0.5)), 0);
+	ck_assert_int_eq(lm_align(&r, a, b, &est, NULL), 0);
+	ck_assert_msg(within(&r.pose, &motion, 0.03, 0.3),
+		      "got %.4f %.4f %.3f°, want %.4f %.4f %.3f°", r.pose.x, r.pose.y,
+		      LM_RAD2DEG(r.pose.theta), motion.x, motion.y, LM_RAD2DEG(motion.theta));
+	ck_assert(r.information[0] > 0.0 && r.information[4] > 0.0 && r.information[8] > 0.0);
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
+/* Two walls 2 m apart and 80 m long, seen to 8 m: nothing pins the
+ * position along the corridor. The alignment must not fail, and its
+ * information must say so: along the axis under a hundredth of across
+ * it (the walls alone leave only the normals' noise: about 0.3 %). */
+START_TEST(test_corridor_information)
+{
+	tu_scene sc;
+	lm_pose ref = { 40.0, 1.0, 0.0 }, motion = { 0.4, 0.05, LM_DEG2RAD(2.0) };
+	lm_pose cur = lm_pose_compose(&ref, &motion);
+	lm_pose est = { motion.x + 0.1, motion.y + 0.04, motion.theta - LM_DEG2RAD(1.5) };
+	lm_scan *a, *b;
+	lm_align_result r;
+
+	memset(&sc, 0, sizeof(sc));
+	add_wall(&sc, 0, 0, 80, 0);
+	add_wall(&sc, 0, 2, 80, 2);
+	sc.outer_end = sc.nseg;
+	tu_seed(5);
+	a = tu_scene_scan(&sc, &ref, 361, 180, 8.191, 0.01);
+	b = tu_scene_scan(&sc, &cur, 361, 180, 8.191, 0.01);
+	ck_assert_int_eq(lm_align(&r, a, b, &est, NULL), 0);
+	/* Across the corridor and in angle it is pinned. */
+	ck_assert_msg(fabs(r.pose.y - motion.y) < 0.02 &&
+		      fabs(LM_RAD2DEG(lm_angle_wrap(r.pose.theta - motion.theta))) < 0.3,
+		      "across %.4f (want %.4f), %.3f° (want %.3f°)", r.pose.y, motion.y,
+		      LM_RAD2DEG(r.pose.theta), LM_RAD2DEG(motion.theta));
+	ck_assert_msg(r.information[4] > 0.0 && r.information[0] < 1e-2 * r.information[4],
+		      "information along %g, across %g", r.information[0], r.information[4]);
+	lm_scan_free(a);
+	lm_scan_free(b);
+}
+END_TEST
+
 START_TEST(test_score_definition)
 {
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
@@ -517,6 +610,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_errors);
 	tcase_add_test(core, test_overlap);
 	tcase_add_test(core, test_far_scans);
+	tcase_add_test(core, test_sparse_quantized);
+	tcase_add_test(core, test_corridor_information);
 	suite_add_tcase(s, core);
 	return s;
 }
