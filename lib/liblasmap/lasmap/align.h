@@ -12,7 +12,10 @@
  * peaks of the linear cross-correlations of their x and y histograms;
  * rotate first, then translate.
  *
- * The refined method (the default) keeps several rotation hypotheses (the
+ * The refined method (the default) first refines a given estimate by
+ * point-to-line least squares, pairing each point with what the other
+ * scanner saw along its bearing; when that scores 0.5 or more it is the
+ * answer. Otherwise, or with no estimate, it keeps several rotation hypotheses (the
  * strongest local maxima of the angle correlation and the estimate
  * itself) and several shift peaks, refines each with sub-bin peak
  * interpolation and point-to-line least squares with outlier rejection,
@@ -193,8 +196,11 @@ LM_EXTERN(int) lm_aligner_run(lm_aligner *a, lm_align_result *out,
 			      const lm_pose *estimate);
 
 /**
- * One curve of the last successful run.
- * @return 0, or LM_ENOTFOUND before any run
+ * One curve of the last successful run. The refined method's x/y curves
+ * are drawn on the first request after a run (no alignment needs them),
+ * so this call writes to the aligner: not concurrently with another call
+ * on the same aligner.
+ * @return 0, LM_ENOTFOUND before any run, or LM_ENOMEM drawing them
  */
 LM_EXTERN(int) lm_aligner_curve(lm_curve *out, const lm_aligner *a,
 				lm_align_curve which);
