@@ -15,14 +15,16 @@
 
 static void run_job(lm__loop_job *job, lm_aligner *al)
 {
-	static const lm_pose zero = { 0.0, 0.0, 0.0 };
 	size_t k;
 
 	for (k = 0; k < job->ntries; k++) {
 		lm__loop_try *t = &job->t[k];
 		lm_align_result r;
 
-		t->rc = t->view ? lm_aligner_run(al, &r, t->view, job->scan, &zero) : LM_EINVAL;
+		/* No estimate: the view is in the scan's predicted frame, but a
+		 * loop's prediction has drifted, so the whole hypothesis search
+		 * runs around it rather than a local refinement from it. */
+		t->rc = t->view ? lm_aligner_run(al, &r, t->view, job->scan, NULL) : LM_EINVAL;
 		t->score = -1.0;
 		if (t->rc < 0)
 			continue;
