@@ -49,7 +49,11 @@ enum {
 	PCA_OPT_TRIM,
 	PCA_OPT_THREADS,
 	PCA_OPT_FIELD_WEIGHT,
-	PCA_OPT_PROGRESS
+	PCA_OPT_PROGRESS,
+	PCA_OPT_RAY_PENALTY,
+	PCA_OPT_RAY_TOLERANCE,
+	PCA_OPT_MARGIN,
+	PCA_OPT_EXH_KEEP
 };
 
 #define PCA_LOCATE_LONGOPTS \
@@ -63,6 +67,10 @@ enum {
 	{ "trim", required_argument, NULL, PCA_OPT_TRIM }, \
 	{ "threads", required_argument, NULL, PCA_OPT_THREADS }, \
 	{ "field-weight", required_argument, NULL, PCA_OPT_FIELD_WEIGHT }, \
-	{ "progress", no_argument, NULL, PCA_OPT_PROGRESS }
+	{ "progress", no_argument, NULL, PCA_OPT_PROGRESS }, \
+	{ "ray-penalty", required_argument, NULL, PCA_OPT_RAY_PENALTY }, \
+	{ "ray-tolerance", required_argument, NULL, PCA_OPT_RAY_TOLERANCE }, \
+	{ "ambiguity-margin", required_argument, NULL, PCA_OPT_MARGIN }, \
+	{ "exhaustive-keep", required_argument, NULL, PCA_OPT_EXH_KEEP }
 
 #endif

@@ -43,8 +43,10 @@ int pca_locate_option(pca_locate_args *a, int c, const char *arg)
 			a->o.method = LM_PCA_PLAIN;
 		else if (!strcmp(arg, "verified"))
 			a->o.method = LM_PCA_VERIFIED;
+		else if (!strcmp(arg, "exhaustive"))
+			a->o.method = LM_PCA_EXHAUSTIVE;
 		else
-			cli_usage_error(_("--method must be 'plain' or 'verified'"));
+			cli_usage_error(_("--method must be 'plain', 'verified' or 'exhaustive'"));
 		return 1;
 	case PCA_OPT_WORLD: a->world = arg; return 1;
 	case PCA_OPT_PROGRESS: cli_progress_force(1); return 1;
@@ -65,6 +67,24 @@ int pca_locate_option(pca_locate_args *a, int c, const char *arg)
 		a->o.trim = v;
 		a->trim_given = 1;
 		return 1;
+	case PCA_OPT_RAY_PENALTY:
+		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 100.0))
+			cli_usage_error(_("--ray-penalty must be a number from 0 to 100"));
+		a->o.ray_penalty = v;
+		return 1;
+	case PCA_OPT_RAY_TOLERANCE:
+		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 10.0))
+			cli_usage_error(_("--ray-tolerance must be a distance from 0 to 10 (m)"));
+		a->o.ray_tolerance_m = v;
+		return 1;
+	case PCA_OPT_MARGIN:
+		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 1.0))
+			cli_usage_error(_("--ambiguity-margin must be a score difference in [0, 1]"));
+		a->o.ambiguity_margin = v;
+		return 1;
+	case PCA_OPT_EXH_KEEP:
+		a->o.exhaustive_keep = parse_count("--exhaustive-keep", arg, 65536);
+		return 1;
 	case PCA_OPT_FIELD_WEIGHT:
 		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 1.0))
 			cli_usage_error(_("--field-weight must be a share in [0, 1]"));
@@ -79,12 +99,16 @@ void pca_locate_usage(void)
 {
 	lm_pca_locate_options d = LM_PCA_LOCATE_OPTIONS_INIT;
 
-	printf(_("      --method plain|verified\n"
+	printf(_("      --method plain|verified|exhaustive\n"
 		 "                       plain: the original's, the scan of the set nearest\n"
 		 "                       in eigenspace; verified: many such candidates are\n"
 		 "                       checked by aligning the scan to the world seen from\n"
-		 "                       each, and the best refined pose is reported\n"
-		 "                       (default: verified)\n"));
+		 "                       each, and the best refined pose is reported;\n"
+		 "                       exhaustive: the reference, slow (seconds per scan\n"
+		 "                       in a building): every free pose of a %g m x %g deg\n"
+		 "                       grid is scored, the best are verified likewise\n"
+		 "                       (default: verified)\n"),
+	       d.exhaustive_step_m, d.exhaustive_step_deg);
 	printf(_("      --world FILE     the world map for the verified method (default: the\n"
 		 "                       one the PCA file records)\n"));
 	printf(_("      --no-world-check accept a world whose checksum differs from the\n"
@@ -107,6 +131,23 @@ void pca_locate_usage(void)
 		 "                       plus 1 - W times its alignment score; 0 = the\n"
 		 "                       alignment alone (default %g)\n"),
 	       d.field_weight);
+	printf(_("      --ray-penalty P  verified, exhaustive: a ray that passes through an\n"
+		 "                       obstacle of the map before its reading (free space\n"
+		 "                       the scanner saw through) counts -P in the fit\n"
+		 "                       instead of its likelihood; 0 = the likelihood\n"
+		 "                       field alone (default %g)\n"),
+	       d.ray_penalty);
+	printf(_("      --ray-tolerance M  how far before its reading a ray may meet an\n"
+		 "                       obstacle without counting against the pose\n"
+		 "                       (default %g m)\n"),
+	       d.ray_tolerance_m);
+	printf(_("      --ambiguity-margin D  flag the answer as ambiguous when another\n"
+		 "                       place (more than %g m or %g deg away) scores within\n"
+		 "                       D of the best (default %g)\n"),
+	       d.distinct_m, d.distinct_deg, d.ambiguity_margin);
+	printf(_("      --exhaustive-keep N  exhaustive: the best grid poses aligned and\n"
+		 "                       refined (default %zu)\n"),
+	       d.exhaustive_keep);
 	printf(_("      --threads N      candidates aligned in parallel (default: one per\n"
 		 "                       processor)\n"));
 	printf(_("      --progress       a progress bar even when standard error is not a\n"
@@ -129,7 +170,7 @@ lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
 			a->o.trim = 1.0;
 	}
 	cli_progress_note(_("preparing the localizer"));
-	if (a->o.method == LM_PCA_VERIFIED) {
+	if (a->o.method != LM_PCA_PLAIN) {
 		if (!path && lm_pca_world(pca, &path, NULL) < 0)
 			cli_fail(LM_EINVAL, _("the verified method needs the world map"));
 		if ((rc = lm_world_load(&w, path, NULL)) < 0)
@@ -272,28 +313,70 @@ static void localize_usage(void)
 		 "print the most likely pose as one line \"x y theta_deg distance\" (m, m,\n"
 		 "degrees in the world frame, x forward, angles counter-clockwise; the\n"
 		 "distance in eigenspace of the set's scan that proposed it). With --top\n"
-		 "K > 1, K lines per scan, best first, after a line \"# scan I\".\n\n"));
+		 "K > 1, K lines per scan, best first, after a line \"# scan I\". When\n"
+		 "another place (more than 0.5 m or 10 degrees away) scores within the\n"
+		 "ambiguity margin of the best, the answer is ambiguous: comment lines\n"
+		 "\"# scan I is ambiguous: ...\" follow with those places and scores.\n\n"));
 	printf(_("  -k, --top K          candidates per scan (default 1)\n"));
 	printf(_("  -j, --json           one JSON object per scan instead, with the\n"
-		 "                       alignment score and the set's scan index\n"));
+		 "                       alignment score and the set's scan index, the\n"
+		 "                       distinct places with their scores, \"ambiguous\"\n"
+		 "                       and the margin between the best two places\n"));
 	pca_locate_usage();
 	printf(_("  -h, --help           show this help and exit\n\n"));
 	printf(_("Exit status: 0 on success, 1 if a file cannot be read or does not fit\n"
 		 "the PCA (wrong geometry), 2 on bad usage.\n"));
 }
 
-static void print_json(size_t scan, const lm_pca_candidate *c, int n)
+static void print_candidate_json(const lm_pca_candidate *c)
 {
-	int i;
+	cli_printf_c("{\"x\": %.4f, \"y\": %.4f, \"theta_deg\": %.3f, "
+		     "\"distance\": %.4f, \"score\": %.4f, \"index\": %zu}",
+		     c->pose.x, c->pose.y, LM_RAD2DEG(c->pose.theta), c->distance,
+		     c->score, c->index);
+}
+
+static void print_json(size_t scan, const lm_pca_candidate *c, int n,
+		       const lm_pca_locate_result *res)
+{
+	size_t i;
 
 	cli_printf_c("{\"scan\": %zu, \"candidates\": [", scan);
-	for (i = 0; i < n; i++)
-		cli_printf_c("%s{\"x\": %.4f, \"y\": %.4f, \"theta_deg\": %.3f, "
-			     "\"distance\": %.4f, \"score\": %.4f, \"index\": %zu}",
-			     i ? ", " : "", c[i].pose.x, c[i].pose.y,
-			     LM_RAD2DEG(c[i].pose.theta), c[i].distance, c[i].score,
-			     c[i].index);
-	cli_printf_c("]}\n");
+	for (i = 0; i < (size_t)n; i++) {
+		cli_printf_c("%s", i ? ", " : "");
+		print_candidate_json(&c[i]);
+	}
+	cli_printf_c("], \"places\": [");
+	for (i = 0; i < res->count; i++) {
+		cli_printf_c("%s", i ? ", " : "");
+		print_candidate_json(&res->places[i]);
+	}
+	cli_printf_c("], \"ambiguous\": %s, \"margin\": %.4f}\n",
+		     res->ambiguous ? "true" : "false", res->margin);
+}
+
+/* The text lines of one scan: the candidates, then, when the answer is
+ * ambiguous, the places that score as well, plainly. */
+static void print_text(size_t scan, size_t top, const lm_pca_candidate *c, int n,
+		       const lm_pca_locate_result *res, double margin)
+{
+	size_t i;
+
+	if (top > 1)
+		cli_printf_c("# scan %zu\n", scan);
+	for (i = 0; i < (size_t)n; i++)
+		cli_printf_c("%.3f %.3f %.2f %.3f\n", c[i].pose.x, c[i].pose.y,
+			     LM_RAD2DEG(c[i].pose.theta), c[i].distance);
+	if (!res->ambiguous)
+		return;
+	cli_printf_c(_("# scan %zu is ambiguous: these places score within %g of the best (%.3f):\n"),
+		     scan, margin, res->places[0].score);
+	for (i = 1; i < res->count; i++)
+		if (res->places[0].score - res->places[i].score <= margin)
+			cli_printf_c(_("#   %.3f %.3f %.2f score %.3f\n"), res->places[i].pose.x,
+				     res->places[i].pose.y,
+				     LM_RAD2DEG(res->places[i].pose.theta),
+				     res->places[i].score);
 }
 
 int pca_cmd_localize(int argc, char **argv)
@@ -308,6 +391,7 @@ int pca_cmd_localize(int argc, char **argv)
 	float r[LM_SCAN_MAX_RAYS];
 	pca_locate_args a;
 	lm_pca_candidate *cand;
+	lm_pca_locate_result res;
 	lm_pca_locator *loc;
 	lm_world *world;
 	cli_progress bar;
@@ -315,7 +399,7 @@ int pca_cmd_localize(int argc, char **argv)
 	lm_pca *pca;
 	source src;
 	size_t top = 1, scan = 0;
-	int c, json = 0, n, i;
+	int c, json = 0, n, rc;
 
 	pca_locate_args_init(&a);
 	while ((c = getopt_long(argc, argv, "k:jh", longopts, NULL)) != -1) {
@@ -338,18 +422,19 @@ int pca_cmd_localize(int argc, char **argv)
 		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot localize"));
 	cli_progress_start(&bar, _("localizing"), src.count);
 	while (source_next(&src, pca, r, &pose) > 0) {
-		if ((n = lm_pca_locate(loc, cand, top, r)) < 0)
+		if ((rc = lm_pca_locate_places(loc, &res, r)) < 0)
+			cli_fail(rc, _("cannot localize scan %zu"), scan);
+		/* One place is the one candidate; more need the list. */
+		if (top == 1) {
+			cand[0] = res.places[0];
+			n = 1;
+		} else if ((n = lm_pca_locate(loc, cand, top, r)) < 0) {
 			cli_fail(n, _("cannot localize scan %zu"), scan);
-		if (json)
-			print_json(scan, cand, n);
-		else {
-			if (top > 1)
-				cli_printf_c("# scan %zu\n", scan);
-			for (i = 0; i < n; i++)
-				cli_printf_c("%.3f %.3f %.2f %.3f\n", cand[i].pose.x,
-					     cand[i].pose.y, LM_RAD2DEG(cand[i].pose.theta),
-					     cand[i].distance);
 		}
+		if (json)
+			print_json(scan, cand, n, &res);
+		else
+			print_text(scan, top, cand, n, &res, a.o.ambiguity_margin);
 		scan++;
 		cli_progress_update(&bar, scan);
 	}
@@ -379,6 +464,11 @@ static void eval_usage(void)
 	printf(_("  -j, --json              print a JSON object instead\n"));
 	pca_locate_usage();
 	printf(_("  -h, --help              show this help and exit\n"));
+}
+
+static const char *method_name(lm_pca_method m)
+{
+	return m == LM_PCA_PLAIN ? "plain" : m == LM_PCA_VERIFIED ? "verified" : "exhaustive";
 }
 
 /* Scores closer than this are the same fit. */
@@ -464,7 +554,7 @@ int pca_cmd_eval(int argc, char **argv)
 		eh[n] = fabs(LM_RAD2DEG(lm_angle_wrap(cand.pose.theta - truth.theta)));
 		if (ep[n] <= max_m && eh[n] <= max_deg) {
 			good++;
-		} else if (a.o.method == LM_PCA_VERIFIED) {
+		} else if (a.o.method != LM_PCA_PLAIN) {
 			lm_pca_candidate at;
 
 			/* A miss the world cannot tell: the place found explains
@@ -486,7 +576,7 @@ int pca_cmd_eval(int argc, char **argv)
 			     "\"share\": %.4f, \"max_error_m\": %g, \"max_error_deg\": %g, "
 			     "\"median_m\": %.4f, \"median_deg\": %.3f, \"p90_m\": %.4f, "
 			     "\"p90_deg\": %.3f, \"ms_per_scan\": %.2f, \"alike\": %zu}\n",
-			     n, a.o.method == LM_PCA_PLAIN ? "plain" : "verified", good,
+			     n, method_name(a.o.method), good,
 			     (double)good / (double)n, max_m, max_deg, quantile(ep, n, 0.5),
 			     quantile(eh, n, 0.5), quantile(ep, n, 0.9), quantile(eh, n, 0.9),
 			     1e3 * el / (double)n, alike);
@@ -495,15 +585,18 @@ int pca_cmd_eval(int argc, char **argv)
 		if (a.o.method == LM_PCA_PLAIN)
 			cli_printf_c(_("method:        plain (occlusion %g m, trim %g)\n"),
 				     a.o.occlusion_m, a.o.trim);
-		else
+		else if (a.o.method == LM_PCA_VERIFIED)
 			cli_printf_c(_("method:        verified (%zu candidates, %zu refined; occlusion %g m, trim %g)\n"),
 				     a.o.candidates, a.o.refined, a.o.occlusion_m, a.o.trim);
+		else
+			cli_printf_c(_("method:        exhaustive (%zu poses kept, %zu refined)\n"),
+				     a.o.exhaustive_keep, a.o.refined);
 		cli_printf_c(_("within %g m and %g deg: %zu (%.1f %%)\n"), max_m, max_deg,
 			     good, 100.0 * (double)good / (double)n);
 		cli_printf_c(_("median error:  %.3f m, %.2f deg (90th percentile %.3f m, %.2f deg)\n"),
 			     quantile(ep, n, 0.5), quantile(eh, n, 0.5), quantile(ep, n, 0.9),
 			     quantile(eh, n, 0.9));
-		if (a.o.method == LM_PCA_VERIFIED)
+		if (a.o.method != LM_PCA_PLAIN)
 			cli_printf_c(_("missed where the world looks alike: %zu (the pose found aligns as well as the true one, to %.2f)\n"),
 				     alike, ALIKE_SCORE);
 		cli_printf_c(_("time per scan: %.1f ms\n"), 1e3 * el / (double)n);

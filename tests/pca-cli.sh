@@ -106,6 +106,20 @@ check localize-carmen 0 "$tool" localize "$tmp/env.pca" "$tmp/test.log" &&
 golden localize-plain localize --method plain "$tmp/env.pca" "$tmp/test.lss"
 golden localize-top localize --method plain --top 3 "$tmp/env.pca" "$tmp/test.lss"
 golden localize-json localize --json --top 2 "$tmp/env.pca" "$tmp/test.lss"
+# The distinct places and the ambiguity flag travel in the JSON.
+check localize-places 0 "$tool" localize --json "$tmp/env.pca" "$tmp/test.lss" &&
+	{ has localize-places out '"places": [{"x": '; has localize-places out '"ambiguous": ';
+	  has localize-places out '"margin": '; }
+# An ambiguity margin of 1 flags every answer with a second place, plainly.
+check localize-ambiguous 0 "$tool" localize --ambiguity-margin 1 "$tmp/env.pca" "$tmp/test.lss" &&
+	has localize-ambiguous out "# scan 0 is ambiguous: these places score within 1 of the best"
+# The reference search, on this small world.
+check localize-exhaustive 0 "$tool" localize --method exhaustive --exhaustive-keep 32 \
+	"$tmp/env.pca" "$tmp/test.lss" &&
+	[ "$(grep -vc '^#' "$tmp/localize-exhaustive.out")" = 4 ] ||
+	{ echo "FAIL localize-exhaustive: not four answers"; fails=$((fails + 1)); }
+check bad-penalty 2 "$tool" localize --ray-penalty -1 "$tmp/env.pca" "$tmp/test.lss" &&
+	has bad-penalty err "--ray-penalty"
 check localize-polar 0 "$tool" localize --method plain "$tmp/env.pca" "$data/room-cur.scan" &&
 	[ "$(wc -l < "$tmp/localize-polar.out")" = 1 ] ||
 	{ echo "FAIL localize-polar: not one line"; fails=$((fails + 1)); }
@@ -168,7 +182,9 @@ check help-build 0 "$tool" build --help && has help-build out "(default 0.99)" &
 	has help-build out "(default 12)"
 check help-localize 0 "$tool" localize --help && has help-localize out "(default 64)" &&
 	has help-localize out "(default 4096)" && has help-localize out "(default 0.3; plain: 0)" &&
-	has help-localize out "alignment alone (default 0.7)" &&
+	has help-localize out "alignment alone (default 1)" &&
+	has help-localize out "--ray-penalty" && has help-localize out "--ambiguity-margin" &&
+	has help-localize out "plain|verified|exhaustive" &&
 	has help-localize out "(default: verified)" && has help-localize out "(default 1)"
 check help-eval 0 "$tool" eval --help && has help-eval out "(default 0.5 m)"
 

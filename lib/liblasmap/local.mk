@@ -86,6 +86,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/pca-io.c \
 	lib/liblasmap/pca-field.c \
 	lib/liblasmap/pca-field.h \
+	lib/liblasmap/pca-grid.c \
+	lib/liblasmap/pca-grid.h \
 	lib/liblasmap/pca-locate.c \
 	lib/liblasmap/pca-private.h \
 	lib/liblasmap/pca-search.c \

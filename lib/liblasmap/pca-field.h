@@ -13,6 +13,8 @@
 
 typedef struct lm__field {
 	float *dist_m;  /* width × height, bottom row first; capped */
+	float *like;    /* exp(-d² / 2σ²) of dist_m: lm__field_set_sigma() */
+	unsigned char *free; /* 1 where the cell is seen free */
 	size_t width, height;
 	double resolution;
 	lm_pose origin;
@@ -27,5 +29,40 @@ void lm__field_free(lm__field *f);
  * to the nearest obstacle: in [0, 1], 0 when no ray is valid. */
 double lm__field_score(const lm__field *f, const lm_scanset_info *g,
 		       const float *ranges, const lm_pose *pose, double sigma_m);
+
+/* The clearance that tells open space: a ray counts against a pose
+ * only if, after meeting an obstacle, it reaches a point this far from
+ * every obstacle before its reading. A ray that only runs along or
+ * inside a real map's thick, ragged walls up to its reading does not:
+ * such a map's walls are bands several cells wide, which rays at a
+ * shallow angle enter long before their reading. */
+#define LM__FIELD_OPEN_M 0.2
+
+/* Whether the ray from grid-frame cell coordinates (gx, gy), direction
+ * (c, s), passes a point at least LM__FIELD_OPEN_M from any obstacle
+ * between from_m and to_m (m along the ray). */
+int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
+		      double s, double from_m, double to_m);
+
+/* lm__field_score() with the distance interpolated between cell
+ * centres (bilinear), for a climb that must feel every step. */
+double lm__field_like(const lm__field *f, const lm_scanset_info *g,
+		      const float *ranges, const lm_pose *pose, double sigma_m);
+
+/* Fill f->like for sigma_m: 0 or LM_ENOMEM. */
+int lm__field_set_sigma(lm__field *f, double sigma_m);
+
+/* The fit with negative information, which the verified and the
+ * exhaustive methods score poses by: as lm__field_score() (needs
+ * f->like), except that a ray whose expected range (`expected`, cast in
+ * the map from `pose`) is shorter by more than tol_m than its reading
+ * (capped at g->max_range) and which crossed into open space beyond
+ * (lm__field_crossed()) passed through an obstacle the scanner saw
+ * through: it counts -penalty instead. Rays without a reading (not finite, not
+ * positive) count for nothing; the mean is over the rays below the
+ * maximum range. Not clamped: in [-penalty·rays/valid, 1]. */
+double lm__field_fit(const lm__field *f, const lm_scanset_info *g,
+		     const float *ranges, const float *expected,
+		     const lm_pose *pose, double tol_m, double penalty);
 
 #endif

@@ -14,6 +14,7 @@
 #include "lasmap/raycast.h"
 #include "parallel.h"
 #include "pca-field.h"
+#include "pca-grid.h"
 #include "pca-private.h"
 
 /* Rounds of "replace what looks occluded by the reconstruction". */
@@ -23,6 +24,16 @@
  * hypotheses suffice (a third of the default's time). */
 #define FINE_ROTATIONS 2
 #define FINE_SHIFTS 1
+/* The PCA's proposals are scored at their grid pose turned by up to
+ * this many angular steps of the scans either way: the eigenspace's
+ * neighbour is often the right place a degree or two off. */
+#define TURN_STEPS 2
+/* The field's climb after the last alignment: first steps and halvings. */
+#define CLIMB_STEP_M 0.08
+#define CLIMB_STEP_DEG 1.0
+#define CLIMB_ROUNDS 4
+/* ...and its field's width: narrow, for a sharp peak on a wall's line. */
+#define CLIMB_SIGMA_M 0.05
 
 static int key_down(const void *a, const void *b)
 {
@@ -37,6 +48,12 @@ struct lm_pca_locator {
 	unsigned slots;       /* parallel workers */
 	lm_aligner **coarse;  /* per slot: histogram method */
 	lm_aligner **fine;    /* per slot: refined method */
+	/* the PCA's grid as a table (verified), or the exhaustive grid */
+	lm__grid grid;
+	int has_grid;
+	uint32_t *pos_of;     /* verified: each scan's grid position */
+	uint16_t *dir_of;     /* verified: each scan's heading direction */
+	double grid_tol_m;    /* the rays' tolerance on the grid */
 	/* proposals */
 	float *dots;          /* m: q · each projected scan */
 	size_t *idx;
@@ -45,28 +62,37 @@ struct lm_pca_locator {
 	float *rec;           /* proposals × n */
 	float *err;           /* slots × n */
 	size_t *order;        /* proposal positions, best re-ranked first */
-	lm__pca_hit *ranked;       /* proposals */
+	lm__pca_hit *ranked;  /* proposals (exhaustive: grid poses kept) */
+	lm_pose *ppose;       /* proposals: the pose to verify */
 	/* candidates */
+	size_t cap;           /* room for candidates */
 	size_t nc;
-	size_t *cand;         /* positions in the proposal list */
+	lm_pose *cpose;       /* candidates: the pose proposed */
+	double *cdist;        /* its eigenspace distance (-1: none) */
+	size_t *cidx;         /* the set's scan that proposed it */
 	float *sims;          /* candidates × n */
 	lm_pose *pose1;
 	double *score1;
-	lm__pca_hit *by1;          /* candidates by stage-1 score */
-	lm_pose *pose2;       /* of by1[0..refined) */
+	lm__pca_hit *by1;     /* candidates by stage-1 score */
+	lm_pose *pose2;       /* of the places refined */
 	double *score2;
+	size_t *from2;        /* their candidate */
 	lm__pca_hit *by2;
 	unsigned char *polished; /* of pose2: aligned a second time */
+	lm_pca_candidate *all; /* candidates, final, by score */
 	const lm_scan *live;
-	const float *live_ranges; /* the live scan, clamped to the PCA's range */
+	const float *live_ranges; /* the live scan as given */
 };
 
 static int check_options(const lm_pca_locate_options *o)
 {
+	int world = o->method != LM_PCA_PLAIN;
+
 	if (o->version != LM_PCA_LOCATE_OPTIONS_VERSION)
 		return lm_error_set(LM_EINVAL, "locate options version %u, expected %u",
 				    o->version, LM_PCA_LOCATE_OPTIONS_VERSION);
-	if (o->method != LM_PCA_PLAIN && o->method != LM_PCA_VERIFIED)
+	if (o->method != LM_PCA_PLAIN && o->method != LM_PCA_VERIFIED &&
+	    o->method != LM_PCA_EXHAUSTIVE)
 		return lm_error_set(LM_EINVAL, "unknown localization method %d",
 				    (int)o->method);
 	if (!(o->field_weight >= 0.0 && o->field_weight <= 1.0))
@@ -81,12 +107,11 @@ static int check_options(const lm_pca_locate_options *o)
 	if (!(o->trim > 0.0 && o->trim <= 1.0))
 		return lm_error_set(LM_EINVAL, "the trimmed share must be in (0, 1], not %g",
 				    o->trim);
-	if (o->method == LM_PCA_VERIFIED &&
-	    (o->candidates < 1 || o->candidates > o->proposals))
+	if (world && (o->candidates < 1 || o->candidates > o->proposals))
 		return lm_error_set(LM_EINVAL,
 				    "candidates must be 1 to the %zu proposals, not %zu",
 				    o->proposals, o->candidates);
-	if (o->method == LM_PCA_VERIFIED && (o->refined < 1 || o->refined > o->candidates))
+	if (world && (o->refined < 1 || o->refined > o->candidates))
 		return lm_error_set(LM_EINVAL,
 				    "refined candidates must be 1 to the %zu candidates, not %zu",
 				    o->candidates, o->refined);
@@ -96,6 +121,22 @@ static int check_options(const lm_pca_locate_options *o)
 				    "deduplication radii must be >= 0, the windows > 0 (rotation below 90 deg)");
 	if (o->threads > 256)
 		return lm_error_set(LM_EINVAL, "at most 256 threads");
+	if (!(o->ray_penalty >= 0.0 && o->ray_penalty <= 100.0) ||
+	    !(o->ray_tolerance_m >= 0.0 && o->ray_tolerance_m <= 10.0))
+		return lm_error_set(LM_EINVAL,
+				    "the rays' penalty must be in [0, 100], their tolerance in [0, 10] m");
+	if (!(o->distinct_m >= 0.0) || !isfinite(o->distinct_m) ||
+	    !(o->distinct_deg >= 0.0 && o->distinct_deg <= 180.0) ||
+	    !(o->ambiguity_margin >= 0.0 && o->ambiguity_margin <= 1.0))
+		return lm_error_set(LM_EINVAL,
+				    "distinct places need radii >= 0 and an ambiguity margin in [0, 1]");
+	if (o->method == LM_PCA_EXHAUSTIVE &&
+	    (!(o->exhaustive_step_m >= 0.01 && o->exhaustive_step_m <= 10.0) ||
+	     !(o->exhaustive_step_deg > 0.0 && o->exhaustive_step_deg <= 90.0) ||
+	     o->exhaustive_keep < o->refined || o->exhaustive_keep > 65536))
+		return lm_error_set(LM_EINVAL,
+				    "exhaustive: a grid step of 0.01 to 10 m and of (0, 90] deg, and %zu to 65536 poses kept",
+				    o->refined);
 	return 0;
 }
 
@@ -115,6 +156,9 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->fine);
 	lm_raycaster_free(l->rc);
 	lm__field_free(&l->field);
+	lm__grid_free(&l->grid);
+	free(l->pos_of);
+	free(l->dir_of);
 	free(l->dots);
 	free(l->idx);
 	free(l->d2);
@@ -123,15 +167,20 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->err);
 	free(l->ranked);
 	free(l->order);
-	free(l->cand);
+	free(l->ppose);
+	free(l->cpose);
+	free(l->cdist);
+	free(l->cidx);
 	free(l->sims);
 	free(l->pose1);
 	free(l->score1);
 	free(l->by1);
 	free(l->pose2);
 	free(l->score2);
+	free(l->from2);
 	free(l->by2);
 	free(l->polished);
+	free(l->all);
 	free(l);
 }
 
@@ -161,6 +210,81 @@ static int make_aligners(lm_pca_locator *l)
 	return 0;
 }
 
+/* The PCA's own grid as a table: its distinct positions (the set is
+ * position-major) and each scan's position and heading. A set whose
+ * headings are not whole steps of its scans' gets none (0, and the
+ * proposals keep their beam-space order). */
+static int pca_grid(lm_pca_locator *l)
+{
+	const lm_pca *p = l->pca;
+	double *x = malloc(p->m * sizeof(*x)), *y = malloc(p->m * sizeof(*y));
+	double spacing = INFINITY;
+	size_t dirs = lm__grid_dirs(p->geom.step), j, np = 0;
+	int rc = 0;
+
+	l->pos_of = malloc(p->m * sizeof(*l->pos_of));
+	l->dir_of = malloc(p->m * sizeof(*l->dir_of));
+	if (!x || !y || !l->pos_of || !l->dir_of) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto done;
+	}
+	if (!dirs)
+		goto done;
+	for (j = 0; j < p->m; j++) {
+		const lm_pose *g = &p->poses[j];
+		double h = lm_angle_wrap(g->theta) / p->geom.step, hr = floor(h + 0.5);
+
+		if (fabs(h - hr) > 1e-3)
+			goto done;
+		if (np == 0 || g->x != x[np - 1] || g->y != y[np - 1]) {
+			if (np > 0)
+				spacing = fmin(spacing, hypot(g->x - x[np - 1], g->y - y[np - 1]));
+			x[np] = g->x;
+			y[np] = g->y;
+			np++;
+		}
+		l->pos_of[j] = (uint32_t)(np - 1);
+		l->dir_of[j] = (uint16_t)(((long)hr % (long)dirs + (long)dirs) % (long)dirs);
+	}
+	if ((rc = lm__grid_build(&l->grid, l->rc, &l->field, &p->geom, x, y, np)) < 0)
+		goto done;
+	l->has_grid = 1;
+	/* The true pose lies up to half a diagonal from a grid point. */
+	l->grid_tol_m = l->o.ray_tolerance_m + (isfinite(spacing) ? spacing * M_SQRT1_2 : 0.0);
+done:
+	free(x);
+	free(y);
+	return rc;
+}
+
+static int exhaustive_grid(lm_pca_locator *l)
+{
+	double *x = NULL, *y = NULL;
+	long n = lm__grid_free_positions(&l->field, l->o.exhaustive_step_m, 0.2, &x, &y);
+	int rc;
+
+	if (n < 0)
+		return (int)n;
+	if (n == 0) {
+		free(x);
+		free(y);
+		return lm_error_set(LM_EEMPTY, "exhaustive: no free position in the world");
+	}
+	rc = lm__grid_build(&l->grid, l->rc, &l->field, &l->pca->geom, x, y, (size_t)n);
+	free(x);
+	free(y);
+	if (rc < 0)
+		return rc;
+	if (!(fabs(l->o.exhaustive_step_deg / LM_RAD2DEG(l->pca->geom.step) -
+		   floor(l->o.exhaustive_step_deg / LM_RAD2DEG(l->pca->geom.step) + 0.5)) < 1e-3))
+		return lm_error_set(LM_EINVAL,
+				    "exhaustive: the heading step must be a multiple of the scans' %g deg",
+				    LM_RAD2DEG(l->pca->geom.step));
+	l->has_grid = 1;
+	l->grid_tol_m = l->o.ray_tolerance_m + l->o.exhaustive_step_m * M_SQRT1_2;
+	return 0;
+}
+
 int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 		       const lm_world *world, const lm_pca_locate_options *o)
 {
@@ -176,8 +300,8 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 		o = &defaults;
 	if ((rc = check_options(o)) < 0)
 		return rc;
-	if (o->method == LM_PCA_VERIFIED && !world)
-		return lm_error_set(LM_EINVAL, "the verified method needs the world map");
+	if (o->method != LM_PCA_PLAIN && !world)
+		return lm_error_set(LM_EINVAL, "the verified and exhaustive methods need the world map");
 	if (world && o->check_world && pca->world_path) {
 		uint32_t crc = lm_pca_world_checksum(world);
 
@@ -195,6 +319,11 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->slots = o->threads ? o->threads : lm__online_cpus();
 	r = o->proposals < pca->m ? o->proposals : pca->m;
 	v = o->candidates < r ? o->candidates : r;
+	if (o->method == LM_PCA_EXHAUSTIVE) {
+		r = o->exhaustive_keep;
+		v = r;
+	}
+	l->cap = v;
 	n = pca->n;
 	l->dots = malloc(pca->m * sizeof(*l->dots));
 	l->idx = malloc(r * sizeof(*l->idx));
@@ -204,25 +333,34 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->err = malloc(l->slots * n * sizeof(*l->err));
 	l->ranked = malloc(r * sizeof(*l->ranked));
 	l->order = malloc(r * sizeof(*l->order));
-	l->cand = malloc(v * sizeof(*l->cand));
+	l->ppose = malloc(r * sizeof(*l->ppose));
+	l->cpose = malloc(v * sizeof(*l->cpose));
+	l->cdist = malloc(v * sizeof(*l->cdist));
+	l->cidx = malloc(v * sizeof(*l->cidx));
 	l->sims = malloc(v * n * sizeof(*l->sims));
 	l->pose1 = malloc(v * sizeof(*l->pose1));
 	l->score1 = malloc(v * sizeof(*l->score1));
 	l->by1 = malloc(v * sizeof(*l->by1));
 	l->pose2 = malloc(v * sizeof(*l->pose2));
 	l->score2 = malloc(v * sizeof(*l->score2));
+	l->from2 = malloc(v * sizeof(*l->from2));
 	l->by2 = malloc(v * sizeof(*l->by2));
 	l->polished = malloc(v);
+	l->all = malloc(v * sizeof(*l->all));
 	if (!l->dots || !l->idx || !l->d2 || !l->coef || !l->rec || !l->err || !l->ranked ||
-	    !l->order || !l->cand || !l->sims || !l->pose1 || !l->score1 ||
-	    !l->by1 || !l->pose2 || !l->score2 || !l->by2 || !l->polished) {
+	    !l->order || !l->ppose || !l->cpose || !l->cdist || !l->cidx || !l->sims ||
+	    !l->pose1 || !l->score1 || !l->by1 || !l->pose2 || !l->score2 || !l->from2 ||
+	    !l->by2 || !l->polished || !l->all) {
 		lm_pca_locator_free(l);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
 	ro.threads = l->slots;
 	if (world && ((rc = lm_raycaster_new(&l->rc, world, &ro)) < 0 ||
 		      (rc = lm__field_build(&l->field, world)) < 0 ||
-		      (rc = make_aligners(l)) < 0)) {
+		      (rc = lm__field_set_sigma(&l->field, o->field_sigma_m)) < 0 ||
+		      (rc = make_aligners(l)) < 0 ||
+		      (o->method == LM_PCA_VERIFIED && (rc = pca_grid(l)) < 0) ||
+		      (o->method == LM_PCA_EXHAUSTIVE && (rc = exhaustive_grid(l)) < 0))) {
 		lm_pca_locator_free(l);
 		return rc;
 	}
@@ -328,6 +466,158 @@ static void rerank(lm_pca_locator *l, size_t np, const float *x0)
 		l->order[a] = l->ranked[a].pos;
 }
 
+/* Verified: the re-ranked proposals scored again by the fit at their
+ * grid pose, turned a little either way, each keeping its best turn:
+ * the eigenspace finds the places whose scans look alike, the rays tell
+ * which of them the scanner could have seen through. */
+typedef struct grid_rank {
+	lm_pca_locator *l;
+	const lm__grid_query *q;
+	size_t np;
+} grid_rank;
+
+static void grid_rank_range(void *ctx, size_t begin, size_t end)
+{
+	grid_rank *w = ctx;
+	lm_pca_locator *l = w->l;
+	const lm__grid *gr = &l->grid;
+	size_t a;
+
+	for (a = begin; a < end; a++) {
+		size_t j = l->idx[a], pos = l->pos_of[j], best_h = l->dir_of[j];
+		double best = -INFINITY;
+		long t;
+
+		for (t = -TURN_STEPS; t <= TURN_STEPS; t++) {
+			size_t h = (size_t)(((long)l->dir_of[j] + t + (long)gr->dirs) %
+					    (long)gr->dirs);
+			double f = lm__grid_fit(gr, &l->field, w->q, pos, h);
+
+			if (f > best) {
+				best = f;
+				best_h = h;
+			}
+		}
+		l->ppose[a] = lm__grid_pose(gr, pos, best_h);
+		l->ranked[a].key = best;
+		l->ranked[a].pos = a;
+	}
+}
+
+static void grid_rerank(lm_pca_locator *l, size_t np, const float *ranges)
+{
+	lm__grid_query q;
+	grid_rank w;
+	size_t a;
+
+	lm__grid_query_init(&q, &l->pca->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+	w.l = l;
+	w.q = &q;
+	w.np = np;
+	lm__parallel_for(np, 256, l->slots, grid_rank_range, &w);
+	/* Ties (rare) keep the beam-space order. */
+	for (a = 0; a < np; a++)
+		l->ranked[a].key = -l->ranked[a].key;
+	qsort(l->ranked, np, sizeof(*l->ranked), lm__pca_hit_up);
+	for (a = 0; a < np; a++)
+		l->order[a] = l->ranked[a].pos;
+}
+
+/* Exhaustive: every pose of the grid scored from the table; each
+ * position offers its best two headings more than distinct_deg apart,
+ * the best `exhaustive_keep` of those become the candidates. */
+typedef struct exh {
+	lm_pca_locator *l;
+	const lm__grid_query *q;
+	size_t hstep, heads;
+	double *best;  /* npos × 2 */
+	uint32_t *head; /* npos × 2 */
+} exh;
+
+static void exh_range(void *ctx, size_t begin, size_t end)
+{
+	exh *w = ctx;
+	lm_pca_locator *l = w->l;
+	const lm__grid *gr = &l->grid;
+	double sep = LM_DEG2RAD(l->o.distinct_deg) / gr->step;
+	size_t p, h;
+
+	for (p = begin; p < end; p++) {
+		double b0 = -INFINITY, b1 = -INFINITY;
+		size_t h0 = 0, h1 = 0;
+
+		for (h = 0; h < w->heads; h++) {
+			size_t dir = h * w->hstep;
+			double f = lm__grid_fit(gr, &l->field, w->q, p, dir), d;
+
+			if (f > b0) {
+				d = fabs((double)dir - (double)h0);
+				if (fmin(d, (double)gr->dirs - d) > sep) {
+					b1 = b0;
+					h1 = h0;
+				}
+				b0 = f;
+				h0 = dir;
+			} else if (f > b1) {
+				d = fabs((double)dir - (double)h0);
+				if (fmin(d, (double)gr->dirs - d) > sep) {
+					b1 = f;
+					h1 = dir;
+				}
+			}
+		}
+		w->best[2 * p] = b0;
+		w->best[2 * p + 1] = b1;
+		w->head[2 * p] = (uint32_t)h0;
+		w->head[2 * p + 1] = (uint32_t)h1;
+	}
+}
+
+static int exhaustive_candidates(lm_pca_locator *l, const float *ranges, size_t *nc)
+{
+	const lm__grid *gr = &l->grid;
+	size_t n = 2 * gr->npos, keep = l->o.exhaustive_keep, i;
+	lm__pca_hit *all = malloc(n * sizeof(*all));
+	lm__grid_query q;
+	exh w;
+
+	w.best = malloc(n * sizeof(*w.best));
+	w.head = malloc(n * sizeof(*w.head));
+	if (!all || !w.best || !w.head) {
+		free(all);
+		free(w.best);
+		free(w.head);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	lm__grid_query_init(&q, &l->pca->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+	w.l = l;
+	w.q = &q;
+	w.hstep = (size_t)floor(LM_DEG2RAD(l->o.exhaustive_step_deg) / gr->step + 0.5);
+	if (w.hstep < 1)
+		w.hstep = 1;
+	w.heads = gr->dirs / w.hstep;
+	lm__parallel_for(gr->npos, 64, l->slots, exh_range, &w);
+	for (i = 0; i < n; i++) {
+		all[i].key = -w.best[i];
+		all[i].pos = i;
+	}
+	qsort(all, n, sizeof(*all), lm__pca_hit_up);
+	if (keep > n)
+		keep = n;
+	for (i = 0; i < keep && isfinite(all[i].key); i++) {
+		size_t at = all[i].pos;
+
+		l->cpose[i] = lm__grid_pose(gr, at / 2, w.head[at]);
+		l->cdist[i] = -1.0;
+		l->cidx[i] = 0;
+	}
+	*nc = i;
+	free(all);
+	free(w.best);
+	free(w.head);
+	return 0;
+}
+
 /* ------------------------------------------------------ candidates */
 
 static int same_place(const lm_pose *a, const lm_pose *b, double m, double deg)
@@ -336,20 +626,29 @@ static int same_place(const lm_pose *a, const lm_pose *b, double m, double deg)
 	       fabs(lm_angle_wrap(a->theta - b->theta)) <= LM_DEG2RAD(deg) + 1e-9;
 }
 
+/* Distinct places: farther than m or turned more than deg. */
+static int distinct(const lm_pose *a, const lm_pose *b, double m, double deg)
+{
+	return !same_place(a, b, m, deg);
+}
+
 static size_t pick_candidates(lm_pca_locator *l, size_t np, size_t want)
 {
-	const lm_pca *p = l->pca;
 	size_t a, b, n = 0;
 
 	for (a = 0; a < np && n < want; a++) {
-		const lm_pose *g = &p->poses[l->idx[l->order[a]]];
+		size_t at = l->order[a];
+		const lm_pose *g = &l->ppose[at];
 
 		for (b = 0; b < n; b++)
-			if (same_place(g, &p->poses[l->idx[l->cand[b]]], l->o.dedup_m,
-				       l->o.dedup_deg))
+			if (same_place(g, &l->cpose[b], l->o.dedup_m, l->o.dedup_deg))
 				break;
-		if (b == n)
-			l->cand[n++] = l->order[a];
+		if (b == n) {
+			l->cpose[n] = *g;
+			l->cdist[n] = sqrt(l->d2[at]);
+			l->cidx[n] = l->idx[at];
+			n++;
+		}
 	}
 	return n;
 }
@@ -368,15 +667,29 @@ static int polar_scan(lm_scan **out, const lm_scanset_info *g, const float *r)
 	return 0;
 }
 
+/* The fit of the live scan at `at` (a fan cast there). */
+static double fit_at(const lm_pca_locator *l, const lm_pose *at)
+{
+	const lm_scanset_info *g = &l->pca->geom;
+	float expected[LM_SCAN_MAX_RAYS];
+
+	if (lm_raycast_fans(l->rc, at, 1, g->rays, g->start_angle, g->step, g->max_range,
+			    expected) < 0)
+		return 0.0;
+	return lm__field_fit(&l->field, g, l->live_ranges, expected, at,
+			     l->o.ray_tolerance_m, l->o.ray_penalty);
+}
+
 /* Align the live scan to the world seen from `at`: the candidate's pose
  * corrected by the alignment, and its score (0 when it fails). */
 static double align_at(const lm_pca_locator *l, lm_aligner *a, const lm_pose *at,
-		       const float *sim, lm_pose *out)
+		       const float *sim, lm_pose *out, double *aligned)
 {
 	const lm_scanset_info *g = &l->pca->geom;
 	float own[LM_SCAN_MAX_RAYS];
 	lm_align_result res;
 	lm_scan *ref;
+	double s;
 
 	if (!sim) {
 		if (lm_raycast_fans(l->rc, at, 1, g->rays, g->start_angle, g->step,
@@ -393,9 +706,12 @@ static double align_at(const lm_pca_locator *l, lm_aligner *a, const lm_pose *at
 	}
 	lm_scan_free(ref);
 	*out = lm_pose_compose(at, &res.pose);
-	return l->o.field_weight *
-		       lm__field_score(&l->field, g, l->live_ranges, out, l->o.field_sigma_m) +
-	       (1.0 - l->o.field_weight) * res.score;
+	if (aligned)
+		*aligned = res.score;
+	s = (l->o.field_weight > 0.0 ? l->o.field_weight * fit_at(l, out) : 0.0) +
+	    (1.0 - l->o.field_weight) * res.score;
+	/* Clamped above 0, where a failed alignment stays. */
+	return s > 1e-9 ? (s < 1.0 ? s : 1.0) : 1e-9;
 }
 
 typedef struct work {
@@ -410,11 +726,9 @@ static void stage1(void *ctx, size_t begin, size_t end)
 	lm_aligner *a = l->coarse[begin / w->chunk];
 	size_t c;
 
-	for (c = begin; c < end; c++) {
-		const lm_pose *g = &l->pca->poses[l->idx[l->cand[c]]];
-
-		l->score1[c] = align_at(l, a, g, l->sims + c * l->pca->n, &l->pose1[c]);
-	}
+	for (c = begin; c < end; c++)
+		l->score1[c] = align_at(l, a, &l->cpose[c], l->sims + c * l->pca->n,
+					&l->pose1[c], NULL);
 }
 
 static void stage2(void *ctx, size_t begin, size_t end)
@@ -424,11 +738,9 @@ static void stage2(void *ctx, size_t begin, size_t end)
 	lm_aligner *a = l->fine[begin / w->chunk];
 	size_t c;
 
-	for (c = begin; c < end; c++) {
-		size_t i = l->by1[c].pos;
-
-		l->score2[c] = align_at(l, a, &l->pose1[i], NULL, &l->pose2[c]);
-	}
+	for (c = begin; c < end; c++)
+		l->score2[c] = align_at(l, a, &l->pose1[l->from2[c]], NULL, &l->pose2[c],
+					NULL);
 }
 
 static void run_parallel(lm_pca_locator *l, size_t n, lm__range_fn fn)
@@ -443,46 +755,118 @@ static void run_parallel(lm_pca_locator *l, size_t n, lm__range_fn fn)
 	lm__parallel_for(n, w.chunk, l->slots, fn, &w);
 }
 
-static int add_unique(lm_pca_candidate *out, size_t n, const lm_pca_candidate *c,
-		      const lm_pca_locate_options *o)
-{
-	size_t i;
-
-	for (i = 0; i < n; i++)
-		if (same_place(&out[i].pose, &c->pose, o->dedup_m, o->dedup_deg))
-			return 0;
-	out[n] = *c;
-	return 1;
-}
-
 static lm_pca_candidate result(const lm_pca_locator *l, size_t c, lm_pose pose,
 			       double score)
 {
 	lm_pca_candidate cd;
-	size_t at = l->cand[c];
 
 	cd.pose = pose;
 	cd.pose.theta = lm_angle_wrap(pose.theta);
-	cd.distance = sqrt(l->d2[at]);
+	cd.distance = l->cdist[c];
 	cd.score = score;
-	cd.index = l->idx[at];
+	cd.index = l->cidx[c];
 	return cd;
 }
 
-static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
-		  const float *ranges, size_t np)
+/* The score at a pose moved after its alignment: the fit there, with
+ * the alignment's share of `aligned` (its whole score) kept. */
+static double rescore(const lm_pca_locator *l, const lm_pose *at, double score,
+		      double aligned)
+{
+	double fw = l->o.field_weight, s;
+
+	if (fw <= 0.0)
+		return score;
+	s = fw * fit_at(l, at) + (1.0 - fw) * aligned;
+	return s > 1e-9 ? (s < 1.0 ? s : 1.0) : 1e-9;
+}
+
+/* Climb the likelihood field from `pose`, shrinking the steps. The
+ * alignment with a scan simulated in the map is pulled towards the near
+ * face of a real map's thick walls (the simulated rays stop there, the
+ * real ones end inside); the field, zero all across a wall, is not. */
+static lm_pose climb(const lm_pca_locator *l, lm_pose pose)
+{
+	const lm_scanset_info *g = &l->pca->geom;
+	double best = lm__field_like(&l->field, g, l->live_ranges, &pose, CLIMB_SIGMA_M);
+	double step = CLIMB_STEP_M, turn = LM_DEG2RAD(CLIMB_STEP_DEG);
+	int round, k, moved;
+
+	for (round = 0; round < CLIMB_ROUNDS; round++) {
+		do {
+			moved = 0;
+			for (k = 0; k < 6; k++) {
+				lm_pose t = pose;
+				double f;
+
+				if (k < 2)
+					t.x += k ? -step : step;
+				else if (k < 4)
+					t.y += k == 3 ? -step : step;
+				else
+					t.theta += k == 5 ? -turn : turn;
+				f = lm__field_like(&l->field, g, l->live_ranges, &t, CLIMB_SIGMA_M);
+				if (f > best + 1e-12) {
+					best = f;
+					pose = t;
+					moved = 1;
+				}
+			}
+		} while (moved);
+		step *= 0.5;
+		turn *= 0.5;
+	}
+	return pose;
+}
+
+/* Align the refined place e of by2 once more from the world seen at its
+ * refined pose, which is nearly the live scan's view. */
+static void polish(lm_pca_locator *l, size_t e)
+{
+	size_t c = l->by2[e].pos;
+	lm_pose better;
+	double sc, al = 0.0;
+
+	sc = align_at(l, l->fine[0], &l->pose2[c], NULL, &better, &al);
+	if (sc > 1e-9) {
+		lm_pose up = climb(l, better);
+		double su = rescore(l, &up, sc, al);
+
+		/* Kept where the whole score agrees. */
+		if (su > sc) {
+			better = up;
+			sc = su;
+		}
+		l->pose2[c] = better;
+		l->score2[c] = sc;
+		l->by2[e].key = sc;
+	}
+	l->polished[c] = 1;
+}
+
+/* The first entry of by2[0..s) distinct from the leader, or s. */
+static size_t runner_up(const lm_pca_locator *l, size_t s)
+{
+	size_t e;
+
+	for (e = 1; e < s; e++)
+		if (distinct(&l->pose2[l->by2[e].pos], &l->pose2[l->by2[0].pos],
+			     l->o.distinct_m, l->o.distinct_deg))
+			return e;
+	return s;
+}
+
+/* Check the nc candidates in l->cpose; l->all receives them by score
+ * (the same place once). Returns how many. */
+static int verify(lm_pca_locator *l, const float *ranges, size_t nc)
 {
 	const lm_pca *p = l->pca;
 	const lm_scanset_info *g = &p->geom;
-	lm_pose *poses = l->pose2; /* scratch until stage 2 */
-	size_t nc, c, s, n = 0;
+	size_t c, s, e, n = 0, b;
 	lm_scan *live;
 	int rc;
 
-	nc = pick_candidates(l, np, l->o.candidates);
-	for (c = 0; c < nc; c++)
-		poses[c] = p->poses[l->idx[l->cand[c]]];
-	if ((rc = lm_raycast_fans(l->rc, poses, nc, g->rays, g->start_angle, g->step,
+	if ((rc = lm_raycast_fans(l->rc, l->cpose, nc, g->rays, g->start_angle, g->step,
 				  g->max_range, l->sims)) < 0)
 		return rc;
 	if ((rc = polar_scan(&live, g, ranges)) < 0)
@@ -495,46 +879,84 @@ static int verify(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 		l->by1[c].pos = c;
 	}
 	qsort(l->by1, nc, sizeof(*l->by1), key_down);
-	s = l->o.refined < nc ? l->o.refined : nc;
+	/* Refine the best `refined` distinct places, so that the runner-up
+	 * is measured as carefully as the leader. */
+	for (c = 0, s = 0; c < nc && s < l->o.refined; c++) {
+		size_t i = l->by1[c].pos;
+
+		for (b = 0; b < s; b++)
+			if (!distinct(&l->pose1[i], &l->pose1[l->from2[b]], l->o.distinct_m,
+				      l->o.distinct_deg))
+				break;
+		if (b == s)
+			l->from2[s++] = i;
+	}
 	run_parallel(l, s, stage2);
 	for (c = 0; c < s; c++) {
 		l->by2[c].key = l->score2[c];
 		l->by2[c].pos = c;
 	}
 	qsort(l->by2, s, sizeof(*l->by2), key_down);
-	/* The leader once more, from the world seen at its refined pose,
-	 * which is nearly the live scan's view; until the leader is one so
-	 * polished (its score may fall below the runner-up's). */
+	/* Polish the leader and its distinct runner-up, until both are
+	 * (a polished score may fall below another's). */
 	memset(l->polished, 0, s);
-	while (s > 0 && !l->polished[l->by2[0].pos]) {
-		lm_pose better;
-		double sc;
-
-		c = l->by2[0].pos;
-		sc = align_at(l, l->fine[0], &l->pose2[c], NULL, &better);
-		if (sc > 0.0) {
-			l->pose2[c] = better;
-			l->score2[c] = sc;
-			l->by2[0].key = sc;
-		}
-		l->polished[c] = 1;
+	while (s > 0) {
+		if (!l->polished[l->by2[0].pos])
+			polish(l, 0);
+		else if ((e = runner_up(l, s)) < s && !l->polished[l->by2[e].pos])
+			polish(l, e);
+		else
+			break;
 		qsort(l->by2, s, sizeof(*l->by2), key_down);
 	}
 	lm_scan_free(live);
 	l->live = NULL;
-	/* All by score: the refined ones by their final score (by1 order
-	 * position c < s is stage-2 entry c), the others by the coarse one. */
-	for (c = 0; c < nc; c++) {
-		l->by2[c].key = c < s ? l->score2[c] : l->score1[l->by1[c].pos];
+	/* All by score: the refined ones by their final score, the others
+	 * by the coarse one. */
+	{
+		lm__pca_hit *tmp = l->by1;
+		unsigned char *done = l->polished; /* reused: candidate refined */
+
+		memset(done, 0, nc);
+		for (c = 0; c < s; c++) {
+			size_t i = l->from2[c];
+
+			l->all[c] = result(l, i, l->pose2[c], l->score2[c]);
+		}
+		for (c = 0; c < s; c++)
+			done[l->from2[c]] = 1;
+		n = s;
+		for (c = 0; c < nc; c++) {
+			size_t i = tmp[c].pos;
+
+			if (!done[i])
+				l->all[n++] = result(l, i, l->pose1[i], l->score1[i]);
+		}
+	}
+	for (c = 0; c < n; c++) {
+		l->by2[c].key = l->all[c].score;
 		l->by2[c].pos = c;
 	}
-	qsort(l->by2, nc, sizeof(*l->by2), key_down);
-	for (c = 0; c < nc && n < k; c++) {
-		size_t at = l->by2[c].pos, i = l->by1[at].pos;
-		lm_pca_candidate cd = at < s ? result(l, i, l->pose2[at], l->score2[at])
-					     : result(l, i, l->pose1[i], l->score1[i]);
+	qsort(l->by2, n, sizeof(*l->by2), key_down);
+	{
+		lm_pca_candidate *sorted = malloc(n * sizeof(*sorted));
+		size_t k = 0;
 
-		n += (size_t)add_unique(out, n, &cd, &l->o);
+		if (!sorted)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		for (c = 0; c < n; c++) {
+			const lm_pca_candidate *cd = &l->all[l->by2[c].pos];
+
+			for (b = 0; b < k; b++)
+				if (same_place(&sorted[b].pose, &cd->pose, l->o.dedup_m,
+					       l->o.dedup_deg))
+					break;
+			if (b == k)
+				sorted[k++] = *cd;
+		}
+		memcpy(l->all, sorted, k * sizeof(*sorted));
+		free(sorted);
+		n = k;
 	}
 	return (int)n;
 }
@@ -544,7 +966,7 @@ int lm_pca_locate_at(lm_pca_locator *l, lm_pca_candidate *out,
 {
 	lm_pose first, last;
 	lm_scan *live;
-	double s1, s2;
+	double s1, s2, al = 0.0;
 	int rc;
 
 	if (!l || !out || !ranges || !guess || !l->rc)
@@ -553,31 +975,44 @@ int lm_pca_locate_at(lm_pca_locator *l, lm_pca_candidate *out,
 		return rc;
 	l->live = live;
 	l->live_ranges = ranges;
-	s1 = align_at(l, l->fine[0], guess, NULL, &first);
-	s2 = s1 > 0.0 ? align_at(l, l->fine[0], &first, NULL, &last) : 0.0;
+	s1 = align_at(l, l->fine[0], guess, NULL, &first, NULL);
+	s2 = s1 > 1e-9 ? align_at(l, l->fine[0], &first, NULL, &last, &al) : 0.0;
+	if (s2 > 1e-9) {
+		lm_pose up = climb(l, last);
+		double su = rescore(l, &up, s2, al);
+
+		if (su > s2) {
+			last = up;
+			s2 = su;
+		}
+	}
 	lm_scan_free(live);
 	l->live = NULL;
-	if (!(s1 > 0.0))
+	if (!(s1 > 1e-9))
 		return lm_error_set(LM_ENOTFOUND, "the scan does not align at that pose");
-	out->pose = s2 > 0.0 ? last : first;
+	out->pose = s2 > 1e-9 ? last : first;
 	out->pose.theta = lm_angle_wrap(out->pose.theta);
-	out->score = s2 > 0.0 ? s2 : s1;
+	out->score = s2 > 1e-9 ? s2 : s1;
 	out->distance = -1.0;
 	out->index = 0;
 	return 0;
 }
 
-int lm_pca_locate(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
-		  const float *ranges)
+/* Localize into l->all; returns the count. */
+static int locate(lm_pca_locator *l, const float *ranges)
 {
-	const lm_pca *p;
+	const lm_pca *p = l->pca;
 	float x0[LM_SCAN_MAX_RAYS], x[LM_SCAN_MAX_RAYS], q[LM_SCAN_MAX_RAYS];
-	size_t np, a, want;
-	int got;
+	size_t np, a, want, nc = 0;
+	int got, rc;
 
-	if (!l || !out || !ranges || k < 1)
-		return lm_error_set(LM_EINVAL, "locate: no locator, output or ranges, or k = 0");
-	p = l->pca;
+	if (l->o.method == LM_PCA_EXHAUSTIVE) {
+		if ((rc = exhaustive_candidates(l, ranges, &nc)) < 0)
+			return rc;
+		if (nc == 0)
+			return lm_error_set(LM_ENOTFOUND, "no pose of the grid fits the scan");
+		return verify(l, ranges, nc);
+	}
 	lm_pca_clamp(p, x0, ranges);
 	if (l->o.occlusion_m > 0.0)
 		fill_occluded(l, x, x0, q);
@@ -590,15 +1025,75 @@ int lm_pca_locate(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
 		return got;
 	np = (size_t)got;
 	rerank(l, np, x0);
-	if (l->o.method == LM_PCA_VERIFIED)
-		return verify(l, out, k, ranges, np);
-	for (a = 0; a < np && a < k; a++) {
+	for (a = 0; a < np; a++)
+		l->ppose[a] = p->poses[l->idx[a]];
+	if (l->o.method == LM_PCA_VERIFIED) {
+		if (l->has_grid)
+			grid_rerank(l, np, ranges);
+		nc = pick_candidates(l, np, l->o.candidates);
+		return verify(l, ranges, nc);
+	}
+	for (a = 0; a < np && a < l->cap; a++) {
 		size_t at = l->order[a];
 
-		out[a].pose = p->poses[l->idx[at]];
-		out[a].distance = sqrt(l->d2[at]);
-		out[a].score = -1.0;
-		out[a].index = l->idx[at];
+		l->all[a].pose = p->poses[l->idx[at]];
+		l->all[a].distance = sqrt(l->d2[at]);
+		l->all[a].score = -1.0;
+		l->all[a].index = l->idx[at];
 	}
 	return (int)a;
+}
+
+int lm_pca_locate(lm_pca_locator *l, lm_pca_candidate *out, size_t k,
+		  const float *ranges)
+{
+	int n;
+
+	if (!l || !out || !ranges || k < 1)
+		return lm_error_set(LM_EINVAL, "locate: no locator, output or ranges, or k = 0");
+	if (l->o.method == LM_PCA_PLAIN && k > l->cap) {
+		/* The plain method may return more than the candidates. */
+		lm_pca_candidate *more = realloc(l->all, k * sizeof(*more));
+
+		if (!more)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		l->all = more;
+		l->cap = k;
+	}
+	if ((n = locate(l, ranges)) < 0)
+		return n;
+	if ((size_t)n > k)
+		n = (int)k;
+	memcpy(out, l->all, (size_t)n * sizeof(*out));
+	return n;
+}
+
+int lm_pca_locate_places(lm_pca_locator *l, lm_pca_locate_result *out,
+			 const float *ranges)
+{
+	lm_pca_locate_result r;
+	size_t c, b;
+	int n;
+
+	if (!l || !out || !ranges)
+		return lm_error_set(LM_EINVAL, "locate: no locator, output or ranges");
+	if ((n = locate(l, ranges)) < 0)
+		return n;
+	memset(&r, 0, sizeof(r));
+	for (c = 0; c < (size_t)n && r.count < LM_PCA_PLACES_MAX; c++) {
+		for (b = 0; b < r.count; b++)
+			if (!distinct(&l->all[c].pose, &r.places[b].pose, l->o.distinct_m,
+				      l->o.distinct_deg))
+				break;
+		if (b == r.count)
+			r.places[r.count++] = l->all[c];
+	}
+	if (r.count > 1 && l->o.method != LM_PCA_PLAIN) {
+		r.margin = r.places[0].score - r.places[1].score;
+		r.ambiguous = r.margin <= l->o.ambiguity_margin;
+	} else {
+		r.margin = 1.0;
+	}
+	*out = r;
+	return 0;
 }

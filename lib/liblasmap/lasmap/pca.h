@@ -307,8 +307,14 @@ LM_EXTERN(int) lm_pca_blas_threads(int threads);
 
 /** How lm_pca_locate() localizes. */
 typedef enum lm_pca_method {
-	LM_PCA_PLAIN = 0,   /**< eigenspace neighbours only (no world needed) */
-	LM_PCA_VERIFIED = 1 /**< neighbours checked by alignment in the world */
+	LM_PCA_PLAIN = 0,    /**< eigenspace neighbours only (no world needed) */
+	LM_PCA_VERIFIED = 1, /**< neighbours checked by alignment in the world */
+	/** The reference, slow (seconds per query in a building): every
+	 *  free pose of a grid (exhaustive_step_m × exhaustive_step_deg) is
+	 *  scored by the same fit as the verified method's, and the
+	 *  `exhaustive_keep` best are aligned and refined as the verified
+	 *  method's candidates are. Needs a world, not the PCA's scans. */
+	LM_PCA_EXHAUSTIVE = 2
 } lm_pca_method;
 
 /** Options of lm_pca_locator. Initialise with LM_PCA_LOCATE_OPTIONS_INIT. */
@@ -342,13 +348,19 @@ typedef struct lm_pca_locate_options {
 	 *  twice-aligned one): 4. */
 	size_t refined;
 	/** Verified method: a candidate's score is
-	 *  field_weight × the likelihood field's + (1 − field_weight) × the
-	 *  alignment's: 0.7. The likelihood field: the mean over the live
-	 *  scan's rays of exp(−d² / 2 field_sigma_m²), d the distance from
-	 *  the ray's end, seen from the candidate, to the world's nearest
-	 *  obstacle. It forgives what the alignment with a simulated scan
-	 *  punishes: real scans see past chairs, doors and people that a
-	 *  real building's map holds. 0 = the alignment's score alone. */
+	 *  field_weight × the fit + (1 − field_weight) × the alignment's
+	 *  score: 1. The fit: the mean over the live scan's rays of
+	 *  exp(−d² / 2 field_sigma_m²), d the distance from the ray's end,
+	 *  seen from the candidate, to the world's nearest obstacle (a
+	 *  likelihood field), except that a ray which, cast in the world
+	 *  from the candidate, meets an obstacle more than ray_tolerance_m
+	 *  before its reading counts −ray_penalty instead: free space the
+	 *  scanner saw through cannot hold a wall. The field forgives what
+	 *  the alignment with a simulated scan punishes (real scans see
+	 *  past chairs, doors and people that a real building's map holds);
+	 *  the rays' term punishes what the field forgives (in a cluttered
+	 *  map almost any end point lies near some obstacle). 0 = the
+	 *  alignment's score alone. Scores are clamped to [0, 1]. */
 	double field_weight;
 	double field_sigma_m;  /**< 0.2 (m) */
 	double window_m;       /**< alignment shift window (m): 0.75 */
@@ -357,12 +369,39 @@ typedef struct lm_pca_locate_options {
 	/** Refuse a world whose checksum differs from the one the PCA
 	 *  records (1, the default); 0 = accept any. */
 	int check_world;
+	/* Version 2: */
+	/** What a ray through an obstacle costs in the fit (see
+	 *  field_weight): 0, the likelihood field alone; 1 is the issue's
+	 *  ray-consistency term. On scans simulated in their own map it
+	 *  helps; on real scans in a map drawn from a real run (thick,
+	 *  ragged walls, doors and people seen by other scans) it hurts,
+	 *  hence off by default (docs/BENCHMARKS.md, "issue 14"). */
+	double ray_penalty;
+	/** How far before its reading a ray may meet an obstacle of the map
+	 *  without counting against the pose (m): 0.1 (a cell or two of a
+	 *  real map's thickened walls). */
+	double ray_tolerance_m;
+	/** Places are distinct when more than distinct_m apart or turned
+	 *  by more than distinct_deg (lm_pca_locate_places()): 0.5 m, 10. */
+	double distinct_m;
+	double distinct_deg;
+	/** The answer is ambiguous when the best distinct runner-up scores
+	 *  within this of the best: 0.05. */
+	double ambiguity_margin;
+	/** Exhaustive method: the grid of poses scored (m, deg; the
+	 *  heading step a multiple of the scans' angular step): 0.25, 2. */
+	double exhaustive_step_m;
+	double exhaustive_step_deg;
+	/** Exhaustive method: the best grid poses aligned and refined as
+	 *  the verified method's candidates: 512. */
+	size_t exhaustive_keep;
 } lm_pca_locate_options;
 
-#define LM_PCA_LOCATE_OPTIONS_VERSION 1
+#define LM_PCA_LOCATE_OPTIONS_VERSION 2
 #define LM_PCA_LOCATE_OPTIONS_INIT \
 	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
-	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1 }
+	  0.5, 3.0, 4, 1.0, 0.2, 0.75, 10.0, 0, 1, \
+	  0.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512 }
 
 /** Opaque localizer: a PCA, the world map and their workspaces. It
  *  serves one query at a time (it spreads each query's candidates over
@@ -399,6 +438,35 @@ LM_EXTERN(void) lm_pca_locator_free(lm_pca_locator *loc);
  */
 LM_EXTERN(int) lm_pca_locate(lm_pca_locator *loc, lm_pca_candidate *out,
 			     size_t k, const float *ranges);
+
+/** At most this many distinct places in an lm_pca_locate_result. */
+#define LM_PCA_PLACES_MAX 8
+
+/** One scan's answer with what the verification could not tell. */
+typedef struct lm_pca_locate_result {
+	/** The distinct places (lm_pca_locate_options.distinct_m and
+	 *  distinct_deg apart), best first; places[0] is the answer. */
+	lm_pca_candidate places[LM_PCA_PLACES_MAX];
+	size_t count;     /**< places found (1..LM_PCA_PLACES_MAX) */
+	/** 1 when places[1] scores within ambiguity_margin of places[0]:
+	 *  the world looks alike there, the answer may be either. */
+	int ambiguous;
+	/** places[0].score − places[1].score (1 with a single place). */
+	double margin;
+} lm_pca_locate_result;
+
+/**
+ * Localize one scan and say whether the answer is ambiguous: the
+ * distinct places lm_pca_locate() finds (the best LM_PCA_PLACES_MAX),
+ * best first, and the flag. The plain method scores nothing: its places
+ * are the first proposals' grid poses, never flagged.
+ * @param out receives the result
+ * @param ranges N ranges (m; +inf for no echo)
+ * @return 0, or LM_EINVAL, LM_ENOMEM
+ */
+LM_EXTERN(int) lm_pca_locate_places(lm_pca_locator *loc,
+				    lm_pca_locate_result *out,
+				    const float *ranges);
 
 /**
  * Check one pose: align the scan to the world seen from @p guess, twice

@@ -1,0 +1,217 @@
+/* Grid poses scored by the fit with negative information from a table
+ * of ranges cast once per position. */
+#include "config.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "lasmap/errors.h"
+#include "pca-grid.h"
+
+size_t lm__grid_dirs(double step)
+{
+	double d = 2.0 * M_PI / step;
+	double r = floor(d + 0.5);
+
+	if (!(step > 0.0) || r < 1.0 || r > 65535.0 || fabs(r * step - 2.0 * M_PI) > 1e-6)
+		return 0;
+	return (size_t)r;
+}
+
+void lm__grid_free(lm__grid *gr)
+{
+	free(gr->x);
+	free(gr->y);
+	free(gr->table);
+	free(gr->cosd);
+	free(gr->sind);
+	gr->x = gr->y = NULL;
+	gr->table = gr->cosd = gr->sind = NULL;
+	gr->npos = 0;
+}
+
+int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
+		   const lm_scanset_info *g, const double *x, const double *y,
+		   size_t npos)
+{
+	size_t dirs = lm__grid_dirs(g->step), i;
+	lm_pose *at;
+	int rc2;
+
+	gr->x = gr->y = NULL;
+	gr->table = gr->cosd = gr->sind = NULL;
+	gr->npos = 0;
+	if (!dirs)
+		return lm_error_set(LM_EINVAL,
+				    "the scans' angular step does not divide the turn");
+	gr->dirs = dirs;
+	gr->start = g->start_angle;
+	gr->step = g->step;
+	gr->max_range = g->max_range;
+	gr->x = malloc((npos ? npos : 1) * sizeof(*gr->x));
+	gr->y = malloc((npos ? npos : 1) * sizeof(*gr->y));
+	gr->table = malloc((npos ? npos : 1) * dirs * sizeof(*gr->table));
+	gr->cosd = malloc(dirs * sizeof(*gr->cosd));
+	gr->sind = malloc(dirs * sizeof(*gr->sind));
+	at = malloc((npos ? npos : 1) * sizeof(*at));
+	if (!gr->x || !gr->y || !gr->table || !gr->cosd || !gr->sind || !at) {
+		free(at);
+		lm__grid_free(gr);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (i = 0; i < npos; i++) {
+		gr->x[i] = x[i];
+		gr->y[i] = y[i];
+		at[i].x = x[i];
+		at[i].y = y[i];
+		at[i].theta = 0.0;
+	}
+	for (i = 0; i < dirs; i++) {
+		double a = g->start_angle + (double)i * g->step - f->origin.theta;
+
+		gr->cosd[i] = (float)cos(a);
+		gr->sind[i] = (float)sin(a);
+	}
+	gr->npos = npos;
+	rc2 = npos ? lm_raycast_fans(rc, at, npos, dirs, g->start_angle, g->step,
+				     g->max_range, gr->table)
+		   : 0;
+	free(at);
+	if (rc2 < 0)
+		lm__grid_free(gr);
+	return rc2;
+}
+
+long lm__grid_free_positions(const lm__field *f, double step_m,
+			     double clearance_m, double **xo, double **yo)
+{
+	lm_bbox b;
+	double *x = NULL, *y = NULL, cell = 1.0 / f->resolution;
+	size_t n = 0, cap = 0;
+	long i, j, i0, i1, j0, j1;
+	lm_pose o = f->origin;
+	double c = cos(o.theta), s = sin(o.theta);
+	double w = (double)f->width * f->resolution, h = (double)f->height * f->resolution;
+	double cx[4], cy[4];
+	int k;
+
+	/* The grid's corners in the world frame bound the positions. */
+	cx[0] = 0; cy[0] = 0; cx[1] = w; cy[1] = 0; cx[2] = 0; cy[2] = h; cx[3] = w; cy[3] = h;
+	b.xmin = b.ymin = INFINITY;
+	b.xmax = b.ymax = -INFINITY;
+	for (k = 0; k < 4; k++) {
+		double X = o.x + c * cx[k] - s * cy[k], Y = o.y + s * cx[k] + c * cy[k];
+
+		b.xmin = fmin(b.xmin, X);
+		b.xmax = fmax(b.xmax, X);
+		b.ymin = fmin(b.ymin, Y);
+		b.ymax = fmax(b.ymax, Y);
+	}
+	i0 = (long)ceil(b.xmin / step_m);
+	i1 = (long)floor(b.xmax / step_m);
+	j0 = (long)ceil(b.ymin / step_m);
+	j1 = (long)floor(b.ymax / step_m);
+	for (j = j0; j <= j1; j++)
+		for (i = i0; i <= i1; i++) {
+			double X = (double)i * step_m - o.x, Y = (double)j * step_m - o.y;
+			double gx = (c * X + s * Y) * cell, gy = (-s * X + c * Y) * cell;
+			size_t at;
+
+			if (!(gx >= 0.0 && gy >= 0.0 && gx < (double)f->width &&
+			      gy < (double)f->height))
+				continue;
+			at = (size_t)gy * f->width + (size_t)gx;
+			/* Free or unknown, and clear: the field's distance. */
+			if (!((double)f->dist_m[at] >= clearance_m) || !f->free[at])
+				continue;
+			if (n == cap) {
+				size_t nc = cap ? 2 * cap : 1024;
+				double *nx = realloc(x, nc * sizeof(*x)), *ny;
+
+				if (!nx)
+					goto oom;
+				x = nx;
+				ny = realloc(y, nc * sizeof(*y));
+				if (!ny)
+					goto oom;
+				y = ny;
+				cap = nc;
+			}
+			x[n] = (double)i * step_m;
+			y[n] = (double)j * step_m;
+			n++;
+		}
+	*xo = x;
+	*yo = y;
+	return (long)n;
+oom:
+	free(x);
+	free(y);
+	return lm_error_set(LM_ENOMEM, "out of memory");
+}
+
+void lm__grid_query_init(lm__grid_query *q, const lm_scanset_info *g,
+			 const float *ranges, double tol_m, double penalty)
+{
+	size_t i;
+
+	q->n = 0;
+	q->inside = 0;
+	q->tol_m = tol_m;
+	q->penalty = penalty;
+	for (i = 0; i < g->rays && i < LM_SCAN_MAX_RAYS; i++) {
+		double r = ranges[i];
+
+		if (!(r > 0.0) || !isfinite(r))
+			continue;
+		q->beam[q->n] = (uint16_t)i;
+		q->r[q->n] = (float)r;
+		q->cap[q->n] = (float)(r < g->max_range ? r : g->max_range);
+		if (r < g->max_range)
+			q->inside++;
+		q->n++;
+	}
+}
+
+double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query *q,
+		    size_t p, size_t h)
+{
+	const float *e = gr->table + p * gr->dirs;
+	double cell = 1.0 / f->resolution, sum = 0.0;
+	double X = gr->x[p] - f->origin.x, Y = gr->y[p] - f->origin.y;
+	double c = cos(f->origin.theta), s = sin(f->origin.theta);
+	float gx = (float)((c * X + s * Y) * cell), gy = (float)((-s * X + c * Y) * cell);
+	float tol = (float)q->tol_m, pen = (float)q->penalty, fc = (float)cell;
+	float cap = (float)gr->max_range, fw = (float)f->width, fh = (float)f->height;
+	size_t i;
+
+	for (i = 0; i < q->n; i++) {
+		size_t j = (h + q->beam[i]) % gr->dirs;
+		float r = q->r[i], ex, ey;
+
+		if (e[j] < q->cap[i] - tol && pen > 0.0f &&
+		    lm__field_crossed(f, gx, gy, gr->cosd[j], gr->sind[j], e[j],
+				      q->cap[i] - tol)) {
+			sum -= pen;
+			continue;
+		}
+		if (!(r < cap))
+			continue;
+		ex = gx + r * fc * gr->cosd[j];
+		ey = gy + r * fc * gr->sind[j];
+		if (!(ex >= 0.0f && ey >= 0.0f && ex < fw && ey < fh))
+			continue;
+		sum += f->like[(size_t)ey * f->width + (size_t)ex];
+	}
+	return q->inside ? sum / (double)q->inside : 0.0;
+}
+
+lm_pose lm__grid_pose(const lm__grid *gr, size_t p, size_t h)
+{
+	lm_pose o;
+
+	o.x = gr->x[p];
+	o.y = gr->y[p];
+	o.theta = (double)h * gr->step;
+	return o;
+}
