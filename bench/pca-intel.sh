@@ -74,3 +74,8 @@ row "verified, up to 81.9 m, alignment score only (--field-weight 0)" "$tmp/full
 row "verified, capped, alignment score only (--field-weight 0 --proposals 1024)" "$tmp/capped.pca" --field-weight 0 --proposals 1024
 row "verified, capped, likelihood field, 1024 proposals" "$tmp/capped.pca" --proposals 1024
 row "**verified (default)**" "$tmp/capped.pca"
+# Issue 14: the ray-consistency term, and the exhaustive reference search
+# (slow: seconds per scan), side by side with the fast method.
+row "verified, ray-consistency term (--ray-penalty 1)" "$tmp/capped.pca" --ray-penalty 1
+row "exhaustive, 0.25 m x 2 deg, field only (--method exhaustive)" "$tmp/capped.pca" --method exhaustive
+row "exhaustive, ray-consistency term (--method exhaustive --ray-penalty 1)" "$tmp/capped.pca" --method exhaustive --ray-penalty 1
