@@ -992,15 +992,16 @@ START_TEST(test_verified)
 			err[j] = err[j - 1];
 			err[j - 1] = t;
 		}
-	/* 37 of 40 before issue 14; 31 since: on this small floor of thin
-	 * walls the likelihood field alone forgives wrong places that the
-	 * old score's alignment share punished (docs/BENCHMARKS.md: the
-	 * same change took the real Intel run from 63 % to 76 %). */
-	ck_assert_msg(good >= QUERIES * 3 / 4, "verified: %zu of %d", good, QUERIES);
+	/* 37 of 40 before issue 14, 33 since: on this small floor of thin
+	 * walls the likelihood field's share forgives wrong places that the
+	 * alignment alone punished; on the office world the same default
+	 * finds 96 % (94 % before), on the real Intel run 70 % of every
+	 * fifth scan (63 % before): docs/BENCHMARKS.md. */
+	ck_assert_msg(good >= QUERIES * 8 / 10, "verified: %zu of %d", good, QUERIES);
 	ck_assert_msg(good > good_plain, "verified %zu, plain %zu", good, good_plain);
-	/* About 1 mm before issue 14, 5 cm since: the climb on the field
-	 * that takes the real Intel run's median from 15 to 4 cm moves the
-	 * exact simulated poses here (a regression the report names). */
+	/* About 1 mm before issue 14, 5 cm since: the field's climb after
+	 * the alignment moves exact simulated poses (and takes the real
+	 * Intel run's median from 17 to 2.5 cm): docs/BENCHMARKS.md. */
 	ck_assert_msg(err[QUERIES / 2] < 0.06, "median error %.3f m", err[QUERIES / 2]);
 	lm_pca_locator_free(loc);
 	lm_pca_locator_free(orig);

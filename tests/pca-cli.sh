@@ -182,7 +182,7 @@ check help-build 0 "$tool" build --help && has help-build out "(default 0.99)" &
 	has help-build out "(default 12)"
 check help-localize 0 "$tool" localize --help && has help-localize out "(default 64)" &&
 	has help-localize out "(default 4096)" && has help-localize out "(default 0.3; plain: 0)" &&
-	has help-localize out "alignment alone (default 1)" &&
+	has help-localize out "alignment alone (default 0.7)" &&
 	has help-localize out "--ray-penalty" && has help-localize out "--ambiguity-margin" &&
 	has help-localize out "plain|verified|exhaustive" &&
 	has help-localize out "(default: verified)" && has help-localize out "(default 1)"

@@ -351,7 +351,9 @@ typedef struct lm_pca_locate_options {
 	size_t refined;
 	/** Verified method: a candidate's score is
 	 *  field_weight × the fit + (1 − field_weight) × the alignment's
-	 *  score: 1. The fit: the mean over the live scan's rays of
+	 *  score: 0.7 (1 finds more real Intel scans, 76 % against 70 % of
+	 *  every fifth, but fewer simulated office ones, 83 % against 96 %;
+	 *  docs/BENCHMARKS.md). The fit: the mean over the live scan's rays of
 	 *  exp(−d² / 2 field_sigma_m²), d the distance from the ray's end,
 	 *  seen from the candidate, to the world's nearest obstacle (a
 	 *  likelihood field), except that a ray which, cast in the world
@@ -402,7 +404,7 @@ typedef struct lm_pca_locate_options {
 #define LM_PCA_LOCATE_OPTIONS_VERSION 2
 #define LM_PCA_LOCATE_OPTIONS_INIT \
 	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
-	  0.5, 3.0, 4, 1.0, 0.2, 0.75, 10.0, 0, 1, \
+	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1, \
 	  0.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512 }
 
 /** Opaque localizer: a PCA, the world map and their workspaces. It
