@@ -3,7 +3,11 @@
 ACLOCAL_AMFLAGS = -I m4
 SUBDIRS = po .
 
-AM_CPPFLAGS = -I$(top_srcdir)/lib/liblasmap -I$(top_builddir)
+## liblasmap keeps one folder a concept; its internal headers by name.
+LIBLASMAP_DIRS_CPPFLAGS = -I$(top_srcdir)/lib/liblasmap/align -I$(top_srcdir)/lib/liblasmap/mapping -I$(top_srcdir)/lib/liblasmap/export \
+	-I$(top_srcdir)/lib/liblasmap/sim -I$(top_srcdir)/lib/liblasmap/scan -I$(top_srcdir)/lib/liblasmap/protocol \
+	-I$(top_srcdir)/lib/liblasmap/client -I$(top_srcdir)/lib/liblasmap/base -I$(top_srcdir)/lib/liblasmap/pca
+AM_CPPFLAGS = -I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) -I$(top_builddir)
 AM_CFLAGS = $(WARN_CFLAGS)
 
 lib_LTLIBRARIES =
@@ -20,8 +24,8 @@ pkgconfig_DATA =
 pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
-include $(srcdir)/lib/liblasmap/output.mk
-include $(srcdir)/lib/liblasmap/protocol.mk
+include $(srcdir)/lib/liblasmap/base/output.mk
+include $(srcdir)/lib/liblasmap/protocol/protocol.mk
 include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk
 include $(srcdir)/src/sim.mk

@@ -1,7 +1,7 @@
 dnl LasMap: laser-scan mapping and localization for a SICK LMS robot.
 AC_PREREQ([2.69])
 AC_INIT([LasMap], [0.1.0], [lasmap@example.org], [lasmap])
-AC_CONFIG_SRCDIR([lib/liblasmap/scan.c])
+AC_CONFIG_SRCDIR([lib/liblasmap/scan/scan.c])
 AC_CONFIG_AUX_DIR([build-aux])
 AC_CONFIG_MACRO_DIR([m4])
 AC_CONFIG_HEADERS([config.h])

@@ -29,7 +29,7 @@ FUZZ_CC = clang
 FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer-no-link,address,undefined \
 	-fno-sanitize-recover=undefined
 FUZZ_LINK_FLAGS = -fsanitize=fuzzer,address,undefined
-FUZZ_INCLUDES = -I$(top_builddir) -I$(top_srcdir)/lib/liblasmap \
+FUZZ_INCLUDES = -I$(top_builddir) -I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) \
 	-I$(top_srcdir)/drivers/sick -I$(top_srcdir)/fuzz
 fuzz_lib_sources = $(lib_liblasmap_liblasmap_core_la_SOURCES) \
 	drivers/sick/telegram.c drivers/sick/b0.c drivers/sick/emu-proto.c \

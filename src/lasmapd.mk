@@ -78,14 +78,14 @@ EXTRA_DIST += fuzz/corpus-lasmapd fuzz/make-lasmapd-seeds.c
 
 fuzz_lasmapd_sources = fuzz/fuzz_lasmapd_conn.c src/lasmapd/server.c src/lasmapd/session.c \
 	src/lasmapd/broadcast.c src/lasmapd/outq.c src/lasmapd/token.c \
-	lib/liblasmap/protocol.c lib/liblasmap/protocol-reader.c lib/liblasmap/protocol-scan.c \
-	lib/liblasmap/protocol-names.c
+	lib/liblasmap/protocol/protocol.c lib/liblasmap/protocol/protocol-reader.c lib/liblasmap/protocol/protocol-scan.c \
+	lib/liblasmap/protocol/protocol-names.c
 fuzz-lasmapd: fuzz/fuzz_lasmapd_conn
 fuzz/fuzz_lasmapd_conn: $(fuzz_lasmapd_sources:%=$(srcdir)/%) src/lasmapd/liblasmapd.la \
 		lib/liblasmap/liblasmap-core.la
 	@mkdir -p fuzz
 	$(AM_V_CCLD)$(FUZZ_CC) $(FUZZ_CFLAGS) -I$(top_builddir) -I$(top_builddir)/lib/liblasmap/protocol \
-		-I$(top_srcdir)/lib/liblasmap -I$(top_srcdir)/src -I$(top_srcdir)/src/lasmapd \
+		-I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) -I$(top_srcdir)/src -I$(top_srcdir)/src/lasmapd \
 		-I$(top_srcdir)/drivers/sick -I$(top_srcdir)/drivers/dk40 $(PROTOBUF_C_CFLAGS) \
 		-DLOCALEDIR=\"$(localedir)\" -o $@ $(fuzz_lasmapd_sources:%=$(srcdir)/%) \
 		lib/liblasmap/protocol/lasmap.pb-c.c \
@@ -96,7 +96,7 @@ fuzz/fuzz_lasmapd_conn: $(fuzz_lasmapd_sources:%=$(srcdir)/%) src/lasmapd/liblas
 ## The seeds: sessions a client could send (fuzz/make-lasmapd-seeds.c).
 fuzz-lasmapd-seeds: lib/liblasmap/liblasmap-core.la
 	$(AM_V_CCLD)$(CC) -I$(top_builddir) -I$(top_builddir)/lib/liblasmap/protocol \
-		-I$(top_srcdir)/lib/liblasmap $(PROTOBUF_C_CFLAGS) -o fuzz/make-lasmapd-seeds \
+		-I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) $(PROTOBUF_C_CFLAGS) -o fuzz/make-lasmapd-seeds \
 		$(srcdir)/fuzz/make-lasmapd-seeds.c lib/liblasmap/.libs/liblasmap-core.a \
 		$(PROTOBUF_C_LIBS) $(BLAS_LIBS) $(LAPACKE_LIBS) $(ZLIB_LIBS) $(YAML_LIBS) \
 		$(DL_LIBS) -pthread -lm

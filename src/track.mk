@@ -3,9 +3,9 @@
 
 lasmap_public_headers += lib/liblasmap/lasmap/tracker.h
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/track-model.c \
-	lib/liblasmap/track-model.h \
-	lib/liblasmap/tracker.c
+	lib/liblasmap/pca/track-model.c \
+	lib/liblasmap/pca/track-model.h \
+	lib/liblasmap/pca/tracker.c
 src_lasmap_pca_SOURCES += src/pca-track-cli.c
 
 if HAVE_CHECK
@@ -21,7 +21,7 @@ endif
 EXTRA_PROGRAMS += bench/track-uniform
 CLEANFILES += bench/track-uniform
 bench_track_uniform_SOURCES = bench/track-uniform.c
-bench_track_uniform_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/lib/liblasmap
+bench_track_uniform_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS)
 bench_track_uniform_LDADD = lib/liblasmap/liblasmap-core.la -lm
 EXTRA_DIST += bench/track.sh bench/track-score.awk
 

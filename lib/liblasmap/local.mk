@@ -28,77 +28,79 @@ lasmap_public_headers += \
 lasmap_public_headers += \
 	lib/liblasmap/lasmap/mapper.h
 
+EXTRA_DIST += lib/liblasmap/README.md
+
 lasmapincludedir = $(includedir)/lasmap
 lasmapinclude_HEADERS = $(lasmap_public_headers)
 include_HEADERS = lib/liblasmap/lasmap.h
 
 noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
 lib_liblasmap_liblasmap_core_la_SOURCES = \
-	lib/liblasmap/align-curves.c \
-	lib/liblasmap/align-private.h \
-	lib/liblasmap/align-refine.c \
-	lib/liblasmap/align-surface.c \
-	lib/liblasmap/align-view.c \
-	lib/liblasmap/align.c \
-	lib/liblasmap/carmen.c \
-	lib/liblasmap/errors.c \
-	lib/liblasmap/eps.c \
-	lib/liblasmap/export-private.h \
-	lib/liblasmap/export.c \
-	lib/liblasmap/graph.c \
-	lib/liblasmap/gs.c \
-	lib/liblasmap/histogram-private.h \
-	lib/liblasmap/histogram.c \
-	lib/liblasmap/lm-io.c \
-	lib/liblasmap/lm-io.h \
-	lib/liblasmap/map-io.c \
-	lib/liblasmap/map.c \
-	lib/liblasmap/pose.c \
-	lib/liblasmap/ros-yaml.c \
-	lib/liblasmap/scan-io.c \
-	lib/liblasmap/scan-private.h \
-	lib/liblasmap/scan.c \
-	lib/liblasmap/trajectory.c \
-	lib/liblasmap/xcorr.c
+	lib/liblasmap/align/align-curves.c \
+	lib/liblasmap/align/align-private.h \
+	lib/liblasmap/align/align-refine.c \
+	lib/liblasmap/align/align-surface.c \
+	lib/liblasmap/align/align-view.c \
+	lib/liblasmap/align/align.c \
+	lib/liblasmap/scan/carmen.c \
+	lib/liblasmap/base/errors.c \
+	lib/liblasmap/export/eps.c \
+	lib/liblasmap/export/export-private.h \
+	lib/liblasmap/export/export.c \
+	lib/liblasmap/mapping/graph.c \
+	lib/liblasmap/export/gs.c \
+	lib/liblasmap/align/histogram-private.h \
+	lib/liblasmap/align/histogram.c \
+	lib/liblasmap/base/lm-io.c \
+	lib/liblasmap/base/lm-io.h \
+	lib/liblasmap/mapping/map-io.c \
+	lib/liblasmap/mapping/map.c \
+	lib/liblasmap/scan/pose.c \
+	lib/liblasmap/export/ros-yaml.c \
+	lib/liblasmap/scan/scan-io.c \
+	lib/liblasmap/scan/scan-private.h \
+	lib/liblasmap/scan/scan.c \
+	lib/liblasmap/mapping/trajectory.c \
+	lib/liblasmap/align/xcorr.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/edt.c \
-	lib/liblasmap/edt.h \
-	lib/liblasmap/lms-model.c \
-	lib/liblasmap/lms-private.h \
-	lib/liblasmap/lms-turn.c \
-	lib/liblasmap/parallel.c \
-	lib/liblasmap/parallel.h \
-	lib/liblasmap/raycast-private.h \
-	lib/liblasmap/raycast-trace.c \
-	lib/liblasmap/raycast.c \
-	lib/liblasmap/scanset-bin.c \
-	lib/liblasmap/scanset-private.h \
-	lib/liblasmap/scanset-text.c \
-	lib/liblasmap/scanset-world.c \
-	lib/liblasmap/scanset.c \
-	lib/liblasmap/world-pgm.c \
-	lib/liblasmap/world-private.h \
-	lib/liblasmap/world-yaml.c \
-	lib/liblasmap/world.c
+	lib/liblasmap/pca/edt.c \
+	lib/liblasmap/pca/edt.h \
+	lib/liblasmap/sim/lms-model.c \
+	lib/liblasmap/sim/lms-private.h \
+	lib/liblasmap/sim/lms-turn.c \
+	lib/liblasmap/base/parallel.c \
+	lib/liblasmap/base/parallel.h \
+	lib/liblasmap/sim/raycast-private.h \
+	lib/liblasmap/sim/raycast-trace.c \
+	lib/liblasmap/sim/raycast.c \
+	lib/liblasmap/scan/scanset-bin.c \
+	lib/liblasmap/scan/scanset-private.h \
+	lib/liblasmap/scan/scanset-text.c \
+	lib/liblasmap/scan/scanset-world.c \
+	lib/liblasmap/scan/scanset.c \
+	lib/liblasmap/sim/world-pgm.c \
+	lib/liblasmap/sim/world-private.h \
+	lib/liblasmap/sim/world-yaml.c \
+	lib/liblasmap/sim/world.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/lm-le.h \
-	lib/liblasmap/lm-hot.h \
-	lib/liblasmap/pca-build.c \
-	lib/liblasmap/pca-io.c \
-	lib/liblasmap/pca-field.c \
-	lib/liblasmap/pca-field.h \
-	lib/liblasmap/pca-grid.c \
-	lib/liblasmap/pca-grid.h \
-	lib/liblasmap/pca-locate.c \
-	lib/liblasmap/pca-private.h \
-	lib/liblasmap/pca-search.c \
-	lib/liblasmap/pca.c
+	lib/liblasmap/base/lm-le.h \
+	lib/liblasmap/base/lm-hot.h \
+	lib/liblasmap/pca/pca-build.c \
+	lib/liblasmap/pca/pca-io.c \
+	lib/liblasmap/pca/pca-field.c \
+	lib/liblasmap/pca/pca-field.h \
+	lib/liblasmap/pca/pca-grid.c \
+	lib/liblasmap/pca/pca-grid.h \
+	lib/liblasmap/pca/pca-locate.c \
+	lib/liblasmap/pca/pca-private.h \
+	lib/liblasmap/pca/pca-search.c \
+	lib/liblasmap/pca/pca.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/mapper-index.c \
-	lib/liblasmap/mapper-loops.c \
-	lib/liblasmap/mapper-private.h \
-	lib/liblasmap/mapper-worker.c \
-	lib/liblasmap/mapper.c
+	lib/liblasmap/mapping/mapper-index.c \
+	lib/liblasmap/mapping/mapper-loops.c \
+	lib/liblasmap/mapping/mapper-private.h \
+	lib/liblasmap/mapping/mapper-worker.c \
+	lib/liblasmap/mapping/mapper.c
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
 	$(YAML_CFLAGS)

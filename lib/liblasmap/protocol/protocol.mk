@@ -34,15 +34,15 @@ lib_liblasmap_liblasmap_core_la_CPPFLAGS = $(AM_CPPFLAGS) $(PROTO_CPPFLAGS)
 lib_liblasmap_liblasmap_core_la_LIBADD += $(PROTOBUF_C_LIBS)
 
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/protocol.c \
-	lib/liblasmap/protocol-names.c \
-	lib/liblasmap/protocol-reader.c \
-	lib/liblasmap/protocol-scan.c
+	lib/liblasmap/protocol/protocol.c \
+	lib/liblasmap/protocol/protocol-names.c \
+	lib/liblasmap/protocol/protocol-reader.c \
+	lib/liblasmap/protocol/protocol-scan.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/client-private.h \
-	lib/liblasmap/client.c \
-	lib/liblasmap/client-conn.c \
-	lib/liblasmap/client-msg.c
+	lib/liblasmap/client/client-private.h \
+	lib/liblasmap/client/client.c \
+	lib/liblasmap/client/client-conn.c \
+	lib/liblasmap/client/client-msg.c
 
 if HAVE_CHECK
 PROTO_TEST_SOURCES = tests/proto-server.c tests/proto-server.h
@@ -65,7 +65,7 @@ endif
 check_PROGRAMS += tests/check_protocol_fuzz
 tests_check_protocol_fuzz_SOURCES = fuzz/replay.c fuzz/fuzz_protocol.c
 tests_check_protocol_fuzz_CPPFLAGS = $(TEST_CPPFLAGS) $(PROTO_CPPFLAGS) \
-	-I$(top_srcdir)/lib/liblasmap \
+	-I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) \
 	-DFUZZ_CORPUS=\"$(abs_top_srcdir)/fuzz/corpus/protocol\" \
 	-DFUZZ_ONE_TARGET=\"protocol\" -I$(top_srcdir)/fuzz
 tests_check_protocol_fuzz_LDADD = lib/liblasmap/liblasmap-core.la \
@@ -78,16 +78,16 @@ EXTRA_DIST += fuzz/make-protocol-seeds.py fuzz/corpus/protocol
 ##   nice -n 19 ./fuzz/fuzz_protocol -max_total_time=600 NEW $(srcdir)/fuzz/corpus/protocol
 PROTO_FUZZ_CC = clang
 PROTO_FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer,address,undefined
-fuzz_protocol_sources = fuzz/fuzz_protocol.c lib/liblasmap/protocol.c \
-	lib/liblasmap/protocol-names.c lib/liblasmap/protocol-reader.c \
-	lib/liblasmap/protocol-scan.c lib/liblasmap/client.c \
-	lib/liblasmap/client-conn.c lib/liblasmap/client-msg.c \
-	lib/liblasmap/scan.c lib/liblasmap/pose.c lib/liblasmap/errors.c
+fuzz_protocol_sources = fuzz/fuzz_protocol.c lib/liblasmap/protocol/protocol.c \
+	lib/liblasmap/protocol/protocol-names.c lib/liblasmap/protocol/protocol-reader.c \
+	lib/liblasmap/protocol/protocol-scan.c lib/liblasmap/client/client.c \
+	lib/liblasmap/client/client-conn.c lib/liblasmap/client/client-msg.c \
+	lib/liblasmap/scan/scan.c lib/liblasmap/scan/pose.c lib/liblasmap/base/errors.c
 fuzz: fuzz/fuzz_protocol
 fuzz/fuzz_protocol: $(fuzz_protocol_sources:%=$(srcdir)/%) $(PROTO_GEN)
 	@mkdir -p fuzz
 	$(AM_V_CCLD)$(PROTO_FUZZ_CC) $(PROTO_FUZZ_CFLAGS) -I$(top_builddir) \
-		-I$(top_srcdir)/lib/liblasmap $(PROTO_CPPFLAGS) -o $@ \
+		-I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) $(PROTO_CPPFLAGS) -o $@ \
 		$(fuzz_protocol_sources:%=$(srcdir)/%) \
 		lib/liblasmap/protocol/lasmap.pb-c.c $(PROTOBUF_C_LIBS) -lm
 CLEANFILES += fuzz/fuzz_protocol

@@ -4,9 +4,9 @@
 lasmap_public_headers += lib/liblasmap/lasmap/input.h \
 	lib/liblasmap/lasmap/output.h
 lib_liblasmap_liblasmap_core_la_SOURCES += \
-	lib/liblasmap/input.c \
-	lib/liblasmap/output.c \
-	lib/liblasmap/wfile.c
+	lib/liblasmap/base/input.c \
+	lib/liblasmap/base/output.c \
+	lib/liblasmap/base/wfile.c
 
 TESTS += tests/files-cli.sh
 EXTRA_DIST += tests/files-cli.sh
