@@ -39,6 +39,23 @@ void pca_locate_usage(void);
 lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
 				    lm_world **world_out);
 
+/* The scans a command reads: a scan set, one scan file or a CARMEN log,
+ * told apart by their first bytes (a pipe is read once: lm_input keeps
+ * it for the sniffing). */
+typedef struct pca_source {
+	const char *path;
+	lm_scanset_reader *set;
+	lm_carmen_reader *log;
+	lm_scan *one;
+	lm_input *in;
+	size_t count;  /* scans to expect, 0 if unknown */
+	size_t served; /* scans handed out so far */
+} pca_source;
+
+/* Open @path; a scan set must have the PCA's geometry. Exits on errors. */
+void pca_source_open(pca_source *s, const char *path, const lm_pca *pca);
+void pca_source_close(pca_source *s);
+
 enum {
 	PCA_OPT_METHOD = 300,
 	PCA_OPT_WORLD,

@@ -187,16 +187,6 @@ lm_pca_locator *pca_locator_or_fail(const lm_pca *pca, pca_locate_args *a,
 
 /* ------------------------------------------------------------ input */
 
-typedef struct source {
-	const char *path;
-	lm_scanset_reader *set;
-	lm_carmen_reader *log;
-	lm_scan *one;
-	lm_input *in;  /* a pipe is read once: its type is told first */
-	size_t count;  /* scans to expect, 0 if unknown */
-	size_t served;
-} source;
-
 typedef enum kind { KIND_SET, KIND_POLAR, KIND_POINTS, KIND_LOG } kind;
 
 /* Tell the kind of a file from its first bytes and its first line. */
@@ -231,7 +221,7 @@ static kind sniff(const char *path)
 	return k;
 }
 
-static void source_open(source *s, const char *path, const lm_pca *pca)
+void pca_source_open(pca_source *s, const char *path, const lm_pca *pca)
 {
 	const lm_scanset_info *in;
 	int rc;
@@ -264,7 +254,7 @@ static void source_open(source *s, const char *path, const lm_pca *pca)
 
 /* The next scan's ranges in the PCA's geometry and the pose it carries
  * (a set's pose, a log's): 1, or 0 at the end. Exits on errors. */
-static int source_next(source *s, const lm_pca *pca, float *r, lm_pose *pose)
+static int source_next(pca_source *s, const lm_pca *pca, float *r, lm_pose *pose)
 {
 	lm_carmen_record rec;
 	int rc;
@@ -296,7 +286,7 @@ static int source_next(source *s, const lm_pca *pca, float *r, lm_pose *pose)
 	return 0;
 }
 
-static void source_close(source *s)
+void pca_source_close(pca_source *s)
 {
 	lm_scanset_reader_close(s->set);
 	lm_carmen_close(s->log);
@@ -397,7 +387,7 @@ int pca_cmd_localize(int argc, char **argv)
 	cli_progress bar;
 	lm_pose pose;
 	lm_pca *pca;
-	source src;
+	pca_source src;
 	size_t top = 1, scan = 0;
 	int c, json = 0, n, rc;
 
@@ -416,7 +406,7 @@ int pca_cmd_localize(int argc, char **argv)
 		cli_usage_error(_("localize: expected a PCA file and the scans"));
 	pca = pca_load_or_fail(argv[optind]);
 	loc = pca_locator_or_fail(pca, &a, &world);
-	source_open(&src, argv[optind + 1], pca);
+	pca_source_open(&src, argv[optind + 1], pca);
 	cand = malloc(top * sizeof(*cand));
 	if (!cand)
 		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot localize"));
@@ -439,7 +429,7 @@ int pca_cmd_localize(int argc, char **argv)
 		cli_progress_update(&bar, scan);
 	}
 	cli_progress_end(&bar);
-	source_close(&src);
+	pca_source_close(&src);
 	free(cand);
 	lm_pca_locator_free(loc);
 	lm_world_free(world);
@@ -507,7 +497,7 @@ int pca_cmd_eval(int argc, char **argv)
 	cli_progress bar;
 	lm_pose truth;
 	lm_pca *pca;
-	source src;
+	pca_source src;
 	double max_m = 0.5, max_deg = 10.0, *ep, *eh, t0, el;
 	size_t n = 0, good = 0, cap, alike = 0;
 	int c, json = 0, got;
@@ -533,7 +523,7 @@ int pca_cmd_eval(int argc, char **argv)
 	if (argc - optind != 2)
 		cli_usage_error(_("eval: expected a PCA file and a scan set"));
 	pca = pca_load_or_fail(argv[optind]);
-	source_open(&src, argv[optind + 1], pca);
+	pca_source_open(&src, argv[optind + 1], pca);
 	if (!src.set)
 		cli_usage_error(_("eval: %s is not a scan set (the truth comes from its poses)"),
 				argv[optind + 1]);
@@ -603,7 +593,7 @@ int pca_cmd_eval(int argc, char **argv)
 	}
 	free(ep);
 	free(eh);
-	source_close(&src);
+	pca_source_close(&src);
 	lm_pca_locator_free(loc);
 	lm_world_free(world);
 	lm_pca_free(pca);

@@ -159,58 +159,26 @@ static void set_option(lm_tracker_options *o, const track_opt *t, const char *ar
 	}
 }
 
-/* The scans: a scan set or a CARMEN log. */
-typedef struct track_source {
-	const char *path;
-	lm_scanset_reader *set;
-	lm_carmen_reader *log;
-	lm_input *in;
-	size_t index;
-} track_source;
-
-static int is_scanset(const char *path)
+/* The scans: a scan set or a CARMEN log (pca_source_open's other kind,
+ * one scan, has no sequence to track). */
+static void track_open(pca_source *s, const char *path, const lm_pca *pca)
 {
-	char head[16] = { 0 };
-	gzFile f = gzopen(path, "rb");
-	int n;
-
-	if (!f)
-		return 0;
-	n = gzread(f, head, sizeof(head) - 1);
-	gzclose(f);
-	return n > 0 && (!strncmp(head, "LMSCNSET", 8) || !strncmp(head, "LASMAP-SCANSET", 14));
-}
-
-static void track_open(track_source *s, const char *path, const lm_pca *pca)
-{
-	const lm_scanset_info *g;
-	int rc;
-
-	memset(s, 0, sizeof(*s));
-	s->path = path;
-	if ((rc = lm_input_open(&s->in, path)) < 0)
-		cli_fail(rc, _("cannot read the scans"));
-	path = lm_input_path(s->in);
-	if (is_scanset(path)) {
-		if ((rc = lm_scanset_reader_open(&s->set, path)) < 0)
-			cli_fail(rc, _("cannot read the scans"));
-		g = lm_scanset_reader_info(s->set);
-		if ((rc = lm_pca_check_geometry(pca, g->rays, g->start_angle, g->step)) < 0)
-			cli_fail(rc, _("%s: wrong geometry"), s->path);
-	} else if ((rc = lm_carmen_open(&s->log, path, NULL)) < 0)
-		cli_fail(rc, _("cannot read the scans"));
+	pca_source_open(s, path, pca);
+	if (s->one)
+		cli_fail(lm_error_set(LM_EFORMAT, "%s holds one scan", s->path),
+			 _("track needs a CARMEN log or a scan set"));
 }
 
 /* The next scan into the tracker: 1 with *est and *stamp set, 0 at the
  * end. The odometry step is the motion between consecutive odometry
  * poses. Exits on errors. */
-static int track_next(track_source *s, lm_tracker *t, lm_tracker_estimate *est,
+static int track_next(pca_source *s, lm_tracker *t, lm_tracker_estimate *est,
 		      double *stamp, lm_pose *last_odom)
 {
 	float r[LM_SCAN_MAX_RAYS];
 	lm_carmen_record rec;
 	lm_pose odom, step;
-	int rc, first = s->index == 0;
+	int rc, first = s->served == 0;
 
 	if (s->set) {
 		if ((rc = lm_scanset_reader_next(s->set, &odom, r)) < 0)
@@ -219,8 +187,8 @@ static int track_next(track_source *s, lm_tracker *t, lm_tracker_estimate *est,
 			return 0;
 		step = lm_pose_between(last_odom, &odom);
 		if ((rc = lm_tracker_add_ranges(t, est, r, first ? NULL : &step)) < 0)
-			cli_fail(rc, _("cannot track scan %zu"), s->index);
-		*stamp = (double)s->index;
+			cli_fail(rc, _("cannot track scan %zu"), s->served);
+		*stamp = (double)s->served;
 	} else {
 		while ((rc = lm_carmen_next(s->log, &rec)) > 0 && !rec.scan)
 			;
@@ -234,18 +202,11 @@ static int track_next(track_source *s, lm_tracker *t, lm_tracker_estimate *est,
 			cli_fail(rc, _("%s:%zu: cannot track this scan"), s->path, rec.line);
 		*stamp = isfinite(rec.timestamp) ? rec.timestamp
 			 : isfinite(rec.logger_timestamp) ? rec.logger_timestamp
-			 : (double)s->index;
+			 : (double)s->served;
 	}
 	*last_odom = odom;
-	s->index++;
+	s->served++;
 	return 1;
-}
-
-static void track_close(track_source *s)
-{
-	lm_scanset_reader_close(s->set);
-	lm_carmen_close(s->log);
-	lm_input_free(s->in);
 }
 
 int pca_cmd_track(int argc, char **argv)
@@ -260,7 +221,7 @@ int pca_cmd_track(int argc, char **argv)
 	lm_tracker *t = NULL;
 	lm_world *world = NULL;
 	cli_progress bar;
-	track_source src;
+	pca_source src;
 	lm_pca *pca;
 	double stamp, t0, spent = 0.0;
 	int c, rc, quiet = 0, verbose = 0, seen_localized = 0;
@@ -321,16 +282,16 @@ int pca_cmd_track(int argc, char **argv)
 		counts[est.state]++;
 		if (est.state == LM_TRACKER_LOCALIZED && !seen_localized) {
 			seen_localized = 1;
-			first_localized = src.index;
+			first_localized = src.served;
 		}
-		cli_progress_update(&bar, src.index);
+		cli_progress_update(&bar, src.served);
 	}
 	cli_progress_end(&bar);
-	if (src.index && !quiet) {
-		double n = (double)src.index;
+	if (src.served && !quiet) {
+		double n = (double)src.served;
 
 		fprintf(stderr, _("%s: %zu scans: localized %.1f %%, ambiguous %.1f %%, lost %.1f %%\n"),
-			cli_program(), src.index, 100.0 * (double)counts[LM_TRACKER_LOCALIZED] / n,
+			cli_program(), src.served, 100.0 * (double)counts[LM_TRACKER_LOCALIZED] / n,
 			100.0 * (double)counts[LM_TRACKER_AMBIGUOUS] / n,
 			100.0 * (double)counts[LM_TRACKER_LOST] / n);
 		if (seen_localized)
@@ -340,8 +301,8 @@ int pca_cmd_track(int argc, char **argv)
 			fprintf(stderr, _("%s: never localized; %.2f ms per scan\n"), cli_program(),
 				1e3 * spent / n);
 	}
-	rc = src.index == 0;
-	track_close(&src);
+	rc = src.served == 0;
+	pca_source_close(&src);
 	lm_tracker_free(t);
 	lm_world_free(world);
 	lm_pca_free(pca);

@@ -105,6 +105,8 @@ check no-world 1 "$tool" track "$tmp/bare.pca" "$tmp/drive.log" && has no-world 
 check with-world 0 "$tool" track -q --world "$tmp/office.yaml" "$tmp/bare.pca" "$tmp/drive.log"
 check missing 1 "$tool" track "$tmp/env.pca" "$tmp/nothing.log" && has missing err "nothing.log"
 check not-pca 1 "$tool" track "$tmp/drive.log" "$tmp/drive.log"
+check one-scan 1 "$tool" track "$tmp/env.pca" "$top_srcdir/tests/data/sim/box-scan.expected" &&
+	has one-scan err "one scan"
 : > "$tmp/empty.log"
 check empty 1 "$tool" track "$tmp/env.pca" "$tmp/empty.log" && has empty err "holds no scan"
 # Scans of another geometry (361 beams) are refused with the line.
