@@ -999,9 +999,10 @@ START_TEST(test_verified)
 	 * fifth scan (63 % before): docs/BENCHMARKS.md. */
 	ck_assert_msg(good >= QUERIES * 8 / 10, "verified: %zu of %d", good, QUERIES);
 	ck_assert_msg(good > good_plain, "verified %zu, plain %zu", good, good_plain);
-	/* About 1 mm before issue 14, 5 cm since: the field's climb after
-	 * the alignment moves exact simulated poses (and takes the real
-	 * Intel run's median from 17 to 2.5 cm): docs/BENCHMARKS.md. */
+	/* About 1 mm before issue 14, a few centimetres since: the field's
+	 * climb after the alignment moves exact simulated poses along walls
+	 * (and takes the real Intel run's median from 17 to under 5 cm):
+	 * docs/BENCHMARKS.md. */
 	ck_assert_msg(err[QUERIES / 2] < 0.06, "median error %.3f m", err[QUERIES / 2]);
 	lm_pca_locator_free(loc);
 	lm_pca_locator_free(orig);

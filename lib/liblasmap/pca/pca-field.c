@@ -91,7 +91,7 @@ double lm__field_like(const lm__field *f, const lm_scanset_info *g,
 {
 	double k = -0.5 / (sigma_m * sigma_m);
 	lm_pose inv = lm_pose_inverse(&f->origin), at = lm_pose_compose(&inv, pose);
-	double sum = 0.0, cell = 1.0 / f->resolution;
+	double sum = 0.0, cell = 1.0 / f->resolution, half = 0.5 * f->resolution;
 	double c0 = cos(at.theta + g->start_angle), s0 = sin(at.theta + g->start_angle);
 	double cs = cos(g->step), ss = sin(g->step), c = c0, s = s0, t;
 	size_t i, valid = 0;
@@ -114,6 +114,11 @@ double lm__field_like(const lm__field *f, const lm_scanset_info *g,
 					   fy * ((1.0 - fx) * L[o + f->width] +
 						 fx * L[o + f->width + 1]);
 
+				/* To the cell's face, not its centre: a ray that
+				 * stops on an occupied cell's edge has hit it, so
+				 * the climb does not pull an exact pose half a
+				 * cell into the wall. */
+				d = d > half ? d - half : 0.0;
 				sum += exp(k * d * d);
 			}
 		}
