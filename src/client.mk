@@ -6,7 +6,7 @@ src_lasmap_client_CPPFLAGS = $(CLI_CPPFLAGS)
 src_lasmap_client_LDADD = $(CLI_LIBS)
 
 EXTRA_DIST += tests/client-cli.sh tests/client-python.sh tests/client-python.py \
-	tests/client-lasmapd.sh
+	tests/client-lasmapd.sh tests/lasmapd-sim.sh
 # Against the real server (skipped, 77, when lasmapd is not built): a
 # Python client from the schema alone, and lasmap-client.
 TESTS += tests/client-python.sh tests/client-lasmapd.sh

@@ -6,27 +6,14 @@ set -u
 bin=${top_builddir:?}/src/lasmap-client
 server=${top_builddir:?}/src/lasmapd/lasmapd
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-client-d-XXXXXX") || exit 99
-pid=
-cleanup() {
-	[ -z "$pid" ] || { kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; }
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
+. "${top_srcdir:?}/tests/lasmapd-sim.sh"
 n=0
 fails=0
 . "${top_srcdir:?}/tests/cli-check.sh"
 [ -x "$server" ] || { echo "client-lasmapd: lasmapd not built"; exit 77; }
 
-"$server" --sim --start 8,3.5,0 --listen 127.0.0.1:0 --port-file "$tmp/port" \
-	> "$tmp/lasmapd.log" 2>&1 &
-pid=$!
-i=0
-while [ ! -s "$tmp/port" ] && [ $i -lt 200 ]; do
-	kill -0 "$pid" 2>/dev/null || break
-	sleep 0.05; i=$((i + 1))
-done
-[ -s "$tmp/port" ] || { echo "lasmapd did not start"; cat "$tmp/lasmapd.log"; exit 99; }
-addr=127.0.0.1:$(cat "$tmp/port")
+start_lasmapd --start 8,3.5,0
+addr=127.0.0.1:$port
 
 check scans 0 "$bin" --server "$addr" scans 2
 n=$((n + 1))

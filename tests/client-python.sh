@@ -10,32 +10,20 @@ top=${top_srcdir:?}
 build=${top_builddir:?}
 python=/usr/bin/python3
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/lasmap-python-XXXXXX") || exit 99
-pid=
-cleanup() {
-	[ -z "$pid" ] || { kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; }
-	rm -rf "$tmp"
-}
-trap cleanup EXIT
+server=$build/src/lasmapd/lasmapd
+. "$top/tests/lasmapd-sim.sh"
 
 command -v protoc >/dev/null || { echo "client-python: no protoc (package protobuf-compiler)"; exit 77; }
 "$python" -c 'import google.protobuf' 2>/dev/null ||
 	{ echo "client-python: no python3-protobuf"; exit 77; }
-[ -x "$build/src/lasmapd/lasmapd" ] || { echo "client-python: lasmapd not built"; exit 77; }
+[ -x "$server" ] || { echo "client-python: lasmapd not built"; exit 77; }
 
 protoc --python_out="$tmp" -I"$top/lib/liblasmap/protocol" \
 	"$top/lib/liblasmap/protocol/lasmap.proto" || exit 99
 printf 'python-test-token-0123456789\n' > "$tmp/token"
-"$build/src/lasmapd/lasmapd" --sim --listen 127.0.0.1:0 --port-file "$tmp/port" \
-	--token-file "$tmp/token" > "$tmp/lasmapd.log" 2>&1 &
-pid=$!
-i=0
-while [ ! -s "$tmp/port" ] && [ $i -lt 200 ]; do
-	kill -0 "$pid" 2>/dev/null || break
-	sleep 0.05; i=$((i + 1))
-done
-[ -s "$tmp/port" ] || { echo "client-python: lasmapd did not start"; cat "$tmp/lasmapd.log"; exit 99; }
+start_lasmapd --token-file "$tmp/token"
 
-PYTHONPATH=$tmp "$python" "$top/tests/client-python.py" 127.0.0.1 "$(cat "$tmp/port")" \
+PYTHONPATH=$tmp "$python" "$top/tests/client-python.py" 127.0.0.1 "$port" \
 	"$tmp/token" 10
 status=$?
 [ "$status" = 0 ] || { echo "lasmapd's log:"; cat "$tmp/lasmapd.log"; }
