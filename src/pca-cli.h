@@ -71,7 +71,8 @@ enum {
 	PCA_OPT_RAY_PENALTY,
 	PCA_OPT_RAY_TOLERANCE,
 	PCA_OPT_MARGIN,
-	PCA_OPT_EXH_KEEP
+	PCA_OPT_EXH_KEEP,
+	PCA_OPT_SWEEP
 };
 
 #define PCA_LOCATE_LONGOPTS \
@@ -89,6 +90,7 @@ enum {
 	{ "ray-penalty", required_argument, NULL, PCA_OPT_RAY_PENALTY }, \
 	{ "ray-tolerance", required_argument, NULL, PCA_OPT_RAY_TOLERANCE }, \
 	{ "ambiguity-margin", required_argument, NULL, PCA_OPT_MARGIN }, \
-	{ "exhaustive-keep", required_argument, NULL, PCA_OPT_EXH_KEEP }
+	{ "exhaustive-keep", required_argument, NULL, PCA_OPT_EXH_KEEP }, \
+	{ "sweep", required_argument, NULL, PCA_OPT_SWEEP }
 
 #endif

@@ -85,6 +85,9 @@ int pca_locate_option(pca_locate_args *a, int c, const char *arg)
 	case PCA_OPT_EXH_KEEP:
 		a->o.exhaustive_keep = parse_count("--exhaustive-keep", arg, 65536);
 		return 1;
+	case PCA_OPT_SWEEP:
+		a->o.sweep = !strcmp(arg, "0") ? 0 : parse_count("--sweep", arg, 65536);
+		return 1;
 	case PCA_OPT_FIELD_WEIGHT:
 		if (cli_parse_double(arg, &v) < 0 || !(v >= 0.0 && v <= 1.0))
 			cli_usage_error(_("--field-weight must be a share in [0, 1]"));
@@ -148,6 +151,10 @@ void pca_locate_usage(void)
 	printf(_("      --exhaustive-keep N  exhaustive: the best grid poses aligned and\n"
 		 "                       refined (default %zu)\n"),
 	       d.exhaustive_keep);
+	printf(_("      --sweep N        verified: the N best poses of a sweep of the\n"
+		 "                       PCA's grid by the likelihood field join the\n"
+		 "                       eigenspace's proposals; 0 = none (default %zu)\n"),
+	       d.sweep);
 	printf(_("      --threads N      candidates aligned in parallel (default: one per\n"
 		 "                       processor)\n"));
 	printf(_("      --progress       a progress bar even when standard error is not a\n"
@@ -492,6 +499,7 @@ int pca_cmd_eval(int argc, char **argv)
 	float r[LM_SCAN_MAX_RAYS];
 	pca_locate_args a;
 	lm_pca_candidate cand;
+	lm_pca_locate_result res;
 	lm_pca_locator *loc;
 	lm_world *world;
 	cli_progress bar;
@@ -499,7 +507,7 @@ int pca_cmd_eval(int argc, char **argv)
 	lm_pca *pca;
 	pca_source src;
 	double max_m = 0.5, max_deg = 10.0, *ep, *eh, t0, el;
-	size_t n = 0, good = 0, cap, alike = 0;
+	size_t n = 0, good = 0, cap, alike = 0, unflagged = 0, unflagged_good = 0;
 	int c, json = 0, got;
 
 	pca_locate_args_init(&a);
@@ -537,13 +545,18 @@ int pca_cmd_eval(int argc, char **argv)
 	el = 0.0;
 	while (n < cap && source_next(&src, pca, r, &truth) > 0) {
 		t0 = cli_now();
-		if ((got = lm_pca_locate(loc, &cand, 1, r)) < 0)
+		if ((got = lm_pca_locate_places(loc, &res, r)) < 0)
 			cli_fail(got, _("cannot localize scan %zu"), n);
 		el += cli_now() - t0;
+		cand = res.places[0];
 		ep[n] = hypot(cand.pose.x - truth.x, cand.pose.y - truth.y);
 		eh[n] = fabs(LM_RAD2DEG(lm_angle_wrap(cand.pose.theta - truth.theta)));
+		if (!res.ambiguous)
+			unflagged++;
 		if (ep[n] <= max_m && eh[n] <= max_deg) {
 			good++;
+			if (!res.ambiguous)
+				unflagged_good++;
 		} else if (a.o.method != LM_PCA_PLAIN) {
 			lm_pca_candidate at;
 
@@ -565,11 +578,12 @@ int pca_cmd_eval(int argc, char **argv)
 		cli_printf_c("{\"scans\": %zu, \"method\": \"%s\", \"within\": %zu, "
 			     "\"share\": %.4f, \"max_error_m\": %g, \"max_error_deg\": %g, "
 			     "\"median_m\": %.4f, \"median_deg\": %.3f, \"p90_m\": %.4f, "
-			     "\"p90_deg\": %.3f, \"ms_per_scan\": %.2f, \"alike\": %zu}\n",
+			     "\"p90_deg\": %.3f, \"ms_per_scan\": %.2f, \"alike\": %zu, "
+			     "\"unflagged\": %zu, \"unflagged_within\": %zu}\n",
 			     n, method_name(a.o.method), good,
 			     (double)good / (double)n, max_m, max_deg, quantile(ep, n, 0.5),
 			     quantile(eh, n, 0.5), quantile(ep, n, 0.9), quantile(eh, n, 0.9),
-			     1e3 * el / (double)n, alike);
+			     1e3 * el / (double)n, alike, unflagged, unflagged_good);
 	else {
 		cli_printf_c(_("scans:         %zu\n"), n);
 		if (a.o.method == LM_PCA_PLAIN)
@@ -586,9 +600,13 @@ int pca_cmd_eval(int argc, char **argv)
 		cli_printf_c(_("median error:  %.3f m, %.2f deg (90th percentile %.3f m, %.2f deg)\n"),
 			     quantile(ep, n, 0.5), quantile(eh, n, 0.5), quantile(ep, n, 0.9),
 			     quantile(eh, n, 0.9));
-		if (a.o.method != LM_PCA_PLAIN)
+		if (a.o.method != LM_PCA_PLAIN) {
 			cli_printf_c(_("missed where the world looks alike: %zu (the pose found aligns as well as the true one, to %.2f)\n"),
 				     alike, ALIKE_SCORE);
+			cli_printf_c(_("not flagged ambiguous: %zu, of which within the tolerances: %zu (%.1f %%)\n"),
+				     unflagged, unflagged_good,
+				     unflagged ? 100.0 * (double)unflagged_good / (double)unflagged : 0.0);
+		}
 		cli_printf_c(_("time per scan: %.1f ms\n"), 1e3 * el / (double)n);
 	}
 	free(ep);

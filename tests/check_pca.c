@@ -953,14 +953,19 @@ START_TEST(test_verified)
 	lm_pca *p = load_fixture();
 	lm_pca_locate_options plain = LM_PCA_LOCATE_OPTIONS_INIT;
 	lm_lms_model m = model181(0.01);
-	lm_pca_locator *loc = NULL, *orig = NULL;
+	lm_pca_locate_options eigen = LM_PCA_LOCATE_OPTIONS_INIT;
+	lm_pca_locator *loc = NULL, *orig = NULL, *eig = NULL;
 	lm_raycaster *rc = NULL;
 	lm_world *w = load_world();
 	lm_pca_candidate c[3];
 	double err[QUERIES];
-	size_t i, good = 0, good_plain = 0, j;
+	size_t i, good = 0, good_plain = 0, good_eigen = 0, j;
 	float r[181];
 
+	eigen.sweep = 0;
+	ck_assert_int_eq(lm_pca_locator_new(&eig, p, w, &eigen), 0);
+	eigen.sweep = 65537;
+	ck_assert_int_eq(lm_pca_locator_new(&orig, p, w, &eigen), LM_EINVAL);
 	plain.method = LM_PCA_PLAIN;
 	plain.occlusion_m = 0.0;
 	plain.trim = 1.0;
@@ -981,6 +986,9 @@ START_TEST(test_verified)
 		err[i] = hypot(c[0].pose.x - truth.x, c[0].pose.y - truth.y);
 		good += err[i] <= 0.5 &&
 			fabs(lm_angle_wrap(c[0].pose.theta - truth.theta)) <= LM_DEG2RAD(10);
+		ck_assert_int_eq(lm_pca_locate(eig, c, 1, r), 1);
+		good_eigen += hypot(c[0].pose.x - truth.x, c[0].pose.y - truth.y) <= 0.5 &&
+			      fabs(lm_angle_wrap(c[0].pose.theta - truth.theta)) <= LM_DEG2RAD(10);
 		ck_assert_int_eq(lm_pca_locate(orig, c, 1, r), 1);
 		good_plain += hypot(c[0].pose.x - truth.x, c[0].pose.y - truth.y) <= 0.5 &&
 			      fabs(lm_angle_wrap(c[0].pose.theta - truth.theta)) <= LM_DEG2RAD(10);
@@ -992,13 +1000,17 @@ START_TEST(test_verified)
 			err[j] = err[j - 1];
 			err[j - 1] = t;
 		}
-	/* 37 of 40 before issue 14, 33 since: on this small floor of thin
+	/* 37 of 40 before issue 14, 33 since (34 with the field's sweep,
+	 * 33 without it): on this small floor of thin
 	 * walls the likelihood field's share forgives wrong places that the
 	 * alignment alone punished; on the office world the same default
 	 * finds 96 % (94 % before), on the real Intel run 70 % of every
 	 * fifth scan (63 % before): docs/BENCHMARKS.md. */
 	ck_assert_msg(good >= QUERIES * 8 / 10, "verified: %zu of %d", good, QUERIES);
 	ck_assert_msg(good > good_plain, "verified %zu, plain %zu", good, good_plain);
+	/* The field's sweep only adds candidates to the eigenspace's. */
+	ck_assert_msg(good >= good_eigen, "verified %zu, without the sweep %zu", good,
+		      good_eigen);
 	/* About 1 mm before issue 14, a few centimetres since: the field's
 	 * climb after the alignment moves exact simulated poses along walls
 	 * (and takes the real Intel run's median from 17 to under 5 cm):
@@ -1006,6 +1018,7 @@ START_TEST(test_verified)
 	ck_assert_msg(err[QUERIES / 2] < 0.06, "median error %.3f m", err[QUERIES / 2]);
 	lm_pca_locator_free(loc);
 	lm_pca_locator_free(orig);
+	lm_pca_locator_free(eig);
 	lm_raycaster_free(rc);
 	lm_world_free(w);
 	lm_pca_free(p);

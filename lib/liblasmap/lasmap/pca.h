@@ -399,13 +399,23 @@ typedef struct lm_pca_locate_options {
 	/** Exhaustive method: the best grid poses aligned and refined as
 	 *  the verified method's candidates: 512. */
 	size_t exhaustive_keep;
+	/* Version 3: */
+	/** Verified method: more proposals from a sweep of the PCA's own
+	 *  grid by the likelihood field alone (every third scan of the set,
+	 *  which is every third heading of a grid of whole degrees, scored
+	 *  with at most 48 of the live scan's rays): the best `sweep` of
+	 *  those join the eigenspace's proposals before the re-ranking.
+	 *  The eigenspace misses the true place when the scan holds what
+	 *  the map does not (people, doors, clutter); the field misses it
+	 *  in clutter; together they miss it less: 256. 0 = none. */
+	size_t sweep;
 } lm_pca_locate_options;
 
-#define LM_PCA_LOCATE_OPTIONS_VERSION 2
+#define LM_PCA_LOCATE_OPTIONS_VERSION 3
 #define LM_PCA_LOCATE_OPTIONS_INIT \
 	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
 	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1, \
-	  0.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512 }
+	  0.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512, 256 }
 
 /** Opaque localizer: a PCA, the world map and their workspaces. It
  *  serves one query at a time (it spreads each query's candidates over

@@ -6,7 +6,9 @@
 #include <stdlib.h>
 
 #include "lasmap/errors.h"
+#include "parallel.h"
 #include "pca-grid.h"
+#include "pca-private.h"
 
 size_t lm__grid_dirs(double step)
 {
@@ -214,4 +216,159 @@ lm_pose lm__grid_pose(const lm__grid *gr, size_t p, size_t h)
 	o.y = gr->y[p];
 	o.theta = (double)h * gr->step;
 	return o;
+}
+
+void lm__grid_query_thin(lm__grid_query *out, const lm__grid_query *q, size_t rays,
+			 double max_range)
+{
+	size_t i, every = rays && q->n > rays ? (q->n + rays - 1) / rays : 1;
+
+	out->n = 0;
+	out->inside = 0;
+	out->tol_m = q->tol_m;
+	out->penalty = q->penalty;
+	for (i = 0; i < q->n; i += every) {
+		out->beam[out->n] = q->beam[i];
+		out->r[out->n] = q->r[i];
+		out->cap[out->n] = q->cap[i];
+		if ((double)q->r[i] < max_range)
+			out->inside++;
+		out->n++;
+	}
+}
+
+/* A min-heap of the best `cap` hits (the worst on top). */
+typedef struct best_hits {
+	float *key;
+	size_t *at;
+	size_t n, cap;
+} best_hits;
+
+static void hits_push(best_hits *h, float key, size_t at)
+{
+	size_t i;
+
+	if (h->n == h->cap) {
+		if (!(key > h->key[0]))
+			return;
+		i = 0;
+		for (;;) { /* sift the new root down */
+			size_t l = 2 * i + 1, r = l + 1, m = i;
+			float km = key;
+
+			if (l < h->n && h->key[l] < km) {
+				m = l;
+				km = h->key[l];
+			}
+			if (r < h->n && h->key[r] < km)
+				m = r;
+			if (m == i)
+				break;
+			h->key[i] = h->key[m];
+			h->at[i] = h->at[m];
+			i = m;
+		}
+	} else {
+		i = h->n++;
+		while (i > 0 && h->key[(i - 1) / 2] > key) {
+			h->key[i] = h->key[(i - 1) / 2];
+			h->at[i] = h->at[(i - 1) / 2];
+			i = (i - 1) / 2;
+		}
+	}
+	h->key[i] = key;
+	h->at[i] = at;
+}
+
+typedef struct sweep {
+	const lm__grid *gr;
+	const lm__field *f;
+	const lm__grid_query *q;
+	const uint32_t *pos;
+	const uint16_t *dir;
+	size_t stride, chunk;
+	best_hits *parts;
+} sweep;
+
+static void sweep_range(void *ctx, size_t begin, size_t end)
+{
+	sweep *w = ctx;
+	best_hits *h = &w->parts[begin / w->chunk];
+	size_t s;
+
+	for (s = begin; s < end; s++) {
+		size_t j = s * w->stride;
+
+		hits_push(h, (float)lm__grid_fit(w->gr, w->f, w->q, w->pos[j], w->dir[j]), j);
+	}
+}
+
+static int hit_down(const void *a, const void *b)
+{
+	const lm__pca_hit *x = a, *y = b;
+
+	if (x->key != y->key)
+		return x->key > y->key ? -1 : 1;
+	return x->pos < y->pos ? -1 : x->pos > y->pos;
+}
+
+long lm__grid_sweep(size_t *out, size_t keep, const lm__grid *gr, const lm__field *f,
+		    const lm__grid_query *q, const uint32_t *pos, const uint16_t *dir,
+		    size_t m, size_t stride, unsigned threads)
+{
+	size_t n = stride ? (m + stride - 1) / stride : 0, parts, i, k, got = 0;
+	lm__pca_hit *all;
+	sweep w;
+	long rc;
+
+	if (keep == 0 || n == 0)
+		return 0;
+	if (threads < 1)
+		threads = 1;
+	w.gr = gr;
+	w.f = f;
+	w.q = q;
+	w.pos = pos;
+	w.dir = dir;
+	w.stride = stride;
+	/* One chunk, and one heap, per thread. */
+	w.chunk = (n + threads - 1) / threads;
+	parts = (n + w.chunk - 1) / w.chunk;
+	w.parts = calloc(parts, sizeof(*w.parts));
+	all = malloc(parts * keep * sizeof(*all));
+	if (!w.parts || !all) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto done;
+	}
+	for (i = 0; i < parts; i++) {
+		w.parts[i].cap = keep;
+		w.parts[i].key = malloc(keep * sizeof(float));
+		w.parts[i].at = malloc(keep * sizeof(size_t));
+		if (!w.parts[i].key || !w.parts[i].at) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
+			goto done;
+		}
+	}
+	lm__parallel_for(n, w.chunk, threads, sweep_range, &w);
+	for (i = 0; i < parts; i++)
+		for (k = 0; k < w.parts[i].n; k++) {
+			all[got].key = w.parts[i].key[k];
+			all[got].pos = w.parts[i].at[k];
+			got++;
+		}
+	qsort(all, got, sizeof(*all), hit_down);
+	if (got > keep)
+		got = keep;
+	for (i = 0; i < got; i++)
+		out[i] = all[i].pos;
+	rc = (long)got;
+done:
+	if (w.parts)
+		for (i = 0; i < parts; i++) {
+			free(w.parts[i].key);
+			free(w.parts[i].at);
+		}
+	free(w.parts);
+	free(all);
+	return rc;
 }

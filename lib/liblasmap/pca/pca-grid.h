@@ -55,6 +55,19 @@ typedef struct lm__grid_query {
 void lm__grid_query_init(lm__grid_query *q, const lm_scanset_info *g,
 			 const float *ranges, double tol_m, double penalty);
 
+/* Every `every`-th valid ray of q (at most `rays` of them; 0 = all) as
+ * a query of its own: a cheap first look at many poses. */
+void lm__grid_query_thin(lm__grid_query *out, const lm__grid_query *q, size_t rays,
+			 double max_range);
+
+/* The sweep: the poses (pos[j], dir[j]) of the scans j = 0, stride,
+ * 2·stride, ... < m scored by lm__grid_fit() with q, on `threads`
+ * threads; out (keep) receives the best j's, best first. Returns how
+ * many, or LM_ENOMEM. */
+long lm__grid_sweep(size_t *out, size_t keep, const lm__grid *gr, const lm__field *f,
+		    const lm__grid_query *q, const uint32_t *pos, const uint16_t *dir,
+		    size_t m, size_t stride, unsigned threads);
+
 /* The fit (as lm__field_fit()) of the pose at position p, heading
  * direction h (the heading is h × step), from the table. */
 double lm__grid_fit(const lm__grid *gr, const lm__field *f,

@@ -28,6 +28,14 @@
  * this many angular steps of the scans either way: the eigenspace's
  * neighbour is often the right place a degree or two off. */
 #define TURN_STEPS 2
+/* The sweep: every SWEEP_STRIDE-th scan of the set (heading steps of
+ * 3 degrees on a grid of whole degrees: within the re-ranking's turns
+ * of any heading) with at most SWEEP_RAYS rays. */
+#define SWEEP_STRIDE 3
+#define SWEEP_RAYS 48
+/* ...whose best distinct places beyond the eigenspace's candidates are
+ * verified too, a quarter as many. */
+#define SWEEP_CANDIDATES(c) ((c) / 4 > 0 ? (c) / 4 : 1)
 /* The field's climb after the last alignment: first steps and halvings. */
 #define CLIMB_STEP_M 0.08
 #define CLIMB_STEP_DEG 1.0
@@ -54,6 +62,8 @@ struct lm_pca_locator {
 	uint32_t *pos_of;     /* verified: each scan's grid position */
 	uint16_t *dir_of;     /* verified: each scan's heading direction */
 	double grid_tol_m;    /* the rays' tolerance on the grid */
+	size_t sweep;         /* verified: the sweep's proposals */
+	size_t sweep_candidates; /* ...and candidates beyond the eigenspace's */
 	/* proposals */
 	float *dots;          /* m: q · each projected scan */
 	size_t *idx;
@@ -119,6 +129,9 @@ static int check_options(const lm_pca_locate_options *o)
 	    !(o->window_deg > 0.0 && o->window_deg < 90.0))
 		return lm_error_set(LM_EINVAL,
 				    "deduplication radii must be >= 0, the windows > 0 (rotation below 90 deg)");
+	if (o->sweep > 65536)
+		return lm_error_set(LM_EINVAL, "the sweep's proposals must be 0 to 65536, not %zu",
+				    o->sweep);
 	if (o->threads > 256)
 		return lm_error_set(LM_EINVAL, "at most 256 threads");
 	if (!(o->ray_penalty >= 0.0 && o->ray_penalty <= 100.0) ||
@@ -319,6 +332,12 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->slots = o->threads ? o->threads : lm__online_cpus();
 	r = o->proposals < pca->m ? o->proposals : pca->m;
 	v = o->candidates < r ? o->candidates : r;
+	l->sweep = o->method == LM_PCA_VERIFIED ? (o->sweep < pca->m ? o->sweep : pca->m) : 0;
+	r += l->sweep;
+	if (l->sweep) {
+		l->sweep_candidates = SWEEP_CANDIDATES(v);
+		v += l->sweep_candidates;
+	}
 	if (o->method == LM_PCA_EXHAUSTIVE) {
 		r = o->exhaustive_keep;
 		v = r;
@@ -523,6 +542,30 @@ static void grid_rerank(lm_pca_locator *l, size_t np, const float *ranges)
 		l->order[a] = l->ranked[a].pos;
 }
 
+/* Verified: the sweep's best poses appended to the np proposals. */
+static int add_sweep(lm_pca_locator *l, size_t *np, const float *ranges, const float *q)
+{
+	const lm_pca *p = l->pca;
+	lm__grid_query full, thin;
+	size_t a, stride = SWEEP_STRIDE < p->m ? SWEEP_STRIDE : 1;
+	long got;
+
+	if (l->sweep == 0)
+		return 0;
+	lm__grid_query_init(&full, &p->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+	lm__grid_query_thin(&thin, &full, SWEEP_RAYS, p->geom.max_range);
+	got = lm__grid_sweep(l->idx + *np, l->sweep, &l->grid, &l->field, &thin, l->pos_of,
+			     l->dir_of, p->m, stride, l->slots);
+	if (got < 0)
+		return (int)got;
+	for (a = *np; a < *np + (size_t)got; a++) {
+		l->d2[a] = lm__pca_distance2(p, q, l->idx[a]);
+		l->order[a] = a;
+	}
+	*np += (size_t)got;
+	return 0;
+}
+
 /* Exhaustive: every pose of the grid scored from the table; each
  * position offers its best two headings more than distinct_deg apart,
  * the best `exhaustive_keep` of those become the candidates. */
@@ -632,14 +675,19 @@ static int distinct(const lm_pose *a, const lm_pose *b, double m, double deg)
 	return !same_place(a, b, m, deg);
 }
 
-static size_t pick_candidates(lm_pca_locator *l, size_t np, size_t want)
+/* Add to the n candidates up to `want` in all, distinct, from the
+ * proposals at positions [from, to) of the np re-ranked ones. */
+static size_t pick_candidates(lm_pca_locator *l, size_t n, size_t np, size_t from,
+			      size_t to, size_t want)
 {
-	size_t a, b, n = 0;
+	size_t a, b;
 
 	for (a = 0; a < np && n < want; a++) {
 		size_t at = l->order[a];
 		const lm_pose *g = &l->ppose[at];
 
+		if (at < from || at >= to)
+			continue;
 		for (b = 0; b < n; b++)
 			if (same_place(g, &l->cpose[b], l->o.dedup_m, l->o.dedup_deg))
 				break;
@@ -1003,7 +1051,7 @@ static int locate(lm_pca_locator *l, const float *ranges)
 {
 	const lm_pca *p = l->pca;
 	float x0[LM_SCAN_MAX_RAYS], x[LM_SCAN_MAX_RAYS], q[LM_SCAN_MAX_RAYS];
-	size_t np, a, want, nc = 0;
+	size_t np, np_pca, a, want, nc = 0;
 	int got, rc;
 
 	if (l->o.method == LM_PCA_EXHAUSTIVE) {
@@ -1023,14 +1071,27 @@ static int locate(lm_pca_locator *l, const float *ranges)
 	got = lm__pca_nearest(p, q, want, l->idx, l->d2, l->dots);
 	if (got < 0)
 		return got;
-	np = (size_t)got;
-	rerank(l, np, x0);
+	np = np_pca = (size_t)got;
+	if (l->o.method == LM_PCA_VERIFIED && l->has_grid) {
+		/* The grid's re-ranking orders them anew. */
+		for (a = 0; a < np; a++)
+			l->order[a] = a;
+		if ((rc = add_sweep(l, &np, ranges, q)) < 0)
+			return rc;
+	} else {
+		rerank(l, np, x0);
+	}
 	for (a = 0; a < np; a++)
 		l->ppose[a] = p->poses[l->idx[a]];
 	if (l->o.method == LM_PCA_VERIFIED) {
 		if (l->has_grid)
 			grid_rerank(l, np, ranges);
-		nc = pick_candidates(l, np, l->o.candidates);
+		/* The eigenspace's candidates first, then the sweep's best
+		 * others: the sweep adds places, it does not crowd out the
+		 * eigenspace's (in a world of repeated rooms the field alone
+		 * likes many). */
+		nc = pick_candidates(l, 0, np, 0, np_pca, l->o.candidates);
+		nc = pick_candidates(l, nc, np, np_pca, np, nc + l->sweep_candidates);
 		return verify(l, ranges, nc);
 	}
 	for (a = 0; a < np && a < l->cap; a++) {
