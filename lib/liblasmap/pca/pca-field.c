@@ -21,6 +21,7 @@ int lm__field_build(lm__field *f, const lm_world *w)
 
 	n = width * height;
 	f->like = NULL;
+	f->like8 = NULL;
 	f->free = malloc(n);
 	occ = malloc(n);
 	d2 = malloc(n * sizeof(*d2));
@@ -61,9 +62,11 @@ void lm__field_free(lm__field *f)
 {
 	free(f->dist_m);
 	free(f->like);
+	free(f->like8);
 	free(f->free);
 	f->dist_m = NULL;
 	f->like = NULL;
+	f->like8 = NULL;
 	f->free = NULL;
 }
 
@@ -136,11 +139,15 @@ int lm__field_set_sigma(lm__field *f, double sigma_m)
 	double k = -0.5 / (sigma_m * sigma_m);
 
 	free(f->like);
+	free(f->like8);
 	f->like = malloc(n * sizeof(*f->like));
-	if (!f->like)
+	f->like8 = malloc(n);
+	if (!f->like || !f->like8)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < n; i++)
+	for (i = 0; i < n; i++) {
 		f->like[i] = (float)exp(k * (double)f->dist_m[i] * (double)f->dist_m[i]);
+		f->like8[i] = (uint8_t)floor(255.0 * (double)f->like[i] + 0.5);
+	}
 	return 0;
 }
 

@@ -7,6 +7,8 @@
 #ifndef LM_PCA_FIELD_H
 #define LM_PCA_FIELD_H
 
+#include <stdint.h>
+
 #include "lasmap/pose.h"
 #include "lasmap/scanset.h"
 #include "lasmap/world.h"
@@ -14,6 +16,8 @@
 typedef struct lm__field {
 	float *dist_m;  /* width × height, bottom row first; capped */
 	float *like;    /* exp(-d² / 2σ²) of dist_m: lm__field_set_sigma() */
+	uint8_t *like8; /* the same in 255ths: a quarter of the memory for
+			 * the grid's many look-ups */
 	unsigned char *free; /* 1 where the cell is seen free */
 	size_t width, height;
 	double resolution;
@@ -49,7 +53,7 @@ int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
 double lm__field_like(const lm__field *f, const lm_scanset_info *g,
 		      const float *ranges, const lm_pose *pose, double sigma_m);
 
-/* Fill f->like for sigma_m: 0 or LM_ENOMEM. */
+/* Fill f->like and f->like8 for sigma_m: 0 or LM_ENOMEM. */
 int lm__field_set_sigma(lm__field *f, double sigma_m);
 
 /* The fit with negative information, which the verified and the

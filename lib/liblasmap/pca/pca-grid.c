@@ -24,11 +24,13 @@ void lm__grid_free(lm__grid *gr)
 {
 	free(gr->x);
 	free(gr->y);
+	free(gr->gx);
+	free(gr->gy);
 	free(gr->table);
 	free(gr->cosd);
 	free(gr->sind);
 	gr->x = gr->y = NULL;
-	gr->table = gr->cosd = gr->sind = NULL;
+	gr->gx = gr->gy = gr->table = gr->cosd = gr->sind = NULL;
 	gr->npos = 0;
 }
 
@@ -41,7 +43,7 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 	int rc2;
 
 	gr->x = gr->y = NULL;
-	gr->table = gr->cosd = gr->sind = NULL;
+	gr->gx = gr->gy = gr->table = gr->cosd = gr->sind = NULL;
 	gr->npos = 0;
 	if (!dirs)
 		return lm_error_set(LM_EINVAL,
@@ -52,18 +54,26 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 	gr->max_range = g->max_range;
 	gr->x = malloc((npos ? npos : 1) * sizeof(*gr->x));
 	gr->y = malloc((npos ? npos : 1) * sizeof(*gr->y));
+	gr->gx = malloc((npos ? npos : 1) * sizeof(*gr->gx));
+	gr->gy = malloc((npos ? npos : 1) * sizeof(*gr->gy));
 	gr->table = malloc((npos ? npos : 1) * dirs * sizeof(*gr->table));
 	gr->cosd = malloc(dirs * sizeof(*gr->cosd));
 	gr->sind = malloc(dirs * sizeof(*gr->sind));
 	at = malloc((npos ? npos : 1) * sizeof(*at));
-	if (!gr->x || !gr->y || !gr->table || !gr->cosd || !gr->sind || !at) {
+	if (!gr->x || !gr->y || !gr->gx || !gr->gy || !gr->table || !gr->cosd || !gr->sind ||
+	    !at) {
 		free(at);
 		lm__grid_free(gr);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
 	for (i = 0; i < npos; i++) {
+		double X = x[i] - f->origin.x, Y = y[i] - f->origin.y;
+		double c = cos(f->origin.theta), s = sin(f->origin.theta);
+
 		gr->x[i] = x[i];
 		gr->y[i] = y[i];
+		gr->gx[i] = (float)((c * X + s * Y) / f->resolution);
+		gr->gy[i] = (float)((-s * X + c * Y) / f->resolution);
 		at[i].x = x[i];
 		at[i].y = y[i];
 		at[i].theta = 0.0;
@@ -178,33 +188,39 @@ void lm__grid_query_init(lm__grid_query *q, const lm_scanset_info *g,
 double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query *q,
 		    size_t p, size_t h)
 {
+	/* The innermost loop of the sweep and the re-ranking: positions
+	 * precomputed in cells, no division for the direction, the table
+	 * read only when the rays' term is on. */
 	const float *e = gr->table + p * gr->dirs;
-	double cell = 1.0 / f->resolution, sum = 0.0;
-	double X = gr->x[p] - f->origin.x, Y = gr->y[p] - f->origin.y;
-	double c = cos(f->origin.theta), s = sin(f->origin.theta);
-	float gx = (float)((c * X + s * Y) * cell), gy = (float)((-s * X + c * Y) * cell);
-	float tol = (float)q->tol_m, pen = (float)q->penalty, fc = (float)cell;
+	const float *cosd = gr->cosd, *sind = gr->sind;
+	const uint8_t *like = f->like8;
+	double sum = 0.0;
+	unsigned long hits = 0; /* in 255ths */
+	float gx = gr->gx[p], gy = gr->gy[p];
+	float tol = (float)q->tol_m, pen = (float)q->penalty, fc = (float)(1.0 / f->resolution);
 	float cap = (float)gr->max_range, fw = (float)f->width, fh = (float)f->height;
-	size_t i;
+	size_t i, dirs = gr->dirs, width = f->width;
 
 	for (i = 0; i < q->n; i++) {
-		size_t j = (h + q->beam[i]) % gr->dirs;
+		size_t j = h + q->beam[i];
 		float r = q->r[i], ex, ey;
 
-		if (e[j] < q->cap[i] - tol && pen > 0.0f &&
-		    lm__field_crossed(f, gx, gy, gr->cosd[j], gr->sind[j], e[j],
-				      q->cap[i] - tol)) {
+		while (j >= dirs)
+			j -= dirs;
+		if (pen > 0.0f && e[j] < q->cap[i] - tol &&
+		    lm__field_crossed(f, gx, gy, cosd[j], sind[j], e[j], q->cap[i] - tol)) {
 			sum -= pen;
 			continue;
 		}
 		if (!(r < cap))
 			continue;
-		ex = gx + r * fc * gr->cosd[j];
-		ey = gy + r * fc * gr->sind[j];
+		ex = gx + r * fc * cosd[j];
+		ey = gy + r * fc * sind[j];
 		if (!(ex >= 0.0f && ey >= 0.0f && ex < fw && ey < fh))
 			continue;
-		sum += f->like[(size_t)ey * f->width + (size_t)ex];
+		hits += like[(size_t)ey * width + (size_t)ex];
 	}
+	sum += (double)hits / 255.0;
 	return q->inside ? sum / (double)q->inside : 0.0;
 }
 

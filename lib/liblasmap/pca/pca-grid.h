@@ -19,6 +19,7 @@
 typedef struct lm__grid {
 	size_t npos;      /* positions */
 	double *x, *y;    /* npos, world frame (m) */
+	float *gx, *gy;   /* npos, the field's frame (cells) */
 	size_t dirs;      /* directions all round: 2π / step */
 	float *table;     /* npos × dirs expected ranges, +inf for none */
 	float *cosd, *sind; /* dirs: direction j in the field's frame */

@@ -62,8 +62,15 @@ struct lm_pca_locator {
 	uint32_t *pos_of;     /* verified: each scan's grid position */
 	uint16_t *dir_of;     /* verified: each scan's heading direction */
 	double grid_tol_m;    /* the rays' tolerance on the grid */
+	/* verified: the grid poses re-ranked in this query, each once */
+	uint32_t *stamp, *slot; /* npos × dirs: listed in query `gen`, where */
+	uint32_t gen;
+	uint32_t *ukey;       /* the poses listed (pos × dirs + heading) */
+	float *uval;          /* their fit */
+	uint32_t *uat;        /* proposals × turns: their poses' slots */
 	size_t sweep;         /* verified: the sweep's proposals */
 	size_t sweep_candidates; /* ...and candidates beyond the eigenspace's */
+	size_t nprop;         /* room for proposals */
 	/* proposals */
 	float *dots;          /* m: q · each projected scan */
 	size_t *idx;
@@ -172,6 +179,11 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	lm__grid_free(&l->grid);
 	free(l->pos_of);
 	free(l->dir_of);
+	free(l->stamp);
+	free(l->slot);
+	free(l->ukey);
+	free(l->uval);
+	free(l->uat);
 	free(l->dots);
 	free(l->idx);
 	free(l->d2);
@@ -261,6 +273,21 @@ static int pca_grid(lm_pca_locator *l)
 	}
 	if ((rc = lm__grid_build(&l->grid, l->rc, &l->field, &p->geom, x, y, np)) < 0)
 		goto done;
+	{
+		size_t poses = l->grid.npos * l->grid.dirs, listed = l->nprop * (2 * TURN_STEPS + 1);
+
+		if (poses > UINT32_MAX)
+			goto done; /* too large a grid to key: no re-ranking */
+		l->stamp = calloc(poses, sizeof(*l->stamp));
+		l->slot = malloc(poses * sizeof(*l->slot));
+		l->ukey = malloc(listed * sizeof(*l->ukey));
+		l->uval = malloc(listed * sizeof(*l->uval));
+		l->uat = malloc(listed * sizeof(*l->uat));
+		if (!l->stamp || !l->slot || !l->ukey || !l->uval || !l->uat) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
+			goto done;
+		}
+	}
 	l->has_grid = 1;
 	/* The true pose lies up to half a diagonal from a grid point. */
 	l->grid_tol_m = l->o.ray_tolerance_m + (isfinite(spacing) ? spacing * M_SQRT1_2 : 0.0);
@@ -343,6 +370,7 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 		v = r;
 	}
 	l->cap = v;
+	l->nprop = r;
 	n = pca->n;
 	l->dots = malloc(pca->m * sizeof(*l->dots));
 	l->idx = malloc(r * sizeof(*l->idx));
@@ -485,58 +513,86 @@ static void rerank(lm_pca_locator *l, size_t np, const float *x0)
 		l->order[a] = l->ranked[a].pos;
 }
 
-/* Verified: the re-ranked proposals scored again by the fit at their
- * grid pose, turned a little either way, each keeping its best turn:
- * the eigenspace finds the places whose scans look alike, the rays tell
- * which of them the scanner could have seen through. */
+/* Verified: the proposals scored again by the fit at their grid pose,
+ * turned a little either way, each keeping its best turn: the
+ * eigenspace finds the places whose scans look alike, the field tells
+ * which of them the scan fits. Neighbours in eigenspace are mostly the
+ * same position a step or two apart in heading, so each grid pose is
+ * scored once (the poses listed first, then scored in parallel). */
 typedef struct grid_rank {
 	lm_pca_locator *l;
 	const lm__grid_query *q;
-	size_t np;
 } grid_rank;
 
 static void grid_rank_range(void *ctx, size_t begin, size_t end)
 {
 	grid_rank *w = ctx;
 	lm_pca_locator *l = w->l;
-	const lm__grid *gr = &l->grid;
-	size_t a;
+	size_t u;
 
-	for (a = begin; a < end; a++) {
-		size_t j = l->idx[a], pos = l->pos_of[j], best_h = l->dir_of[j];
-		double best = -INFINITY;
-		long t;
+	for (u = begin; u < end; u++) {
+		uint32_t key = l->ukey[u];
 
-		for (t = -TURN_STEPS; t <= TURN_STEPS; t++) {
-			size_t h = (size_t)(((long)l->dir_of[j] + t + (long)gr->dirs) %
-					    (long)gr->dirs);
-			double f = lm__grid_fit(gr, &l->field, w->q, pos, h);
-
-			if (f > best) {
-				best = f;
-				best_h = h;
-			}
-		}
-		l->ppose[a] = lm__grid_pose(gr, pos, best_h);
-		l->ranked[a].key = best;
-		l->ranked[a].pos = a;
+		l->uval[u] = (float)lm__grid_fit(&l->grid, &l->field, w->q, key / l->grid.dirs,
+						 key % l->grid.dirs);
 	}
+}
+
+/* The slot of grid pose `key` in this query's list, listed if new. */
+static uint32_t grid_slot(lm_pca_locator *l, uint32_t key, size_t *nu)
+{
+	if (l->stamp[key] != l->gen) {
+		l->stamp[key] = l->gen;
+		l->slot[key] = (uint32_t)*nu;
+		l->ukey[(*nu)++] = key;
+	}
+	return l->slot[key];
 }
 
 static void grid_rerank(lm_pca_locator *l, size_t np, const float *ranges)
 {
+	const lm__grid *gr = &l->grid;
 	lm__grid_query q;
 	grid_rank w;
-	size_t a;
+	size_t a, nu = 0, turns = 2 * TURN_STEPS + 1;
+	long t;
 
 	lm__grid_query_init(&q, &l->pca->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+	if (++l->gen == 0) { /* wrapped: no stamp may look current */
+		memset(l->stamp, 0, gr->npos * gr->dirs * sizeof(*l->stamp));
+		l->gen = 1;
+	}
+	for (a = 0; a < np; a++) {
+		size_t j = l->idx[a];
+
+		for (t = -TURN_STEPS; t <= TURN_STEPS; t++) {
+			size_t h = (size_t)(((long)l->dir_of[j] + t + (long)gr->dirs) %
+					    (long)gr->dirs);
+
+			l->uat[a * turns + (size_t)(t + TURN_STEPS)] =
+				grid_slot(l, (uint32_t)(l->pos_of[j] * gr->dirs + h), &nu);
+		}
+	}
 	w.l = l;
 	w.q = &q;
-	w.np = np;
-	lm__parallel_for(np, 256, l->slots, grid_rank_range, &w);
-	/* Ties (rare) keep the beam-space order. */
-	for (a = 0; a < np; a++)
-		l->ranked[a].key = -l->ranked[a].key;
+	lm__parallel_for(nu, 256, l->slots, grid_rank_range, &w);
+	for (a = 0; a < np; a++) {
+		size_t j = l->idx[a], best_h = l->dir_of[j];
+		double best = -INFINITY;
+
+		for (t = 0; t < (long)turns; t++) {
+			uint32_t u = l->uat[a * turns + (size_t)t];
+
+			if ((double)l->uval[u] > best) {
+				best = (double)l->uval[u];
+				best_h = l->ukey[u] % gr->dirs;
+			}
+		}
+		l->ppose[a] = lm__grid_pose(gr, l->pos_of[j], best_h);
+		/* Ties (rare) keep the eigenspace's order. */
+		l->ranked[a].key = -best;
+		l->ranked[a].pos = a;
+	}
 	qsort(l->ranked, np, sizeof(*l->ranked), lm__pca_hit_up);
 	for (a = 0; a < np; a++)
 		l->order[a] = l->ranked[a].pos;
