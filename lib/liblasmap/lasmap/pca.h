@@ -403,7 +403,7 @@ typedef struct lm_pca_locate_options {
 	/** Verified method: more proposals from a sweep of the PCA's own
 	 *  grid by the likelihood field alone (every third scan of the set,
 	 *  which is every third heading of a grid of whole degrees, scored
-	 *  with at most 48 of the live scan's rays): the best `sweep` of
+	 *  with at most 32 of the live scan's rays): the best `sweep` of
 	 *  those join the eigenspace's proposals before the re-ranking.
 	 *  The eigenspace misses the true place when the scan holds what
 	 *  the map does not (people, doors, clutter); the field misses it

@@ -32,7 +32,7 @@
  * 3 degrees on a grid of whole degrees: within the re-ranking's turns
  * of any heading) with at most SWEEP_RAYS rays. */
 #define SWEEP_STRIDE 3
-#define SWEEP_RAYS 48
+#define SWEEP_RAYS 32
 /* ...whose best distinct places beyond the eigenspace's candidates are
  * verified too, a quarter as many. */
 #define SWEEP_CANDIDATES(c) ((c) / 4 > 0 ? (c) / 4 : 1)
