@@ -39,22 +39,24 @@ field() { # json name
 row() { # label pca args...
 	label=$1 env=$2; shift 2
 	j=$("$pca" eval --json "$@" "$env" "$tmp/real.txt")
-	printf '| %s | %s of %s (%.1f %%) | %.3f m | %.2f deg | %.1f ms |\n' "$label" \
+	printf '| %s | %s of %s (%.1f %%) | %.3f m | %.2f deg | %.1f ms | %s of %s |\n' "$label" \
 		"$(field "$j" within)" "$(field "$j" scans)" \
 		"$(awk "BEGIN { print 100 * $(field "$j" share) }")" \
-		"$(field "$j" median_m)" "$(field "$j" median_deg)" "$(field "$j" ms_per_scan)"
+		"$(field "$j" median_m)" "$(field "$j" median_deg)" "$(field "$j" ms_per_scan)" \
+		"$(field "$j" unflagged_within)" "$(field "$j" unflagged)"
 }
 
 echo "Intel Research Lab, real scans: $("$pca" info "$tmp/capped.pca" | sed -n 's/^scans (num_muestras): *//p') simulated scans in the map of the run;" \
 	"$("$pca" info "$tmp/capped.pca" | sed -n 's/^eigenvectors (num_eigens): *\([0-9]*\),.*/\1/p') eigenvectors at 99 %."
 echo
-echo "| method | found | median position error | median heading error | time per scan |"
-echo "|---|---|---|---|---|"
+echo "| method | found | median position error | median heading error | time per scan | not flagged ambiguous: right |"
+echo "|---|---|---|---|---|---|"
 row "plain, readings up to 81.9 m (--max-range 0)" "$tmp/full.pca" --method plain
 row "plain, readings capped at 12 m (default)" "$tmp/capped.pca" --method plain
 row "verified, up to 81.9 m, alignment score only (--field-weight 0)" "$tmp/full.pca" --field-weight 0 --proposals 1024
 row "verified, capped, alignment score only (--field-weight 0 --proposals 1024)" "$tmp/capped.pca" --field-weight 0 --proposals 1024
 row "verified, capped, likelihood field, 1024 proposals" "$tmp/capped.pca" --proposals 1024
+row "verified, the eigenspace's proposals only (--sweep 0)" "$tmp/capped.pca" --sweep 0
 row "**verified (default)**" "$tmp/capped.pca"
 # Issue 14: the ray-consistency term, and the exhaustive reference search
 # (slow: seconds per scan), side by side with the fast method.
