@@ -334,7 +334,10 @@ typedef struct lm_pca_locate_options {
 	/** The proposals are re-ranked by a trimmed distance in beam space
 	 *  to their reconstructions: the mean of the smallest `trim` share
 	 *  of the squared range differences: 0.8. 1 = keep the eigenspace
-	 *  order (the original). */
+	 *  order (the original). The verified method on a PCA whose set
+	 *  lies on a grid of whole angular steps (lasmap-sim grid's) skips
+	 *  it: it re-ranks the proposals by the likelihood field at their
+	 *  grid poses instead, which orders them anew. */
 	double trim;
 	/** Verified method: distinct poses verified, best re-ranked first:
 	 *  64. Poses within dedup_m and dedup_deg of a better one are the
