@@ -225,7 +225,14 @@ struct lm_aligner {
 	int shifts_drawn;
 	double win_th, win_mu;
 	lm_pose win_est;
+	int local_only;            /* lm__aligner_local_only() */
 };
+
+/* Refined method: with on, a given estimate's least-squares refinement is
+ * the answer whatever it scores (no hypothesis search): for a caller that
+ * judges the score itself and has nothing to gain from a search, such as
+ * a loop seeded from a small drift. */
+void lm__aligner_local_only(lm_aligner *a, int on);
 
 typedef struct peak {
 	double x;     /* position (deg or m), with sub-bin offset when refined */

@@ -225,7 +225,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	}
 	local_score = lm__consistency(vr, vc, &local, a->o.match_distance_m, 1,
 				      &local_matched);
-	if (trusted && local_score >= LOCAL_ACCEPT) {
+	if (trusted && (local_score >= LOCAL_ACCEPT || a->local_only)) {
 		res->pose = local;
 		res->score = local_score;
 		res->matched = local_matched;
@@ -409,6 +409,11 @@ static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	a->vref = ir;
 	a->vcur = ic;
 	return 0;
+}
+
+void lm__aligner_local_only(lm_aligner *a, int on)
+{
+	a->local_only = on;
 }
 
 int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,

@@ -124,6 +124,30 @@ static double search_radius(const lm_mapper *m, size_t i)
 	return fmin(r, LM__LOOP_RADIUS_GROWTH * m->o.loop_radius_m);
 }
 
+/* The score a loop match needs: LOOP_SCORE, or less where even the
+ * consecutive scans agree less. */
+static double least_score(const lm_mapper *m)
+{
+	double least = LM__LOOP_SCORE;
+
+	if (m->st.aligned)
+		least = fmin(least, LM__LOOP_SCORE_REL * m->step_scores / (double)m->st.aligned);
+	return least;
+}
+
+/* Whether scan i's drift since the anchor is too large for least squares
+ * from its predicted pose to reach a loop's true pose: its standard
+ * deviation beyond LOOP_SEED_M or LOOP_SEED_DEG. */
+static int drift_large(const lm_mapper *m, size_t i)
+{
+	const double *P = m->cov[i];
+	double h = 0.5 * (P[0] - P[4]);
+	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
+
+	return sqrt(fmax(lmax, 0.0)) > LM__LOOP_SEED_M ||
+	       sqrt(fmax(P[8], 0.0)) > LM_DEG2RAD(LM__LOOP_SEED_DEG);
+}
+
 /* ------------------------------------------------------------ search */
 
 static int cand_room(lm_mapper *m, size_t n)
@@ -230,6 +254,8 @@ static int submit(lm_mapper *m, size_t i)
 		return lm_error_set(LM_EINVAL, "the loop queue is full");
 	job->i = i;
 	job->ti = m->traj[i].pose;
+	job->least = least_score(m);
+	job->search = drift_large(m, i);
 	job->scan = scan;
 	for (k = 0; k < nchosen; k++) {
 		size_t j = chosen[k], idx[2 * LM__LOOP_SPAN + 1], n = 0, c;
@@ -262,12 +288,9 @@ static int submit(lm_mapper *m, size_t i)
 /* A computed search: its good matches become robust edges. */
 static int apply(lm_mapper *m, const lm__loop_job *job)
 {
-	double least = LM__LOOP_SCORE;
+	double least = least_score(m);
 	size_t k;
 	int rc;
-
-	if (m->st.aligned)
-		least = fmin(least, LM__LOOP_SCORE_REL * m->step_scores / (double)m->st.aligned);
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;

@@ -11,21 +11,28 @@
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "align-private.h"
 #include "mapper-private.h"
 
 static void run_job(lm__loop_job *job, lm_aligner *al)
 {
+	static const lm_pose here = { 0.0, 0.0, 0.0 };
 	size_t k;
 
 	for (k = 0; k < job->ntries; k++) {
 		lm__loop_try *t = &job->t[k];
 		lm_align_result r;
 
-		/* No estimate: the view is in the scan's predicted frame, but a
-		 * loop's prediction has drifted, so the whole hypothesis search
-		 * runs around it rather than a local refinement from it. */
-		t->rc = t->view ? lm_aligner_run(al, &r, t->view, job->scan, NULL) : LM_EINVAL;
 		t->score = -1.0;
+		t->rc = LM_EINVAL;
+		if (!t->view)
+			continue;
+		/* The view is in the scan's predicted frame: least squares from
+		 * there first, which is all a loop needs while the drift is
+		 * small; the whole hypothesis search around the prediction only
+		 * when that does not make a loop edge or the drift is large. */
+		lm__aligner_local_only(al, !job->search);
+		t->rc = lm_aligner_run(al, &r, t->view, job->scan, job->search ? NULL : &here);
 		if (t->rc < 0)
 			continue;
 		t->score = r.score;
