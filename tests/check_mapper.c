@@ -184,6 +184,78 @@ START_TEST(test_drive_without_odometry_loops_as_it_goes)
 }
 END_TEST
 
+/* Dense scans (four times as many a lap, a quarter of the bias a step):
+ * loops are searched from keyframes only, far fewer than the scans, and
+ * still close the loop around the room. */
+enum { DLAP = 4 * LAP, DN = 2 * DLAP };
+
+/* The same ellipse as true_pose(), DLAP scans a lap. */
+static lm_pose dense_pose(size_t i)
+{
+	double a = 2.0 * M_PI * (double)i / DLAP;
+	lm_pose p = { 3.2 + 1.3 * cos(a), 2.2 + 0.8 * sin(a), 0.0 };
+
+	p.theta = lm_angle_wrap(atan2(0.8 * cos(a), -1.3 * sin(a)));
+	return p;
+}
+
+START_TEST(test_dense_drive_keyframes)
+{
+	static lm_scan *scan[DN];
+	tu_scene scene;
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	lm_mapper_stats st;
+	lm_pose odo = { 10.0, -4.0, 1.0 }, a, b, zt, zm;
+	double et = 0.0, er = 0.0;
+	size_t i;
+
+	tu_seed(17);
+	tu_scene_room(&scene);
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < DN; i++) {
+		lm_pose t = dense_pose(i);
+
+		scan[i] = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
+		ck_assert_ptr_nonnull(scan[i]);
+		if (i > 0) {
+			lm_pose p = dense_pose(i - 1), z = lm_pose_between(&p, &t);
+
+			z.x = 1.05 * z.x + tu_gauss(0.0025);
+			z.y += tu_gauss(0.0025);
+			z.theta += LM_DEG2RAD(0.5) + tu_gauss(LM_DEG2RAD(0.125));
+			odo = lm_pose_compose(&odo, &z);
+		}
+		ck_assert_int_eq(lm_mapper_add(m, scan[i], &odo), 0);
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	lm_mapper_get_stats(&st, m);
+	ck_assert_uint_eq(st.failed, 0);
+	ck_assert_uint_gt(st.loops, 0);
+	/* A keyframe a 0.9 m or 20° of travel: some 0.045 m and 2.25° a
+	 * scan here, so about one scan in nine searches (every fourth
+	 * without keyframes, while loops come). */
+	ck_assert_uint_gt(m->searches, 0);
+	ck_assert_uint_le(m->searches, DN / 6);
+	for (i = 0; i + DLAP < DN; i++) {
+		lm_pose ta = dense_pose(i), tb = dense_pose(i + DLAP);
+
+		ck_assert_int_eq(lm_mapper_pose(&a, m, i), 0);
+		ck_assert_int_eq(lm_mapper_pose(&b, m, i + DLAP), 0);
+		zm = lm_pose_between(&a, &b);
+		zt = lm_pose_between(&ta, &tb);
+		et = fmax(et, hypot(zm.x - zt.x, zm.y - zt.y));
+		er = fmax(er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
+	}
+	/* A lap apart: the odometry is off by metres, the map by centimetres. */
+	ck_assert_double_lt(et, 0.08);
+	ck_assert_double_lt(er, LM_DEG2RAD(2.0));
+	lm_mapper_free(m);
+	for (i = 0; i < DN; i++)
+		lm_scan_free(scan[i]);
+}
+END_TEST
+
 /* Progress that takes its time at random, so that the worker thread is
  * now ahead of the chain, now behind it. */
 static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *payload)
@@ -368,6 +440,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);

@@ -231,11 +231,22 @@ static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
 	return 0;
 }
 
+/* Whether scan i is a keyframe: it moved LOOP_KEY_SHARE of the loop
+ * radius or LOOP_KEY_DEG from the last scan searched. The scans between
+ * see what those two saw; searching from each of them costs alignments
+ * that find the same loops. */
+static int moved_on(const lm_mapper *m, size_t i)
+{
+	const lm_pose *a = &m->traj[m->last_search].pose, *b = &m->traj[i].pose;
+
+	return hypot(b->x - a->x, b->y - a->y) >= LM__LOOP_KEY_SHARE * m->o.loop_radius_m ||
+	       fabs(lm_angle_wrap(b->theta - a->theta)) >= LM_DEG2RAD(LM__LOOP_KEY_DEG);
+}
+
 /* Scan i's loop search: the views of the places near it, as a job. */
 static int submit(lm_mapper *m, size_t i)
 {
 	size_t chosen[LM__LOOP_MAX_TRIES], nchosen, k;
-	const lm_scan *scan = lm_map_scan(m->map, i);
 	lm__loop_job *job;
 	int rc;
 
@@ -244,7 +255,10 @@ static int submit(lm_mapper *m, size_t i)
 	if (m->loop_edges && m->newest_loop + LM__LOOP_HELD >= i &&
 	    i - m->last_search < LM__LOOP_HELD_STRIDE)
 		return 0;
+	if (m->last_search && !moved_on(m, i))
+		return 0;
 	m->last_search = i;
+	m->searches++;
 	if ((rc = candidates(m, i, chosen, &nchosen)) < 0)
 		return rc;
 	if (nchosen == 0)
@@ -256,31 +270,21 @@ static int submit(lm_mapper *m, size_t i)
 	job->ti = m->traj[i].pose;
 	job->least = least_score(m);
 	job->search = drift_large(m, i);
-	job->scan = scan;
+	job->scan = lm_map_scan(m->map, i);
 	for (k = 0; k < nchosen; k++) {
-		size_t j = chosen[k], idx[2 * LM__LOOP_SPAN + 1], n = 0, c;
+		size_t j = chosen[k], c;
 		lm__loop_try *t = &job->t[job->ntries];
 
+		/* The worker builds the view: the poses are copied now. */
 		for (c = j >= LM__LOOP_SPAN ? j - LM__LOOP_SPAN : 0;
-		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++)
-			idx[n++] = c;
-		rc = lm__local_view(&t->view, m->map, idx, n, &job->ti, lm_scan_max_range(scan));
-		if (rc == LM_ENOMEM) {
-			size_t q;
-
-			for (q = 0; q < job->ntries; q++)
-				lm_scan_free(job->t[q].view);
-			memset(job, 0, sizeof(*job));
-			return rc;
+		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++) {
+			t->src[t->nsrc] = lm_map_scan(m->map, c);
+			t->src_pose[t->nsrc++] = m->traj[c].pose;
 		}
-		if (rc < 0) /* nothing to see there */
-			continue;
 		t->j = j;
 		t->tj = m->traj[j].pose;
 		job->ntries++;
 	}
-	if (job->ntries == 0)
-		return 0;
 	lm__loop_queue_push(&m->queue);
 	return 0;
 }
@@ -291,12 +295,15 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 	double least = least_score(m);
 	size_t k;
 	int rc;
+
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;
 		double info[9], dl[9];
 		int l;
 
+		if (t->rc == LM_ENOMEM)
+			return t->rc;
 		if (t->rc < 0 || t->score < least)
 			continue;
 		g_i = lm_pose_compose(&job->ti, &t->pose);
@@ -327,13 +334,17 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
  * stay), LM_ENOMEM. */
 static int solve(lm_mapper *m)
 {
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep;
 	size_t k;
 	int rc;
 
+	/* A tenth of a millimetre: the solve is warm-started and redone as
+	 * loops come, and no scan is placed closer than that. */
+	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	m->new_edges = 0;
 	m->since_loops = 0;
-	rc = lm_graph_optimize(m->graph, &rep, NULL);
+	rc = lm_graph_optimize(m->graph, &rep, &go);
 	if (rc == LM_ENOMEM)
 		return rc;
 	if (rc < 0)

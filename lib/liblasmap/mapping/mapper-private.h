@@ -34,13 +34,13 @@
 #define LM__LOOP_SIGMAS 3.0
 #define LM__LOOP_RADIUS_GROWTH 3.0
 #define LM__LOOP_MAX_TRIES 8
-/* A loop alignment is least squares from the predicted pose alone while
- * the drift's standard deviation stays within these (where it converges:
- * the point-to-line pairing reaches about this far), the whole hypothesis
- * search around the prediction otherwise. Measured on Intel: a search
- * after a seeded try that scored too low found 6 loops in 356 tries, the
- * seeded try alone from any drift lost 0.004 m (and most loops without
- * odometry). */
+/* A loop alignment is least squares from the predicted pose; while the
+ * drift's standard deviation is beyond these (farther than least squares
+ * reach: the point-to-line pairing's), one that does not make a loop edge
+ * is followed by the whole hypothesis search around the prediction.
+ * Measured on Intel: after a seeded try that scored too low under a small
+ * drift, the search found 6 loops in 356 tries; least squares alone from
+ * any drift lost 0.004 m (and most loops without odometry). */
 #define LM__LOOP_SEED_M 0.5
 #define LM__LOOP_SEED_DEG 10.0
 /* The search for scan i's loops is made when it is added and its answer
@@ -58,6 +58,12 @@
 #define LM__LOOP_HELD (2 * LM__LOOP_LAG)
 #define LM__LOOP_HELD_STRIDE 4
 #define LM__LOOP_SOLVES 20
+/* The solves stop when no pose moves more than this (m and rad). */
+#define LM__LOOP_SOLVE_TOLERANCE 1e-4
+/* Keyframes: a scan searches for loops only when it moved LOOP_KEY_SHARE
+ * of the loop radius or turned LOOP_KEY_DEG from the last that did. */
+#define LM__LOOP_KEY_SHARE 0.3
+#define LM__LOOP_KEY_DEG 20.0
 
 /* Grid hash over the poses (mapper-index.c). */
 typedef struct lm__pindex_cell {
@@ -94,6 +100,11 @@ size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
 typedef struct lm__loop_try {
 	size_t j;
 	lm_pose tj;     /* j's pose when the search was made */
+	/* The scans around j and their poses then, of which the worker
+	 * builds the view: the map's copies, which never move. */
+	const lm_scan *src[2 * LM__LOOP_SPAN + 1];
+	lm_pose src_pose[2 * LM__LOOP_SPAN + 1];
+	size_t nsrc;
 	lm_scan *view;  /* the map around j as seen from i's pose then */
 	int rc;         /* the alignment's answer */
 	double score;
@@ -179,6 +190,7 @@ struct lm_mapper {
 	size_t anchor;          /* the newest scan tied to the map by a solve */
 	size_t newest_loop;     /* the newest scan with a loop edge */
 	size_t last_search;     /* the newest scan searched for loops */
+	size_t searches;        /* loop searches made (keyframes) */
 	size_t new_edges;       /* loop edges not yet solved */
 	size_t loop_edges;      /* loop edges in the graph */
 	size_t *cand;           /* scratch for candidates */
@@ -192,6 +204,9 @@ void lm__reframe_info(double out[9], const double in[9], double angle);
 /* A view from pose at of the map's scans idx[0..n-1]. */
 int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
 		   size_t nidx, const lm_pose *at, double max_range);
+/* The same of scans[0..n_scans-1] at poses[]. */
+int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
+		size_t n_scans, const lm_pose *at, double max_range);
 
 /* Loop closing (mapper-loops.c). Start and stop its state. */
 int lm__loops_init(lm_mapper *m);

@@ -24,15 +24,19 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		lm_align_result r;
 
 		t->score = -1.0;
-		t->rc = LM_EINVAL;
-		if (!t->view)
+		t->rc = lm__view_of(&t->view, t->src, t->src_pose, t->nsrc, &job->ti,
+				    lm_scan_max_range(job->scan));
+		if (t->rc < 0) /* nothing to see there, or no memory */
 			continue;
 		/* The view is in the scan's predicted frame: least squares from
-		 * there first, which is all a loop needs while the drift is
-		 * small; the whole hypothesis search around the prediction only
-		 * when that does not make a loop edge or the drift is large. */
-		lm__aligner_local_only(al, !job->search);
-		t->rc = lm_aligner_run(al, &r, t->view, job->scan, job->search ? NULL : &here);
+		 * there, which is all a loop needs while the drift is small;
+		 * where it is large, the whole hypothesis search around the
+		 * prediction when least squares do not make a loop edge. */
+		lm__aligner_local_only(al, 1);
+		t->rc = lm_aligner_run(al, &r, t->view, job->scan, &here);
+		lm__aligner_local_only(al, 0);
+		if (job->search && (t->rc < 0 || r.score < job->least))
+			t->rc = lm_aligner_run(al, &r, t->view, job->scan, NULL);
 		if (t->rc < 0)
 			continue;
 		t->score = r.score;

@@ -33,29 +33,48 @@ void lm__reframe_info(double out[9], const double in[9], double angle)
 		}
 }
 
-int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
-		   size_t nidx, const lm_pose *at, double max_range)
+int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
+		size_t n_scans, const lm_pose *at, double max_range)
 {
 	size_t cap = 0, n = 0, i, j;
 	lm_point *pts = NULL;
 	int rc;
 
-	for (i = 0; i < nidx; i++)
-		cap += lm_scan_size(lm_map_scan(map, idx[i]));
+	for (i = 0; i < n_scans; i++)
+		cap += lm_scan_size(scans[i]);
 	pts = malloc((cap ? cap : 1) * sizeof(*pts));
 	if (!pts)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < nidx; i++) {
-		const lm_scan *s = lm_map_scan(map, idx[i]);
-		lm_pose p = lm_map_pose(map, idx[i]);
-
-		for (j = 0; j < lm_scan_size(s); j++)
-			if (lm_scan_status(s, j) == LM_RAY_VALID)
-				pts[n++] = lm_pose_apply(&p, lm_scan_point(s, j));
-	}
+	for (i = 0; i < n_scans; i++)
+		for (j = 0; j < lm_scan_size(scans[i]); j++)
+			if (lm_scan_status(scans[i], j) == LM_RAY_VALID)
+				pts[n++] = lm_pose_apply(&poses[i], lm_scan_point(scans[i], j));
 	/* Half-degree rays all round: the map behind the robot counts too. */
 	rc = lm_scan_new_view(out, pts, n, at, 720, -M_PI, M_PI / 360.0, max_range);
 	free(pts);
+	return rc;
+}
+
+int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
+		   size_t nidx, const lm_pose *at, double max_range)
+{
+	const lm_scan **scans = malloc((nidx ? nidx : 1) * sizeof(*scans));
+	lm_pose *poses = malloc((nidx ? nidx : 1) * sizeof(*poses));
+	size_t i;
+	int rc;
+
+	if (!scans || !poses) {
+		free(scans);
+		free(poses);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (i = 0; i < nidx; i++) {
+		scans[i] = lm_map_scan(map, idx[i]);
+		poses[i] = lm_map_pose(map, idx[i]);
+	}
+	rc = lm__view_of(out, scans, poses, nidx, at, max_range);
+	free(scans);
+	free(poses);
 	return rc;
 }
 
