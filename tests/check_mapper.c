@@ -33,6 +33,18 @@ typedef struct drive {
 	lm_pose odom[N];
 } drive;
 
+/* Odometry o moved by the true step a → t through biased, noisy wheels:
+ * 5 % long, 2° a step to the left (scale times that), noise to match. */
+static lm_pose wheels(const lm_pose *o, lm_pose a, lm_pose t, double scale)
+{
+	lm_pose z = lm_pose_between(&a, &t);
+
+	z.x = 1.05 * z.x + tu_gauss(0.01 * scale);
+	z.y += tu_gauss(0.01 * scale);
+	z.theta += LM_DEG2RAD(2.0 * scale) + tu_gauss(LM_DEG2RAD(0.5 * scale));
+	return lm_pose_compose(o, &z);
+}
+
 static void make_drive(drive *d)
 {
 	lm_pose o = { 10.0, -4.0, 1.0 }; /* any frame */
@@ -46,15 +58,8 @@ static void make_drive(drive *d)
 		ck_assert(tu_scene_is_free(&d->scene, t.x, t.y, 0.2));
 		d->scan[i] = tu_scene_scan(&d->scene, &t, 181, 180.0, 30.0, 0.01);
 		ck_assert_ptr_nonnull(d->scan[i]);
-		if (i > 0) {
-			lm_pose a = true_pose(i - 1), z = lm_pose_between(&a, &t);
-
-			/* Biased, noisy wheels: 5 % long, 2° a step to the left. */
-			z.x = 1.05 * z.x + tu_gauss(0.01);
-			z.y += tu_gauss(0.01);
-			z.theta += LM_DEG2RAD(2.0) + tu_gauss(LM_DEG2RAD(0.5));
-			o = lm_pose_compose(&o, &z);
-		}
+		if (i > 0)
+			o = wheels(&o, true_pose(i - 1), t, 1.0);
 		d->odom[i] = o;
 	}
 }
@@ -218,14 +223,8 @@ START_TEST(test_dense_drive_keyframes)
 
 		scan[i] = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
 		ck_assert_ptr_nonnull(scan[i]);
-		if (i > 0) {
-			lm_pose p = dense_pose(i - 1), z = lm_pose_between(&p, &t);
-
-			z.x = 1.05 * z.x + tu_gauss(0.0025);
-			z.y += tu_gauss(0.0025);
-			z.theta += LM_DEG2RAD(0.5) + tu_gauss(LM_DEG2RAD(0.125));
-			odo = lm_pose_compose(&odo, &z);
-		}
+		if (i > 0)
+			odo = wheels(&odo, dense_pose(i - 1), t, 0.25);
 		ck_assert_int_eq(lm_mapper_add(m, scan[i], &odo), 0);
 	}
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
