@@ -59,7 +59,7 @@
 #define LM__LOOP_HELD_STRIDE 4
 #define LM__LOOP_SOLVES 20
 /* The solves stop when no pose moves more than this (m and rad). */
-#define LM__LOOP_SOLVE_TOLERANCE 1e-4
+#define LM__LOOP_SOLVE_TOLERANCE 1e-3
 /* Keyframes: a scan searches for loops only when it moved LOOP_KEY_SHARE
  * of the loop radius or turned LOOP_KEY_DEG from the last that did. */
 #define LM__LOOP_KEY_SHARE 0.3
