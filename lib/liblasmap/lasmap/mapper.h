@@ -13,8 +13,12 @@
  * information. With loop closing on, places seen before become robust
  * edges of a pose graph whose optimum becomes the trajectory, as it goes
  * and at lm_mapper_finish(). The places are looked up in a grid over the
- * poses, within the loop radius grown by the chain's drift; their
- * alignments run in a thread beside the chain (loop_thread) and are
+ * poses, within the loop radius grown by the chain's drift, from
+ * keyframes (scans that moved 0.3 of the loop radius or turned 20° from
+ * the last that searched); each is aligned by least squares from the
+ * predicted pose, with the whole hypothesis search after it only where
+ * the drift is large. The alignments run in a thread beside the chain
+ * (loop_thread) and are
  * applied a fixed number of scans later, so the trajectory is the same
  * whether the thread ran or not, fast or slow. The callback and every
  * change to the poses happen in the caller's thread.
@@ -98,8 +102,8 @@ typedef struct lm_mapper_options {
 	/** Called as the mapper works; NULL = none. */
 	lm_mapper_progress_cb progress;
 	void *payload;           /**< handed to progress */
-	/** Loop alignments tried per scan at most, against places seen at
-	 *  different times (1..8): 2. */
+	/** Loop alignments tried per keyframe at most, against places seen
+	 *  at different times (1..8): 2. */
 	unsigned int loop_tries;
 	/** Loop alignments in a worker thread beside the chain (1), in the
 	 *  caller's thread (0), or in a thread when more than one processor
