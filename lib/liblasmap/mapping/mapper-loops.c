@@ -124,6 +124,30 @@ static double search_radius(const lm_mapper *m, size_t i)
 	return fmin(r, LM__LOOP_RADIUS_GROWTH * m->o.loop_radius_m);
 }
 
+/* The score a loop match needs: LOOP_SCORE, or less where even the
+ * consecutive scans agree less. */
+static double least_score(const lm_mapper *m)
+{
+	double least = LM__LOOP_SCORE;
+
+	if (m->st.aligned)
+		least = fmin(least, LM__LOOP_SCORE_REL * m->step_scores / (double)m->st.aligned);
+	return least;
+}
+
+/* Whether scan i's drift since the anchor is too large for least squares
+ * from its predicted pose to reach a loop's true pose: its standard
+ * deviation beyond LOOP_SEED_M or LOOP_SEED_DEG. */
+static int drift_large(const lm_mapper *m, size_t i)
+{
+	const double *P = m->cov[i];
+	double h = 0.5 * (P[0] - P[4]);
+	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
+
+	return sqrt(fmax(lmax, 0.0)) > LM__LOOP_SEED_M ||
+	       sqrt(fmax(P[8], 0.0)) > LM_DEG2RAD(LM__LOOP_SEED_DEG);
+}
+
 /* ------------------------------------------------------------ search */
 
 static int cand_room(lm_mapper *m, size_t n)
@@ -207,11 +231,22 @@ static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
 	return 0;
 }
 
+/* Whether scan i is a keyframe: it moved LOOP_KEY_SHARE of the loop
+ * radius or LOOP_KEY_DEG from the last scan searched. The scans between
+ * see what those two saw; searching from each of them costs alignments
+ * that find the same loops. */
+static int moved_on(const lm_mapper *m, size_t i)
+{
+	const lm_pose *a = &m->traj[m->last_search].pose, *b = &m->traj[i].pose;
+
+	return hypot(b->x - a->x, b->y - a->y) >= LM__LOOP_KEY_SHARE * m->o.loop_radius_m ||
+	       fabs(lm_angle_wrap(b->theta - a->theta)) >= LM_DEG2RAD(LM__LOOP_KEY_DEG);
+}
+
 /* Scan i's loop search: the views of the places near it, as a job. */
 static int submit(lm_mapper *m, size_t i)
 {
 	size_t chosen[LM__LOOP_MAX_TRIES], nchosen, k;
-	const lm_scan *scan = lm_map_scan(m->map, i);
 	lm__loop_job *job;
 	int rc;
 
@@ -220,7 +255,10 @@ static int submit(lm_mapper *m, size_t i)
 	if (m->loop_edges && m->newest_loop + LM__LOOP_HELD >= i &&
 	    i - m->last_search < LM__LOOP_HELD_STRIDE)
 		return 0;
+	if (m->last_search && !moved_on(m, i))
+		return 0;
 	m->last_search = i;
+	m->searches++;
 	if ((rc = candidates(m, i, chosen, &nchosen)) < 0)
 		return rc;
 	if (nchosen == 0)
@@ -230,31 +268,23 @@ static int submit(lm_mapper *m, size_t i)
 		return lm_error_set(LM_EINVAL, "the loop queue is full");
 	job->i = i;
 	job->ti = m->traj[i].pose;
-	job->scan = scan;
+	job->least = least_score(m);
+	job->search = drift_large(m, i);
+	job->scan = lm_map_scan(m->map, i);
 	for (k = 0; k < nchosen; k++) {
-		size_t j = chosen[k], idx[2 * LM__LOOP_SPAN + 1], n = 0, c;
+		size_t j = chosen[k], c;
 		lm__loop_try *t = &job->t[job->ntries];
 
+		/* The worker builds the view: the poses are copied now. */
 		for (c = j >= LM__LOOP_SPAN ? j - LM__LOOP_SPAN : 0;
-		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++)
-			idx[n++] = c;
-		rc = lm__local_view(&t->view, m->map, idx, n, &job->ti, lm_scan_max_range(scan));
-		if (rc == LM_ENOMEM) {
-			size_t q;
-
-			for (q = 0; q < job->ntries; q++)
-				lm_scan_free(job->t[q].view);
-			memset(job, 0, sizeof(*job));
-			return rc;
+		     c <= j + LM__LOOP_SPAN && c + LM__LOOP_GAP <= i; c++) {
+			t->src[t->nsrc] = lm_map_scan(m->map, c);
+			t->src_pose[t->nsrc++] = m->traj[c].pose;
 		}
-		if (rc < 0) /* nothing to see there */
-			continue;
 		t->j = j;
 		t->tj = m->traj[j].pose;
 		job->ntries++;
 	}
-	if (job->ntries == 0)
-		return 0;
 	lm__loop_queue_push(&m->queue);
 	return 0;
 }
@@ -262,18 +292,18 @@ static int submit(lm_mapper *m, size_t i)
 /* A computed search: its good matches become robust edges. */
 static int apply(lm_mapper *m, const lm__loop_job *job)
 {
-	double least = LM__LOOP_SCORE;
+	double least = least_score(m);
 	size_t k;
 	int rc;
 
-	if (m->st.aligned)
-		least = fmin(least, LM__LOOP_SCORE_REL * m->step_scores / (double)m->st.aligned);
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;
 		double info[9], dl[9];
 		int l;
 
+		if (t->rc == LM_ENOMEM)
+			return t->rc;
 		if (t->rc < 0 || t->score < least)
 			continue;
 		g_i = lm_pose_compose(&job->ti, &t->pose);
@@ -304,13 +334,18 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
  * stay), LM_ENOMEM. */
 static int solve(lm_mapper *m)
 {
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep;
 	size_t k;
 	int rc;
 
+	/* A millimetre (and 0.06°): the solve is warm-started and redone as
+	 * loops come; the kits' and the office run's errors are the same as
+	 * with 0.01 mm, and Intel's solves cost 13 % less. */
+	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	m->new_edges = 0;
 	m->since_loops = 0;
-	rc = lm_graph_optimize(m->graph, &rep, NULL);
+	rc = lm_graph_optimize(m->graph, &rep, &go);
 	if (rc == LM_ENOMEM)
 		return rc;
 	if (rc < 0)
