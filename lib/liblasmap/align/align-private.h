@@ -145,6 +145,9 @@ typedef struct lm__view {
 	int polar;          /* readings usable for visibility */
 	lm_point *pts;      /* its valid points */
 	size_t npts;
+	/* Per point, how wide the object it lies on is (m): the span of its
+	 * run of linked points; 0 for a point alone (a pole, a leg, a leaf). */
+	float *width;
 } lm__view;
 
 int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool);
@@ -161,10 +164,11 @@ typedef struct lm__check {
 /* Check the points pts (in the frame `pose` places them in, relative to
  * the view's sensor) against the view. Points outside its field of view,
  * on rays that say nothing, or hidden behind its surfaces are not counted:
- * it could not have seen them. Closeness rewards a 1 cm landing over a
+ * it could not have seen them; nor is seeing past a point whose object
+ * (width[i], m; NULL = all wide) fits between the view's rays there. Closeness rewards a 1 cm landing over a
  * 10 cm one, which tells a corridor's true length from a slide. */
-void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
-		    size_t stride, const lm_pose *pose, double d,
+void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
+		    size_t n, size_t stride, const lm_pose *pose, double d,
 		    lm__check *out);
 
 /* Consistency of cur at pose in ref's frame, both ways: the closeness of
@@ -186,6 +190,16 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
  * point-to-line constraints of pts against the surface. */
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose);
+
+/* The last resort when every hypothesis failed (clutter hides the wall
+ * directions the rotation search relies on, and the estimate is too far
+ * off for least squares to come back): least squares from the estimate
+ * turned by every SWEEP_STEP_DEG within the rotation window, the best
+ * consistency kept. Refined method, no projection filter; the result as
+ * lm_aligner_run()'s (its curves are not kept). */
+#define LM__SWEEP_STEP_DEG 2.5
+int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *estimate);
 
 /* ---- the aligner's workspace (align.c, align-curves.c) ---- */
 

@@ -40,6 +40,25 @@ static int in_sensor_frame(const lm_scan *s)
 	return 1;
 }
 
+/* The span of each run of linked points, for each of its points. */
+static void object_widths(float *w, const lm__surface *s)
+{
+	size_t i = 0, j, k;
+
+	while (i < s->n) {
+		double dx, dy, span;
+
+		for (j = i; j + 1 < s->n && s->link[j]; j++)
+			;
+		dx = s->p[j].x - s->p[i].x;
+		dy = s->p[j].y - s->p[i].y;
+		span = sqrt(dx * dx + dy * dy);
+		for (k = i; k <= j; k++)
+			w[k] = (float)span;
+		i = j + 1;
+	}
+}
+
 int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
 {
 	size_t i;
@@ -56,12 +75,19 @@ int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
 			v->pts[v->npts++] = scan->point[i];
 	rc = lm__surface_build(&v->surf, scan, pool);
 	v->surf.projective = v->polar;
+	if (rc == 0 && !(v->width = malloc((v->npts ? v->npts : 1) * sizeof(*v->width))))
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
 	if (rc < 0 ||
 	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
 		lm__surface_free(&v->surf);
 		free(v->pts);
+		free(v->width);
 		v->pts = NULL;
+		v->width = NULL;
+		return rc;
 	}
+	/* The surface holds the same points in the same order. */
+	object_widths(v->width, &v->surf);
 	return rc;
 }
 
@@ -69,6 +95,7 @@ void lm__view_free(lm__view *v)
 {
 	lm__surface_free(&v->surf);
 	free(v->pts);
+	free(v->width);
 	memset(v, 0, sizeof(*v));
 }
 
@@ -132,8 +159,9 @@ static double projective_distance2(const lm__surface *s, lm_point q, double u)
 	return best;
 }
 
-void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
-		    size_t stride, const lm_pose *pose, double d, lm__check *out)
+void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
+		    size_t n, size_t stride, const lm_pose *pose, double d,
+		    lm__check *out)
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
@@ -178,8 +206,13 @@ void lm__view_check(const lm__view *v, const lm_point *pts, size_t n,
 		/* Free space is claimed with twice the margin: a far surface
 		 * seen at a grazing angle moves a lot in range for a little
 		 * turn. */
-		if (rho < lo - 2.0 * dd)
-			out->conflicts++;  /* it saw through this point */
+		if (rho < lo - 2.0 * dd) {
+			/* Both rays went past: it saw through this point, unless
+			 * the point's object is narrow enough to fit between
+			 * them (a pole, a table leg: the rays miss it). */
+			if (!width || (double)width[i] >= rho * fabs(s->step))
+				out->conflicts++;
+		}
 		else if (rho <= hi + dd)
 			out->comparable++; /* it saw this range, but nothing here */
 		/* else hidden behind what it saw */
@@ -194,8 +227,8 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
 	lm__check a, b;
 	double den;
 
-	lm__view_check(ref, cur->pts, cur->npts, stride, pose, d, &a);
-	lm__view_check(cur, ref->pts, ref->npts, stride, &inv, d, &b);
+	lm__view_check(ref, cur->pts, cur->width, cur->npts, stride, pose, d, &a);
+	lm__view_check(cur, ref->pts, ref->width, ref->npts, stride, &inv, d, &b);
 	if (matched)
 		*matched = a.matched;
 	/* Every current point should land on the reference; of the

@@ -503,6 +503,63 @@ out:
 	return rc;
 }
 
+int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *estimate)
+{
+	lm_align_result res;
+	lm__view *vr, *vc;
+	double half = a->o.window_deg, best = -INFINITY;
+	long k, nk;
+	int rc;
+
+	if (!a || !out || !ref || !cur || !estimate)
+		return lm_error_set(LM_EINVAL, "no aligner, result, scans or estimate given");
+	if (a->o.method != LM_ALIGN_REFINED || a->o.projection_filter)
+		return lm_error_set(LM_EINVAL, "the sweep is for the refined method, unfiltered");
+	if (!isfinite(estimate->x) || !isfinite(estimate->y) || !isfinite(estimate->theta))
+		return lm_error_set(LM_EINVAL, "the estimate is not finite");
+	a->have_curves = 0;
+	a->nr = valid_points(a->pr, ref);
+	a->nc = valid_points(a->pc, cur);
+	if (a->nr < a->o.k + 2 || a->nc < a->o.k + 2)
+		return lm_error_set(LM_EEMPTY, "too few valid points to align (%zu and %zu)",
+				    a->nr, a->nc);
+	if ((rc = get_views(a, ref, cur)) < 0)
+		return rc;
+	vr = &a->view[a->vref];
+	vc = &a->view[a->vcur];
+	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
+	    (rc = lm__surface_normals(&vc->surf)) < 0)
+		return rc;
+	memset(&res, 0, sizeof(res));
+	nk = (long)floor(half / LM__SWEEP_STEP_DEG);
+	for (k = -nk; k <= nk; k++) {
+		lm_pose p = *estimate;
+		unsigned int it;
+		size_t matched;
+		double score;
+
+		p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
+		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
+				a->o.max_iterations);
+		p.theta = lm_angle_wrap(p.theta);
+		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
+		if (score > best) {
+			best = score;
+			res.pose = p;
+			res.matched = matched;
+			res.iterations = it;
+		}
+	}
+	res.score = best > 0.0 ? best : 0.0;
+	res.hypotheses = (unsigned int)(2 * nk + 1);
+	res.rotation_peak = res.pose.theta;
+	res.points = a->nc;
+	lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
+	*out = res;
+	return 0;
+}
+
 int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 {
 	const buf *b;
@@ -578,7 +635,7 @@ int lm_align_overlap(double *out, const lm_scan *ref, const lm_scan *cur,
 	if (vc.npts == 0) {
 		rc = lm_error_set(LM_EEMPTY, "the current scan has no valid point");
 	} else {
-		lm__view_check(&vr, vc.pts, vc.npts, 1, pose, match_distance_m, &ck);
+		lm__view_check(&vr, vc.pts, vc.width, vc.npts, 1, pose, match_distance_m, &ck);
 		*out = (double)ck.matched / (double)vc.npts;
 	}
 	lm__view_free(&vr);

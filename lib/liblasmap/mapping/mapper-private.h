@@ -141,6 +141,7 @@ typedef struct lm__attempt {
 	double score;
 	lm_pose motion;     /* from scan i-1 */
 	lm_pose correction; /* est⁻¹ ⊕ motion: what the alignment changed */
+	lm_pose est;        /* the estimate it started from */
 	double info[9];     /* over the correction's parameters */
 } lm__attempt;
 

@@ -10,6 +10,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
 #include "mapper-private.h"
+#include "align-private.h"
 
 static const lm_pose zero_pose = { 0.0, 0.0, 0.0 };
 
@@ -66,6 +67,26 @@ static const lm_scan *scan_at(const lm_mapper *m, size_t i)
 	return lm_map_scan(m->map, i);
 }
 
+static void start_attempt(lm__attempt *out, const lm_pose *est)
+{
+	memset(out, 0, sizeof(*out));
+	out->score = -1.0;
+	out->est = *est;
+}
+
+/* The attempt from an alignment of scan i-1 and scan i (rc its answer). */
+static void chain_attempt(lm__attempt *out, int rc, const lm_align_result *r)
+{
+	out->rc = rc;
+	if (rc < 0)
+		return;
+	out->motion = r->pose;
+	out->correction = lm_pose_between(&out->est, &r->pose);
+	/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
+	out->score = r->score;
+	lm__reframe_info(out->info, r->information, out->est.theta);
+}
+
 /* trusted: est is a prior worth refining (odometry, the last motion);
  * else the aligner is told there is none and searches. */
 static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
@@ -73,18 +94,10 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 {
 	lm_align_result r;
 
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
+	start_attempt(out, est);
 	if (mode == LM_MAPPER_CHAIN) {
-		out->rc = lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
-					 trusted ? est : NULL);
-		if (out->rc < 0)
-			return;
-		out->motion = r.pose;
-		out->correction = lm_pose_between(est, &r.pose);
-		/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
-		out->score = r.score;
-		lm__reframe_info(out->info, r.information, est->theta);
+		chain_attempt(out, lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
+						  trusted ? est : NULL), &r);
 		return;
 	} else {
 		size_t first = m->ngood > m->o.window ? m->ngood - m->o.window : 0;
@@ -116,8 +129,7 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
 	lm_pose est2 = lm_pose_compose(&prev, est);
 	lm_align_result r;
 
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
+	start_attempt(out, est);
 	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i),
 				 trusted ? &est2 : NULL);
 	if (out->rc < 0)
@@ -138,6 +150,17 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
 		lm__reframe_info(mid, r.information, prev.theta);
 		lm__reframe_info(out->info, mid, est->theta);
 	}
+}
+
+/* Scan i against scan i-1 by the rotation sweep from est: for the steps
+ * every other way of aligning gave up on. */
+static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
+{
+	lm_align_result r;
+
+	start_attempt(out, est);
+	chain_attempt(out, lm__aligner_sweep(m->al, &r, scan_at(m, i - 1), scan_at(m, i), est),
+		      &r);
 }
 
 static int acceptable(const lm_mapper *m, const lm__attempt *a, const lm_pose *est,
@@ -205,13 +228,19 @@ static void place(lm_mapper *m, size_t i)
 	lm__attempt a, b;
 	int ok;
 
-	try_align(m, i, m->o.mode, &est, odometry, m->al, &a);
+	if (!odometry) {
+		/* No odometry: the robot goes on as it went (the last motion,
+		 * refined, searched around when it does not fit). */
+		est = m->last_motion;
+	}
+	try_align(m, i, m->o.mode, &est, 1, m->al, &a);
 	if (!odometry && a.score < LM__RETRY_SCORE) {
-		/* No estimate: try the last motion, then a wider search. */
-		try_align(m, i, m->o.mode, &m->last_motion, 1, m->al, &b);
+		/* It turned or stopped: a search around no motion, then a
+		 * wider one. */
+		try_align(m, i, m->o.mode, &zero_pose, 0, m->al, &b);
 		if (b.score > a.score)
 			a = b;
-		try_align(m, i, m->o.mode, &est, 0, m->wide, &b);
+		try_align(m, i, m->o.mode, &zero_pose, 0, m->wide, &b);
 		if (b.score > a.score)
 			a = b;
 		m->st.retried++;
@@ -219,14 +248,21 @@ static void place(lm_mapper *m, size_t i)
 	ok = acceptable(m, &a, &est, odometry);
 	if (!ok && m->o.mode == LM_MAPPER_MAP) {
 		/* The local map may be what is wrong: the previous scan alone. */
-		try_align(m, i, LM_MAPPER_CHAIN, &est, odometry, m->al, &b);
+		try_align(m, i, LM_MAPPER_CHAIN, &est, 1, m->al, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
 		}
 	}
 	if (!ok && i >= 2) {
-		try_skip(m, i, &est, odometry, &b);
+		try_skip(m, i, &est, 1, &b);
+		if (acceptable(m, &b, &est, odometry)) {
+			a = b;
+			ok = 1;
+		}
+	}
+	if (!ok && m->o.align.method == LM_ALIGN_REFINED && !m->o.align.projection_filter) {
+		try_sweep(m, i, &est, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
@@ -247,9 +283,9 @@ static void place(lm_mapper *m, size_t i)
 	} else {
 		double info_c[9];
 
-		motion = fuse_odometry(m, &a, &est, odometry, info_c);
+		motion = fuse_odometry(m, &a, &a.est, odometry, info_c);
 		/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
-		lm__reframe_info(m->step_info[i], info_c, -est.theta);
+		lm__reframe_info(m->step_info[i], info_c, -a.est.theta);
 	}
 	/* A floor, so that no direction is left without any. */
 	m->step_info[i][0] += 1e-2;
