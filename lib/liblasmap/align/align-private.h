@@ -201,6 +201,12 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *estimate);
 
+/* The consistency score of cur at pose in ref's frame, as an alignment
+ * would score it (0 or below: the pose contradicts what they saw).
+ * 0, LM_EEMPTY or LM_ENOMEM. */
+int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *pose);
+
 /* ---- the aligner's workspace (align.c, align-curves.c) ---- */
 
 /* Bounds of the x/y histograms and their correlation lags: a few tens of

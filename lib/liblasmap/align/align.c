@@ -503,6 +503,39 @@ out:
 	return rc;
 }
 
+/* The points and the views of ref and cur, with normals, outside a run. */
+static int sweep_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
+{
+	int rc;
+
+	a->have_curves = 0;
+	a->nr = valid_points(a->pr, ref);
+	a->nc = valid_points(a->pc, cur);
+	if (a->nr < a->o.k + 2 || a->nc < a->o.k + 2)
+		return lm_error_set(LM_EEMPTY, "too few valid points to align (%zu and %zu)",
+				    a->nr, a->nc);
+	if ((rc = get_views(a, ref, cur)) < 0)
+		return rc;
+	if ((rc = lm__surface_normals(&a->view[a->vref].surf)) < 0 ||
+	    (rc = lm__surface_normals(&a->view[a->vcur].surf)) < 0)
+		return rc;
+	return 0;
+}
+
+int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *pose)
+{
+	int rc;
+
+	if (!out || !a || !ref || !cur || !pose)
+		return lm_error_set(LM_EINVAL, "no score, aligner, scans or pose given");
+	if ((rc = sweep_views(a, ref, cur)) < 0)
+		return rc;
+	*out = lm__consistency(&a->view[a->vref], &a->view[a->vcur], pose,
+			       a->o.match_distance_m, 1, NULL);
+	return 0;
+}
+
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *estimate)
 {
@@ -518,19 +551,10 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		return lm_error_set(LM_EINVAL, "the sweep is for the refined method, unfiltered");
 	if (!isfinite(estimate->x) || !isfinite(estimate->y) || !isfinite(estimate->theta))
 		return lm_error_set(LM_EINVAL, "the estimate is not finite");
-	a->have_curves = 0;
-	a->nr = valid_points(a->pr, ref);
-	a->nc = valid_points(a->pc, cur);
-	if (a->nr < a->o.k + 2 || a->nc < a->o.k + 2)
-		return lm_error_set(LM_EEMPTY, "too few valid points to align (%zu and %zu)",
-				    a->nr, a->nc);
-	if ((rc = get_views(a, ref, cur)) < 0)
+	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
 	vr = &a->view[a->vref];
 	vc = &a->view[a->vcur];
-	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
-	    (rc = lm__surface_normals(&vc->surf)) < 0)
-		return rc;
 	memset(&res, 0, sizeof(res));
 	nk = (long)floor(half / LM__SWEEP_STEP_DEG);
 	for (k = -nk; k <= nk; k++) {

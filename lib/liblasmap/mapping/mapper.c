@@ -163,18 +163,30 @@ static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *o
 		      &r);
 }
 
+/* Whether the aligner can sweep. */
+static int sweeps(const lm_mapper *m)
+{
+	return m->o.align.method == LM_ALIGN_REFINED && !m->o.align.projection_filter;
+}
+
+/* Whether an attempt's motion is within the deviation allowed from the
+ * odometry's. */
+static int acceptable_pose(const lm_mapper *m, const lm__attempt *a, const lm_pose *est)
+{
+	lm_pose dev = lm_pose_between(est, &a->motion);
+
+	return hypot(dev.x, dev.y) <= m->o.max_deviation_m &&
+	       fabs(LM_RAD2DEG(dev.theta)) <= m->o.max_deviation_deg;
+}
+
 static int acceptable(const lm_mapper *m, const lm__attempt *a, const lm_pose *est,
 		      int odometry)
 {
-	lm_pose dev;
-
 	if (a->rc < 0 || a->score < m->o.min_score)
 		return 0;
 	if (!odometry)
 		return 1;
-	dev = lm_pose_between(est, &a->motion);
-	return hypot(dev.x, dev.y) <= m->o.max_deviation_m &&
-	       fabs(LM_RAD2DEG(dev.theta)) <= m->o.max_deviation_deg;
+	return acceptable_pose(m, a, est);
 }
 
 /* Blend the alignment's correction with the odometry's "no correction"
@@ -246,6 +258,17 @@ static void place(lm_mapper *m, size_t i)
 		m->st.retried++;
 	}
 	ok = acceptable(m, &a, &est, odometry);
+	if (odometry && a.score < LM__RETRY_SCORE && sweeps(m)) {
+		/* A poor fit from the odometry: it may be too far off for
+		 * least squares and the hypotheses (clutter hides the walls). */
+		try_sweep(m, i, &est, &b);
+		if (b.score > a.score && acceptable(m, &b, &est, odometry)) {
+			a = b;
+			ok = 1;
+		} else if (!ok && b.score > a.score) {
+			a = b; /* the best of the poor ones, for the last resort */
+		}
+	}
 	if (!ok && m->o.mode == LM_MAPPER_MAP) {
 		/* The local map may be what is wrong: the previous scan alone. */
 		try_align(m, i, LM_MAPPER_CHAIN, &est, 1, m->al, &b);
@@ -261,12 +284,22 @@ static void place(lm_mapper *m, size_t i)
 			ok = 1;
 		}
 	}
-	if (!ok && m->o.align.method == LM_ALIGN_REFINED && !m->o.align.projection_filter) {
+	if (!ok && !odometry && sweeps(m)) {
 		try_sweep(m, i, &est, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
 		}
+	}
+	if (!ok && odometry && a.rc == 0 && a.score > 0.0 && m->o.mode == LM_MAPPER_CHAIN &&
+	    acceptable_pose(m, &a, &est)) {
+		/* Nothing fits well, but the odometry fits worse: it puts
+		 * points where the scanner saw through, the alignment's pose
+		 * does not. */
+		double so;
+
+		ok = lm__aligner_score(&so, m->al, scan_at(m, i - 1), scan_at(m, i), &est) == 0 &&
+		     so <= 0.0;
 	}
 	if (a.rc < 0)
 		m->st.failed++;
