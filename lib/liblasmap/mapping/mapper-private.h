@@ -157,6 +157,7 @@ struct lm_mapper {
 	lm_pose *step;          /* step[i]: the motion from scan i-1 to i */
 	double (*step_info)[9]; /* its information, over its parameters */
 	lm_pose last_motion;
+	lm_pose prev_motion;    /* the accepted motion before last_motion */
 	double step_scores;     /* the accepted steps' scores, summed */
 	size_t since_loops;     /* scans added since the graph was last solved */
 	lm_mapper_stats st;

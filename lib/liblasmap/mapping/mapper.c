@@ -231,6 +231,45 @@ static void fallback_info(const lm_mapper *m, int odometry, double info[9])
 	info[8] = 1.0 / (sr * sr);
 }
 
+static int same_pose(const lm_pose *a, const lm_pose *b)
+{
+	return a->x == b->x && a->y == b->y && a->theta == b->theta;
+}
+
+/* Without odometry, when neither going on as it went nor the search
+ * about no motion fits: the other ways a robot moves from one scan to
+ * the next, from the last two motions: either of them, or only its
+ * drive, or only its turn (a robot that turns in place, then drives).
+ * The best fit into *best when it fits better. */
+static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
+{
+	const lm_pose *src[2] = { &m->last_motion, &m->prev_motion };
+	lm_pose model[6];
+	size_t n = 0, k, j;
+	lm__attempt b;
+
+	for (k = 0; k < 2; k++) {
+		lm_pose drive = { src[k]->x, src[k]->y, 0.0 };
+		lm_pose turn = { 0.0, 0.0, src[k]->theta };
+
+		if (k == 1)
+			model[n++] = *src[k]; /* the last motion was tried first */
+		model[n++] = drive;
+		model[n++] = turn;
+	}
+	for (k = 0; k < n; k++) {
+		/* No motion was searched about already, and a model tried
+		 * once is not tried again. */
+		for (j = 0; j < k && !same_pose(&model[j], &model[k]); j++)
+			;
+		if (j < k || same_pose(&model[k], &zero_pose))
+			continue;
+		try_align(m, i, m->o.mode, &model[k], 1, m->al, &b);
+		if (b.score > best->score)
+			*best = b;
+	}
+}
+
 /* Decide the step to scan i (already in the map) and place it. */
 static void place(lm_mapper *m, size_t i)
 {
@@ -246,12 +285,17 @@ static void place(lm_mapper *m, size_t i)
 		est = m->last_motion;
 	}
 	try_align(m, i, m->o.mode, &est, 1, m->al, &a);
-	if (!odometry && a.score < LM__RETRY_SCORE) {
-		/* It turned or stopped: a search around no motion, then a
-		 * wider one. */
+	if (!odometry) {
+		/* It may have turned or stopped: the search around no motion
+		 * competes. */
 		try_align(m, i, m->o.mode, &zero_pose, 0, m->al, &b);
 		if (b.score > a.score)
 			a = b;
+	}
+	if (!odometry && a.score < LM__RETRY_SCORE)
+		try_motion_models(m, i, &a);
+	if (!odometry && a.score < LM__RETRY_SCORE) {
+		/* Nothing fits: a wider search. */
 		try_align(m, i, m->o.mode, &zero_pose, 0, m->wide, &b);
 		if (b.score > a.score)
 			a = b;
@@ -291,11 +335,11 @@ static void place(lm_mapper *m, size_t i)
 			ok = 1;
 		}
 	}
-	if (!ok && odometry && a.rc == 0 && a.score > 0.0 && m->o.mode == LM_MAPPER_CHAIN &&
-	    acceptable_pose(m, &a, &est)) {
-		/* Nothing fits well, but the odometry fits worse: it puts
-		 * points where the scanner saw through, the alignment's pose
-		 * does not. */
+	if (!ok && a.rc == 0 && a.score > 0.0 && m->o.mode == LM_MAPPER_CHAIN &&
+	    (!odometry || acceptable_pose(m, &a, &est))) {
+		/* Nothing fits well, but the odometry (or the last motion)
+		 * fits worse: it puts points where the scanner saw through,
+		 * the alignment's pose does not. */
 		double so;
 
 		ok = lm__aligner_score(&so, m->al, scan_at(m, i - 1), scan_at(m, i), &est) == 0 &&
@@ -326,7 +370,10 @@ static void place(lm_mapper *m, size_t i)
 	m->step_info[i][8] += 1e-2;
 	m->step[i] = motion;
 	if (ok)
+	{
+		m->prev_motion = m->last_motion;
 		m->last_motion = motion;
+	}
 	m->traj[i].pose = lm_pose_compose(&m->traj[i - 1].pose, &motion);
 	lm_map_set_pose(m->map, i, &m->traj[i].pose);
 	if (ok) {
