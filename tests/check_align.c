@@ -9,6 +9,7 @@
 
 #include <lasmap.h>
 
+#include "align-private.h"
 #include "scene.h"
 #include "test-util.h"
 
@@ -592,6 +593,103 @@ START_TEST(test_score_definition)
 }
 END_TEST
 
+/* A wall 10 m ahead seen by a scan of 1° rays; a point 5 m ahead between
+ * two of its rays: seeing past it is a free-space conflict only when the
+ * point lies on something wider than the rays' gap there (8.7 cm). */
+START_TEST(test_narrow_objects_fall_between_rays)
+{
+	lm_scan *wall;
+	lm__view v;
+	lm__check ck;
+	lm_pose zero = { 0.0, 0.0, 0.0 };
+	lm_point pole = { 5.0 * cos(LM_DEG2RAD(0.5)), 5.0 * sin(LM_DEG2RAD(0.5)) };
+	float narrow = 0.0f, wide = 0.5f;
+	size_t i;
+
+	ck_assert_int_eq(lm_scan_new(&wall, 181, -M_PI / 2, LM_DEG2RAD(1.0), 30.0), 0);
+	for (i = 0; i < 181; i++)
+		ck_assert_int_eq(lm_scan_set_range(wall, i, 10.0 / fmax(cos(lm_scan_angle(wall, i)),
+								       0.4)), 0);
+	ck_assert_int_eq(lm__view_build(&v, wall, NULL), 0);
+	lm__view_check(&v, &pole, &narrow, 1, 1, &zero, 0.05, &ck);
+	ck_assert_uint_eq(ck.conflicts, 0);
+	ck_assert_uint_eq(ck.matched, 0);
+	lm__view_check(&v, &pole, &wide, 1, 1, &zero, 0.05, &ck);
+	ck_assert_uint_eq(ck.conflicts, 1);
+	lm__view_check(&v, &pole, NULL, 1, 1, &zero, 0.05, &ck);
+	ck_assert_uint_eq(ck.conflicts, 1);
+	/* The widths a view gives its own points: a lone point 0, a wall
+	 * its span. */
+	ck_assert_uint_eq(v.npts, 181);
+	ck_assert_double_gt(v.width[90], 15.0);
+	lm_scan_set_range(wall, 90, 3.0);
+	lm__view_free(&v);
+	ck_assert_int_eq(lm__view_build(&v, wall, NULL), 0);
+	ck_assert_double_eq(v.width[90], 0.0);
+	ck_assert_double_gt(v.width[89], 5.0);
+	lm__view_free(&v);
+	lm_scan_free(wall);
+}
+END_TEST
+
+/* The rotation sweep: from an estimate 35° off, in a cluttered hall,
+ * least squares started every 2.5° finds the pose. */
+START_TEST(test_rotation_sweep)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *al;
+	lm_align_result r;
+	tu_scene sc;
+	int found = 0, k;
+
+	tu_seed(21);
+	tu_scene_clutter(&sc, 5);
+	ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+	for (k = 0; k < 10; k++) {
+		lm_pose a, b, z, est;
+		lm_scan *ref, *cur;
+		double s0;
+
+		do {
+			lm_pose d = { tu_uniform(0.3, 0.8), tu_uniform(-0.2, 0.2),
+				      LM_DEG2RAD(tu_uniform(-30.0, 30.0)) };
+
+			a = tu_scene_random_pose(&sc, 0.5);
+			b = lm_pose_compose(&a, &d);
+		} while (!tu_scene_is_free(&sc, b.x, b.y, 0.5));
+		z = lm_pose_between(&a, &b);
+		est = z;
+		est.theta += LM_DEG2RAD(k % 2 ? 35.0 : -35.0);
+		ref = tu_scene_scan(&sc, &a, 181, 180.0, 30.0, 0.01);
+		cur = tu_scene_scan(&sc, &b, 181, 180.0, 30.0, 0.01);
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, ref, cur, &est), 0);
+		ck_assert_uint_eq(r.hypotheses, 49);
+		ck_assert_double_ge(r.score, 0.0);
+		ck_assert_int_eq(lm__aligner_score(&s0, al, ref, cur, &r.pose), 0);
+		ck_assert_double_eq_tol(s0, r.score, 1e-12);
+		if (hypot(r.pose.x - z.x, r.pose.y - z.y) < 0.02 &&
+		    fabs(lm_angle_wrap(r.pose.theta - z.theta)) < LM_DEG2RAD(0.5))
+			found++;
+		lm_scan_free(ref);
+		lm_scan_free(cur);
+	}
+	ck_assert_int_ge(found, 9);
+	{
+		lm_align_options h = LM_ALIGN_OPTIONS_INIT;
+		lm_aligner *ha;
+		lm_scan *s = tu_scene_scan(&sc, &(lm_pose){ 4.0, 4.0, 0.0 }, 181, 180.0, 30.0, 0.0);
+		lm_pose zero = { 0.0, 0.0, 0.0 };
+
+		h.method = LM_ALIGN_HISTOGRAM;
+		ck_assert_int_eq(lm_aligner_new(&ha, &h), 0);
+		ck_assert_int_eq(lm__aligner_sweep(ha, &r, s, s, &zero), LM_EINVAL);
+		lm_aligner_free(ha);
+		lm_scan_free(s);
+	}
+	lm_aligner_free(al);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -612,6 +710,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_far_scans);
 	tcase_add_test(core, test_sparse_quantized);
 	tcase_add_test(core, test_corridor_information);
+	tcase_add_test(core, test_narrow_objects_fall_between_rays);
+	tcase_add_test(core, test_rotation_sweep);
 	suite_add_tcase(s, core);
 	return s;
 }

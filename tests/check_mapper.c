@@ -309,6 +309,61 @@ START_TEST(test_index_against_brute_force)
 }
 END_TEST
 
+/* No odometry down a corridor, a robot that drives 1.3 m (beyond the
+ * search window about no motion), looks left (45° in place) and back,
+ * and drives on: after each look back, going on as it went says "turn
+ * again" where the truth is "drive"; every step must still be found. */
+enum { CN = 22 };
+
+static lm_pose corridor_pose(size_t i)
+{
+	lm_pose p = { 0.6 + 1.3 * (double)((i + 2) / 3), 1.0, 0.0 };
+
+	if (i % 3 == 1)
+		p.theta = LM_DEG2RAD(45.0);
+	return p;
+}
+
+START_TEST(test_corridor_looks_without_odometry)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	lm_mapper_stats st;
+	tu_scene sc;
+	double et = 0.0, er = 0.0;
+	size_t i;
+
+	tu_seed(17);
+	tu_scene_corridor(&sc);
+	o.loop_closure = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < CN; i++) {
+		lm_pose t = corridor_pose(i);
+		lm_scan *s = tu_scene_scan(&sc, &t, 181, 180.0, 30.0, 0.01);
+
+		ck_assert(tu_scene_is_free(&sc, t.x, t.y, 0.3));
+		ck_assert_ptr_nonnull(s);
+		ck_assert_int_eq(lm_mapper_add(m, s, NULL), 0);
+		lm_scan_free(s);
+	}
+	lm_mapper_get_stats(&st, m);
+	ck_assert_uint_eq(st.failed, 0);
+	for (i = 1; i < CN; i++) {
+		lm_pose a, b, ta = corridor_pose(i - 1), tb = corridor_pose(i), zm, zt;
+
+		ck_assert_int_eq(lm_mapper_pose(&a, m, i - 1), 0);
+		ck_assert_int_eq(lm_mapper_pose(&b, m, i), 0);
+		zm = lm_pose_between(&a, &b);
+		zt = lm_pose_between(&ta, &tb);
+		et = fmax(et, hypot(zm.x - zt.x, zm.y - zt.y));
+		er = fmax(er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
+	}
+	ck_assert_msg(et < 0.03 && er < LM_DEG2RAD(1.0),
+		      "worst step %.3f m, %.2f deg", et, LM_RAD2DEG(er));
+	lm_mapper_free(m);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
@@ -369,6 +424,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
 	tcase_add_test(tc, test_index_against_brute_force);
+	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;
