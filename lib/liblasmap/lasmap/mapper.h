@@ -5,12 +5,18 @@
  *
  * Each scan added is aligned to the previous one (or to a view of the
  * last scans' map), starting from the odometry's motion or, without
- * odometry, from no estimate at all; the alignment's correction is blended
- * with the odometry by their information, so that the odometry decides
- * only along what the scans leave free (a corridor's length). A step whose
- * alignment is rejected (score below min_score, too far from the odometry)
- * takes the odometry, or the previous motion, with the odometry's
- * information. With loop closing on, places seen before become robust
+ * odometry, from the previous motion (the robot goes on as it went) and
+ * from no motion, searched about, whichever fits better; when neither
+ * fits, from the other motions a robot makes (the last two motions, only
+ * their drive, only their turn). A poor fit is tried again by least
+ * squares from every few degrees of the rotation window. The alignment's
+ * correction is blended with the odometry by their information, so that
+ * the odometry decides only along what the scans leave free (a
+ * corridor's length). A step whose alignment is rejected (score below
+ * min_score, too far from the odometry) takes the odometry, or the
+ * previous motion, with the odometry's information; unless the
+ * odometry's (or the previous motion's) pose contradicts the scans and
+ * the alignment's does not, when the alignment is taken. With loop closing on, places seen before become robust
  * edges of a pose graph whose optimum becomes the trajectory, as it goes
  * and at lm_mapper_finish(). The places are looked up in a grid over the
  * poses, within the loop radius grown by the chain's drift; their

@@ -17,6 +17,9 @@
  * the previous step's motion and with a wider shift window. */
 #define LM__RETRY_SCORE 0.5
 #define LM__RETRY_WINDOW_M 2.0
+/* A motion drove when it moved more than this (m): more than a turn in
+ * place shifts the scanner. */
+#define LM__DRIVE_M 0.1
 /* Loop closing: a scan is compared with scans at least LOOP_GAP steps
  * older that the trajectory puts within the loop radius (grown by
  * LOOP_SIGMAS of the drift since the map last held it, up to
@@ -158,6 +161,7 @@ struct lm_mapper {
 	double (*step_info)[9]; /* its information, over its parameters */
 	lm_pose last_motion;
 	lm_pose prev_motion;    /* the accepted motion before last_motion */
+	lm_pose last_drive;     /* the last accepted motion that drove */
 	double step_scores;     /* the accepted steps' scores, summed */
 	size_t since_loops;     /* scans added since the graph was last solved */
 	lm_mapper_stats st;

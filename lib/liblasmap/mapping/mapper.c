@@ -244,7 +244,7 @@ static int same_pose(const lm_pose *a, const lm_pose *b)
 static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
 {
 	const lm_pose *src[2] = { &m->last_motion, &m->prev_motion };
-	lm_pose model[6];
+	lm_pose model[7];
 	size_t n = 0, k, j;
 	lm__attempt b;
 
@@ -257,6 +257,10 @@ static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
 		model[n++] = drive;
 		model[n++] = turn;
 	}
+	/* It stopped driving to turn, and drives on. */
+	model[n].x = m->last_drive.x;
+	model[n].y = m->last_drive.y;
+	model[n++].theta = 0.0;
 	for (k = 0; k < n; k++) {
 		/* No motion was searched about already, and a model tried
 		 * once is not tried again. */
@@ -373,6 +377,8 @@ static void place(lm_mapper *m, size_t i)
 	{
 		m->prev_motion = m->last_motion;
 		m->last_motion = motion;
+		if (hypot(motion.x, motion.y) >= LM__DRIVE_M)
+			m->last_drive = motion;
 	}
 	m->traj[i].pose = lm_pose_compose(&m->traj[i - 1].pose, &motion);
 	lm_map_set_pose(m->map, i, &m->traj[i].pose);
