@@ -306,15 +306,13 @@ static void place(lm_mapper *m, size_t i)
 		m->st.retried++;
 	}
 	ok = acceptable(m, &a, &est, odometry);
-	if (odometry && a.score < LM__RETRY_SCORE && sweeps(m)) {
-		/* A poor fit from the odometry: it may be too far off for
-		 * least squares and the hypotheses (clutter hides the walls). */
+	if (odometry && !ok && sweeps(m)) {
+		/* No fit from the odometry: it may be too far off for least
+		 * squares and the hypotheses (clutter hides the walls). */
 		try_sweep(m, i, &est, &b);
-		if (b.score > a.score && acceptable(m, &b, &est, odometry)) {
-			a = b;
-			ok = 1;
-		} else if (!ok && b.score > a.score) {
-			a = b; /* the best of the poor ones, for the last resort */
+		if (b.score > a.score) {
+			a = b; /* else the better of the poor ones, for the last resort */
+			ok = acceptable(m, &a, &est, odometry);
 		}
 	}
 	if (!ok && m->o.mode == LM_MAPPER_MAP) {
