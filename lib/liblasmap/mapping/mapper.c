@@ -10,6 +10,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
 #include "mapper-private.h"
+#include "align-private.h"
 
 static const lm_pose zero_pose = { 0.0, 0.0, 0.0 };
 
@@ -85,6 +86,26 @@ static const lm_scan *scan_at(const lm_mapper *m, size_t i)
 	return lm_map_scan(m->map, i);
 }
 
+static void start_attempt(lm__attempt *out, const lm_pose *est)
+{
+	memset(out, 0, sizeof(*out));
+	out->score = -1.0;
+	out->est = *est;
+}
+
+/* The attempt from an alignment of scan i-1 and scan i (rc its answer). */
+static void chain_attempt(lm__attempt *out, int rc, const lm_align_result *r)
+{
+	out->rc = rc;
+	if (rc < 0)
+		return;
+	out->motion = r->pose;
+	out->correction = lm_pose_between(&out->est, &r->pose);
+	/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
+	out->score = r->score;
+	lm__reframe_info(out->info, r->information, out->est.theta);
+}
+
 /* trusted: est is a prior worth refining (odometry, the last motion);
  * else the aligner is told there is none and searches. */
 static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
@@ -92,18 +113,10 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 {
 	lm_align_result r;
 
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
+	start_attempt(out, est);
 	if (mode == LM_MAPPER_CHAIN) {
-		out->rc = lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
-					 trusted ? est : NULL);
-		if (out->rc < 0)
-			return;
-		out->motion = r.pose;
-		out->correction = lm_pose_between(est, &r.pose);
-		/* motion = est ⊕ correction: δmotion = D(est.θ) δcorrection. */
-		out->score = r.score;
-		lm__reframe_info(out->info, r.information, est->theta);
+		chain_attempt(out, lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
+						  trusted ? est : NULL), &r);
 		return;
 	} else {
 		size_t first = m->ngood > m->o.window ? m->ngood - m->o.window : 0;
@@ -135,8 +148,7 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
 	lm_pose est2 = lm_pose_compose(&prev, est);
 	lm_align_result r;
 
-	memset(out, 0, sizeof(*out));
-	out->score = -1.0;
+	start_attempt(out, est);
 	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i),
 				 trusted ? &est2 : NULL);
 	if (out->rc < 0)
@@ -159,18 +171,41 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
 	}
 }
 
+/* Scan i against scan i-1 by the rotation sweep from est: for the steps
+ * every other way of aligning gave up on. */
+static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
+{
+	lm_align_result r;
+
+	start_attempt(out, est);
+	chain_attempt(out, lm__aligner_sweep(m->al, &r, scan_at(m, i - 1), scan_at(m, i), est),
+		      &r);
+}
+
+/* Whether the aligner can sweep. */
+static int sweeps(const lm_mapper *m)
+{
+	return m->o.align.method == LM_ALIGN_REFINED && !m->o.align.projection_filter;
+}
+
+/* Whether an attempt's motion is within the deviation allowed from the
+ * odometry's. */
+static int acceptable_pose(const lm_mapper *m, const lm__attempt *a, const lm_pose *est)
+{
+	lm_pose dev = lm_pose_between(est, &a->motion);
+
+	return hypot(dev.x, dev.y) <= m->o.max_deviation_m &&
+	       fabs(LM_RAD2DEG(dev.theta)) <= m->o.max_deviation_deg;
+}
+
 static int acceptable(const lm_mapper *m, const lm__attempt *a, const lm_pose *est,
 		      int odometry)
 {
-	lm_pose dev;
-
 	if (a->rc < 0 || a->score < m->o.min_score)
 		return 0;
 	if (!odometry)
 		return 1;
-	dev = lm_pose_between(est, &a->motion);
-	return hypot(dev.x, dev.y) <= m->o.max_deviation_m &&
-	       fabs(LM_RAD2DEG(dev.theta)) <= m->o.max_deviation_deg;
+	return acceptable_pose(m, a, est);
 }
 
 /* Blend the alignment's correction with the odometry's "no correction"
@@ -215,6 +250,49 @@ static void fallback_info(const lm_mapper *m, int odometry, double info[9])
 	info[8] = 1.0 / (sr * sr);
 }
 
+static int same_pose(const lm_pose *a, const lm_pose *b)
+{
+	return a->x == b->x && a->y == b->y && a->theta == b->theta;
+}
+
+/* Without odometry, when neither going on as it went nor the search
+ * about no motion fits: the other ways a robot moves from one scan to
+ * the next, from the last two motions: either of them, or only its
+ * drive, or only its turn (a robot that turns in place, then drives).
+ * The best fit into *best when it fits better. */
+static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
+{
+	const lm_pose *src[2] = { &m->last_motion, &m->prev_motion };
+	lm_pose model[7];
+	size_t n = 0, k, j;
+	lm__attempt b;
+
+	for (k = 0; k < 2; k++) {
+		lm_pose drive = { src[k]->x, src[k]->y, 0.0 };
+		lm_pose turn = { 0.0, 0.0, src[k]->theta };
+
+		if (k == 1)
+			model[n++] = *src[k]; /* the last motion was tried first */
+		model[n++] = drive;
+		model[n++] = turn;
+	}
+	/* It stopped driving to turn, and drives on. */
+	model[n].x = m->last_drive.x;
+	model[n].y = m->last_drive.y;
+	model[n++].theta = 0.0;
+	for (k = 0; k < n; k++) {
+		/* No motion was searched about already, and a model tried
+		 * once is not tried again. */
+		for (j = 0; j < k && !same_pose(&model[j], &model[k]); j++)
+			;
+		if (j < k || same_pose(&model[k], &zero_pose))
+			continue;
+		try_align(m, i, m->o.mode, &model[k], 1, m->al, &b);
+		if (b.score > best->score)
+			*best = b;
+	}
+}
+
 /* Decide the step to scan i (already in the map) and place it. */
 static void place(lm_mapper *m, size_t i)
 {
@@ -224,32 +302,69 @@ static void place(lm_mapper *m, size_t i)
 	lm__attempt a, b;
 	int ok;
 
-	try_align(m, i, m->o.mode, &est, odometry, m->al, &a);
-	if (!odometry && a.score < LM__RETRY_SCORE) {
-		/* No estimate: try the last motion, then a wider search. */
-		try_align(m, i, m->o.mode, &m->last_motion, 1, m->al, &b);
+	if (!odometry) {
+		/* No odometry: the robot goes on as it went (the last motion,
+		 * refined, searched around when it does not fit). */
+		est = m->last_motion;
+	}
+	try_align(m, i, m->o.mode, &est, 1, m->al, &a);
+	if (!odometry) {
+		/* It may have turned or stopped: the search around no motion
+		 * competes. */
+		try_align(m, i, m->o.mode, &zero_pose, 0, m->al, &b);
 		if (b.score > a.score)
 			a = b;
-		try_align(m, i, m->o.mode, &est, 0, m->wide, &b);
+	}
+	if (!odometry && a.score < LM__RETRY_SCORE)
+		try_motion_models(m, i, &a);
+	if (!odometry && a.score < LM__RETRY_SCORE) {
+		/* Nothing fits: a wider search. */
+		try_align(m, i, m->o.mode, &zero_pose, 0, m->wide, &b);
 		if (b.score > a.score)
 			a = b;
 		m->st.retried++;
 	}
 	ok = acceptable(m, &a, &est, odometry);
+	if (odometry && !ok && sweeps(m)) {
+		/* No fit from the odometry: it may be too far off for least
+		 * squares and the hypotheses (clutter hides the walls). */
+		try_sweep(m, i, &est, &b);
+		if (b.score > a.score) {
+			a = b; /* else the better of the poor ones, for the last resort */
+			ok = acceptable(m, &a, &est, odometry);
+		}
+	}
 	if (!ok && m->o.mode == LM_MAPPER_MAP) {
 		/* The local map may be what is wrong: the previous scan alone. */
-		try_align(m, i, LM_MAPPER_CHAIN, &est, odometry, m->al, &b);
+		try_align(m, i, LM_MAPPER_CHAIN, &est, 1, m->al, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
 		}
 	}
 	if (!ok && i >= 2) {
-		try_skip(m, i, &est, odometry, &b);
+		try_skip(m, i, &est, 1, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
 		}
+	}
+	if (!ok && !odometry && sweeps(m)) {
+		try_sweep(m, i, &est, &b);
+		if (acceptable(m, &b, &est, odometry)) {
+			a = b;
+			ok = 1;
+		}
+	}
+	if (!ok && a.rc == 0 && a.score > 0.0 && m->o.mode == LM_MAPPER_CHAIN &&
+	    (!odometry || acceptable_pose(m, &a, &est))) {
+		/* Nothing fits well, but the odometry (or the last motion)
+		 * fits worse: it puts points where the scanner saw through,
+		 * the alignment's pose does not. */
+		double so;
+
+		ok = lm__aligner_score(&so, m->al, scan_at(m, i - 1), scan_at(m, i), &est) == 0 &&
+		     so <= 0.0;
 	}
 	if (a.rc < 0)
 		m->st.failed++;
@@ -266,9 +381,9 @@ static void place(lm_mapper *m, size_t i)
 	} else {
 		double info_c[9];
 
-		motion = fuse_odometry(m, &a, &est, odometry, info_c);
+		motion = fuse_odometry(m, &a, &a.est, odometry, info_c);
 		/* Over the motion's parameters: δcorrection = D(-est.θ) δmotion. */
-		lm__reframe_info(m->step_info[i], info_c, -est.theta);
+		lm__reframe_info(m->step_info[i], info_c, -a.est.theta);
 	}
 	/* A floor, so that no direction is left without any. */
 	m->step_info[i][0] += 1e-2;
@@ -276,7 +391,12 @@ static void place(lm_mapper *m, size_t i)
 	m->step_info[i][8] += 1e-2;
 	m->step[i] = motion;
 	if (ok)
+	{
+		m->prev_motion = m->last_motion;
 		m->last_motion = motion;
+		if (hypot(motion.x, motion.y) >= LM__DRIVE_M)
+			m->last_drive = motion;
+	}
 	m->traj[i].pose = lm_pose_compose(&m->traj[i - 1].pose, &motion);
 	lm_map_set_pose(m->map, i, &m->traj[i].pose);
 	if (ok) {
