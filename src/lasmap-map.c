@@ -57,8 +57,9 @@ static void usage(void)
 		 "                                outside TRAJ is left out (default %g)\n"),
 	       ((lm_trajectory_at_options)LM_TRAJECTORY_AT_OPTIONS_INIT).max_gap_s);
 	printf(_("      --estimate odometry|zero  start each alignment from the log's\n"
-		 "                                odometry, or from no estimate at all, as\n"
-		 "                                the GUI's empty dialog (default: odometry)\n"));
+		 "                                odometry, or without it (as the GUI's\n"
+		 "                                empty dialog) from the scans' last motion\n"
+		 "                                and from no motion (default: odometry)\n"));
 	printf(_("      --method histogram|refined\n"
 		 "                                alignment method (default: refined)\n"));
 	printf(_("      --mode chain|map          align to the previous scan, or to a\n"
