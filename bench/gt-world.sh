@@ -2,13 +2,14 @@
 # A shared kit's world in its ground truth's frame, so that a PCA
 # localization or a `lasmap-pca track` run can be scored against gt.txt:
 #
-#   bench/gt-world.sh [-b BUILD_DIR] [--step M] [--angle-step DEG] KIT_DIR OUT_PREFIX
+#   bench/gt-world.sh [-b BUILD_DIR] [--step M] [--angle-step DEG] [--walls MODE] KIT_DIR OUT_PREFIX
 #
 # KIT_DIR holds scans.log and gt.txt (/work/shared/data/intel, edmonton/;
 # ../shared/data/README.md). It writes
 #   OUT_PREFIX.lmap        the map: every scan at its gt.txt pose
 #                          (lasmap-map --poses; scans without a pose named)
-#   OUT_PREFIX.pgm, .yaml  that map as a ROS map (lasmap-export --format ros)
+#   OUT_PREFIX.pgm, .yaml  that map as a ROS map (lasmap-export --format ros;
+#                          --walls occupancy: walls from hits against passes)
 #   OUT_PREFIX-grid.lss    the PCA grid simulated in it (lasmap-sim grid,
 #                          default 0.5 m and 1 degree; it carries the world)
 #   OUT_PREFIX.pca         its PCA (lasmap-pca build: the world from the set)
@@ -21,16 +22,17 @@
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=$top/_build
-step= astep=
+step= astep= walls=
 while [ $# -gt 2 ]; do
 	case $1 in
 	-b) build=$2; shift 2 ;;
 	--step) step=$2; shift 2 ;;
 	--angle-step) astep=$2; shift 2 ;;
+	--walls) walls=$2; shift 2 ;;
 	*) echo "gt-world: unknown option $1" >&2; exit 2 ;;
 	esac
 done
-[ $# = 2 ] || { sed -n 6p "$0" | sed 's/^#  *//' >&2; exit 2; }
+[ $# = 2 ] || { sed -n 5p "$0" | sed 's/^#  *//' >&2; exit 2; }
 kit=$1 out=$2
 build=$(cd "$build" && pwd)
 for f in "$kit/gt.txt" "$kit/scans.log"; do
@@ -43,7 +45,7 @@ beams=$(awk '$1 == "FLASER" { print $2 + 1; exit }' "$kit/scans.log")
 [ -n "$beams" ] || { echo "gt-world: no FLASER line in $kit/scans.log" >&2; exit 2; }
 
 "$build/src/lasmap-map" "$kit/scans.log" --poses "$kit/gt.txt" --save-map "$out.lmap" -o "$out.traj"
-"$build/src/lasmap-export" --format ros -p "$out.pgm" "$out.lmap"
+"$build/src/lasmap-export" --format ros ${walls:+--walls "$walls"} -p "$out.pgm" "$out.lmap"
 "$build/src/lasmap-sim" grid "$out.yaml" -o "$out-grid.lss" --beams "$beams" --units cm \
 	${step:+--step "$step"} ${astep:+--angle-step "$astep"}
 "$build/src/lasmap-pca" build -q "$out-grid.lss" -o "$out.pca"

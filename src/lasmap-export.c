@@ -35,6 +35,12 @@ static void usage(void)
 		"  -h, --help               show this help and exit\n"
 		"  -V, --version            show the version and exit\n"
 		"\n"), stdout);
+	fputs(_("Walls of the ros format:\n"
+		"      --walls=MODE         'points' (one circle per map point, the\n"
+		"                           default) or 'occupancy' (a cell is a wall when\n"
+		"                           more rays ended in it than passed through it:\n"
+		"                           thin walls, open doorways; PGM only)\n"
+		"\n"), stdout);
 	fputs(_("Ghostscript is loaded at run time: set LASMAP_LIBGS to use another\n"
 		"library file than libgs.so.10.\n"), stdout);
 }
@@ -74,7 +80,7 @@ static void describe(const char *path, const lm_map *m,
 
 int main(int argc, char **argv)
 {
-	enum { OPT_MARGIN = 256, OPT_RADIUS, OPT_FREE };
+	enum { OPT_MARGIN = 256, OPT_RADIUS, OPT_FREE, OPT_WALLS };
 	static const struct option longopts[] = {
 		{ "pgm", required_argument, NULL, 'p' },
 		{ "eps", required_argument, NULL, 'e' },
@@ -84,6 +90,7 @@ int main(int argc, char **argv)
 		{ "margin", required_argument, NULL, OPT_MARGIN },
 		{ "point-radius", required_argument, NULL, OPT_RADIUS },
 		{ "free-range", required_argument, NULL, OPT_FREE },
+		{ "walls", required_argument, NULL, OPT_WALLS },
 		{ "help", no_argument, NULL, 'h' },
 		{ "version", no_argument, NULL, 'V' },
 		{ NULL, 0, NULL, 0 }
@@ -113,6 +120,15 @@ int main(int argc, char **argv)
 		case OPT_MARGIN: o.margin_m = metres(optarg, "--margin", 1); break;
 		case OPT_RADIUS: o.point_radius_m = metres(optarg, "--point-radius", 0); break;
 		case OPT_FREE: o.free_range_max_m = metres(optarg, "--free-range", 1); break;
+		case OPT_WALLS:
+			if (strcmp(optarg, "points") == 0)
+				o.occupancy_walls = 0;
+			else if (strcmp(optarg, "occupancy") == 0)
+				o.occupancy_walls = 1;
+			else
+				cli_usage_error(_("--walls: '%s' is neither 'points' nor 'occupancy'"),
+						optarg);
+			break;
 		case 'h': usage(); return CLI_EXIT_OK;
 		case 'V': printf("lasmap-export (%s) %s\n", PACKAGE_NAME, PACKAGE_VERSION);
 			return CLI_EXIT_OK;
@@ -124,6 +140,10 @@ int main(int argc, char **argv)
 	path = argv[optind];
 	if (o.yaml_path && !o.pgm_path)
 		cli_usage_error(_("--yaml describes a raster: give --pgm too"));
+	if (o.occupancy_walls && (o.convention != LM_MAP_CONVENTION_ROS ||
+				  o.eps_path || !o.pgm_path))
+		cli_usage_error(_("--walls=occupancy paints a ros PGM: give --format=ros "
+				  "and --pgm, and no --eps"));
 	if ((rc = lm_map_load(&m, path)) < 0)
 		cli_fail(rc, _("cannot read the map"));
 	if (!o.pgm_path && !o.eps_path) {

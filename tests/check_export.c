@@ -986,6 +986,157 @@ START_TEST(test_interpreter_error)
 }
 END_TEST
 
+/* ------------------------------------------------ occupancy walls */
+
+/* A 7 × 4 m room split by a wall along y = WALL_Y (the middle of a row
+ * of 5 cm cells) with a doorway for x in [0.5, 1.5]; scanners on both
+ * sides look at it, one of them while the door was shut. */
+#define WALL_Y 0.025
+#define DOOR_X0 0.5
+#define DOOR_X1 1.5
+
+static double split_range(double px, double py, double a, int door_shut)
+{
+	double c = cos(a), s = sin(a), t = INFINITY;
+
+	if (c > 1e-12)
+		t = fmin(t, (3.5 - px) / c);
+	else if (c < -1e-12)
+		t = fmin(t, (-3.5 - px) / c);
+	if (s > 1e-12)
+		t = fmin(t, (2.0 - py) / s);
+	else if (s < -1e-12)
+		t = fmin(t, (-2.0 - py) / s);
+	if (fabs(s) > 1e-12 && (WALL_Y - py) / s > 0.0) {
+		double tw = (WALL_Y - py) / s, hx = px + tw * c;
+
+		if (tw < t && (door_shut || hx < DOOR_X0 || hx > DOOR_X1))
+			t = tw;
+	}
+	return t;
+}
+
+/* 12 scans from each side, 3 cm range noise: the points scatter over
+ * three rows of cells. */
+static lm_map *split_map(void)
+{
+	lm_map *m = NULL;
+	lm_scan *s;
+	int k;
+	size_t i;
+
+	tu_seed(7);
+	ck_assert_int_eq(lm_map_new(&m), 0);
+	for (k = 0; k < 24; k++) {
+		int below = k % 2 == 0;
+		lm_pose p = { -1.5 + 0.25 * (double)(k / 2), below ? -1.2 : 1.3,
+			      below ? M_PI / 2 : -M_PI / 2 };
+
+		ck_assert_int_eq(lm_scan_new(&s, 181, LM_DEG2RAD(-90), LM_DEG2RAD(1),
+					     MAX_RANGE), 0);
+		for (i = 0; i < 181; i++)
+			lm_scan_set_range(s, i, split_range(p.x, p.y,
+					  p.theta + LM_DEG2RAD(-90.0 + (double)i),
+					  k == 4) + tu_gauss(0.03));
+		ck_assert_int_eq(lm_map_add(m, s, &p), 0);
+		lm_scan_free(s);
+	}
+	return m;
+}
+
+/* Occupied cells of column x within 0.4 m of the wall; *y_m gets the
+ * last one's y (m). */
+static int wall_cells(const unsigned char *px, const lm_export_info *in,
+		      double x, double *y_m)
+{
+	int col = (int)floor((x - in->origin.x) / in->resolution_m), r, n = 0;
+
+	for (r = 0; r < in->height_px; r++) {
+		double y = in->origin.y + ((double)(in->height_px - 1 - r) + 0.5) *
+			   in->resolution_m;
+
+		if (fabs(y - WALL_Y) < 0.4 && px[(size_t)r * (size_t)in->width_px +
+						  (size_t)col] == 0) {
+			n++;
+			*y_m = y;
+		}
+	}
+	return n;
+}
+
+static void export_split(unsigned char **px, lm_export_info *in, int occupancy)
+{
+	lm_export_options o = LM_EXPORT_OPTIONS_INIT;
+	lm_map *m = split_map();
+	int w, h;
+
+	o.convention = LM_MAP_CONVENTION_ROS;
+	o.occupancy_walls = occupancy;
+	o.pgm_path = tu_tmp(occupancy ? "occupancy.pgm" : "points.pgm");
+	ck_assert_int_eq(lm_map_export(in, m, &o), 0);
+	*px = read_pgm(o.pgm_path, &w, &h);
+	ck_assert_int_eq(w, in->width_px);
+	ck_assert_int_eq(h, in->height_px);
+	lm_map_free(m);
+}
+
+START_TEST(test_occupancy_walls)
+{
+	unsigned char *occ, *pts;
+	lm_export_info in;
+	int thick = 0, shut = 0, n;
+	double x, y = 0.0;
+
+	export_split(&pts, &in, 0);
+	export_split(&occ, &in, 1);
+	for (x = -1.0; x <= 2.5; x += in.resolution_m) {
+		int door = x > DOOR_X0 + 0.1 && x < DOOR_X1 - 0.1;
+
+		if ((x > DOOR_X0 - 0.1 && x < DOOR_X0 + 0.1) ||
+		    (x > DOOR_X1 - 0.1 && x < DOOR_X1 + 0.1))
+			continue; /* the door frame: either way */
+		n = wall_cells(occ, &in, x, &y);
+		if (door) {
+			/* Seen through by 23 scans, shut in one: open. */
+			ck_assert_msg(n == 0, "x %.3f: %d wall cells in the doorway", x, n);
+			shut += wall_cells(pts, &in, x, &y) > 0;
+			continue;
+		}
+		/* Seen from both sides: exactly one cell, the wall's. */
+		ck_assert_msg(n == 1, "x %.3f: wall %d cells thick", x, n);
+		ck_assert_double_eq_tol(y, WALL_Y, 1e-9);
+		thick += wall_cells(pts, &in, x, &y) > 1;
+	}
+	/* The circles of the same points: a thick wall and a shut door. */
+	ck_assert_int_gt(thick, 40);
+	ck_assert_int_gt(shut, 10);
+	free(occ);
+	free(pts);
+}
+END_TEST
+
+START_TEST(test_occupancy_refused)
+{
+	lm_export_options o = LM_EXPORT_OPTIONS_INIT;
+	lm_export_info in;
+	lm_map *m = split_map();
+	char *pgm = strdup(tu_tmp("refused.pgm")), *eps = strdup(tu_tmp("refused.eps"));
+
+	o.occupancy_walls = 1;
+	o.pgm_path = pgm;
+	ck_assert_int_eq(lm_map_export(&in, m, &o), LM_EINVAL); /* Stage */
+	o.convention = LM_MAP_CONVENTION_ROS;
+	o.eps_path = eps;
+	ck_assert_int_eq(lm_map_export(&in, m, &o), LM_EINVAL);
+	ck_assert_int_eq(lm_export_eps(&in, m, &o, eps), LM_EINVAL);
+	ck_assert_int_eq(access(pgm, F_OK), -1);
+	ck_assert_int_eq(access(eps, F_OK), -1);
+	free(pgm);
+	free(eps);
+	lm_map_free(m);
+}
+END_TEST
+
 static Suite *export_suite(void)
 {
 	Suite *s = suite_create("export");
@@ -993,6 +1144,8 @@ static Suite *export_suite(void)
 
 	tcase_add_test(raster, test_stage_pixels);
 	tcase_add_test(raster, test_ros_pixels);
+	tcase_add_test(raster, test_occupancy_walls);
+	tcase_add_test(raster, test_occupancy_refused);
 	suite_add_tcase(s, raster);
 	tcase_add_test(files, test_ros_yaml);
 	tcase_add_test(files, test_stage_yaml_negated);

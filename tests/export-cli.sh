@@ -51,6 +51,21 @@ same "$data/room-ros.yaml" room.yaml
 same "$data/room-ros.eps" room.eps
 same "$data/room-ros.pgm" room.pgm
 
+# Occupancy walls: a ros PGM of the same size whose obstacles are a
+# subset of the circles' (hits that outweigh the rays through the cell).
+exits 0 "$tool" room.lmap --format ros --walls occupancy --pgm occ.pgm
+says out.txt "occ.pgm: "
+checks=$((checks + 1))
+[ "$(wc -c < occ.pgm)" = "$(wc -c < room.pgm)" ] || fail "occ.pgm: not the size of room.pgm"
+checks=$((checks + 1))
+cmp -s occ.pgm room.pgm && fail "occ.pgm: the same pixels as the circles"
+exits 2 "$tool" room.lmap --walls occupancy --pgm x.pgm
+says err.txt "--walls=occupancy paints a ros PGM"
+exits 2 "$tool" room.lmap --format ros --walls occupancy --pgm x.pgm --eps x.eps
+exits 2 "$tool" room.lmap --format ros --walls thin --pgm x.pgm
+says err.txt "'thin' is neither 'points' nor 'occupancy'"
+absent x.eps
+
 # Stage 1.3 at 4 cm: no YAML unless asked for.
 exits 0 "$tool" room.lmap --resolution 0.04 --pgm stage.pgm
 same "$data/room-stage.txt" out.txt
@@ -99,7 +114,7 @@ absent x.pgm
 
 # Every option is in --help.
 exits 0 "$tool" --help
-for o in pgm eps yaml format resolution margin point-radius free-range help version; do
+for o in pgm eps yaml format resolution margin point-radius free-range walls help version; do
 	says out.txt "--$o"
 done
 exits 0 "$tool" --version

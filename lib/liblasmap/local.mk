@@ -49,6 +49,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/export/export.c \
 	lib/liblasmap/mapping/graph.c \
 	lib/liblasmap/export/gs.c \
+	lib/liblasmap/export/occupancy.c \
 	lib/liblasmap/align/histogram-private.h \
 	lib/liblasmap/align/histogram.c \
 	lib/liblasmap/base/lm-io.c \

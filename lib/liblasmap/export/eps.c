@@ -19,7 +19,7 @@
  * bearings, and a wider angular gap than this is not claimed as free. */
 #define POINT_SCAN_MAX_GAP_RAD LM_DEG2RAD(5.0)
 
-enum { GREY_OCCUPIED = 0, GREY_UNKNOWN = 205, GREY_FREE = 254,
+enum { GREY_OCCUPIED = LM__GREY_OCCUPIED, GREY_UNKNOWN = 205, GREY_FREE = 254,
        GREY_BLACK = 0, GREY_WHITE = 255 };
 
 static int check_options(const lm_export_options *o)
@@ -37,13 +37,18 @@ static int check_options(const lm_export_options *o)
 	    !(o->free_range_max_m >= 0.0) || !isfinite(o->free_range_max_m))
 		return lm_error_set(LM_EINVAL, "resolution, margin, point radius and "
 				    "free range must be finite and not negative");
+	if (o->occupancy_walls && o->convention != LM_MAP_CONVENTION_ROS)
+		return lm_error_set(LM_EINVAL, "occupancy walls need the ROS convention");
+	if (o->occupancy_walls && o->eps_path)
+		return lm_error_set(LM_EINVAL, "occupancy walls are painted into the "
+				    "PGM only: no EPS can show them");
 	return 0;
 }
 
 /* The end of the free space along ray i, in the sensor frame: the point
  * of a valid ray, or the capped reach of a ray that saw nothing within
  * range. Other rays (no echo, dazzle, filtered) tell nothing. */
-static int free_end(const lm_scan *s, size_t i, double cap, lm_point *out)
+int lm__export_free_end(const lm_scan *s, size_t i, double cap, lm_point *out)
 {
 	double a, d;
 
@@ -85,6 +90,7 @@ int lm__export_layout(lm__layout *out, const lm_map *m,
 		return lm_error_set(LM_EEMPTY, "the map has no scan to export");
 	memset(&l, 0, sizeof(l));
 	l.convention = o->convention;
+	l.occupancy = o->occupancy_walls != 0;
 	l.free_cap_m = o->convention == LM_MAP_CONVENTION_ROS ? o->free_range_max_m : 0.0;
 	res = o->resolution_m > 0.0 ? o->resolution_m :
 	      o->convention == LM_MAP_CONVENTION_ROS ? LM_EXPORT_ROS_RESOLUTION :
@@ -101,7 +107,7 @@ int lm__export_layout(lm__layout *out, const lm_map *m,
 
 			if (s->status[j] == LM_RAY_VALID)
 				l.info.points++;
-			if (free_end(s, j, l.free_cap_m, &q)) {
+			if (lm__export_free_end(s, j, l.free_cap_m, &q)) {
 				grow(&b, lm_pose_apply(&p, q));
 				polygon = 1;
 			}
@@ -254,7 +260,7 @@ static int put_free_polygon(FILE *f, const lm__layout *l, const lm_scan *s,
 	for (i = 0; i < s->n; i++) {
 		lm_point q;
 
-		if (!free_end(s, i, l->free_cap_m, &q))
+		if (!lm__export_free_end(s, i, l->free_cap_m, &q))
 			continue;
 		tmp[n].a = s->polar ? s->start_angle + (double)i * s->step :
 			   atan2(q.y, q.x);
@@ -318,7 +324,7 @@ int lm__export_write_eps(FILE *f, const lm_map *m, const lm__layout *l)
 				   "%d g\n", l->convention == LM_MAP_CONVENTION_ROS ?
 				   GREY_OCCUPIED : GREY_WHITE) < 0)
 		rc = LM_EIO;
-	for (i = 0; i < lm_map_count(m) && rc == 0; i++) {
+	for (i = 0; i < lm_map_count(m) && rc == 0 && !l->occupancy; i++) {
 		const lm_scan *s = lm_map_scan(m, i);
 		lm_pose p = lm_map_pose(m, i);
 
@@ -340,6 +346,9 @@ int lm_export_eps(lm_export_info *out, const lm_map *m,
 
 	if (!eps_path)
 		return lm_error_set(LM_EINVAL, "no EPS file given");
+	if (opts && opts->occupancy_walls)
+		return lm_error_set(LM_EINVAL, "occupancy walls are painted into the "
+				    "PGM only: no EPS can show them");
 	if ((rc = lm__export_layout(&l, m, opts)) < 0)
 		return rc;
 	if ((rc = lm__wfile_open(&w, eps_path)) < 0)

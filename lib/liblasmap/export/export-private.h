@@ -13,11 +13,23 @@ typedef struct lm__layout {
 	lm_map_convention convention;
 	double radius_px;  /* circle radius (pixels) */
 	double free_cap_m; /* ROS: reach of rays without a return (m) */
+	int occupancy;     /* ROS: obstacles from hits against passes */
 } lm__layout;
+
+/* The ROS grey of an obstacle. */
+#define LM__GREY_OCCUPIED 0
 
 int lm__export_layout(lm__layout *out, const lm_map *m,
 		      const lm_export_options *opts);
 int lm__export_write_eps(FILE *f, const lm_map *m, const lm__layout *l);
+/* Where ray i's free space ends in the sensor frame: 1 with *out set for
+ * a valid ray (its point) or a ray without a return (capped at cap m),
+ * 0 for a ray that tells nothing. */
+int lm__export_free_end(const lm_scan *s, size_t i, double cap, lm_point *out);
+/* Paint the occupancy walls of m into the rendered PGM at pgm_tmp (the
+ * free space already in it); errors name the file `name`. */
+int lm__occupancy_paint(const char *pgm_tmp, const lm_map *m,
+			const lm__layout *l, const char *name);
 
 /* Load Ghostscript (library file or NULL for the default search): 0 or
  * LM_EEXTERNAL, so that an export fails before it writes anything. */

@@ -93,7 +93,9 @@ int lm_map_export(lm_export_info *out, const lm_map *m,
 		if ((rc = lm__wfile_open_staged(&pgm, o->pgm_path)) < 0 ||
 		    (rc = lm__gs_render(pgm.tmp, eps.tmp, l.info.width_px,
 					l.info.height_px, o->ghostscript_library,
-					o->pgm_path)) < 0)
+					o->pgm_path)) < 0 ||
+		    (l.occupancy && (rc = lm__occupancy_paint(pgm.tmp, m, &l,
+							      o->pgm_path)) < 0))
 			goto fail;
 	}
 	if (yaml_path) {

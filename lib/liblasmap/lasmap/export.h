@@ -81,12 +81,19 @@ typedef struct lm_export_options {
 	/** Ghostscript library file to dlopen; NULL = $LASMAP_LIBGS, else
 	 *  libgs.so.10 then libgs.so. */
 	const char *ghostscript_library;
+	/** ROS: draw obstacles from occupancy evidence instead of one circle
+	 *  per point: a cell is occupied when more rays ended in it than
+	 *  passed through it (rays traced cell by cell from the scan's
+	 *  sensor), so that points scattered in front of a wall, which other
+	 *  rays cross, are dropped and walls are one cell thick. PGM only: an
+	 *  EPS cannot show them (LM_EINVAL). Default 0 (circles). */
+	int occupancy_walls;
 } lm_export_options;
 
 /** Default export options. */
 #define LM_EXPORT_OPTIONS_INIT \
 	{ LM_EXPORT_OPTIONS_VERSION, LM_MAP_CONVENTION_STAGE, 0.0, 0.5, 0.0, \
-	  5.0, NULL, NULL, NULL, NULL }
+	  5.0, NULL, NULL, NULL, NULL, 0 }
 
 /** The raster an export makes. */
 typedef struct lm_export_info {
