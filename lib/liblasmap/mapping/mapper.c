@@ -139,18 +139,17 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 	memcpy(out->info, r.information, sizeof(out->info));
 }
 
-/* Scan i against scan i-2, for when scan i-1 is the trouble (a person in
- * front, a view that shares little): the motion from scan i-1 follows. */
-static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, int trusted,
-		     lm__attempt *out)
+/* Scan i against scan i-2, from est composed with the step to scan i-1,
+ * for when scan i-1 is the trouble (a person in front, a view that shares
+ * little): the motion from scan i-1 follows. */
+static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
 {
 	lm_pose prev = lm_pose_between(&m->traj[i - 2].pose, &m->traj[i - 1].pose);
 	lm_pose est2 = lm_pose_compose(&prev, est);
 	lm_align_result r;
 
 	start_attempt(out, est);
-	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i),
-				 trusted ? &est2 : NULL);
+	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i), &est2);
 	if (out->rc < 0)
 		return;
 	{
@@ -343,7 +342,7 @@ static void place(lm_mapper *m, size_t i)
 		}
 	}
 	if (!ok && i >= 2) {
-		try_skip(m, i, &est, 1, &b);
+		try_skip(m, i, &est, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
@@ -390,8 +389,7 @@ static void place(lm_mapper *m, size_t i)
 	m->step_info[i][4] += 1e-2;
 	m->step_info[i][8] += 1e-2;
 	m->step[i] = motion;
-	if (ok)
-	{
+	if (ok) {
 		m->prev_motion = m->last_motion;
 		m->last_motion = motion;
 		if (hypot(motion.x, motion.y) >= LM__DRIVE_M)
