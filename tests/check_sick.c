@@ -88,7 +88,8 @@ START_TEST(test_no_reply)
 	ck_assert_int_eq(unlockpt(m), 0);
 	ck_assert_int_eq(lm_sick_open(&s, ptsname(m), &o), LM_ETIMEOUT);
 	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "no reply at any baud rate"));
-	ck_assert_double_lt(stu_now() - t0, 5.0);
+	/* Four probes of 250 ms and two telegrams' time each: 4.3 s. */
+	ck_assert_double_lt(stu_now() - t0, 8.0);
 	close(m);
 	ck_assert_int_eq(lm_sick_open(&s, "/nonexistent/ttyS9", &o), LM_ENODEV);
 }

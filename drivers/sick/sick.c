@@ -322,10 +322,13 @@ static int find_baud(lm_sick *s)
 		if ((rc = set_host_baud(s, rates[i])) < 0)
 			return rc;
 		/* "Stop output" is harmless at any state, and any good telegram
-		 * (a streaming scanner's scans too) proves the rate; allow for
-		 * a whole scan telegram on the line before the answer. */
+		 * (a streaming scanner's scans too) proves the rate. Allow for
+		 * two whole scan telegrams (11 bits a byte): the probe may land
+		 * just after one began, and the answer or the next whole scan
+		 * follows it; one telegram's allowance left a loaded host
+		 * a few hundred milliseconds at 19200 baud. */
 		rc = transact(s, 0x20, &stop, 1, 0,
-			      PROBE_MS + (int)(1.1e4 * LM_SICK_MAX_TELEGRAM / rates[i]), 1);
+			      PROBE_MS + (int)(2.2e4 * LM_SICK_MAX_TELEGRAM / rates[i]), 1);
 		if (rc == 0 || rc == LM_EPROTO) {
 			s->info.found_baud = rates[i];
 			return 0;
