@@ -3,11 +3,13 @@
 
 #include <locale.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
 #include <lasmap.h>
+#include "bigmem.h"
 #include "lm-io.h"
 
 #include "test-util.h"
@@ -105,6 +107,29 @@ START_TEST(test_atomic_file)
 }
 END_TEST
 
+/* Large arrays start on a huge page's boundary and hold what they say;
+ * small ones are plain; an impossible size is refused. */
+START_TEST(test_big_array)
+{
+	size_t m = (size_t)3 << 20, i;
+	float *big = lm__big_array(m, 3, sizeof(float));
+	double *small = lm__big_array(10, 1, sizeof(double));
+
+	ck_assert_ptr_nonnull(big);
+	ck_assert_uint_eq((uintptr_t)big % ((uintptr_t)2 << 20), 0);
+	for (i = 0; i < 3 * m; i += 4096)
+		big[i] = (float)i;
+	big[3 * m - 1] = 1.0f;
+	ck_assert_float_eq(big[4096 * 5], 4096.0f * 5);
+	ck_assert_ptr_nonnull(small);
+	small[9] = 2.0;
+	ck_assert_ptr_null(lm__big_array(SIZE_MAX / 2, 3, sizeof(float)));
+	ck_assert_ptr_null(lm__big_array(4, 4, 0));
+	free(big);
+	free(small);
+}
+END_TEST
+
 static Suite *io_suite(void)
 {
 	Suite *s = suite_create("io");
@@ -114,6 +139,7 @@ static Suite *io_suite(void)
 	tcase_add_test(tc, test_c_locale);
 	tcase_add_test(tc, test_lines);
 	tcase_add_test(tc, test_atomic_file);
+	tcase_add_test(tc, test_big_array);
 	suite_add_tcase(s, tc);
 	return s;
 }

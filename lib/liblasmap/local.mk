@@ -86,6 +86,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/base/lm-le.h \
 	lib/liblasmap/base/lm-hot.h \
+	lib/liblasmap/base/bigmem.c \
+	lib/liblasmap/base/bigmem.h \
 	lib/liblasmap/pca/pca-build.c \
 	lib/liblasmap/pca/pca-io.c \
 	lib/liblasmap/pca/pca-field.c \

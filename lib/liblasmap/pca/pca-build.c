@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "bigmem.h"
 #include "lasmap/errors.h"
 #include "lm-hot.h"
 #include "pca-private.h"
@@ -412,10 +413,11 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 		return rc;
 	b.poses = full->poses;
 	/* A text set is slow to parse: kept, if it fits. A binary one is
-	 * read again: that costs less than filling fresh memory with it. */
+	 * read again: even on huge pages, filling fresh memory with it was
+	 * no faster (docs/BENCHMARKS.md). */
 	if (src->reader && lm_scanset_reader_format(src->reader) == LM_SCANSET_TEXT &&
 	    m <= o->cache_bytes / (n * sizeof(float)))
-		b.cache = malloc(m * n * sizeof(float));
+		b.cache = lm__big_array(m, n, sizeof(float));
 	if (!b.cache) {
 		b.buf = malloc(b.block * n * sizeof(float));
 		b.buf2 = malloc(b.block * n * sizeof(float));

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <zlib.h>
 
+#include "bigmem.h"
 #include "lasmap/errors.h"
 #include "lm-hot.h"
 #include "lm-le.h"
@@ -36,7 +37,7 @@ int lm__pca_alloc(lm_pca **out, const lm_scanset_info *geom, size_t k,
 	p->m = m;
 	p->mean = alloc_array(n, 1, sizeof(float));
 	p->feature = alloc_array(k, n, sizeof(float));
-	p->final_data = alloc_array(k, m, sizeof(float));
+	p->final_data = lm__big_array(k, m, sizeof(float));
 	p->eigenvalues = alloc_array(n, 1, sizeof(float));
 	p->poses = alloc_array(m, 1, sizeof(lm_pose));
 	p->norms = alloc_array(m, 1, sizeof(float));
