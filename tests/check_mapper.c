@@ -204,20 +204,19 @@ static lm_pose dense_pose(size_t i)
 	return p;
 }
 
-START_TEST(test_dense_drive_keyframes)
+/* Maps the dense drive with o; the worst errors a lap apart. */
+static lm_mapper *dense_run(const lm_mapper_options *o, lm_scan **scan, double *et,
+			    double *er)
 {
-	static lm_scan *scan[DN];
 	tu_scene scene;
-	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
 	lm_mapper_stats st;
 	lm_pose odo = { 10.0, -4.0, 1.0 }, a, b, zt, zm;
-	double et = 0.0, er = 0.0;
 	size_t i;
 
 	tu_seed(17);
 	tu_scene_room(&scene);
-	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_int_eq(lm_mapper_new(&m, o), 0);
 	for (i = 0; i < DN; i++) {
 		lm_pose t = dense_pose(i);
 
@@ -231,11 +230,7 @@ START_TEST(test_dense_drive_keyframes)
 	lm_mapper_get_stats(&st, m);
 	ck_assert_uint_eq(st.failed, 0);
 	ck_assert_uint_gt(st.loops, 0);
-	/* A keyframe a 0.9 m or 20° of travel: some 0.045 m and 2.25° a
-	 * scan here, so about one scan in nine searches (every fourth
-	 * without keyframes, while loops come). */
-	ck_assert_uint_gt(m->searches, 0);
-	ck_assert_uint_le(m->searches, DN / 6);
+	*et = *er = 0.0;
 	for (i = 0; i + DLAP < DN; i++) {
 		lm_pose ta = dense_pose(i), tb = dense_pose(i + DLAP);
 
@@ -243,10 +238,50 @@ START_TEST(test_dense_drive_keyframes)
 		ck_assert_int_eq(lm_mapper_pose(&b, m, i + DLAP), 0);
 		zm = lm_pose_between(&a, &b);
 		zt = lm_pose_between(&ta, &tb);
-		et = fmax(et, hypot(zm.x - zt.x, zm.y - zt.y));
-		er = fmax(er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
+		*et = fmax(*et, hypot(zm.x - zt.x, zm.y - zt.y));
+		*er = fmax(*er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
 	}
+	return m;
+}
+
+START_TEST(test_dense_drive_keyframes)
+{
+	static lm_scan *scan[DN];
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	double et, er;
+	size_t i;
+
+	m = dense_run(&o, scan, &et, &er);
+	/* A keyframe a 0.9 m or 20° of travel: some 0.045 m and 2.25° a
+	 * scan here, so about one scan in nine searches (every fourth
+	 * without keyframes, while loops come). */
+	ck_assert_uint_gt(m->searches, 0);
+	ck_assert_uint_le(m->searches, DN / 6);
 	/* A lap apart: the odometry is off by metres, the map by centimetres. */
+	ck_assert_double_lt(et, 0.08);
+	ck_assert_double_lt(er, LM_DEG2RAD(2.0));
+	lm_mapper_free(m);
+	for (i = 0; i < DN; i++)
+		lm_scan_free(scan[i]);
+}
+END_TEST
+
+/* Solves far apart: between them, the loop searches of the second lap
+ * predict from the newest strong loop edge into the solved first lap,
+ * not from the chain's drifting poses, and close the loop as well. */
+START_TEST(test_rare_solves_predict_from_the_map)
+{
+	static lm_scan *scan[DN];
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	double et, er;
+	size_t i;
+
+	o.loop_every = DLAP / 2;
+	m = dense_run(&o, scan, &et, &er);
+	ck_assert_uint_gt(m->refixes, 0);
+	ck_assert_uint_le(m->wide_searches, m->searches / 4);
 	ck_assert_double_lt(et, 0.08);
 	ck_assert_double_lt(er, LM_DEG2RAD(2.0));
 	lm_mapper_free(m);
@@ -495,6 +530,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
 	tcase_add_test(tc, test_dense_drive_keyframes);
+	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_errors);

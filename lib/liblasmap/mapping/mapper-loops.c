@@ -181,9 +181,9 @@ static int near_chosen(size_t j, const size_t *chosen, size_t nchosen)
  * map with chains hanging on it: a place driven through a hundred times
  * otherwise ties every visit to the next, and the factorization's fill
  * grows with the square of the scans. Returns how many, in chosen[]. */
-static int candidates(lm_mapper *m, size_t i, size_t *chosen, size_t *nchosen)
+static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
+		      size_t *nchosen)
 {
-	const lm_pose *ti = &m->traj[i].pose;
 	double r = search_radius(m, i);
 	size_t n, k, limit = i + 1 - LM__LOOP_GAP;
 	int rc;
@@ -247,6 +247,8 @@ static int moved_on(const lm_mapper *m, size_t i)
 static int submit(lm_mapper *m, size_t i)
 {
 	size_t chosen[LM__LOOP_MAX_TRIES], nchosen, k;
+	lm_pose raw = m->traj[i].pose;
+	lm_pose fixed = m->fixed ? lm_pose_compose(&m->fix, &raw) : raw;
 	lm__loop_job *job;
 	int rc;
 
@@ -259,7 +261,7 @@ static int submit(lm_mapper *m, size_t i)
 		return 0;
 	m->last_search = i;
 	m->searches++;
-	if ((rc = candidates(m, i, chosen, &nchosen)) < 0)
+	if ((rc = candidates(m, i, &fixed, chosen, &nchosen)) < 0)
 		return rc;
 	if (nchosen == 0)
 		return 0;
@@ -267,9 +269,11 @@ static int submit(lm_mapper *m, size_t i)
 	if (!job) /* cannot happen: jobs are applied LOOP_LAG scans on */
 		return lm_error_set(LM_EINVAL, "the loop queue is full");
 	job->i = i;
-	job->ti = m->traj[i].pose;
+	job->ti = raw;
+	job->solved = m->solves;
 	job->least = least_score(m);
 	job->search = drift_large(m, i);
+	m->wide_searches += (size_t)job->search;
 	job->scan = lm_map_scan(m->map, i);
 	for (k = 0; k < nchosen; k++) {
 		size_t j = chosen[k], c;
@@ -283,18 +287,37 @@ static int submit(lm_mapper *m, size_t i)
 		}
 		t->j = j;
 		t->tj = m->traj[j].pose;
+		/* A scan the last solve placed is in the map's frame; a newer
+		 * one is in the chain's, as scan i is without the fix. */
+		t->ti = j <= m->anchor ? fixed : raw;
 		job->ntries++;
 	}
 	lm__loop_queue_push(&m->queue);
 	return 0;
 }
 
+/* The newest loop edge into the solved map, from scan i at g_i there:
+ * later searches predict from it (see lm_mapper's fix). */
+static void refix(lm_mapper *m, size_t i, const lm_pose *g_i)
+{
+	lm_pose back = lm_pose_inverse(&m->traj[i].pose);
+	size_t k;
+
+	m->fix = lm_pose_compose(g_i, &back);
+	m->fixed = 1;
+	m->refixes++;
+	memset(m->cov[i], 0, sizeof(m->cov[i]));
+	for (k = i + 1; k < m->n; k++)
+		propagate(m, k);
+}
+
 /* A computed search: its good matches become robust edges. */
 static int apply(lm_mapper *m, const lm__loop_job *job)
 {
-	double least = least_score(m);
+	double least = least_score(m), best = LM__LOOP_SCORE;
+	lm_pose g_best;
 	size_t k;
-	int rc;
+	int rc, refixed = 0;
 
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
@@ -306,13 +329,13 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 			return t->rc;
 		if (t->rc < 0 || t->score < least)
 			continue;
-		g_i = lm_pose_compose(&job->ti, &t->pose);
+		g_i = lm_pose_compose(&t->ti, &t->pose);
 		z = lm_pose_between(&t->tj, &g_i);
 		/* The information is over i's pose in its own predicted frame;
 		 * the edge's parameters are in j's frame. */
 		for (l = 0; l < 9; l++)
 			dl[l] = t->info[l] / LM__INFO_DISCOUNT;
-		lm__reframe_info(info, dl, -lm_angle_wrap(job->ti.theta - t->tj.theta));
+		lm__reframe_info(info, dl, -lm_angle_wrap(t->ti.theta - t->tj.theta));
 		rc = lm_graph_add_edge(m->graph, t->j, job->i, &z, info, 1);
 		if (rc == LM_ENOMEM)
 			return rc;
@@ -322,7 +345,16 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 		m->new_edges++;
 		if (job->i > m->newest_loop)
 			m->newest_loop = job->i;
+		/* Only a strong match into what the last solve placed, made
+		 * since that solve, says where the map has the chain. */
+		if (t->j <= m->anchor && job->solved == m->solves && t->score >= best) {
+			best = t->score;
+			g_best = g_i;
+			refixed = 1;
+		}
 	}
+	if (refixed)
+		refix(m, job->i, &g_best);
 	return 0;
 }
 
@@ -345,6 +377,8 @@ static int solve(lm_mapper *m)
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	m->new_edges = 0;
 	m->since_loops = 0;
+	m->solves++;
+	m->fixed = 0;
 	rc = lm_graph_optimize(m->graph, &rep, &go);
 	if (rc == LM_ENOMEM)
 		return rc;

@@ -108,7 +108,8 @@ typedef struct lm__loop_try {
 	const lm_scan *src[2 * LM__LOOP_SPAN + 1];
 	lm_pose src_pose[2 * LM__LOOP_SPAN + 1];
 	size_t nsrc;
-	lm_scan *view;  /* the map around j as seen from i's pose then */
+	lm_pose ti;     /* i's pose predicted in j's frame */
+	lm_scan *view;  /* the map around j as seen from ti */
 	int rc;         /* the alignment's answer */
 	double score;
 	lm_pose pose;   /* the correction of i's pose */
@@ -120,7 +121,8 @@ enum { LM__JOB_FREE, LM__JOB_QUEUED, LM__JOB_RUNNING, LM__JOB_DONE };
 /* The loop search of one scan, made when the scan was added. */
 typedef struct lm__loop_job {
 	size_t i;
-	lm_pose ti;
+	lm_pose ti;          /* i's pose as the chain had it */
+	size_t solved;       /* the mapper's solves when it was made */
 	double least;        /* a seeded alignment scoring this is kept */
 	int search;          /* 1: the drift is too large to seed from ti */
 	const lm_scan *scan; /* the map's copy, which never moves */
@@ -194,6 +196,15 @@ struct lm_mapper {
 	int queue_up;
 	double (*cov)[9];       /* cov[i]: the chain's drift since the anchor */
 	size_t anchor;          /* the newest scan tied to the map by a solve */
+	/* Since the last solve: where the newest loop edge into the solved
+	 * map puts the chain (fix ⊕ a chain pose = where the map has it),
+	 * so that later loop searches predict from the map, not from the
+	 * drifted chain; the drift then counts from that edge's scan. */
+	lm_pose fix;
+	int fixed;
+	size_t refixes;         /* fixes made */
+	size_t solves;          /* graph solves made */
+	size_t wide_searches;   /* searches made with a large drift */
 	size_t newest_loop;     /* the newest scan with a loop edge */
 	size_t last_search;     /* the newest scan searched for loops */
 	size_t searches;        /* loop searches made (keyframes) */

@@ -24,7 +24,7 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		lm_align_result r;
 
 		t->score = -1.0;
-		t->rc = lm__view_of(&t->view, t->src, t->src_pose, t->nsrc, &job->ti,
+		t->rc = lm__view_of(&t->view, t->src, t->src_pose, t->nsrc, &t->ti,
 				    lm_scan_max_range(job->scan));
 		if (t->rc < 0) /* nothing to see there, or no memory */
 			continue;
