@@ -204,9 +204,9 @@ static lm_pose dense_pose(size_t i)
 	return p;
 }
 
-/* Maps the dense drive with o; the worst errors a lap apart. */
-static lm_mapper *dense_run(const lm_mapper_options *o, lm_scan **scan, double *et,
-			    double *er)
+/* Maps the dense drive with o (the mapper keeps copies of the scans);
+ * the worst errors a lap apart. */
+static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
 {
 	tu_scene scene;
 	lm_mapper *m;
@@ -219,12 +219,13 @@ static lm_mapper *dense_run(const lm_mapper_options *o, lm_scan **scan, double *
 	ck_assert_int_eq(lm_mapper_new(&m, o), 0);
 	for (i = 0; i < DN; i++) {
 		lm_pose t = dense_pose(i);
+		lm_scan *scan = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
 
-		scan[i] = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
-		ck_assert_ptr_nonnull(scan[i]);
+		ck_assert_ptr_nonnull(scan);
 		if (i > 0)
 			odo = wheels(&odo, dense_pose(i - 1), t, 0.25);
-		ck_assert_int_eq(lm_mapper_add(m, scan[i], &odo), 0);
+		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
+		lm_scan_free(scan);
 	}
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	lm_mapper_get_stats(&st, m);
@@ -246,13 +247,11 @@ static lm_mapper *dense_run(const lm_mapper_options *o, lm_scan **scan, double *
 
 START_TEST(test_dense_drive_keyframes)
 {
-	static lm_scan *scan[DN];
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
 	double et, er;
-	size_t i;
 
-	m = dense_run(&o, scan, &et, &er);
+	m = dense_run(&o, &et, &er);
 	/* A keyframe a 0.9 m or 20° of travel: some 0.045 m and 2.25° a
 	 * scan here, so about one scan in nine searches (every fourth
 	 * without keyframes, while loops come). */
@@ -262,8 +261,6 @@ START_TEST(test_dense_drive_keyframes)
 	ck_assert_double_lt(et, 0.08);
 	ck_assert_double_lt(er, LM_DEG2RAD(2.0));
 	lm_mapper_free(m);
-	for (i = 0; i < DN; i++)
-		lm_scan_free(scan[i]);
 }
 END_TEST
 
@@ -272,21 +269,17 @@ END_TEST
  * not from the chain's drifting poses, and close the loop as well. */
 START_TEST(test_rare_solves_predict_from_the_map)
 {
-	static lm_scan *scan[DN];
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
 	double et, er;
-	size_t i;
 
 	o.loop_every = DLAP / 2;
-	m = dense_run(&o, scan, &et, &er);
+	m = dense_run(&o, &et, &er);
 	ck_assert_uint_gt(m->refixes, 0);
 	ck_assert_uint_le(m->wide_searches, m->searches / 4);
 	ck_assert_double_lt(et, 0.08);
 	ck_assert_double_lt(er, LM_DEG2RAD(2.0));
 	lm_mapper_free(m);
-	for (i = 0; i < DN; i++)
-		lm_scan_free(scan[i]);
 }
 END_TEST
 
