@@ -12,6 +12,7 @@
 #include <lasmap.h>
 
 #include "pca-field.h" /* internal: the likelihood field */
+#include "pca-grid.h"  /* internal: grid poses scored from a table */
 #include "pca-sim.h"
 #include "test-util.h"
 
@@ -1120,6 +1121,76 @@ START_TEST(test_ray_term)
 }
 END_TEST
 
+/* The rays' term from the grid's table of open distances is the one
+ * the march gives: for rays all round the grid's positions of the
+ * world of test_ray_term, "open space before t" by table and by march
+ * agree for every t, and a scan's fit at a grid pose from the table is
+ * its fit from rays cast at that pose (the table's field in 255ths:
+ * within 1/255); the pose behind the short wall loses by the table too. */
+START_TEST(test_ray_table)
+{
+	static const double blocks[][4] = { { 3.0, 0.0, 3.1, 6.0 }, { 2.0, 0.5, 2.1, 2.5 } };
+	static const double px[] = { 1.0, 1.0, 0.5, 2.5 }, py[] = { 4.5, 1.5, 3.0, 1.0 };
+	lm_world *w = boxed_world(80, 120, blocks, 2);
+	lm_lms_model m = model181(0.0);
+	lm_raycaster *rc = NULL;
+	lm_scanset_info g;
+	lm__field f;
+	lm__grid gr;
+	lm__grid_query q;
+	lm_pose seen = { 1.0, 4.5, 0.0 };
+	float r[181], e[181];
+	size_t p, j, h, opened = 0;
+	double fit[4];
+
+	lm_lms_model_geometry(&g, &m);
+	g.max_range = 12.0;
+	ck_assert_int_eq(lm_raycaster_new(&rc, w, NULL), 0);
+	ck_assert_int_eq(lm__field_build(&f, w), 0);
+	ck_assert_int_eq(lm__field_set_sigma(&f, 0.2), 0);
+	ck_assert_int_eq(lm__grid_build(&gr, rc, &f, &g, px, py, 4, 2), 0);
+	ck_assert_uint_eq(gr.dirs, 360);
+	for (p = 0; p < gr.npos; p++)
+		for (j = 0; j < gr.dirs; j++) {
+			float ex = gr.table[p * gr.dirs + j], o = gr.open[p * gr.dirs + j];
+			double t;
+
+			if (!isfinite(ex)) {
+				ck_assert(!isfinite(o));
+				continue;
+			}
+			opened += isfinite(o);
+			for (t = 0.0; t < 12.0; t += 0.37)
+				ck_assert_int_eq(lm__field_crossed(&f, gr.gx[p], gr.gy[p], gr.cosd[j],
+								   gr.sind[j], ex, t),
+						 o < t);
+		}
+	ck_assert_uint_gt(opened, 10); /* the rays past the short wall */
+	ck_assert_int_eq(lm_lms_simulate(&m, rc, &seen, 1, 0, r), 0);
+	lm__grid_query_init(&q, &g, r, 0.1, 1.0);
+	for (p = 0; p < gr.npos; p++) {
+		for (h = 0; h < gr.dirs; h += 45) {
+			lm_pose at = lm__grid_pose(&gr, p, h);
+			double cast;
+
+			ck_assert_int_eq(lm_raycast_fans(rc, &at, 1, 181, g.start_angle, g.step,
+							 12.0, e),
+					 0);
+			cast = lm__field_fit(&f, &g, r, e, &at, 0.1, 1.0);
+			ck_assert_msg(fabs(lm__grid_fit(&gr, &f, &q, p, h) - cast) < 1.0 / 255.0 + 1e-6,
+				      "position %zu heading %zu: table %.4f, cast %.4f", p, h,
+				      lm__grid_fit(&gr, &f, &q, p, h), cast);
+		}
+		fit[p] = lm__grid_fit(&gr, &f, &q, p, 0);
+	}
+	ck_assert_msg(fit[0] > fit[1] + 0.3, "table: %.3f seen, %.3f behind", fit[0], fit[1]);
+	lm__grid_free(&gr);
+	lm__field_free(&f);
+	lm_raycaster_free(rc);
+	lm_world_free(w);
+}
+END_TEST
+
 /* Localize noise-free scans at `count` random poses; returns how many
  * were flagged ambiguous, and checks the places are distinct and
  * ordered. */
@@ -1226,6 +1297,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(core, test_range_cap);
 	tcase_add_test(core, test_field);
 	tcase_add_test(core, test_ray_term);
+	tcase_add_test(core, test_ray_table);
 	tcase_add_test(core, test_build_errors);
 	suite_add_tcase(s, core);
 	tcase_add_unchecked_fixture(file, make_fixture, NULL);

@@ -70,8 +70,8 @@ void lm__field_free(lm__field *f)
 	f->free = NULL;
 }
 
-int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
-		      double s, double from_m, double to_m)
+double lm__field_open_at(const lm__field *f, double gx, double gy, double c,
+			 double s, double from_m, double to_m)
 {
 	double t = from_m, cell = 1.0 / f->resolution;
 
@@ -79,14 +79,20 @@ int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
 		double x = gx + t * c * cell, y = gy + t * s * cell, d;
 
 		if (!(x >= 0.0 && y >= 0.0 && x < (double)f->width && y < (double)f->height))
-			return 0; /* off the map: unknown, not open */
+			return INFINITY; /* off the map: unknown, not open */
 		d = f->dist_m[(size_t)y * f->width + (size_t)x];
 		if (d >= LM__FIELD_OPEN_M)
-			return 1;
+			return t;
 		/* The distance grows by at most the way travelled. */
 		t += fmax(LM__FIELD_OPEN_M - d, f->resolution);
 	}
-	return 0;
+	return INFINITY;
+}
+
+int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
+		      double s, double from_m, double to_m)
+{
+	return isfinite(lm__field_open_at(f, gx, gy, c, s, from_m, to_m));
 }
 
 double lm__field_like(const lm__field *f, const lm_scanset_info *g,

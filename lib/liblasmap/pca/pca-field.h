@@ -48,6 +48,14 @@ double lm__field_score(const lm__field *f, const lm_scanset_info *g,
 int lm__field_crossed(const lm__field *f, double gx, double gy, double c,
 		      double s, double from_m, double to_m);
 
+/* Where the march of lm__field_crossed() from from_m first stands in
+ * open space (m along the ray), or +inf if it does not before to_m:
+ * lm__field_crossed(..., from_m, t) is 1 exactly when the result is
+ * below t, for every t <= to_m (the march's steps do not depend on
+ * where it ends), so a table of these answers the test in O(1). */
+double lm__field_open_at(const lm__field *f, double gx, double gy, double c,
+			 double s, double from_m, double to_m);
+
 /* lm__field_score() with the distance interpolated between cell
  * centres (bilinear), for a climb that must feel every step. */
 double lm__field_like(const lm__field *f, const lm_scanset_info *g,

@@ -27,23 +27,51 @@ void lm__grid_free(lm__grid *gr)
 	free(gr->gx);
 	free(gr->gy);
 	free(gr->table);
+	free(gr->open);
 	free(gr->cosd);
 	free(gr->sind);
 	gr->x = gr->y = NULL;
-	gr->gx = gr->gy = gr->table = gr->cosd = gr->sind = NULL;
+	gr->gx = gr->gy = gr->table = gr->open = gr->cosd = gr->sind = NULL;
 	gr->npos = 0;
+}
+
+/* The open distances of position p's rays. */
+static void open_row(lm__grid *gr, const lm__field *f, size_t p)
+{
+	const float *e = gr->table + p * gr->dirs;
+	float *o = gr->open + p * gr->dirs;
+	size_t j;
+
+	/* The arguments exactly as lm__grid_fit() passed them to
+	 * lm__field_crossed() before the table. */
+	for (j = 0; j < gr->dirs; j++)
+		o[j] = isfinite(e[j]) ? (float)lm__field_open_at(f, gr->gx[p], gr->gy[p],
+								  gr->cosd[j], gr->sind[j],
+								  e[j], gr->max_range)
+				      : INFINITY;
+}
+
+typedef struct open_work {
+	const lm__field *f;
+	lm__grid *gr;
+} open_work;
+
+static void open_range(void *ctx, size_t begin, size_t end)
+{
+	for (; begin < end; begin++)
+		open_row(((open_work *)ctx)->gr, ((open_work *)ctx)->f, begin);
 }
 
 int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 		   const lm_scanset_info *g, const double *x, const double *y,
-		   size_t npos)
+		   size_t npos, unsigned threads)
 {
 	size_t dirs = lm__grid_dirs(g->step), i;
 	lm_pose *at;
 	int rc2;
 
 	gr->x = gr->y = NULL;
-	gr->gx = gr->gy = gr->table = gr->cosd = gr->sind = NULL;
+	gr->gx = gr->gy = gr->table = gr->open = gr->cosd = gr->sind = NULL;
 	gr->npos = 0;
 	if (!dirs)
 		return lm_error_set(LM_EINVAL,
@@ -57,11 +85,12 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 	gr->gx = malloc((npos ? npos : 1) * sizeof(*gr->gx));
 	gr->gy = malloc((npos ? npos : 1) * sizeof(*gr->gy));
 	gr->table = malloc((npos ? npos : 1) * dirs * sizeof(*gr->table));
+	gr->open = malloc((npos ? npos : 1) * dirs * sizeof(*gr->open));
 	gr->cosd = malloc(dirs * sizeof(*gr->cosd));
 	gr->sind = malloc(dirs * sizeof(*gr->sind));
 	at = malloc((npos ? npos : 1) * sizeof(*at));
-	if (!gr->x || !gr->y || !gr->gx || !gr->gy || !gr->table || !gr->cosd || !gr->sind ||
-	    !at) {
+	if (!gr->x || !gr->y || !gr->gx || !gr->gy || !gr->table || !gr->open || !gr->cosd ||
+	    !gr->sind || !at) {
 		free(at);
 		lm__grid_free(gr);
 		return lm_error_set(LM_ENOMEM, "out of memory");
@@ -89,9 +118,18 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 				     g->max_range, gr->table)
 		   : 0;
 	free(at);
-	if (rc2 < 0)
+	if (rc2 < 0) {
 		lm__grid_free(gr);
-	return rc2;
+		return rc2;
+	}
+	{
+		open_work w;
+
+		w.gr = gr;
+		w.f = f;
+		lm__parallel_for(npos, 16, threads ? threads : 1, open_range, &w);
+	}
+	return 0;
 }
 
 long lm__grid_free_positions(const lm__field *f, double step_m,
@@ -189,9 +227,9 @@ double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query
 		    size_t p, size_t h)
 {
 	/* The innermost loop of the sweep and the re-ranking: positions
-	 * precomputed in cells, no division for the direction, the table
-	 * read only when the rays' term is on. */
-	const float *e = gr->table + p * gr->dirs;
+	 * precomputed in cells, no division for the direction, the open
+	 * distances read only when the rays' term is on. */
+	const float *o = gr->open + p * gr->dirs;
 	const float *cosd = gr->cosd, *sind = gr->sind;
 	const uint8_t *like = f->like8;
 	double sum = 0.0;
@@ -207,8 +245,8 @@ double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query
 
 		while (j >= dirs)
 			j -= dirs;
-		if (pen > 0.0f && e[j] < q->cap[i] - tol &&
-		    lm__field_crossed(f, gx, gy, cosd[j], sind[j], e[j], q->cap[i] - tol)) {
+		/* Open space reached before the reading: seen through a wall. */
+		if (pen > 0.0f && o[j] < q->cap[i] - tol) {
 			sum -= pen;
 			continue;
 		}

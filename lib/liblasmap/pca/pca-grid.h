@@ -22,6 +22,11 @@ typedef struct lm__grid {
 	float *gx, *gy;   /* npos, the field's frame (cells) */
 	size_t dirs;      /* directions all round: 2π / step */
 	float *table;     /* npos × dirs expected ranges, +inf for none */
+	/* npos × dirs: where each of those rays, marching on from its
+	 * obstacle, first reaches open space (lm__field_open_at(), up to
+	 * the maximum range), +inf if it does not: the rays' term is then
+	 * one comparison, no march per query. */
+	float *open;
 	float *cosd, *sind; /* dirs: direction j in the field's frame */
 	double start, step, max_range; /* of the scans */
 } lm__grid;
@@ -30,11 +35,12 @@ typedef struct lm__grid {
  * the step does not divide the turn (within 1e-6 rad). */
 size_t lm__grid_dirs(double step);
 
-/* Cast the table for npos positions (copied). 0, LM_EINVAL (a step that
- * does not divide the turn) or LM_ENOMEM. */
+/* Cast the table for npos positions (copied) and march its open
+ * distances (on `threads` threads). 0, LM_EINVAL (a step that does not
+ * divide the turn) or LM_ENOMEM. */
 int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 		   const lm_scanset_info *g, const double *x, const double *y,
-		   size_t npos);
+		   size_t npos, unsigned threads);
 void lm__grid_free(lm__grid *gr);
 
 /* The free positions of a world every step_m (multiples of it in the
