@@ -8,8 +8,14 @@
 # ../shared/data/README.md). It writes
 #   OUT_PREFIX.lmap        the map: every scan at its gt.txt pose
 #                          (lasmap-map --poses; scans without a pose named)
-#   OUT_PREFIX.pgm, .yaml  that map as a ROS map (lasmap-export --format ros;
-#                          --walls occupancy: walls from hits against passes)
+#   OUT_PREFIX.pgm, .yaml  that map as a ROS map (lasmap-export --format ros
+#                          --walls occupancy, the default here: walls from
+#                          hits against passes, one or two cells thick;
+#                          --walls points: a circle per scan end point,
+#                          bands 3-4 cells thick, in which true rays end
+#                          early, so the ray-consistency term of the
+#                          localization, on by default, would count
+#                          against the truth: docs/BENCHMARKS.md, pca-ray2)
 #   OUT_PREFIX-grid.lss    the PCA grid simulated in it (lasmap-sim grid,
 #                          default 0.5 m and 1 degree; it carries the world)
 #   OUT_PREFIX.pca         its PCA (lasmap-pca build: the world from the set)
@@ -22,7 +28,7 @@
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=$top/_build
-step= astep= walls=
+step= astep= walls=occupancy
 while [ $# -gt 2 ]; do
 	case $1 in
 	-b) build=$2; shift 2 ;;
@@ -45,7 +51,7 @@ beams=$(awk '$1 == "FLASER" { print $2 + 1; exit }' "$kit/scans.log")
 [ -n "$beams" ] || { echo "gt-world: no FLASER line in $kit/scans.log" >&2; exit 2; }
 
 "$build/src/lasmap-map" "$kit/scans.log" --poses "$kit/gt.txt" --save-map "$out.lmap" -o "$out.traj"
-"$build/src/lasmap-export" --format ros ${walls:+--walls "$walls"} -p "$out.pgm" "$out.lmap"
+"$build/src/lasmap-export" --format ros --walls "$walls" -p "$out.pgm" "$out.lmap"
 "$build/src/lasmap-sim" grid "$out.yaml" -o "$out-grid.lss" --beams "$beams" --units cm \
 	${step:+--step "$step"} ${astep:+--angle-step "$astep"}
 "$build/src/lasmap-pca" build -q "$out-grid.lss" -o "$out.pca"

@@ -3,7 +3,7 @@
 # (910 real SICK scans of 180 beams, with ground truth). The world map is
 # drawn from the run itself (every scan at its ground-truth pose, by
 # bench/gt-world.sh: lasmap-map --poses gt.txt, lasmap-export --format
-# ros), the PCA set is simulated in that map on the default grid (0.5 m,
+# ros --walls occupancy: thin walls), the PCA set is simulated in that map on the default grid (0.5 m,
 # 1 degree; 181 beams in cm mode, the 181st real beam taken as no echo),
 # and every real scan is then localized from scratch.
 # Found = within 0.5 m and 10 degrees of the ground truth. Prints a

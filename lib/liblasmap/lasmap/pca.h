@@ -378,11 +378,14 @@ typedef struct lm_pca_locate_options {
 	int check_world;
 	/* Version 2: */
 	/** What a ray through an obstacle costs in the fit (see
-	 *  field_weight): 0, the likelihood field alone; 1 is the issue's
-	 *  ray-consistency term. On scans simulated in their own map it
-	 *  helps; on real scans in a map drawn from a real run (thick,
-	 *  ragged walls, doors and people seen by other scans) it hurts,
-	 *  hence off by default (docs/BENCHMARKS.md, "issue 14"). */
+	 *  field_weight): 1, the ray-consistency term; 0, the likelihood
+	 *  field alone. It needs a map whose walls are as thin as they are
+	 *  (a real run's map drawn with lasmap-export --walls occupancy):
+	 *  in a map of thick bands (--walls points) the true rays enter
+	 *  the band early and the term counts against the truth
+	 *  (docs/BENCHMARKS.md, "issue 14" and "pca-ray2"). On the PCA's
+	 *  grid it costs one comparison per ray (the open distances are
+	 *  marched once per grid ray when the localizer is made). */
 	double ray_penalty;
 	/** How far before its reading a ray may meet an obstacle of the map
 	 *  without counting against the pose (m): 0.1 (a cell or two of a
@@ -418,7 +421,7 @@ typedef struct lm_pca_locate_options {
 #define LM_PCA_LOCATE_OPTIONS_INIT \
 	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
 	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1, \
-	  0.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512, 256 }
+	  1.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512, 256 }
 
 /** Opaque localizer: a PCA, the world map and their workspaces. It
  *  serves one query at a time (it spreads each query's candidates over
