@@ -180,7 +180,7 @@ check help 0 "$tool" --help && has help out "localize ENV.pca SCANS"
 check help-build 0 "$tool" build --help && has help-build out "(default 0.99)" &&
 	has help-build out "(default 4096)" && has help-build out "(default 1024)" &&
 	has help-build out "(default 12)"
-check help-localize 0 "$tool" localize --help && has help-localize out "(default 64)" &&
+check help-localize 0 "$tool" localize --help && has help-localize out "(default 128)" &&
 	has help-localize out "(default 4096)" && has help-localize out "(default 0.3; plain: 0)" &&
 	has help-localize out "alignment alone (default 0.7)" &&
 	has help-localize out "--ray-penalty" && has help-localize out "--ambiguity-margin" &&

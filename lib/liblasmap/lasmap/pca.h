@@ -340,7 +340,9 @@ typedef struct lm_pca_locate_options {
 	 *  grid poses instead, which orders them anew. */
 	double trim;
 	/** Verified method: distinct poses verified, best re-ranked first:
-	 *  64. Poses within dedup_m and dedup_deg of a better one are the
+	 *  128 (with the rays' term, 64 found 96.0 % of the office world's
+	 *  queries and 128 97.5 %; of every fifth real Intel scan 98.4 % and
+	 *  97.8 %: docs/BENCHMARKS.md, pca-ray2). Poses within dedup_m and dedup_deg of a better one are the
 	 *  same place for the alignment and are skipped. */
 	size_t candidates;
 	double dedup_m;        /**< 0.5 (m), the grid step of the default grid */
@@ -409,7 +411,7 @@ typedef struct lm_pca_locate_options {
 	/** Verified method: more proposals from a sweep of the PCA's own
 	 *  grid by the likelihood field alone (every third scan of the set,
 	 *  which is every third heading of a grid of whole degrees, scored
-	 *  with at most 32 of the live scan's rays): the best `sweep` of
+	 *  with at most 24 of the live scan's rays): the best `sweep` of
 	 *  those join the eigenspace's proposals before the re-ranking.
 	 *  The eigenspace misses the true place when the scan holds what
 	 *  the map does not (people, doors, clutter); the field misses it
@@ -419,7 +421,7 @@ typedef struct lm_pca_locate_options {
 
 #define LM_PCA_LOCATE_OPTIONS_VERSION 3
 #define LM_PCA_LOCATE_OPTIONS_INIT \
-	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 64, \
+	{ LM_PCA_LOCATE_OPTIONS_VERSION, LM_PCA_VERIFIED, 0.3, 4096, 0.8, 128, \
 	  0.5, 3.0, 4, 0.7, 0.2, 0.75, 10.0, 0, 1, \
 	  1.0, 0.1, 0.5, 10.0, 0.05, 0.25, 2.0, 512, 256 }
 

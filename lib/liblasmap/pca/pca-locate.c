@@ -32,7 +32,13 @@
  * 3 degrees on a grid of whole degrees: within the re-ranking's turns
  * of any heading) with at most SWEEP_RAYS rays. */
 #define SWEEP_STRIDE 3
-#define SWEEP_RAYS 32
+#define SWEEP_RAYS 24
+/* The re-ranking of the proposals on the grid reads at most this many
+ * of the live scan's rays (evenly spread): it orders them for the
+ * verification, which reads all; 96 of the office world's 361 found
+ * what all did, at a quarter of the look-ups (docs/BENCHMARKS.md,
+ * pca-ray2). */
+#define RERANK_RAYS 96
 /* ...whose best distinct places beyond the eigenspace's candidates are
  * verified too, a quarter as many. */
 #define SWEEP_CANDIDATES(c) ((c) / 4 > 0 ? (c) / 4 : 1)
@@ -553,12 +559,14 @@ static uint32_t grid_slot(lm_pca_locator *l, uint32_t key, size_t *nu)
 static void grid_rerank(lm_pca_locator *l, size_t np, const float *ranges)
 {
 	const lm__grid *gr = &l->grid;
-	lm__grid_query q;
+	lm__grid_query q, full;
 	grid_rank w;
 	size_t a, nu = 0, turns = 2 * TURN_STEPS + 1;
 	long t;
 
-	lm__grid_query_init(&q, &l->pca->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+
+	lm__grid_query_init(&full, &l->pca->geom, ranges, l->grid_tol_m, l->o.ray_penalty);
+	lm__grid_query_thin(&q, &full, RERANK_RAYS, l->pca->geom.max_range);
 	if (++l->gen == 0) { /* wrapped: no stamp may look current */
 		memset(l->stamp, 0, gr->npos * gr->dirs * sizeof(*l->stamp));
 		l->gen = 1;
