@@ -70,6 +70,8 @@ row "plain, trimmed re-ranking (--trim 0.8)" "$env" "$tmp/between.lss" --method 
 row "plain, both" "$env" "$tmp/between.lss" --method plain --occlusion 0.3 --trim 0.8
 row "verified, proposals as the original (--occlusion 0 --trim 1)" "$env" "$tmp/between.lss" --occlusion 0 --trim 1
 row "verified, the eigenspace's proposals only (--sweep 0)" "$env" "$tmp/between.lss" --sweep 0
+row "verified, before pca-ray2 (--ray-penalty 0 --candidates 64)" "$env" "$tmp/between.lss" --ray-penalty 0 --candidates 64
+row "verified, 64 candidates (--candidates 64)" "$env" "$tmp/between.lss" --candidates 64
 row "**verified (default)**" "$env" "$tmp/between.lss"
 row "exhaustive reference (--method exhaustive; seconds per scan)" "$env" "$tmp/between.lss" --method exhaustive
 echo

@@ -57,9 +57,11 @@ row "verified, up to 81.9 m, alignment score only (--field-weight 0)" "$tmp/full
 row "verified, capped, alignment score only (--field-weight 0 --proposals 1024)" "$tmp/capped.pca" --field-weight 0 --proposals 1024
 row "verified, capped, likelihood field, 1024 proposals" "$tmp/capped.pca" --proposals 1024
 row "verified, the eigenspace's proposals only (--sweep 0)" "$tmp/capped.pca" --sweep 0
-row "**verified (default)**" "$tmp/capped.pca"
-# Issue 14: the ray-consistency term, and the exhaustive reference search
-# (slow: seconds per scan), side by side with the fast method.
-row "verified, ray-consistency term (--ray-penalty 1)" "$tmp/capped.pca" --ray-penalty 1
-row "exhaustive, 0.25 m x 2 deg, field only (--method exhaustive)" "$tmp/capped.pca" --method exhaustive
-row "exhaustive, ray-consistency term (--method exhaustive --ray-penalty 1)" "$tmp/capped.pca" --method exhaustive --ray-penalty 1
+# Before pca-ray2: the field alone, 64 candidates.
+row "verified, no ray-consistency term (--ray-penalty 0 --candidates 64)" "$tmp/capped.pca" --ray-penalty 0 --candidates 64
+row "verified, 64 candidates (--candidates 64)" "$tmp/capped.pca" --candidates 64
+row "**verified (default: the ray-consistency term, 128 candidates)**" "$tmp/capped.pca"
+# Issue 14: the exhaustive reference search (slow: seconds per scan),
+# side by side with the fast method.
+row "exhaustive, 0.25 m x 2 deg, field only (--method exhaustive --ray-penalty 0)" "$tmp/capped.pca" --method exhaustive --ray-penalty 0
+row "exhaustive, ray-consistency term (--method exhaustive)" "$tmp/capped.pca" --method exhaustive
