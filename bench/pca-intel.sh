@@ -3,7 +3,7 @@
 # (910 real SICK scans of 180 beams, with ground truth). The world map is
 # drawn from the run itself (every scan at its ground-truth pose, by
 # bench/gt-world.sh: lasmap-map --poses gt.txt, lasmap-export --format
-# ros), the PCA set is simulated in that map on the default grid (0.5 m,
+# ros --walls occupancy: thin walls), the PCA set is simulated in that map on the default grid (0.5 m,
 # 1 degree; 181 beams in cm mode, the 181st real beam taken as no echo),
 # and every real scan is then localized from scratch.
 # Found = within 0.5 m and 10 degrees of the ground truth. Prints a
@@ -57,9 +57,11 @@ row "verified, up to 81.9 m, alignment score only (--field-weight 0)" "$tmp/full
 row "verified, capped, alignment score only (--field-weight 0 --proposals 1024)" "$tmp/capped.pca" --field-weight 0 --proposals 1024
 row "verified, capped, likelihood field, 1024 proposals" "$tmp/capped.pca" --proposals 1024
 row "verified, the eigenspace's proposals only (--sweep 0)" "$tmp/capped.pca" --sweep 0
-row "**verified (default)**" "$tmp/capped.pca"
-# Issue 14: the ray-consistency term, and the exhaustive reference search
-# (slow: seconds per scan), side by side with the fast method.
-row "verified, ray-consistency term (--ray-penalty 1)" "$tmp/capped.pca" --ray-penalty 1
-row "exhaustive, 0.25 m x 2 deg, field only (--method exhaustive)" "$tmp/capped.pca" --method exhaustive
-row "exhaustive, ray-consistency term (--method exhaustive --ray-penalty 1)" "$tmp/capped.pca" --method exhaustive --ray-penalty 1
+# Before pca-ray2: the field alone, 64 candidates.
+row "verified, no ray-consistency term (--ray-penalty 0 --candidates 64)" "$tmp/capped.pca" --ray-penalty 0 --candidates 64
+row "verified, 64 candidates (--candidates 64)" "$tmp/capped.pca" --candidates 64
+row "**verified (default: the ray-consistency term, 128 candidates)**" "$tmp/capped.pca"
+# Issue 14: the exhaustive reference search (slow: seconds per scan),
+# side by side with the fast method.
+row "exhaustive, 0.25 m x 2 deg, field only (--method exhaustive --ray-penalty 0)" "$tmp/capped.pca" --method exhaustive --ray-penalty 0
+row "exhaustive, ray-consistency term (--method exhaustive)" "$tmp/capped.pca" --method exhaustive
