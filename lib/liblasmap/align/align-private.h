@@ -180,6 +180,12 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
 		       const lm_pose *pose, double d, size_t stride,
 		       size_t *matched);
 
+/* As lm__consistency() without the conflicts' penalty (they still count
+ * as points the scanners could have seen): how well the points land, in
+ * 0..1, for choosing among poses that all contradict something (outdoors:
+ * foliage seen through, the ground, things that moved). */
+double lm__landing(const lm__view *ref, const lm__view *cur, const lm_pose *pose, double d);
+
 /* Point-to-line least squares: refine *pose so that pts (moved by it)
  * lie on the surface; trimmed robust weights; at most max_iter
  * iterations. Returns the iterations run. */
@@ -206,6 +212,10 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
  * 0, LM_EEMPTY or LM_ENOMEM. */
 int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *pose);
+
+/* lm__landing() of cur at pose in ref's frame. 0, LM_EEMPTY or LM_ENOMEM. */
+int lm__aligner_landing(double *out, lm_aligner *a, const lm_scan *ref,
+			const lm_scan *cur, const lm_pose *pose);
 
 /* ---- the aligner's workspace (align.c, align-curves.c) ---- */
 

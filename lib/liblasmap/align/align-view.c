@@ -245,3 +245,15 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
 	return (a.closeness + b.closeness -
 		CONFLICT_WEIGHT * (double)(a.conflicts + b.conflicts)) / den;
 }
+
+double lm__landing(const lm__view *ref, const lm__view *cur, const lm_pose *pose, double d)
+{
+	lm_pose inv = lm_pose_inverse(pose);
+	lm__check a, b;
+	double den;
+
+	lm__view_check(ref, cur->pts, cur->width, cur->npts, 1, pose, d, &a);
+	lm__view_check(cur, ref->pts, ref->width, ref->npts, 1, &inv, d, &b);
+	den = (double)(cur->npts + b.comparable + b.conflicts);
+	return den > 0.0 ? (a.closeness + b.closeness) / den : 0.0;
+}

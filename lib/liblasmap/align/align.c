@@ -527,18 +527,34 @@ static int sweep_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	return 0;
 }
 
-int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
-		      const lm_scan *cur, const lm_pose *pose)
+/* The consistency (landing 0) or the landing (1) of cur at pose. */
+static int measure_pose(double *out, lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
+			const lm_pose *pose, int landing)
 {
+	const lm__view *vr, *vc;
 	int rc;
 
 	if (!out || !a || !ref || !cur || !pose)
 		return lm_error_set(LM_EINVAL, "no score, aligner, scans or pose given");
 	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
-	*out = lm__consistency(&a->view[a->vref], &a->view[a->vcur], pose,
-			       a->o.match_distance_m, 1, NULL);
+	vr = &a->view[a->vref];
+	vc = &a->view[a->vcur];
+	*out = landing ? lm__landing(vr, vc, pose, a->o.match_distance_m)
+		       : lm__consistency(vr, vc, pose, a->o.match_distance_m, 1, NULL);
 	return 0;
+}
+
+int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *pose)
+{
+	return measure_pose(out, a, ref, cur, pose, 0);
+}
+
+int lm__aligner_landing(double *out, lm_aligner *a, const lm_scan *ref,
+			const lm_scan *cur, const lm_pose *pose)
+{
+	return measure_pose(out, a, ref, cur, pose, 1);
 }
 
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,

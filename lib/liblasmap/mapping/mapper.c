@@ -93,6 +93,29 @@ static void start_attempt(lm__attempt *out, const lm_pose *est)
 	out->est = *est;
 }
 
+/* Whether an answer lies where its aligner was told to look: its shift
+ * hypotheses are within window_m of the estimate on each axis, least
+ * squares reaches LM__NEAR_REACH beyond them. An answer farther away came
+ * from least squares sliding off along what the scans do not pin down (a
+ * street, a row of trees), and is no answer. */
+static int within_reach(const lm_pose *correction, double window_m)
+{
+	return hypot(correction->x, correction->y) <= M_SQRT2 * window_m + LM__NEAR_REACH;
+}
+
+/* An attempt whose answer lies beyond reach scores as none. */
+static void keep_within_reach(lm__attempt *a, double window_m)
+{
+	if (a->rc == 0 && !within_reach(&a->correction, window_m))
+		a->score = -1.0;
+}
+
+static double window_of(const lm_mapper *m, const lm_aligner *al)
+{
+	return al == m->wide ? fmax(LM__RETRY_WINDOW_M, m->o.align.window_m)
+			     : m->o.align.window_m;
+}
+
 /* The attempt from an alignment of scan i-1 and scan i (rc its answer). */
 static void chain_attempt(lm__attempt *out, int rc, const lm_align_result *r)
 {
@@ -117,6 +140,7 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 	if (mode == LM_MAPPER_CHAIN) {
 		chain_attempt(out, lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
 						  trusted ? est : NULL), &r);
+		keep_within_reach(out, window_of(m, al));
 		return;
 	} else {
 		size_t first = m->ngood > m->o.window ? m->ngood - m->o.window : 0;
@@ -137,6 +161,7 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 	}
 	out->score = r.score;
 	memcpy(out->info, r.information, sizeof(out->info));
+	keep_within_reach(out, window_of(m, al));
 }
 
 /* Scan i against scan i-2, from est composed with the step to scan i-1,
@@ -160,6 +185,12 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *ou
 	out->correction = lm_pose_between(est, &out->motion);
 	out->score = r.score;
 	{
+		lm_pose c2 = lm_pose_between(&est2, &r.pose);
+
+		if (!within_reach(&c2, m->o.align.window_m))
+			out->score = -1.0;
+	}
+	{
 		/* Its information is over the pose from scan i-2: motion =
 		 * prev⁻¹ ⊕ r, so δmotion = D(-prev.θ) δr, and δr = D(prev.θ)
 		 * D(est.θ) δcorrection. */
@@ -179,6 +210,7 @@ static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *o
 	start_attempt(out, est);
 	chain_attempt(out, lm__aligner_sweep(m->al, &r, scan_at(m, i - 1), scan_at(m, i), est),
 		      &r);
+	keep_within_reach(out, m->o.align.window_m);
 }
 
 /* Whether the aligner can sweep. */
@@ -254,42 +286,88 @@ static int same_pose(const lm_pose *a, const lm_pose *b)
 	return a->x == b->x && a->y == b->y && a->theta == b->theta;
 }
 
-/* Without odometry, when neither going on as it went nor the search
- * about no motion fits: the other ways a robot moves from one scan to
- * the next, from the last two motions: either of them, or only its
- * drive, or only its turn (a robot that turns in place, then drives).
- * The best fit into *best when it fits better. */
-static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
+/* Without odometry, the ways a robot moves from one scan to the next,
+ * from the last two motions: either of them, or only its drive, or only
+ * its turn (a robot that turns in place, then drives), and the last drive
+ * (it stopped driving to turn, and drives on); each once, none of them no
+ * motion. Returns how many went into model[8]. */
+static size_t motion_models(const lm_mapper *m, lm_pose model[8])
 {
 	const lm_pose *src[2] = { &m->last_motion, &m->prev_motion };
-	lm_pose model[7];
-	size_t n = 0, k, j;
-	lm__attempt b;
+	lm_pose all[8];
+	size_t n = 0, nall = 0, k, j;
 
 	for (k = 0; k < 2; k++) {
 		lm_pose drive = { src[k]->x, src[k]->y, 0.0 };
 		lm_pose turn = { 0.0, 0.0, src[k]->theta };
 
-		if (k == 1)
-			model[n++] = *src[k]; /* the last motion was tried first */
-		model[n++] = drive;
-		model[n++] = turn;
+		all[nall++] = *src[k];
+		all[nall++] = drive;
+		all[nall++] = turn;
 	}
-	/* It stopped driving to turn, and drives on. */
-	model[n].x = m->last_drive.x;
-	model[n].y = m->last_drive.y;
-	model[n++].theta = 0.0;
-	for (k = 0; k < n; k++) {
-		/* No motion was searched about already, and a model tried
-		 * once is not tried again. */
-		for (j = 0; j < k && !same_pose(&model[j], &model[k]); j++)
+	all[nall].x = m->last_drive.x;
+	all[nall].y = m->last_drive.y;
+	all[nall++].theta = 0.0;
+	for (k = 0; k < nall; k++) {
+		for (j = 0; j < n && !same_pose(&model[j], &all[k]); j++)
 			;
-		if (j < k || same_pose(&model[k], &zero_pose))
-			continue;
+		if (j == n && !same_pose(&all[k], &zero_pose))
+			model[n++] = all[k];
+	}
+	return n;
+}
+
+/* When neither going on as it went nor the search about no motion fits:
+ * the other motion models. The best fit into *best when it fits better. */
+static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
+{
+	lm_pose model[8];
+	size_t n = motion_models(m, model), k;
+	lm__attempt b;
+
+	for (k = 0; k < n; k++) {
+		if (same_pose(&model[k], &m->last_motion))
+			continue; /* tried first */
 		try_align(m, i, m->o.mode, &model[k], 1, m->al, &b);
 		if (b.score > best->score)
 			*best = b;
 	}
+}
+
+/* Without odometry, a step nothing aligned still needs a motion, and the
+ * last one is a poor guess where the robot changed what it did (stopped,
+ * turned, drove on). Outdoors the true pose often scores below zero, the
+ * scanners seeing through foliage and past things that moved, while least
+ * squares still settles on it: so the guess is least squares from each
+ * motion model and from no motion, the one whose points land best, the
+ * conflicts aside. The last motion when none stays within reach. */
+static lm_pose guess_motion(lm_mapper *m, size_t i)
+{
+	lm_pose model[9], best = m->last_motion;
+	size_t n = motion_models(m, model), k;
+	double best_land = -1.0;
+
+	model[n++] = zero_pose;
+	lm__aligner_local_only(m->al, 1);
+	for (k = 0; k < n; k++) {
+		lm_align_result r;
+		lm_pose c;
+		double land;
+
+		if (lm_aligner_run(m->al, &r, scan_at(m, i - 1), scan_at(m, i), &model[k]) < 0)
+			continue;
+		c = lm_pose_between(&model[k], &r.pose);
+		if (!within_reach(&c, m->o.align.window_m) ||
+		    lm__aligner_landing(&land, m->al, scan_at(m, i - 1), scan_at(m, i),
+					&r.pose) < 0)
+			continue;
+		if (land > best_land) {
+			best_land = land;
+			best = r.pose;
+		}
+	}
+	lm__aligner_local_only(m->al, 0);
+	return best;
 }
 
 /* Decide the step to scan i (already in the map) and place it. */
@@ -374,7 +452,7 @@ static void place(lm_mapper *m, size_t i)
 	if (!ok) {
 		double info_c[9];
 
-		motion = odometry ? est : m->last_motion;
+		motion = odometry ? est : guess_motion(m, i);
 		fallback_info(m, odometry, info_c);
 		lm__reframe_info(m->step_info[i], info_c, -motion.theta);
 	} else {
