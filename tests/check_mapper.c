@@ -1,10 +1,13 @@
 /* The incremental mapper: a drive of two laps of a room with biased
  * odometry, with and without odometry, loop closing as it goes, the same
  * trajectory with and without the loop worker thread, the grid over the
- * poses against a brute-force search, the progress callback, errors. */
+ * poses against a brute-force search, the progress callback, errors;
+ * without odometry, a corridor drive with looks aside and outdoor steps
+ * that nothing aligns. */
 #include "config.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -380,6 +383,25 @@ START_TEST(test_index_against_brute_force)
 }
 END_TEST
 
+/* The worst error of the mapped steps against the true poses truth[n]. */
+static void worst_step(const lm_mapper *m, const lm_pose *truth, size_t n, double *et,
+		       double *er)
+{
+	size_t i;
+
+	*et = *er = 0.0;
+	for (i = 1; i < n; i++) {
+		lm_pose a, b, zm, zt;
+
+		ck_assert_int_eq(lm_mapper_pose(&a, m, i - 1), 0);
+		ck_assert_int_eq(lm_mapper_pose(&b, m, i), 0);
+		zm = lm_pose_between(&a, &b);
+		zt = lm_pose_between(&truth[i - 1], &truth[i]);
+		*et = fmax(*et, hypot(zm.x - zt.x, zm.y - zt.y));
+		*er = fmax(*er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
+	}
+}
+
 /* No odometry down a corridor, a robot that drives 1.3 m (beyond the
  * search window about no motion), looks left (45° in place) and back,
  * and drives on: after each look back, going on as it went says "turn
@@ -401,7 +423,8 @@ START_TEST(test_corridor_looks_without_odometry)
 	lm_mapper *m;
 	lm_mapper_stats st;
 	tu_scene sc;
-	double et = 0.0, er = 0.0;
+	lm_pose truth[CN];
+	double et, er;
 	size_t i;
 
 	tu_seed(17);
@@ -419,17 +442,69 @@ START_TEST(test_corridor_looks_without_odometry)
 	}
 	lm_mapper_get_stats(&st, m);
 	ck_assert_uint_eq(st.failed, 0);
-	for (i = 1; i < CN; i++) {
-		lm_pose a, b, ta = corridor_pose(i - 1), tb = corridor_pose(i), zm, zt;
-
-		ck_assert_int_eq(lm_mapper_pose(&a, m, i - 1), 0);
-		ck_assert_int_eq(lm_mapper_pose(&b, m, i), 0);
-		zm = lm_pose_between(&a, &b);
-		zt = lm_pose_between(&ta, &tb);
-		et = fmax(et, hypot(zm.x - zt.x, zm.y - zt.y));
-		er = fmax(er, fabs(lm_angle_wrap(zm.theta - zt.theta)));
-	}
+	for (i = 0; i < CN; i++)
+		truth[i] = corridor_pose(i);
+	worst_step(m, truth, CN, &et, &er);
 	ck_assert_msg(et < 0.03 && er < LM_DEG2RAD(1.0),
+		      "worst step %.3f m, %.2f deg", et, LM_RAD2DEG(er));
+	lm_mapper_free(m);
+}
+END_TEST
+
+/* Outdoors, a scan often contradicts the one before it at the true pose
+ * (the scanner sees through foliage, things move), so that nothing aligns
+ * the step; without odometry its motion must still come from the scans.
+ * Ten scans of the Freiburg campus run: the robot turns 11° in a step that
+ * nothing aligns, then drives straight on through two more; going on as
+ * it went turned it 11° a step too many (0.9 m, 11° off each). */
+enum { FR_N = 10 };
+
+static size_t read_gt(lm_pose *out, size_t max, const char *path)
+{
+	FILE *f = fopen(path, "r");
+	char line[256];
+	size_t n = 0;
+	double t;
+
+	ck_assert_ptr_nonnull(f);
+	while (n < max && fgets(line, sizeof(line), f))
+		if (line[0] != '#' && sscanf(line, "%lf %lf %lf %lf", &t, &out[n].x, &out[n].y,
+					     &out[n].theta) == 4)
+			n++;
+	fclose(f);
+	return n;
+}
+
+START_TEST(test_outdoor_steps_nothing_aligns)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	lm_mapper *m;
+	lm_mapper_stats st;
+	lm_pose gt[FR_N];
+	double et, er;
+	size_t n = 0;
+	int rc;
+
+	ck_assert_uint_eq(read_gt(gt, FR_N, tu_data("map/freiburg-1652.gt")), FR_N);
+	o.loop_closure = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_int_eq(lm_carmen_open(&r, tu_data("map/freiburg-1652.log"), NULL), 0);
+	while ((rc = lm_carmen_next(r, &rec)) == 1)
+		if (rec.scan) {
+			ck_assert_int_eq(lm_mapper_add(m, rec.scan, NULL), 0);
+			n++;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(r);
+	ck_assert_uint_eq(n, FR_N);
+	lm_mapper_get_stats(&st, m);
+	ck_assert_uint_eq(st.failed, 0);
+	ck_assert_uint_ge(st.rejected, 2); /* the steps this is about */
+	worst_step(m, gt, FR_N, &et, &er);
+	/* The steps that align are within 7 cm and 0.2° of the truth. */
+	ck_assert_msg(et < 0.15 && er < LM_DEG2RAD(1.0),
 		      "worst step %.3f m, %.2f deg", et, LM_RAD2DEG(er));
 	lm_mapper_free(m);
 }
@@ -497,6 +572,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
+	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;
