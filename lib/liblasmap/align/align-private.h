@@ -207,15 +207,19 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *estimate);
 
+/* For a step nothing aligned: least squares from each of starts[n] turned
+ * by every SWEEP_STEP_DEG within the rotation window, the answer whose
+ * points land best (lm__landing()) among those within reach_m of their
+ * start into *out, its landing into *landing (-1 and *out untouched when
+ * none). 0, LM_EINVAL, LM_EEMPTY or LM_ENOMEM. */
+int lm__aligner_land_sweep(lm_aligner *a, lm_pose *out, double *landing, const lm_scan *ref,
+			   const lm_scan *cur, const lm_pose *starts, size_t n, double reach_m);
+
 /* The consistency score of cur at pose in ref's frame, as an alignment
  * would score it (0 or below: the pose contradicts what they saw).
  * 0, LM_EEMPTY or LM_ENOMEM. */
 int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *pose);
-
-/* lm__landing() of cur at pose in ref's frame. 0, LM_EEMPTY or LM_ENOMEM. */
-int lm__aligner_landing(double *out, lm_aligner *a, const lm_scan *ref,
-			const lm_scan *cur, const lm_pose *pose);
 
 /* ---- the aligner's workspace (align.c, align-curves.c) ---- */
 

@@ -527,34 +527,52 @@ static int sweep_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	return 0;
 }
 
-/* The consistency (landing 0) or the landing (1) of cur at pose. */
-static int measure_pose(double *out, lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
-			const lm_pose *pose, int landing)
+int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
+		      const lm_scan *cur, const lm_pose *pose)
 {
-	const lm__view *vr, *vc;
 	int rc;
 
 	if (!out || !a || !ref || !cur || !pose)
 		return lm_error_set(LM_EINVAL, "no score, aligner, scans or pose given");
 	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
-	vr = &a->view[a->vref];
-	vc = &a->view[a->vcur];
-	*out = landing ? lm__landing(vr, vc, pose, a->o.match_distance_m)
-		       : lm__consistency(vr, vc, pose, a->o.match_distance_m, 1, NULL);
+	*out = lm__consistency(&a->view[a->vref], &a->view[a->vcur], pose,
+			       a->o.match_distance_m, 1, NULL);
 	return 0;
 }
 
-int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
-		      const lm_scan *cur, const lm_pose *pose)
+int lm__aligner_land_sweep(lm_aligner *a, lm_pose *out, double *landing, const lm_scan *ref,
+			   const lm_scan *cur, const lm_pose *starts, size_t n, double reach_m)
 {
-	return measure_pose(out, a, ref, cur, pose, 0);
-}
+	const lm__view *vr, *vc;
+	long k, nk = (long)floor(a->o.window_deg / LM__SWEEP_STEP_DEG);
+	size_t j;
+	int rc;
 
-int lm__aligner_landing(double *out, lm_aligner *a, const lm_scan *ref,
-			const lm_scan *cur, const lm_pose *pose)
-{
-	return measure_pose(out, a, ref, cur, pose, 1);
+	if (!out || !landing || !a || !ref || !cur || (n && !starts))
+		return lm_error_set(LM_EINVAL, "no pose, landing, aligner, scans or starts given");
+	if ((rc = sweep_views(a, ref, cur)) < 0)
+		return rc;
+	vr = &a->view[a->vref];
+	vc = &a->view[a->vcur];
+	*landing = -1.0;
+	for (j = 0; j < n; j++)
+		for (k = -nk; k <= nk; k++) {
+			lm_pose p = starts[j];
+			double land;
+
+			p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
+			lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH, a->o.max_iterations);
+			p.theta = lm_angle_wrap(p.theta);
+			if (hypot(p.x - starts[j].x, p.y - starts[j].y) > reach_m)
+				continue;
+			land = lm__landing(vr, vc, &p, a->o.match_distance_m);
+			if (land > *landing) {
+				*landing = land;
+				*out = p;
+			}
+		}
+	return 0;
 }
 
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,

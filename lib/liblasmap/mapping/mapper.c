@@ -98,9 +98,14 @@ static void start_attempt(lm__attempt *out, const lm_pose *est)
  * squares reaches LM__NEAR_REACH beyond them. An answer farther away came
  * from least squares sliding off along what the scans do not pin down (a
  * street, a row of trees), and is no answer. */
+static double reach_m(double window_m)
+{
+	return M_SQRT2 * window_m + LM__NEAR_REACH;
+}
+
 static int within_reach(const lm_pose *correction, double window_m)
 {
-	return hypot(correction->x, correction->y) <= M_SQRT2 * window_m + LM__NEAR_REACH;
+	return hypot(correction->x, correction->y) <= reach_m(window_m);
 }
 
 /* An attempt whose answer lies beyond reach scores as none. */
@@ -338,35 +343,29 @@ static void try_motion_models(lm_mapper *m, size_t i, lm__attempt *best)
  * last one is a poor guess where the robot changed what it did (stopped,
  * turned, drove on). Outdoors the true pose often scores below zero, the
  * scanners seeing through foliage and past things that moved, while least
- * squares still settles on it: so the guess is least squares from each
- * motion model and from no motion, the one whose points land best, the
+ * squares still settles on it when started near enough (far points leave
+ * its reach with a few degrees of turn): so the guess is least squares
+ * from the drive of each motion model and from no motion, each turned
+ * through the rotation window, the answer whose points land best, the
  * conflicts aside. The last motion when none stays within reach. */
 static lm_pose guess_motion(lm_mapper *m, size_t i)
 {
-	lm_pose model[9], best = m->last_motion;
-	size_t n = motion_models(m, model), k;
-	double best_land = -1.0;
+	lm_pose model[8], start[9], best = m->last_motion;
+	size_t n = motion_models(m, model), ns = 0, k, j;
+	double land;
 
-	model[n++] = zero_pose;
-	lm__aligner_local_only(m->al, 1);
+	start[ns++] = zero_pose;
 	for (k = 0; k < n; k++) {
-		lm_align_result r;
-		lm_pose c;
-		double land;
-
-		if (lm_aligner_run(m->al, &r, scan_at(m, i - 1), scan_at(m, i), &model[k]) < 0)
-			continue;
-		c = lm_pose_between(&model[k], &r.pose);
-		if (!within_reach(&c, m->o.align.window_m) ||
-		    lm__aligner_landing(&land, m->al, scan_at(m, i - 1), scan_at(m, i),
-					&r.pose) < 0)
-			continue;
-		if (land > best_land) {
-			best_land = land;
-			best = r.pose;
-		}
+		/* The sweep turns each start: only its drive matters. */
+		for (j = 0; j < ns && (start[j].x != model[k].x || start[j].y != model[k].y); j++)
+			;
+		if (j == ns)
+			start[ns++] = model[k];
 	}
-	lm__aligner_local_only(m->al, 0);
+	if (lm__aligner_land_sweep(m->al, &best, &land, scan_at(m, i - 1), scan_at(m, i), start,
+				   ns, reach_m(m->o.align.window_m)) < 0 ||
+	    land < 0.0)
+		return m->last_motion;
 	return best;
 }
 
