@@ -640,7 +640,7 @@ START_TEST(test_rotation_sweep)
 	lm_aligner *al;
 	lm_align_result r;
 	tu_scene sc;
-	int found = 0, k;
+	int found = 0, landed = 0, k;
 
 	tu_seed(21);
 	tu_scene_clutter(&sc, 5);
@@ -670,10 +670,26 @@ START_TEST(test_rotation_sweep)
 		if (hypot(r.pose.x - z.x, r.pose.y - z.y) < 0.02 &&
 		    fabs(lm_angle_wrap(r.pose.theta - z.theta)) < LM_DEG2RAD(0.5))
 			found++;
+		{
+			/* The landing sweep from no motion and from the estimate's
+			 * drive, as the mapper guesses a step nothing aligned. */
+			lm_pose starts[2] = { { 0.0, 0.0, 0.0 }, { est.x, est.y, 0.0 } }, p;
+			double land;
+
+			ck_assert_int_eq(lm__aligner_land_sweep(al, &p, &land, ref, cur, starts, 2,
+								1.8), 0);
+			ck_assert(land > 0.0 && land <= 1.0);
+			if (hypot(p.x - z.x, p.y - z.y) < 0.02 &&
+			    fabs(lm_angle_wrap(p.theta - z.theta)) < LM_DEG2RAD(0.5))
+				landed++;
+		}
 		lm_scan_free(ref);
 		lm_scan_free(cur);
 	}
 	ck_assert_int_ge(found, 9);
+	ck_assert_int_ge(landed, 9);
+	ck_assert_int_eq(lm__aligner_land_sweep(al, NULL, NULL, NULL, NULL, NULL, 0, 1.0),
+			 LM_EINVAL);
 	{
 		lm_align_options h = LM_ALIGN_OPTIONS_INIT;
 		lm_aligner *ha;
