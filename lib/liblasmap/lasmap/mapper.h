@@ -13,10 +13,14 @@
  * correction is blended with the odometry by their information, so that
  * the odometry decides only along what the scans leave free (a
  * corridor's length). A step whose alignment is rejected (score below
- * min_score, too far from the odometry) takes the odometry, or the
- * previous motion, with the odometry's information; unless the
- * odometry's (or the previous motion's) pose contradicts the scans and
- * the alignment's does not, when the alignment is taken. With loop closing on, places seen before become robust
+ * min_score, too far from the odometry) takes the odometry with its
+ * information; without odometry (refined method), the least-squares fit
+ * from the motions above and from no motion, turned through the rotation
+ * window, whose points land best, the free-space conflicts aside
+ * (outdoors the true pose often has some), with next to no information;
+ * unless the odometry's (or the previous motion's) pose contradicts the
+ * scans and the alignment's does not, when the alignment is taken. An
+ * answer farther from its start than the shift window reaches is none. With loop closing on, places seen before become robust
  * edges of a pose graph whose optimum becomes the trajectory, as it goes
  * and at lm_mapper_finish(). The places are looked up in a grid over the
  * poses, within the loop radius grown by the chain's drift, from

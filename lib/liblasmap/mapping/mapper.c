@@ -451,7 +451,7 @@ static void place(lm_mapper *m, size_t i)
 	if (!ok) {
 		double info_c[9];
 
-		motion = odometry ? est : guess_motion(m, i);
+		motion = odometry ? est : sweeps(m) ? guess_motion(m, i) : m->last_motion;
 		fallback_info(m, odometry, info_c);
 		lm__reframe_info(m->step_info[i], info_c, -motion.theta);
 	} else {
