@@ -585,7 +585,10 @@ int main(int argc, char **argv)
 			_("%s: %zu scans, %zu aligned, %zu rejected (%s used), %zu failed, "
 			  "%zu searched again, %zu loop closures (%zu discarded); %.2f ms per scan\n"),
 			cli_program(), ls.n, ms.aligned, ms.rejected,
-			mo.use_odometry ? _("odometry") : _("previous motion"), ms.failed, ms.retried,
+			mo.use_odometry ? _("odometry")
+			: mo.align.method == LM_ALIGN_REFINED ? _("a least-squares guess")
+							      : _("previous motion"),
+			ms.failed, ms.retried,
 			ms.loops, ms.loop_outliers,
 			ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
 	for (i = 0; i < ls.n; i++)
