@@ -180,6 +180,12 @@ double lm__consistency(const lm__view *ref, const lm__view *cur,
 		       const lm_pose *pose, double d, size_t stride,
 		       size_t *matched);
 
+/* As lm__consistency() without the conflicts' penalty (they still count
+ * as points the scanners could have seen): how well the points land, in
+ * 0..1, for choosing among poses that all contradict something (outdoors:
+ * foliage seen through, the ground, things that moved). */
+double lm__landing(const lm__view *ref, const lm__view *cur, const lm_pose *pose, double d);
+
 /* Point-to-line least squares: refine *pose so that pts (moved by it)
  * lie on the surface; trimmed robust weights; at most max_iter
  * iterations. Returns the iterations run. */
@@ -200,6 +206,14 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 #define LM__SWEEP_STEP_DEG 2.5
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *estimate);
+
+/* For a step nothing aligned: least squares from each of starts[n] turned
+ * by every SWEEP_STEP_DEG within the rotation window, the answer whose
+ * points land best (lm__landing()) among those within reach_m of their
+ * start into *out, its landing into *landing (-1 and *out untouched when
+ * none). 0, LM_EINVAL, LM_EEMPTY or LM_ENOMEM. */
+int lm__aligner_land_sweep(lm_aligner *a, lm_pose *out, double *landing, const lm_scan *ref,
+			   const lm_scan *cur, const lm_pose *starts, size_t n, double reach_m);
 
 /* The consistency score of cur at pose in ref's frame, as an alignment
  * would score it (0 or below: the pose contradicts what they saw).
