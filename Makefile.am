@@ -25,6 +25,7 @@ pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
 include $(srcdir)/lib/liblasmap/base/output.mk
+include $(srcdir)/lib/liblasmap/base/decimal.mk
 include $(srcdir)/lib/liblasmap/protocol/protocol.mk
 include $(srcdir)/drivers/dk40/local.mk
 include $(srcdir)/src/local.mk

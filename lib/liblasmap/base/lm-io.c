@@ -38,6 +38,8 @@ int lm__strtod(const char *s, const char **end, double *out)
 
 	while (*s == ' ' || *s == '\t' || *s == '\r')
 		s++;
+	if (lm__decimal_fast(s, end, out))
+		return 0;
 	errno = 0;
 	v = strtod_l(s, &e, get_c_locale());
 	if (e == s)

@@ -15,6 +15,12 @@
  * LM_EFORMAT if no number starts at s (leading blanks are skipped). */
 int lm__strtod(const char *s, const char **end, double *out);
 
+/* The fast path of lm__strtod (decimal.c): 1 and *out, *end as strtod
+ * would set them when s (no leading blanks) is a plain decimal of at most
+ * 19 significant digits whose value needs one exact multiply or divide;
+ * 0, with nothing written, when strtod must decide. */
+int lm__decimal_fast(const char *s, const char **end, double *out);
+
 /* Parse all blank-separated doubles of a line into out[0..max-1]; the
  * count found is stored in *count. Returns LM_EFORMAT (with *bad pointing
  * at the offending token) if a token is not a number, LM_ERANGE if there

@@ -1,0 +1,157 @@
+/* The fast decimal reader against strtod in the C locale: the same bits
+ * and the same end on every string, generated or awkward. */
+#include "config.h"
+
+#include <locale.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lasmap/errors.h"
+#include "lm-io.h"
+
+#include "test-util.h"
+
+static locale_t c_loc;
+
+/* strtod's answer (C locale) and ours must be the same bits and end;
+ * returns whether the fast path took it. */
+static int same_as_strtod(const char *s)
+{
+	const char *s0 = s, *end = NULL, *fend = NULL;
+	char *e;
+	double want, got = 0.0, fast = 0.0;
+	int rc, took;
+
+	while (*s0 == ' ' || *s0 == '\t' || *s0 == '\r')
+		s0++;
+	want = strtod_l(s0, &e, c_loc);
+	rc = lm__strtod(s, &end, &got);
+	if (e == s0) {
+		ck_assert_msg(rc == LM_EFORMAT, "\"%s\": not a number, yet read", s);
+	} else if (rc == 0) {
+		ck_assert_msg(memcmp(&want, &got, sizeof(got)) == 0,
+			      "\"%s\": %.17g from strtod, %.17g read", s, want, got);
+		ck_assert_msg(end == e, "\"%s\": strtod ends at %td, we at %td", s,
+			      e - s, end - s);
+	} else {
+		ck_assert_msg(rc == LM_ERANGE && isinf(want), "\"%s\": rc %d", s, rc);
+	}
+	took = lm__decimal_fast(s0, &fend, &fast);
+	if (took) {
+		ck_assert_msg(memcmp(&want, &fast, sizeof(fast)) == 0,
+			      "\"%s\": fast path %.17g, strtod %.17g", s, fast, want);
+		ck_assert_msg(fend == e, "\"%s\": fast path ends wrong", s);
+	}
+	return took;
+}
+
+START_TEST(test_awkward)
+{
+	static const char *const cases[] = {
+		"0", "-0", "+0", "0.0", "-0.0", "00012", "1.", ".5", "-.5", "5.e3",
+		".", "-", "+", "", "e5", ".e5", "1e", "1e+", "1e-", "1E5", "1e+05",
+		"1e-05", "1e22", "1e23", "1e-22", "1e-23", "9007199254740992",
+		"9007199254740993", "9007199254740991", "1234567890123456789",
+		"12345678901234567890", "0.1234567890123456789", "0x10", "0X1p3",
+		"inf", "-infinity", "nan", "NAN(1)", "1.5abc", "1.2.3", "2,5",
+		"1e999", "-1e999", "1e-999", "4.9e-324", "2.2250738585072014e-308",
+		"179769313486231570000000000000000000000", "0.000000000000000000001",
+		"0e500", "0e-500", "3.14159265358979323846", "  7.25", "\t-1.5 x",
+		"0.3", "0.1", "0.7", "123.456", "-0.0052", "81.91", "1e0", "1.5f",
+		"100000000000000000000000", "1.7976931348623157e308",
+		"0.00000000000000000000000000000000000001", "9.999999999999999e22",
+	};
+	size_t k;
+
+	for (k = 0; k < sizeof(cases) / sizeof(cases[0]); k++)
+		same_as_strtod(cases[k]);
+	/* What a log holds goes the fast way (else nothing would be faster). */
+	ck_assert(same_as_strtod("1.234"));
+	ck_assert(same_as_strtod("-0.0052"));
+	ck_assert(same_as_strtod("81.91"));
+	ck_assert(same_as_strtod("1197146089.478658"));
+	ck_assert(same_as_strtod("1e22"));
+	ck_assert(!same_as_strtod("1e23"));
+	ck_assert(!same_as_strtod("9007199254740993"));
+	ck_assert(!same_as_strtod("0x10"));
+}
+END_TEST
+
+/* Random decimals: 1 to 24 digits, the point anywhere or nowhere, leading
+ * zeros, an exponent sometimes, a sign sometimes, a tail sometimes. */
+static void random_decimal(char *buf, size_t size)
+{
+	size_t n = 0, nd = 1 + (size_t)tu_uniform(0, 24), point, k;
+
+	if (tu_uniform(0, 1) < 0.3)
+		buf[n++] = tu_uniform(0, 1) < 0.8 ? '-' : '+';
+	point = tu_uniform(0, 1) < 0.2 ? (size_t)-1 : (size_t)tu_uniform(0, (double)nd + 1);
+	for (k = 0; k < nd && n + 8 < size; k++) {
+		if (k == point)
+			buf[n++] = '.';
+		buf[n++] = (char)('0' + (tu_uniform(0, 1) < 0.15 ? 0 : (int)tu_uniform(0, 10)));
+	}
+	if (point == nd)
+		buf[n++] = '.';
+	if (tu_uniform(0, 1) < 0.3)
+		n += (size_t)snprintf(buf + n, size - n, "e%d", (int)tu_uniform(-40, 40));
+	if (tu_uniform(0, 1) < 0.1)
+		buf[n++] = " x.,e"[(int)tu_uniform(0, 5)];
+	buf[n] = '\0';
+}
+
+static void random_run(unsigned long long seed, int count)
+{
+	static const char *const fmt[] = { "%.3f", "%.6f", "%.17g", "%.15g", "%g", "%.4e" };
+	char buf[64];
+	int k, fast = 0;
+
+	tu_seed(seed);
+	for (k = 0; k < count; k++) {
+		random_decimal(buf, sizeof(buf));
+		fast += same_as_strtod(buf);
+	}
+	/* Printed doubles, as writers make them. */
+	for (k = 0; k < count; k++) {
+		double v = tu_uniform(-1, 1) * pow(10.0, tu_uniform(-12, 12));
+
+		snprintf(buf, sizeof(buf), fmt[k % 6], v);
+		fast += same_as_strtod(buf);
+	}
+	ck_assert_int_gt(fast, count / 2);
+}
+
+START_TEST(test_random)
+{
+	random_run(13, 200000);
+}
+END_TEST
+
+START_TEST(test_random_es_locale)
+{
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
+	random_run(14, 50000);
+	setlocale(LC_ALL, "C");
+}
+END_TEST
+
+static Suite *decimal_suite(void)
+{
+	Suite *s = suite_create("decimal");
+	TCase *tc = tcase_create("core");
+
+	tcase_set_timeout(tc, 60);
+	tcase_add_test(tc, test_awkward);
+	tcase_add_test(tc, test_random);
+	tcase_add_test(tc, test_random_es_locale);
+	suite_add_tcase(s, tc);
+	return s;
+}
+
+int main(void)
+{
+	c_loc = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+	return tu_run(decimal_suite());
+}
