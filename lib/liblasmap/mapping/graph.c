@@ -264,15 +264,64 @@ out:
 	return rc;
 }
 
-/* The normal equations of one iteration as CHOLMOD triplets (upper
- * triangle; duplicates are summed when they become a sparse matrix). */
-static void add_entry(cholmod_triplet *T, size_t i, size_t j, double v)
-{
-	size_t k = T->nnz++;
+/* The normal equations of one iteration, lower triangle. The first
+ * iteration makes CHOLMOD triplets (duplicates are summed, in the order
+ * they came, when they become a sparse matrix); the pattern is the same in
+ * every iteration (the edges do not change), so the later ones add each
+ * entry straight into the matrix's slot for it, in the same order: the
+ * same sums without the triplets' sort. Lower, not upper: the simplicial
+ * factorization transposes an upper matrix twice and a lower one once. */
+typedef struct filler {
+	cholmod_triplet *T;
+	cholmod_sparse *A; /* set from the second iteration on */
+	int *slot;         /* slot[k]: where the k-th entry goes in A->x */
+	size_t k;
+} filler;
 
-	((int *)T->i)[k] = (int)i;
-	((int *)T->j)[k] = (int)j;
-	((double *)T->x)[k] = v;
+static void add_entry(filler *f, size_t i, size_t j, double v)
+{
+	size_t k = f->k++;
+
+	if (i < j) {
+		size_t t = i;
+
+		i = j;
+		j = t;
+	}
+	if (f->A) {
+		((double *)f->A->x)[f->slot[k]] += v;
+		return;
+	}
+	((int *)f->T->i)[k] = (int)i;
+	((int *)f->T->j)[k] = (int)j;
+	((double *)f->T->x)[k] = v;
+	f->T->nnz = k + 1;
+}
+
+/* Each triplet's slot in A (packed, sorted columns). 0 or LM_ENOMEM. */
+static int find_slots(filler *f, cholmod_sparse *A)
+{
+	const int *Ap = A->p, *Ai = A->i, *Ti = f->T->i, *Tj = f->T->j;
+	size_t k;
+
+	f->slot = malloc((f->T->nnz ? f->T->nnz : 1) * sizeof(*f->slot));
+	if (!f->slot)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (k = 0; k < f->T->nnz; k++) {
+		int lo = Ap[Tj[k]], hi = Ap[Tj[k] + 1] - 1;
+
+		while (lo < hi) {
+			int mid = lo + (hi - lo) / 2;
+
+			if (Ai[mid] < Ti[k])
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+		f->slot[k] = lo;
+	}
+	f->A = A;
+	return 0;
 }
 
 int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
@@ -283,7 +332,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	size_t *pos = NULL, hb = 0, N, k;
 	double *rhs = NULL;
 	cholmod_common cc;
-	cholmod_triplet *T = NULL;
+	filler f = { NULL, NULL, NULL, 0 };
 	cholmod_factor *L = NULL;
 	cholmod_dense *B = NULL;
 	unsigned int it;
@@ -320,9 +369,9 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
 	 * one does the same work in milliseconds. */
 	cc.supernodal = CHOLMOD_SIMPLICIAL;
-	T = cholmod_allocate_triplet(N, N, 21 * g->ne + N, 1, CHOLMOD_REAL, &cc);
+	f.T = cholmod_allocate_triplet(N, N, 21 * g->ne + N, -1, CHOLMOD_REAL, &cc);
 	B = cholmod_zeros(N, 1, CHOLMOD_REAL, &cc);
-	if (!T || !B) {
+	if (!f.T || !B) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
@@ -335,10 +384,12 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	}
 	for (it = 0; it < options->iterations; it++) {
 		double step = 0.0, *diag;
-		cholmod_sparse *A;
+		cholmod_sparse *A = f.A;
 		cholmod_dense *X;
 
-		T->nnz = 0;
+		f.k = 0;
+		if (A)
+			memset(A->x, 0, A->nzmax * sizeof(double));
 		memset(rhs, 0, N * sizeof(*rhs));
 		diag = calloc(N, sizeof(*diag));
 		if (!diag) {
@@ -394,7 +445,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 							if (vi == vj)
 								diag[vi] += h;
 							else
-								add_entry(T, vi, vj, h);
+								add_entry(&f, vi, vj, h);
 						}
 					}
 				}
@@ -403,17 +454,19 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		/* A touch of damping keeps a barely constrained direction from
 		 * making the system singular. */
 		for (k = 0; k < N; k++)
-			add_entry(T, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
+			add_entry(&f, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
 		free(diag);
-		A = cholmod_triplet_to_sparse(T, T->nnz, &cc);
 		if (!A) {
-			rc = lm_error_set(LM_ENOMEM, "out of memory");
-			goto out;
+			A = cholmod_triplet_to_sparse(f.T, f.T->nnz, &cc);
+			if (!A || find_slots(&f, A) < 0) {
+				cholmod_free_sparse(&A, &cc);
+				rc = lm_error_set(LM_ENOMEM, "out of memory");
+				goto out;
+			}
 		}
 		if (!L)
 			L = cholmod_analyze(A, &cc);
 		if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 || L->minor < L->n) {
-			cholmod_free_sparse(&A, &cc);
 			rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
 				lm_error_set(LM_ENOMEM, "out of memory") :
 				lm_error_set(LM_EEXTERNAL,
@@ -421,7 +474,6 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 					     "(CHOLMOD %d)", cc.status);
 			goto out;
 		}
-		cholmod_free_sparse(&A, &cc);
 		X = cholmod_solve(CHOLMOD_A, L, B, &cc);
 		if (!X) {
 			rc = lm_error_set(LM_ENOMEM, "out of memory");
@@ -453,7 +505,9 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		*report = rep;
 out:
 	cholmod_free_factor(&L, &cc);
-	cholmod_free_triplet(&T, &cc);
+	cholmod_free_sparse(&f.A, &cc);
+	free(f.slot);
+	cholmod_free_triplet(&f.T, &cc);
 	cholmod_free_dense(&B, &cc);
 	cholmod_finish(&cc);
 	free(pos);
