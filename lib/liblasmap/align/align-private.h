@@ -26,7 +26,8 @@ typedef struct lm__surface {
 	size_t n;
 	lm_point *p;
 	unsigned char *link; /* link[i]: p[i]–p[i+1] is a surface segment */
-	long *ray_pt;        /* per ray of the scan: its point, or -1 */
+	long *ray_pt;        /* per ray of the scan: its point, or -1; also
+			      * -1 on LM__RAY_PAD rays either side */
 	size_t nrays;
 	/* How far a reading of this scan may stray from its surface: a
 	 * floor from the range noise and quantum, and a share of the range
@@ -50,6 +51,11 @@ typedef struct lm__surface {
 	int *near;           /* nx*ny point indices, -1 beyond reach */
 	lm__pool *pool;      /* where near lives, or NULL: its own */
 } lm__surface;
+
+/* Rays of -1 before and after ray_pt[]: the pairings look one or two
+ * rays beyond the bracket of a bearing up to 1.5 rays outside the field
+ * of view, without a bounds test per ray. */
+#define LM__RAY_PAD 3
 
 /* How far the nearest-point map reaches from the points (m): the widest
  * query an alignment makes. */
@@ -89,10 +95,6 @@ void lm__surface_free(lm__surface *s);
 long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
 			 double *d2);
 
-/* The point a least-squares step pairs q with: for a projective surface,
- * the nearest of the points on the rays about q's bearing (O(1), no map);
- * else the nearest point by the map. -1 when none lies within r (m). */
-long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2);
 
 /* Distance from q to the surface (nearest point and its linked segments),
  * or INFINITY beyond r. */
@@ -134,7 +136,57 @@ static inline double lm__atan2(double y, double x)
 
 /* Distance from q to the segment a–b, and its square. */
 double lm__segment_distance(lm_point a, lm_point b, lm_point q);
-double lm__segment_distance2(lm_point a, lm_point b, lm_point q);
+static inline double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
+{
+	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
+	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
+
+	if (t < 0) t = 0;
+	if (t > 1) t = 1;
+	wx -= t * vx;
+	wy -= t * vy;
+	return wx * wx + wy * wy;
+}
+
+/* The point a least-squares step pairs q with: for a projective surface,
+ * the nearest of the points on the rays about q's bearing (O(1), no map);
+ * else the nearest point by the map. -1 when none lies within r (m).
+ * Inline: every point of every least-squares iteration takes one. */
+static inline long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2)
+{
+	double a, u, best;
+	long k, j, i, hit = -1, nr = (long)s->nrays;
+
+	if (!s->projective)
+		return lm__surface_nearest(s, q, r, d2);
+	/* The bearing as a ray index: the rays bracketing it and one either
+	 * side hold the points of whatever surface the scanner saw there. */
+	a = lm__atan2(q.y, q.x) - s->start_angle;
+	if (a * s->step < 0.0 && fabs(a) > 0.5 * fabs(s->step))
+		a += s->step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI;
+	u = a / s->step;
+	if (!(u > -1.5 && u < (double)nr + 0.5))
+		return -1;
+	k = lm__ifloor(u);
+	best = r * r;
+	/* k - 1 .. k + 2 lie within the padding's reach: no bounds tests. */
+	for (j = k - 1; j <= k + 2; j++) {
+		double dx, dy, e;
+
+		if ((i = s->ray_pt[j]) < 0)
+			continue;
+		dx = s->p[i].x - q.x;
+		dy = s->p[i].y - q.y;
+		e = dx * dx + dy * dy;
+		if (e <= best) {
+			best = e;
+			hit = i;
+		}
+	}
+	if (hit >= 0)
+		*d2 = best;
+	return hit;
+}
 
 /* A scan seen as an observer: its surface, and when its points are its
  * own sensor-frame readings, the readings, so that a point can be tested

@@ -116,13 +116,18 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		double c = cos(pose->theta), sn = sin(pose->theta);
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
 		double sigma, keep, sched, wsum = 0.0;
+		/* Locals: the stores into pr[] could alias *pose and s. */
+		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
+		const int projective = s->projective;
 		size_t i, m = 0, used = 0;
 
 		for (i = 0; i < n; i++) {
-			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
-				       pose->y + sn * pts[i].x + c * pts[i].y };
+			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
+				       py + sn * pts[i].x + c * pts[i].y };
 			double d2;
-			long j = lm__surface_pair(s, p, reach(s, p, dmax), &d2);
+			/* reach(), its product in the same order */
+			double rr = projective ? dmax + half_gap * sqrt(p.x * p.x + p.y * p.y) : dmax;
+			long j = lm__surface_pair(s, p, rr, &d2);
 
 			if (j < 0)
 				continue;

@@ -118,8 +118,13 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->pool = pool;
 	s->p = malloc(scan->n * sizeof(*s->p));
 	s->link = calloc(scan->n, 1);
-	s->ray_pt = malloc(scan->n * sizeof(*s->ray_pt));
+	s->ray_pt = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_pt));
 	ray = malloc(scan->n * sizeof(*ray));
+	if (s->ray_pt) {
+		s->ray_pt += LM__RAY_PAD;
+		for (i = 1; i <= LM__RAY_PAD; i++)
+			s->ray_pt[-(long)i] = s->ray_pt[scan->n - 1 + i] = -1;
+	}
 	if (!s->p || !s->link || !s->ray_pt || !ray)
 		goto nomem;
 	s->nrays = scan->n;
@@ -272,7 +277,8 @@ void lm__surface_free(lm__surface *s)
 	free(s->p);
 	free(s->normal);
 	free(s->link);
-	free(s->ray_pt);
+	if (s->ray_pt)
+		free(s->ray_pt - LM__RAY_PAD);
 	if (!s->pool)
 		free(s->near);
 	memset(s, 0, sizeof(*s));
@@ -298,53 +304,6 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r, double *d2)
 		return -1;
 	*d2 = d;
 	return i;
-}
-
-long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2)
-{
-	double a, u, best;
-	long k, j, i, hit = -1, nr = (long)s->nrays;
-
-	if (!s->projective)
-		return lm__surface_nearest(s, q, r, d2);
-	/* The bearing as a ray index: the rays bracketing it and one either
-	 * side hold the points of whatever surface the scanner saw there. */
-	a = lm__atan2(q.y, q.x) - s->start_angle;
-	if (a * s->step < 0.0 && fabs(a) > 0.5 * fabs(s->step))
-		a += s->step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI;
-	u = a / s->step;
-	if (!(u > -1.5 && u < (double)nr + 0.5))
-		return -1;
-	k = lm__ifloor(u);
-	best = r * r;
-	for (j = k - 1; j <= k + 2; j++) {
-		double dx, dy, e;
-
-		if (j < 0 || j >= nr || (i = s->ray_pt[j]) < 0)
-			continue;
-		dx = s->p[i].x - q.x;
-		dy = s->p[i].y - q.y;
-		e = dx * dx + dy * dy;
-		if (e <= best) {
-			best = e;
-			hit = i;
-		}
-	}
-	if (hit >= 0)
-		*d2 = best;
-	return hit;
-}
-
-double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
-{
-	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
-	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
-
-	if (t < 0) t = 0;
-	if (t > 1) t = 1;
-	wx -= t * vx;
-	wy -= t * vy;
-	return wx * wx + wy * wy;
 }
 
 double lm__segment_distance(lm_point a, lm_point b, lm_point q)

@@ -141,7 +141,8 @@ static double projective_distance2(const lm__surface *s, lm_point q, double u)
 		long i;
 		double e;
 
-		if (j < 0 || j >= (long)s->nrays || (i = s->ray_pt[j]) < 0)
+		/* k - 1 .. k + 1 lie within the surface's padding. */
+		if ((i = s->ray_pt[j]) < 0)
 			continue;
 		if (j >= k) {
 			double dx = s->p[i].x - q.x, dy = s->p[i].y - q.y;
