@@ -96,9 +96,11 @@ double lm__range_quantum(const lm_scan *scan)
 			continue;
 		valid++;
 		for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
-			double u = scan->range[i] / q[k];
+			double u = scan->range[i] / q[k], h = u + 0.5;
+			/* floor() inline where it is exact (libm's is a call). */
+			double f = h < 4.5e15 && h > -4.5e15 ? (double)lm__ifloor(h) : floor(h);
 
-			on[k] += fabs(u - floor(u + 0.5)) < 1e-3;
+			on[k] += fabs(u - f) < 1e-3;
 		}
 	}
 	/* "Most": well above the half of the readings that a quantum of

@@ -46,10 +46,19 @@ int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses
 	pts = malloc((cap ? cap : 1) * sizeof(*pts));
 	if (!pts)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < n_scans; i++)
+	for (i = 0; i < n_scans; i++) {
+		/* lm_pose_apply()'s sums, its cosine and sine once a scan. */
+		const lm_pose *p = &poses[i];
+		double c = cos(p->theta), sn = sin(p->theta);
+
 		for (j = 0; j < lm_scan_size(scans[i]); j++)
-			if (lm_scan_status(scans[i], j) == LM_RAY_VALID)
-				pts[n++] = lm_pose_apply(&poses[i], lm_scan_point(scans[i], j));
+			if (lm_scan_status(scans[i], j) == LM_RAY_VALID) {
+				lm_point q = lm_scan_point(scans[i], j);
+
+				pts[n].x = p->x + c * q.x - sn * q.y;
+				pts[n++].y = p->y + sn * q.x + c * q.y;
+			}
+	}
 	/* Half-degree rays all round: the map behind the robot counts too. */
 	rc = lm_scan_new_view(out, pts, n, at, 720, -M_PI, M_PI / 360.0, max_range);
 	free(pts);
