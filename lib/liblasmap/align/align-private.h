@@ -291,6 +291,11 @@ struct lm_aligner {
 	unsigned long long key[2];
 	int keyed[2];
 	lm__pool pool[2];          /* the two views' maps */
+	/* Each view's angle histogram, kept with it: a chain's scan is
+	 * histogrammed as the current scan and again as the reference, a
+	 * loop's scan once for each of its tries. */
+	buf view_hist[2];
+	int view_hist_n[2];        /* its segment count; -1: not made */
 	int vref, vcur;            /* the last run's slots */
 	/* The shift curves of the last refined run's answer are drawn when
 	 * asked for (lm_aligner_curve()): no alignment needs them. */

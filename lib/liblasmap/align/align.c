@@ -85,6 +85,7 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	a->o = *options;
 	a->nang = (size_t)floor(180.0 / options->angle_bin_deg + 0.5);
+	a->view_hist_n[0] = a->view_hist_n[1] = -1;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
 	if (!a->pr) {
 		free(a);
@@ -114,6 +115,8 @@ void lm_aligner_free(lm_aligner *a)
 	lm__view_free(&a->view[1]);
 	lm__pool_free(&a->pool[0]);
 	lm__pool_free(&a->pool[1]);
+	free(a->view_hist[0].v);
+	free(a->view_hist[1].v);
 	free(a);
 }
 
@@ -381,6 +384,7 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	}
 	lm__view_free(&a->view[i]);
 	a->keyed[i] = 0;
+	a->view_hist_n[i] = -1;
 	if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0)
 		return rc;
 	if (a->o.method == LM_ALIGN_HISTOGRAM) {
@@ -409,6 +413,27 @@ static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	a->vref = ir;
 	a->vcur = ic;
 	return 0;
+}
+
+/* The angle histogram of view slot i (points p) into h: the one kept
+ * with the view, or made and kept. The segment count, or LM_ENOMEM. */
+static int view_angle_hist(lm_aligner *a, buf *h, int i, const lm_point *p, size_t n)
+{
+	buf *kept = &a->view_hist[i];
+	int rc;
+
+	if (a->view_hist_n[i] >= 0 && kept->n == a->nang) {
+		if ((rc = lm__buf_size(h, a->nang)) < 0)
+			return rc;
+		memcpy(h->v, kept->v, a->nang * sizeof(*h->v));
+		return a->view_hist_n[i];
+	}
+	if ((rc = lm__angle_hist(a, h, p, n, &a->view[i].surf)) < 0 ||
+	    lm__buf_size(kept, a->nang) < 0)
+		return rc; /* rc < 0, or not kept: made again next time */
+	memcpy(kept->v, h->v, a->nang * sizeof(*h->v));
+	a->view_hist_n[i] = rc;
+	return rc;
 }
 
 void lm__aligner_local_only(lm_aligner *a, int on)
@@ -459,8 +484,8 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	vr = &a->view[a->vref];
 	vc = &a->view[a->vcur];
 	{
-		int n1 = lm__angle_hist(a, &a->ang_ref, a->pr, a->nr, &vr->surf);
-		int n2 = n1 < 0 ? n1 : lm__angle_hist(a, &a->ang_cur, a->pc, a->nc, &vc->surf);
+		int n1 = view_angle_hist(a, &a->ang_ref, a->vref, a->pr, a->nr);
+		int n2 = n1 < 0 ? n1 : view_angle_hist(a, &a->ang_cur, a->vcur, a->pc, a->nc);
 
 		if ((rc = n1 < 0 ? n1 : n2) < 0)
 			goto out;
