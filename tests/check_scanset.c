@@ -381,6 +381,21 @@ static int next_fails(const char *path, unsigned nth, const char *detail_part)
 		      strstr(lm_error_detail(), detail_part) != NULL,
 		      "detail \"%s\"", lm_error_detail());
 	lm_scanset_reader_close(rd);
+	/* Read a block at a time, the same scan fails the same way. */
+	{
+		float *rows = malloc(64 * 181 * sizeof(float));
+		lm_pose poses[64];
+		size_t got = 0;
+
+		ck_assert_ptr_nonnull(rows);
+		ck_assert_int_eq(lm_scanset_reader_open(&rd, path), 0);
+		ck_assert_int_eq(lm_scanset_reader_read_block(rd, poses, rows, 64, &got), rc);
+		ck_assert_msg(strstr(lm_error_detail(), want) != NULL &&
+			      strstr(lm_error_detail(), detail_part) != NULL,
+			      "block detail \"%s\"", lm_error_detail());
+		lm_scanset_reader_close(rd);
+		free(rows);
+	}
 	return rc;
 }
 

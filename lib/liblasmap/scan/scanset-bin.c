@@ -20,6 +20,10 @@ enum { HEADER_SIZE = 64, FORMAT_VERSION = 1, FLAGS_OFFSET = 20, COUNT_OFFSET = 2
 
 static const char magic[8] = { 'L', 'M', 'S', 'C', 'N', 'S', 'E', 'T' };
 
+/* Records read a call by lm__scanset_bin_block(): 256, some 370 kB at
+ * 361 rays. */
+#define BLOCK_RECORDS 256
+
 static size_t record_size(size_t rays)
 {
 	return 24 + 4 * rays;
@@ -157,18 +161,14 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	return 0;
 }
 
-int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
+/* Checks and decodes scan r->next from its record p. */
+static int decode(lm_scanset_reader *r, const unsigned char *p, lm_pose *pose,
+		  float *ranges)
 {
-	const unsigned char *p = r->rec;
-	size_t size = record_size(r->info.rays), ray;
+	size_t ray;
 	const char *why;
 	lm_pose q;
 
-	if (fread(r->rec, 1, size, r->f) != size)
-		return lm_error_set(LM_EFORMAT, "%s: scan %llu of %llu: %s", r->path,
-				    (unsigned long long)r->next + 1,
-				    (unsigned long long)r->info.count,
-				    ferror(r->f) ? strerror(errno) : "file truncated");
 	q.x = lm__get_f64(p);
 	q.y = lm__get_f64(p + 8);
 	q.theta = lm__get_f64(p + 16);
@@ -184,6 +184,54 @@ int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
 	*pose = q;
 	r->next++;
 	return 1;
+}
+
+static int short_read(const lm_scanset_reader *r)
+{
+	return lm_error_set(LM_EFORMAT, "%s: scan %llu of %llu: %s", r->path,
+			    (unsigned long long)r->next + 1,
+			    (unsigned long long)r->info.count,
+			    ferror(r->f) ? strerror(errno) : "file truncated");
+}
+
+int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges)
+{
+	if (fread(r->rec, 1, record_size(r->info.rays), r->f) != record_size(r->info.rays))
+		return short_read(r);
+	return decode(r, r->rec, pose, ranges);
+}
+
+int lm__scanset_bin_block(lm_scanset_reader *r, lm_pose *poses, float *ranges,
+			  size_t max, size_t *got)
+{
+	size_t size = record_size(r->info.rays), n = 0;
+	uint64_t left = r->info.count - r->next;
+
+	if (max > left)
+		max = (size_t)left;
+	/* Many records a call: one copy out of the stream for all of them. */
+	if (!r->blk) {
+		r->blk = malloc(BLOCK_RECORDS * size);
+		if (!r->blk)
+			return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
+	}
+	while (n < max) {
+		size_t want = max - n < BLOCK_RECORDS ? max - n : BLOCK_RECORDS;
+		size_t k = fread(r->blk, size, want, r->f), i;
+
+		for (i = 0; i < k; i++, n++) {
+			lm_pose p;
+			int rc = decode(r, r->blk + i * size, poses ? &poses[n] : &p,
+					ranges + n * r->info.rays);
+
+			if (rc < 0)
+				return rc;
+		}
+		if (k < want)
+			return short_read(r);
+	}
+	*got = n;
+	return 0;
 }
 
 int lm__scanset_bin_world(lm_world **out, lm_scanset_reader *r)

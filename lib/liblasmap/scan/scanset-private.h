@@ -31,6 +31,7 @@ struct lm_scanset_reader {
 	uint64_t next;        /* index of the next scan (0-based) */
 	FILE *f;              /* binary */
 	unsigned char *rec;   /* binary: one encoded scan */
+	unsigned char *blk;   /* binary: records read a block at a time */
 	lm__lines ranges;     /* text: at the next line of ranges */
 	lm__lines poses;      /* text: at the next pose line */
 	double *vals;         /* text: one parsed line */
@@ -57,6 +58,10 @@ int lm__scanset_bin_add(lm_scanset_writer *w, const lm_pose *pose,
 			const float *ranges);
 int lm__scanset_bin_finish(lm_scanset_writer *w);
 int lm__scanset_bin_open(lm_scanset_reader *r);
+/* Up to max scans into poses[] (or none when NULL) and ranges[]; *got
+ * of them. */
+int lm__scanset_bin_block(lm_scanset_reader *r, lm_pose *poses, float *ranges,
+			  size_t max, size_t *got);
 int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges);
 int lm__scanset_bin_rewind(lm_scanset_reader *r);
 int lm__scanset_bin_world(lm_world **out, lm_scanset_reader *r);

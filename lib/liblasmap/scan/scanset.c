@@ -337,6 +337,8 @@ int lm_scanset_reader_read_block(lm_scanset_reader *r, lm_pose *poses,
 
 	if (!r || !ranges || !got || max == 0)
 		return lm_error_set(LM_EINVAL, "scan set: bad block arguments");
+	if (r->format == LM_SCANSET_BINARY)
+		return lm__scanset_bin_block(r, poses, ranges, max, got);
 	for (n = 0; n < max; n++) {
 		lm_pose p;
 		int rc = lm_scanset_reader_next(r, poses ? &poses[n] : &p,
@@ -372,6 +374,7 @@ void lm_scanset_reader_close(lm_scanset_reader *r)
 	lm_world_free(r->world);
 	lm__input_close(&r->in);
 	free(r->rec);
+	free(r->blk);
 	free(r->path);
 	free(r);
 }
