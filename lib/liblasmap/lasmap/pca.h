@@ -341,9 +341,10 @@ typedef struct lm_pca_locate_options {
 	double trim;
 	/** Verified method: distinct poses verified, best re-ranked first:
 	 *  128 (with the rays' term, 64 found 96.0 % of the office world's
-	 *  queries and 128 97.5 %; of every fifth real Intel scan 98.4 % and
-	 *  97.8 %: docs/BENCHMARKS.md, pca-ray2). Poses within dedup_m and dedup_deg of a better one are the
-	 *  same place for the alignment and are skipped. */
+	 *  queries and 128 97.5 %; of every fifth real Intel scan 98.4 %
+	 *  and 97.8 %: docs/BENCHMARKS.md, pca-ray2). Poses within dedup_m
+	 *  and dedup_deg of a better one are the same place for the
+	 *  alignment and are skipped. */
 	size_t candidates;
 	double dedup_m;        /**< 0.5 (m), the grid step of the default grid */
 	double dedup_deg;      /**< 3 (deg) */
