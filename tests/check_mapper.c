@@ -286,6 +286,47 @@ START_TEST(test_rare_solves_predict_from_the_map)
 }
 END_TEST
 
+/* The fix from a loop edge carries the chain rigidly: the edge's scan
+ * lands where the edge puts it, a later scan keeps its motion from it,
+ * and the drift starts again at the edge's scan. */
+START_TEST(test_fix_carries_the_chain)
+{
+	drive d;
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	lm_pose off = { 0.4, -0.25, LM_DEG2RAD(7.0) }, g, p, want, z;
+	size_t i, k = LAP / 2, later = LAP - 3;
+	double before;
+
+	make_drive(&d);
+	o.loop_every = 1000; /* no solve in the way */
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < LAP; i++)
+		ck_assert_int_eq(lm_mapper_add(m, d.scan[i], &d.odom[i]), 0);
+	p = lm__loop_predicted(m, later);
+	ck_assert_double_eq(p.x, m->traj[later].pose.x);
+	before = m->cov[later][0];
+	g = lm_pose_compose(&m->traj[k].pose, &off);
+	lm__loop_refix(m, k, &g);
+	p = lm__loop_predicted(m, k);
+	ck_assert_double_eq_tol(p.x, g.x, 1e-9);
+	ck_assert_double_eq_tol(p.y, g.y, 1e-9);
+	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - g.theta), 0.0, 1e-9);
+	z = lm_pose_between(&m->traj[k].pose, &m->traj[later].pose);
+	want = lm_pose_compose(&g, &z);
+	p = lm__loop_predicted(m, later);
+	ck_assert_double_eq_tol(p.x, want.x, 1e-9);
+	ck_assert_double_eq_tol(p.y, want.y, 1e-9);
+	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - want.theta), 0.0, 1e-9);
+	for (i = 0; i < 9; i++)
+		ck_assert_double_eq(m->cov[k][i], 0.0);
+	ck_assert_double_gt(m->cov[later][0], 0.0);
+	ck_assert_double_lt(m->cov[later][0], before);
+	lm_mapper_free(m);
+	free_drive(&d);
+}
+END_TEST
+
 /* Progress that takes its time at random, so that the worker thread is
  * now ahead of the chain, now behind it. */
 static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *payload)
@@ -599,6 +640,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
+	tcase_add_test(tc, test_fix_carries_the_chain);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);

@@ -248,7 +248,7 @@ static int submit(lm_mapper *m, size_t i)
 {
 	size_t chosen[LM__LOOP_MAX_TRIES], nchosen, k;
 	lm_pose raw = m->traj[i].pose;
-	lm_pose fixed = m->fixed ? lm_pose_compose(&m->fix, &raw) : raw;
+	lm_pose fixed = lm__loop_predicted(m, i);
 	lm__loop_job *job;
 	int rc;
 
@@ -296,9 +296,14 @@ static int submit(lm_mapper *m, size_t i)
 	return 0;
 }
 
+lm_pose lm__loop_predicted(const lm_mapper *m, size_t i)
+{
+	return m->fixed ? lm_pose_compose(&m->fix, &m->traj[i].pose) : m->traj[i].pose;
+}
+
 /* The newest loop edge into the solved map, from scan i at g_i there:
  * later searches predict from it (see lm_mapper's fix). */
-static void refix(lm_mapper *m, size_t i, const lm_pose *g_i)
+void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i)
 {
 	lm_pose back = lm_pose_inverse(&m->traj[i].pose);
 	size_t k;
@@ -354,7 +359,7 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 		}
 	}
 	if (refixed)
-		refix(m, job->i, &g_best);
+		lm__loop_refix(m, job->i, &g_best);
 	return 0;
 }
 

@@ -233,5 +233,11 @@ void lm__loops_free(lm_mapper *m);
 int lm__loops_added(lm_mapper *m, size_t i);
 /* Every search applied and the graph solved if anything is new. */
 int lm__loops_finish(lm_mapper *m);
+/* Scan i's pose in the solved map's frame as the loop searches predict
+ * it: the chain's, carried by the fix when there is one. */
+lm_pose lm__loop_predicted(const lm_mapper *m, size_t i);
+/* The newest loop edge into the solved map puts scan i at g_i there:
+ * the fix follows, and the drift counts from scan i. */
+void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i);
 
 #endif
