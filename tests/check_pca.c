@@ -1148,7 +1148,7 @@ START_TEST(test_ray_table)
 	ck_assert_int_eq(lm_raycaster_new(&rc, w, NULL), 0);
 	ck_assert_int_eq(lm__field_build(&f, w), 0);
 	ck_assert_int_eq(lm__field_set_sigma(&f, 0.2), 0);
-	ck_assert_int_eq(lm__grid_build(&gr, rc, &f, &g, px, py, 4, 2), 0);
+	ck_assert_int_eq(lm__grid_build(&gr, rc, &f, &g, px, py, 4, 2, 1), 0);
 	ck_assert_uint_eq(gr.dirs, 360);
 	for (p = 0; p < gr.npos; p++)
 		for (j = 0; j < gr.dirs; j++) {
@@ -1184,6 +1184,17 @@ START_TEST(test_ray_table)
 		fit[p] = lm__grid_fit(&gr, &f, &q, p, 0);
 	}
 	ck_assert_msg(fit[0] > fit[1] + 0.3, "table: %.3f seen, %.3f behind", fit[0], fit[1]);
+	lm__grid_free(&gr);
+	/* Without the rays' term there is no table to march, and a query's
+	 * penalty has nothing to count: the likelihood field alone. */
+	ck_assert_int_eq(lm__grid_build(&gr, rc, &f, &g, px, py, 4, 2, 0), 0);
+	ck_assert_ptr_null(gr.open);
+	{
+		lm__grid_query q0;
+
+		lm__grid_query_init(&q0, &g, r, 0.1, 0.0);
+		ck_assert_double_eq(lm__grid_fit(&gr, &f, &q, 1, 0), lm__grid_fit(&gr, &f, &q0, 1, 0));
+	}
 	lm__grid_free(&gr);
 	lm__field_free(&f);
 	lm_raycaster_free(rc);

@@ -64,7 +64,7 @@ static void open_range(void *ctx, size_t begin, size_t end)
 
 int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 		   const lm_scanset_info *g, const double *x, const double *y,
-		   size_t npos, unsigned threads)
+		   size_t npos, unsigned threads, int with_open)
 {
 	size_t dirs = lm__grid_dirs(g->step), i;
 	lm_pose *at;
@@ -85,11 +85,13 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 	gr->gx = malloc((npos ? npos : 1) * sizeof(*gr->gx));
 	gr->gy = malloc((npos ? npos : 1) * sizeof(*gr->gy));
 	gr->table = malloc((npos ? npos : 1) * dirs * sizeof(*gr->table));
-	gr->open = malloc((npos ? npos : 1) * dirs * sizeof(*gr->open));
+	if (with_open)
+		gr->open = malloc((npos ? npos : 1) * dirs * sizeof(*gr->open));
 	gr->cosd = malloc(dirs * sizeof(*gr->cosd));
 	gr->sind = malloc(dirs * sizeof(*gr->sind));
 	at = malloc((npos ? npos : 1) * sizeof(*at));
-	if (!gr->x || !gr->y || !gr->gx || !gr->gy || !gr->table || !gr->open || !gr->cosd ||
+	if (!gr->x || !gr->y || !gr->gx || !gr->gy || !gr->table || (with_open && !gr->open) ||
+	    !gr->cosd ||
 	    !gr->sind || !at) {
 		free(at);
 		lm__grid_free(gr);
@@ -122,7 +124,7 @@ int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 		lm__grid_free(gr);
 		return rc2;
 	}
-	{
+	if (with_open) {
 		open_work w;
 
 		w.gr = gr;
@@ -229,13 +231,14 @@ double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query
 	/* The innermost loop of the sweep and the re-ranking: positions
 	 * precomputed in cells, no division for the direction, the open
 	 * distances read only when the rays' term is on. */
-	const float *o = gr->open + p * gr->dirs;
+	const float *o = gr->open ? gr->open + p * gr->dirs : NULL;
 	const float *cosd = gr->cosd, *sind = gr->sind;
 	const uint8_t *like = f->like8;
 	double sum = 0.0;
 	unsigned long hits = 0; /* in 255ths */
 	float gx = gr->gx[p], gy = gr->gy[p];
-	float tol = (float)q->tol_m, pen = (float)q->penalty, fc = (float)(1.0 / f->resolution);
+	float tol = (float)q->tol_m, pen = o ? (float)q->penalty : 0.0f;
+	float fc = (float)(1.0 / f->resolution);
 	float cap = (float)gr->max_range, fw = (float)f->width, fh = (float)f->height;
 	size_t i, dirs = gr->dirs, width = f->width;
 

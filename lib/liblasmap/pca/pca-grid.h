@@ -25,7 +25,8 @@ typedef struct lm__grid {
 	/* npos × dirs: where each of those rays, marching on from its
 	 * obstacle, first reaches open space (lm__field_open_at(), up to
 	 * the maximum range), +inf if it does not: the rays' term is then
-	 * one comparison, no march per query. */
+	 * one comparison, no march per query. NULL when the rays' term is
+	 * off. */
 	float *open;
 	float *cosd, *sind; /* dirs: direction j in the field's frame */
 	double start, step, max_range; /* of the scans */
@@ -35,12 +36,12 @@ typedef struct lm__grid {
  * the step does not divide the turn (within 1e-6 rad). */
 size_t lm__grid_dirs(double step);
 
-/* Cast the table for npos positions (copied) and march its open
- * distances (on `threads` threads). 0, LM_EINVAL (a step that does not
- * divide the turn) or LM_ENOMEM. */
+/* Cast the table for npos positions (copied) and, when with_open, march
+ * its open distances (on `threads` threads). 0, LM_EINVAL (a step that
+ * does not divide the turn) or LM_ENOMEM. */
 int lm__grid_build(lm__grid *gr, const lm_raycaster *rc, const lm__field *f,
 		   const lm_scanset_info *g, const double *x, const double *y,
-		   size_t npos, unsigned threads);
+		   size_t npos, unsigned threads, int with_open);
 void lm__grid_free(lm__grid *gr);
 
 /* The free positions of a world every step_m (multiples of it in the

@@ -277,7 +277,8 @@ static int pca_grid(lm_pca_locator *l)
 		l->pos_of[j] = (uint32_t)(np - 1);
 		l->dir_of[j] = (uint16_t)(((long)hr % (long)dirs + (long)dirs) % (long)dirs);
 	}
-	if ((rc = lm__grid_build(&l->grid, l->rc, &l->field, &p->geom, x, y, np, l->slots)) < 0)
+	if ((rc = lm__grid_build(&l->grid, l->rc, &l->field, &p->geom, x, y, np, l->slots,
+				  l->o.ray_penalty > 0.0)) < 0)
 		goto done;
 	{
 		size_t poses = l->grid.npos * l->grid.dirs, listed = l->nprop * (2 * TURN_STEPS + 1);
@@ -317,7 +318,7 @@ static int exhaustive_grid(lm_pca_locator *l)
 		return lm_error_set(LM_EEMPTY, "exhaustive: no free position in the world");
 	}
 	rc = lm__grid_build(&l->grid, l->rc, &l->field, &l->pca->geom, x, y, (size_t)n,
-			    l->slots);
+			    l->slots, l->o.ray_penalty > 0.0);
 	free(x);
 	free(y);
 	if (rc < 0)
