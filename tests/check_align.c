@@ -662,7 +662,7 @@ START_TEST(test_rotation_sweep)
 		est.theta += LM_DEG2RAD(k % 2 ? 35.0 : -35.0);
 		ref = tu_scene_scan(&sc, &a, 181, 180.0, 30.0, 0.01);
 		cur = tu_scene_scan(&sc, &b, 181, 180.0, 30.0, 0.01);
-		ck_assert_int_eq(lm__aligner_sweep(al, &r, ref, cur, &est), 0);
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, ref, cur, &est, o.window_deg), 0);
 		ck_assert_uint_eq(r.hypotheses, 49);
 		ck_assert_double_ge(r.score, 0.0);
 		ck_assert_int_eq(lm__aligner_score(&s0, al, ref, cur, &r.pose), 0);
@@ -688,6 +688,23 @@ START_TEST(test_rotation_sweep)
 	}
 	ck_assert_int_ge(found, 9);
 	ck_assert_int_ge(landed, 9);
+	{
+		/* A narrower sweep (the mapper's, within the turn the odometry
+		 * allows): ±20° in 2.5° steps; never wider than the window. */
+		lm_scan *s = tu_scene_scan(&sc, &(lm_pose){ 4.0, 4.0, 0.0 }, 181, 180.0, 30.0, 0.01);
+		lm_pose zero = { 0.0, 0.0, 0.0 }, turned = { 0.0, 0.0, LM_DEG2RAD(10.0) };
+
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, s, s, &turned, 20.0), 0);
+		ck_assert_uint_eq(r.hypotheses, 17);
+		ck_assert_double_lt(fabs(r.pose.theta), LM_DEG2RAD(0.1));
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, s, s, &zero, 0.0), 0);
+		ck_assert_uint_eq(r.hypotheses, 1);
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, s, s, &zero, 80.0), 0);
+		ck_assert_uint_eq(r.hypotheses, 49);
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, s, s, &zero, -1.0), LM_EINVAL);
+		ck_assert_int_eq(lm__aligner_sweep(al, &r, s, s, &zero, NAN), LM_EINVAL);
+		lm_scan_free(s);
+	}
 	ck_assert_int_eq(lm__aligner_land_sweep(al, NULL, NULL, NULL, NULL, NULL, 0, 1.0),
 			 LM_EINVAL);
 	{
@@ -698,7 +715,7 @@ START_TEST(test_rotation_sweep)
 
 		h.method = LM_ALIGN_HISTOGRAM;
 		ck_assert_int_eq(lm_aligner_new(&ha, &h), 0);
-		ck_assert_int_eq(lm__aligner_sweep(ha, &r, s, s, &zero), LM_EINVAL);
+		ck_assert_int_eq(lm__aligner_sweep(ha, &r, s, s, &zero, 60.0), LM_EINVAL);
 		lm_aligner_free(ha);
 		lm_scan_free(s);
 	}

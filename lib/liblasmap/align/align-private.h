@@ -252,12 +252,13 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 /* The last resort when every hypothesis failed (clutter hides the wall
  * directions the rotation search relies on, and the estimate is too far
  * off for least squares to come back): least squares from the estimate
- * turned by every SWEEP_STEP_DEG within the rotation window, the best
- * consistency kept. Refined method, no projection filter; the result as
- * lm_aligner_run()'s (its curves are not kept). */
+ * turned by every SWEEP_STEP_DEG within half_deg of it (at most the
+ * rotation window), the best consistency kept. Refined method, no
+ * projection filter; the result as lm_aligner_run()'s (its curves are not
+ * kept). */
 #define LM__SWEEP_STEP_DEG 2.5
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
-		      const lm_scan *cur, const lm_pose *estimate);
+		      const lm_scan *cur, const lm_pose *estimate, double half_deg);
 
 /* For a step nothing aligned: least squares from each of starts[n] turned
  * by every SWEEP_STEP_DEG within the rotation window, the answer whose

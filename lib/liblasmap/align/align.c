@@ -601,11 +601,11 @@ int lm__aligner_land_sweep(lm_aligner *a, lm_pose *out, double *landing, const l
 }
 
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
-		      const lm_scan *cur, const lm_pose *estimate)
+		      const lm_scan *cur, const lm_pose *estimate, double half_deg)
 {
 	lm_align_result res;
 	lm__view *vr, *vc;
-	double half = a->o.window_deg, best = -INFINITY;
+	double half, best = -INFINITY;
 	long k, nk;
 	int rc;
 
@@ -615,6 +615,9 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		return lm_error_set(LM_EINVAL, "the sweep is for the refined method, unfiltered");
 	if (!isfinite(estimate->x) || !isfinite(estimate->y) || !isfinite(estimate->theta))
 		return lm_error_set(LM_EINVAL, "the estimate is not finite");
+	if (!(half_deg >= 0.0))
+		return lm_error_set(LM_EINVAL, "the sweep's half-width must be 0° or more");
+	half = fmin(half_deg, a->o.window_deg);
 	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
 	vr = &a->view[a->vref];

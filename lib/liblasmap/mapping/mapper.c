@@ -217,12 +217,14 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *ou
 
 /* Scan i against scan i-1 by the rotation sweep from est: for the steps
  * every other way of aligning gave up on. */
-static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *out)
+static void try_sweep(lm_mapper *m, size_t i, const lm_pose *est, double half_deg,
+		      lm__attempt *out)
 {
 	lm_align_result r;
 
 	start_attempt(out, est);
-	chain_attempt(out, lm__aligner_sweep(m->al, &r, scan_at(m, i - 1), scan_at(m, i), est),
+	chain_attempt(out, lm__aligner_sweep(m->al, &r, scan_at(m, i - 1), scan_at(m, i), est,
+					     half_deg),
 		      &r);
 	keep_within_reach(out, m->o.align.window_m);
 }
@@ -412,8 +414,12 @@ static void place(lm_mapper *m, size_t i)
 	ok = acceptable(m, &a, &est, odometry);
 	if (odometry && !ok && sweeps(m)) {
 		/* No fit from the odometry: it may be too far off for least
-		 * squares and the hypotheses (clutter hides the walls). */
-		try_sweep(m, i, &est, &b);
+		 * squares and the hypotheses (clutter hides the walls). Only
+		 * turns the odometry allows: an answer turned further is
+		 * rejected, and least squares turns back a few degrees at
+		 * most (outdoors, where far points leave its reach), so the
+		 * starts go one sweep step beyond the allowed deviation. */
+		try_sweep(m, i, &est, m->o.max_deviation_deg + LM__SWEEP_STEP_DEG, &b);
 		if (b.score > a.score) {
 			a = b; /* else the better of the poor ones, for the last resort */
 			ok = acceptable(m, &a, &est, odometry);
@@ -435,7 +441,7 @@ static void place(lm_mapper *m, size_t i)
 		}
 	}
 	if (!ok && !odometry && sweeps(m)) {
-		try_sweep(m, i, &est, &b);
+		try_sweep(m, i, &est, m->o.align.window_deg, &b);
 		if (acceptable(m, &b, &est, odometry)) {
 			a = b;
 			ok = 1;
