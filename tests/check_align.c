@@ -723,6 +723,67 @@ START_TEST(test_rotation_sweep)
 }
 END_TEST
 
+/* Outdoors a right fit often lands fewer than half its points (far
+ * readings, foliage, the two scans seeing different things), so least
+ * squares from the odometry scores below 0.5 and the hypotheses are
+ * searched. The search stops once least squares from two starts ends in
+ * one place. Two steps of the Freiburg campus run: at 14 the odometry's
+ * fit is wrong and the first two hypotheses agree on the true pose; at 34
+ * it is right and the first hypothesis comes back to it. Each is within
+ * 5 cm and 0.5° of the corrected solution, after at most two hypotheses
+ * (the whole search refines five). */
+START_TEST(test_search_stops_when_starts_agree)
+{
+	lm_carmen_reader *rd;
+	lm_carmen_record rec;
+	lm_scan *scan[4] = { NULL };
+	lm_pose odom[4], gt[4];
+	lm_aligner *al;
+	FILE *f;
+	char line[256];
+	size_t n = 0, k;
+	int rc;
+
+	ck_assert_ptr_nonnull(f = fopen(tu_data("map/freiburg-searched.gt"), "r"));
+	while (n < 4 && fgets(line, sizeof(line), f))
+		if (line[0] != '#' && sscanf(line, "%*f %lf %lf %lf", &gt[n].x, &gt[n].y,
+					     &gt[n].theta) == 3)
+			n++;
+	fclose(f);
+	ck_assert_uint_eq(n, 4);
+	n = 0;
+	ck_assert_int_eq(lm_carmen_open(&rd, tu_data("map/freiburg-searched.log"), NULL), 0);
+	while ((rc = lm_carmen_next(rd, &rec)) == 1)
+		if (rec.scan && n < 4) {
+			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
+			odom[n++] = rec.odom;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(rd);
+	ck_assert_uint_eq(n, 4);
+	ck_assert_int_eq(lm_aligner_new(&al, NULL), 0);
+	for (k = 0; k < 4; k += 2) {
+		lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+		lm_pose z = lm_pose_between(&gt[k], &gt[k + 1]);
+		lm_align_result r;
+
+		ck_assert_int_eq(lm_aligner_run(al, &r, scan[k], scan[k + 1], &est), 0);
+		/* More than the estimate's own fit: the search ran. */
+		ck_assert_msg(r.hypotheses >= 2 && r.hypotheses <= 3,
+			      "pair %zu: %u hypotheses", k, r.hypotheses);
+		ck_assert_msg(hypot(r.pose.x - z.x, r.pose.y - z.y) < 0.05 &&
+			      fabs(lm_angle_wrap(r.pose.theta - z.theta)) < LM_DEG2RAD(0.5),
+			      "pair %zu: (%.3f, %.3f, %.2f°), truth (%.3f, %.3f, %.2f°)", k,
+			      r.pose.x, r.pose.y, LM_RAD2DEG(r.pose.theta), z.x, z.y,
+			      LM_RAD2DEG(z.theta));
+		ck_assert_double_gt(r.score, 0.3);
+	}
+	lm_aligner_free(al);
+	for (k = 0; k < 4; k++)
+		lm_scan_free(scan[k]);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -745,6 +806,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_corridor_information);
 	tcase_add_test(core, test_narrow_objects_fall_between_rays);
 	tcase_add_test(core, test_rotation_sweep);
+	tcase_add_test(core, test_search_stops_when_starts_agree);
 	suite_add_tcase(s, core);
 	return s;
 }

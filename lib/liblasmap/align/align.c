@@ -172,10 +172,39 @@ static int cmp_hyp_desc(const void *a, const void *b)
 	return (x < y) - (x > y);
 }
 
+/* Two answers closer than this are one. */
+#define NEAR_M 0.03
+#define NEAR_RAD LM_DEG2RAD(0.5)
+
 static int near_pose(const lm_pose *a, const lm_pose *b)
 {
-	return fabs(a->x - b->x) < 0.03 && fabs(a->y - b->y) < 0.03 &&
-	       fabs(lm_angle_wrap(a->theta - b->theta)) < LM_DEG2RAD(0.5);
+	return fabs(a->x - b->x) < NEAR_M && fabs(a->y - b->y) < NEAR_M &&
+	       fabs(lm_angle_wrap(a->theta - b->theta)) < NEAR_RAD;
+}
+
+/* Whether the scans pin pose p down as closely as near_pose() tells two
+ * poses apart, in every direction (the covariance of its information):
+ * then two starts ending there agree on it. Not along a corridor, where
+ * least squares leaves the unconstrained direction where it started, so
+ * that nearby starts end together wherever they start. */
+static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
+{
+	double I[9], det, cxx, cxy, cyy, ctt, half, big;
+
+	lm__information(I, s, a->pc, a->nc, p);
+	det = I[0] * (I[4] * I[8] - I[5] * I[7]) - I[1] * (I[3] * I[8] - I[5] * I[6]) +
+	      I[2] * (I[3] * I[7] - I[4] * I[6]);
+	if (!(det > 0.0))
+		return 0;
+	/* The inverse's entries for x, y and theta (I is symmetric). */
+	cxx = (I[4] * I[8] - I[5] * I[7]) / det;
+	cyy = (I[0] * I[8] - I[2] * I[6]) / det;
+	cxy = -(I[1] * I[8] - I[2] * I[7]) / det;
+	ctt = (I[0] * I[4] - I[1] * I[3]) / det;
+	/* The largest variance of the shift, in any direction. */
+	half = 0.5 * (cxx - cyy);
+	big = 0.5 * (cxx + cyy) + sqrt(half * half + cxy * cxy);
+	return big <= NEAR_M * NEAR_M && ctt <= NEAR_RAD * NEAR_RAD;
 }
 
 /* The angle-correlation peak nearest rotation th (rad): the one an answer
@@ -211,6 +240,9 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	int rc, have_est = 0;
 
 	lm_pose local = *est;
+	/* Where least squares ended from each start so far. */
+	lm_pose ends[REFINE_CANDIDATES + 2];
+	size_t nends = 0;
 	unsigned int local_it;
 	double local_score;
 	size_t local_matched;
@@ -285,11 +317,14 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	res->matched = local_matched;
 	res->iterations = local_it;
 	res->rotation_peak = nearest_peak(a, local.theta);
+	if (trusted)
+		ends[nends++] = local;
 	for (i = 0; i < nh && res->hypotheses <= REFINE_CANDIDATES; i++) {
 		lm_pose p = hy[i].pose;
 		unsigned int it;
 		size_t matched;
 		double score;
+		int agreed = 0;
 
 		for (j = 0; j < i; j++)
 			if (near_pose(&hy[j].pose, &p))
@@ -299,6 +334,9 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
 				a->o.max_iterations);
 		p.theta = lm_angle_wrap(p.theta);
+		for (j = 0; j < nends && !agreed; j++)
+			agreed = near_pose(&ends[j], &p);
+		ends[nends++] = p;
 		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
 		{
 			/* Least squares can slide along a corridor; keep the
@@ -322,6 +360,13 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 			res->iterations = it;
 			res->rotation_peak = LM_DEG2RAD(hy[i].rot_deg);
 		}
+		/* Least squares from two starts (the estimate, a stronger
+		 * hypothesis) ended in one place the scans pin down, and the
+		 * best answer so far lands more than it contradicts: the
+		 * weaker hypotheses left rarely beat that (outdoors, where
+		 * right fits score below LOCAL_ACCEPT, half the search). */
+		if (agreed && best_score > 0.0 && pinned(a, &vr->surf, &p))
+			break;
 	}
 	res->score = best_score;
 	rc = 0;
