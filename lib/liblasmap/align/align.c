@@ -172,24 +172,22 @@ static int cmp_hyp_desc(const void *a, const void *b)
 	return (x < y) - (x > y);
 }
 
-/* Two answers closer than this are one. */
-#define NEAR_M 0.03
-#define NEAR_RAD LM_DEG2RAD(0.5)
-
 static int near_pose(const lm_pose *a, const lm_pose *b)
 {
-	return fabs(a->x - b->x) < NEAR_M && fabs(a->y - b->y) < NEAR_M &&
-	       fabs(lm_angle_wrap(a->theta - b->theta)) < NEAR_RAD;
+	return fabs(a->x - b->x) < 0.03 && fabs(a->y - b->y) < 0.03 &&
+	       fabs(lm_angle_wrap(a->theta - b->theta)) < LM_DEG2RAD(0.5);
 }
 
-/* Whether the scans pin pose p down as closely as near_pose() tells two
- * poses apart, in every direction (the covariance of its information):
- * then two starts ending there agree on it. Not along a corridor, where
- * least squares leaves the unconstrained direction where it started, so
- * that nearby starts end together wherever they start. */
+/* Whether the scans pin pose p down, in every direction (the covariance
+ * of its information), more closely than the score tells poses apart
+ * (the match distance) and than the rotation hypotheses lie apart (an
+ * angle bin): then two starts ending there agree on it. Not along a
+ * corridor, where least squares leaves the unconstrained direction where
+ * it started, so that nearby starts end together wherever they start. */
 static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
 {
 	double I[9], det, cxx, cxy, cyy, ctt, half, big;
+	double dm = a->o.match_distance_m, dr = LM_DEG2RAD(a->o.angle_bin_deg);
 
 	lm__information(I, s, a->pc, a->nc, p);
 	det = I[0] * (I[4] * I[8] - I[5] * I[7]) - I[1] * (I[3] * I[8] - I[5] * I[6]) +
@@ -204,7 +202,7 @@ static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
 	/* The largest variance of the shift, in any direction. */
 	half = 0.5 * (cxx - cyy);
 	big = 0.5 * (cxx + cyy) + sqrt(half * half + cxy * cxy);
-	return big <= NEAR_M * NEAR_M && ctt <= NEAR_RAD * NEAR_RAD;
+	return big <= dm * dm && ctt <= dr * dr;
 }
 
 /* The angle-correlation peak nearest rotation th (rad): the one an answer

@@ -21,8 +21,9 @@
  * interpolation and point-to-line least squares with outlier rejection,
  * and keeps the one with the best score (below). It stops early when
  * least squares from two starts (the estimate, or a hypothesis) ends in
- * one place that the scans pin down to within 3 cm and 0.5° (by the
- * information there), once some answer scores above 0.
+ * one place that the scans pin down (by the information there) to
+ * within match_distance_m and angle_bin_deg, once some answer scores
+ * above 0.
  *
  * The score, for both methods, is a two-way visibility score, not the
  * one-way overlap of lm_align_overlap(). Each scan's points are placed in
