@@ -42,6 +42,9 @@ static void usage(void)
 		 "      --step M               grid spacing (default 0.5 m)\n"
 		 "      --angle-step DEG       heading step, dividing 360 (default 1)\n"
 		 "      --margin M             least distance to an obstacle (default 0.3 m)\n"
+		 "      --fill-gaps on|off     grid: add positions where the grid leaves a\n"
+		 "                             free place MARGIN clear farther than a step\n"
+		 "                             from every position (doorways; default on)\n"
 		 "      --progress             grid, convert: a progress bar even when standard\n"
 		 "                             error is not a terminal\n"
 		 "      --pose X Y THETA_DEG   scan: the scanner's pose (m, m, degrees; or\n"
@@ -108,7 +111,7 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		OPT_FORMAT = 256, OPT_STEP, OPT_ANGLE_STEP, OPT_MARGIN, OPT_POSE,
 		OPT_BEAMS, OPT_FOV, OPT_UNITS, OPT_MAX_RANGE, OPT_NOISE, OPT_SEED,
 		OPT_THREADS, OPT_RESOLUTION, OPT_NEGATE, OPT_STEPS, OPT_RELATIONS,
-		OPT_TRUTH, OPT_ODO, OPT_PROGRESS
+		OPT_TRUTH, OPT_ODO, OPT_PROGRESS, OPT_FILL_GAPS
 	};
 	static const struct option longopts[] = {
 		{ "output", required_argument, NULL, 'o' },
@@ -116,6 +119,7 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 		{ "step", required_argument, NULL, OPT_STEP },
 		{ "angle-step", required_argument, NULL, OPT_ANGLE_STEP },
 		{ "margin", required_argument, NULL, OPT_MARGIN },
+		{ "fill-gaps", required_argument, NULL, OPT_FILL_GAPS },
 		{ "pose", required_argument, NULL, OPT_POSE },
 		{ "beams", required_argument, NULL, OPT_BEAMS },
 		{ "fov", required_argument, NULL, OPT_FOV },
@@ -164,6 +168,14 @@ static void parse_options(sim_opts *o, int argc, char **argv)
 			o->margin_m = parse_num("--margin", optarg);
 			if (o->margin_m < 0.0)
 				cli_usage_error(_("--margin must not be negative"));
+			break;
+		case OPT_FILL_GAPS:
+			if (!strcmp(optarg, "on"))
+				o->fill_gaps = 1;
+			else if (!strcmp(optarg, "off"))
+				o->fill_gaps = 0;
+			else
+				cli_usage_error(_("--fill-gaps must be 'on' or 'off'"));
 			break;
 		case OPT_POSE:
 		{
@@ -268,24 +280,21 @@ lm_raycaster *sim_load_world(const sim_opts *o, const char *path,
 
 /* ------------------------------------------------------------ grid */
 
-/* The grid points that are on a free cell and clear of obstacles. */
-/* Grid points looked at, at most: a step far below the map's cells
- * only repeats cells, and would take hours (and overflow the indices). */
-#define GRID_MAX_POINTS 1e8
 /* Scans written, at most: 20 million scans of 361 rays are 29 GB. */
 #define GRID_MAX_SCANS 2e7
 
+/* The grid's positions (lm_world_grid()); a step too small for the map
+ * is a usage error that says how many points it would make. */
 static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count)
 {
+	lm_world_grid_options go = LM_WORLD_GRID_OPTIONS_INIT;
 	lm_bbox b = lm_world_bbox(w);
-	double ci0 = ceil(b.xmin / o->step_m), ci1 = floor(b.xmax / o->step_m);
-	double cj0 = ceil(b.ymin / o->step_m), cj1 = floor(b.ymax / o->step_m);
-	double looked = (ci1 - ci0 + 1.0) * (cj1 - cj0 + 1.0);
-	long i0, i1, j0, j1, i, j;
-	size_t n = 0, cap = 1024;
+	double looked = (floor(b.xmax / o->step_m) - ceil(b.xmin / o->step_m) + 1.0) *
+			(floor(b.ymax / o->step_m) - ceil(b.ymin / o->step_m) + 1.0);
 	lm_point *pts;
+	int err;
 
-	if (!(looked <= GRID_MAX_POINTS)) {
+	if (!(looked <= LM_WORLD_GRID_MAX_LOOKED)) {
 		char many[32];
 
 		if (isfinite(looked))
@@ -296,34 +305,13 @@ static lm_point *grid_points(const lm_world *w, const sim_opts *o, size_t *count
 					 2.0 * log10(o->step_m));
 		cli_usage_error(_("--step %g m makes a grid of %s points over the map, more than %.0e: "
 				  "take a step of at least a cell"),
-				o->step_m, many, GRID_MAX_POINTS);
+				o->step_m, many, LM_WORLD_GRID_MAX_LOOKED);
 	}
-	i0 = (long)ci0, i1 = (long)ci1, j0 = (long)cj0, j1 = (long)cj1;
-	if (!(pts = malloc(cap * sizeof(*pts))))
-		cli_fail(lm_error_set(LM_ENOMEM, "out of memory"), _("cannot lay out the grid"));
-	for (j = j0; j <= j1; j++)
-		for (i = i0; i <= i1; i++) {
-			double x = (double)i * o->step_m, y = (double)j * o->step_m;
-			long cx, cy;
-
-			if (lm_world_locate(w, x, y, &cx, &cy) < 0 ||
-			    lm_world_cell(w, cx, cy) != LM_CELL_FREE ||
-			    lm_world_clearance(w, x, y, o->margin_m) < o->margin_m)
-				continue;
-			if (n == cap) {
-				lm_point *np = realloc(pts, 2 * cap * sizeof(*pts));
-
-				if (!np)
-					cli_fail(lm_error_set(LM_ENOMEM, "out of memory"),
-						 _("cannot lay out the grid"));
-				pts = np;
-				cap *= 2;
-			}
-			pts[n].x = x;
-			pts[n].y = y;
-			n++;
-		}
-	*count = n;
+	go.step_m = o->step_m;
+	go.margin_m = o->margin_m;
+	go.fill_gaps = o->fill_gaps;
+	if ((err = lm_world_grid(&pts, count, w, &go)) < 0)
+		cli_fail(err, _("cannot lay out the grid"));
 	return pts;
 }
 
@@ -524,6 +512,7 @@ int main(int argc, char **argv)
 	o.step_m = 0.5;
 	o.angle_step_deg = 1.0;
 	o.margin_m = 0.3;
+	o.fill_gaps = 1;
 	o.steps = 500;
 	o.odo_scale = 1.02;
 	o.odo_drift_deg = 0.5;

@@ -10,6 +10,7 @@ typedef struct sim_opts {
 	lm_world_options world;
 	unsigned threads;
 	double step_m, angle_step_deg, margin_m;
+	int fill_gaps; /* grid: lm_world_grid_options.fill_gaps */
 	const char *output;
 	int format; /* 0 = by the output's name */
 	lm_pose pose;

@@ -542,6 +542,87 @@ START_TEST(test_yaml_bounds)
 }
 END_TEST
 
+/* Two rooms, 4 m x 3 m each, joined by a doorway 0.8 m wide whose middle
+ * (y = 1.75) lies between the 0.5 m lattice's rows: no lattice point is
+ * 0.3 m clear in it, and the doorway's 1 m long passage is farther than
+ * a step from every lattice point. The gaps filled, every free place
+ * clear by the margin is within a step of a position. */
+START_TEST(test_grid_fills_gaps)
+{
+	lm_world_grid_options o = LM_WORLD_GRID_OPTIONS_INIT, bad;
+	lm_pose origin = { 0.0, 0.0, 0.0 };
+	lm_world *w = NULL;
+	lm_point *lat = NULL, *all = NULL, *keep;
+	size_t nlat = 0, nall = 99, ix, iy, i, j, in_door = 0;
+	long cx, cy;
+
+	ck_assert_int_eq(lm_world_new(&w, 180, 60, 0.05, &origin), 0);
+	for (iy = 0; iy < 60; iy++)
+		for (ix = 0; ix < 180; ix++) {
+			double x = (ix + 0.5) * 0.05, y = (iy + 0.5) * 0.05;
+			int wall = x < 0.1 || y < 0.1 || x > 8.9 || y > 2.9 ||
+				   (x > 4.0 && x < 5.0 && !(y > 1.35 && y < 2.15));
+
+			lm_world_set_cell(w, (long)ix, (long)iy,
+					  wall ? LM_CELL_OCCUPIED : LM_CELL_FREE);
+		}
+	o.fill_gaps = 0;
+	ck_assert_int_eq(lm_world_grid(&lat, &nlat, w, &o), 0);
+	ck_assert_uint_gt(nlat, 50);
+	for (i = 0; i < nlat; i++)
+		ck_assert(!(lat[i].x > 4.0 && lat[i].x < 5.0));
+	o.fill_gaps = 1;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &o), 0);
+	ck_assert_uint_gt(nall, nlat);
+	for (i = 0; i < nlat; i++) /* the lattice first, unchanged */
+		ck_assert(all[i].x == lat[i].x && all[i].y == lat[i].y);
+	for (i = nlat; i < nall; i++) {
+		in_door += all[i].x > 4.0 && all[i].x < 5.0;
+		ck_assert_double_ge(lm_world_clearance(w, all[i].x, all[i].y, 1.0), 0.3);
+		for (j = 0; j < i; j++)
+			ck_assert_double_gt(hypot(all[i].x - all[j].x, all[i].y - all[j].y), 0.5);
+	}
+	ck_assert_uint_ge(in_door, 1);
+	for (cy = 0; cy < 60; cy++)
+		for (cx = 0; cx < 180; cx++) {
+			lm_point c = lm_world_cell_center(w, cx, cy);
+			double best = INFINITY;
+
+			if (lm_world_cell(w, cx, cy) != LM_CELL_FREE ||
+			    lm_world_clearance(w, c.x, c.y, 0.3) < 0.3)
+				continue;
+			for (i = 0; i < nall; i++)
+				best = fmin(best, hypot(all[i].x - c.x, all[i].y - c.y));
+			ck_assert_msg(best <= 0.5, "(%g, %g) is %g m from every position", c.x, c.y,
+				      best);
+		}
+	/* Bad options: nothing written. */
+	keep = all;
+	bad = o;
+	bad.version = 99;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &bad), LM_EINVAL);
+	bad = o;
+	bad.step_m = 0.0;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &bad), LM_EINVAL);
+	bad = o;
+	bad.margin_m = -1.0;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &bad), LM_EINVAL);
+	bad = o;
+	bad.step_m = 1e-6;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &bad), LM_EINVAL);
+	ck_assert_ptr_eq(all, keep);
+	/* Nowhere clear: no positions, not an error. */
+	bad = o;
+	bad.margin_m = 5.0;
+	ck_assert_int_eq(lm_world_grid(&all, &nall, w, &bad), 0);
+	ck_assert_uint_eq(nall, 0);
+	ck_assert_ptr_null(all);
+	free(keep);
+	free(lat);
+	lm_world_free(w);
+}
+END_TEST
+
 static Suite *world_suite(void)
 {
 	Suite *s = suite_create("world");
@@ -559,6 +640,7 @@ static Suite *world_suite(void)
 	tcase_add_test(tc, test_broken_pgm);
 	tcase_add_test(tc, test_broken_yaml);
 	tcase_add_test(tc, test_yaml_bounds);
+	tcase_add_test(tc, test_grid_fills_gaps);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -21,32 +21,24 @@ static int free_at(const lm_world *w, double x, double y, double clearance)
 size_t tu_grid_poses(const lm_world *w, double step, double heading_deg,
 		     double clearance, lm_pose **out)
 {
-	lm_bbox b = lm_world_bbox(w);
-	long i0 = (long)ceil(b.xmin / step), i1 = (long)floor(b.xmax / step);
-	long j0 = (long)ceil(b.ymin / step), j1 = (long)floor(b.ymax / step);
-	size_t nh = (size_t)floor(360.0 / heading_deg + 0.5), n = 0, cap = 0, h;
-	lm_pose *p = NULL;
-	long i, j;
+	lm_world_grid_options go = LM_WORLD_GRID_OPTIONS_INIT;
+	size_t nh = (size_t)floor(360.0 / heading_deg + 0.5), npts = 0, n = 0, i, h;
+	lm_point *pts = NULL;
+	lm_pose *p;
 
-	for (j = j0; j <= j1; j++)
-		for (i = i0; i <= i1; i++) {
-			double x = (double)i * step, y = (double)j * step;
-
-			if (!free_at(w, x, y, clearance))
-				continue;
-			if (n + nh > cap) {
-				cap = (n + nh) * 2;
-				p = realloc(p, cap * sizeof(*p));
-				if (!p)
-					abort();
-			}
-			for (h = 0; h < nh; h++) {
-				p[n].x = x;
-				p[n].y = y;
-				p[n].theta = lm_angle_wrap(LM_DEG2RAD((double)h * heading_deg));
-				n++;
-			}
+	go.step_m = step;
+	go.margin_m = clearance;
+	if (lm_world_grid(&pts, &npts, w, &go) < 0 ||
+	    !(p = malloc((npts * nh ? npts * nh : 1) * sizeof(*p))))
+		abort();
+	for (i = 0; i < npts; i++)
+		for (h = 0; h < nh; h++) {
+			p[n].x = pts[i].x;
+			p[n].y = pts[i].y;
+			p[n].theta = lm_angle_wrap(LM_DEG2RAD((double)h * heading_deg));
+			n++;
 		}
+	free(pts);
 	*out = p;
 	return n;
 }

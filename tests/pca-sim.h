@@ -6,10 +6,11 @@
 
 #include <lasmap.h>
 
-/* Poses every step_m along x and y (multiples of step_m in the world
- * frame) whose cell is free and at least clearance_m from any obstacle,
- * each at every heading_deg from 0 (position-major: all headings of the
- * first position first). *out is malloc'd; returns the count. */
+/* Poses at the positions of lm_world_grid() (the lattice of step_m whose
+ * points are at least clearance_m from any obstacle, its gaps filled, as
+ * lasmap-sim grid lays them out), each at every heading_deg from 0
+ * (position-major: all headings of the first position first). *out is
+ * malloc'd; returns the count. */
 size_t tu_grid_poses(const lm_world *w, double step_m, double heading_deg,
 		     double clearance_m, lm_pose **out);
 

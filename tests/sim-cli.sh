@@ -40,17 +40,29 @@ cmp -s "$tmp/one.scan" "$data/box-scan.expected" && ok || bad "scan -o differs"
 # A small grid: 1 m spacing, four headings, exact readings. (1, 3) is on
 # the unknown patch and (4, 2) inside the pillar: both skipped.
 expect_status 0 "grid" "$sim" grid "$data/box.yaml" -o "$tmp/set.txt" --step 1 \
-	--angle-step 90 --beams 181 --noise 0
+	--angle-step 90 --beams 181 --noise 0 --fill-gaps off
 sed "s|$tmp/||" "$tmp/out" >"$tmp/summary"
 echo "13 positions x 4 headings = 52 scans of 181 rays written to set.txt" >"$tmp/want"
 cmp -s "$tmp/summary" "$tmp/want" && ok || { bad "grid summary"; cat "$tmp/summary"; }
 cmp -s "$tmp/set.txt" "$data/box-grid.expected" && ok || bad "grid set differs from box-grid.expected"
+# With its gaps filled (the default), one position more: the free strip
+# left of the unknown patch, more than a step from every lattice point,
+# at its first cell centre clear by the margin (0.625, 3.125); the
+# lattice's scans come first, unchanged.
+expect_status 0 "grid, gaps filled" "$sim" grid "$data/box.yaml" -o "$tmp/filled.txt" --step 1 \
+	--angle-step 90 --beams 181 --noise 0
+sed "s|$tmp/||" "$tmp/out" >"$tmp/summary"
+echo "14 positions x 4 headings = 56 scans of 181 rays written to filled.txt" >"$tmp/want"
+cmp -s "$tmp/summary" "$tmp/want" && ok || { bad "filled grid summary"; cat "$tmp/summary"; }
+[ "$(sed '1,/^poses/d' "$tmp/filled.txt" | awk '{ print $1, $2 }' | uniq | tail -1)" = "0.625 3.125" ] &&
+	ok || bad "the filled grid's last position is not (0.625, 3.125)"
+expect_status 2 "--fill-gaps maybe" "$sim" grid "$data/box.yaml" -o "$tmp/x.txt" --fill-gaps maybe
 # Text -> binary -> text gives the same bytes; the binary default by name.
 expect_status 0 "convert to binary" "$sim" convert "$tmp/set.txt" "$tmp/set.lss"
 expect_status 0 "convert back" "$sim" convert "$tmp/set.lss" "$tmp/back.txt"
 cmp -s "$tmp/set.txt" "$tmp/back.txt" && ok || bad "text -> binary -> text differs"
 expect_status 0 "grid binary" "$sim" grid "$data/box.yaml" -o "$tmp/direct.lss" --step 1 \
-	--angle-step 90 --beams 181 --noise 0
+	--angle-step 90 --beams 181 --noise 0 --fill-gaps off
 cmp -s "$tmp/set.lss" "$tmp/direct.lss" && ok || bad "converted and direct binary sets differ"
 [ "$(head -c 8 "$tmp/direct.lss")" = LMSCNSET ] && ok || bad "binary set has no magic"
 

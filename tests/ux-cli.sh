@@ -32,7 +32,7 @@ check align-far 1 "$align" --estimate 100 0 0 "$ref" "$cur" && err_has align-far
 [ -s "$tmp/align-far.out" ] && fail "align-far: printed a pose"
 check grid-tiny 2 "$sim" grid "$top/tests/data/sim/box.yaml" --step 1e-300 -o "$tmp/g.lss" &&
 	err_has grid-tiny "10^"
-check grid-empty 1 "$sim" grid "$top/tests/data/sim/box.yaml" --step 50 -o "$tmp/g.lss" &&
+check grid-empty 1 "$sim" grid "$top/tests/data/sim/box.yaml" --margin 5 -o "$tmp/g.lss" &&
 	err_has grid-empty "0 scans"
 [ -e "$tmp/g.lss" ] && fail "grid: a refused grid left a file"
 check grid 0 "$sim" grid "$top/tests/data/sim/box.yaml" --step 1 --angle-step 90 \

@@ -44,6 +44,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/align/align.c \
 	lib/liblasmap/scan/carmen.c \
 	lib/liblasmap/base/errors.c \
+	lib/liblasmap/base/grow.h \
 	lib/liblasmap/export/eps.c \
 	lib/liblasmap/export/export-private.h \
 	lib/liblasmap/export/export.c \
@@ -82,6 +83,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/sim/world-pgm.c \
 	lib/liblasmap/sim/world-private.h \
 	lib/liblasmap/sim/world-yaml.c \
+	lib/liblasmap/sim/world-grid.c \
 	lib/liblasmap/sim/world.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/base/lm-le.h \

@@ -9,6 +9,7 @@
 #include <lasmap/errors.h>
 #include <lasmap/lms-model.h>
 #include <lasmap/raycast.h>
+#include <lasmap/world.h>
 
 #include "lasmap-pca-job.h"
 #include "lasmap-session.h"
@@ -32,32 +33,14 @@ void lasmap_pca_job_clear(LasmapPcaJob *job)
 	g_clear_pointer(&job->world_path, g_free);
 }
 
-/* The grid's positions: on free cells, clear of obstacles by the margin. */
-static GArray *grid_positions(const lm_world *w, double step, double margin)
-{
-	lm_bbox b = lm_world_bbox(w);
-	GArray *pts = g_array_new(FALSE, FALSE, sizeof(lm_point));
-	double x, y;
-
-	for (y = ceil(b.ymin / step) * step; y <= b.ymax; y += step)
-		for (x = ceil(b.xmin / step) * step; x <= b.xmax; x += step) {
-			lm_point p = { x, y };
-			long cx, cy;
-
-			if (lm_world_locate(w, x, y, &cx, &cy) == 0 &&
-			    lm_world_cell(w, cx, cy) == LM_CELL_FREE &&
-			    lm_world_clearance(w, x, y, margin) >= margin)
-				g_array_append_val(pts, p);
-		}
-	return pts;
-}
-
 static gboolean simulate(const LasmapPcaJob *job, const char *set_path,
 			 GCancellable *cancellable, LasmapPcaProgressFunc progress,
 			 gpointer data, GError **error)
 {
 	lm_lms_model model = LM_LMS_MODEL_INIT;
-	g_autoptr(GArray) pts = NULL;
+	lm_world_grid_options grid = LM_WORLD_GRID_OPTIONS_INIT;
+	g_autofree lm_point *pts = NULL;
+	size_t npts = 0;
 	g_autofree lm_pose *poses = NULL;
 	g_autofree float *ranges = NULL;
 	lm_scanset_writer *wr = NULL;
@@ -85,8 +68,13 @@ static gboolean simulate(const LasmapPcaJob *job, const char *set_path,
 		lasmap_set_lm_error(error, err, _("Cannot simulate the laser"));
 		goto out;
 	}
-	pts = grid_positions(world, job->step_m, job->margin_m);
-	if (pts->len == 0) {
+	grid.step_m = job->step_m;
+	grid.margin_m = job->margin_m;
+	if ((err = lm_world_grid(&pts, &npts, world, &grid)) < 0) {
+		lasmap_set_lm_error(error, err, _("Cannot lay out the grid"));
+		goto out;
+	}
+	if (npts == 0) {
 		g_set_error_literal(error, G_IO_ERROR, G_IO_ERROR_FAILED,
 				    _("The world map has no free place for the laser."));
 		goto out;
@@ -98,8 +86,8 @@ static gboolean simulate(const LasmapPcaJob *job, const char *set_path,
 		lasmap_set_lm_error(error, err, _("Cannot write the scan set"));
 		goto out;
 	}
-	for (i = 0; i < pts->len; i++) {
-		lm_point p = g_array_index(pts, lm_point, i);
+	for (i = 0; i < npts; i++) {
+		lm_point p = pts[i];
 
 		if (g_cancellable_set_error_if_cancelled(cancellable, error))
 			goto out;
@@ -113,7 +101,7 @@ static gboolean simulate(const LasmapPcaJob *job, const char *set_path,
 			goto out;
 		}
 		if (progress)
-			progress(SIM_SHARE * (double)(i + 1) / pts->len, _("simulating"), data);
+			progress(SIM_SHARE * (double)(i + 1) / (double)npts, _("simulating"), data);
 	}
 	err = lm_scanset_writer_close(wr);
 	wr = NULL;

@@ -143,6 +143,42 @@ LM_EXTERN(lm_bbox) lm_world_bbox(const lm_world *w);
 LM_EXTERN(double) lm_world_clearance(const lm_world *w, double x, double y,
 				     double radius_m);
 
+/**
+ * Where a grid of scanner positions lies in a world (the PCA's grid,
+ * `lasmap-sim grid`, the GUI's "Compute PCA").
+ */
+typedef struct lm_world_grid_options {
+	unsigned int version; /**< LM_WORLD_GRID_OPTIONS_VERSION */
+	double step_m;        /**< the lattice's spacing (m, > 0) */
+	double margin_m;      /**< a position's clearance from obstacles (m, >= 0) */
+	/** 1: where the lattice leaves a free place, clear by the margin,
+	 * farther than a step from every position (a doorway, a passage
+	 * narrower than the lattice), a position is added there, so that
+	 * every such place lies within a step of one; 0: the lattice alone */
+	int fill_gaps;
+} lm_world_grid_options;
+
+#define LM_WORLD_GRID_OPTIONS_VERSION 1
+/** Defaults: 0.5 m, 0.3 m clear, gaps filled. */
+#define LM_WORLD_GRID_OPTIONS_INIT { LM_WORLD_GRID_OPTIONS_VERSION, 0.5, 0.3, 1 }
+/** Lattice points looked at, at most (a step far below the cells). */
+#define LM_WORLD_GRID_MAX_LOOKED 1e8
+
+/**
+ * The grid's positions: the lattice points (multiples of the step in the
+ * world frame, row by row from the lowest y) on free cells clear of
+ * obstacles by the margin, then the positions that fill its gaps (cell
+ * centres, row by row). No position lies within a step of another added
+ * one.
+ * @param out receives the positions (free()), NULL when there are none
+ * @param count receives their number (0 is not an error)
+ * @param options NULL for the defaults
+ * @return 0, LM_EINVAL (options; a lattice of more than
+ *         LM_WORLD_GRID_MAX_LOOKED points) or LM_ENOMEM
+ */
+LM_EXTERN(int) lm_world_grid(lm_point **out, size_t *count, const lm_world *w,
+			     const lm_world_grid_options *options);
+
 LM_END_DECL
 
 #endif
