@@ -13,6 +13,7 @@
 
 #include "pca-field.h" /* internal: the likelihood field */
 #include "pca-grid.h"  /* internal: grid poses scored from a table */
+#include "pca-private.h" /* internal: the eigenspace's nearest search */
 #include "pca-sim.h"
 #include "test-util.h"
 
@@ -945,6 +946,66 @@ START_TEST(test_world_check)
 }
 END_TEST
 
+/* The eigenspace's nearest scans, searched in shares on threads and
+ * through the leading coordinates first (a lower bound), are exactly
+ * those of a brute-force search by the exact distance, in its order. */
+START_TEST(test_nearest_lead)
+{
+	enum { QUERIES = 6 };
+	static const size_t ks[] = { 1, 37, 600 };
+	static const size_t leads[] = { 0, 1, 3, 12 };
+	static const unsigned threads[] = { 1, 2, 3 };
+	lm_pca *p = load_fixture();
+	size_t m = lm_pca_count(p), k = lm_pca_eigens(p);
+	size_t *idx = malloc(600 * sizeof(*idx)), qi, a, b, c, i;
+	double *d2 = malloc(600 * sizeof(*d2));
+	lm__pca_hit *all = malloc(m * sizeof(*all));
+	float q[LM_SCAN_MAX_RAYS];
+
+	ck_assert(idx && d2 && all);
+	ck_assert_uint_gt(m, 4096); /* more than one share of the search */
+	ck_assert_uint_gt(k, 12);
+	tu_seed(33);
+	for (qi = 0; qi < QUERIES; qi++) {
+		/* A scan of the set, disturbed: near many, equal to none. */
+		size_t j0 = (size_t)(tu_uniform(0.0, 1.0) * (double)(m - 1));
+
+		for (i = 0; i < k; i++)
+			q[i] = lm_pca_final_data(p)[j0 * k + i] + (float)tu_gauss(0.3);
+		for (i = 0; i < m; i++) {
+			all[i].key = lm__pca_distance2(p, q, i);
+			all[i].pos = i;
+		}
+		qsort(all, m, sizeof(*all), lm__pca_hit_up);
+		for (a = 0; a < sizeof(ks) / sizeof(ks[0]); a++)
+			for (b = 0; b < sizeof(leads) / sizeof(leads[0]); b++)
+				for (c = 0; c < sizeof(threads) / sizeof(threads[0]); c++) {
+					lm__pca_lead lead;
+					int got;
+
+					memset(&lead, 0, sizeof(lead));
+					if (leads[b])
+						ck_assert_int_eq(lm__pca_lead_build(&lead, p, leads[b]), 0);
+					got = lm__pca_nearest(p, leads[b] ? &lead : NULL, q, ks[a], idx,
+							      d2, NULL, threads[c]);
+					ck_assert_int_eq(got, (int)ks[a]);
+					for (i = 0; i < ks[a]; i++) {
+						ck_assert_msg(idx[i] == all[i].pos,
+							      "k %zu lead %zu threads %u: %zu-th %zu, not %zu",
+							      ks[a], leads[b], threads[c], i, idx[i],
+							      all[i].pos);
+						ck_assert_double_eq_tol(d2[i], all[i].key, 1e-9);
+					}
+					lm__pca_lead_free(&lead);
+				}
+	}
+	free(idx);
+	free(d2);
+	free(all);
+	lm_pca_free(p);
+}
+END_TEST
+
 /* Scans between the grid points, 1 cm noise, 10 % of the beams occluded
  * by people: the verified method finds nearly all of them, to within
  * centimetres, and does better than the original. */
@@ -1320,6 +1381,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(file, test_streaming);
 	tcase_add_test(file, test_geometry);
 	tcase_add_test(file, test_world_check);
+	tcase_add_test(file, test_nearest_lead);
 	tcase_add_test(file, test_verified);
 	tcase_add_test(file, test_ambiguity);
 	tcase_add_test(file, test_exhaustive);

@@ -353,7 +353,11 @@ typedef struct lm_pca_locate_options {
 	 *  the `refined` best of those are aligned again with the refined
 	 *  method from the pose found, and the leader once more from the
 	 *  world simulated at its refined pose (until the leader is such a
-	 *  twice-aligned one): 4. */
+	 *  twice-aligned one): 4. The first three candidates of the
+	 *  re-ranking are refined too, from the pose it gave them, whatever
+	 *  their first alignment scored (started a third of a metre off, the
+	 *  histogram method can slide to a worse fit: docs/BENCHMARKS.md,
+	 *  pca-all910). */
 	size_t refined;
 	/** Verified method: a candidate's score is
 	 *  field_weight × the fit + (1 − field_weight) × the alignment's

@@ -42,6 +42,17 @@
 /* ...whose best distinct places beyond the eigenspace's candidates are
  * verified too, a quarter as many. */
 #define SWEEP_CANDIDATES(c) ((c) / 4 > 0 ? (c) / 4 : 1)
+/* The grid's re-ranking's first LEAD_REFINED candidates are refined
+ * from their own pose too, whatever the histogram method made of them:
+ * started a third of a metre off along a corridor, it can slide to a
+ * worse fit and lose a place that the grid ranked first (a quarter of
+ * the misses of all 910 Intel scans; docs/BENCHMARKS.md, pca-all910). */
+#define LEAD_REFINED 3
+/* The eigenspace search reads the first LEAD_DIMS coordinates of every
+ * scan of the set, and all of them only for the few the partial
+ * distance leaves in the running (pca-search.c): it is bound by the
+ * memory's bandwidth, and Intel's grid's 149 coordinates are 315 MB. */
+#define LEAD_DIMS 32
 /* The field's climb after the last alignment: first steps and halvings. */
 #define CLIMB_STEP_M 0.08
 #define CLIMB_STEP_DEG 1.0
@@ -79,6 +90,7 @@ struct lm_pca_locator {
 	size_t nprop;         /* room for proposals */
 	/* proposals */
 	float *dots;          /* m: q · each projected scan */
+	lm__pca_lead lead;    /* the leading coordinates, or lead.f NULL */
 	size_t *idx;
 	double *d2;
 	float *coef;          /* proposals × k */
@@ -97,7 +109,8 @@ struct lm_pca_locator {
 	lm_pose *pose1;
 	double *score1;
 	lm__pca_hit *by1;     /* candidates by stage-1 score */
-	lm_pose *pose2;       /* of the places refined */
+	lm_pose *start2;      /* of the places refined: where from */
+	lm_pose *pose2;
 	double *score2;
 	size_t *from2;        /* their candidate */
 	lm__pca_hit *by2;
@@ -191,6 +204,7 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->uval);
 	free(l->uat);
 	free(l->dots);
+	lm__pca_lead_free(&l->lead);
 	free(l->idx);
 	free(l->d2);
 	free(l->coef);
@@ -206,6 +220,7 @@ void lm_pca_locator_free(lm_pca_locator *l)
 	free(l->pose1);
 	free(l->score1);
 	free(l->by1);
+	free(l->start2);
 	free(l->pose2);
 	free(l->score2);
 	free(l->from2);
@@ -396,6 +411,7 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->pose1 = malloc(v * sizeof(*l->pose1));
 	l->score1 = malloc(v * sizeof(*l->score1));
 	l->by1 = malloc(v * sizeof(*l->by1));
+	l->start2 = malloc(v * sizeof(*l->start2));
 	l->pose2 = malloc(v * sizeof(*l->pose2));
 	l->score2 = malloc(v * sizeof(*l->score2));
 	l->from2 = malloc(v * sizeof(*l->from2));
@@ -404,10 +420,15 @@ int lm_pca_locator_new(lm_pca_locator **out, const lm_pca *pca,
 	l->all = malloc(v * sizeof(*l->all));
 	if (!l->dots || !l->idx || !l->d2 || !l->coef || !l->rec || !l->err || !l->ranked ||
 	    !l->order || !l->ppose || !l->cpose || !l->cdist || !l->cidx || !l->sims ||
-	    !l->pose1 || !l->score1 || !l->by1 || !l->pose2 || !l->score2 || !l->from2 ||
-	    !l->by2 || !l->polished || !l->all) {
+	    !l->pose1 || !l->score1 || !l->by1 || !l->start2 || !l->pose2 || !l->score2 ||
+	    !l->from2 || !l->by2 || !l->polished || !l->all) {
 		lm_pca_locator_free(l);
 		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	if (o->method != LM_PCA_EXHAUSTIVE && pca->k > 2 * LEAD_DIMS &&
+	    (rc = lm__pca_lead_build(&l->lead, pca, LEAD_DIMS)) < 0) {
+		lm_pca_locator_free(l);
+		return rc;
 	}
 	ro.threads = l->slots;
 	if (world && ((rc = lm_raycaster_new(&l->rc, world, &ro)) < 0 ||
@@ -853,8 +874,7 @@ static void stage2(void *ctx, size_t begin, size_t end)
 	size_t c;
 
 	for (c = begin; c < end; c++)
-		l->score2[c] = align_at(l, a, &l->pose1[l->from2[c]], NULL, &l->pose2[c],
-					NULL);
+		l->score2[c] = align_at(l, a, &l->start2[c], NULL, &l->pose2[c], NULL);
 }
 
 static void run_parallel(lm_pca_locator *l, size_t n, lm__range_fn fn)
@@ -999,11 +1019,25 @@ static int verify(lm_pca_locator *l, const float *ranges, size_t nc)
 		size_t i = l->by1[c].pos;
 
 		for (b = 0; b < s; b++)
-			if (!distinct(&l->pose1[i], &l->pose1[l->from2[b]], l->o.distinct_m,
+			if (!distinct(&l->pose1[i], &l->start2[b], l->o.distinct_m,
 				      l->o.distinct_deg))
 				break;
-		if (b == s)
+		if (b == s) {
+			l->start2[s] = l->pose1[i];
 			l->from2[s++] = i;
+		}
+	}
+	/* ...and the grid's first few from where the grid put them, unless
+	 * their alignment already is among those (the room is the
+	 * candidates': refined <= candidates, and LEAD_REFINED more). */
+	for (c = 0; c < nc && c < LEAD_REFINED && s < l->cap; c++) {
+		for (b = 0; b < s; b++)
+			if (l->from2[b] == c)
+				break;
+		if (b == s) {
+			l->start2[s] = l->cpose[c];
+			l->from2[s++] = c;
+		}
 	}
 	run_parallel(l, s, stage2);
 	for (c = 0; c < s; c++) {
@@ -1134,7 +1168,8 @@ static int locate(lm_pca_locator *l, const float *ranges)
 		memcpy(x, x0, p->n * sizeof(*x));
 	lm_pca_project(p, q, x);
 	want = l->o.proposals < p->m ? l->o.proposals : p->m;
-	got = lm__pca_nearest(p, q, want, l->idx, l->d2, l->dots);
+	got = lm__pca_nearest(p, l->lead.f ? &l->lead : NULL, q, want, l->idx, l->d2, l->dots,
+			      l->slots);
 	if (got < 0)
 		return got;
 	np = np_pca = (size_t)got;

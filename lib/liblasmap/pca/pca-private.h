@@ -54,12 +54,26 @@ typedef struct lm__pca_hit {
 
 int lm__pca_hit_up(const void *a, const void *b);
 
+/* The leading coordinates of every column of the final data, copied
+ * contiguously (m × l), and their squared lengths: the nearest search
+ * reads these first, a fraction of the whole, and the whole only where
+ * the partial distance, a lower bound, leaves a column in the running. */
+typedef struct lm__pca_lead {
+	size_t l;
+	float *f;
+	float *norm;
+} lm__pca_lead;
+
+/* l leading coordinates (at most k). 0 or LM_ENOMEM. */
+int lm__pca_lead_build(lm__pca_lead *x, const lm_pca *pca, size_t l);
+void lm__pca_lead_free(lm__pca_lead *x);
+
 /* The k columns of the final data nearest to the projection q, nearest
- * first: their indices and exact squared distances. `dots` holds m
- * floats (NULL: allocated here). Returns how many (min(k, m)) or
- * LM_ENOMEM. */
-int lm__pca_nearest(const lm_pca *pca, const float *q, size_t k, size_t *idx,
-		    double *d2, float *dots);
+ * first: their indices and exact squared distances, searched on up to
+ * `threads` threads, through `lead` if not NULL. `dots` holds m floats
+ * (NULL: allocated here). Returns how many (min(k, m)) or LM_ENOMEM. */
+int lm__pca_nearest(const lm_pca *pca, const lm__pca_lead *lead, const float *q,
+		    size_t k, size_t *idx, double *d2, float *dots, unsigned threads);
 
 /* Exact squared distance from q to column j of the final data. */
 double lm__pca_distance2(const lm_pca *pca, const float *q, size_t j);

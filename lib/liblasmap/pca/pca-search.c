@@ -159,30 +159,238 @@ static size_t topk_finish(const topk *t, const lm_pca *p, const float *q,
 
 /* ---------------------------------------------------------- queries */
 
-int lm__pca_nearest(const lm_pca *p, const float *q, size_t k, size_t *idx,
-		    double *d2, float *dots)
-{
-	size_t cap = k + MARGIN < p->m ? k + MARGIN : p->m, n;
-	float *own = dots ? NULL : malloc(p->m * sizeof(*own));
-	lm__pca_hit *tmp = malloc(cap * sizeof(*tmp));
-	topk t;
+/* Scans per share of the search on one thread, a multiple of this. */
+#define SHARE_ROWS 4096
 
-	if (!dots)
-		dots = own;
-	if (!dots || !tmp || topk_init(&t, cap) < 0) {
-		free(own);
-		free(tmp);
+int lm__pca_lead_build(lm__pca_lead *x, const lm_pca *p, size_t l)
+{
+	size_t j, i;
+
+	x->l = l < p->k ? l : p->k;
+	x->f = malloc(p->m * x->l * sizeof(*x->f));
+	x->norm = malloc(p->m * sizeof(*x->norm));
+	if (!x->f || !x->norm) {
+		lm__pca_lead_free(x);
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
-	/* dots (m) = final_data (m × k, scan after scan) · q */
-	cblas_sgemv(CblasRowMajor, CblasNoTrans, (int)p->m, (int)p->k, 1.0f,
-		    p->final_data, (int)p->k, q, 1, 0.0f, dots, 1);
-	topk_offer(&t, p, dots, 0, p->m);
-	n = topk_finish(&t, p, q, k, idx, d2, tmp);
-	topk_free(&t);
+	for (j = 0; j < p->m; j++) {
+		const float *f = p->final_data + j * p->k;
+		double s = 0.0;
+
+		for (i = 0; i < x->l; i++) {
+			x->f[j * x->l + i] = f[i];
+			s += (double)f[i] * (double)f[i];
+		}
+		x->norm[j] = (float)s;
+	}
+	return 0;
+}
+
+void lm__pca_lead_free(lm__pca_lead *x)
+{
+	free(x->f);
+	free(x->norm);
+	x->f = NULL;
+	x->norm = NULL;
+}
+
+/* One query's search on threads: each share of the set's scans fills
+ * its part of `dots` and a heap of its own best. Over the leading
+ * coordinates only, the distance found is a lower bound of the whole. */
+typedef struct nearest_work {
+	const float *rows, *norm; /* m × cols, m */
+	size_t cols;
+	const float *q;
+	float *dots;               /* m: |f|² − 2 q·f over the columns used */
+	topk *parts;
+	size_t chunk;
+} nearest_work;
+
+static void nearest_range(void *ctx, size_t begin, size_t end)
+{
+	nearest_work *w = ctx;
+	topk *t = &w->parts[begin / w->chunk];
+	float top;
+	size_t j;
+
+	/* dots (rows) = rows (rows × cols, scan after scan) · q */
+	cblas_sgemv(CblasRowMajor, CblasNoTrans, (int)(end - begin), (int)w->cols, 1.0f,
+		    w->rows + begin * w->cols, (int)w->cols, w->q, 1, 0.0f, w->dots + begin, 1);
+	top = t->n < t->cap ? INFINITY : t->d[0];
+	for (j = begin; j < end; j++) {
+		float d = w->norm[j] - 2.0f * w->dots[j];
+
+		w->dots[j] = d;
+		if (d < top) {
+			topk_push(t, d, j);
+			top = t->n < t->cap ? INFINITY : t->d[0];
+		}
+	}
+}
+
+/* The shares' best, offered in the set's order as one pass would have:
+ * the same best. tmp: room for t->cap. */
+static void merge_parts(topk *t, topk *parts, size_t n, lm__pca_hit *tmp)
+{
+	size_t i, j;
+
+	for (i = 0; i < n; i++) {
+		topk *h = &parts[i];
+
+		for (j = 0; j < h->n; j++) {
+			tmp[j].key = (double)h->idx[j];
+			tmp[j].pos = j;
+		}
+		qsort(tmp, h->n, sizeof(*tmp), lm__pca_hit_up);
+		for (j = 0; j < h->n; j++) {
+			float d = h->d[tmp[j].pos];
+
+			if (t->n < t->cap || d < t->d[0])
+				topk_push(t, d, h->idx[tmp[j].pos]);
+		}
+	}
+}
+
+/* A max-heap of hits on (key, pos): the worst on top. */
+static int hit_worse(const lm__pca_hit *a, const lm__pca_hit *b)
+{
+	return a->key > b->key || (a->key == b->key && a->pos > b->pos);
+}
+
+static void hits_sift_down(lm__pca_hit *h, size_t n, size_t i)
+{
+	for (;;) {
+		size_t l = 2 * i + 1, r = l + 1, w = i;
+		lm__pca_hit t;
+
+		if (l < n && hit_worse(&h[l], &h[w]))
+			w = l;
+		if (r < n && hit_worse(&h[r], &h[w]))
+			w = r;
+		if (w == i)
+			return;
+		t = h[i];
+		h[i] = h[w];
+		h[w] = t;
+		i = w;
+	}
+}
+
+static int pos_up(const void *a, const void *b)
+{
+	size_t x = *(const size_t *)a, y = *(const size_t *)b;
+
+	return x < y ? -1 : x > y;
+}
+
+/* With the leading coordinates: the k best by their exact distance are
+ * among the scans whose partial distance (a lower bound of it) is at
+ * most the k-th best exact distance found so far, starting from the
+ * cap best partial ones. partial[j] is the partial distance less
+ * |q_lead|² (qlead). */
+static int finish_lead(size_t *out_n, topk *t, const lm_pca *p, const float *q,
+		       const float *partial, double qlead, size_t k, size_t *idx,
+		       double *d2, lm__pca_hit *tmp)
+{
+	size_t i, n = t->n < k ? t->n : k, j;
+	size_t *seen = malloc((t->n ? t->n : 1) * sizeof(*seen));
+
+	if (!seen)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < t->n; i++) {
+		tmp[i].pos = t->idx[i];
+		tmp[i].key = lm__pca_distance2(p, q, t->idx[i]);
+		seen[i] = t->idx[i];
+	}
+	qsort(seen, t->n, sizeof(*seen), pos_up);
+	qsort(tmp, t->n, sizeof(*tmp), lm__pca_hit_up);
+	*out_n = n;
+	if (n == 0) {
+		free(seen);
+		return 0;
+	}
+	/* tmp[0..n) as a max-heap: the worst of the best n on top. */
+	for (i = n / 2; i-- > 0;)
+		hits_sift_down(tmp, n, i);
+	for (j = 0; j < p->m; j++) {
+		double worst = tmp[0].key, e;
+		lm__pca_hit h;
+
+		/* The float partial distances lose a few digits: a margin. */
+		if (!((double)partial[j] + qlead <= worst + 1e-4 * (worst + qlead) + 1e-6))
+			continue;
+		if (bsearch(&j, seen, t->n, sizeof(*seen), pos_up))
+			continue; /* measured already */
+		e = lm__pca_distance2(p, q, j);
+		h.key = e;
+		h.pos = j;
+		if (hit_worse(&tmp[0], &h)) {
+			tmp[0] = h;
+			hits_sift_down(tmp, n, 0);
+		}
+	}
+	free(seen);
+	qsort(tmp, n, sizeof(*tmp), lm__pca_hit_up);
+	for (i = 0; i < n; i++) {
+		idx[i] = tmp[i].pos;
+		d2[i] = tmp[i].key;
+	}
+	return 0;
+}
+
+int lm__pca_nearest(const lm_pca *p, const lm__pca_lead *lead, const float *q,
+		    size_t k, size_t *idx, double *d2, float *dots, unsigned threads)
+{
+	size_t cap = k + MARGIN < p->m ? k + MARGIN : p->m, n = 0, parts, i;
+	float *own = dots ? NULL : malloc(p->m * sizeof(*own));
+	lm__pca_hit *tmp = NULL;
+	nearest_work w;
+	double qlead = 0.0;
+	topk t;
+	int rc = 0;
+
+	if (threads < 1)
+		threads = 1;
+	/* A share per thread, whole blocks of SHARE_ROWS scans. */
+	w.chunk = (p->m + threads - 1) / threads;
+	w.chunk = (w.chunk + SHARE_ROWS - 1) / SHARE_ROWS * SHARE_ROWS;
+	parts = (p->m + w.chunk - 1) / w.chunk;
+	w.rows = lead ? lead->f : p->final_data;
+	w.norm = lead ? lead->norm : p->norms;
+	w.cols = lead ? lead->l : p->k;
+	w.q = q;
+	w.dots = dots ? dots : own;
+	w.parts = calloc(parts, sizeof(*w.parts));
+	t.d = NULL;
+	t.idx = NULL;
+	if (!w.dots || !w.parts || topk_init(&t, cap) < 0 ||
+	    !(tmp = malloc(cap * sizeof(*tmp)))) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto done;
+	}
+	for (i = 0; i < parts; i++)
+		if ((rc = topk_init(&w.parts[i], cap)) < 0)
+			goto done;
+	lm__parallel_for(p->m, w.chunk, threads, nearest_range, &w);
+	merge_parts(&t, w.parts, parts, tmp);
+	if (lead) {
+		for (i = 0; i < lead->l; i++)
+			qlead += (double)q[i] * (double)q[i];
+		rc = finish_lead(&n, &t, p, q, w.dots, qlead, k, idx, d2, tmp);
+	} else {
+		n = topk_finish(&t, p, q, k, idx, d2, tmp);
+	}
+done:
+	if (w.parts)
+		for (i = 0; i < parts; i++)
+			if (w.parts[i].d)
+				topk_free(&w.parts[i]);
+	free(w.parts);
+	if (t.d)
+		topk_free(&t);
 	free(own);
 	free(tmp);
-	return (int)n;
+	return rc < 0 ? rc : (int)n;
 }
 
 static void fill(lm_pca_candidate *out, const lm_pca *p, const size_t *idx,
@@ -218,7 +426,7 @@ int lm_pca_localize(lm_pca_candidate *out, size_t k, const lm_pca *p,
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
 	lm_pca_project(p, q, ranges);
-	n = lm__pca_nearest(p, q, k, idx, d2, NULL);
+	n = lm__pca_nearest(p, NULL, q, k, idx, d2, NULL, 1);
 	if (n > 0)
 		fill(out, p, idx, d2, (size_t)n);
 	free(idx);
