@@ -1245,6 +1245,45 @@ START_TEST(test_ray_table)
 		fit[p] = lm__grid_fit(&gr, &f, &q, p, 0);
 	}
 	ck_assert_msg(fit[0] > fit[1] + 0.3, "table: %.3f seen, %.3f behind", fit[0], fit[1]);
+	/* The sweep, which cuts off poses that cannot reach its best, keeps
+	 * the best of every pose scored in full, in their order. */
+	{
+		enum { POSES = 4 * 360, KEEP = 12 };
+		static const size_t strides[] = { 1, 3 };
+		static const unsigned threads[] = { 1, 2 };
+		static const size_t rays[] = { 0, 24 };
+		uint32_t pos[POSES];
+		uint16_t dir[POSES];
+		lm__pca_hit all[POSES];
+		size_t got[KEEP], a, b, c, i, n;
+		lm__grid_query thin;
+
+		for (i = 0; i < POSES; i++) {
+			pos[i] = (uint32_t)(i / 360);
+			dir[i] = (uint16_t)(i % 360);
+		}
+		for (c = 0; c < 2; c++) {
+			lm__grid_query_thin(&thin, &q, rays[c], 12.0);
+			for (a = 0; a < 2; a++) {
+				for (i = n = 0; i < POSES; i += strides[a], n++) {
+					all[n].key = -(double)(float)lm__grid_fit(&gr, &f, &thin, pos[i],
+										dir[i]);
+					all[n].pos = i;
+				}
+				qsort(all, n, sizeof(*all), lm__pca_hit_up);
+				for (b = 0; b < 2; b++) {
+					ck_assert_int_eq(lm__grid_sweep(got, KEEP, &gr, &f, &thin, pos, dir,
+									POSES, strides[a], threads[b]),
+							 KEEP);
+					for (i = 0; i < KEEP; i++)
+						ck_assert_msg(got[i] == all[i].pos,
+							      "rays %zu stride %zu threads %u: %zu-th %zu, not %zu",
+							      rays[c], strides[a], threads[b], i, got[i],
+							      all[i].pos);
+				}
+			}
+		}
+	}
 	lm__grid_free(&gr);
 	/* Without the rays' term there is no table to march, and a query's
 	 * penalty has nothing to count: the likelihood field alone. */

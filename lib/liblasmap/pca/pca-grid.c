@@ -225,8 +225,13 @@ void lm__grid_query_init(lm__grid_query *q, const lm_scanset_info *g,
 	}
 }
 
-double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query *q,
-		    size_t p, size_t h)
+/* The fit of pose (p, h) from the table, or, given a floor, any value
+ * not above it as soon as the rays left cannot lift the fit above it
+ * (each adds at most 1: -INFINITY then). The sums are those of the
+ * whole fit, in the same order: a pose that is not cut off gets the
+ * same value to the last bit. */
+static double fit_above(const lm__grid *gr, const lm__field *f, const lm__grid_query *q,
+			size_t p, size_t h, double floor_fit)
 {
 	/* The innermost loop of the sweep and the re-ranking: positions
 	 * precomputed in cells, no division for the direction, the open
@@ -234,18 +239,23 @@ double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query
 	const float *o = gr->open ? gr->open + p * gr->dirs : NULL;
 	const float *cosd = gr->cosd, *sind = gr->sind;
 	const uint8_t *like = f->like8;
-	double sum = 0.0;
+	double sum = 0.0, need = floor_fit * (double)q->inside;
 	unsigned long hits = 0; /* in 255ths */
 	float gx = gr->gx[p], gy = gr->gy[p];
 	float tol = (float)q->tol_m, pen = o ? (float)q->penalty : 0.0f;
 	float fc = (float)(1.0 / f->resolution);
 	float cap = (float)gr->max_range, fw = (float)f->width, fh = (float)f->height;
 	size_t i, dirs = gr->dirs, width = f->width;
+	int cut = isfinite(floor_fit) && q->inside > 0;
 
 	for (i = 0; i < q->n; i++) {
 		size_t j = h + q->beam[i];
 		float r = q->r[i], ex, ey;
 
+		/* Every eighth ray: can the rest still lift it above? */
+		if (cut && (i & 7) == 0 && i > 0 &&
+		    sum + (double)hits / 255.0 + (double)(q->n - i) <= need)
+			return -INFINITY;
 		while (j >= dirs)
 			j -= dirs;
 		/* Open space reached before the reading: seen through a wall. */
@@ -263,6 +273,12 @@ double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query
 	}
 	sum += (double)hits / 255.0;
 	return q->inside ? sum / (double)q->inside : 0.0;
+}
+
+double lm__grid_fit(const lm__grid *gr, const lm__field *f, const lm__grid_query *q,
+		    size_t p, size_t h)
+{
+	return fit_above(gr, f, q, p, h, -INFINITY);
 }
 
 lm_pose lm__grid_pose(const lm__grid *gr, size_t p, size_t h)
@@ -355,8 +371,12 @@ static void sweep_range(void *ctx, size_t begin, size_t end)
 
 	for (s = begin; s < end; s++) {
 		size_t j = s * w->stride;
+		/* Once the heap is full, a pose that cannot beat its worst is
+		 * cut off early: the same best, a fraction of the look-ups. */
+		double floor_fit = h->n == h->cap ? (double)h->key[0] : -INFINITY;
 
-		hits_push(h, (float)lm__grid_fit(w->gr, w->f, w->q, w->pos[j], w->dir[j]), j);
+		hits_push(h, (float)fit_above(w->gr, w->f, w->q, w->pos[j], w->dir[j], floor_fit),
+			  j);
 	}
 }
 

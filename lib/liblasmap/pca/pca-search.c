@@ -276,39 +276,26 @@ static void hits_sift_down(lm__pca_hit *h, size_t n, size_t i)
 	}
 }
 
-static int pos_up(const void *a, const void *b)
-{
-	size_t x = *(const size_t *)a, y = *(const size_t *)b;
-
-	return x < y ? -1 : x > y;
-}
-
 /* With the leading coordinates: the k best by their exact distance are
  * among the scans whose partial distance (a lower bound of it) is at
  * most the k-th best exact distance found so far, starting from the
  * cap best partial ones. partial[j] is the partial distance less
- * |q_lead|² (qlead). */
-static int finish_lead(size_t *out_n, topk *t, const lm_pca *p, const float *q,
-		       const float *partial, double qlead, size_t k, size_t *idx,
-		       double *d2, lm__pca_hit *tmp)
+ * |q_lead|² (qlead); those measured are marked +inf in it. */
+static void finish_lead(size_t *out_n, topk *t, const lm_pca *p, const float *q,
+			float *partial, double qlead, size_t k, size_t *idx, double *d2,
+			lm__pca_hit *tmp)
 {
 	size_t i, n = t->n < k ? t->n : k, j;
-	size_t *seen = malloc((t->n ? t->n : 1) * sizeof(*seen));
 
-	if (!seen)
-		return lm_error_set(LM_ENOMEM, "out of memory");
 	for (i = 0; i < t->n; i++) {
 		tmp[i].pos = t->idx[i];
 		tmp[i].key = lm__pca_distance2(p, q, t->idx[i]);
-		seen[i] = t->idx[i];
+		partial[t->idx[i]] = INFINITY;
 	}
-	qsort(seen, t->n, sizeof(*seen), pos_up);
 	qsort(tmp, t->n, sizeof(*tmp), lm__pca_hit_up);
 	*out_n = n;
-	if (n == 0) {
-		free(seen);
-		return 0;
-	}
+	if (n == 0)
+		return;
 	/* tmp[0..n) as a max-heap: the worst of the best n on top. */
 	for (i = n / 2; i-- > 0;)
 		hits_sift_down(tmp, n, i);
@@ -319,8 +306,6 @@ static int finish_lead(size_t *out_n, topk *t, const lm_pca *p, const float *q,
 		/* The float partial distances lose a few digits: a margin. */
 		if (!((double)partial[j] + qlead <= worst + 1e-4 * (worst + qlead) + 1e-6))
 			continue;
-		if (bsearch(&j, seen, t->n, sizeof(*seen), pos_up))
-			continue; /* measured already */
 		e = lm__pca_distance2(p, q, j);
 		h.key = e;
 		h.pos = j;
@@ -329,13 +314,11 @@ static int finish_lead(size_t *out_n, topk *t, const lm_pca *p, const float *q,
 			hits_sift_down(tmp, n, 0);
 		}
 	}
-	free(seen);
 	qsort(tmp, n, sizeof(*tmp), lm__pca_hit_up);
 	for (i = 0; i < n; i++) {
 		idx[i] = tmp[i].pos;
 		d2[i] = tmp[i].key;
 	}
-	return 0;
 }
 
 int lm__pca_nearest(const lm_pca *p, const lm__pca_lead *lead, const float *q,
@@ -376,7 +359,7 @@ int lm__pca_nearest(const lm_pca *p, const lm__pca_lead *lead, const float *q,
 	if (lead) {
 		for (i = 0; i < lead->l; i++)
 			qlead += (double)q[i] * (double)q[i];
-		rc = finish_lead(&n, &t, p, q, w.dots, qlead, k, idx, d2, tmp);
+		finish_lead(&n, &t, p, q, w.dots, qlead, k, idx, d2, tmp);
 	} else {
 		n = topk_finish(&t, p, q, k, idx, d2, tmp);
 	}
