@@ -68,7 +68,7 @@ has() { # name stream text
 
 check build 0 "$tool" build "$tmp/grid.lss" -o "$tmp/env.pca" --variance 0.9 \
 	--world "$data/office.yaml" &&
-	{ has build out "scans:        6048 of 361 rays"; has build out "eigenvectors: 12 of 361";
+	{ has build out "scans:        6696 of 361 rays"; has build out "eigenvectors: 12 of 361";
 	  has build out "world:        "; has build out "time:         covariance pass"; }
 # The progress bar: on a terminal only.
 [ ! -s "$tmp/build.err" ] || { echo "FAIL build: output on stderr without a terminal"; fails=$((fails + 1)); }
@@ -77,7 +77,7 @@ if command -v script >/dev/null 2>&1; then
 	script -qec "'$tool' build -q '$tmp/grid.lss' -o '$tmp/tty.pca' --eigens 3" /dev/null \
 		> "$tmp/tty.out" 2>&1
 	grep -q "covariance \[###" "$tmp/tty.out" && grep -q "projection \[###" "$tmp/tty.out" &&
-		grep -q "6048/6048" "$tmp/tty.out" ||
+		grep -q "6696/6696" "$tmp/tty.out" ||
 		{ echo "FAIL progress: no progress bar on a terminal"; cat "$tmp/tty.out"; fails=$((fails + 1)); }
 fi
 check build-noworld 0 "$tool" build -q "$tmp/grid.lss" -o "$tmp/bare.pca" --eigens 5 &&
