@@ -13,6 +13,7 @@
 #include "align-private.h"
 #include "histogram-private.h"
 #include "scan-private.h"
+#include "sym3.h"
 
 /* Refined hypotheses screened by a quick overlap, then refined. */
 #define REFINE_CANDIDATES 5
@@ -186,23 +187,16 @@ static int near_pose(const lm_pose *a, const lm_pose *b)
  * it started, so that nearby starts end together wherever they start. */
 static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
 {
-	double I[9], det, cxx, cxy, cyy, ctt, half, big;
+	double I[9], C[9], half, big;
 	double dm = a->o.match_distance_m, dr = LM_DEG2RAD(a->o.angle_bin_deg);
 
 	lm__information(I, s, a->pc, a->nc, p);
-	det = I[0] * (I[4] * I[8] - I[5] * I[7]) - I[1] * (I[3] * I[8] - I[5] * I[6]) +
-	      I[2] * (I[3] * I[7] - I[4] * I[6]);
-	if (!(det > 0.0))
+	if (!(lm__sym3_inverse(C, I) > 0.0))
 		return 0;
-	/* The inverse's entries for x, y and theta (I is symmetric). */
-	cxx = (I[4] * I[8] - I[5] * I[7]) / det;
-	cyy = (I[0] * I[8] - I[2] * I[6]) / det;
-	cxy = -(I[1] * I[8] - I[2] * I[7]) / det;
-	ctt = (I[0] * I[4] - I[1] * I[3]) / det;
 	/* The largest variance of the shift, in any direction. */
-	half = 0.5 * (cxx - cyy);
-	big = 0.5 * (cxx + cyy) + sqrt(half * half + cxy * cxy);
-	return big <= dm * dm && ctt <= dr * dr;
+	half = 0.5 * (C[0] - C[4]);
+	big = 0.5 * (C[0] + C[4]) + sqrt(half * half + C[1] * C[1]);
+	return big <= dm * dm && C[8] <= dr * dr;
 }
 
 /* The angle-correlation peak nearest rotation th (rad): the one an answer

@@ -16,6 +16,7 @@
 #include "lasmap/pose.h"
 #include "mapper-private.h"
 #include "parallel.h"
+#include "sym3.h"
 
 int lm__loops_init(lm_mapper *m)
 {
@@ -51,26 +52,13 @@ void lm__loops_free(lm_mapper *m)
  * variance, not a crash). */
 static void invert3(double out[9], const double a[9])
 {
-	double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8];
-	double c02 = a[3] * a[7] - a[4] * a[6];
-	double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
 	int k;
 
-	if (!(fabs(det) > 1e-300) || !isfinite(det)) {
-		memset(out, 0, 9 * sizeof(*out));
-		for (k = 0; k < 3; k++)
-			out[4 * k] = a[4 * k] > 0.0 ? 1.0 / a[4 * k] : 1e6;
+	if (lm__sym3_inverse(out, a) != 0.0)
 		return;
-	}
-	out[0] = c00 / det;
-	out[1] = c01 / det;
-	out[2] = c02 / det;
-	out[3] = c01 / det;
-	out[4] = (a[0] * a[8] - a[2] * a[6]) / det;
-	out[5] = (a[2] * a[3] - a[0] * a[5]) / det;
-	out[6] = c02 / det;
-	out[7] = out[5];
-	out[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+	memset(out, 0, 9 * sizeof(*out));
+	for (k = 0; k < 3; k++)
+		out[4 * k] = a[4 * k] > 0.0 ? 1.0 / a[4 * k] : 1e6;
 }
 
 /* cov[i] from cov[i-1] and step i: Σ = F Σ Fᵀ + G Q Gᵀ in the world

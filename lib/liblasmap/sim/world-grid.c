@@ -150,10 +150,8 @@ static int fill_gaps(positions *s, const lm_world *w, const lm_world_grid_option
 			if (lm_world_cell(w, cx, cy) != LM_CELL_FREE)
 				continue;
 			c = lm_world_cell_center(w, cx, cy);
-			if (covered(s, c.x, c.y) || lm_world_clearance(w, c.x, c.y, o->margin_m) <
-							    o->margin_m)
-				continue;
-			if ((rc = add(s, c.x, c.y)) < 0)
+			if (!covered(s, c.x, c.y) && clear(w, c.x, c.y, o->margin_m) &&
+			    (rc = add(s, c.x, c.y)) < 0)
 				return rc;
 		}
 	return 0;
