@@ -1,11 +1,14 @@
 /* libFuzzer target: scan sets in both formats (binary .lss and text,
  * plain or gzip): the header, every scan as ranges and as lm_scan, a
- * rewind and a block read, and the world the set carries (read after a
- * scan, so that the reader must come back to the next one). */
+ * rewind and a block read, the world the set carries (read after a
+ * scan, so that the reader must come back to the next one), and a PCA
+ * built from a small set (the build reads binary records raw and checks
+ * them itself). */
 #include "config.h"
 
 #include <stdlib.h>
 
+#include "lasmap/pca.h"
 #include "lasmap/scan.h"
 #include "lasmap/scanset.h"
 #include "lasmap/world.h"
@@ -13,6 +16,8 @@
 
 /* Enough to cover the loops; a long valid set is not more interesting. */
 #define MAX_SCANS 2000
+/* The PCA's eigenvectors cost the cube of the rays: small sets only. */
+#define PCA_MAX_RAYS 64
 
 FUZZ_ENTRY(scanset)
 {
@@ -55,6 +60,15 @@ FUZZ_ENTRY(scanset)
 			     lm_scanset_reader_read_block(r, poses, ranges, 4, &got) == 0 &&
 			     got > 0; i++)
 				;
+		if (info->rays <= PCA_MAX_RAYS && info->count <= MAX_SCANS &&
+		    lm_scanset_reader_rewind(r) == 0) {
+			lm_pca_options o = LM_PCA_OPTIONS_INIT;
+			lm_pca *p = NULL;
+
+			o.block_scans = 3;
+			if (lm_pca_build_reader(&p, r, &o) == 0)
+				lm_pca_free(p);
+		}
 		free(ranges);
 	}
 	lm_scanset_reader_close(r);

@@ -1396,6 +1396,91 @@ START_TEST(test_exhaustive)
 }
 END_TEST
 
+/* A binary set's records are checked as the reader checks them, in
+ * whatever block they fall, with the reader's own words: a NaN, a
+ * negative range, one beyond the set's maximum, a pose not finite;
+ * no echo (+inf) is a reading. */
+START_TEST(test_build_checks_records)
+{
+	static const lm_scanset_info g = { 4, 0, 0.0, 0.5, 8.0 };
+	const float nan_v = NAN, inf_v = INFINITY, neg = -1.0f, far_v = 99.0f;
+	const double nan_d = NAN, inf_d = INFINITY;
+	const struct {
+		size_t scan, at; /* the record, the byte in it */
+		const void *value;
+		size_t size;
+	} damage[] = {
+		{ 7, 24 + 4 * 2, &nan_v, 4 },
+		{ 10, 24, &neg, 4 },
+		{ 19, 24 + 4 * 3, &far_v, 4 },
+		{ 4, 0, &nan_d, 8 },
+		{ 0, 16, &inf_d, 8 },
+		{ 12, 24 + 4, &inf_v, 4 },
+	};
+	const size_t rec = 24 + 4 * 4, count = 20;
+	lm_pca_options o = LM_PCA_OPTIONS_INIT;
+	lm_scanset_writer *wr = NULL;
+	char good[4096], bad[4096];
+	unsigned char *b, *c;
+	size_t len, i, k;
+
+	snprintf(good, sizeof(good), "%s", tu_tmp("records.lss"));
+	snprintf(bad, sizeof(bad), "%s", tu_tmp("records-bad.lss"));
+	ck_assert_int_eq(lm_scanset_writer_open(&wr, good, &g, LM_SCANSET_BINARY), 0);
+	for (i = 0; i < count; i++) {
+		lm_pose pose = { 0.1 * (double)i, 0.0, 0.0 };
+		float r[4] = { 1.0f + 0.1f * (float)i, 2.0f - 0.05f * (float)(i % 3),
+			       3.0f + 0.2f * (float)(i % 5), 0.5f + 0.01f * (float)(i * i) };
+
+		ck_assert_int_eq(lm_scanset_writer_add(wr, &pose, r), 0);
+	}
+	ck_assert_int_eq(lm_scanset_writer_close(wr), 0);
+	b = (unsigned char *)tu_read(good, &len);
+	ck_assert_uint_eq(len, 64 + count * rec);
+	c = malloc(len);
+	o.block_scans = 3;
+	for (k = 0; k < sizeof(damage) / sizeof(damage[0]); k++) {
+		lm_scanset_reader *r = NULL;
+		lm_pose pose;
+		float ranges[4];
+		char said[1024];
+		lm_pca *p = NULL;
+		int want = 1, rc;
+
+		memcpy(c, b, len);
+		memcpy(c + 64 + damage[k].scan * rec + damage[k].at, damage[k].value,
+		       damage[k].size);
+		write_bytes(bad, c, len);
+		/* What the reader says of it, scan by scan. */
+		ck_assert_int_eq(lm_scanset_reader_open(&r, bad), 0);
+		while ((rc = lm_scanset_reader_next(r, &pose, ranges)) > 0)
+			;
+		snprintf(said, sizeof(said), "%s", rc < 0 ? lm_error_detail() : "");
+		lm_scanset_reader_close(r);
+		rc = lm_pca_build(&p, bad, &o);
+		if (damage[k].value == &inf_v) {
+			/* No echo: the set is good, and so is its PCA. */
+			want = 0;
+			ck_assert_int_eq(rc, 0);
+			ck_assert_uint_eq(lm_pca_count(p), count);
+			ck_assert_double_eq(lm_pca_poses(p)[damage[k].scan].x,
+					   0.1 * (double)damage[k].scan);
+			lm_pca_free(p);
+		}
+		if (want) {
+			ck_assert_msg(rc == LM_ECORRUPT, "damage %zu: %d", k, rc);
+			ck_assert(p == NULL);
+			ck_assert_msg(strstr(said, "scan ") != NULL, "damage %zu: %s", k, said);
+			ck_assert_msg(strstr(lm_error_detail(), said) != NULL,
+				      "damage %zu: the build says '%s', the reader '%s'", k,
+				      lm_error_detail(), said);
+		}
+	}
+	free(b);
+	free(c);
+}
+END_TEST
+
 static Suite *pca_suite(void)
 {
 	Suite *s = suite_create("pca");
@@ -1410,6 +1495,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(core, test_ray_term);
 	tcase_add_test(core, test_ray_table);
 	tcase_add_test(core, test_build_errors);
+	tcase_add_test(core, test_build_checks_records);
 	suite_add_tcase(s, core);
 	tcase_add_unchecked_fixture(file, make_fixture, NULL);
 	tcase_add_test(file, test_round_trip);

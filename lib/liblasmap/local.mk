@@ -99,6 +99,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/pca/pca-grid.h \
 	lib/liblasmap/pca/pca-locate.c \
 	lib/liblasmap/pca/pca-private.h \
+	lib/liblasmap/pca/pca-records.c \
+	lib/liblasmap/pca/pca-records.h \
 	lib/liblasmap/pca/pca-search.c \
 	lib/liblasmap/pca/pca.c
 lib_liblasmap_liblasmap_core_la_SOURCES += \

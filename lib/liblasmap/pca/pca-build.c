@@ -1,6 +1,7 @@
 /* Building a PCA: the covariance streamed over blocks of scans with
- * ssyrk, its eigenvectors with ssyev, and the projection of every scan
- * with sgemm. */
+ * ssyrk, its eigenvectors with ssyevd, and the projection of every scan
+ * with sgemm. A binary set's records are read raw and prepared in place
+ * (pca-records.c); other sources through blocks of decoded rows. */
 #include "config.h"
 
 #include <cblas.h>
@@ -17,6 +18,8 @@
 #include "lasmap/errors.h"
 #include "lm-hot.h"
 #include "pca-private.h"
+#include "pca-records.h"
+#include "scanset-private.h"
 
 static double now_s(void)
 {
@@ -65,6 +68,9 @@ typedef struct build {
 	size_t n, m, block;
 	double max_range;
 	float *cache;     /* m × n clamped ranges, or NULL */
+	unsigned char *raw[2]; /* block records each, read raw (a binary set
+				* on a host that can use them in place), or NULL */
+	lm__pca_records rg;    /* their layout */
 	float *buf;       /* block × n: rows read when there is no cache, */
 	float *buf2;      /* and the next block, read meanwhile */
 	float *work[2];   /* block × (n + 1): centred rows, then a 1 (one
@@ -83,6 +89,68 @@ static void progress(const build *b, double f, const char *phase)
 {
 	if (b->o->progress)
 		b->o->progress(b->o->progress_ctx, f, phase);
+}
+
+/* Records read and prepared a chunk at a time: some 0.7 MB at 361 rays,
+ * so that the preparation finds them still in the cache the kernel
+ * copied them through. */
+#define RAW_CHUNK 512
+
+/* The reader's own words for a record the preparation refused, from the
+ * record as the file holds it (the one here may be centred by now). */
+static int refused(build *b, size_t scan)
+{
+	int rc = lm__scanset_bin_check_at(b->src->reader, scan);
+
+	return rc < 0 ? rc : lm_error_set(LM_ECORRUPT, "scan %zu changed while it was read",
+					 scan + 1);
+}
+
+/* A block of raw records into recs, each checked as the reader would:
+ * pass 1 takes the poses, then centres the ranges in place (the first
+ * block's mean the shift) with a 1 after each row; pass 2 clamps them. */
+static int raw_block(build *b, unsigned char *recs, size_t first, size_t want,
+		     int first_pass, size_t *got)
+{
+	size_t bytes = b->rg.stride * sizeof(float), done = 0, k, bad;
+	int rc;
+
+	if (first_pass && first == 0) {
+		/* The shift is the whole first block's mean: read it all. */
+		if ((rc = lm__scanset_bin_raw(b->src->reader, recs, want, got)) < 0)
+			return rc;
+		if (lm__pca_records_poses(b->poses, recs, *got, &b->rg, &bad) < 0 ||
+		    lm__pca_records_mean(b->shift, recs, *got, &b->rg, &bad) < 0 ||
+		    lm__pca_records_centre(recs, *got, b->shift, &b->rg, &bad) < 0)
+			return refused(b, bad);
+		lm__pca_records_ones(recs, 0, *got, &b->rg);
+		return 0;
+	}
+	while (done < want) {
+		unsigned char *at = recs + done * bytes;
+		size_t ask = want - done < RAW_CHUNK ? want - done : RAW_CHUNK;
+
+		if ((rc = lm__scanset_bin_raw(b->src->reader, at, ask, &k)) < 0)
+			return rc;
+		if (k == 0)
+			break;
+		if (!first_pass) {
+			if (lm__pca_records_clamp(at, k, &b->rg, &bad) < 0)
+				return refused(b, first + done + bad);
+		} else {
+			if (lm__pca_records_poses(b->poses + first + done, at, k, &b->rg, &bad) < 0 ||
+			    lm__pca_records_centre(at, k, b->shift, &b->rg, &bad) < 0)
+				return refused(b, first + done + bad);
+			/* Each row's 1 lies over the next record's pose: now
+			 * taken for every row of the chunk but its last. */
+			lm__pca_records_ones(recs, done ? done - 1 : 0, done + k - 1, &b->rg);
+		}
+		done += k;
+	}
+	if (first_pass && done)
+		lm__pca_records_ones(recs, done - 1, done, &b->rg);
+	*got = done;
+	return 0;
 }
 
 /* ------------------------------------------------------ the feeder */
@@ -107,7 +175,26 @@ typedef struct feeder {
 
 static float *slot_rows(const feeder *f, int slot, size_t at)
 {
+	if (f->b->raw[0])
+		return lm__pca_records_rows(f->b->raw[slot]);
 	return f->b->cache ? f->b->cache + at * f->b->n : f->bufs[slot];
+}
+
+/* Where BLAS reads a slot's prepared rows in pass 1, and their stride. */
+static const float *pass1_rows(const build *b, int slot, size_t *ld)
+{
+	if (b->raw[0]) {
+		*ld = b->rg.stride;
+		return lm__pca_records_rows(b->raw[slot]);
+	}
+	*ld = b->n + 1;
+	return b->work[slot];
+}
+
+/* The stride of the rows feeder_next() hands out in pass 2. */
+static size_t pass2_ld(const build *b)
+{
+	return b->raw[0] ? b->rg.stride : b->n;
 }
 
 /* Pass 1's preparation of a block, beside the BLAS work on the one
@@ -157,6 +244,16 @@ static void *read_ahead(void *arg)
 	float *rows = slot_rows(f, f->slot, f->next);
 	double t0 = now_s();
 
+	if (b->raw[0]) {
+		f->rc = raw_block(b, b->raw[f->slot], f->next, want, f->first_pass, &f->got);
+		if (f->rc == 0 && f->got == 0)
+			f->rc = lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
+					     f->next, b->m);
+		if (f->rc < 0)
+			snprintf(f->detail, sizeof(f->detail), "%s", lm_error_detail());
+		f->secs = now_s() - t0;
+		return NULL;
+	}
 	f->rc = source_block(b->src, f->first_pass ? b->poses + f->next : NULL, rows,
 			     want, &f->got);
 	if (f->rc == 0 && f->got == 0)
@@ -240,8 +337,11 @@ static int covariance_pass(build *b)
 
 	feeder_start(&f, b, 1);
 	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
+		size_t ld;
+		const float *a = pass1_rows(b, slot, &ld);
+
 		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
-			    1.0f, b->work[slot], (int)n1, 0.0f, b->prod, (int)n1);
+			    1.0f, a, (int)ld, 0.0f, b->prod, (int)n1);
 		for (i = 0; i < n1; i++)
 			for (j = i; j < n1; j++)
 				b->acc[i * n1 + j] += b->prod[i * n1 + j];
@@ -273,7 +373,7 @@ static void finish_covariance(build *b, lm_pca *p)
 }
 
 /* Eigenvectors of the covariance, decreasing; a sign fixed so that each
- * vector's largest component is positive (ssyev's sign is arbitrary). */
+ * vector's largest component is positive (LAPACK's sign is arbitrary). */
 static int eigen(const lm_pca *p, float *vals, float *vecs)
 {
 	size_t n = p->n, i, j;
@@ -287,12 +387,13 @@ static int eigen(const lm_pca *p, float *vals, float *vecs)
 	}
 	for (i = 0; i < n * n; i++)
 		a[i] = (float)p->covariance[i];
-	info = LAPACKE_ssyev(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, a,
-			     (lapack_int)n, w);
+	/* Divide and conquer: several times ssyev's speed for every vector. */
+	info = LAPACKE_ssyevd(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, a,
+			      (lapack_int)n, w);
 	if (info != 0) {
 		free(a);
 		free(w);
-		return lm_error_set(LM_EEXTERNAL, "LAPACK ssyev failed (info %d)",
+		return lm_error_set(LM_EEXTERNAL, "LAPACK ssyevd failed (info %d)",
 				    (int)info);
 	}
 	/* Column c of a is the eigenvector of w[c], w increasing. */
@@ -327,7 +428,7 @@ static int projection_pass(build *b, lm_pca *p)
 		for (done = 0; done < b->m; done += got) {
 			got = b->m - done < b->block ? b->m - done : b->block;
 			lm__pca_project_rows(p, p->final_data + done * p->k,
-					     b->cache + done * b->n, got);
+					     b->cache + done * b->n, b->n, got);
 			progress(b, (double)(done + got) / (double)b->m, "projection");
 		}
 		b->t.projection_s = now_s() - t0;
@@ -337,7 +438,7 @@ static int projection_pass(build *b, lm_pca *p)
 		return rc;
 	feeder_start(&f, b, 0);
 	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
-		lm__pca_project_rows(p, p->final_data + done * p->k, rows, got);
+		lm__pca_project_rows(p, p->final_data + done * p->k, rows, pass2_ld(b), got);
 		done += got;
 		progress(b, (double)done / (double)b->m, "projection");
 	}
@@ -371,6 +472,8 @@ static int check_options(const lm_pca_options *o, size_t n)
 static void build_free(build *b)
 {
 	free(b->cache);
+	free(b->raw[0]);
+	free(b->raw[1]);
 	free(b->buf);
 	free(b->buf2);
 	free(b->work[0]);
@@ -418,20 +521,40 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 	if (src->reader && lm_scanset_reader_format(src->reader) == LM_SCANSET_TEXT &&
 	    m <= o->cache_bytes / (n * sizeof(float)))
 		b.cache = lm__big_array(m, n, sizeof(float));
-	if (!b.cache) {
-		b.buf = malloc(b.block * n * sizeof(float));
-		b.buf2 = malloc(b.block * n * sizeof(float));
+	if (!b.cache && src->reader && LM__PCA_RECORDS_IN_PLACE &&
+	    lm_scanset_reader_format(src->reader) == LM_SCANSET_BINARY) {
+		/* A float of room after the last record for its trailing 1. */
+		size_t bytes = b.block * lm__scanset_bin_record_size(src->reader) + sizeof(double);
+
+		b.rg.n = n;
+		b.rg.stride = lm__scanset_bin_record_size(src->reader) / sizeof(float);
+		b.rg.set_max = (float)set_geom->max_range;
+		b.rg.cap = (float)b.max_range;
+		b.raw[0] = malloc(bytes);
+		b.raw[1] = malloc(bytes);
+		if (!b.raw[0] || !b.raw[1]) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
+			goto done;
+		}
+	} else {
+		if (!b.cache) {
+			b.buf = malloc(b.block * n * sizeof(float));
+			b.buf2 = malloc(b.block * n * sizeof(float));
+		}
+		b.work[0] = malloc(b.block * (n + 1) * sizeof(float));
+		b.work[1] = malloc(b.block * (n + 1) * sizeof(float));
+		if ((!b.cache && (!b.buf || !b.buf2)) || !b.work[0] || !b.work[1]) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
+			goto done;
+		}
 	}
-	b.work[0] = malloc(b.block * (n + 1) * sizeof(float));
-	b.work[1] = malloc(b.block * (n + 1) * sizeof(float));
 	b.prod = malloc((n + 1) * (n + 1) * sizeof(float));
 	b.acc = calloc((n + 1) * (n + 1), sizeof(double));
 	b.sum = calloc(n, sizeof(double));
 	b.shift = malloc(n * sizeof(float));
 	vals = malloc(n * sizeof(float));
 	vecs = malloc(n * n * sizeof(float));
-	if ((!b.cache && (!b.buf || !b.buf2)) || !b.work[0] || !b.work[1] ||
-	    !b.prod || !b.acc || !b.sum ||
+	if (!b.prod || !b.acc || !b.sum ||
 	    !b.shift || !vals || !vecs) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
 		goto done;

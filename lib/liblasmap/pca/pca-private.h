@@ -38,12 +38,13 @@ void lm__pca_prepare(lm_pca *pca);
 /* Fill pca->norms from the final data. */
 void lm__pca_norms(lm_pca *pca);
 
-/* Project `count` rows of clamped ranges (count × n) into out (count ×
- * k: scan after scan) with sgemm: feature × row − feature × mean, which
- * spares centring a copy of the rows (the rounding stays far below the
- * distances between scans). Needs lm__pca_prepare(). */
+/* Project `count` rows of clamped ranges (count × n, each `ld` floats
+ * after the one before, ld >= n) into out (count × k: scan after scan)
+ * with sgemm: feature × row − feature × mean, which spares centring a
+ * copy of the rows (the rounding stays far below the distances between
+ * scans). Needs lm__pca_prepare(). */
 void lm__pca_project_rows(const lm_pca *pca, float *out, const float *rows,
-			  size_t count);
+			  size_t ld, size_t count);
 
 /* A key and the position it belongs to; lm__pca_hit_up() orders them by
  * increasing key, then position, for qsort. */

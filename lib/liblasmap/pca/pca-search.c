@@ -455,7 +455,7 @@ static void batch_range(void *ctx, size_t b0, size_t b1)
 		memcpy(rows, bt->ranges + first * p->n, nb * p->n * sizeof(*rows));
 		lm__pca_clamp_inplace(rows, nb * p->n, p->geom.max_range);
 		/* proj (nb × k): query after query */
-		lm__pca_project_rows(p, proj, rows, nb);
+		lm__pca_project_rows(p, proj, rows, p->n, nb);
 		for (i = 0; i < nb; i++)
 			heaps[i].n = 0;
 		for (t0 = 0; t0 < p->m; t0 += TILE) {

@@ -324,13 +324,13 @@ int lm_pca_scan_ranges(float *out, const lm_pca *p, const lm_scan *s)
 }
 
 void lm__pca_project_rows(const lm_pca *p, float *out, const float *rows,
-			  size_t count)
+			  size_t ld, size_t count)
 {
 	size_t i, j;
 
 	/* out (count × k) = rows (count × n) · feature^T (n × k) − fmu */
 	cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)count, (int)p->k,
-		    (int)p->n, 1.0f, rows, (int)p->n, p->feature, (int)p->n, 0.0f,
+		    (int)p->n, 1.0f, rows, (int)ld, p->feature, (int)p->n, 0.0f,
 		    out, (int)p->k);
 	for (i = 0; i < count; i++)
 		for (j = 0; j < p->k; j++)

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "lasmap/errors.h"
 #include "lm-le.h"
@@ -161,26 +162,37 @@ int lm__scanset_bin_open(lm_scanset_reader *r)
 	return 0;
 }
 
+/* Decodes record p of scan `index` (0-based) and checks it: 0, or
+ * LM_ECORRUPT naming the scan and the ray. */
+static int decode_checked(const lm_scanset_reader *r, const unsigned char *p,
+			  uint64_t index, lm_pose *pose, float *ranges)
+{
+	size_t ray;
+	const char *why;
+
+	pose->x = lm__get_f64(p);
+	pose->y = lm__get_f64(p + 8);
+	pose->theta = lm__get_f64(p + 16);
+	lm__get_f32s(ranges, p + 24, r->info.rays);
+	if (lm__scanset_check_scan(&r->info, pose, ranges, &ray, &why) < 0) {
+		if (ray == r->info.rays)
+			return lm_error_set(LM_ECORRUPT, "%s: scan %llu: %s", r->path,
+					    (unsigned long long)index + 1, why);
+		return lm_error_set(LM_ECORRUPT, "%s: scan %llu: ray %zu %s",
+				    r->path, (unsigned long long)index + 1, ray, why);
+	}
+	return 0;
+}
+
 /* Checks and decodes scan r->next from its record p. */
 static int decode(lm_scanset_reader *r, const unsigned char *p, lm_pose *pose,
 		  float *ranges)
 {
-	size_t ray;
-	const char *why;
 	lm_pose q;
+	int rc = decode_checked(r, p, r->next, &q, ranges);
 
-	q.x = lm__get_f64(p);
-	q.y = lm__get_f64(p + 8);
-	q.theta = lm__get_f64(p + 16);
-	lm__get_f32s(ranges, p + 24, r->info.rays);
-	if (lm__scanset_check_scan(&r->info, &q, ranges, &ray, &why) < 0) {
-		if (ray == r->info.rays)
-			return lm_error_set(LM_ECORRUPT, "%s: scan %llu: %s", r->path,
-					    (unsigned long long)r->next + 1, why);
-		return lm_error_set(LM_ECORRUPT, "%s: scan %llu: ray %zu %s",
-				    r->path, (unsigned long long)r->next + 1, ray,
-				    why);
-	}
+	if (rc < 0)
+		return rc;
 	*pose = q;
 	r->next++;
 	return 1;
@@ -232,6 +244,70 @@ int lm__scanset_bin_block(lm_scanset_reader *r, lm_pose *poses, float *ranges,
 	}
 	*got = n;
 	return 0;
+}
+
+int lm__scanset_bin_raw(lm_scanset_reader *r, unsigned char *recs, size_t max,
+			size_t *got)
+{
+	size_t size = record_size(r->info.rays), want, done = 0;
+	uint64_t left = r->info.count - r->next;
+	off_t at = (off_t)(HEADER_SIZE + r->next * size);
+	int fd = fileno(r->f);
+
+	want = (max > left ? (size_t)left : max) * size;
+	/* Straight into the caller's memory at the records' own offset: no
+	 * stdio buffer between (a copy of every byte), no decoding. */
+	while (done < want) {
+		ssize_t k = pread(fd, recs + done, want - done, at + (off_t)done);
+
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k < 0)
+			return lm_error_set(LM_EIO, "%s: scan %llu of %llu: %s", r->path,
+					    (unsigned long long)(r->next + done / size) + 1,
+					    (unsigned long long)r->info.count, strerror(errno));
+		if (k == 0) {
+			r->next += done / size;
+			return short_read(r);
+		}
+		done += (size_t)k;
+	}
+	r->next += want / size;
+	/* The stream goes on after them, for a read of another kind. */
+	if (fseeko(r->f, at + (off_t)want, SEEK_SET) != 0)
+		return lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
+	*got = want / size;
+	return 0;
+}
+
+int lm__scanset_bin_check_at(const lm_scanset_reader *r, uint64_t index)
+{
+	unsigned char rec[24 + 4 * LM_SCAN_MAX_RAYS];
+	float ranges[LM_SCAN_MAX_RAYS];
+	size_t size = record_size(r->info.rays), done = 0;
+	off_t at = (off_t)(HEADER_SIZE + index * size);
+	lm_pose pose;
+
+	if (r->info.rays > LM_SCAN_MAX_RAYS || index >= r->info.count)
+		return lm_error_set(LM_EINVAL, "%s: no scan %llu", r->path,
+				    (unsigned long long)index + 1);
+	while (done < size) {
+		ssize_t k = pread(fileno(r->f), rec + done, size - done, at + (off_t)done);
+
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return lm_error_set(LM_EIO, "%s: scan %llu: %s", r->path,
+					    (unsigned long long)index + 1,
+					    k < 0 ? strerror(errno) : "file truncated");
+		done += (size_t)k;
+	}
+	return decode_checked(r, rec, index, &pose, ranges);
+}
+
+size_t lm__scanset_bin_record_size(const lm_scanset_reader *r)
+{
+	return record_size(r->info.rays);
 }
 
 int lm__scanset_bin_world(lm_world **out, lm_scanset_reader *r)
