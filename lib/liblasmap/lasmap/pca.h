@@ -6,7 +6,7 @@
  * A PCA is built from a scan set simulated over a dense grid of poses:
  * each scan is one row of N ranges; the mean scan and the N × N
  * covariance of the rows are computed, the covariance is decomposed with
- * LAPACK's `ssyev` (single precision, as the original), and the
+ * LAPACK's `ssyevd` (single precision, as the original's `ssyev`), and the
  * eigenvectors with the largest eigenvalues are kept as the rows of the
  * "feature vector" (K × N): the fewest that hold a given share of the
  * variance, or a fixed number. Every scan of the set is then projected:
@@ -106,7 +106,7 @@ typedef struct lm_pca_timing {
 	 *  passes), on the thread that runs beside the others. */
 	double read_s;
 	double covariance_s; /**< pass 1, wall time: ssyrk and the double sums */
-	double eigen_s;      /**< ssyev and sorting */
+	double eigen_s;      /**< ssyevd and sorting */
 	double projection_s; /**< pass 2, wall time: projecting every scan (sgemm) */
 } lm_pca_timing;
 
@@ -120,7 +120,7 @@ LM_EXTERN(lm_pca_timing) lm_pca_build_timing(const lm_pca *pca);
  * @param options NULL for the defaults
  * @return 0; LM_EINVAL (bad option); the reader's LM_EIO, LM_EFORMAT or
  *         LM_ECORRUPT (the detail names file and scan); LM_EEMPTY (fewer
- *         than 2 scans, or scans that do not vary); LM_EEXTERNAL (ssyev
+ *         than 2 scans, or scans that do not vary); LM_EEXTERNAL (ssyevd
  *         failed); LM_ENOMEM
  */
 LM_EXTERN(int) lm_pca_build(lm_pca **out, const char *set_path,
