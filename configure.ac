@@ -36,7 +36,7 @@ PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
 dnl PCA: OpenBLAS's thread control (absent from other CBLAS builds).
 save_LIBS=$LIBS
 LIBS="$BLAS_LIBS $LIBS"
-AC_CHECK_FUNCS([openblas_set_num_threads openblas_get_num_threads])
+AC_CHECK_FUNCS([openblas_set_num_threads openblas_get_num_threads blas_thread_shutdown_])
 LIBS=$save_LIBS
 
 PKG_CHECK_MODULES([ZLIB], [zlib], [],

@@ -178,7 +178,7 @@ check one-arg 2 "$tool" localize "$tmp/env.pca"
 # --help of every command: every option with its default.
 check help 0 "$tool" --help && has help out "localize ENV.pca SCANS"
 check help-build 0 "$tool" build --help && has help-build out "(default 0.99)" &&
-	has help-build out "(default 4096)" && has help-build out "(default 1024)" &&
+	has help-build out "BLAS block (default 1024)" && has help-build out "read twice (default 1024)" &&
 	has help-build out "(default 12)"
 check help-localize 0 "$tool" localize --help && has help-localize out "(default 128)" &&
 	has help-localize out "(default 4096)" && has help-localize out "(default 0.3; plain: 0)" &&

@@ -78,7 +78,8 @@ typedef struct lm_pca_options {
 	 *  alike twice, would outweigh the rest of the scan. The PCA
 	 *  records it as its maximum range (lm_pca_geometry()). */
 	double max_range_m;
-	/** Scans per BLAS block: 4096. */
+	/** Scans per BLAS block: 1024 (some 1.5 MB at 361 rays, still in the
+	 *  cache when BLAS reads what the reader prepared). */
 	size_t block_scans;
 	/** The covariance and the projection take one pass each over the
 	 *  set. A text set (slow to parse) is kept in memory between them
@@ -98,7 +99,7 @@ typedef struct lm_pca_options {
 
 #define LM_PCA_OPTIONS_VERSION 1
 #define LM_PCA_OPTIONS_INIT \
-	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 12.0, 4096, (size_t)1 << 30, NULL, NULL, NULL }
+	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 12.0, 1024, (size_t)1 << 30, NULL, NULL, NULL }
 
 /** Times of the phases of the last build (s). */
 typedef struct lm_pca_timing {

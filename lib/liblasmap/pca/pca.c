@@ -254,11 +254,23 @@ size_t lm_pca_eigens_for_variance(const float *ev, size_t n, double variance)
 	return n;
 }
 
+#if HAVE_BLAS_THREAD_SHUTDOWN_
+/* OpenBLAS's own, exported for its fork handlers: it stops the thread
+ * pool, which is started again when a call needs it. */
+int blas_thread_shutdown_(void);
+#endif
+
 int lm_pca_blas_threads(int threads)
 {
 #if HAVE_OPENBLAS_SET_NUM_THREADS && HAVE_OPENBLAS_GET_NUM_THREADS
 	if (threads > 0)
 		openblas_set_num_threads(threads);
+#if HAVE_BLAS_THREAD_SHUTDOWN_
+	/* The pool started with the library spins a while waiting for work
+	 * it will not get, beside the caller's own threads. */
+	if (threads == 1)
+		blas_thread_shutdown_();
+#endif
 	return openblas_get_num_threads();
 #else
 	(void)threads;
