@@ -28,6 +28,10 @@ typedef struct lm__surface {
 	unsigned char *link; /* link[i]: p[i]–p[i+1] is a surface segment */
 	long *ray_pt;        /* per ray of the scan: its point, or -1; also
 			      * -1 on LM__RAY_PAD rays either side */
+	lm_point *ray_xy;    /* per ray, padded alike: its point, or
+			      * LM__FAR_M away on both axes where there is
+			      * none, so that the pairing's loop needs no
+			      * test of ray_pt[] */
 	size_t nrays;
 	/* How far a reading of this scan may stray from its surface: a
 	 * floor from the range noise and quantum, and a share of the range
@@ -56,6 +60,10 @@ typedef struct lm__surface {
  * rays beyond the bracket of a bearing up to 1.5 rays outside the field
  * of view, without a bounds test per ray. */
 #define LM__RAY_PAD 3
+
+/* Where ray_xy[] puts the rays without a point (m): so far that no
+ * distance to it, squared, is within any reach, and still finite. */
+#define LM__FAR_M 1e150
 
 /* How far the nearest-point map reaches from the points (m): the widest
  * query an alignment makes. */
@@ -148,44 +156,53 @@ static inline double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
 	return wx * wx + wy * wy;
 }
 
-/* The point a least-squares step pairs q with: for a projective surface,
- * the nearest of the points on the rays about q's bearing (O(1), no map);
- * else the nearest point by the map. -1 when none lies within r (m).
- * Inline: every point of every least-squares iteration takes one. */
-static inline long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2)
+/* The pairing of a projective surface (lm__surface_pair()): the nearest
+ * of the points on the rays about q's bearing, O(1). Always inline: every
+ * point of every least-squares iteration takes one. */
+static inline __attribute__((always_inline)) long
+lm__surface_pair_projective(const lm__surface *s, lm_point q, double r, double *d2)
 {
-	double a, u, best;
-	long k, j, i, hit = -1, nr = (long)s->nrays;
+	double a, u, best, e[4];
+	const lm_point *rp;
+	long k, j, hit = -1;
 
-	if (!s->projective)
-		return lm__surface_nearest(s, q, r, d2);
 	/* The bearing as a ray index: the rays bracketing it and one either
 	 * side hold the points of whatever surface the scanner saw there. */
 	a = lm__atan2(q.y, q.x) - s->start_angle;
 	if (a * s->step < 0.0 && fabs(a) > 0.5 * fabs(s->step))
 		a += s->step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI;
 	u = a / s->step;
-	if (!(u > -1.5 && u < (double)nr + 0.5))
+	if (!(u > -1.5 && u < (double)s->nrays + 0.5))
 		return -1;
 	k = lm__ifloor(u);
 	best = r * r;
-	/* k - 1 .. k + 2 lie within the padding's reach: no bounds tests. */
-	for (j = k - 1; j <= k + 2; j++) {
-		double dx, dy, e;
+	/* k - 1 .. k + 2 lie within the padding's reach: no bounds tests,
+	 * and the rays without a point lie beyond any reach. */
+	rp = s->ray_xy + k - 1;
+	for (j = 0; j < 4; j++) {
+		double dx = rp[j].x - q.x, dy = rp[j].y - q.y;
 
-		if ((i = s->ray_pt[j]) < 0)
-			continue;
-		dx = s->p[i].x - q.x;
-		dy = s->p[i].y - q.y;
-		e = dx * dx + dy * dy;
-		if (e <= best) {
-			best = e;
-			hit = i;
-		}
+		e[j] = dx * dx + dy * dy;
 	}
-	if (hit >= 0)
-		*d2 = best;
-	return hit;
+	for (j = 0; j < 4; j++)
+		if (e[j] <= best) {
+			best = e[j];
+			hit = j;
+		}
+	if (hit < 0)
+		return -1;
+	*d2 = best;
+	return s->ray_pt[k - 1 + hit];
+}
+
+/* The point a least-squares step pairs q with: for a projective surface,
+ * the nearest of the points on the rays about q's bearing (O(1), no map);
+ * else the nearest point by the map. -1 when none lies within r (m). */
+static inline long lm__surface_pair(const lm__surface *s, lm_point q, double r, double *d2)
+{
+	if (!s->projective)
+		return lm__surface_nearest(s, q, r, d2);
+	return lm__surface_pair_projective(s, q, r, d2);
 }
 
 /* A scan seen as an observer: its surface, and when its points are its

@@ -99,19 +99,46 @@ static double reach(const lm__surface *s, lm_point q, double r)
 	return r + 0.5 * s->spacing * sqrt(q.x * q.x + q.y * q.y);
 }
 
+/* Pairs a refinement keeps on the stack (a scan of up to 721 beams);
+ * larger point sets take the heap. */
+#define STACK_PAIRS 768
+
+/* Coarse to fine (lm__refine()): at most every COARSE_STRIDE-th point, no
+ * fewer than COARSE_POINTS a level; a level ends with a step under
+ * COARSE_STEP_M and COARSE_STEP_RAD; the last FINE_LAST iterations that
+ * max_iter allows take all points. */
+#define COARSE_STRIDE 4
+#define COARSE_POINTS 100
+#define COARSE_STEP_M 5e-3
+#define COARSE_STEP_RAD 5e-3
+#define FINE_LAST 2
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
-	pair *pr = malloc(n * sizeof(*pr));
-	double *res = malloc(n * sizeof(*res));
+	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
+	double stack_res[STACK_PAIRS], *res = stack_res;
 	double dmax = max_dist;
 	unsigned int it;
+	size_t stride = 1;
 
-	if (!pr || !res || n == 0) {
-		free(pr);
-		free(res);
+	if (n == 0)
 		return 0;
+	if (n > STACK_PAIRS) {
+		pr = malloc(n * sizeof(*pr));
+		res = malloc(n * sizeof(*res));
+		if (!pr || !res) {
+			free(pr);
+			free(res);
+			return 0;
+		}
 	}
+	/* Coarse to fine: the big moves from a far start need not every
+	 * point, so the first iterations take every stride-th (no fewer
+	 * than COARSE_POINTS of them); the finer levels follow as the steps
+	 * shrink, and the answer is always that of all points. */
+	while (n / (2 * stride) >= COARSE_POINTS && stride < COARSE_STRIDE)
+		stride *= 2;
 	for (it = 0; it < max_iter; it++) {
 		double c = cos(pose->theta), sn = sin(pose->theta);
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
@@ -121,14 +148,18 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		const int projective = s->projective;
 		size_t i, m = 0, used = 0;
 
-		for (i = 0; i < n; i++) {
+		for (i = 0; i < n; i += stride) {
 			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
 				       py + sn * pts[i].x + c * pts[i].y };
 			double d2;
-			/* reach(), its product in the same order */
-			double rr = projective ? dmax + half_gap * sqrt(p.x * p.x + p.y * p.y) : dmax;
-			long j = lm__surface_pair(s, p, rr, &d2);
+			long j;
 
+			/* reach(), its product in the same order */
+			if (projective)
+				j = lm__surface_pair_projective(s, p, dmax + half_gap *
+								sqrt(p.x * p.x + p.y * p.y), &d2);
+			else
+				j = lm__surface_nearest(s, p, dmax, &d2);
 			if (j < 0)
 				continue;
 			pr[m].p = p;
@@ -224,12 +255,19 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		/* Done when the kernel has narrowed to the residuals and the
 		 * pose moves by less than a tenth of a millimetre (and a
 		 * thousandth of a degree) more. */
-		if (sched <= keep && fabs(x[0]) < 1e-4 && fabs(x[1]) < 1e-4 &&
-		    fabs(x[2]) < 2e-5)
+		if (stride == 1 && sched <= keep && fabs(x[0]) < 1e-4 &&
+		    fabs(x[1]) < 1e-4 && fabs(x[2]) < 2e-5)
 			break;
+		/* The next level once a step moves less than the coarse
+		 * points can tell; all points for the last iterations. */
+		if (stride > 1 && ((fabs(x[0]) < COARSE_STEP_M && fabs(x[1]) < COARSE_STEP_M &&
+				    fabs(x[2]) < COARSE_STEP_RAD) || it + FINE_LAST + 1 >= max_iter))
+			stride = it + FINE_LAST + 1 >= max_iter ? 1 : stride / 2;
 	}
-	free(pr);
-	free(res);
+	if (pr != stack_pr) {
+		free(pr);
+		free(res);
+	}
 	return it;
 }
 

@@ -113,6 +113,7 @@ double lm__range_quantum(const lm_scan *scan)
 
 int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 {
+	const lm_point far = { LM__FAR_M, LM__FAR_M };
 	double quantum;
 	size_t i, n = 0, *ray;
 
@@ -121,13 +122,19 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->p = malloc(scan->n * sizeof(*s->p));
 	s->link = calloc(scan->n, 1);
 	s->ray_pt = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_pt));
+	s->ray_xy = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_xy));
 	ray = malloc(scan->n * sizeof(*ray));
 	if (s->ray_pt) {
 		s->ray_pt += LM__RAY_PAD;
 		for (i = 1; i <= LM__RAY_PAD; i++)
 			s->ray_pt[-(long)i] = s->ray_pt[scan->n - 1 + i] = -1;
 	}
-	if (!s->p || !s->link || !s->ray_pt || !ray)
+	if (s->ray_xy) {
+		s->ray_xy += LM__RAY_PAD;
+		for (i = 1; i <= LM__RAY_PAD; i++)
+			s->ray_xy[-(long)i] = s->ray_xy[scan->n - 1 + i] = far;
+	}
+	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !ray)
 		goto nomem;
 	s->nrays = scan->n;
 	/* A reading strays by its noise and up to half its quantum (uniform:
@@ -141,9 +148,11 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->step = scan->step;
 	for (i = 0; i < scan->n; i++) {
 		s->ray_pt[i] = -1;
+		s->ray_xy[i] = far;
 		if (scan->status[i] != LM_RAY_VALID)
 			continue;
 		s->ray_pt[i] = (long)n;
+		s->ray_xy[i] = scan->point[i];
 		s->p[n] = scan->point[i];
 		ray[n++] = i;
 	}
@@ -281,6 +290,8 @@ void lm__surface_free(lm__surface *s)
 	free(s->link);
 	if (s->ray_pt)
 		free(s->ray_pt - LM__RAY_PAD);
+	if (s->ray_xy)
+		free(s->ray_xy - LM__RAY_PAD);
 	if (!s->pool)
 		free(s->near);
 	memset(s, 0, sizeof(*s));
