@@ -238,6 +238,69 @@ START_TEST(test_view)
 }
 END_TEST
 
+/* The ray libm's atan2 puts a view's point on (lm_scan_new_view()'s
+ * definition), or -1. */
+static long libm_ray(lm_point p, size_t rays, double start, double step)
+{
+	double u = (atan2(p.y, p.x) - start) / step, span = step * (double)rays;
+	long k;
+
+	if (span >= 2.0 * M_PI - 1e-9) {
+		u = fmod(u, 2.0 * M_PI / step);
+		if (u < -0.5)
+			u += 2.0 * M_PI / step;
+	}
+	k = lround(u);
+	if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
+		k = 0;
+	return k < 0 || k >= (long)rays ? -1 : k;
+}
+
+START_TEST(test_view_rays_as_libm)
+{
+	/* Bearings halfway between two rays, and a hair (well within the
+	 * fast atan2's error) either side, and where a full turn wraps: each
+	 * point lands on the ray libm's atan2 gives, for a full turn and for
+	 * a half one. */
+	static const struct { size_t rays; double start, step; } g[] = {
+		{ 720, -M_PI, M_PI / 360.0 }, { 181, -M_PI / 2.0, M_PI / 180.0 },
+	};
+	static const double off[] = { 0.0, 1e-12, -1e-12, 1e-7, -1e-7, 1.5e-6, -1.5e-6, 0.3 };
+	lm_pose here = { 0.5, -0.25, 0.3 };
+	size_t t, k, o, i, bad = 0, tried = 0;
+
+	for (t = 0; t < 2; t++)
+		for (k = 0; k <= g[t].rays; k++)
+			for (o = 0; o < sizeof(off) / sizeof(off[0]); o++)
+				for (i = 0; i < 2; i++) {
+					/* half a ray past ray k, or on ray k itself */
+					double a = g[t].start + ((double)k + (i ? 0.5 : 0.0)) * g[t].step + off[o];
+					double r = 1.0 + 0.37 * (double)(k % 7);
+					lm_point q = { r * cos(a), r * sin(a) }, p;
+					lm_scan *v;
+					long want, got = -1;
+					size_t j;
+
+					/* The point in the map frame, so the view's own
+					 * transform brings it back to q (to rounding). */
+					p = lm_pose_apply(&here, q);
+					ck_assert_int_eq(lm_scan_new_view(&v, &p, 1, &here, g[t].rays,
+									  g[t].start, g[t].step, 8.0), 0);
+					for (j = 0; j < g[t].rays; j++)
+						if (lm_scan_status(v, j) == LM_RAY_VALID)
+							got = (long)j;
+					want = got >= 0 ? libm_ray(lm_scan_point(v, (size_t)got), g[t].rays,
+								   g[t].start, g[t].step) : -2;
+					if (got >= 0 && got != want)
+						bad++;
+					tried += got >= 0;
+					lm_scan_free(v);
+				}
+	ck_assert_uint_gt(tried, 7000);
+	ck_assert_uint_eq(bad, 0);
+}
+END_TEST
+
 /* ------------------------------------------------------------ files */
 
 START_TEST(test_points_roundtrip)
@@ -519,6 +582,7 @@ static Suite *scan_suite(void)
 	tcase_add_test(core, test_trim);
 	tcase_add_test(core, test_projection_filter);
 	tcase_add_test(core, test_view);
+	tcase_add_test(core, test_view_rays_as_libm);
 	suite_add_tcase(s, core);
 	tcase_add_test(io, test_points_roundtrip);
 	tcase_add_test(io, test_append);

@@ -7,6 +7,7 @@
 #include <math.h>
 
 #include "lasmap/align.h"
+#include "atan2.h"
 
 /* The valid points of a scan in ray order, the segments joining
  * neighbours that lie on one surface, a unit normal per point (0, 0 when
@@ -116,31 +117,6 @@ static inline long lm__ifloor(double x)
 
 	return i - (x < (double)i);
 }
-
-/* atan2 to within 1e-6 rad, several times faster than libm's: enough to
- * find the ray a bearing falls on. Inline: the pairing of every point
- * of every least-squares iteration takes one. */
-static inline double lm__atan2(double y, double x)
-{
-	double ax = __builtin_fabs(x), ay = __builtin_fabs(y), lo, hi, t, t2, r;
-
-	if (ax == 0.0 && ay == 0.0)
-		return 0.0;
-	lo = ax < ay ? ax : ay;
-	hi = ax < ay ? ay : ax;
-	t = lo / hi;
-	t2 = t * t;
-	/* Odd minimax polynomial for atan on [0, 1] (error < 1e-6 rad). */
-	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
-	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
-	      t2 * 0.00681183))))));
-	if (ay > ax)
-		r = M_PI_2 - r;
-	if (x < 0.0)
-		r = M_PI - r;
-	return y < 0.0 ? -r : r;
-}
-
 
 /* Distance from q to the segment a–b, and its square. */
 double lm__segment_distance(lm_point a, lm_point b, lm_point q);

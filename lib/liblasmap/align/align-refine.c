@@ -277,22 +277,32 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 static double corr(const lm__surface *s, double range)
 {
 	double gap = s->spacing > 0.0 ? range * s->spacing : LM__POINT_GAP_M;
+	double f = gap / LM__CORRELATION_M;
 
-	return fmin(1.0, gap / LM__CORRELATION_M);
+	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
 	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
-	double *res = malloc((n ? n : 1) * sizeof(*res)), sigma, keep;
+	double stack_res[STACK_PAIRS], *res = stack_res, sigma, keep;
+	/* Each point's pair and its squared distance, from the first pass. */
+	long stack_pj[STACK_PAIRS], *pj = stack_pj;
+	double stack_pd2[STACK_PAIRS], *pd2 = stack_pd2;
 	size_t i, m = 0;
 	int k, l, pass;
 
 	memset(info, 0, 9 * sizeof(*info));
-	if (!res)
-		return;
-	/* First pass: the residual spread; second: the constraints within it. */
+	if (n > STACK_PAIRS) {
+		res = malloc(n * sizeof(*res));
+		pj = malloc(n * sizeof(*pj));
+		pd2 = malloc(n * sizeof(*pd2));
+		if (!res || !pj || !pd2)
+			goto out;
+	}
+	/* First pass: the pairs and the residual spread; second: the
+	 * constraints within it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
 			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
@@ -304,10 +314,15 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				       pose->y + sn * pts[i].x + c * pts[i].y };
 			lm_point nn;
 			double d2, r, J[3];
-			long j = lm__surface_pair(s, p, reach(s, p, 0.2), &d2);
+			long j;
 
+			if (pass == 0)
+				pj[i] = j = lm__surface_pair(s, p, reach(s, p, 0.2), &pd2[i]);
+			else
+				j = pj[i];
 			if (j < 0)
 				continue;
+			d2 = pd2[i];
 			nn = s->normal[j];
 			if (nn.x == 0.0 && nn.y == 0.0) {
 				/* Point to point, at a quarter of the weight, as in
@@ -316,13 +331,17 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				 * may land anywhere between two neighbours. */
 				double ux = p.x - pose->x, uy = p.y - pose->y;
 				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
-				double gap = 0.5 * s->spacing * hypot(s->p[j].x, s->p[j].y);
-				double v = pass ? sigma * sigma + gap * gap / 3.0 : 0.0;
-				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
+				double range, gap, v, w;
 				int rr;
 
-				if (pass == 0 || sqrt(d2) > 3.0 * sqrt(v))
+				if (pass == 0)
 					continue;
+				range = hypot(s->p[j].x, s->p[j].y);
+				gap = 0.5 * s->spacing * range;
+				v = sigma * sigma + gap * gap / 3.0;
+				if (sqrt(d2) > 3.0 * sqrt(v))
+					continue;
+				w = corr(s, range);
 				for (rr = 0; rr < 2; rr++)
 					for (k = 0; k < 3; k++)
 						for (l = 0; l < 3; l++)
@@ -351,5 +370,10 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	for (k = 0; k < 3; k++)
 		for (l = 0; l < 3; l++)
 			info[3 * k + l] = A[k][l];
-	free(res);
+out:
+	if (res != stack_res) {
+		free(res);
+		free(pj);
+		free(pd2);
+	}
 }

@@ -31,7 +31,8 @@ static double max_gap(const lm_scan *scan, double range)
 static void fit_normal(lm__surface *s, size_t i)
 {
 	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
-	double r = hypot(s->p[i].x, s->p[i].y), tol = s->tol_m + s->tol_per_m * r;
+	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
+	double tol = s->tol_m + s->tol_per_m * r;
 	size_t lo = i, hi = i, j, m, half = 2;
 
 	for (;;) {
@@ -78,36 +79,65 @@ static void fit_normal(lm__surface *s, size_t i)
 		}
 	}
 	{
-		/* Direction of the principal axis; the normal is across it. */
-		double a = 0.5 * atan2(2.0 * sxy, sxx - syy);
+		/* Direction a of the principal axis, a = atan2(2sxy, sxx - syy)/2
+		 * in (-90°, 90°]; the normal (-sin a, cos a) is across it. Its
+		 * sine and cosine from those of 2a by the half-angle formulas
+		 * (no atan2, sin, cos per point): the larger of the two from
+		 * 1 ± cos 2a, the other from sin 2a, both stable. */
+		double c2 = sxx - syy, s2 = 2.0 * sxy, rr = sqrt(c2 * c2 + s2 * s2);
+		double ca, sa;
 
-		s->normal[i].x = -sin(a);
-		s->normal[i].y = cos(a);
+		if (!(rr > 0.0)) {
+			ca = 1.0; /* no direction: atan2(0, 0) = 0 */
+			sa = 0.0;
+		} else if (c2 >= 0.0) {
+			ca = sqrt(0.5 * (1.0 + c2 / rr));
+			sa = s2 / (2.0 * rr * ca);
+		} else {
+			sa = copysign(sqrt(0.5 * (1.0 - c2 / rr)), s2);
+			ca = s2 / (2.0 * rr * sa);
+		}
+		s->normal[i].x = -sa;
+		s->normal[i].y = ca;
 	}
 }
 
 double lm__range_quantum(const lm_scan *scan)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
-	size_t i, k, valid = 0, on[sizeof(q) / sizeof(q[0])] = { 0 };
+	size_t i, k, valid = 0;
 
-	for (i = 0; i < scan->n; i++) {
-		if (scan->status[i] != LM_RAY_VALID || !scan->range)
-			continue;
-		valid++;
-		for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
-			double u = scan->range[i] / q[k], h = u + 0.5;
-			/* floor() inline where it is exact (libm's is a call). */
-			double f = h < 4.5e15 && h > -4.5e15 ? (double)lm__ifloor(h) : floor(h);
-
-			on[k] += fabs(u - f) < 1e-3;
-		}
-	}
+	if (!scan->range)
+		return 0.0;
+	for (i = 0; i < scan->n; i++)
+		valid += scan->status[i] == LM_RAY_VALID;
+	if (valid < 10)
+		return 0.0;
 	/* "Most": well above the half of the readings that a quantum of
-	 * half the size would put on its even multiples by chance. */
-	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++)
-		if (valid >= 10 && (double)on[k] >= 0.6 * (double)valid)
+	 * half the size would put on its even multiples by chance. The
+	 * coarsest quantum that most readings are on; each given up as soon
+	 * as the readings left cannot make it most (a scan that has none
+	 * reads only part of its readings per quantum). */
+	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
+		size_t on = 0, seen = 0;
+
+		for (i = 0; i < scan->n; i++) {
+			double u, h, f;
+
+			if (scan->status[i] != LM_RAY_VALID)
+				continue;
+			if ((double)(on + (valid - seen)) < 0.6 * (double)valid)
+				break;
+			seen++;
+			u = scan->range[i] / q[k];
+			h = u + 0.5;
+			/* floor() inline where it is exact (libm's is a call). */
+			f = h < 4.5e15 && h > -4.5e15 ? (double)lm__ifloor(h) : floor(h);
+			on += fabs(u - f) < 1e-3;
+		}
+		if ((double)on >= 0.6 * (double)valid)
 			return q[k];
+	}
 	return 0.0;
 }
 

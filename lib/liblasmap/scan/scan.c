@@ -8,6 +8,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
 #include "scan-private.h"
+#include "atan2.h"
 
 static int scan_alloc(lm_scan **out, size_t n)
 {
@@ -94,12 +95,42 @@ int lm_scan_new_points(lm_scan **out, const lm_point *points, size_t n)
 	return 0;
 }
 
+/* Bearing a (rad) as a fractional ray index of a view's rays (a full
+ * turn brought into [start, start + 2π)). *near: whether u lies within
+ * margin of where its ray changes (between two rays, or where the turn
+ * wraps), so that a bearing that far off could give another ray. */
+static double ray_of(double a, double start_angle, double step, double span,
+		     double margin, int *near)
+{
+	double u = (a - start_angle) / step;
+
+	*near = 0;
+	if (span >= 2.0 * M_PI - 1e-9) {
+		double turn = 2.0 * M_PI / step;
+
+		u = fmod(u, turn);
+		if (u < -0.5)
+			u += turn;
+		*near = fabs(u) <= margin || fabs(u - turn) <= margin;
+	}
+	if (!(fabs(u) < 1e15)) {
+		*near = 1;
+	} else {
+		/* floor() inline (libm's is a call on baseline x86-64). */
+		long f = (long)u;
+
+		f -= u < (double)f;
+		*near |= fabs(u - (double)f - 0.5) <= margin;
+	}
+	return u;
+}
+
 int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		     const lm_pose *pose, size_t rays, double start_angle,
 		     double step, double max_range)
 {
 	lm_pose inv;
-	double c, sn, span;
+	double c, sn, span, margin;
 	lm_scan *s;
 	size_t i;
 	int rc;
@@ -112,23 +143,22 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 	c = cos(inv.theta);
 	sn = sin(inv.theta);
 	span = step * (double)rays;
+	margin = 2.0 * LM__ATAN2_ERR / fabs(step) + 1e-9;
 	for (i = 0; i < n; i++) {
 		double x = inv.x + c * points[i].x - sn * points[i].y;
 		double y = inv.y + sn * points[i].x + c * points[i].y;
 		double r = sqrt(x * x + y * y), u;
 		long k;
+		int near;
 
 		if (!(r > 1e-3 && r < s->max_range))
 			continue;
-		u = (atan2(y, x) - start_angle) / step;
-		if (span >= 2.0 * M_PI - 1e-9) {
-			/* A full turn: bring the bearing into [start, start + 2π). */
-			double turn = 2.0 * M_PI / step;
-
-			u = fmod(u, turn);
-			if (u < -0.5)
-				u += turn;
-		}
+		/* The ray nearest the bearing, as libm's atan2 gives it: the
+		 * fast one decides but where the bearing lies so near the
+		 * middle between two rays that its error could tip it. */
+		u = ray_of(lm__atan2(y, x), start_angle, step, span, margin, &near);
+		if (near)
+			u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
 		k = lround(u);
 		if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
 			k = 0;

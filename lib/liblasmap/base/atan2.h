@@ -1,0 +1,38 @@
+/* A fast atan2, shared by the aligner and the scans' views. Not
+ * installed. */
+#ifndef LM_BASE_ATAN2_H
+#define LM_BASE_ATAN2_H
+
+#include <math.h>
+
+/* atan2 to within 2.1e-6 rad, several times faster than libm's: enough to
+ * find the ray a bearing falls on. Inline: the pairing of every point
+ * of every least-squares iteration takes one, and a view every point of
+ * its map. */
+static inline double lm__atan2(double y, double x)
+{
+	double ax = __builtin_fabs(x), ay = __builtin_fabs(y), lo, hi, t, t2, r;
+
+	if (ax == 0.0 && ay == 0.0)
+		return 0.0;
+	lo = ax < ay ? ax : ay;
+	hi = ax < ay ? ay : ax;
+	t = lo / hi;
+	t2 = t * t;
+	/* Odd polynomial for atan on [0, 1] (error at most 2.01e-6 rad,
+	 * near t = 0.97). */
+	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
+	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
+	      t2 * 0.00681183))))));
+	if (ay > ax)
+		r = M_PI_2 - r;
+	if (x < 0.0)
+		r = M_PI - r;
+	return y < 0.0 ? -r : r;
+}
+
+/* A bound on |lm__atan2(y, x) - atan2(y, x)| (rad), with a margin, for
+ * callers that must get libm's answer where it matters. */
+#define LM__ATAN2_ERR 3e-6
+
+#endif
