@@ -127,31 +127,32 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 
 /* Squared distance from q (in the view's frame, at fractional ray u) to
  * what the scanner saw along q's bearing: the points of the rays about u
- * and the surface segments between them; INFINITY when they saw nothing.
+ * and the surface segments between them; beyond any reach when they saw
+ * nothing.
  * A projective association: O(1), and exactly the question "does q land
  * on what this scanner saw?". */
 static double projective_distance2(const lm__surface *s, lm_point q, double u)
 {
 	long k = lm__ifloor(u), j;
-	double best = INFINITY;
+	double best, e, dx, dy;
 
-	/* The two rays that bracket the bearing, and the surface segments
-	 * that reach into the bracket from either side. */
+	/* The points of the two rays that bracket the bearing (k and k + 1
+	 * lie within the surface's padding; rays without a point lie out of
+	 * any reach)... */
+	dx = s->ray_xy[k].x - q.x;
+	dy = s->ray_xy[k].y - q.y;
+	best = dx * dx + dy * dy;
+	dx = s->ray_xy[k + 1].x - q.x;
+	dy = s->ray_xy[k + 1].y - q.y;
+	e = dx * dx + dy * dy;
+	if (e < best)
+		best = e;
+	/* ...and the surface segments that reach into the bracket from
+	 * either side (the last point has no link). */
 	for (j = k - 1; j <= k + 1; j++) {
-		long i;
-		double e;
+		long i = s->ray_pt[j];
 
-		/* k - 1 .. k + 1 lie within the surface's padding. */
-		if ((i = s->ray_pt[j]) < 0)
-			continue;
-		if (j >= k) {
-			double dx = s->p[i].x - q.x, dy = s->p[i].y - q.y;
-
-			e = dx * dx + dy * dy;
-			if (e < best)
-				best = e;
-		}
-		if ((size_t)i + 1 < s->n && s->link[i]) {
+		if (i >= 0 && s->link[i]) {
 			e = lm__segment_distance2(s->p[i], s->p[i + 1], q);
 			if (e < best)
 				best = e;
