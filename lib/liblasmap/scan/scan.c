@@ -99,8 +99,8 @@ int lm_scan_new_points(lm_scan **out, const lm_point *points, size_t n)
  * turn brought into [start, start + 2π)). *near: whether u lies within
  * margin of where its ray changes (between two rays, or where the turn
  * wraps), so that a bearing that far off could give another ray. */
-static double ray_of(double a, double start_angle, double step, double span,
-		     double margin, int *near)
+static inline double ray_of(double a, double start_angle, double step, double span,
+			    double margin, int *near)
 {
 	double u = (a - start_angle) / step;
 
@@ -108,7 +108,9 @@ static double ray_of(double a, double start_angle, double step, double span,
 	if (span >= 2.0 * M_PI - 1e-9) {
 		double turn = 2.0 * M_PI / step;
 
-		u = fmod(u, turn);
+		/* fmod() is u itself within a turn: no call then. */
+		if (!(fabs(u) < turn))
+			u = fmod(u, turn);
 		if (u < -0.5)
 			u += turn;
 		*near = fabs(u) <= margin || fabs(u - turn) <= margin;
