@@ -521,6 +521,83 @@ END_TEST
  * position along the corridor. The alignment must not fail, and its
  * information must say so: along the axis under a hundredth of across
  * it (the walls alone leave only the normals' noise: about 0.3 %). */
+/* lm__refine() straight: from starts up to 0.25 m and 6° off, a 361-beam
+ * pair (coarse to fine: the first iterations on every 2nd point) and
+ * a 181-beam one (all points) end on the true motion. */
+START_TEST(test_refine_from_far_starts)
+{
+	tu_scene sc;
+	lm_pose ref = { 0.0, 0.0, 0.0 }, motion = { 0.30, -0.12, LM_DEG2RAD(7.0) };
+	size_t beams[2] = { 361, 181 }, b, k, ok = 0, tried = 0;
+
+	tu_scene_room(&sc);
+	tu_seed(11);
+	ref = tu_scene_random_pose(&sc, 0.6);
+	for (b = 0; b < 2; b++) {
+		lm_pose cur = lm_pose_compose(&ref, &motion);
+		lm_scan *a = tu_scene_scan(&sc, &ref, beams[b], 180, 8.191, NOISE_M);
+		lm_scan *c = tu_scene_scan(&sc, &cur, beams[b], 180, 8.191, NOISE_M);
+		lm__view vr, vc;
+
+		ck_assert_int_eq(lm__view_build(&vr, a, NULL), 0);
+		ck_assert_int_eq(lm__view_build(&vc, c, NULL), 0);
+		ck_assert_int_eq(lm__surface_normals(&vr.surf), 0);
+		for (k = 0; k < 8; k++) {
+			double ang = 2.0 * M_PI * (double)k / 8.0, off = 0.25 * (double)(k % 2 + 1) / 2.0;
+			lm_pose p = { motion.x + off * cos(ang), motion.y + off * sin(ang),
+				      motion.theta + LM_DEG2RAD(k % 2 ? 6.0 : -4.0) };
+			unsigned int it = lm__refine(&vr.surf, vc.pts, vc.npts, &p, LM__NEAR_REACH, 20);
+
+			tried++;
+			ck_assert_uint_ge(it, 1);
+			if (within(&p, &motion, 0.01, 0.2))
+				ok++;
+			else
+				printf("  %zu beams, start %zu: %.4f %.4f %.3f° after %u iterations\n",
+				       beams[b], k, p.x, p.y, LM_RAD2DEG(p.theta), it);
+		}
+		lm__view_free(&vr);
+		lm__view_free(&vc);
+		lm_scan_free(a);
+		lm_scan_free(c);
+	}
+	ck_assert_uint_ge(ok, tried - 2);
+}
+END_TEST
+
+/* The normals (half-angle formulas) are unit and across their surface
+ * whatever its direction: walls at every 7.5° all round. */
+START_TEST(test_normals_every_direction)
+{
+	lm_point pts[21];
+	size_t d, i;
+
+	for (d = 0; d < 48; d++) {
+		double a = LM_DEG2RAD(7.5 * (double)d) + 1e-3;
+		lm_scan *s;
+		lm__surface sf;
+
+		for (i = 0; i < 21; i++) {
+			double t = -0.5 + 0.05 * (double)i;
+
+			pts[i].x = 2.0 + t * cos(a);
+			pts[i].y = 1.0 + t * sin(a);
+		}
+		ck_assert_int_eq(lm_scan_new_points(&s, pts, 21), 0);
+		ck_assert_int_eq(lm__surface_build(&sf, s, NULL), 0);
+		ck_assert_int_eq(lm__surface_normals(&sf), 0);
+		for (i = 0; i < sf.n; i++) {
+			lm_point n = sf.normal[i];
+
+			ck_assert_double_eq_tol(hypot(n.x, n.y), 1.0, 1e-12);
+			ck_assert_double_le(fabs(n.x * cos(a) + n.y * sin(a)), 1e-9);
+		}
+		lm__surface_free(&sf);
+		lm_scan_free(s);
+	}
+}
+END_TEST
+
 START_TEST(test_corridor_information)
 {
 	tu_scene sc;
@@ -807,6 +884,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_narrow_objects_fall_between_rays);
 	tcase_add_test(core, test_rotation_sweep);
 	tcase_add_test(core, test_search_stops_when_starts_agree);
+	tcase_add_test(core, test_refine_from_far_starts);
+	tcase_add_test(core, test_normals_every_direction);
 	suite_add_tcase(s, core);
 	return s;
 }
