@@ -173,8 +173,16 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			res[m] = pr[m].r;
 			m++;
 		}
-		if (m < 3)
+		if (m < 3) {
+			/* A sparse level saw too little: the same iteration
+			 * again on all points, before giving up. */
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		/* Robust scale from the median residual. The kernel starts wide,
 		 * so that the few points that pin a corridor's length still pull
 		 * from a few centimetres away, and narrows as the pose settles. */
@@ -189,8 +197,14 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			wsum += w;
 			used++;
 		}
-		if (used < 3 || !(wsum > 0.0))
+		if (used < 3 || !(wsum > 0.0)) {
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		cx /= wsum;
 		cy /= wsum;
 		/* The normal equations, their six distinct entries written out:
@@ -238,8 +252,14 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			A[1][1] = a11; A[1][2] = A[2][1] = a12; A[2][2] = a22;
 			b[0] = b0; b[1] = b1; b[2] = b2;
 		}
-		if (solve3(A, b, x) < 0)
+		if (solve3(A, b, x) < 0) {
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		{
 			/* Turn by x[2] about the centroid, then shift by x[0..1]. */
 			double cr = cos(x[2]), sr = sin(x[2]);
