@@ -99,19 +99,46 @@ static double reach(const lm__surface *s, lm_point q, double r)
 	return r + 0.5 * s->spacing * sqrt(q.x * q.x + q.y * q.y);
 }
 
+/* Pairs a refinement keeps on the stack (a scan of up to 721 beams);
+ * larger point sets take the heap. */
+#define STACK_PAIRS 768
+
+/* Coarse to fine (lm__refine()): at most every COARSE_STRIDE-th point, no
+ * fewer than COARSE_POINTS a level; a level ends with a step under
+ * COARSE_STEP_M and COARSE_STEP_RAD; the last FINE_LAST iterations that
+ * max_iter allows take all points. */
+#define COARSE_STRIDE 4
+#define COARSE_POINTS 100
+#define COARSE_STEP_M 5e-3
+#define COARSE_STEP_RAD 5e-3
+#define FINE_LAST 2
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
-	pair *pr = malloc(n * sizeof(*pr));
-	double *res = malloc(n * sizeof(*res));
+	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
+	double stack_res[STACK_PAIRS], *res = stack_res;
 	double dmax = max_dist;
 	unsigned int it;
+	size_t stride = 1;
 
-	if (!pr || !res || n == 0) {
-		free(pr);
-		free(res);
+	if (n == 0)
 		return 0;
+	if (n > STACK_PAIRS) {
+		pr = malloc(n * sizeof(*pr));
+		res = malloc(n * sizeof(*res));
+		if (!pr || !res) {
+			free(pr);
+			free(res);
+			return 0;
+		}
 	}
+	/* Coarse to fine: the big moves from a far start need not every
+	 * point, so the first iterations take every stride-th (no fewer
+	 * than COARSE_POINTS of them); the finer levels follow as the steps
+	 * shrink, and the answer is always that of all points. */
+	while (n / (2 * stride) >= COARSE_POINTS && stride < COARSE_STRIDE)
+		stride *= 2;
 	for (it = 0; it < max_iter; it++) {
 		double c = cos(pose->theta), sn = sin(pose->theta);
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
@@ -121,14 +148,18 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		const int projective = s->projective;
 		size_t i, m = 0, used = 0;
 
-		for (i = 0; i < n; i++) {
+		for (i = 0; i < n; i += stride) {
 			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
 				       py + sn * pts[i].x + c * pts[i].y };
 			double d2;
-			/* reach(), its product in the same order */
-			double rr = projective ? dmax + half_gap * sqrt(p.x * p.x + p.y * p.y) : dmax;
-			long j = lm__surface_pair(s, p, rr, &d2);
+			long j;
 
+			/* reach(), its product in the same order */
+			if (projective)
+				j = lm__surface_pair_projective(s, p, dmax + half_gap *
+								sqrt(p.x * p.x + p.y * p.y), &d2);
+			else
+				j = lm__surface_nearest(s, p, dmax, &d2);
 			if (j < 0)
 				continue;
 			pr[m].p = p;
@@ -142,8 +173,16 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			res[m] = pr[m].r;
 			m++;
 		}
-		if (m < 3)
+		if (m < 3) {
+			/* A sparse level saw too little: the same iteration
+			 * again on all points, before giving up. */
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		/* Robust scale from the median residual. The kernel starts wide,
 		 * so that the few points that pin a corridor's length still pull
 		 * from a few centimetres away, and narrows as the pose settles. */
@@ -158,8 +197,14 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			wsum += w;
 			used++;
 		}
-		if (used < 3 || !(wsum > 0.0))
+		if (used < 3 || !(wsum > 0.0)) {
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		cx /= wsum;
 		cy /= wsum;
 		/* The normal equations, their six distinct entries written out:
@@ -207,8 +252,14 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			A[1][1] = a11; A[1][2] = A[2][1] = a12; A[2][2] = a22;
 			b[0] = b0; b[1] = b1; b[2] = b2;
 		}
-		if (solve3(A, b, x) < 0)
+		if (solve3(A, b, x) < 0) {
+			if (stride > 1) {
+				stride = 1;
+				it--;
+				continue;
+			}
 			break;
+		}
 		{
 			/* Turn by x[2] about the centroid, then shift by x[0..1]. */
 			double cr = cos(x[2]), sr = sin(x[2]);
@@ -224,12 +275,19 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		/* Done when the kernel has narrowed to the residuals and the
 		 * pose moves by less than a tenth of a millimetre (and a
 		 * thousandth of a degree) more. */
-		if (sched <= keep && fabs(x[0]) < 1e-4 && fabs(x[1]) < 1e-4 &&
-		    fabs(x[2]) < 2e-5)
+		if (stride == 1 && sched <= keep && fabs(x[0]) < 1e-4 &&
+		    fabs(x[1]) < 1e-4 && fabs(x[2]) < 2e-5)
 			break;
+		/* The next level once a step moves less than the coarse
+		 * points can tell; all points for the last iterations. */
+		if (stride > 1 && ((fabs(x[0]) < COARSE_STEP_M && fabs(x[1]) < COARSE_STEP_M &&
+				    fabs(x[2]) < COARSE_STEP_RAD) || it + FINE_LAST + 1 >= max_iter))
+			stride = it + FINE_LAST + 1 >= max_iter ? 1 : stride / 2;
 	}
-	free(pr);
-	free(res);
+	if (pr != stack_pr) {
+		free(pr);
+		free(res);
+	}
 	return it;
 }
 
@@ -239,22 +297,32 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 static double corr(const lm__surface *s, double range)
 {
 	double gap = s->spacing > 0.0 ? range * s->spacing : LM__POINT_GAP_M;
+	double f = gap / LM__CORRELATION_M;
 
-	return fmin(1.0, gap / LM__CORRELATION_M);
+	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
 	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
-	double *res = malloc((n ? n : 1) * sizeof(*res)), sigma, keep;
+	double stack_res[STACK_PAIRS], *res = stack_res, sigma, keep;
+	/* Each point's pair and its squared distance, from the first pass. */
+	long stack_pj[STACK_PAIRS], *pj = stack_pj;
+	double stack_pd2[STACK_PAIRS], *pd2 = stack_pd2;
 	size_t i, m = 0;
 	int k, l, pass;
 
 	memset(info, 0, 9 * sizeof(*info));
-	if (!res)
-		return;
-	/* First pass: the residual spread; second: the constraints within it. */
+	if (n > STACK_PAIRS) {
+		res = malloc(n * sizeof(*res));
+		pj = malloc(n * sizeof(*pj));
+		pd2 = malloc(n * sizeof(*pd2));
+		if (!res || !pj || !pd2)
+			goto out;
+	}
+	/* First pass: the pairs and the residual spread; second: the
+	 * constraints within it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
 			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
@@ -266,10 +334,15 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				       pose->y + sn * pts[i].x + c * pts[i].y };
 			lm_point nn;
 			double d2, r, J[3];
-			long j = lm__surface_pair(s, p, reach(s, p, 0.2), &d2);
+			long j;
 
+			if (pass == 0)
+				pj[i] = j = lm__surface_pair(s, p, reach(s, p, 0.2), &pd2[i]);
+			else
+				j = pj[i];
 			if (j < 0)
 				continue;
+			d2 = pd2[i];
 			nn = s->normal[j];
 			if (nn.x == 0.0 && nn.y == 0.0) {
 				/* Point to point, at a quarter of the weight, as in
@@ -278,13 +351,17 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				 * may land anywhere between two neighbours. */
 				double ux = p.x - pose->x, uy = p.y - pose->y;
 				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
-				double gap = 0.5 * s->spacing * hypot(s->p[j].x, s->p[j].y);
-				double v = pass ? sigma * sigma + gap * gap / 3.0 : 0.0;
-				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
+				double range, gap, v, w;
 				int rr;
 
-				if (pass == 0 || sqrt(d2) > 3.0 * sqrt(v))
+				if (pass == 0)
 					continue;
+				range = hypot(s->p[j].x, s->p[j].y);
+				gap = 0.5 * s->spacing * range;
+				v = sigma * sigma + gap * gap / 3.0;
+				if (sqrt(d2) > 3.0 * sqrt(v))
+					continue;
+				w = corr(s, range);
 				for (rr = 0; rr < 2; rr++)
 					for (k = 0; k < 3; k++)
 						for (l = 0; l < 3; l++)
@@ -313,5 +390,10 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	for (k = 0; k < 3; k++)
 		for (l = 0; l < 3; l++)
 			info[3 * k + l] = A[k][l];
-	free(res);
+out:
+	if (res != stack_res) {
+		free(res);
+		free(pj);
+		free(pd2);
+	}
 }
