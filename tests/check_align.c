@@ -784,6 +784,66 @@ START_TEST(test_search_stops_when_starts_agree)
 }
 END_TEST
 
+/* The refined search correlates its shift histograms sparse (only the
+ * occupied bins of 16,000 over an outdoor scan's 160 m); the curves
+ * drawn for lm_aligner_curve() correlate the dense histograms. Both must
+ * give the same doubles: same votes, same sums, in the same order. */
+START_TEST(test_sparse_shift_curves_are_exact)
+{
+	lm_aligner *al;
+	lm_align_result r;
+	tu_scene sc;
+	int k, t;
+
+	tu_seed(5);
+	tu_scene_clutter(&sc, 9);
+	ck_assert_int_eq(lm_aligner_new(&al, NULL), 0);
+	for (k = 0; k < 4; k++) {
+		lm_pose a = tu_scene_random_pose(&sc, 0.5), d = { 0.4, 0.1, 0.2 };
+		lm_pose b = lm_pose_compose(&a, &d);
+		lm_scan *ref = tu_scene_scan(&sc, &a, 361, 180.0, 30.0, 0.01);
+		lm_scan *cur = tu_scene_scan(&sc, &b, 361, 180.0, 30.0, 0.01);
+		lm__view *vr, *vc;
+
+		ck_assert_int_eq(lm_aligner_run(al, &r, ref, cur, &d), 0);
+		vr = &al->view[al->vref];
+		vc = &al->view[al->vcur];
+		for (t = -2; t <= 2; t++) {
+			double th = d.theta + 0.3 * t, mu = 0.1 * k;
+			double *cx, *cy, x0, y0;
+			size_t nx, ny;
+
+			al->have_curves = 0; /* as in a run: sparse */
+			ck_assert_int_eq(lm__shift_curves(al, th, mu, &d, vr->surf.normal,
+							  vc->surf.normal), 0);
+			nx = al->cx.n;
+			ny = al->cy.n;
+			x0 = al->cx_x0;
+			y0 = al->cy_x0;
+			ck_assert_ptr_nonnull(cx = malloc(nx * sizeof(*cx)));
+			ck_assert_ptr_nonnull(cy = malloc(ny * sizeof(*cy)));
+			memcpy(cx, al->cx.v, nx * sizeof(*cx));
+			memcpy(cy, al->cy.v, ny * sizeof(*cy));
+			al->have_curves = 1; /* as lm_aligner_curve() draws them */
+			ck_assert_int_eq(lm__shift_curves(al, th, mu, &d, vr->surf.normal,
+							  vc->surf.normal), 0);
+			ck_assert_uint_eq(al->cx.n, nx);
+			ck_assert_uint_eq(al->cy.n, ny);
+			ck_assert(al->cx_x0 == x0 && al->cy_x0 == y0);
+			ck_assert(memcmp(cx, al->cx.v, nx * sizeof(*cx)) == 0);
+			ck_assert(memcmp(cy, al->cy.v, ny * sizeof(*cy)) == 0);
+			/* Something to agree on: the curves are not flat. */
+			ck_assert(lm__local_maxima(&(peak){ 0 }, 1, cx, nx, x0, 0.01, 0) == 1);
+			free(cx);
+			free(cy);
+		}
+		lm_scan_free(ref);
+		lm_scan_free(cur);
+	}
+	lm_aligner_free(al);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -807,6 +867,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_narrow_objects_fall_between_rays);
 	tcase_add_test(core, test_rotation_sweep);
 	tcase_add_test(core, test_search_stops_when_starts_agree);
+	tcase_add_test(core, test_sparse_shift_curves_are_exact);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -83,17 +83,16 @@ int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n,
 				  tol > 0.0 ? surf->tol_per_m : 0.0, emit_angle, &c);
 }
 
-/* Histogram of one coordinate (axis 0 = x, 1 = y) of points over bins of
- * width w starting at a multiple of w; linear splatting when `splat`;
- * each point weighted by wt[i] when wt is given. The points of a scan
- * lie within LM_SCAN_RANGE_LIMIT_M of its sensor, but a caller's scan
- * may have been moved anywhere: the size is checked, not assumed. */
-static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
-		      size_t n, int axis, double w, int splat)
+/* The bins of one coordinate (axis 0 = x, 1 = y) of points: width w,
+ * starting at *x0, a multiple of w, one bin before the lowest point;
+ * *nb of them. The points of a scan lie within LM_SCAN_RANGE_LIMIT_M of
+ * its sensor, but a caller's scan may have been moved anywhere: the size
+ * is checked, not assumed. */
+static int hist_bins(double *x0, size_t *nb, const lm_point *p, size_t n, int axis,
+		     double w)
 {
 	double lo = INFINITY, hi = -INFINITY, span;
-	size_t i, nb;
-	int rc;
+	size_t i;
 
 	for (i = 0; i < n; i++) {
 		double v = axis ? p[i].y : p[i].x;
@@ -107,8 +106,21 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 				    "the scan spans %g m or lies %g m away: too far to align "
 				    "in %g m bins", hi - lo, fmax(fabs(lo), fabs(hi)), w);
 	*x0 = (floor(lo / w) - 1.0) * w;
-	nb = (size_t)((hi - *x0) / w) + 3;
-	if ((rc = lm__buf_size(h, nb)) < 0)
+	*nb = (size_t)((hi - *x0) / w) + 3;
+	return 0;
+}
+
+/* Histogram of one coordinate of points over hist_bins()'s bins; linear
+ * splatting when `splat`; each point weighted by wt[i] when wt is
+ * given. */
+static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
+		      size_t n, int axis, double w, int splat)
+{
+	size_t i, nb;
+	int rc;
+
+	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0 ||
+	    (rc = lm__buf_size(h, nb)) < 0)
 		return rc;
 	for (i = 0; i < n; i++) {
 		double u = ((axis ? p[i].y : p[i].x) - *x0) / w;
@@ -130,6 +142,134 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		}
 	}
 	return 0;
+}
+
+/* A histogram as its occupied bins, in bin order: an outdoor scan spans
+ * 160 m, 16,000 bins of 1 cm, of which its 360 points fill at most 720,
+ * and the search correlates seven rotations' worth of them. */
+typedef struct sparse {
+	size_t *k;
+	double *v;
+	size_t n;
+} sparse;
+
+/* Sort the n entries (k[], v[]) by bin, bins below nb, keeping the order
+ * of equal bins (least-significant-digit radix sort), into (k2[], v2[]). */
+static int radix_sort(size_t *k, double *v, size_t *k2, double *v2, size_t n, size_t nb)
+{
+	unsigned int bits = 1, passes, digit, pass;
+	size_t *cnt;
+
+	while (bits < 8 * sizeof(size_t) && ((size_t)1 << bits) < nb)
+		bits++;
+	passes = (bits + 11) / 12;
+	digit = (bits + passes - 1) / passes;
+	cnt = malloc(((size_t)1 << digit) * sizeof(*cnt));
+	if (!cnt)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (pass = 0; pass < passes; pass++) {
+		unsigned int sh = pass * digit;
+		size_t nd = (size_t)1 << digit, mask = nd - 1, i, sum = 0;
+		size_t *ks = pass % 2 ? k2 : k, *kd = pass % 2 ? k : k2;
+		double *vs = pass % 2 ? v2 : v, *vd = pass % 2 ? v : v2;
+
+		memset(cnt, 0, nd * sizeof(*cnt));
+		for (i = 0; i < n; i++)
+			cnt[(ks[i] >> sh) & mask]++;
+		for (i = 0; i < nd; i++) {
+			size_t c = cnt[i];
+
+			cnt[i] = sum;
+			sum += c;
+		}
+		for (i = 0; i < n; i++) {
+			size_t d = cnt[(ks[i] >> sh) & mask]++;
+
+			kd[d] = ks[i];
+			vd[d] = vs[i];
+		}
+	}
+	free(cnt);
+	if (passes % 2 == 0) {
+		memcpy(k2, k, n * sizeof(*k));
+		memcpy(v2, v, n * sizeof(*v));
+	}
+	return 0;
+}
+
+/* coord_hist() with splatting as its occupied bins: each bin the sum of
+ * the same votes in the same order, so the same double. */
+static int coord_sparse(sparse *h, double *x0, const lm_point *p, const double *wt,
+			size_t n, int axis, double w)
+{
+	size_t i, nb, m = 0, *k;
+	double *v;
+	int rc;
+
+	h->n = 0;
+	h->k = NULL;
+	h->v = NULL;
+	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0)
+		return rc;
+	k = malloc(4 * (n ? n : 1) * sizeof(*k));
+	v = malloc(4 * (n ? n : 1) * sizeof(*v));
+	if (!k || !v) {
+		free(k);
+		free(v);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (i = 0; i < n; i++) {
+		double u = ((axis ? p[i].y : p[i].x) - *x0) / w;
+		double g = wt ? wt[i] : 1.0, f, t;
+
+		if (!(u >= 0.5 && u < (double)(nb - 1)))
+			continue;
+		f = (double)lm__ifloor(u - 0.5);
+		t = u - 0.5 - f;
+		k[m] = (size_t)f;
+		v[m++] = g * (1.0 - t);
+		k[m] = (size_t)f + 1;
+		v[m++] = g * t;
+	}
+	if ((rc = radix_sort(k, v, k + 2 * n, v + 2 * n, m, nb)) < 0) {
+		free(k);
+		free(v);
+		return rc;
+	}
+	/* Merge equal bins, summing from zero as the dense bins do. */
+	h->k = k;
+	h->v = v;
+	for (i = 0; i < m; i++) {
+		size_t b = k[2 * n + i];
+
+		if (h->n == 0 || h->k[h->n - 1] != b) {
+			h->k[h->n] = b;
+			h->v[h->n++] = 0.0;
+		}
+		h->v[h->n - 1] += v[2 * n + i];
+	}
+	return 0;
+}
+
+/* lm_xcorr_linear() of two sparse histograms: out[s - smin] = Σ_i a[i]
+ * b[i + s], each sum over a's bins in the same order, so the same
+ * doubles (the bins left out add exact zeros). */
+static void xcorr_sparse(double *out, const sparse *a, const sparse *b, long smin, long smax)
+{
+	size_t i, j0 = 0, j;
+
+	memset(out, 0, (size_t)(smax - smin + 1) * sizeof(*out));
+	for (i = 0; i < a->n; i++) {
+		long ai = (long)a->k[i];
+		double av = a->v[i];
+
+		if (av == 0.0)
+			continue;
+		while (j0 < b->n && (long)b->k[j0] < ai + smin)
+			j0++;
+		for (j = j0; j < b->n && (long)b->k[j] <= ai + smax; j++)
+			out[(long)b->k[j] - ai - smin] += av * b->v[j];
+	}
 }
 
 /* ------------------------------------------------------------- peaks */
@@ -268,51 +408,75 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 	double *r0 = axis ? &a->hy_ref_x0 : &a->hx_ref_x0;
 	double *c0 = axis ? &a->hy_cur_x0 : &a->hx_cur_x0;
 	double *cv0 = axis ? &a->cy_x0 : &a->cx_x0;
-	double base;
+	double base, x0r, x0c;
 	long jlo, jhi;
 	size_t n, i, half;
 	double *raw;
+	/* The histograms themselves are drawn only to be shown (the
+	 * original's method, lm_aligner_curve() after a run); the refined
+	 * search correlates them sparse. */
+	int dense = !splat || a->have_curves;
+	sparse sr = { NULL, NULL, 0 }, sc = { NULL, NULL, 0 };
 	int rc;
 
-	if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
-	    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
-		return rc;
+	if (dense) {
+		if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
+		    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
+			return rc;
+		x0r = *r0;
+		x0c = *c0;
+	} else if ((rc = coord_sparse(&sr, &x0r, r, wr, nr, axis, w)) < 0 ||
+		   (rc = coord_sparse(&sc, &x0c, c, wc, nc, axis, w)) < 0) {
+		goto out;
+	}
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
-	base = (*r0 - *c0) / w;
+	base = (x0r - x0c) / w;
 	{
 		double lo = floor(base - (t_est + a->o.window_m) / w + 1e-9);
 		double hi = ceil(base - (t_est - a->o.window_m) / w - 1e-9);
 
 		/* The lags are ints: an estimate far off the scans is refused
 		 * before it overflows them. */
-		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG))
-			return lm_error_set(LM_ERANGE,
-					    "the scans and the estimate lie too far apart "
-					    "to align in %g m bins", w);
+		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG)) {
+			rc = lm_error_set(LM_ERANGE,
+					  "the scans and the estimate lie too far apart "
+					  "to align in %g m bins", w);
+			goto out;
+		}
 		jlo = (long)lo;
 		jhi = (long)hi;
 	}
 	n = (size_t)(jhi - jlo + 1);
 	if ((rc = lm__buf_size(cv, n)) < 0)
-		return rc;
+		goto out;
 	/* The refined method correlates high-passed histograms. Filtering
 	 * commutes with correlation, so correlate the sparse raw histograms
 	 * over a margin and high-pass the curve twice instead. */
 	half = splat ? (size_t)(HIGH_PASS_M / w + 0.5) : 0;
 	raw = malloc((n + 4 * half) * sizeof(*raw));
-	if (!raw)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
-			(int)(jhi + 2 * (long)half));
+	if (!raw) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto out;
+	}
+	if (dense)
+		lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
+				(int)(jhi + 2 * (long)half));
+	else
+		xcorr_sparse(raw, &sr, &sc, jlo - 2 * (long)half, jhi + 2 * (long)half);
 	if (half) {
 		high_pass(raw, n + 4 * half, half);
 		high_pass(raw, n + 4 * half, half);
 	}
 	for (i = 0; i < n; i++)
 		cv->v[i] = raw[n - 1 - i + 2 * half];
-	*cv0 = *r0 - *c0 - (double)jhi * w;
+	*cv0 = x0r - x0c - (double)jhi * w;
 	free(raw);
-	return 0;
+out:
+	free(sr.k);
+	free(sr.v);
+	free(sc.k);
+	free(sc.v);
+	return rc;
 }
 
 /* Weight of a point in the histogram of one axis: how squarely its
