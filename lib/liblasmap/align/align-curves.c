@@ -144,132 +144,78 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 	return 0;
 }
 
-/* A histogram as its occupied bins, in bin order: an outdoor scan spans
- * 160 m, 16,000 bins of 1 cm, of which its 360 points fill at most 720,
- * and the search correlates seven rotations' worth of them. */
-typedef struct sparse {
-	size_t *k;
-	double *v;
-	size_t n;
-} sparse;
-
-/* Sort the n entries (k[], v[]) by bin, bins below nb, keeping the order
- * of equal bins (least-significant-digit radix sort), into (k2[], v2[]). */
-static int radix_sort(size_t *k, double *v, size_t *k2, double *v2, size_t n, size_t nb)
+/* The refined search's histograms are never cleared whole: an outdoor
+ * scan spans 160 m, 16,000 bins of 1 cm, of which its points fill at
+ * most two per point, and the search draws seven rotations' worth. A
+ * buffer with n == 0 is all zero (the search leaves it so); one drawn to
+ * be shown is cleared once. Made ready for nb bins, still n == 0. */
+static int clean_buf(buf *h, size_t nb)
 {
-	unsigned int bits = 1, passes, digit, pass;
-	size_t *cnt;
-
-	while (bits < 8 * sizeof(size_t) && ((size_t)1 << bits) < nb)
-		bits++;
-	passes = (bits + 11) / 12;
-	digit = (bits + passes - 1) / passes;
-	cnt = malloc(((size_t)1 << digit) * sizeof(*cnt));
-	if (!cnt)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (pass = 0; pass < passes; pass++) {
-		unsigned int sh = pass * digit;
-		size_t nd = (size_t)1 << digit, mask = nd - 1, i, sum = 0;
-		size_t *ks = pass % 2 ? k2 : k, *kd = pass % 2 ? k : k2;
-		double *vs = pass % 2 ? v2 : v, *vd = pass % 2 ? v : v2;
-
-		memset(cnt, 0, nd * sizeof(*cnt));
-		for (i = 0; i < n; i++)
-			cnt[(ks[i] >> sh) & mask]++;
-		for (i = 0; i < nd; i++) {
-			size_t c = cnt[i];
-
-			cnt[i] = sum;
-			sum += c;
-		}
-		for (i = 0; i < n; i++) {
-			size_t d = cnt[(ks[i] >> sh) & mask]++;
-
-			kd[d] = ks[i];
-			vd[d] = vs[i];
-		}
+	if (h->n != 0) {
+		memset(h->v, 0, h->cap * sizeof(*h->v));
+		h->n = 0;
 	}
-	free(cnt);
-	if (passes % 2 == 0) {
-		memcpy(k2, k, n * sizeof(*k));
-		memcpy(v2, v, n * sizeof(*v));
+	if (nb > h->cap) {
+		double *v = realloc(h->v, nb * sizeof(*v));
+
+		if (!v)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		memset(v + h->cap, 0, (nb - h->cap) * sizeof(*v));
+		h->v = v;
+		h->cap = nb;
 	}
 	return 0;
 }
 
-/* coord_hist() with splatting as its occupied bins: each bin the sum of
- * the same votes in the same order, so the same double. */
-static int coord_sparse(sparse *h, double *x0, const lm_point *p, const double *wt,
-			size_t n, int axis, double w)
+/* The bin a splatted vote of coordinate v falls in (its second goes to
+ * the next), as coord_hist() puts it, or -1 when outside. */
+static long splat_bin(double v, double x0, double w, size_t nb, double *t)
 {
-	size_t i, nb, m = 0, *k;
-	double *v;
+	double u = (v - x0) / w, f;
+
+	if (!(u >= 0.5 && u < (double)(nb - 1)))
+		return -1;
+	f = (double)lm__ifloor(u - 0.5);
+	*t = u - 0.5 - f;
+	return (long)f;
+}
+
+/* coord_hist() with splatting into a clean buffer (clean_buf()): the
+ * same votes in the same order, so the same doubles. */
+static int coord_hist_clean(buf *h, double *x0, const lm_point *p, const double *wt,
+			    size_t n, int axis, double w)
+{
+	size_t i, nb;
 	int rc;
 
-	h->n = 0;
-	h->k = NULL;
-	h->v = NULL;
-	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0)
+	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0 || (rc = clean_buf(h, nb)) < 0)
 		return rc;
-	k = malloc(4 * (n ? n : 1) * sizeof(*k));
-	v = malloc(4 * (n ? n : 1) * sizeof(*v));
-	if (!k || !v) {
-		free(k);
-		free(v);
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	}
 	for (i = 0; i < n; i++) {
-		double u = ((axis ? p[i].y : p[i].x) - *x0) / w;
-		double g = wt ? wt[i] : 1.0, f, t;
+		double g = wt ? wt[i] : 1.0, t;
+		long k = splat_bin(axis ? p[i].y : p[i].x, *x0, w, nb, &t);
 
-		if (!(u >= 0.5 && u < (double)(nb - 1)))
+		if (k < 0)
 			continue;
-		f = (double)lm__ifloor(u - 0.5);
-		t = u - 0.5 - f;
-		k[m] = (size_t)f;
-		v[m++] = g * (1.0 - t);
-		k[m] = (size_t)f + 1;
-		v[m++] = g * t;
+		h->v[k] += g * (1.0 - t);
+		h->v[k + 1] += g * t;
 	}
-	if ((rc = radix_sort(k, v, k + 2 * n, v + 2 * n, m, nb)) < 0) {
-		free(k);
-		free(v);
-		return rc;
-	}
-	/* Merge equal bins, summing from zero as the dense bins do. */
-	h->k = k;
-	h->v = v;
-	for (i = 0; i < m; i++) {
-		size_t b = k[2 * n + i];
-
-		if (h->n == 0 || h->k[h->n - 1] != b) {
-			h->k[h->n] = b;
-			h->v[h->n++] = 0.0;
-		}
-		h->v[h->n - 1] += v[2 * n + i];
-	}
+	h->n = nb;
 	return 0;
 }
 
-/* lm_xcorr_linear() of two sparse histograms: out[s - smin] = Σ_i a[i]
- * b[i + s], each sum over a's bins in the same order, so the same
- * doubles (the bins left out add exact zeros). */
-static void xcorr_sparse(double *out, const sparse *a, const sparse *b, long smin, long smax)
+/* Zero what coord_hist_clean() put into h: clean again. */
+static void unsplat(buf *h, double x0, const lm_point *p, size_t n, int axis, double w)
 {
-	size_t i, j0 = 0, j;
+	size_t i;
 
-	memset(out, 0, (size_t)(smax - smin + 1) * sizeof(*out));
-	for (i = 0; i < a->n; i++) {
-		long ai = (long)a->k[i];
-		double av = a->v[i];
+	for (i = 0; i < n; i++) {
+		double t;
+		long k = splat_bin(axis ? p[i].y : p[i].x, x0, w, h->n, &t);
 
-		if (av == 0.0)
-			continue;
-		while (j0 < b->n && (long)b->k[j0] < ai + smin)
-			j0++;
-		for (j = j0; j < b->n && (long)b->k[j] <= ai + smax; j++)
-			out[(long)b->k[j] - ai - smin] += av * b->v[j];
+		if (k >= 0)
+			h->v[k] = h->v[k + 1] = 0.0;
 	}
+	h->n = 0;
 }
 
 /* ------------------------------------------------------------- peaks */
@@ -412,11 +358,10 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 	long jlo, jhi;
 	size_t n, i, half;
 	double *raw;
-	/* The histograms themselves are drawn only to be shown (the
-	 * original's method, lm_aligner_curve() after a run); the refined
-	 * search correlates them sparse. */
-	int dense = !splat || a->have_curves;
-	sparse sr = { NULL, NULL, 0 }, sc = { NULL, NULL, 0 };
+	/* The histograms are kept only to be shown (the original's method,
+	 * lm_aligner_curve() after a run); the refined search leaves its
+	 * buffers clean. */
+	int dense = !splat || a->have_curves, ur = 0, uc = 0;
 	int rc;
 
 	if (dense) {
@@ -425,9 +370,13 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 			return rc;
 		x0r = *r0;
 		x0c = *c0;
-	} else if ((rc = coord_sparse(&sr, &x0r, r, wr, nr, axis, w)) < 0 ||
-		   (rc = coord_sparse(&sc, &x0c, c, wc, nc, axis, w)) < 0) {
-		goto out;
+	} else {
+		if ((rc = coord_hist_clean(hr, &x0r, r, wr, nr, axis, w)) < 0)
+			goto out;
+		ur = 1;
+		if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w)) < 0)
+			goto out;
+		uc = 1;
 	}
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
 	base = (x0r - x0c) / w;
@@ -458,11 +407,8 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
-	if (dense)
-		lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
-				(int)(jhi + 2 * (long)half));
-	else
-		xcorr_sparse(raw, &sr, &sc, jlo - 2 * (long)half, jhi + 2 * (long)half);
+	lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
+			(int)(jhi + 2 * (long)half));
 	if (half) {
 		high_pass(raw, n + 4 * half, half);
 		high_pass(raw, n + 4 * half, half);
@@ -472,10 +418,10 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 	*cv0 = x0r - x0c - (double)jhi * w;
 	free(raw);
 out:
-	free(sr.k);
-	free(sr.v);
-	free(sc.k);
-	free(sc.v);
+	if (ur)
+		unsplat(hr, x0r, r, nr, axis, w);
+	if (uc)
+		unsplat(hc, x0c, c, nc, axis, w);
 	return rc;
 }
 

@@ -21,6 +21,13 @@ static void axpy(double *restrict out, double a, const double *restrict b, size_
 		out[j] += a * b[j];
 }
 
+/* Whether v[0..7] are all zero (either sign). */
+static inline int all_zero8(const double *v)
+{
+	return (v[0] == 0.0) & (v[1] == 0.0) & (v[2] == 0.0) & (v[3] == 0.0) &
+	       (v[4] == 0.0) & (v[5] == 0.0) & (v[6] == 0.0) & (v[7] == 0.0);
+}
+
 int lm_xcorr_circular(double *out, const double *a, const double *b, size_t n,
 		      int shift_min, int shift_max)
 {
@@ -66,9 +73,15 @@ int lm_xcorr_linear(double *out, const double *a, size_t na, const double *b,
 	 * add a[i] times a contiguous slice of b to the output. */
 	for (i = 0; i < na; i++) {
 		long lo, hi;
-		double ai = a[i];
+		double ai;
 
-		if (ai == 0.0)
+		/* Empty stretches (an outdoor scan's 160 m hold a few hundred
+		 * points) are passed over eight bins at a time. */
+		while (i + 8 <= na && all_zero8(a + i))
+			i += 8;
+		if (i >= na)
+			break;
+		if ((ai = a[i]) == 0.0)
 			continue;
 		lo = shift_min;
 		hi = shift_max;
