@@ -28,6 +28,62 @@
  * good, as odometry's usually is, and the hypotheses are searched only
  * when it was not. */
 #define LOCAL_ACCEPT 0.5
+/* Coarse to fine, for the rotation sweep's starts: least squares from
+ * each first on every COARSE_STRIDE-th current point for
+ * COARSE_ITERATIONS iterations, ranked by the consistency over every
+ * COARSE_SCORE_STRIDE-th point, and in full only from the best
+ * FINE_STARTS starts: the coarse fit only has to tell the starts that
+ * lead somewhere from those that slide off or turn away. (On a quarter
+ * of the points the ranking missed Freiburg steps the full sweep
+ * aligned.) */
+#define COARSE_STRIDE 2
+#define COARSE_ITERATIONS 6
+#define COARSE_SCORE_STRIDE 4
+#define FINE_STARTS 2
+
+/* Every COARSE_STRIDE-th current point into a->tmp; how many. */
+static size_t coarse_points(lm_aligner *a)
+{
+	size_t i, n = 0;
+
+	for (i = 0; i < a->nc; i += COARSE_STRIDE)
+		a->tmp[n++] = a->pc[i];
+	return n;
+}
+
+/* The coarse fit of the start p: its consistency. */
+static double coarse_fit(lm_aligner *a, const lm__view *vr, const lm__view *vc, size_t n,
+			 lm_pose p)
+{
+	lm__refine(&vr->surf, a->tmp, n, &p, LM__NEAR_REACH, COARSE_ITERATIONS);
+	p.theta = lm_angle_wrap(p.theta);
+	return lm__consistency(vr, vc, &p, a->o.match_distance_m, COARSE_SCORE_STRIDE, NULL);
+}
+
+/* The best starts so far by their coarse fit, best first. */
+typedef struct ranked {
+	lm_pose start[FINE_STARTS];
+	double fit[FINE_STARTS];
+	size_t n;
+} ranked;
+
+static void rank_start(ranked *r, const lm_pose *start, double fit)
+{
+	size_t i = r->n < FINE_STARTS ? r->n++ : FINE_STARTS;
+
+	if (i == FINE_STARTS && !(fit > r->fit[FINE_STARTS - 1]))
+		return;
+	if (i == FINE_STARTS)
+		i = FINE_STARTS - 1;
+	while (i > 0 && fit > r->fit[i - 1]) {
+		r->start[i] = r->start[i - 1];
+		r->fit[i] = r->fit[i - 1];
+		i--;
+	}
+	r->start[i] = *start;
+	r->fit[i] = fit;
+}
+
 static int check_options(const lm_align_options *o)
 {
 	double nb;
@@ -643,7 +699,9 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	lm_align_result res;
 	lm__view *vr, *vc;
 	double half, best = -INFINITY;
+	ranked top;
 	long k, nk;
+	size_t j;
 	int rc;
 
 	if (!a || !out || !ref || !cur || !estimate)
@@ -661,13 +719,23 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	vc = &a->view[a->vcur];
 	memset(&res, 0, sizeof(res));
 	nk = (long)floor(half / LM__SWEEP_STEP_DEG);
-	for (k = -nk; k <= nk; k++) {
-		lm_pose p = *estimate;
+	{
+		size_t nsub = coarse_points(a);
+
+		top.n = 0;
+		for (k = -nk; k <= nk; k++) {
+			lm_pose p = *estimate;
+
+			p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
+			rank_start(&top, &p, coarse_fit(a, vr, vc, nsub, p));
+		}
+	}
+	for (j = 0; j < top.n; j++) {
+		lm_pose p = top.start[j];
 		unsigned int it;
 		size_t matched;
 		double score;
 
-		p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
 		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
 				a->o.max_iterations);
 		p.theta = lm_angle_wrap(p.theta);
