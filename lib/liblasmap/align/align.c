@@ -229,6 +229,11 @@ static int cmp_hyp_desc(const void *a, const void *b)
 	return (x < y) - (x > y);
 }
 
+static int same_pose(const lm_pose *a, const lm_pose *b)
+{
+	return a->x == b->x && a->y == b->y && a->theta == b->theta;
+}
+
 static int near_pose(const lm_pose *a, const lm_pose *b)
 {
 	return fabs(a->x - b->x) < 0.03 && fabs(a->y - b->y) < 0.03 &&
@@ -280,7 +285,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 {
 	peak rots[65], px[16], py[16];
 	hyp *hy;
-	size_t nrot, nh = 0, cap, i, j, k;
+	size_t nrot, nh = 0, cap, i, j, k, est_at;
 	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
 	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
 	double scr_d = 2.0 * a->o.match_distance_m;
@@ -358,6 +363,8 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 			}
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
+	for (est_at = 0; est_at < nh && !same_pose(&hy[est_at].pose, est); est_at++)
+		;
 	/* The local answer competes with the hypotheses'. */
 	res->hypotheses = 1;
 	best_score = local_score;
@@ -379,13 +386,22 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 				break;
 		if (j < i)
 			continue;
-		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
-				a->o.max_iterations);
-		p.theta = lm_angle_wrap(p.theta);
+		if (trusted && i == est_at) {
+			/* The estimate again: least squares from it is the local
+			 * answer, already fitted and scored. */
+			p = local;
+			it = local_it;
+			score = local_score;
+			matched = local_matched;
+		} else {
+			it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
+					a->o.max_iterations);
+			p.theta = lm_angle_wrap(p.theta);
+			score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
+		}
 		for (j = 0; j < nends && !agreed; j++)
 			agreed = near_pose(&ends[j], &p);
 		ends[nends++] = p;
-		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
 		{
 			/* Least squares can slide along a corridor; keep the
 			 * histogram's own answer when it was the better one. */
