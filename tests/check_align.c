@@ -784,11 +784,12 @@ START_TEST(test_search_stops_when_starts_agree)
 }
 END_TEST
 
-/* The refined search correlates its shift histograms sparse (only the
- * occupied bins of 16,000 over an outdoor scan's 160 m); the curves
- * drawn for lm_aligner_curve() correlate the dense histograms. Both must
- * give the same doubles: same votes, same sums, in the same order. */
-START_TEST(test_sparse_shift_curves_are_exact)
+/* The refined search never clears its shift histograms whole (it zeroes
+ * only the bins its votes went to, of 16,000 over an outdoor scan's
+ * 160 m); the curves drawn for lm_aligner_curve() are cleared and kept.
+ * Both must give the same doubles, whichever ran before (the buffers a
+ * drawing leaves are cleared once by the search). */
+START_TEST(test_search_shift_curves_are_exact)
 {
 	lm_aligner *al;
 	lm_align_result r;
@@ -813,7 +814,7 @@ START_TEST(test_sparse_shift_curves_are_exact)
 			double *cx, *cy, x0, y0;
 			size_t nx, ny;
 
-			al->have_curves = 0; /* as in a run: sparse */
+			al->have_curves = 0; /* as in a run's search */
 			ck_assert_int_eq(lm__shift_curves(al, th, mu, &d, vr->surf.normal,
 							  vc->surf.normal), 0);
 			nx = al->cx.n;
@@ -867,7 +868,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_narrow_objects_fall_between_rays);
 	tcase_add_test(core, test_rotation_sweep);
 	tcase_add_test(core, test_search_stops_when_starts_agree);
-	tcase_add_test(core, test_sparse_shift_curves_are_exact);
+	tcase_add_test(core, test_search_shift_curves_are_exact);
 	suite_add_tcase(s, core);
 	return s;
 }
