@@ -83,17 +83,16 @@ int lm__angle_hist(lm_aligner *a, buf *h, const lm_point *p, size_t n,
 				  tol > 0.0 ? surf->tol_per_m : 0.0, emit_angle, &c);
 }
 
-/* Histogram of one coordinate (axis 0 = x, 1 = y) of points over bins of
- * width w starting at a multiple of w; linear splatting when `splat`;
- * each point weighted by wt[i] when wt is given. The points of a scan
- * lie within LM_SCAN_RANGE_LIMIT_M of its sensor, but a caller's scan
- * may have been moved anywhere: the size is checked, not assumed. */
-static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
-		      size_t n, int axis, double w, int splat)
+/* The bins of one coordinate (axis 0 = x, 1 = y) of points: width w,
+ * starting at *x0, a multiple of w, one bin before the lowest point;
+ * *nb of them. The points of a scan lie within LM_SCAN_RANGE_LIMIT_M of
+ * its sensor, but a caller's scan may have been moved anywhere: the size
+ * is checked, not assumed. */
+static int hist_bins(double *x0, size_t *nb, const lm_point *p, size_t n, int axis,
+		     double w)
 {
 	double lo = INFINITY, hi = -INFINITY, span;
-	size_t i, nb;
-	int rc;
+	size_t i;
 
 	for (i = 0; i < n; i++) {
 		double v = axis ? p[i].y : p[i].x;
@@ -107,8 +106,21 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 				    "the scan spans %g m or lies %g m away: too far to align "
 				    "in %g m bins", hi - lo, fmax(fabs(lo), fabs(hi)), w);
 	*x0 = (floor(lo / w) - 1.0) * w;
-	nb = (size_t)((hi - *x0) / w) + 3;
-	if ((rc = lm__buf_size(h, nb)) < 0)
+	*nb = (size_t)((hi - *x0) / w) + 3;
+	return 0;
+}
+
+/* Histogram of one coordinate of points over hist_bins()'s bins; linear
+ * splatting when `splat`; each point weighted by wt[i] when wt is
+ * given. */
+static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
+		      size_t n, int axis, double w, int splat)
+{
+	size_t i, nb;
+	int rc;
+
+	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0 ||
+	    (rc = lm__buf_size(h, nb)) < 0)
 		return rc;
 	for (i = 0; i < n; i++) {
 		double u = ((axis ? p[i].y : p[i].x) - *x0) / w;
@@ -130,6 +142,80 @@ static int coord_hist(buf *h, double *x0, const lm_point *p, const double *wt,
 		}
 	}
 	return 0;
+}
+
+/* The refined search's histograms are never cleared whole: an outdoor
+ * scan spans 160 m, 16,000 bins of 1 cm, of which its points fill at
+ * most two per point, and the search draws seven rotations' worth. A
+ * buffer with n == 0 is all zero (the search leaves it so); one drawn to
+ * be shown is cleared once. Made ready for nb bins, still n == 0. */
+static int clean_buf(buf *h, size_t nb)
+{
+	if (h->n != 0) {
+		memset(h->v, 0, h->cap * sizeof(*h->v));
+		h->n = 0;
+	}
+	if (nb > h->cap) {
+		double *v = realloc(h->v, nb * sizeof(*v));
+
+		if (!v)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		memset(v + h->cap, 0, (nb - h->cap) * sizeof(*v));
+		h->v = v;
+		h->cap = nb;
+	}
+	return 0;
+}
+
+/* The bin a splatted vote of coordinate v falls in (its second goes to
+ * the next), as coord_hist() puts it, or -1 when outside. */
+static long splat_bin(double v, double x0, double w, size_t nb, double *t)
+{
+	double u = (v - x0) / w, f;
+
+	if (!(u >= 0.5 && u < (double)(nb - 1)))
+		return -1;
+	f = (double)lm__ifloor(u - 0.5);
+	*t = u - 0.5 - f;
+	return (long)f;
+}
+
+/* coord_hist() with splatting into a clean buffer (clean_buf()): the
+ * same votes in the same order, so the same doubles. */
+static int coord_hist_clean(buf *h, double *x0, const lm_point *p, const double *wt,
+			    size_t n, int axis, double w)
+{
+	size_t i, nb;
+	int rc;
+
+	if ((rc = hist_bins(x0, &nb, p, n, axis, w)) < 0 || (rc = clean_buf(h, nb)) < 0)
+		return rc;
+	for (i = 0; i < n; i++) {
+		double g = wt ? wt[i] : 1.0, t;
+		long k = splat_bin(axis ? p[i].y : p[i].x, *x0, w, nb, &t);
+
+		if (k < 0)
+			continue;
+		h->v[k] += g * (1.0 - t);
+		h->v[k + 1] += g * t;
+	}
+	h->n = nb;
+	return 0;
+}
+
+/* Zero what coord_hist_clean() put into h: clean again. */
+static void unsplat(buf *h, double x0, const lm_point *p, size_t n, int axis, double w)
+{
+	size_t i;
+
+	for (i = 0; i < n; i++) {
+		double t;
+		long k = splat_bin(axis ? p[i].y : p[i].x, x0, w, h->n, &t);
+
+		if (k >= 0)
+			h->v[k] = h->v[k + 1] = 0.0;
+	}
+	h->n = 0;
 }
 
 /* ------------------------------------------------------------- peaks */
@@ -268,40 +354,59 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 	double *r0 = axis ? &a->hy_ref_x0 : &a->hx_ref_x0;
 	double *c0 = axis ? &a->hy_cur_x0 : &a->hx_cur_x0;
 	double *cv0 = axis ? &a->cy_x0 : &a->cx_x0;
-	double base;
+	double base, x0r, x0c;
 	long jlo, jhi;
 	size_t n, i, half;
 	double *raw;
+	/* The histograms are kept only to be shown (the original's method,
+	 * lm_aligner_curve() after a run); the refined search leaves its
+	 * buffers clean. */
+	int dense = !splat || a->have_curves, ur = 0, uc = 0;
 	int rc;
 
-	if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
-	    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
-		return rc;
+	if (dense) {
+		if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
+		    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
+			return rc;
+		x0r = *r0;
+		x0c = *c0;
+	} else {
+		if ((rc = coord_hist_clean(hr, &x0r, r, wr, nr, axis, w)) < 0)
+			goto out;
+		ur = 1;
+		if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w)) < 0)
+			goto out;
+		uc = 1;
+	}
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
-	base = (*r0 - *c0) / w;
+	base = (x0r - x0c) / w;
 	{
 		double lo = floor(base - (t_est + a->o.window_m) / w + 1e-9);
 		double hi = ceil(base - (t_est - a->o.window_m) / w - 1e-9);
 
 		/* The lags are ints: an estimate far off the scans is refused
 		 * before it overflows them. */
-		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG))
-			return lm_error_set(LM_ERANGE,
-					    "the scans and the estimate lie too far apart "
-					    "to align in %g m bins", w);
+		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG)) {
+			rc = lm_error_set(LM_ERANGE,
+					  "the scans and the estimate lie too far apart "
+					  "to align in %g m bins", w);
+			goto out;
+		}
 		jlo = (long)lo;
 		jhi = (long)hi;
 	}
 	n = (size_t)(jhi - jlo + 1);
 	if ((rc = lm__buf_size(cv, n)) < 0)
-		return rc;
+		goto out;
 	/* The refined method correlates high-passed histograms. Filtering
 	 * commutes with correlation, so correlate the sparse raw histograms
 	 * over a margin and high-pass the curve twice instead. */
 	half = splat ? (size_t)(HIGH_PASS_M / w + 0.5) : 0;
 	raw = malloc((n + 4 * half) * sizeof(*raw));
-	if (!raw)
-		return lm_error_set(LM_ENOMEM, "out of memory");
+	if (!raw) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto out;
+	}
 	lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
 			(int)(jhi + 2 * (long)half));
 	if (half) {
@@ -310,9 +415,14 @@ static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
 	}
 	for (i = 0; i < n; i++)
 		cv->v[i] = raw[n - 1 - i + 2 * half];
-	*cv0 = *r0 - *c0 - (double)jhi * w;
+	*cv0 = x0r - x0c - (double)jhi * w;
 	free(raw);
-	return 0;
+out:
+	if (ur)
+		unsplat(hr, x0r, r, nr, axis, w);
+	if (uc)
+		unsplat(hc, x0c, c, nc, axis, w);
+	return rc;
 }
 
 /* Weight of a point in the histogram of one axis: how squarely its

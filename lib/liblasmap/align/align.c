@@ -28,6 +28,62 @@
  * good, as odometry's usually is, and the hypotheses are searched only
  * when it was not. */
 #define LOCAL_ACCEPT 0.5
+/* Coarse to fine, for the rotation sweep's starts: least squares from
+ * each first on every COARSE_STRIDE-th current point for
+ * COARSE_ITERATIONS iterations, ranked by the consistency over every
+ * COARSE_SCORE_STRIDE-th point, and in full only from the best
+ * FINE_STARTS starts: the coarse fit only has to tell the starts that
+ * lead somewhere from those that slide off or turn away. (On a quarter
+ * of the points the ranking missed Freiburg steps the full sweep
+ * aligned.) */
+#define COARSE_STRIDE 2
+#define COARSE_ITERATIONS 6
+#define COARSE_SCORE_STRIDE 4
+#define FINE_STARTS 2
+
+/* Every COARSE_STRIDE-th current point into a->tmp; how many. */
+static size_t coarse_points(lm_aligner *a)
+{
+	size_t i, n = 0;
+
+	for (i = 0; i < a->nc; i += COARSE_STRIDE)
+		a->tmp[n++] = a->pc[i];
+	return n;
+}
+
+/* The coarse fit of the start p: its consistency. */
+static double coarse_fit(lm_aligner *a, const lm__view *vr, const lm__view *vc, size_t n,
+			 lm_pose p)
+{
+	lm__refine(&vr->surf, a->tmp, n, &p, LM__NEAR_REACH, COARSE_ITERATIONS);
+	p.theta = lm_angle_wrap(p.theta);
+	return lm__consistency(vr, vc, &p, a->o.match_distance_m, COARSE_SCORE_STRIDE, NULL);
+}
+
+/* The best starts so far by their coarse fit, best first. */
+typedef struct ranked {
+	lm_pose start[FINE_STARTS];
+	double fit[FINE_STARTS];
+	size_t n;
+} ranked;
+
+static void rank_start(ranked *r, const lm_pose *start, double fit)
+{
+	size_t i = r->n < FINE_STARTS ? r->n++ : FINE_STARTS;
+
+	if (i == FINE_STARTS && !(fit > r->fit[FINE_STARTS - 1]))
+		return;
+	if (i == FINE_STARTS)
+		i = FINE_STARTS - 1;
+	while (i > 0 && fit > r->fit[i - 1]) {
+		r->start[i] = r->start[i - 1];
+		r->fit[i] = r->fit[i - 1];
+		i--;
+	}
+	r->start[i] = *start;
+	r->fit[i] = fit;
+}
+
 static int check_options(const lm_align_options *o)
 {
 	double nb;
@@ -173,6 +229,11 @@ static int cmp_hyp_desc(const void *a, const void *b)
 	return (x < y) - (x > y);
 }
 
+static int same_pose(const lm_pose *a, const lm_pose *b)
+{
+	return a->x == b->x && a->y == b->y && a->theta == b->theta;
+}
+
 static int near_pose(const lm_pose *a, const lm_pose *b)
 {
 	return fabs(a->x - b->x) < 0.03 && fabs(a->y - b->y) < 0.03 &&
@@ -224,7 +285,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 {
 	peak rots[65], px[16], py[16];
 	hyp *hy;
-	size_t nrot, nh = 0, cap, i, j, k;
+	size_t nrot, nh = 0, cap, i, j, k, est_at;
 	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
 	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
 	double scr_d = 2.0 * a->o.match_distance_m;
@@ -302,6 +363,8 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 			}
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
+	for (est_at = 0; est_at < nh && !same_pose(&hy[est_at].pose, est); est_at++)
+		;
 	/* The local answer competes with the hypotheses'. */
 	res->hypotheses = 1;
 	best_score = local_score;
@@ -323,13 +386,22 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 				break;
 		if (j < i)
 			continue;
-		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
-				a->o.max_iterations);
-		p.theta = lm_angle_wrap(p.theta);
+		if (trusted && i == est_at) {
+			/* The estimate again: least squares from it is the local
+			 * answer, already fitted and scored. */
+			p = local;
+			it = local_it;
+			score = local_score;
+			matched = local_matched;
+		} else {
+			it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
+					a->o.max_iterations);
+			p.theta = lm_angle_wrap(p.theta);
+			score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
+		}
 		for (j = 0; j < nends && !agreed; j++)
 			agreed = near_pose(&ends[j], &p);
 		ends[nends++] = p;
-		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
 		{
 			/* Least squares can slide along a corridor; keep the
 			 * histogram's own answer when it was the better one. */
@@ -643,7 +715,9 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	lm_align_result res;
 	lm__view *vr, *vc;
 	double half, best = -INFINITY;
+	ranked top;
 	long k, nk;
+	size_t j;
 	int rc;
 
 	if (!a || !out || !ref || !cur || !estimate)
@@ -661,13 +735,23 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	vc = &a->view[a->vcur];
 	memset(&res, 0, sizeof(res));
 	nk = (long)floor(half / LM__SWEEP_STEP_DEG);
-	for (k = -nk; k <= nk; k++) {
-		lm_pose p = *estimate;
+	{
+		size_t nsub = coarse_points(a);
+
+		top.n = 0;
+		for (k = -nk; k <= nk; k++) {
+			lm_pose p = *estimate;
+
+			p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
+			rank_start(&top, &p, coarse_fit(a, vr, vc, nsub, p));
+		}
+	}
+	for (j = 0; j < top.n; j++) {
+		lm_pose p = top.start[j];
 		unsigned int it;
 		size_t matched;
 		double score;
 
-		p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
 		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
 				a->o.max_iterations);
 		p.theta = lm_angle_wrap(p.theta);
