@@ -12,6 +12,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/graph.h"
 #include "lasmap/pose.h"
+#include "mapper-private.h"
 
 typedef struct edge {
 	size_t a, b;
@@ -51,6 +52,26 @@ void lm_graph_free(lm_graph *g)
 	free(g->x);
 	free(g->e);
 	free(g);
+}
+
+int lm__graph_copy(lm_graph **out, const lm_graph *g)
+{
+	lm_graph *c = calloc(1, sizeof(*c));
+
+	if (!c)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	c->x = malloc(g->n * sizeof(*c->x));
+	c->e = malloc((g->ne ? g->ne : 1) * sizeof(*c->e));
+	if (!c->x || !c->e) {
+		lm_graph_free(c);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	memcpy(c->x, g->x, g->n * sizeof(*c->x));
+	memcpy(c->e, g->e, g->ne * sizeof(*c->e));
+	c->n = c->ncap = g->n;
+	c->ne = c->cap = g->ne;
+	*out = c;
+	return 0;
 }
 
 size_t lm_graph_size(const lm_graph *g) { return g->n; }

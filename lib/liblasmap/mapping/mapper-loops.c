@@ -33,8 +33,11 @@ int lm__loops_init(lm_mapper *m)
 	return 0;
 }
 
+static void drop_pending(lm_mapper *m);
+
 void lm__loops_free(lm_mapper *m)
 {
+	drop_pending(m);
 	if (m->queue_up)
 		lm__loop_queue_free(&m->queue);
 	m->queue_up = 0;
@@ -353,44 +356,104 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 
 /* ------------------------------------------------------------ solve */
 
-/* Solve the graph from where it is; the trajectory, the map and the
- * index follow, and the drift starts again from the newest loop. Returns
- * 1 when the poses moved, 0 when the graph could not be solved (they
- * stay), LM_ENOMEM. */
-static int solve(lm_mapper *m)
+/* The graph's solve, as every solve is made: from where it is. A
+ * millimetre (and 0.06°): the solve is warm-started and redone as loops
+ * come; the kits' and the office run's errors are the same as with
+ * 0.01 mm, and Intel's solves cost 13 % less. */
+static int optimize(lm_graph *g, lm_graph_report *rep)
 {
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
-	lm_graph_report rep;
-	size_t k;
+
+	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
+	return lm_graph_optimize(g, rep, &go);
+}
+
+static void *solver_main(void *arg)
+{
+	lm_mapper *m = arg;
+
+	m->pending_rc = optimize(m->pending, &m->pending_rep);
+	return NULL;
+}
+
+static void drop_pending(lm_mapper *m)
+{
+	if (m->pending_threaded)
+		pthread_join(m->solver, NULL);
+	m->pending_threaded = 0;
+	lm_graph_free(m->pending);
+	m->pending = NULL;
+}
+
+/* Solve a copy of the graph as it is at scan i, by a thread of its own
+ * when threaded (and one can be started), else when the answer is
+ * wanted. 0 or LM_ENOMEM. */
+static int start_solve(lm_mapper *m, size_t i, int threaded)
+{
 	int rc;
 
-	/* A millimetre (and 0.06°): the solve is warm-started and redone as
-	 * loops come; the kits' and the office run's errors are the same as
-	 * with 0.01 mm, and Intel's solves cost 13 % less. */
-	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
+	if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0)
+		return rc;
+	m->pending_at = i;
+	m->pending_anchor = m->newest_loop;
+	m->pending_edges = m->loop_edges;
+	m->pending_rc = 0;
 	m->new_edges = 0;
 	m->since_loops = 0;
+	m->pending_threaded = threaded &&
+			      pthread_create(&m->solver, NULL, solver_main, m) == 0;
+	return 0;
+}
+
+/* The solve in flight, at scan i (pending_at or later): the solved poses
+ * up to pending_at, the scans since moved with the newest of them; the
+ * trajectory, the map, the index and the graph follow, and the drift
+ * starts again from the newest loop then. Returns 1 when the poses moved,
+ * 0 when the graph could not be solved (they stay), LM_ENOMEM. */
+static int finish_solve(lm_mapper *m, size_t i)
+{
+	size_t k, at = m->pending_at;
+	lm_pose old_at = m->traj[at].pose, new_at;
+	int rc;
+
+	if (m->pending_threaded)
+		pthread_join(m->solver, NULL);
+	else
+		m->pending_rc = optimize(m->pending, &m->pending_rep);
+	m->pending_threaded = 0;
 	m->solves++;
 	m->fixed = 0;
-	rc = lm_graph_optimize(m->graph, &rep, &go);
-	if (rc == LM_ENOMEM)
-		return rc;
-	if (rc < 0)
-		return 0;
-	for (k = 0; k < m->n; k++) {
-		lm_pose p = lm_graph_pose(m->graph, k);
+	rc = m->pending_rc;
+	if (rc < 0) {
+		drop_pending(m);
+		return rc == LM_ENOMEM ? lm_error_set(rc, "out of memory") : 0;
+	}
+	new_at = lm_graph_pose(m->pending, at);
+	for (k = 0; k <= i; k++) {
+		lm_pose p;
 
+		if (k <= at) {
+			p = lm_graph_pose(m->pending, k);
+		} else {
+			lm_pose rel = lm_pose_between(&old_at, &m->traj[k].pose);
+
+			p = lm_pose_compose(&new_at, &rel);
+		}
 		m->traj[k].pose = p;
 		lm_map_set_pose(m->map, k, &p);
-		if ((rc = lm__pindex_move(&m->index, k, p.x, p.y)) < 0)
+		if ((rc = lm_graph_set_pose(m->graph, k, &p)) < 0 ||
+		    (rc = lm__pindex_move(&m->index, k, p.x, p.y)) < 0) {
+			drop_pending(m);
 			return rc;
+		}
 	}
-	m->st.loops = m->loop_edges - rep.outliers;
-	m->st.loop_outliers = rep.outliers;
-	m->anchor = m->newest_loop;
+	m->st.loops = m->pending_edges - m->pending_rep.outliers;
+	m->st.loop_outliers = m->pending_rep.outliers;
+	m->anchor = m->pending_anchor;
 	memset(m->cov[m->anchor], 0, sizeof(m->cov[m->anchor]));
-	for (k = m->anchor + 1; k < m->n; k++)
+	for (k = m->anchor + 1; k <= i; k++)
 		propagate(m, k);
+	drop_pending(m);
 	return 1;
 }
 
@@ -428,11 +491,14 @@ int lm__loops_added(lm_mapper *m, size_t i)
 		if (rc < 0)
 			return rc;
 	}
-	if (m->new_edges && m->since_loops >= solve_every(m) && (rc = solve(m)) != 0) {
+	if (m->pending && i >= m->pending_at + LM__SOLVE_LAG && (rc = finish_solve(m, i)) != 0) {
 		if (rc < 0)
 			return rc;
 		solved = 1;
 	}
+	if (!m->pending && m->new_edges && m->since_loops >= solve_every(m) &&
+	    (rc = start_solve(m, i, m->queue.threaded)) < 0)
+		return rc;
 	if ((rc = submit(m, i)) < 0)
 		return rc;
 	return solved;
@@ -441,7 +507,7 @@ int lm__loops_added(lm_mapper *m, size_t i)
 int lm__loops_finish(lm_mapper *m)
 {
 	lm__loop_job *job;
-	int rc;
+	int rc, solved = 0;
 
 	while ((job = lm__loop_queue_head(&m->queue, m->loop))) {
 		rc = apply(m, job);
@@ -449,5 +515,13 @@ int lm__loops_finish(lm_mapper *m)
 		if (rc < 0)
 			return rc;
 	}
-	return m->new_edges ? solve(m) : 0;
+	if (m->pending && (solved = finish_solve(m, m->n - 1)) < 0)
+		return solved;
+	if (m->new_edges) {
+		if ((rc = start_solve(m, m->n - 1, 0)) < 0)
+			return rc;
+		if ((rc = finish_solve(m, m->n - 1)) != 0)
+			return rc;
+	}
+	return solved;
 }

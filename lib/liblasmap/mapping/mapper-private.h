@@ -61,6 +61,12 @@
 #define LM__LOOP_HELD (2 * LM__LOOP_LAG)
 #define LM__LOOP_HELD_STRIDE 4
 #define LM__LOOP_SOLVES 20
+/* A solve is made on a copy of the graph, by a thread of its own beside
+ * the chain (the chain thread's second largest cost on long runs), and
+ * its answer applied SOLVE_LAG scans later, the scans added since moved
+ * with the newest solved one, whoever computed it: the result does not
+ * depend on how fast that thread was. */
+#define LM__SOLVE_LAG 16
 /* The solves stop when no pose moves more than this (m and rad). */
 #define LM__LOOP_SOLVE_TOLERANCE 1e-3
 /* Keyframes: a scan searches for loops only when it moved LOOP_KEY_SHARE
@@ -212,7 +218,20 @@ struct lm_mapper {
 	size_t loop_edges;      /* loop edges in the graph */
 	size_t *cand;           /* scratch for candidates */
 	size_t ncand_cap;
+	/* The solve in flight (mapper-loops.c). */
+	lm_graph *pending;      /* the copy being solved, or NULL */
+	size_t pending_at;      /* its newest node */
+	size_t pending_anchor;  /* the newest loop's scan when it was taken */
+	size_t pending_edges;   /* the loop edges it holds */
+	int pending_threaded;   /* 1: its thread runs (join it) */
+	int pending_rc;         /* lm_graph_optimize()'s answer */
+	lm_graph_report pending_rep;
+	pthread_t solver;
 };
+
+/* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
+ * 0 or LM_ENOMEM. */
+int lm__graph_copy(lm_graph **out, const lm_graph *g);
 
 /* Information over parameters p given over parameters q, where
  * δq = D δp, D = diag(R(angle), 1): Dᵀ Ω D. */
