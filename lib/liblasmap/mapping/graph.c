@@ -285,6 +285,11 @@ out:
 	return rc;
 }
 
+/* A Gauss–Newton step moving no pose more than this (m, rad) leaves the
+ * next iteration's system close enough to this one's to reuse its
+ * factorization. */
+#define LM__GRAPH_REFACTOR_STEP 0.05
+
 /* The normal equations of one iteration, lower triangle. The first
  * iteration makes CHOLMOD triplets (duplicates are summed, in the order
  * they came, when they become a sparse matrix); the pattern is the same in
@@ -357,6 +362,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	cholmod_factor *L = NULL;
 	cholmod_dense *B = NULL;
 	unsigned int it;
+	double last_step = INFINITY;
 	int rc;
 
 	if (!g)
@@ -404,18 +410,24 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		rep.chi2_before += chi2(&g->e[k], r);
 	}
 	for (it = 0; it < options->iterations; it++) {
-		double step = 0.0, *diag;
+		double step = 0.0, *diag = NULL;
 		cholmod_sparse *A = f.A;
 		cholmod_dense *X;
+		/* After a small step the system barely changed: the last
+		 * factorization, with the new gradient, gives nearly the same
+		 * step (and the same answer once the steps stop). */
+		int refactor = !L || last_step > LM__GRAPH_REFACTOR_STEP;
 
 		f.k = 0;
-		if (A)
-			memset(A->x, 0, A->nzmax * sizeof(double));
 		memset(rhs, 0, N * sizeof(*rhs));
-		diag = calloc(N, sizeof(*diag));
-		if (!diag) {
-			rc = lm_error_set(LM_ENOMEM, "out of memory");
-			goto out;
+		if (refactor) {
+			if (A)
+				memset(A->x, 0, A->nzmax * sizeof(double));
+			diag = calloc(N, sizeof(*diag));
+			if (!diag) {
+				rc = lm_error_set(LM_ENOMEM, "out of memory");
+				goto out;
+			}
 		}
 		for (k = 0; k < g->ne; k++) {
 			edge *e = &g->e[k];
@@ -435,7 +447,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 				Wr[i] = 0.0;
 				for (l = 0; l < 3; l++)
 					Wr[i] += e->w * e->info[3 * i + l] * r[l];
-				for (s = 0; s < 2; s++)
+				for (s = 0; refactor && s < 2; s++)
 					for (j = 0; j < 3; j++) {
 						WJ[s][i][j] = 0.0;
 						for (l = 0; l < 3; l++)
@@ -452,7 +464,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 
 					for (l = 0; l < 3; l++)
 						rhs[vi] -= J[s][l][i] * Wr[l];
-					for (t = 0; t < 2; t++) {
+					for (t = 0; refactor && t < 2; t++) {
 						if (node[t] == 0)
 							continue;
 						for (j = 0; j < 3; j++) {
@@ -474,26 +486,29 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		}
 		/* A touch of damping keeps a barely constrained direction from
 		 * making the system singular. */
-		for (k = 0; k < N; k++)
+		for (k = 0; refactor && k < N; k++)
 			add_entry(&f, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
 		free(diag);
-		if (!A) {
-			A = cholmod_triplet_to_sparse(f.T, f.T->nnz, &cc);
-			if (!A || find_slots(&f, A) < 0) {
-				cholmod_free_sparse(&A, &cc);
-				rc = lm_error_set(LM_ENOMEM, "out of memory");
+		if (refactor) {
+			if (!A) {
+				A = cholmod_triplet_to_sparse(f.T, f.T->nnz, &cc);
+				if (!A || find_slots(&f, A) < 0) {
+					cholmod_free_sparse(&A, &cc);
+					rc = lm_error_set(LM_ENOMEM, "out of memory");
+					goto out;
+				}
+			}
+			if (!L)
+				L = cholmod_analyze(A, &cc);
+			if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 ||
+			    L->minor < L->n) {
+				rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
+					lm_error_set(LM_ENOMEM, "out of memory") :
+					lm_error_set(LM_EEXTERNAL,
+						     "the pose graph's system is not positive definite "
+						     "(CHOLMOD %d)", cc.status);
 				goto out;
 			}
-		}
-		if (!L)
-			L = cholmod_analyze(A, &cc);
-		if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 || L->minor < L->n) {
-			rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
-				lm_error_set(LM_ENOMEM, "out of memory") :
-				lm_error_set(LM_EEXTERNAL,
-					     "the pose graph's system is not positive definite "
-					     "(CHOLMOD %d)", cc.status);
-			goto out;
 		}
 		X = cholmod_solve(CHOLMOD_A, L, B, &cc);
 		if (!X) {
@@ -510,6 +525,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		}
 		cholmod_free_dense(&X, &cc);
 		rep.iterations = it + 1;
+		last_step = step;
 		if (step < options->tolerance)
 			break;
 	}
