@@ -466,6 +466,16 @@ static size_t solve_every(const lm_mapper *m)
 	return every > LM__LOOP_MIN_EVERY ? every : LM__LOOP_MIN_EVERY;
 }
 
+/* How many scans after its start a solve's answer is applied: SOLVE_LAG,
+ * or half the scans between solves, as a solve's time grows with the
+ * scans. */
+static size_t solve_lag(const lm_mapper *m)
+{
+	size_t half = solve_every(m) / 2;
+
+	return half > LM__SOLVE_LAG ? half : LM__SOLVE_LAG;
+}
+
 int lm__loops_added(lm_mapper *m, size_t i)
 {
 	const lm_pose *p = &m->traj[i].pose;
@@ -491,7 +501,7 @@ int lm__loops_added(lm_mapper *m, size_t i)
 		if (rc < 0)
 			return rc;
 	}
-	if (m->pending && i >= m->pending_at + LM__SOLVE_LAG && (rc = finish_solve(m, i)) != 0) {
+	if (m->pending && i >= m->pending_at + solve_lag(m) && (rc = finish_solve(m, i)) != 0) {
 		if (rc < 0)
 			return rc;
 		solved = 1;

@@ -63,9 +63,10 @@
 #define LM__LOOP_SOLVES 20
 /* A solve is made on a copy of the graph, by a thread of its own beside
  * the chain (the chain thread's second largest cost on long runs), and
- * its answer applied SOLVE_LAG scans later, the scans added since moved
- * with the newest solved one, whoever computed it: the result does not
- * depend on how fast that thread was. */
+ * its answer applied SOLVE_LAG scans later or half the scans between
+ * solves if more (mapper-loops.c), the scans added since moved with the
+ * newest solved one, whoever computed it: the result does not depend on
+ * how fast that thread was. */
 #define LM__SOLVE_LAG 16
 /* The solves stop when no pose moves more than this (m and rad). */
 #define LM__LOOP_SOLVE_TOLERANCE 1e-3
