@@ -380,6 +380,36 @@ START_TEST(test_same_with_and_without_the_thread)
 }
 END_TEST
 
+/* A mapper freed mid-run, stopped at points of the second lap (where
+ * loop searches are queued and graph solves run on their thread): no
+ * hang, no leak (the sanitizer build), and the poses so far finite. */
+START_TEST(test_freed_with_a_solve_in_flight)
+{
+	static drive d;
+	size_t stop, i;
+
+	make_drive(&d);
+	for (stop = N / 2; stop < N; stop += N / 7) {
+		lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+		lm_mapper *m;
+
+		o.loop_thread = 1;
+		o.loop_every = 10;
+		ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+		for (i = 0; i < stop; i++)
+			ck_assert_int_eq(lm_mapper_add(m, d.scan[i], &d.odom[i]), 0);
+		for (i = 0; i < stop; i++) {
+			lm_pose p;
+
+			ck_assert_int_eq(lm_mapper_pose(&p, m, i), 0);
+			ck_assert(isfinite(p.x) && isfinite(p.y) && isfinite(p.theta));
+		}
+		lm_mapper_free(m);
+	}
+	free_drive(&d);
+}
+END_TEST
+
 static int cmp_size(const void *a, const void *b)
 {
 	size_t x = *(const size_t *)a, y = *(const size_t *)b;
@@ -638,6 +668,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_freed_with_a_solve_in_flight);
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
