@@ -29,7 +29,8 @@ FUZZ_CC = clang
 FUZZ_CFLAGS = -g -O1 -fsanitize=fuzzer-no-link,address,undefined \
 	-fno-sanitize-recover=undefined
 FUZZ_LINK_FLAGS = -fsanitize=fuzzer,address,undefined
-FUZZ_INCLUDES = -I$(top_builddir) -I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) \
+FUZZ_INCLUDES = -I$(top_builddir) $(PROTO_CPPFLAGS) \
+	-I$(top_srcdir)/lib/liblasmap $(LIBLASMAP_DIRS_CPPFLAGS) \
 	-I$(top_srcdir)/drivers/sick -I$(top_srcdir)/fuzz
 fuzz_lib_sources = $(lib_liblasmap_liblasmap_core_la_SOURCES) \
 	drivers/sick/telegram.c drivers/sick/b0.c drivers/sick/emu-proto.c \
@@ -37,7 +38,7 @@ fuzz_lib_sources = $(lib_liblasmap_liblasmap_core_la_SOURCES) \
 FUZZ_LIBS = $(BLAS_LIBS) $(LAPACKE_LIBS) $(ZLIB_LIBS) $(YAML_LIBS) \
 	$(DL_LIBS) $(PTHREAD_LIBS) -lm
 
-fuzz/libfuzz.a: $(fuzz_lib_sources:%=$(srcdir)/%)
+fuzz/libfuzz.a: $(fuzz_lib_sources:%=$(srcdir)/%) $(PROTO_GEN)
 	@rm -rf fuzz/obj && mkdir -p fuzz/obj
 	$(AM_V_CC)for f in $(fuzz_lib_sources); do \
 		case $$f in *.c) ;; *) continue ;; esac; \
