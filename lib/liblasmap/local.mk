@@ -46,7 +46,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/base/errors.c \
 	lib/liblasmap/base/grow.h \
 	lib/liblasmap/base/sym3.h \
-	lib/liblasmap/base/atan2.h \
+	lib/liblasmap/base/fast-math.h \
 	lib/liblasmap/export/eps.c \
 	lib/liblasmap/export/export-private.h \
 	lib/liblasmap/export/export.c \

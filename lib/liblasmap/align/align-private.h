@@ -7,7 +7,7 @@
 #include <math.h>
 
 #include "lasmap/align.h"
-#include "atan2.h"
+#include "fast-math.h"
 
 /* The valid points of a scan in ray order, the segments joining
  * neighbours that lie on one surface, a unit normal per point (0, 0 when
@@ -108,15 +108,6 @@ long lm__surface_nearest(const lm__surface *s, lm_point q, double r,
 /* Distance from q to the surface (nearest point and its linked segments),
  * or INFINITY beyond r. */
 double lm__surface_distance(const lm__surface *s, lm_point q, double r);
-
-/* floor() as an integer, inline: libm's is a call on baseline x86-64,
- * and the alignment's inner loops take it per point. */
-static inline long lm__ifloor(double x)
-{
-	long i = (long)x;
-
-	return i - (x < (double)i);
-}
 
 /* Distance from q to the segment a–b, and its square. */
 double lm__segment_distance(lm_point a, lm_point b, lm_point q);

@@ -173,16 +173,8 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			res[m] = pr[m].r;
 			m++;
 		}
-		if (m < 3) {
-			/* A sparse level saw too little: the same iteration
-			 * again on all points, before giving up. */
-			if (stride > 1) {
-				stride = 1;
-				it--;
-				continue;
-			}
-			break;
-		}
+		if (m < 3)
+			goto degenerate;
 		/* Robust scale from the median residual. The kernel starts wide,
 		 * so that the few points that pin a corridor's length still pull
 		 * from a few centimetres away, and narrows as the pose settles. */
@@ -197,14 +189,8 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			wsum += w;
 			used++;
 		}
-		if (used < 3 || !(wsum > 0.0)) {
-			if (stride > 1) {
-				stride = 1;
-				it--;
-				continue;
-			}
-			break;
-		}
+		if (used < 3 || !(wsum > 0.0))
+			goto degenerate;
 		cx /= wsum;
 		cy /= wsum;
 		/* The normal equations, their six distinct entries written out:
@@ -252,14 +238,8 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			A[1][1] = a11; A[1][2] = A[2][1] = a12; A[2][2] = a22;
 			b[0] = b0; b[1] = b1; b[2] = b2;
 		}
-		if (solve3(A, b, x) < 0) {
-			if (stride > 1) {
-				stride = 1;
-				it--;
-				continue;
-			}
-			break;
-		}
+		if (solve3(A, b, x) < 0)
+			goto degenerate;
 		{
 			/* Turn by x[2] about the centroid, then shift by x[0..1]. */
 			double cr = cos(x[2]), sr = sin(x[2]);
@@ -283,6 +263,15 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		if (stride > 1 && ((fabs(x[0]) < COARSE_STEP_M && fabs(x[1]) < COARSE_STEP_M &&
 				    fabs(x[2]) < COARSE_STEP_RAD) || it + FINE_LAST + 1 >= max_iter))
 			stride = it + FINE_LAST + 1 >= max_iter ? 1 : stride / 2;
+		continue;
+degenerate:
+		/* Too few pairs or a singular system: a sparse level saw too
+		 * little, so the same iteration again on all points before
+		 * giving up. */
+		if (stride == 1)
+			break;
+		stride = 1;
+		it--;
 	}
 	if (pr != stack_pr) {
 		free(pr);

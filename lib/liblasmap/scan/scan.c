@@ -8,7 +8,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
 #include "scan-private.h"
-#include "atan2.h"
+#include "fast-math.h"
 
 static int scan_alloc(lm_scan **out, size_t n)
 {
@@ -118,11 +118,7 @@ static inline double ray_of(double a, double start_angle, double step, double sp
 	if (!(fabs(u) < 1e15)) {
 		*near = 1;
 	} else {
-		/* floor() inline (libm's is a call on baseline x86-64). */
-		long f = (long)u;
-
-		f -= u < (double)f;
-		*near |= fabs(u - (double)f - 0.5) <= margin;
+		*near |= fabs(u - (double)lm__ifloor(u) - 0.5) <= margin;
 	}
 	return u;
 }

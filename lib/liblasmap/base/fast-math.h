@@ -1,9 +1,18 @@
-/* A fast atan2, shared by the aligner and the scans' views. Not
- * installed. */
-#ifndef LM_BASE_ATAN2_H
-#define LM_BASE_ATAN2_H
+/* libm's calls the alignment's inner loops would make per point, inline
+ * and faster: shared by the aligner and the scans' views. Not installed. */
+#ifndef LM_BASE_FAST_MATH_H
+#define LM_BASE_FAST_MATH_H
 
 #include <math.h>
+
+/* floor() as an integer, inline: libm's is a call on baseline x86-64.
+ * For |x| below LONG_MAX. */
+static inline long lm__ifloor(double x)
+{
+	long i = (long)x;
+
+	return i - (x < (double)i);
+}
 
 /* atan2 to within 2.1e-6 rad, several times faster than libm's: enough to
  * find the ray a bearing falls on. Inline: the pairing of every point
