@@ -523,7 +523,10 @@ START_TEST(test_keepalive_and_lost_server)
 	ck_assert(wait_for(c, &ev, LM_CLIENT_EV_DISCONNECTED, 3000));
 	ck_assert_int_eq(ev.status, LM_ETIMEOUT);
 	ck_assert_int_eq(ev.reconnect_ms, -1);
-	ck_assert_double_ge(ps_now_ms() - t0, 300);
+	/* The timeout runs from the last message heard, which may precede
+	 * the silence by a keepalive period or more. */
+	ps_stats_get(s, &st);
+	ck_assert_double_ge(ps_now_ms() - st.last_sent_ms, 400);
 	ck_assert_double_lt(ps_now_ms() - t0, 1000);
 	ck_assert_int_eq(lm_client_get_state(c), LM_CLIENT_IDLE);
 	ck_assert_int_eq(lm_client_fd(c), -1);

@@ -40,6 +40,7 @@ typedef struct conn {
 	unsigned subs;
 	char name[80];
 	lm_frame_reader *reader;
+	double *last_sent_ms;   /* the server's ps_stats.last_sent_ms */
 } conn;
 
 struct ps {
@@ -92,6 +93,7 @@ static void send_env(conn *k, Lm__Lasmap__Envelope *env)
 	if (lm_proto_frame_encode(&f, &n, env, 0) == 0) {
 		send_all(k->fd, f, n);
 		free(f);
+		*k->last_sent_ms = ps_now_ms();
 	}
 }
 
@@ -494,6 +496,7 @@ static void accept_conn(ps *s)
 	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
 	s->c[i].fd = fd;
 	s->c[i].num = ++s->next_num;
+	s->c[i].last_sent_ms = &s->st.last_sent_ms;
 	lm_frame_reader_new(&s->c[i].reader, 65536);
 	s->st.connections++;
 }

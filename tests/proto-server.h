@@ -35,6 +35,7 @@ typedef struct ps_stats {
 	unsigned long long scans_sent;
 	char last_name[80];
 	unsigned laser_res_cdeg;
+	double last_sent_ms;    /* ps_now_ms() of the last message sent */
 } ps_stats;
 
 typedef struct ps ps;
