@@ -66,6 +66,9 @@ static void build_usage(void)
 		 "                       for the verified localization (default: the world\n"
 		 "                       the set carries, if any)\n"));
 	printf(_("      --block N        scans per BLAS block (default %zu)\n"), d.block_scans);
+	printf(_("      --threads N      threads reading and multiplying a binary set's\n"
+		 "                       blocks, 1 to %d; 0 = one per processor (default)\n"),
+	       LM_PCA_MAX_THREADS);
 	printf(_("      --memory MB      keep a text set in memory between the two passes\n"
 		 "                       if it takes at most MB megabytes (a binary set is\n"
 		 "                       read twice); 0 = read twice (default %zu)\n"),
@@ -133,6 +136,7 @@ int pca_cmd_build(int argc, char **argv)
 		{ "max-range", required_argument, NULL, 'r' },
 		{ "block", required_argument, NULL, 'b' },
 		{ "memory", required_argument, NULL, 'm' },
+		{ "threads", required_argument, NULL, 't' },
 		{ "quiet", no_argument, NULL, 'q' },
 		{ "help", no_argument, NULL, 'h' },
 		{ NULL, 0, NULL, 0 }
@@ -180,6 +184,12 @@ int pca_cmd_build(int argc, char **argv)
 				cli_usage_error(_("--memory must be a whole number of megabytes"));
 			o.cache_bytes = (size_t)v << 20;
 			break;
+		case 't':
+			if (cli_parse_long(optarg, 0, LM_PCA_MAX_THREADS, &v) < 0)
+				cli_usage_error(_("--threads must be a whole number from 0 to %d"),
+						LM_PCA_MAX_THREADS);
+			o.threads = (unsigned int)v;
+			break;
 		case 'q': quiet = 1; break;
 		case 'h': build_usage(); return CLI_EXIT_OK;
 		default: cli_bad_option(argv);
@@ -202,13 +212,10 @@ int pca_cmd_build(int argc, char **argv)
 	b.scans = set_count(argv[optind]);
 	o.progress = on_progress;
 	o.progress_ctx = &b;
-	/* The set is read on a thread of its own beside the BLAS work:
-	 * leave it a processor (docs/BENCHMARKS.md). */
-	{
-		long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-
-		lm_pca_blas_threads(cpus > 2 ? (int)cpus - 1 : 1);
-	}
+	/* The build's own threads each call BLAS (a binary set's lanes; a
+	 * text set's reader beside it): BLAS threads would only compete
+	 * with them (docs/BENCHMARKS.md). */
+	lm_pca_blas_threads(1);
 	t0 = cli_now();
 	rc = lm_pca_build(&p, argv[optind], &o);
 	if (b.phase)

@@ -1457,6 +1457,8 @@ START_TEST(test_build_checks_records)
 			;
 		snprintf(said, sizeof(said), "%s", rc < 0 ? lm_error_detail() : "");
 		lm_scanset_reader_close(r);
+		/* Blocks of 3: seven, shared between one to three threads. */
+		o.threads = 1 + (unsigned)(k % 3);
 		rc = lm_pca_build(&p, bad, &o);
 		if (damage[k].value == &inf_v) {
 			/* No echo: the set is good, and so is its PCA. */
@@ -1481,6 +1483,84 @@ START_TEST(test_build_checks_records)
 }
 END_TEST
 
+/* A binary set's lanes (lm_pca_options.threads) split the work, not the
+ * answer: the same PCA from one thread or several; with two damaged
+ * records in blocks of different threads, the earlier is the one said. */
+START_TEST(test_build_threads_agree)
+{
+	static const lm_scanset_info g = { 6, 0, 0.0, 0.5, 8.0 };
+	const size_t count = 47, rec = 24 + 4 * 6;
+	const unsigned threads[] = { 2, 3, 5, 64 };
+	lm_pca_options o = LM_PCA_OPTIONS_INIT;
+	lm_scanset_writer *wr = NULL;
+	lm_pca *one = NULL;
+	char path[4096], bad[4096];
+	unsigned char *b;
+	size_t i, j, t, len;
+
+	snprintf(path, sizeof(path), "%s", tu_tmp("lanes.lss"));
+	snprintf(bad, sizeof(bad), "%s", tu_tmp("lanes-bad.lss"));
+	ck_assert_int_eq(lm_scanset_writer_open(&wr, path, &g, LM_SCANSET_BINARY), 0);
+	for (i = 0; i < count; i++) {
+		lm_pose pose = { 0.1 * (double)i, -0.2 * (double)(i % 7), 0.01 * (double)i };
+		float r[6];
+
+		for (j = 0; j < 6; j++)
+			r[j] = 0.5f + (float)((i * 7 + j * 13) % 17) * 0.4f;
+		if (i % 9 == 0)
+			r[2] = INFINITY; /* no echo instead */
+		ck_assert_int_eq(lm_scanset_writer_add(wr, &pose, r), 0);
+	}
+	ck_assert_int_eq(lm_scanset_writer_close(wr), 0);
+	o.block_scans = 4; /* 12 blocks */
+	o.eigens = 4;
+	o.threads = 1;
+	ck_assert_int_eq(lm_pca_build(&one, path, &o), 0);
+	for (t = 0; t < sizeof(threads) / sizeof(threads[0]); t++) {
+		lm_pca *p = NULL;
+		const float *a, *c;
+
+		o.threads = threads[t];
+		ck_assert_int_eq(lm_pca_build(&p, path, &o), 0);
+		ck_assert_uint_eq(lm_pca_count(p), count);
+		for (i = 0; i < count; i++)
+			ck_assert_double_eq(lm_pca_poses(p)[i].y, lm_pca_poses(one)[i].y);
+		a = lm_pca_eigenvalues(one);
+		c = lm_pca_eigenvalues(p);
+		for (j = 0; j < 6; j++)
+			ck_assert_float_eq_tol(c[j], a[j], 1e-5f * (fabsf(a[0]) + 1.0f));
+		a = lm_pca_final_data(one);
+		c = lm_pca_final_data(p);
+		for (i = 0; i < count * 4; i++)
+			ck_assert_float_eq_tol(c[i], a[i], 1e-3f);
+		lm_pca_free(p);
+	}
+	lm_pca_free(one);
+	/* Two bad records: scan 30 (block 7) and scan 9 (block 2), which
+	 * different threads read; the report names scan 10 (1-based). */
+	b = (unsigned char *)tu_read(path, &len);
+	{
+		const float neg = -2.0f;
+
+		memcpy(b + 64 + 30 * rec + 24, &neg, 4);
+		memcpy(b + 64 + 9 * rec + 24 + 4, &neg, 4);
+	}
+	write_bytes(bad, b, len);
+	free(b);
+	for (t = 0; t < sizeof(threads) / sizeof(threads[0]); t++) {
+		lm_pca *p = NULL;
+
+		o.threads = threads[t];
+		ck_assert_int_eq(lm_pca_build(&p, bad, &o), LM_ECORRUPT);
+		ck_assert(p == NULL);
+		ck_assert_msg(strstr(lm_error_detail(), "scan 10") != NULL, "%u threads: %s",
+			      threads[t], lm_error_detail());
+	}
+	o.threads = LM_PCA_MAX_THREADS + 1;
+	ck_assert_int_eq(lm_pca_build(&one, path, &o), LM_EINVAL);
+}
+END_TEST
+
 static Suite *pca_suite(void)
 {
 	Suite *s = suite_create("pca");
@@ -1496,6 +1576,7 @@ static Suite *pca_suite(void)
 	tcase_add_test(core, test_ray_table);
 	tcase_add_test(core, test_build_errors);
 	tcase_add_test(core, test_build_checks_records);
+	tcase_add_test(core, test_build_threads_agree);
 	suite_add_tcase(s, core);
 	tcase_add_unchecked_fixture(file, make_fixture, NULL);
 	tcase_add_test(file, test_round_trip);

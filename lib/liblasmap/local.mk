@@ -93,6 +93,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/base/bigmem.c \
 	lib/liblasmap/base/bigmem.h \
 	lib/liblasmap/pca/pca-build.c \
+	lib/liblasmap/pca/pca-build-private.h \
+	lib/liblasmap/pca/pca-lanes.c \
 	lib/liblasmap/pca/pca-io.c \
 	lib/liblasmap/pca/pca-field.c \
 	lib/liblasmap/pca/pca-field.h \

@@ -95,16 +95,25 @@ typedef struct lm_pca_options {
 	/** Called now and then; NULL = silent. */
 	lm_pca_progress_fn progress;
 	void *progress_ctx;
+	/** Threads that read, prepare and multiply a binary set's blocks,
+	 *  each with BLAS on its own thread: 0 = one per processor (at most
+	 *  LM_PCA_MAX_THREADS). Other sets are read on one thread beside
+	 *  BLAS. Set BLAS to one thread (lm_pca_blas_threads()) when this
+	 *  is more than 1, or the threads share the cores twice over. */
+	unsigned int threads;
 } lm_pca_options;
+
+/** The most threads lm_pca_options.threads may ask for. */
+#define LM_PCA_MAX_THREADS 64
 
 #define LM_PCA_OPTIONS_VERSION 1
 #define LM_PCA_OPTIONS_INIT \
-	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 12.0, 1024, (size_t)1 << 30, NULL, NULL, NULL }
+	{ LM_PCA_OPTIONS_VERSION, 0.99, 0, 12.0, 1024, (size_t)1 << 30, NULL, NULL, NULL, 0 }
 
 /** Times of the phases of the last build (s). */
 typedef struct lm_pca_timing {
 	/** Reading, decoding, clamping and centring the blocks (both
-	 *  passes), on the thread that runs beside the others. */
+	 *  passes), summed over the threads that do it. */
 	double read_s;
 	double covariance_s; /**< pass 1, wall time: ssyrk and the double sums */
 	double eigen_s;      /**< ssyevd and sorting */

@@ -1,7 +1,8 @@
 /* Building a PCA: the covariance streamed over blocks of scans with
  * ssyrk, its eigenvectors with ssyevd, and the projection of every scan
  * with sgemm. A binary set's records are read raw and prepared in place
- * (pca-records.c); other sources through blocks of decoded rows. */
+ * by several threads (pca-lanes.c); other sources here, through blocks of
+ * decoded rows read on a thread beside the BLAS work. */
 #include "config.h"
 
 #include <cblas.h>
@@ -13,15 +14,16 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "bigmem.h"
 #include "lasmap/errors.h"
 #include "lm-hot.h"
+#include "pca-build-private.h"
 #include "pca-private.h"
-#include "pca-records.h"
 #include "scanset-private.h"
 
-static double now_s(void)
+double lm__pca_now_s(void)
 {
 	struct timespec ts;
 
@@ -29,13 +31,8 @@ static double now_s(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Where the scans come from: a reader, or rows in memory. */
-typedef struct source {
-	lm_scanset_reader *reader;
-	const float *rows;
-	const lm_pose *poses;
-	size_t count, next, n;
-} source;
+typedef lm__pca_source source;
+typedef lm__pca_build build;
 
 static int source_block(source *s, lm_pose *poses, float *ranges, size_t max,
 			size_t *got)
@@ -62,95 +59,10 @@ static int source_rewind(source *s)
 	return s->reader ? lm_scanset_reader_rewind(s->reader) : 0;
 }
 
-typedef struct build {
-	const lm_pca_options *o;
-	source *src;
-	size_t n, m, block;
-	double max_range;
-	float *cache;     /* m × n clamped ranges, or NULL */
-	unsigned char *raw[2]; /* block records each, read raw (a binary set
-				* on a host that can use them in place), or NULL */
-	lm__pca_records rg;    /* their layout */
-	float *buf;       /* block × n: rows read when there is no cache, */
-	float *buf2;      /* and the next block, read meanwhile */
-	float *work[2];   /* block × (n + 1): centred rows, then a 1 (one
-			   * per feeder slot) */
-	float *prod;      /* (n + 1)²: one block's ssyrk */
-	double *acc;      /* (n + 1)²: sum of the products (upper triangle);
-			   * its last column holds the sums of the centred
-			   * rows, thanks to the 1s */
-	double *sum;      /* n: mean of the centred rows, at the end */
-	float *shift;     /* n: the first block's mean */
-	lm_pose *poses;   /* m */
-	lm_pca_timing t;
-} build;
-
-static void progress(const build *b, double f, const char *phase)
+void lm__pca_build_progress(const build *b, double f, const char *phase)
 {
 	if (b->o->progress)
 		b->o->progress(b->o->progress_ctx, f, phase);
-}
-
-/* Records read and prepared a chunk at a time: some 0.7 MB at 361 rays,
- * so that the preparation finds them still in the cache the kernel
- * copied them through. */
-#define RAW_CHUNK 512
-
-/* The reader's own words for a record the preparation refused, from the
- * record as the file holds it (the one here may be centred by now). */
-static int refused(build *b, size_t scan)
-{
-	int rc = lm__scanset_bin_check_at(b->src->reader, scan);
-
-	return rc < 0 ? rc : lm_error_set(LM_ECORRUPT, "scan %zu changed while it was read",
-					 scan + 1);
-}
-
-/* A block of raw records into recs, each checked as the reader would:
- * pass 1 takes the poses, then centres the ranges in place (the first
- * block's mean the shift) with a 1 after each row; pass 2 clamps them. */
-static int raw_block(build *b, unsigned char *recs, size_t first, size_t want,
-		     int first_pass, size_t *got)
-{
-	size_t bytes = b->rg.stride * sizeof(float), done = 0, k, bad;
-	int rc;
-
-	if (first_pass && first == 0) {
-		/* The shift is the whole first block's mean: read it all. */
-		if ((rc = lm__scanset_bin_raw(b->src->reader, recs, want, got)) < 0)
-			return rc;
-		if (lm__pca_records_poses(b->poses, recs, *got, &b->rg, &bad) < 0 ||
-		    lm__pca_records_mean(b->shift, recs, *got, &b->rg, &bad) < 0 ||
-		    lm__pca_records_centre(recs, *got, b->shift, &b->rg, &bad) < 0)
-			return refused(b, bad);
-		lm__pca_records_ones(recs, 0, *got, &b->rg);
-		return 0;
-	}
-	while (done < want) {
-		unsigned char *at = recs + done * bytes;
-		size_t ask = want - done < RAW_CHUNK ? want - done : RAW_CHUNK;
-
-		if ((rc = lm__scanset_bin_raw(b->src->reader, at, ask, &k)) < 0)
-			return rc;
-		if (k == 0)
-			break;
-		if (!first_pass) {
-			if (lm__pca_records_clamp(at, k, &b->rg, &bad) < 0)
-				return refused(b, first + done + bad);
-		} else {
-			if (lm__pca_records_poses(b->poses + first + done, at, k, &b->rg, &bad) < 0 ||
-			    lm__pca_records_centre(at, k, b->shift, &b->rg, &bad) < 0)
-				return refused(b, first + done + bad);
-			/* Each row's 1 lies over the next record's pose: now
-			 * taken for every row of the chunk but its last. */
-			lm__pca_records_ones(recs, done ? done - 1 : 0, done + k - 1, &b->rg);
-		}
-		done += k;
-	}
-	if (first_pass && done)
-		lm__pca_records_ones(recs, done - 1, done, &b->rg);
-	*got = done;
-	return 0;
 }
 
 /* ------------------------------------------------------ the feeder */
@@ -175,26 +87,7 @@ typedef struct feeder {
 
 static float *slot_rows(const feeder *f, int slot, size_t at)
 {
-	if (f->b->raw[0])
-		return lm__pca_records_rows(f->b->raw[slot]);
 	return f->b->cache ? f->b->cache + at * f->b->n : f->bufs[slot];
-}
-
-/* Where BLAS reads a slot's prepared rows in pass 1, and their stride. */
-static const float *pass1_rows(const build *b, int slot, size_t *ld)
-{
-	if (b->raw[0]) {
-		*ld = b->rg.stride;
-		return lm__pca_records_rows(b->raw[slot]);
-	}
-	*ld = b->n + 1;
-	return b->work[slot];
-}
-
-/* The stride of the rows feeder_next() hands out in pass 2. */
-static size_t pass2_ld(const build *b)
-{
-	return b->raw[0] ? b->rg.stride : b->n;
 }
 
 /* Pass 1's preparation of a block, beside the BLAS work on the one
@@ -242,18 +135,8 @@ static void *read_ahead(void *arg)
 	build *b = f->b;
 	size_t want = b->m - f->next < b->block ? b->m - f->next : b->block;
 	float *rows = slot_rows(f, f->slot, f->next);
-	double t0 = now_s();
+	double t0 = lm__pca_now_s();
 
-	if (b->raw[0]) {
-		f->rc = raw_block(b, b->raw[f->slot], f->next, want, f->first_pass, &f->got);
-		if (f->rc == 0 && f->got == 0)
-			f->rc = lm_error_set(LM_ECORRUPT, "the set ended after %zu of its %zu scans",
-					     f->next, b->m);
-		if (f->rc < 0)
-			snprintf(f->detail, sizeof(f->detail), "%s", lm_error_detail());
-		f->secs = now_s() - t0;
-		return NULL;
-	}
 	f->rc = source_block(b->src, f->first_pass ? b->poses + f->next : NULL, rows,
 			     want, &f->got);
 	if (f->rc == 0 && f->got == 0)
@@ -265,7 +148,7 @@ static void *read_ahead(void *arg)
 		centre(b, rows, f->got, f->next, f->slot);
 	else
 		lm__pca_clamp_inplace(rows, f->got * b->n, b->max_range);
-	f->secs = now_s() - t0;
+	f->secs = lm__pca_now_s() - t0;
 	return NULL;
 }
 
@@ -333,23 +216,22 @@ static int covariance_pass(build *b)
 	feeder f;
 	int rc, slot;
 
-	double t0 = now_s();
+	double t0 = lm__pca_now_s();
 
+	if (b->lanes)
+		return lm__pca_lanes_covariance(b);
 	feeder_start(&f, b, 1);
 	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
-		size_t ld;
-		const float *a = pass1_rows(b, slot, &ld);
-
 		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
-			    1.0f, a, (int)ld, 0.0f, b->prod, (int)n1);
+			    1.0f, b->work[slot], (int)n1, 0.0f, b->prod, (int)n1);
 		for (i = 0; i < n1; i++)
 			for (j = i; j < n1; j++)
 				b->acc[i * n1 + j] += b->prod[i * n1 + j];
 		done += got;
-		progress(b, (double)done / (double)b->m, "covariance");
+		lm__pca_build_progress(b, (double)done / (double)b->m, "covariance");
 	}
 	feeder_stop(&f);
-	b->t.covariance_s = now_s() - t0;
+	b->t.covariance_s = lm__pca_now_s() - t0;
 	return rc;
 }
 
@@ -418,32 +300,34 @@ static int eigen(const lm_pca *p, float *vals, float *vecs)
 static int projection_pass(build *b, lm_pca *p)
 {
 	size_t done = 0, got;
-	double t0 = now_s();
+	double t0 = lm__pca_now_s();
 	float *rows;
 	feeder f;
 	int rc, slot;
 
+	if (b->lanes)
+		return lm__pca_lanes_projection(b, p);
 	if (b->cache) {
 		/* The rows are there, clamped by pass 1. */
 		for (done = 0; done < b->m; done += got) {
 			got = b->m - done < b->block ? b->m - done : b->block;
 			lm__pca_project_rows(p, p->final_data + done * p->k,
 					     b->cache + done * b->n, b->n, got);
-			progress(b, (double)(done + got) / (double)b->m, "projection");
+			lm__pca_build_progress(b, (double)(done + got) / (double)b->m, "projection");
 		}
-		b->t.projection_s = now_s() - t0;
+		b->t.projection_s = lm__pca_now_s() - t0;
 		return 0;
 	}
 	if ((rc = source_rewind(b->src)) < 0)
 		return rc;
 	feeder_start(&f, b, 0);
 	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
-		lm__pca_project_rows(p, p->final_data + done * p->k, rows, pass2_ld(b), got);
+		lm__pca_project_rows(p, p->final_data + done * p->k, rows, b->n, got);
 		done += got;
-		progress(b, (double)done / (double)b->m, "projection");
+		lm__pca_build_progress(b, (double)done / (double)b->m, "projection");
 	}
 	feeder_stop(&f);
-	b->t.projection_s = now_s() - t0;
+	b->t.projection_s = lm__pca_now_s() - t0;
 	return rc;
 }
 
@@ -466,14 +350,27 @@ static int check_options(const lm_pca_options *o, size_t n)
 				    o->max_range_m);
 	if (o->block_scans < 1 || o->block_scans > ((size_t)1 << 24))
 		return lm_error_set(LM_EINVAL, "the block size must be 1 to 2^24 scans");
+	if (o->threads > LM_PCA_MAX_THREADS)
+		return lm_error_set(LM_EINVAL, "%u threads asked, at most %d", o->threads,
+				    LM_PCA_MAX_THREADS);
 	return 0;
+}
+
+/* Threads for a binary set's passes: the option, or one a processor;
+ * no more than there are blocks. */
+static size_t lanes_for(const lm_pca_options *o, size_t nblocks)
+{
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	size_t t = o->threads ? o->threads : cpus > 0 ? (size_t)cpus : 1;
+
+	if (t > LM_PCA_MAX_THREADS)
+		t = LM_PCA_MAX_THREADS;
+	return t < nblocks ? t : nblocks;
 }
 
 static void build_free(build *b)
 {
 	free(b->cache);
-	free(b->raw[0]);
-	free(b->raw[1]);
 	free(b->buf);
 	free(b->buf2);
 	free(b->work[0]);
@@ -523,19 +420,11 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 		b.cache = lm__big_array(m, n, sizeof(float));
 	if (!b.cache && src->reader && LM__PCA_RECORDS_IN_PLACE &&
 	    lm_scanset_reader_format(src->reader) == LM_SCANSET_BINARY) {
-		/* A float of room after the last record for its trailing 1. */
-		size_t bytes = b.block * lm__scanset_bin_record_size(src->reader) + sizeof(double);
-
 		b.rg.n = n;
 		b.rg.stride = lm__scanset_bin_record_size(src->reader) / sizeof(float);
 		b.rg.set_max = (float)set_geom->max_range;
 		b.rg.cap = (float)b.max_range;
-		b.raw[0] = malloc(bytes);
-		b.raw[1] = malloc(bytes);
-		if (!b.raw[0] || !b.raw[1]) {
-			rc = lm_error_set(LM_ENOMEM, "out of memory for the covariance");
-			goto done;
-		}
+		b.lanes = lanes_for(o, (m + b.block - 1) / b.block);
 	} else {
 		if (!b.cache) {
 			b.buf = malloc(b.block * n * sizeof(float));
@@ -562,8 +451,8 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 	if ((rc = source_rewind(src)) < 0 || (rc = covariance_pass(&b)) < 0)
 		goto done;
 	finish_covariance(&b, full);
-	progress(&b, 0.0, "eigenvectors");
-	t0 = now_s();
+	lm__pca_build_progress(&b, 0.0, "eigenvectors");
+	t0 = lm__pca_now_s();
 	if ((rc = eigen(full, vals, vecs)) < 0)
 		goto done;
 	k = o->eigens ? o->eigens : lm_pca_eigens_for_variance(vals, n, o->variance);
@@ -571,8 +460,8 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 		rc = lm_error_set(LM_EEMPTY, "the scans do not vary: every eigenvalue is 0");
 		goto done;
 	}
-	b.t.eigen_s = now_s() - t0;
-	progress(&b, 1.0, "eigenvectors");
+	b.t.eigen_s = lm__pca_now_s() - t0;
+	lm__pca_build_progress(&b, 1.0, "eigenvectors");
 	if ((rc = lm__pca_alloc(&p, geom, k, m, 0)) < 0)
 		goto done;
 	memcpy(p->mean, full->mean, n * sizeof(float));

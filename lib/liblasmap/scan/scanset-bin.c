@@ -246,36 +246,30 @@ int lm__scanset_bin_block(lm_scanset_reader *r, lm_pose *poses, float *ranges,
 	return 0;
 }
 
-int lm__scanset_bin_raw(lm_scanset_reader *r, unsigned char *recs, size_t max,
-			size_t *got)
+int lm__scanset_bin_raw_at(const lm_scanset_reader *r, uint64_t first, unsigned char *recs,
+			   size_t max, size_t *got)
 {
 	size_t size = record_size(r->info.rays), want, done = 0;
-	uint64_t left = r->info.count - r->next;
-	off_t at = (off_t)(HEADER_SIZE + r->next * size);
+	uint64_t left = first < r->info.count ? r->info.count - first : 0;
+	off_t at = (off_t)(HEADER_SIZE + first * size);
 	int fd = fileno(r->f);
 
 	want = (max > left ? (size_t)left : max) * size;
 	/* Straight into the caller's memory at the records' own offset: no
-	 * stdio buffer between (a copy of every byte), no decoding. */
+	 * stdio buffer between (a copy of every byte), no decoding, no
+	 * position of the stream's moved, so that threads may share it. */
 	while (done < want) {
 		ssize_t k = pread(fd, recs + done, want - done, at + (off_t)done);
 
 		if (k < 0 && errno == EINTR)
 			continue;
-		if (k < 0)
-			return lm_error_set(LM_EIO, "%s: scan %llu of %llu: %s", r->path,
-					    (unsigned long long)(r->next + done / size) + 1,
-					    (unsigned long long)r->info.count, strerror(errno));
-		if (k == 0) {
-			r->next += done / size;
-			return short_read(r);
-		}
+		if (k <= 0)
+			return lm_error_set(k < 0 ? LM_EIO : LM_EFORMAT, "%s: scan %llu of %llu: %s",
+					    r->path, (unsigned long long)(first + done / size) + 1,
+					    (unsigned long long)r->info.count,
+					    k < 0 ? strerror(errno) : "file truncated");
 		done += (size_t)k;
 	}
-	r->next += want / size;
-	/* The stream goes on after them, for a read of another kind. */
-	if (fseeko(r->f, at + (off_t)want, SEEK_SET) != 0)
-		return lm_error_set(LM_EIO, "%s: %s", r->path, strerror(errno));
 	*got = want / size;
 	return 0;
 }

@@ -63,15 +63,16 @@ int lm__scanset_bin_open(lm_scanset_reader *r);
 int lm__scanset_bin_block(lm_scanset_reader *r, lm_pose *poses, float *ranges,
 			  size_t max, size_t *got);
 int lm__scanset_bin_next(lm_scanset_reader *r, lm_pose *pose, float *ranges);
-/* Up to max of the next scans' records, as the file holds them
+/* Up to max records from scan `first` (0-based), as the file holds them
  * (lm__scanset_bin_record_size() bytes each: 3 float64 of pose, then the
  * float32 ranges, little-endian), into recs; *got of them. Unchecked:
  * the caller checks every record it uses, the way
  * lm__scanset_check_scan() does, and reports a bad one through
  * lm__scanset_bin_check_at(). For readers that fuse the decoding into
- * their own pass over the ranges (the PCA build). */
-int lm__scanset_bin_raw(lm_scanset_reader *r, unsigned char *recs, size_t max,
-			size_t *got);
+ * their own pass over the ranges (the PCA build). It does not move the
+ * reader, and threads may call it at once on one reader. */
+int lm__scanset_bin_raw_at(const lm_scanset_reader *r, uint64_t first, unsigned char *recs,
+			   size_t max, size_t *got);
 /* 0 if the record of scan `index` (0-based), read again from the file,
  * passes the reader's checks; else LM_ECORRUPT, the detail naming the
  * scan and the ray (or LM_EIO). */
