@@ -6,6 +6,7 @@
 
 #include <glib/gi18n.h>
 
+#include "lasmap/pca.h"
 #include "lasmap-application.h"
 #include "lasmap-demo-server.h"
 
@@ -41,6 +42,10 @@ int main(int argc, char **argv)
 	g_set_prgname("lasmap");
 	g_set_application_name("LasMap");
 	find_schema();
+	/* The PCA build's threads and the localization's small calls each
+	 * run BLAS on their own thread: a pool of BLAS's own beside them
+	 * only competes for the cores. */
+	lm_pca_blas_threads(1);
 
 	app = lasmap_application_new();
 	status = g_application_run(G_APPLICATION(app), argc, argv);
