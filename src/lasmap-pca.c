@@ -248,7 +248,7 @@ int pca_cmd_build(int argc, char **argv)
 				     (unsigned)crc);
 		else
 			cli_printf_c(_("world:        none recorded (the verified method will need --world)\n"));
-		cli_printf_c(_("time:         covariance pass %.2f s, eigenvectors %.2f s, projection pass %.2f s (reading beside them %.2f s), save %.2f s; total %.2f s\n"),
+		cli_printf_c(_("time:         covariance pass %.2f s, eigenvectors %.2f s, projection pass %.2f s (reading, all threads' time: %.2f s), save %.2f s; total %.2f s\n"),
 			     t.covariance_s, t.eigen_s, t.projection_s, t.read_s, t_save, total);
 	}
 	lm_pca_free(p);
