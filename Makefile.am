@@ -44,3 +44,4 @@ include $(srcdir)/src/client.mk
 include $(srcdir)/src/lasmapd.mk
 include $(srcdir)/ui/workflow.mk
 include $(srcdir)/src/track.mk
+include $(srcdir)/lib/liblasmap/align/threads.mk

@@ -86,6 +86,10 @@ static void usage(void)
 	printf(_("      --loop-radius M           how far apart the trajectory may put two\n"
 		 "                                views of one place (default %g)\n"),
 	       d.loop_radius_m);
+	printf(_("      --align-threads N         threads each alignment of the chain may\n"
+		 "                                use (1 to %d; the trajectory is the same\n"
+		 "                                whatever N; default: 2 when there are two\n"
+		 "                                processors or more, else 1)\n"), LM_ALIGN_MAX_THREADS);
 	printf(_("      --laser auto|front|rear|robotlaser\n"
 		 "                                which laser lines to use (default: auto,\n"
 		 "                                the first laser kind in the log)\n"));
@@ -127,7 +131,7 @@ static double parse_num(const char *opt, const char *s)
 static void parse_args(settings *st, int argc, char **argv)
 {
 	enum { O_ESTIMATE = 256, O_METHOD, O_MODE, O_WINDOW, O_MIN_SCORE, O_MAX_DEV, O_ODO_SIGMA,
-	       O_LOOPS, O_LOOP_RADIUS,
+	       O_LOOPS, O_LOOP_RADIUS, O_ALIGN_THREADS,
 	       O_LASER, O_MAX_RANGE, O_MAP, O_FORMAT, O_RES, O_YAML, O_EPS, O_SAVE,
 	       O_POSES, O_MAX_GAP };
 	static const struct option longopts[] = {
@@ -141,6 +145,7 @@ static void parse_args(settings *st, int argc, char **argv)
 		{ "odometry-sigma", required_argument, NULL, O_ODO_SIGMA },
 		{ "loop-closure", required_argument, NULL, O_LOOPS },
 		{ "loop-radius", required_argument, NULL, O_LOOP_RADIUS },
+		{ "align-threads", required_argument, NULL, O_ALIGN_THREADS },
 		{ "laser", required_argument, NULL, O_LASER },
 		{ "max-range", required_argument, NULL, O_MAX_RANGE },
 		{ "map", required_argument, NULL, O_MAP },
@@ -212,6 +217,12 @@ static void parse_args(settings *st, int argc, char **argv)
 			st->mo.loop_radius_m = parse_num("--loop-radius", optarg);
 			if (!(st->mo.loop_radius_m > 0.0))
 				cli_usage_error(_("--loop-radius must be positive"));
+			break;
+		case O_ALIGN_THREADS:
+			if (cli_parse_long(optarg, 1, LM_ALIGN_MAX_THREADS, &v) < 0)
+				cli_usage_error(_("--align-threads must be a whole number from 1 to %d"),
+						LM_ALIGN_MAX_THREADS);
+			st->mo.align.threads = (unsigned int)v;
 			break;
 		case O_LASER:
 			if (!strcmp(optarg, "auto")) st->laser = LASER_AUTO;

@@ -892,24 +892,24 @@ START_TEST(test_search_shift_curves_are_exact)
 			size_t nx, ny;
 
 			al->have_curves = 0; /* as in a run's search */
-			ck_assert_int_eq(lm__shift_curves(al, th, mu, &d, vr->surf.normal,
+			ck_assert_int_eq(lm__shift_curves(al, &al->sh, th, mu, &d, vr->surf.normal,
 							  vc->surf.normal), 0);
-			nx = al->cx.n;
-			ny = al->cy.n;
-			x0 = al->cx_x0;
-			y0 = al->cy_x0;
+			nx = al->sh.cx.n;
+			ny = al->sh.cy.n;
+			x0 = al->sh.cx_x0;
+			y0 = al->sh.cy_x0;
 			ck_assert_ptr_nonnull(cx = malloc(nx * sizeof(*cx)));
 			ck_assert_ptr_nonnull(cy = malloc(ny * sizeof(*cy)));
-			memcpy(cx, al->cx.v, nx * sizeof(*cx));
-			memcpy(cy, al->cy.v, ny * sizeof(*cy));
+			memcpy(cx, al->sh.cx.v, nx * sizeof(*cx));
+			memcpy(cy, al->sh.cy.v, ny * sizeof(*cy));
 			al->have_curves = 1; /* as lm_aligner_curve() draws them */
-			ck_assert_int_eq(lm__shift_curves(al, th, mu, &d, vr->surf.normal,
+			ck_assert_int_eq(lm__shift_curves(al, &al->sh, th, mu, &d, vr->surf.normal,
 							  vc->surf.normal), 0);
-			ck_assert_uint_eq(al->cx.n, nx);
-			ck_assert_uint_eq(al->cy.n, ny);
-			ck_assert(al->cx_x0 == x0 && al->cy_x0 == y0);
-			ck_assert(memcmp(cx, al->cx.v, nx * sizeof(*cx)) == 0);
-			ck_assert(memcmp(cy, al->cy.v, ny * sizeof(*cy)) == 0);
+			ck_assert_uint_eq(al->sh.cx.n, nx);
+			ck_assert_uint_eq(al->sh.cy.n, ny);
+			ck_assert(al->sh.cx_x0 == x0 && al->sh.cy_x0 == y0);
+			ck_assert(memcmp(cx, al->sh.cx.v, nx * sizeof(*cx)) == 0);
+			ck_assert(memcmp(cy, al->sh.cy.v, ny * sizeof(*cy)) == 0);
 			/* Something to agree on: the curves are not flat. */
 			ck_assert(lm__local_maxima(&(peak){ 0 }, 1, cx, nx, x0, 0.01, 0) == 1);
 			free(cx);

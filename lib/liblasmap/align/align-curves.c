@@ -343,17 +343,17 @@ static void high_pass(double *v, size_t n, size_t half)
 
 /* Shift curve of one axis: correlation against the shift t (m) of cur
  * onto ref, for t in [t_est - W, t_est + W]; t = c_x0 + i·bin. */
-static int shift_curve(lm_aligner *a, int axis, const lm_point *r,
+static int shift_curve(const lm_aligner *a, lm__shifts *sh, int axis, const lm_point *r,
 		       const double *wr, size_t nr, const lm_point *c,
 		       const double *wc, size_t nc, double t_est)
 {
 	int splat = a->o.method == LM_ALIGN_REFINED;
 	double w = a->o.xy_bin_m;
-	buf *hr = axis ? &a->hy_ref : &a->hx_ref, *hc = axis ? &a->hy_cur : &a->hx_cur;
-	buf *cv = axis ? &a->cy : &a->cx;
-	double *r0 = axis ? &a->hy_ref_x0 : &a->hx_ref_x0;
-	double *c0 = axis ? &a->hy_cur_x0 : &a->hx_cur_x0;
-	double *cv0 = axis ? &a->cy_x0 : &a->cx_x0;
+	buf *hr = axis ? &sh->hy_ref : &sh->hx_ref, *hc = axis ? &sh->hy_cur : &sh->hx_cur;
+	buf *cv = axis ? &sh->cy : &sh->cx;
+	double *r0 = axis ? &sh->hy_ref_x0 : &sh->hx_ref_x0;
+	double *c0 = axis ? &sh->hy_cur_x0 : &sh->hx_cur_x0;
+	double *cv0 = axis ? &sh->cy_x0 : &sh->cx_x0;
 	double base, x0r, x0c;
 	long jlo, jhi;
 	size_t n, i, half;
@@ -449,10 +449,20 @@ static void axis_weights(double *w, const lm_point *normal, size_t n, double th,
 /* Both shift curves for rotation th (rad) and main direction mu (rad).
  * Shifts are in the main-direction frame. With normals (refined method)
  * the points are weighted per axis. */
-int lm__shift_curves(lm_aligner *a, double th, double mu, const lm_pose *est,
-			const lm_point *nr, const lm_point *nc)
+void lm__shifts_free(lm__shifts *sh)
 {
-	lm_point *rr = a->tmp, *cc;
+	free(sh->hx_ref.v);
+	free(sh->hx_cur.v);
+	free(sh->hy_ref.v);
+	free(sh->hy_cur.v);
+	free(sh->cx.v);
+	free(sh->cy.v);
+}
+
+int lm__shift_curves(const lm_aligner *a, lm__shifts *sh, double th, double mu,
+		     const lm_pose *est, const lm_point *nr, const lm_point *nc)
+{
+	lm_point *rr = sh->rr, *cc;
 	double cm = cos(-mu), sm = sin(-mu);
 	double tx = cm * est->x - sm * est->y, ty = sm * est->x + cm * est->y;
 	double *w = NULL;
@@ -475,10 +485,10 @@ int lm__shift_curves(lm_aligner *a, double th, double mu, const lm_pose *est,
 		axis_weights(wry, nr, a->nr, -mu, 1);
 		axis_weights(wcx, nc, a->nc, th - mu, 0);
 		axis_weights(wcy, nc, a->nc, th - mu, 1);
-		if ((rc = shift_curve(a, 0, rr, wrx, a->nr, cc, wcx, a->nc, tx)) == 0)
-			rc = shift_curve(a, 1, rr, wry, a->nr, cc, wcy, a->nc, ty);
-	} else if ((rc = shift_curve(a, 0, rr, NULL, a->nr, cc, NULL, a->nc, tx)) == 0) {
-		rc = shift_curve(a, 1, rr, NULL, a->nr, cc, NULL, a->nc, ty);
+		if ((rc = shift_curve(a, sh, 0, rr, wrx, a->nr, cc, wcx, a->nc, tx)) == 0)
+			rc = shift_curve(a, sh, 1, rr, wry, a->nr, cc, wcy, a->nc, ty);
+	} else if ((rc = shift_curve(a, sh, 0, rr, NULL, a->nr, cc, NULL, a->nc, tx)) == 0) {
+		rc = shift_curve(a, sh, 1, rr, NULL, a->nr, cc, NULL, a->nc, ty);
 	}
 	free(w);
 	free(cc);

@@ -5,6 +5,7 @@
 #define LM_ALIGN_PRIVATE_H
 
 #include <math.h>
+#include <stdatomic.h>
 
 #include "lasmap/align.h"
 #include "fast-math.h"
@@ -227,6 +228,12 @@ double lm__landing(const lm__view *ref, const lm__view *cur, const lm_pose *pose
  * iterations. Returns the iterations run. */
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter);
+/* As lm__refine(), but ends early (its pose then of no use) once *stop
+ * is set: a speculative refinement on another thread whose answer the
+ * search no longer needs. */
+unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t n,
+			       lm_pose *pose, double max_dist, unsigned int max_iter,
+			       const atomic_int *stop);
 
 /* The information of *pose (as lm_align_result.information) from the
  * point-to-line constraints of pts against the surface. */
@@ -271,15 +278,24 @@ typedef struct buf {
 	size_t n, cap;
 } buf;
 
+/* The x/y histograms and shift curves of one rotation, and the
+ * reference's points turned for them: the aligner's own (what
+ * lm_aligner_curve() shows), and one per helper thread for the search's
+ * screening. The refined search leaves its histograms all zero. */
+typedef struct lm__shifts {
+	buf hx_ref, hx_cur, hy_ref, hy_cur, cx, cy;
+	double hx_ref_x0, hx_cur_x0, hy_ref_x0, hy_cur_x0; /* (m) */
+	double cx_x0, cy_x0;       /* shift of c*.v[0] (m) */
+	lm_point *rr;              /* LM_SCAN_MAX_RAYS points */
+} lm__shifts;
+
 struct lm_aligner {
 	lm_align_options o;
 	size_t nang;               /* angle bins over 180° */
 	buf ang_ref, ang_cur;
 	buf rot;                   /* correlation against rotation */
 	double rot_x0;             /* rotation of rot.v[0] (deg) */
-	buf hx_ref, hx_cur, hy_ref, hy_cur, cx, cy;
-	double hx_ref_x0, hx_cur_x0, hy_ref_x0, hy_cur_x0; /* (m) */
-	double cx_x0, cy_x0;       /* shift of c*.v[0] (m) */
+	lm__shifts sh;             /* its rr is tmp */
 	lm_point *pr, *pc, *tmp;   /* valid points of ref, cur; scratch */
 	size_t nr, nc;
 	int have_curves;
@@ -302,6 +318,12 @@ struct lm_aligner {
 	double win_th, win_mu;
 	lm_pose win_est;
 	int local_only;            /* lm__aligner_local_only() */
+	/* Threads (the options' threads, 0 resolved); their helpers, started
+	 * on first need. */
+	unsigned int nthreads;
+	struct lm__team *team;
+	lm__shifts *team_sh;       /* per helper: nthreads - 1 */
+	int team_failed;
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is
@@ -327,10 +349,12 @@ size_t lm__local_maxima(peak *out, size_t max, const double *c, size_t n,
 int lm__rotation_curve(lm_aligner *a, double est_deg);
 /* The reference's main direction (deg, [-90, 90)). */
 double lm__main_direction(const lm_aligner *a);
-/* Both shift curves for rotation th and main direction mu (rad); with
- * normals, the points are weighted per axis. */
-int lm__shift_curves(lm_aligner *a, double th, double mu, const lm_pose *est,
-		     const lm_point *nr, const lm_point *nc);
+/* Both shift curves for rotation th and main direction mu (rad) into
+ * sh (the aligner's own or a helper's); with normals, the points are
+ * weighted per axis. Reads the aligner only. */
+int lm__shift_curves(const lm_aligner *a, lm__shifts *sh, double th, double mu,
+		     const lm_pose *est, const lm_point *nr, const lm_point *nc);
+void lm__shifts_free(lm__shifts *sh);
 /* The strongest shift peak (m) of a curve, or LM_ENOTFOUND. */
 int lm__best_shift(const buf *cv, double x0, double w, double *t);
 /* The pose of rotation th and shifts (tx, ty) in the main-direction frame. */

@@ -116,6 +116,13 @@ static double reach(const lm__surface *s, lm_point q, double r)
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
+	return lm__refine_unless(s, pts, n, pose, max_dist, max_iter, NULL);
+}
+
+unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t n,
+			       lm_pose *pose, double max_dist, unsigned int max_iter,
+			       const atomic_int *stop)
+{
 	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
 	double stack_res[STACK_PAIRS], *res = stack_res;
 	double dmax = max_dist;
@@ -140,7 +147,7 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 	while (n / (2 * stride) >= COARSE_POINTS && stride < COARSE_STRIDE)
 		stride *= 2;
 	for (it = 0; it < max_iter; it++) {
-		double c = cos(pose->theta), sn = sin(pose->theta);
+		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
 		double sigma, keep, sched, wsum = 0.0;
 		/* Locals: the stores into pr[] could alias *pose and s. */
@@ -148,6 +155,10 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 		const int projective = s->projective;
 		size_t i, m = 0, used = 0;
 
+		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
+			break;
+		c = cos(pose->theta);
+		sn = sin(pose->theta);
 		for (i = 0; i < n; i += stride) {
 			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
 				       py + sn * pts[i].x + c * pts[i].y };

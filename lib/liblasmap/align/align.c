@@ -4,6 +4,9 @@
 #include "config.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,8 +15,10 @@
 #include "lasmap/xcorr.h"
 #include "align-private.h"
 #include "histogram-private.h"
+#include "parallel.h"
 #include "scan-private.h"
 #include "sym3.h"
+#include "team.h"
 
 /* Refined hypotheses screened by a quick overlap, then refined. */
 #define REFINE_CANDIDATES 5
@@ -40,6 +45,10 @@
 #define COARSE_ITERATIONS 6
 #define COARSE_SCORE_STRIDE 4
 #define FINE_STARTS 2
+/* The most starts a sweep turns one start through: every
+ * LM__SWEEP_STEP_DEG (2.5°) over a rotation window below 90°, 36 steps
+ * either side at most. */
+#define SWEEP_MAX 73
 
 /* Every COARSE_STRIDE-th current point into a->tmp; how many. */
 static size_t coarse_points(lm_aligner *a)
@@ -117,6 +126,9 @@ static int check_options(const lm_align_options *o)
 	    !(o->estimate_sigma_deg > 0.0) || !(o->match_distance_m > 0.0))
 		return lm_error_set(LM_EINVAL,
 				    "segment, tolerance, sigma and match distances must be positive");
+	if (o->threads > LM_ALIGN_MAX_THREADS)
+		return lm_error_set(LM_EINVAL, "threads: 0 (as the processors allow) to %d, not %u",
+				    LM_ALIGN_MAX_THREADS, o->threads);
 	if (o->method == LM_ALIGN_REFINED &&
 	    (o->rotation_hypotheses < 1 || o->rotation_hypotheses > 64 ||
 	     o->shift_hypotheses < 1 || o->shift_hypotheses > 16))
@@ -141,6 +153,7 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	if (!a)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	a->o = *options;
+	a->nthreads = options->threads ? options->threads : lm__online_cpus() >= 2 ? 2 : 1;
 	a->nang = (size_t)floor(180.0 / options->angle_bin_deg + 0.5);
 	a->view_hist_n[0] = a->view_hist_n[1] = -1;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
@@ -150,6 +163,7 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	}
 	a->pc = a->pr + LM_SCAN_MAX_RAYS;
 	a->tmp = a->pc + LM_SCAN_MAX_RAYS;
+	a->sh.rr = a->tmp;
 	*out = a;
 	return 0;
 }
@@ -158,15 +172,20 @@ void lm_aligner_free(lm_aligner *a)
 {
 	if (!a)
 		return;
+	lm__team_free(a->team);
 	free(a->ang_ref.v);
 	free(a->ang_cur.v);
 	free(a->rot.v);
-	free(a->hx_ref.v);
-	free(a->hx_cur.v);
-	free(a->hy_ref.v);
-	free(a->hy_cur.v);
-	free(a->cx.v);
-	free(a->cy.v);
+	lm__shifts_free(&a->sh);
+	if (a->team_sh) {
+		unsigned i;
+
+		for (i = 0; i + 1 < a->nthreads; i++) {
+			lm__shifts_free(&a->team_sh[i]);
+			free(a->team_sh[i].rr);
+		}
+		free(a->team_sh);
+	}
 	free(a->pr);
 	lm__view_free(&a->view[0]);
 	lm__view_free(&a->view[1]);
@@ -177,6 +196,33 @@ void lm_aligner_free(lm_aligner *a)
 	free(a);
 }
 
+
+/* The helpers of an aligner of several threads, started on first need;
+ * NULL when it runs on the caller's alone (or they could not start: the
+ * same answers, later). */
+static lm__team *team_of(lm_aligner *a)
+{
+	unsigned i, nh = a->nthreads - 1;
+
+	if (a->nthreads < 2 || a->team || a->team_failed)
+		return a->team;
+	a->team_failed = 1;
+	if (!(a->team_sh = calloc(nh, sizeof(*a->team_sh))))
+		return NULL;
+	for (i = 0; i < nh; i++)
+		if (!(a->team_sh[i].rr = malloc(LM_SCAN_MAX_RAYS * sizeof(*a->team_sh[i].rr))))
+			return NULL; /* freed with the aligner */
+	if (lm__team_new(&a->team, nh) < 0)
+		return NULL;
+	a->team_failed = 0;
+	return a->team;
+}
+
+/* Slot's x/y curves: the aligner's own on the caller's thread. */
+static lm__shifts *shifts_of(lm_aligner *a, unsigned slot)
+{
+	return slot ? &a->team_sh[slot - 1] : &a->sh;
+}
 
 /* ----------------------------------------------------------- methods */
 
@@ -203,10 +249,10 @@ static int run_histogram(lm_aligner *a, lm_align_result *res, const lm_pose *est
 			th_deg = pk[i].x;
 		}
 	}
-	if ((rc = lm__shift_curves(a, LM_DEG2RAD(th_deg), mu, est, NULL, NULL)) < 0)
+	if ((rc = lm__shift_curves(a, &a->sh, LM_DEG2RAD(th_deg), mu, est, NULL, NULL)) < 0)
 		return rc;
-	if (lm__best_shift(&a->cx, a->cx_x0, a->o.xy_bin_m, &tx) < 0 ||
-	    lm__best_shift(&a->cy, a->cy_x0, a->o.xy_bin_m, &ty) < 0)
+	if (lm__best_shift(&a->sh.cx, a->sh.cx_x0, a->o.xy_bin_m, &tx) < 0 ||
+	    lm__best_shift(&a->sh.cy, a->sh.cy_x0, a->o.xy_bin_m, &ty) < 0)
 		return lm_error_set(LM_ENOTFOUND,
 				    "the x/y histograms do not overlap within the shift window");
 	res->pose = lm__pose_from(LM_DEG2RAD(th_deg), mu, tx, ty);
@@ -280,22 +326,203 @@ static double nearest_peak(const lm_aligner *a, double th)
 	return best;
 }
 
+/* One of the search's candidates: refined on whichever thread is free
+ * (cand_item()), then taken in the search's order (take()). */
+typedef struct cand {
+	size_t h;            /* its hypothesis */
+	lm_pose end;         /* where least squares from it ended */
+	unsigned int it;
+	size_t matched, m0;
+	double score;        /* at end */
+	double before;       /* at the hypothesis itself */
+	int done;
+} cand;
+
+/* The search's refinements: the candidates are refined ahead, more than
+ * one at a time, and taken strictly in order, each decision (the best so
+ * far, the stop when two starts agree) as if they had been refined one
+ * by one. Those past the stop are thrown away. */
+typedef struct search {
+	lm_aligner *a;
+	const lm__view *vr, *vc;
+	const hyp *hy;
+	cand c[REFINE_CANDIDATES];
+	size_t n;
+	int trusted;
+	size_t est_at;
+	lm_pose local;
+	unsigned int local_it;
+	double local_score;
+	size_t local_matched;
+	atomic_int stop;     /* nothing more is taken */
+	pthread_mutex_t mu;  /* over what follows */
+	size_t next;         /* the next candidate to take */
+	lm_pose ends[REFINE_CANDIDATES + 1]; /* where least squares ended so far */
+	size_t nends;
+	double best_score;
+	lm_align_result *res;
+} search;
+
+/* Candidate k into the answer, the candidates before it taken. */
+static void take(search *s, size_t k)
+{
+	const cand *c = &s->c[k];
+	const hyp *h = &s->hy[c->h];
+	lm_align_result *res = s->res;
+	lm_pose p = c->end;
+	unsigned int it = c->it;
+	size_t matched = c->matched, j;
+	double score = c->score;
+	int agreed = 0;
+
+	for (j = 0; j < s->nends && !agreed; j++)
+		agreed = near_pose(&s->ends[j], &p);
+	s->ends[s->nends++] = p;
+	/* Least squares can slide along a corridor; keep the histogram's own
+	 * answer when it was the better one. */
+	if (c->before > score) {
+		score = c->before;
+		matched = c->m0;
+		p = h->pose;
+		it = 0;
+	}
+	res->hypotheses++;
+	if (score > s->best_score) {
+		s->best_score = score;
+		res->pose = p;
+		res->matched = matched;
+		res->iterations = it;
+		res->rotation_peak = LM_DEG2RAD(h->rot_deg);
+	}
+	/* Least squares from two starts (the estimate, a stronger
+	 * hypothesis) ended in one place the scans pin down, and the best
+	 * answer so far lands more than it contradicts: the weaker
+	 * hypotheses left rarely beat that (outdoors, where right fits score
+	 * below LOCAL_ACCEPT, half the search). */
+	if (agreed && s->best_score > 0.0 && pinned(s->a, &s->vr->surf, &p))
+		atomic_store(&s->stop, 1);
+}
+
+static void cand_item(void *ctx, size_t k, unsigned slot)
+{
+	search *s = ctx;
+	cand *c = &s->c[k];
+	const hyp *h = &s->hy[c->h];
+	double d = s->a->o.match_distance_m;
+
+	(void)slot;
+	if (atomic_load(&s->stop))
+		return;
+	if (s->trusted && c->h == s->est_at) {
+		/* The estimate again: least squares from it is the local
+		 * answer, already fitted and scored. */
+		c->end = s->local;
+		c->it = s->local_it;
+		c->score = s->local_score;
+		c->matched = s->local_matched;
+	} else {
+		lm_pose p = h->pose;
+
+		c->it = lm__refine_unless(&s->vr->surf, s->a->pc, s->a->nc, &p, LM__NEAR_REACH,
+					  s->a->o.max_iterations, &s->stop);
+		if (atomic_load(&s->stop))
+			return; /* not needed: cut short */
+		p.theta = lm_angle_wrap(p.theta);
+		c->score = lm__consistency(s->vr, s->vc, &p, d, 1, &c->matched);
+		c->end = p;
+	}
+	c->before = lm__consistency(s->vr, s->vc, &h->pose, d, 1, &c->m0);
+	/* Whoever finishes takes what is ready, in order. */
+	pthread_mutex_lock(&s->mu);
+	c->done = 1;
+	while (!atomic_load(&s->stop) && s->next < s->n && s->c[s->next].done)
+		take(s, s->next++);
+	pthread_mutex_unlock(&s->mu);
+}
+
+/* The search's screening: the estimate's (item 0) and each rotation
+ * hypothesis's shift peaks (items 1..), each on whichever thread is free
+ * with that thread's x/y curves, into blocks of hy[] put in order
+ * afterwards. */
+typedef struct screened {
+	size_t n;            /* hypotheses in its block */
+	int rc;
+	char msg[200];       /* the failure's detail, from its thread */
+} screened;
+
+typedef struct screen_ctx {
+	lm_aligner *a;
+	const lm__view *vr, *vc;
+	const peak *rots;
+	double mu;
+	const lm_pose *est;
+	hyp *hy;
+	screened *out;
+} screen_ctx;
+
+/* Where rotation item i's block starts in hy[]. */
+static size_t block_of(const screen_ctx *c, size_t i)
+{
+	size_t S = c->a->o.shift_hypotheses;
+
+	return 1 + (i - 1) * S * S;
+}
+
+static void screen_item(void *ctx, size_t i, unsigned slot)
+{
+	screen_ctx *c = ctx;
+	lm_aligner *a = c->a;
+	double scr_d = 2.0 * a->o.match_distance_m;
+	unsigned int S = a->o.shift_hypotheses;
+	lm__shifts *sh = shifts_of(a, slot);
+	peak px[16], py[16];
+	hyp *h;
+	double th;
+	size_t nx, ny, j, k;
+
+	if (i == 0) {
+		h = &c->hy[0];
+		h->pose = *c->est;
+		h->rot_deg = LM_RAD2DEG(lm_angle_wrap(c->est->theta));
+		h->screen = lm__consistency(c->vr, c->vc, c->est, scr_d, SCREEN_STRIDE, NULL);
+		c->out[0].n = 1;
+		c->out[0].rc = 0;
+		return;
+	}
+	th = LM_DEG2RAD(c->rots[i - 1].x);
+	c->out[i].n = 0;
+	c->out[i].rc = lm__shift_curves(a, sh, th, c->mu, c->est, c->vr->surf.normal,
+				       c->vc->surf.normal);
+	if (c->out[i].rc < 0) {
+		snprintf(c->out[i].msg, sizeof(c->out[i].msg), "%s", lm_error_detail());
+		return;
+	}
+	nx = lm__local_maxima(px, S, sh->cx.v, sh->cx.n, sh->cx_x0, a->o.xy_bin_m, 1);
+	ny = lm__local_maxima(py, S, sh->cy.v, sh->cy.n, sh->cy_x0, a->o.xy_bin_m, 1);
+	h = &c->hy[block_of(c, i)];
+	for (j = 0; j < nx; j++)
+		for (k = 0; k < ny; k++) {
+			h->pose = lm__pose_from(th, c->mu, px[j].x, py[k].x);
+			h->rot_deg = c->rots[i - 1].x;
+			h->screen = lm__consistency(c->vr, c->vc, &h->pose, scr_d, SCREEN_STRIDE,
+						    NULL);
+			h++;
+		}
+	c->out[i].n = nx * ny;
+}
+
 static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		       int trusted, double mu_deg, lm__view *vr, lm__view *vc)
 {
-	peak rots[65], px[16], py[16];
+	peak rots[65];
 	hyp *hy;
-	size_t nrot, nh = 0, cap, i, j, k, est_at;
+	size_t nrot, nh = 0, cap, i, j, est_at;
 	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
 	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
-	double scr_d = 2.0 * a->o.match_distance_m;
 	unsigned int S = a->o.shift_hypotheses;
 	int rc, have_est = 0;
 
 	lm_pose local = *est;
-	/* Where least squares ended from each start so far. */
-	lm_pose ends[REFINE_CANDIDATES + 2];
-	size_t nends = 0;
 	unsigned int local_it;
 	double local_score;
 	size_t local_matched;
@@ -339,28 +566,34 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	hy = malloc(cap * sizeof(*hy));
 	if (!hy)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	/* The estimate itself. */
-	hy[nh].pose = *est;
-	hy[nh].rot_deg = est_deg;
-	hy[nh].screen = lm__consistency(vr, vc, est, scr_d, SCREEN_STRIDE, NULL);
-	nh++;
-	for (i = 0; i < nrot; i++) {
-		double th = LM_DEG2RAD(rots[i].x);
-		size_t nx, ny;
+	/* The estimate itself, and each rotation's shift peaks. */
+	{
+		screen_ctx sc;
 
-		if ((rc = lm__shift_curves(a, th, mu, est, vr->surf.normal,
-				       vc->surf.normal)) < 0)
+		sc.a = a;
+		sc.vr = vr;
+		sc.vc = vc;
+		sc.rots = rots;
+		sc.mu = mu;
+		sc.est = est;
+		sc.hy = hy;
+		if (!(sc.out = malloc((nrot + 1) * sizeof(*sc.out)))) {
+			rc = lm_error_set(LM_ENOMEM, "out of memory");
 			goto out;
-		nx = lm__local_maxima(px, S, a->cx.v, a->cx.n, a->cx_x0, a->o.xy_bin_m, 1);
-		ny = lm__local_maxima(py, S, a->cy.v, a->cy.n, a->cy_x0, a->o.xy_bin_m, 1);
-		for (j = 0; j < nx; j++)
-			for (k = 0; k < ny; k++) {
-				hy[nh].pose = lm__pose_from(th, mu, px[j].x, py[k].x);
-				hy[nh].rot_deg = rots[i].x;
-				hy[nh].screen = lm__consistency(vr, vc, &hy[nh].pose,
-								scr_d, SCREEN_STRIDE, NULL);
-				nh++;
+		}
+		lm__team_for(team_of(a), nrot + 1, screen_item, &sc);
+		/* In the order of the rotations, as if screened one by one. */
+		nh = 1;
+		for (i = 1; i <= nrot; i++) {
+			if (sc.out[i].rc < 0) {
+				rc = lm_error_set(sc.out[i].rc, "%s", sc.out[i].msg);
+				free(sc.out);
+				goto out;
 			}
+			memmove(&hy[nh], &hy[block_of(&sc, i)], sc.out[i].n * sizeof(*hy));
+			nh += sc.out[i].n;
+		}
+		free(sc.out);
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
 	for (est_at = 0; est_at < nh && !same_pose(&hy[est_at].pose, est); est_at++)
@@ -372,65 +605,41 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	res->matched = local_matched;
 	res->iterations = local_it;
 	res->rotation_peak = nearest_peak(a, local.theta);
-	if (trusted)
-		ends[nends++] = local;
-	for (i = 0; i < nh && res->hypotheses <= REFINE_CANDIDATES; i++) {
-		lm_pose p = hy[i].pose;
-		unsigned int it;
-		size_t matched;
-		double score;
-		int agreed = 0;
+	{
+		search sr;
 
-		for (j = 0; j < i; j++)
-			if (near_pose(&hy[j].pose, &p))
-				break;
-		if (j < i)
-			continue;
-		if (trusted && i == est_at) {
-			/* The estimate again: least squares from it is the local
-			 * answer, already fitted and scored. */
-			p = local;
-			it = local_it;
-			score = local_score;
-			matched = local_matched;
-		} else {
-			it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
-					a->o.max_iterations);
-			p.theta = lm_angle_wrap(p.theta);
-			score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
+		memset(&sr, 0, sizeof(sr));
+		/* The candidates: the best-screened hypotheses, none near a
+		 * stronger one. */
+		for (i = 0; i < nh && sr.n < REFINE_CANDIDATES; i++) {
+			for (j = 0; j < i; j++)
+				if (near_pose(&hy[j].pose, &hy[i].pose))
+					break;
+			if (j == i)
+				sr.c[sr.n++].h = i;
 		}
-		for (j = 0; j < nends && !agreed; j++)
-			agreed = near_pose(&ends[j], &p);
-		ends[nends++] = p;
-		{
-			/* Least squares can slide along a corridor; keep the
-			 * histogram's own answer when it was the better one. */
-			size_t m0;
-			double before = lm__consistency(vr, vc, &hy[i].pose,
-							a->o.match_distance_m, 1, &m0);
-
-			if (before > score) {
-				score = before;
-				matched = m0;
-				p = hy[i].pose;
-				it = 0;
-			}
+		sr.a = a;
+		sr.vr = vr;
+		sr.vc = vc;
+		sr.hy = hy;
+		sr.trusted = trusted;
+		sr.est_at = est_at;
+		sr.local = local;
+		sr.local_it = local_it;
+		sr.local_score = local_score;
+		sr.local_matched = local_matched;
+		atomic_init(&sr.stop, 0);
+		if (pthread_mutex_init(&sr.mu, NULL) != 0) {
+			rc = lm_error_set(LM_ENOMEM, "cannot make a mutex");
+			goto out;
 		}
-		res->hypotheses++;
-		if (score > best_score) {
-			best_score = score;
-			res->pose = p;
-			res->matched = matched;
-			res->iterations = it;
-			res->rotation_peak = LM_DEG2RAD(hy[i].rot_deg);
-		}
-		/* Least squares from two starts (the estimate, a stronger
-		 * hypothesis) ended in one place the scans pin down, and the
-		 * best answer so far lands more than it contradicts: the
-		 * weaker hypotheses left rarely beat that (outdoors, where
-		 * right fits score below LOCAL_ACCEPT, half the search). */
-		if (agreed && best_score > 0.0 && pinned(a, &vr->surf, &p))
-			break;
+		if (trusted)
+			sr.ends[sr.nends++] = local;
+		sr.best_score = best_score;
+		sr.res = res;
+		lm__team_for(team_of(a), sr.n, cand_item, &sr);
+		pthread_mutex_destroy(&sr.mu);
+		best_score = sr.best_score;
 	}
 	res->score = best_score;
 	rc = 0;
@@ -675,49 +884,126 @@ int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,
 	return 0;
 }
 
+/* A start turned by k sweep steps. */
+static lm_pose turned(const lm_pose *p, long k)
+{
+	lm_pose q = *p;
+
+	q.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
+	return q;
+}
+
+/* The landing sweep's fits, each start turned by each step: independent,
+ * on whichever thread is free; the best taken in order afterwards. */
+typedef struct land_fit {
+	lm_pose p;
+	double land;
+	int far;             /* beyond reach of its start */
+} land_fit;
+
+typedef struct land_ctx {
+	lm_aligner *a;
+	const lm__view *vr, *vc;
+	const lm_pose *starts;
+	long nk;
+	double reach_m;
+	land_fit *fit;
+} land_ctx;
+
+static void land_item(void *ctx, size_t i, unsigned slot)
+{
+	land_ctx *c = ctx;
+	size_t per = (size_t)(2 * c->nk + 1);
+	const lm_pose *start = &c->starts[i / per];
+	land_fit *f = &c->fit[i];
+	lm_pose p = turned(start, (long)(i % per) - c->nk);
+
+	(void)slot;
+	lm__refine(&c->vr->surf, c->a->pc, c->a->nc, &p, LM__NEAR_REACH, c->a->o.max_iterations);
+	p.theta = lm_angle_wrap(p.theta);
+	f->p = p;
+	f->far = hypot(p.x - start->x, p.y - start->y) > c->reach_m;
+	if (!f->far)
+		f->land = lm__landing(c->vr, c->vc, &p, c->a->o.match_distance_m);
+}
+
 int lm__aligner_land_sweep(lm_aligner *a, lm_pose *out, double *landing, const lm_scan *ref,
 			   const lm_scan *cur, const lm_pose *starts, size_t n, double reach_m)
 {
-	const lm__view *vr, *vc;
-	long k, nk = (long)floor(a->o.window_deg / LM__SWEEP_STEP_DEG);
-	size_t j;
+	land_ctx c;
+	size_t i, nfit;
 	int rc;
 
 	if (!out || !landing || !a || !ref || !cur || (n && !starts))
 		return lm_error_set(LM_EINVAL, "no pose, landing, aligner, scans or starts given");
 	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
-	vr = &a->view[a->vref];
-	vc = &a->view[a->vcur];
+	c.a = a;
+	c.vr = &a->view[a->vref];
+	c.vc = &a->view[a->vcur];
+	c.starts = starts;
+	c.nk = (long)floor(a->o.window_deg / LM__SWEEP_STEP_DEG);
+	c.reach_m = reach_m;
+	nfit = n * (size_t)(2 * c.nk + 1);
+	if (!(c.fit = malloc((nfit ? nfit : 1) * sizeof(*c.fit))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	lm__team_for(team_of(a), nfit, land_item, &c);
 	*landing = -1.0;
-	for (j = 0; j < n; j++)
-		for (k = -nk; k <= nk; k++) {
-			lm_pose p = starts[j];
-			double land;
-
-			p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
-			lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH, a->o.max_iterations);
-			p.theta = lm_angle_wrap(p.theta);
-			if (hypot(p.x - starts[j].x, p.y - starts[j].y) > reach_m)
-				continue;
-			land = lm__landing(vr, vc, &p, a->o.match_distance_m);
-			if (land > *landing) {
-				*landing = land;
-				*out = p;
-			}
+	for (i = 0; i < nfit; i++)
+		if (!c.fit[i].far && c.fit[i].land > *landing) {
+			*landing = c.fit[i].land;
+			*out = c.fit[i].p;
 		}
+	free(c.fit);
 	return 0;
+}
+
+/* The rotation sweep's fits: the coarse fit of each turned start, then
+ * the full fits of the best; each part's fits independent, on whichever
+ * thread is free, and ranked in order afterwards. */
+typedef struct sweep_ctx {
+	lm_aligner *a;
+	const lm__view *vr, *vc;
+	lm_pose est;
+	long nk;
+	size_t nsub;
+	double coarse[SWEEP_MAX];
+	ranked top;
+	lm_pose end[FINE_STARTS];
+	unsigned int it[FINE_STARTS];
+	size_t matched[FINE_STARTS];
+	double score[FINE_STARTS];
+} sweep_ctx;
+
+static void coarse_item(void *ctx, size_t i, unsigned slot)
+{
+	sweep_ctx *c = ctx;
+
+	(void)slot;
+	c->coarse[i] = coarse_fit(c->a, c->vr, c->vc, c->nsub, turned(&c->est, (long)i - c->nk));
+}
+
+static void fine_item(void *ctx, size_t j, unsigned slot)
+{
+	sweep_ctx *c = ctx;
+	lm_pose p = c->top.start[j];
+
+	(void)slot;
+	c->it[j] = lm__refine(&c->vr->surf, c->a->pc, c->a->nc, &p, LM__NEAR_REACH,
+			      c->a->o.max_iterations);
+	p.theta = lm_angle_wrap(p.theta);
+	c->score[j] = lm__consistency(c->vr, c->vc, &p, c->a->o.match_distance_m, 1,
+				      &c->matched[j]);
+	c->end[j] = p;
 }
 
 int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		      const lm_scan *cur, const lm_pose *estimate, double half_deg)
 {
 	lm_align_result res;
-	lm__view *vr, *vc;
-	double half, best = -INFINITY;
-	ranked top;
-	long k, nk;
-	size_t j;
+	sweep_ctx *c;
+	double best = -INFINITY;
+	size_t j, ns;
 	int rc;
 
 	if (!a || !out || !ref || !cur || !estimate)
@@ -728,46 +1014,39 @@ int lm__aligner_sweep(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		return lm_error_set(LM_EINVAL, "the estimate is not finite");
 	if (!(half_deg >= 0.0))
 		return lm_error_set(LM_EINVAL, "the sweep's half-width must be 0° or more");
-	half = fmin(half_deg, a->o.window_deg);
 	if ((rc = sweep_views(a, ref, cur)) < 0)
 		return rc;
-	vr = &a->view[a->vref];
-	vc = &a->view[a->vcur];
+	if (!(c = malloc(sizeof(*c))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	c->a = a;
+	c->vr = &a->view[a->vref];
+	c->vc = &a->view[a->vcur];
+	c->est = *estimate;
+	c->nk = (long)floor(fmin(half_deg, a->o.window_deg) / LM__SWEEP_STEP_DEG);
+	c->nsub = coarse_points(a);
+	ns = (size_t)(2 * c->nk + 1);
+	lm__team_for(team_of(a), ns, coarse_item, c);
+	c->top.n = 0;
+	for (j = 0; j < ns; j++) {
+		lm_pose p = turned(estimate, (long)j - c->nk);
+
+		rank_start(&c->top, &p, c->coarse[j]);
+	}
+	lm__team_for(team_of(a), c->top.n, fine_item, c);
 	memset(&res, 0, sizeof(res));
-	nk = (long)floor(half / LM__SWEEP_STEP_DEG);
-	{
-		size_t nsub = coarse_points(a);
-
-		top.n = 0;
-		for (k = -nk; k <= nk; k++) {
-			lm_pose p = *estimate;
-
-			p.theta += LM_DEG2RAD((double)k * LM__SWEEP_STEP_DEG);
-			rank_start(&top, &p, coarse_fit(a, vr, vc, nsub, p));
+	for (j = 0; j < c->top.n; j++)
+		if (c->score[j] > best) {
+			best = c->score[j];
+			res.pose = c->end[j];
+			res.matched = c->matched[j];
+			res.iterations = c->it[j];
 		}
-	}
-	for (j = 0; j < top.n; j++) {
-		lm_pose p = top.start[j];
-		unsigned int it;
-		size_t matched;
-		double score;
-
-		it = lm__refine(&vr->surf, a->pc, a->nc, &p, LM__NEAR_REACH,
-				a->o.max_iterations);
-		p.theta = lm_angle_wrap(p.theta);
-		score = lm__consistency(vr, vc, &p, a->o.match_distance_m, 1, &matched);
-		if (score > best) {
-			best = score;
-			res.pose = p;
-			res.matched = matched;
-			res.iterations = it;
-		}
-	}
 	res.score = best > 0.0 ? best : 0.0;
-	res.hypotheses = (unsigned int)(2 * nk + 1);
+	res.hypotheses = (unsigned int)ns;
 	res.rotation_peak = res.pose.theta;
 	res.points = a->nc;
-	lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
+	lm__information(res.information, &c->vr->surf, a->pc, a->nc, &res.pose);
+	free(c);
 	*out = res;
 	return 0;
 }
@@ -786,7 +1065,7 @@ int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 		 * normals and the answer. The aligner is the caller's, not
 		 * const memory; drawing changes no result. */
 		lm_aligner *w = (lm_aligner *)a;
-		int rc = lm__shift_curves(w, a->win_th, a->win_mu, &a->win_est,
+		int rc = lm__shift_curves(w, &w->sh, a->win_th, a->win_mu, &a->win_est,
 					  a->view[a->vref].surf.normal,
 					  a->view[a->vcur].surf.normal);
 
@@ -799,12 +1078,12 @@ int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 	case LM_CURVE_ANGLE_HIST_REF: b = &a->ang_ref; x0 = -90.0; dx = a->o.angle_bin_deg; break;
 	case LM_CURVE_ANGLE_HIST_CUR: b = &a->ang_cur; x0 = -90.0; dx = a->o.angle_bin_deg; break;
 	case LM_CURVE_ANGLE_XCORR: b = &a->rot; x0 = a->rot_x0; dx = a->o.angle_bin_deg; break;
-	case LM_CURVE_X_HIST_REF: b = &a->hx_ref; x0 = a->hx_ref_x0; break;
-	case LM_CURVE_X_HIST_CUR: b = &a->hx_cur; x0 = a->hx_cur_x0; break;
-	case LM_CURVE_Y_HIST_REF: b = &a->hy_ref; x0 = a->hy_ref_x0; break;
-	case LM_CURVE_Y_HIST_CUR: b = &a->hy_cur; x0 = a->hy_cur_x0; break;
-	case LM_CURVE_X_XCORR: b = &a->cx; x0 = a->cx_x0; break;
-	default: b = &a->cy; x0 = a->cy_x0; break;
+	case LM_CURVE_X_HIST_REF: b = &a->sh.hx_ref; x0 = a->sh.hx_ref_x0; break;
+	case LM_CURVE_X_HIST_CUR: b = &a->sh.hx_cur; x0 = a->sh.hx_cur_x0; break;
+	case LM_CURVE_Y_HIST_REF: b = &a->sh.hy_ref; x0 = a->sh.hy_ref_x0; break;
+	case LM_CURVE_Y_HIST_CUR: b = &a->sh.hy_cur; x0 = a->sh.hy_cur_x0; break;
+	case LM_CURVE_X_XCORR: b = &a->sh.cx; x0 = a->sh.cx_x0; break;
+	default: b = &a->sh.cy; x0 = a->sh.cy_x0; break;
 	}
 	/* Histogram abscissae are bin centres. */
 	if (which >= LM_CURVE_X_HIST_REF && which <= LM_CURVE_Y_HIST_CUR)

@@ -108,12 +108,25 @@ typedef struct lm_align_options {
 	/** Refined method: least-squares iterations at most: 20 (a good
 	 *  hypothesis settles in about 13). */
 	unsigned int max_iterations;
+	/* Version 2: */
+	/** Threads one alignment may use, the caller's among them: the
+	 *  refined method's hypotheses are refined and the sweeps' starts
+	 *  fitted on all of them, the search's decisions taken in the same
+	 *  order, so that the answer is the same whatever the number.
+	 *  1..LM_ALIGN_MAX_THREADS, or 0: 2 when two or more processors are
+	 *  online, else 1. Default 0. The helper threads start with the
+	 *  first search and sleep between alignments; one aligner still
+	 *  serves one call at a time. */
+	unsigned int threads;
 } lm_align_options;
 
-#define LM_ALIGN_OPTIONS_VERSION 1
+/** The most threads an aligner takes (lm_align_options.threads). */
+#define LM_ALIGN_MAX_THREADS 16
+
+#define LM_ALIGN_OPTIONS_VERSION 2
 #define LM_ALIGN_OPTIONS_INIT \
 	{ LM_ALIGN_OPTIONS_VERSION, LM_ALIGN_REFINED, 10, 1.0, 60.0, 0.01, \
-	  1.0, 0, 0.0, 0.03, 30.0, 6, 3, 0.1, 20 }
+	  1.0, 0, 0.0, 0.03, 30.0, 6, 3, 0.1, 20, 0 }
 
 /** The farthest motion estimate the aligner takes (m): far beyond any
  *  two scans that can overlap (LM_SCAN_RANGE_LIMIT_M each), small enough

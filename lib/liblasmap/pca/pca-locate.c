@@ -239,6 +239,8 @@ static int make_aligners(lm_pca_locator *l)
 	/* The candidate is near: narrow windows around a zero estimate. */
 	a.window_m = l->o.window_m;
 	a.window_deg = l->o.window_deg;
+	/* The candidates are spread over threads already. */
+	a.threads = 1;
 	l->coarse = calloc(l->slots, sizeof(*l->coarse));
 	l->fine = calloc(l->slots, sizeof(*l->fine));
 	if (!l->coarse || !l->fine)
