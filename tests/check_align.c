@@ -861,6 +861,109 @@ START_TEST(test_search_stops_when_starts_agree)
 }
 END_TEST
 
+/* A CARMEN fixture's scans and odometry (at most max); how many. */
+static size_t read_log(lm_scan **scan, lm_pose *odom, size_t max, const char *name)
+{
+	lm_carmen_reader *rd;
+	lm_carmen_record rec;
+	size_t n = 0;
+	int rc;
+
+	ck_assert_int_eq(lm_carmen_open(&rd, tu_data(name), NULL), 0);
+	while ((rc = lm_carmen_next(rd, &rec)) == 1)
+		if (rec.scan && n < max) {
+			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
+			odom[n++] = rec.odom;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(rd);
+	return n;
+}
+
+static void same_result(const lm_align_result *a, const lm_align_result *b)
+{
+	ck_assert_mem_eq(&a->pose, &b->pose, sizeof(a->pose));
+	ck_assert_mem_eq(&a->score, &b->score, sizeof(a->score));
+	ck_assert_uint_eq(a->matched, b->matched);
+	ck_assert_uint_eq(a->points, b->points);
+	ck_assert_mem_eq(&a->main_direction, &b->main_direction, sizeof(a->main_direction));
+	ck_assert_mem_eq(&a->rotation_peak, &b->rotation_peak, sizeof(a->rotation_peak));
+	ck_assert_uint_eq(a->hypotheses, b->hypotheses);
+	ck_assert_uint_eq(a->iterations, b->iterations);
+	ck_assert_mem_eq(a->information, b->information, sizeof(a->information));
+}
+
+/* Refined ahead on helper threads, the search's candidates are taken in
+ * its order and the sweeps' fits ranked in theirs: every answer the same,
+ * bit for bit, on one, two and three threads. Freiburg's steps, where
+ * the odometry's fit scores low and the hypotheses are searched (and
+ * stopped early), and the same without an estimate; the sweeps from the
+ * odometry. Then the aligners are freed with their helpers asleep. */
+START_TEST(test_same_answers_on_any_threads)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *al[3];
+	size_t f, k, t, searched = 0, stopped = 0;
+
+	for (t = 0; t < 3; t++) {
+		o.threads = (unsigned int)(t + 1);
+		ck_assert_int_eq(lm_aligner_new(&al[t], &o), 0);
+	}
+	for (f = 0; f < 2; f++) {
+		lm_scan *scan[16] = { NULL };
+		lm_pose odom[16];
+		size_t n = read_log(scan, odom, 16, logs[f]);
+
+		ck_assert_uint_ge(n, 4);
+		for (k = 0; k + 1 < n; k++) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm_pose starts[2] = { { 0.0, 0.0, 0.0 }, { est.x, est.y, 0.0 } };
+			lm_align_result r[3];
+			lm_pose land_at[3];
+			double land[3];
+
+			for (t = 0; t < 3; t++)
+				ck_assert_int_eq(lm_aligner_run(al[t], &r[t], scan[k], scan[k + 1],
+								&est), 0);
+			same_result(&r[0], &r[1]);
+			same_result(&r[0], &r[2]);
+			if (r[0].hypotheses > 1)
+				searched++;
+			if (r[0].hypotheses > 1 && r[0].hypotheses < 6)
+				stopped++;
+			for (t = 0; t < 3; t++)
+				ck_assert_int_eq(lm_aligner_run(al[t], &r[t], scan[k], scan[k + 1],
+								NULL), 0);
+			same_result(&r[0], &r[1]);
+			same_result(&r[0], &r[2]);
+			for (t = 0; t < 3; t++)
+				ck_assert_int_eq(lm__aligner_sweep(al[t], &r[t], scan[k], scan[k + 1],
+								   &est, 22.5), 0);
+			same_result(&r[0], &r[1]);
+			same_result(&r[0], &r[2]);
+			for (t = 0; t < 3; t++)
+				ck_assert_int_eq(lm__aligner_land_sweep(al[t], &land_at[t], &land[t],
+									scan[k], scan[k + 1], starts,
+									2, 1.8), 0);
+			for (t = 1; t < 3; t++) {
+				ck_assert_mem_eq(&land[0], &land[t], sizeof(land[0]));
+				ck_assert_mem_eq(&land_at[0], &land_at[t], sizeof(land_at[0]));
+			}
+		}
+		for (k = 0; k < n; k++)
+			lm_scan_free(scan[k]);
+	}
+	/* The search ran from the odometry, and stopped early, both. */
+	ck_assert_uint_ge(searched, 3);
+	ck_assert_uint_ge(stopped, 2);
+	for (t = 0; t < 3; t++)
+		lm_aligner_free(al[t]);
+	o.threads = LM_ALIGN_MAX_THREADS + 1;
+	ck_assert_int_eq(lm_aligner_new(&al[0], &o), LM_EINVAL);
+}
+END_TEST
+
 /* The refined search never clears its shift histograms whole (it zeroes
  * only the bins its votes went to, of 16,000 over an outdoor scan's
  * 160 m); the curves drawn for lm_aligner_curve() are cleared and kept.
@@ -948,6 +1051,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_refine_from_far_starts);
 	tcase_add_test(core, test_normals_every_direction);
 	tcase_add_test(core, test_search_shift_curves_are_exact);
+	tcase_add_test(core, test_same_answers_on_any_threads);
 	suite_add_tcase(s, core);
 	return s;
 }

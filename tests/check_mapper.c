@@ -609,6 +609,56 @@ START_TEST(test_outdoor_steps_nothing_aligns)
 }
 END_TEST
 
+/* The Freiburg steps mapped with the chain's alignments on `threads`
+ * threads, from the odometry or without it (where every step searches
+ * and some sweep). */
+static void map_freiburg(unsigned threads, int odometry, lm_stamped_pose *traj,
+			 lm_mapper_stats *st)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	lm_mapper *m;
+	size_t n = 0;
+	int rc;
+
+	o.align.threads = threads;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_int_eq(lm_carmen_open(&r, tu_data("map/freiburg-1652.log"), NULL), 0);
+	while ((rc = lm_carmen_next(r, &rec)) == 1)
+		if (rec.scan) {
+			ck_assert_int_eq(lm_mapper_add(m, rec.scan, odometry ? &rec.odom : NULL), 0);
+			n++;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(r);
+	ck_assert_uint_eq(n, FR_N);
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_int_eq(lm_mapper_trajectory(traj, FR_N, m), 0);
+	lm_mapper_get_stats(st, m);
+	lm_mapper_free(m);
+}
+
+/* The chain's alignments spread over helper threads: the same
+ * trajectory, bit for bit, as on the caller's thread alone. */
+START_TEST(test_same_with_any_align_threads)
+{
+	lm_stamped_pose one[FR_N], two[FR_N], three[FR_N];
+	lm_mapper_stats s1, s2, s3;
+	int odometry;
+
+	for (odometry = 0; odometry <= 1; odometry++) {
+		map_freiburg(1, odometry, one, &s1);
+		map_freiburg(2, odometry, two, &s2);
+		map_freiburg(3, odometry, three, &s3);
+		ck_assert_mem_eq(one, two, sizeof(one));
+		ck_assert_mem_eq(one, three, sizeof(one));
+		ck_assert_mem_eq(&s1, &s2, sizeof(s1));
+		ck_assert_mem_eq(&s1, &s3, sizeof(s1));
+	}
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
@@ -637,6 +687,9 @@ START_TEST(test_errors)
 	o.loop_thread = 2;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
 	o.loop_thread = -1;
+	o.align.threads = LM_ALIGN_MAX_THREADS + 1;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
+	o.align.threads = 0;
 	o.align.k = 0;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), LM_EINVAL);
 	ck_assert_ptr_null(m);
@@ -675,6 +728,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
+	tcase_add_test(tc, test_same_with_any_align_threads);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;
