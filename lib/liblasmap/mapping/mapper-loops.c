@@ -26,6 +26,7 @@ int lm__loops_init(lm_mapper *m)
 
 	loop.window_m = LM__LOOP_WINDOW_M;
 	loop.window_deg = LM__LOOP_WINDOW_DEG;
+	loop.threads = 1; /* the worker is a core of its own */
 	lm__pindex_init(&m->index, m->o.loop_radius_m);
 	if ((rc = lm__loop_queue_init(&m->queue, &loop, threaded)) < 0)
 		return rc;
