@@ -324,6 +324,7 @@ struct lm_aligner {
 	struct lm__team *team;
 	lm__shifts *team_sh;       /* per helper: nthreads - 1 */
 	int team_failed;
+	int searched_last;         /* the last trusted run searched */
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is

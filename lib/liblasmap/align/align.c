@@ -511,18 +511,86 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	c->out[i].n = nx * ny;
 }
 
+/* The screening's buffers for nrot rotations: 0 or LM_ENOMEM. */
+static int screen_alloc(screen_ctx *sc, size_t nrot)
+{
+	size_t S = sc->a->o.shift_hypotheses;
+
+	sc->hy = malloc((nrot * (S * S + 1) + 1) * sizeof(*sc->hy));
+	sc->out = malloc((nrot + 1) * sizeof(*sc->out));
+	if (!sc->hy || !sc->out) {
+		free(sc->hy);
+		free(sc->out);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	return 0;
+}
+
+/* Least squares from the estimate, and its score (from the estimate
+ * itself when there is none to trust). */
+typedef struct local_fit {
+	lm_pose pose;
+	unsigned int it;
+	double score;
+	size_t matched;
+} local_fit;
+
+static void fit_local(const lm_aligner *a, const lm__view *vr, const lm__view *vc,
+		      const lm_pose *est, int trusted, local_fit *out)
+{
+	out->pose = *est;
+	out->it = 0; /* no estimate: it is only one hypothesis */
+	if (trusted) {
+		out->it = lm__refine(&vr->surf, a->pc, a->nc, &out->pose, LM__NEAR_REACH,
+				     a->o.max_iterations);
+		out->pose.theta = lm_angle_wrap(out->pose.theta);
+	}
+	out->score = lm__consistency(vr, vc, &out->pose, a->o.match_distance_m, 1,
+				     &out->matched);
+}
+
+/* Whether least squares from the estimate is the answer, no search. */
+static int local_answers(const lm_aligner *a, const local_fit *l, int trusted)
+{
+	return trusted && (l->score >= LOCAL_ACCEPT || a->local_only);
+}
+
+/* The local fit (item 0) beside the screening (items 1..), for when the
+ * search is likely: the screening is thrown away (what has not started
+ * of it skipped) when the local fit is the answer. */
+typedef struct ahead_ctx {
+	screen_ctx *sc;
+	const lm_pose *est;
+	local_fit local;
+	atomic_int answered;
+} ahead_ctx;
+
+static void ahead_item(void *ctx, size_t i, unsigned slot)
+{
+	ahead_ctx *c = ctx;
+
+	if (i == 0) {
+		fit_local(c->sc->a, c->sc->vr, c->sc->vc, c->est, 1, &c->local);
+		if (local_answers(c->sc->a, &c->local, 1))
+			atomic_store(&c->answered, 1);
+	} else if (!atomic_load(&c->answered)) {
+		screen_item(c->sc, i - 1, slot);
+	}
+}
+
 static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		       int trusted, double mu_deg, lm__view *vr, lm__view *vc)
 {
 	peak rots[65];
 	hyp *hy;
-	size_t nrot, nh = 0, cap, i, j, est_at;
+	size_t nrot, nh = 0, i, j, est_at;
 	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
 	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
-	unsigned int S = a->o.shift_hypotheses;
-	int rc, have_est = 0;
+	int rc, have_est = 0, ahead;
+	screen_ctx sc;
+	local_fit lf;
 
-	lm_pose local = *est;
+	lm_pose local;
 	unsigned int local_it;
 	double local_score;
 	size_t local_matched;
@@ -531,24 +599,6 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
 	    (rc = lm__surface_normals(&vc->surf)) < 0)
 		return rc;
-	if (trusted) {
-		local_it = lm__refine(&vr->surf, a->pc, a->nc, &local, LM__NEAR_REACH,
-				      a->o.max_iterations);
-		local.theta = lm_angle_wrap(local.theta);
-	} else {
-		local_it = 0; /* no estimate: it is only one hypothesis */
-	}
-	local_score = lm__consistency(vr, vc, &local, a->o.match_distance_m, 1,
-				      &local_matched);
-	if (trusted && (local_score >= LOCAL_ACCEPT || a->local_only)) {
-		res->pose = local;
-		res->score = local_score;
-		res->matched = local_matched;
-		res->iterations = local_it;
-		res->hypotheses = 1;
-		res->rotation_peak = nearest_peak(a, local.theta);
-		return 0;
-	}
 	nrot = lm__local_maxima(rots, a->o.rotation_hypotheses, a->rot.v, a->rot.n,
 			    a->rot_x0, a->o.angle_bin_deg, 1);
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
@@ -562,26 +612,56 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		rots[nrot].value = 0.0;
 		nrot++;
 	}
-	cap = nrot * (S * S + 1) + 1;
-	hy = malloc(cap * sizeof(*hy));
-	if (!hy)
-		return lm_error_set(LM_ENOMEM, "out of memory");
+	sc.a = a;
+	sc.vr = vr;
+	sc.vc = vc;
+	sc.rots = rots;
+	sc.mu = mu;
+	sc.est = est;
+	sc.hy = NULL;
+	sc.out = NULL;
+	/* The search is likely when the last local fit was not the answer
+	 * (outdoors, runs of them): then it is screened beside the local fit,
+	 * on another thread, rather than after it. Either way the same
+	 * answer. */
+	ahead = trusted && !a->local_only && a->searched_last && team_of(a);
+	if (ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+		return rc;
+	if (ahead) {
+		ahead_ctx ac;
+
+		ac.sc = &sc;
+		ac.est = est;
+		atomic_init(&ac.answered, 0);
+		lm__team_for(team_of(a), nrot + 2, ahead_item, &ac);
+		lf = ac.local;
+	} else {
+		fit_local(a, vr, vc, est, trusted, &lf);
+	}
+	local = lf.pose;
+	local_it = lf.it;
+	local_score = lf.score;
+	local_matched = lf.matched;
+	if (trusted)
+		a->searched_last = !local_answers(a, &lf, trusted);
+	if (local_answers(a, &lf, trusted)) {
+		free(sc.hy);
+		free(sc.out);
+		res->pose = local;
+		res->score = local_score;
+		res->matched = local_matched;
+		res->iterations = local_it;
+		res->hypotheses = 1;
+		res->rotation_peak = nearest_peak(a, local.theta);
+		return 0;
+	}
+	if (!ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+		return rc;
+	hy = sc.hy;
 	/* The estimate itself, and each rotation's shift peaks. */
 	{
-		screen_ctx sc;
-
-		sc.a = a;
-		sc.vr = vr;
-		sc.vc = vc;
-		sc.rots = rots;
-		sc.mu = mu;
-		sc.est = est;
-		sc.hy = hy;
-		if (!(sc.out = malloc((nrot + 1) * sizeof(*sc.out)))) {
-			rc = lm_error_set(LM_ENOMEM, "out of memory");
-			goto out;
-		}
-		lm__team_for(team_of(a), nrot + 1, screen_item, &sc);
+		if (!ahead)
+			lm__team_for(team_of(a), nrot + 1, screen_item, &sc);
 		/* In the order of the rotations, as if screened one by one. */
 		nh = 1;
 		for (i = 1; i <= nrot; i++) {
