@@ -17,11 +17,27 @@
 #define GEN_SHIFT 32
 #define ITEM_MASK ((UINT64_C(1) << GEN_SHIFT) - 1)
 
+/* How long a thread that waits (a helper for the next loop, the caller
+ * for the helpers' last items) polls before it sleeps: some
+ * microseconds, the gap between the loops of one alignment, far less
+ * than one item (100–300 µs). Longer polls cost the core's time when
+ * other processes want it (measured: +0.3 s of user time on Freiburg at
+ * 2,000 polls, about 50 µs). */
+#define SPIN 300
+
+static inline void relax(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+	__builtin_ia32_pause();
+#endif
+}
+
 struct lm__team {
 	pthread_mutex_t mu;
 	pthread_cond_t go;       /* a loop was posted, or quit */
 	pthread_cond_t done;     /* the loop's last item finished */
 	uint64_t gen;            /* the posted loop, < 2^32 (under mu) */
+	_Atomic uint64_t posted; /* gen, to poll without the lock */
 	int quit;
 	lm__team_fn fn;          /* the posted loop (under mu) */
 	void *ctx;
@@ -64,6 +80,7 @@ static void *helper(void *arg)
 	lm__team *t = ((helper_arg *)arg)->t;
 	unsigned slot = ((helper_arg *)arg)->slot;
 	uint64_t seen;
+	int k;
 
 	free(arg);
 	pthread_mutex_lock(&t->mu);
@@ -83,6 +100,8 @@ static void *helper(void *arg)
 		n = t->n;
 		pthread_mutex_unlock(&t->mu);
 		run(t, seen, fn, ctx, n, slot);
+		for (k = 0; k < SPIN && atomic_load(&t->posted) == seen; k++)
+			relax();
 		pthread_mutex_lock(&t->mu);
 	}
 	pthread_mutex_unlock(&t->mu);
@@ -112,6 +131,7 @@ int lm__team_new(lm__team **out, unsigned helpers)
 		return lm_error_set(LM_ENOMEM, "cannot make a condition variable");
 	}
 	atomic_init(&t->claim, 0);
+	atomic_init(&t->posted, 0);
 	atomic_init(&t->finished, 0);
 	for (i = 0; i < helpers; i++) {
 		helper_arg *h = malloc(sizeof(*h));
@@ -158,6 +178,7 @@ void lm__team_for(lm__team *t, size_t n, lm__team_fn fn, void *ctx)
 {
 	uint64_t gen;
 	size_t i;
+	int k;
 
 	if (!t || t->helpers == 0 || n < 2 || n > ITEM_MASK) {
 		for (i = 0; i < n; i++)
@@ -171,11 +192,14 @@ void lm__team_for(lm__team *t, size_t n, lm__team_fn fn, void *ctx)
 	t->n = n;
 	atomic_store(&t->finished, 0);
 	atomic_store(&t->claim, gen << GEN_SHIFT);
+	atomic_store(&t->posted, gen);
 	pthread_cond_broadcast(&t->go);
 	pthread_mutex_unlock(&t->mu);
 	run(t, gen, fn, ctx, n, 0);
 	/* The helpers' items: each done before the loop returns, as the
 	 * caller's data they read may change right after. */
+	for (k = 0; k < SPIN && atomic_load(&t->finished) < n; k++)
+		relax();
 	if (atomic_load(&t->finished) < n) {
 		pthread_mutex_lock(&t->mu);
 		while (atomic_load(&t->finished) < n)
