@@ -133,6 +133,75 @@ static void expect_error(const char *text, const char *detail)
 	lm_carmen_close(r);
 }
 
+/* Consecutive scans of one geometry share the reader's bearings; a scan
+ * of another geometry (more rays, another start or range) takes new ones:
+ * every scan read is, bit for bit, the one lm_scan_set_range() builds. */
+START_TEST(test_geometry_changes)
+{
+	static const struct {
+		const char *line;
+		size_t n;
+		double start, step, maxr;
+	} recs[] = {
+		{ "FLASER 3 1.5 0 90 0 0 0 0 0 0 1", 3, -M_PI / 2, M_PI / 2, 80 },
+		{ "FLASER 3 2.25 7.75 0 0 0 0 0 0 0 2", 3, -M_PI / 2, M_PI / 2, 80 },
+		{ "FLASER 4 1 2 3 4 0 0 0 0 0 0 3", 4, -M_PI / 2, M_PI / 4, 80 },
+		{ "ROBOTLASER1 0 -1 2 0.5 8 0.01 0 4 1 7.5 8 0.25 0 0 0 0 0 0 0 0 0 0 0 4 h 4",
+		  4, -1, 0.5, 8 },
+		{ "ROBOTLASER1 0 -1 2 0.5 9 0.01 0 4 1 7.5 8 0.25 0 0 0 0 0 0 0 0 0 0 0 5 h 5",
+		  4, -1, 0.5, 9 },
+		{ "FLASER 3 3.5 0.001 79.999 0 0 0 0 0 0 6", 3, -M_PI / 2, M_PI / 2, 80 },
+	};
+	const char *path = tu_tmp("geometry.log");
+	char text[2048] = "";
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	size_t k, i;
+
+	for (k = 0; k < sizeof(recs) / sizeof(recs[0]); k++) {
+		strcat(text, recs[k].line);
+		strcat(text, "\n");
+	}
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	for (k = 0; k < sizeof(recs) / sizeof(recs[0]); k++) {
+		lm_scan *want;
+		double v[4];
+		const char *p;
+		int skip = recs[k].line[0] == 'F' ? 2 : 9; /* words before the readings */
+
+		ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+		ck_assert_uint_eq(lm_scan_size(rec.scan), recs[k].n);
+		ck_assert_int_eq(lm_scan_new(&want, recs[k].n, recs[k].start, recs[k].step,
+					     recs[k].maxr), 0);
+		for (p = recs[k].line; skip > 0; p++)
+			if (*p == ' ')
+				skip--;
+		for (i = 0; i < recs[k].n; i++) {
+			v[i] = strtod(p, (char **)&p);
+			ck_assert_int_eq(lm_scan_set_range(want, i, v[i]), 0);
+		}
+		ck_assert(lm_scan_start_angle(rec.scan) == lm_scan_start_angle(want));
+		ck_assert(lm_scan_step(rec.scan) == lm_scan_step(want));
+		ck_assert(lm_scan_max_range(rec.scan) == lm_scan_max_range(want));
+		for (i = 0; i < recs[k].n; i++) {
+			lm_point a = lm_scan_point(rec.scan, i), b = lm_scan_point(want, i);
+
+			ck_assert_int_eq(lm_scan_status(rec.scan, i), lm_scan_status(want, i));
+			ck_assert(lm_scan_range(rec.scan, i) == v[i]);
+			if (lm_scan_status(want, i) == LM_RAY_VALID) {
+				ck_assert(memcmp(&a, &b, sizeof(a)) == 0);
+			} else {
+				ck_assert(isnan(a.x) && isnan(a.y));
+			}
+		}
+		lm_scan_free(want);
+	}
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
+	lm_carmen_close(r);
+}
+END_TEST
+
 START_TEST(test_broken_logs)
 {
 	/* Truncated lines. */
@@ -206,6 +275,7 @@ static Suite *carmen_suite(void)
 
 	tcase_add_test(tc, test_good_log);
 	tcase_add_test(tc, test_gzip);
+	tcase_add_test(tc, test_geometry_changes);
 	tcase_add_test(tc, test_broken_logs);
 	tcase_add_test(tc, test_empty_and_missing);
 	tcase_add_test(tc, test_intel_sample);

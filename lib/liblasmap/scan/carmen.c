@@ -15,6 +15,13 @@ struct lm_carmen_reader {
 	lm__lines lines;
 	lm_carmen_options o;
 	lm_scan *scan;
+	/* The scan's geometry as the log gave it, and its rays' cosines and
+	 * sines (lm__scan_bearings()): a log's scans share one, so the scan
+	 * and the table serve every record (the scan is only lent until the
+	 * next one). */
+	size_t n;
+	double start, step, maxr;
+	double *cs;
 	char *path;
 };
 
@@ -53,6 +60,7 @@ void lm_carmen_close(lm_carmen_reader *r)
 		return;
 	lm__lines_close(&r->lines);
 	lm_scan_free(r->scan);
+	free(r->cs);
 	free(r->path);
 	free(r);
 }
@@ -159,13 +167,34 @@ static int trailer(tok *t, lm_carmen_record *rec)
 static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 		    double maxr)
 {
+	double *cs;
+	int rc;
+
+	if (r->scan && n == r->n && start == r->start && step == r->step && maxr == r->maxr)
+		return 0; /* every ray is read again */
 	lm_scan_free(r->scan);
 	r->scan = NULL;
-	return lm_scan_new(&r->scan, n, start, step, maxr);
+	r->n = 0;
+	if ((rc = lm_scan_new(&r->scan, n, start, step, maxr)) < 0)
+		return rc;
+	cs = realloc(r->cs, 2 * n * sizeof(*cs));
+	if (!cs) {
+		lm_scan_free(r->scan);
+		r->scan = NULL;
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	r->cs = cs;
+	lm__scan_bearings(cs, r->scan);
+	r->n = n;
+	r->start = start;
+	r->step = step;
+	r->maxr = maxr;
+	return 0;
 }
 
 static int readings(tok *t, lm_scan *s, size_t n)
 {
+	const double *cs = t->r->cs;
 	size_t i;
 	int rc;
 
@@ -178,7 +207,7 @@ static int readings(tok *t, lm_scan *s, size_t n)
 			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
 					    t->r->path, t->r->lines.lineno, t->what, i + 1,
 					    isnan(v) ? "not a number (nan)" : "negative");
-		lm_scan_set_range(s, i, v);
+		lm__scan_put(s, i, v, cs);
 	}
 	return 0;
 }

@@ -3,6 +3,8 @@
 #ifndef LM_SCAN_PRIVATE_H
 #define LM_SCAN_PRIVATE_H
 
+#include <math.h>
+
 #include "lasmap/scan.h"
 
 struct lm_scan {
@@ -17,5 +19,26 @@ struct lm_scan {
 	lm_pose pose;
 	double timestamp;
 };
+
+/* The cosine and sine of each ray's bearing, as lm_scan_set_range()
+ * places its point from them: cs[2i], cs[2i+1] for ray i (2n doubles). A
+ * reader of many scans of one geometry computes them once. */
+void lm__scan_bearings(double *cs, const lm_scan *s);
+
+/* lm_scan_set_range() with ray i's cosine and sine given (i < n, a polar
+ * scan): the same range, status and point. */
+static inline void lm__scan_put(lm_scan *s, size_t i, double r, const double *cs)
+{
+	s->range[i] = r;
+	if (r > 0.0 && r < s->max_range) {
+		s->status[i] = LM_RAY_VALID;
+		s->point[i].x = r * cs[2 * i];
+		s->point[i].y = r * cs[2 * i + 1];
+		return;
+	}
+	s->status[i] = isnan(r) || r <= 0.0 ? LM_RAY_NO_ECHO : LM_RAY_OUT_OF_RANGE;
+	s->point[i].x = NAN;
+	s->point[i].y = NAN;
+}
 
 #endif

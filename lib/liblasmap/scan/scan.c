@@ -234,6 +234,11 @@ double lm_scan_angle(const lm_scan *s, size_t i)
 	return atan2(s->point[i].y, s->point[i].x);
 }
 
+static double bearing(const lm_scan *s, size_t i)
+{
+	return s->start_angle + (double)i * s->step;
+}
+
 static void place_ray(lm_scan *s, size_t i)
 {
 	double a;
@@ -242,9 +247,21 @@ static void place_ray(lm_scan *s, size_t i)
 		nan_point(&s->point[i]);
 		return;
 	}
-	a = s->start_angle + (double)i * s->step;
+	a = bearing(s, i);
 	s->point[i].x = s->range[i] * cos(a);
 	s->point[i].y = s->range[i] * sin(a);
+}
+
+void lm__scan_bearings(double *cs, const lm_scan *s)
+{
+	size_t i;
+
+	for (i = 0; i < s->n; i++) {
+		double a = bearing(s, i);
+
+		cs[2 * i] = cos(a);
+		cs[2 * i + 1] = sin(a);
+	}
 }
 
 int lm_scan_set_range(lm_scan *s, size_t i, double r)
