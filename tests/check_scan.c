@@ -9,6 +9,7 @@
 #include <lasmap.h>
 
 #include "test-util.h"
+#include "scan-private.h"
 
 static lm_scan *make_scan(size_t n, double start_deg, double step_deg,
 			  double maxr, double r)
@@ -39,6 +40,32 @@ START_TEST(test_polar_to_cartesian)
 	ck_assert_double_eq_tol(lm_scan_angle(s, 45), LM_DEG2RAD(-45), 1e-12);
 	ck_assert_uint_eq(lm_scan_valid_count(s), 181);
 	lm_scan_free(s);
+}
+END_TEST
+
+/* The views' inline rounding is lround(), ties, their neighbours and
+ * the value just above -0.5 (where u + 1 rounds to 0.5) included. */
+START_TEST(test_round_away_is_lround)
+{
+	double u[] = { 0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 719.5, -719.5,
+		       -(0.5 - 0x1p-54), 0.5 - 0x1p-54, 1e14 + 0.5, -1e14 - 0.5 };
+	size_t i, k;
+
+	for (i = 0; i < sizeof(u) / sizeof(u[0]); i++) {
+		double v[3] = { nextafter(u[i], -INFINITY), u[i], nextafter(u[i], INFINITY) };
+
+		for (k = 0; k < 3; k++)
+			ck_assert_msg(lm__round_away(v[k]) == lround(v[k]), "%a: %ld, not %ld",
+				      v[k], lm__round_away(v[k]), lround(v[k]));
+	}
+	srand(7);
+	for (i = 0; i < 200000; i++) {
+		double x = ((double)rand() / RAND_MAX - 0.5) * 2000.0;
+
+		ck_assert(lm__round_away(x) == lround(x));
+		x = (double)(rand() % 2001 - 1000) + 0.5;
+		ck_assert(lm__round_away(x) == lround(x));
+	}
 }
 END_TEST
 
@@ -573,6 +600,7 @@ static Suite *scan_suite(void)
 	TCase *core = tcase_create("core"), *io = tcase_create("io");
 
 	tcase_add_test(core, test_polar_to_cartesian);
+	tcase_add_test(core, test_round_away_is_lround);
 	tcase_add_test(core, test_ray_status);
 	tcase_add_test(core, test_range_limit);
 	tcase_add_test(core, test_bad_geometry);

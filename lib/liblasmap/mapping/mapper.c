@@ -11,6 +11,7 @@
 #include "lasmap/pose.h"
 #include "mapper-private.h"
 #include "align-private.h"
+#include "scan-private.h"
 
 static const lm_pose zero_pose = { 0.0, 0.0, 0.0 };
 
@@ -42,18 +43,21 @@ int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses
 	int rc;
 
 	for (i = 0; i < n_scans; i++)
-		cap += lm_scan_size(scans[i]);
+		cap += scans[i]->n;
 	pts = malloc((cap ? cap : 1) * sizeof(*pts));
 	if (!pts)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	for (i = 0; i < n_scans; i++) {
-		/* lm_pose_apply()'s sums, its cosine and sine once a scan. */
+		/* lm_pose_apply()'s sums, its cosine and sine once a scan; the
+		 * scan's arrays read in place (a loop try's view is thousands
+		 * of points). */
 		const lm_pose *p = &poses[i];
+		const lm_scan *s = scans[i];
 		double c = cos(p->theta), sn = sin(p->theta);
 
-		for (j = 0; j < lm_scan_size(scans[i]); j++)
-			if (lm_scan_status(scans[i], j) == LM_RAY_VALID) {
-				lm_point q = lm_scan_point(scans[i], j);
+		for (j = 0; j < s->n; j++)
+			if (s->status[j] == LM_RAY_VALID) {
+				lm_point q = s->point[j];
 
 				pts[n].x = p->x + c * q.x - sn * q.y;
 				pts[n++].y = p->y + sn * q.x + c * q.y;

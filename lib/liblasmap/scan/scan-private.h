@@ -20,6 +20,18 @@ struct lm_scan {
 	double timestamp;
 };
 
+/* lround(u) for |u| < 1e15, inline (libm's is a call): half away from
+ * zero. The fraction of |u| above its floor is exact (of u itself, it
+ * need not be: u + 1 rounds for u just above -0.5). */
+static inline long lm__round_away(double u)
+{
+	double a = fabs(u);
+	long f = (long)a;
+
+	f += a - (double)f >= 0.5;
+	return u < 0.0 ? -f : f;
+}
+
 /* The cosine and sine of each ray's bearing, as lm_scan_set_range()
  * places its point from them: cs[2i], cs[2i+1] for ray i (2n doubles). A
  * reader of many scans of one geometry computes them once. */

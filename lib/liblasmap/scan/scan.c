@@ -157,7 +157,7 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		u = ray_of(lm__atan2(y, x), start_angle, step, span, margin, &near);
 		if (near)
 			u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
-		k = lround(u);
+		k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
 		if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
 			k = 0;
 		if (k < 0 || k >= (long)rays)
