@@ -2,6 +2,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -202,6 +203,35 @@ START_TEST(test_geometry_changes)
 }
 END_TEST
 
+/* Readings in every form strtod takes are read as strtod reads them,
+ * the short decimals by the fast path, the rest by the general one. */
+START_TEST(test_reading_forms)
+{
+	static const char *forms[] = { "0.5", "+2.5", "1e1", "0x1p1", "007", ".5", "3.",
+				       "12345678901234567890.5", "0.1e-2", "4.25E+1", "-0" };
+	const char *path = tu_tmp("forms.log");
+	char text[1024];
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	size_t n = sizeof(forms) / sizeof(forms[0]), i;
+
+	snprintf(text, sizeof(text), "FLASER %zu", n);
+	for (i = 0; i < n; i++) {
+		strcat(text, i % 2 ? "\t" : "  ");
+		strcat(text, forms[i]);
+	}
+	strcat(text, " 0 0 0 0 0 0 1 h 1\n");
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	for (i = 0; i < n; i++)
+		ck_assert_msg(lm_scan_range(rec.scan, i) == strtod(forms[i], NULL), "%s: %a", forms[i],
+			      lm_scan_range(rec.scan, i));
+	ck_assert_double_eq(rec.timestamp, 1.0);
+	lm_carmen_close(r);
+}
+END_TEST
+
 START_TEST(test_broken_logs)
 {
 	/* Truncated lines. */
@@ -219,6 +249,12 @@ START_TEST(test_broken_logs)
 	expect_error("FLASER 2 1 1,5 0 0 0 0 0 0 1 h 1\n", "not a number");
 	expect_error("ODOM 1 2 nan 0 0 0 1 h 1\n", "not finite");
 	expect_error("FLASER 2 1 -1 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
+	/* A reading the fast path reads only in part is the whole word's. */
+	expect_error("FLASER 2 1 1.5x 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number: \"1.5x\"");
+	expect_error("FLASER 2 1 1.5-3 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number: \"1.5-3\"");
+	expect_error("FLASER 2 1 2.5\r 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number");
+	expect_error("FLASER 2 1 1e999 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number");
+	expect_error("FLASER 2 1 -0.25 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
 	expect_error("ODOM 1 2 3 0 0 0 1 h 1 extra\n", "unexpected field");
 	/* Too many readings for the announced count end up where the pose
 	 * should be: caught when the trailer does not fit. */
@@ -276,6 +312,7 @@ static Suite *carmen_suite(void)
 	tcase_add_test(tc, test_good_log);
 	tcase_add_test(tc, test_gzip);
 	tcase_add_test(tc, test_geometry_changes);
+	tcase_add_test(tc, test_reading_forms);
 	tcase_add_test(tc, test_broken_logs);
 	tcase_add_test(tc, test_empty_and_missing);
 	tcase_add_test(tc, test_intel_sample);

@@ -192,6 +192,22 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 	return 0;
 }
 
+/* number() for a range reading: most are short decimals, taken by the
+ * fast path where they stand (the same double, ending the word), without
+ * finding the word first; anything else goes through number(). */
+static int reading(tok *t, double *v)
+{
+	const char *p = t->p, *e;
+
+	while (*p == ' ' || *p == '\t')
+		p++;
+	if (lm__decimal_fast(p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
+		t->p = e;
+		return 0;
+	}
+	return number(t, v, "a range reading");
+}
+
 static int readings(tok *t, lm_scan *s, size_t n)
 {
 	const double *cs = t->r->cs;
@@ -201,7 +217,7 @@ static int readings(tok *t, lm_scan *s, size_t n)
 	for (i = 0; i < n; i++) {
 		double v;
 
-		if ((rc = number(t, &v, "a range reading")) < 0)
+		if ((rc = reading(t, &v)) < 0)
 			return rc;
 		if (isnan(v) || v < 0)
 			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
