@@ -234,6 +234,29 @@ static int moved_on(const lm_mapper *m, size_t i)
 	       fabs(lm_angle_wrap(b->theta - a->theta)) >= LM_DEG2RAD(LM__LOOP_KEY_DEG);
 }
 
+/* Where a strong loop edge made from scan i' ≥ i - LOOP_JOINED into the
+ * visit of scan j puts scan i now: the edge's scan of that visit, the
+ * edge, and the chain from i' to i. 1 when there is one. */
+static int joined(const lm_mapper *m, size_t i, size_t j, lm_pose *out)
+{
+	size_t k, n = m->nrecent < LM__LOOP_RECENT ? m->nrecent : LM__LOOP_RECENT;
+
+	for (k = 1; k <= n; k++) {
+		const lm__loop_edge *e = &m->recent[(m->nrecent - k) % LM__LOOP_RECENT];
+		lm_pose g, rel;
+
+		if (e->i + LM__LOOP_JOINED < i)
+			break; /* newest first: the rest are older still */
+		if ((e->j > j ? e->j - j : j - e->j) >= LM__LOOP_GAP)
+			continue;
+		g = lm_pose_compose(&m->traj[e->j].pose, &e->z);
+		rel = lm_pose_between(&m->traj[e->i].pose, &m->traj[i].pose);
+		*out = lm_pose_compose(&g, &rel);
+		return 1;
+	}
+	return 0;
+}
+
 /* Scan i's loop search: the views of the places near it, as a job. */
 static int submit(lm_mapper *m, size_t i)
 {
@@ -281,6 +304,9 @@ static int submit(lm_mapper *m, size_t i)
 		/* A scan the last solve placed is in the map's frame; a newer
 		 * one is in the chain's, as scan i is without the fix. */
 		t->ti = j <= m->anchor ? fixed : raw;
+		t->search = job->search;
+		if (job->search && joined(m, i, j, &t->ti))
+			t->search = 0;
 		job->ntries++;
 	}
 	lm__loop_queue_push(&m->queue);
@@ -339,6 +365,13 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 			continue;
 		m->loop_edges++;
 		m->new_edges++;
+		if (t->score >= LM__LOOP_SCORE) {
+			lm__loop_edge *r = &m->recent[m->nrecent++ % LM__LOOP_RECENT];
+
+			r->i = job->i;
+			r->j = t->j;
+			r->z = z;
+		}
 		if (job->i > m->newest_loop)
 			m->newest_loop = job->i;
 		/* Only a strong match into what the last solve placed, made

@@ -75,6 +75,20 @@
 #define LM__LOOP_KEY_SHARE 0.3
 #define LM__LOOP_KEY_DEG 20.0
 
+/* A loop search whose drift calls for the whole hypothesis search
+ * (LOOP_SEED_*) predicts a candidate from a strong loop edge into the same
+ * visit (within LOOP_GAP scans of it) made from at most LOOP_JOINED scans
+ * back instead: the graph knows where that place is from the scan, to
+ * within the chain's few steps since, and least squares from there is
+ * enough. The RECENT newest strong edges are kept for it. */
+#define LM__LOOP_JOINED (3 * LM__LOOP_LAG)
+#define LM__LOOP_RECENT 16
+
+typedef struct lm__loop_edge {
+	size_t i, j;
+	lm_pose z;      /* i's pose in j's frame */
+} lm__loop_edge;
+
 /* Grid hash over the poses (mapper-index.c). */
 typedef struct lm__pindex_cell {
 	long cx, cy;
@@ -116,6 +130,7 @@ typedef struct lm__loop_try {
 	lm_pose src_pose[2 * LM__LOOP_SPAN + 1];
 	size_t nsrc;
 	lm_pose ti;     /* i's pose predicted in j's frame */
+	int search;     /* 1: the whole search when least squares fail */
 	lm_scan *view;  /* the map around j as seen from ti */
 	int rc;         /* the alignment's answer */
 	double score;
@@ -217,6 +232,8 @@ struct lm_mapper {
 	size_t searches;        /* loop searches made (keyframes) */
 	size_t new_edges;       /* loop edges not yet solved */
 	size_t loop_edges;      /* loop edges in the graph */
+	lm__loop_edge recent[LM__LOOP_RECENT]; /* strong loop edges, a ring */
+	size_t nrecent;         /* how many ever made */
 	size_t *cand;           /* scratch for candidates */
 	size_t ncand_cap;
 	/* The solve in flight (mapper-loops.c). */

@@ -35,7 +35,7 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		lm__aligner_local_only(al, 1);
 		t->rc = lm_aligner_run(al, &r, t->view, job->scan, &here);
 		lm__aligner_local_only(al, 0);
-		if (job->search && (t->rc < 0 || r.score < job->least))
+		if (t->search && (t->rc < 0 || r.score < job->least))
 			t->rc = lm_aligner_run(al, &r, t->view, job->scan, NULL);
 		if (t->rc < 0)
 			continue;
