@@ -3,7 +3,8 @@
  * needs (the views, the poses at the time), so its answer is the same
  * whichever thread computes it and whenever: the caller's thread takes
  * the oldest job itself when it needs the answer and nobody has started
- * it, and waits only for a job already being computed. */
+ * it, and while the worker computes that one, it computes later ones
+ * nobody has started instead of waiting. */
 #include "config.h"
 
 #include <stdint.h>
@@ -194,8 +195,28 @@ lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 		job->state = LM__JOB_RUNNING;
 		mine = 1;
 	}
-	while (!mine && job->state != LM__JOB_DONE)
-		pthread_cond_wait(&q->cv, &q->mu);
+	while (!mine && job->state != LM__JOB_DONE) {
+		/* While the worker computes the head, a later job the worker
+		 * has not started is computed here rather than waited beside:
+		 * the caller's core would otherwise idle (on Intel the loop
+		 * work is longer than the chain's). */
+		lm__loop_job *later = NULL;
+		size_t k;
+
+		for (k = 1; k < q->count && !later; k++)
+			if (at(q, k)->state == LM__JOB_QUEUED)
+				later = at(q, k);
+		if (!later) {
+			pthread_cond_wait(&q->cv, &q->mu);
+			continue;
+		}
+		later->state = LM__JOB_RUNNING;
+		pthread_mutex_unlock(&q->mu);
+		run_job(later, al);
+		pthread_mutex_lock(&q->mu);
+		later->state = LM__JOB_DONE;
+		pthread_cond_broadcast(&q->cv);
+	}
 	pthread_mutex_unlock(&q->mu);
 	if (mine) {
 		run_job(job, al);
