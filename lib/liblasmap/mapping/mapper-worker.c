@@ -51,30 +51,43 @@ static lm__loop_job *at(lm__loop_queue *q, size_t k)
 	return &q->ring[(q->head + k) % (LM__LOOP_LAG + 1)];
 }
 
+/* The first job from the k-th on that nobody has started, or NULL.
+ * Under the lock. */
+static lm__loop_job *first_queued(lm__loop_queue *q, size_t k)
+{
+	for (; k < q->count; k++)
+		if (at(q, k)->state == LM__JOB_QUEUED)
+			return at(q, k);
+	return NULL;
+}
+
+/* Compute a queued job with al, the lock let go meanwhile; the waiters
+ * are told. Under the lock. */
+static void compute(lm__loop_queue *q, lm__loop_job *job, lm_aligner *al)
+{
+	job->state = LM__JOB_RUNNING;
+	pthread_mutex_unlock(&q->mu);
+	run_job(job, al);
+	pthread_mutex_lock(&q->mu);
+	job->state = LM__JOB_DONE;
+	pthread_cond_broadcast(&q->cv);
+}
+
 static void *worker(void *arg)
 {
 	lm__loop_queue *q = arg;
 
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
-		lm__loop_job *job = NULL;
-		size_t k;
+		lm__loop_job *job = first_queued(q, 0);
 
-		for (k = 0; k < q->count && !job; k++)
-			if (at(q, k)->state == LM__JOB_QUEUED)
-				job = at(q, k);
 		if (!job) {
 			if (q->stop)
 				break;
 			pthread_cond_wait(&q->cv, &q->mu);
 			continue;
 		}
-		job->state = LM__JOB_RUNNING;
-		pthread_mutex_unlock(&q->mu);
-		run_job(job, q->al);
-		pthread_mutex_lock(&q->mu);
-		job->state = LM__JOB_DONE;
-		pthread_cond_broadcast(&q->cv);
+		compute(q, job, q->al);
 	}
 	pthread_mutex_unlock(&q->mu);
 	return NULL;
@@ -179,7 +192,6 @@ size_t lm__loop_queue_next(const lm__loop_queue *q)
 lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 {
 	lm__loop_job *job;
-	int mine = 0;
 
 	if (q->count == 0)
 		return NULL;
@@ -191,39 +203,21 @@ lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 		return job;
 	}
 	pthread_mutex_lock(&q->mu);
-	if (job->state == LM__JOB_QUEUED) {
-		job->state = LM__JOB_RUNNING;
-		mine = 1;
-	}
-	while (!mine && job->state != LM__JOB_DONE) {
+	if (job->state == LM__JOB_QUEUED)
+		compute(q, job, al);
+	while (job->state != LM__JOB_DONE) {
 		/* While the worker computes the head, a later job the worker
 		 * has not started is computed here rather than waited beside:
 		 * the caller's core would otherwise idle (on Intel the loop
 		 * work is longer than the chain's). */
-		lm__loop_job *later = NULL;
-		size_t k;
+		lm__loop_job *later = first_queued(q, 1);
 
-		for (k = 1; k < q->count && !later; k++)
-			if (at(q, k)->state == LM__JOB_QUEUED)
-				later = at(q, k);
-		if (!later) {
+		if (later)
+			compute(q, later, al);
+		else
 			pthread_cond_wait(&q->cv, &q->mu);
-			continue;
-		}
-		later->state = LM__JOB_RUNNING;
-		pthread_mutex_unlock(&q->mu);
-		run_job(later, al);
-		pthread_mutex_lock(&q->mu);
-		later->state = LM__JOB_DONE;
-		pthread_cond_broadcast(&q->cv);
 	}
 	pthread_mutex_unlock(&q->mu);
-	if (mine) {
-		run_job(job, al);
-		pthread_mutex_lock(&q->mu);
-		job->state = LM__JOB_DONE;
-		pthread_mutex_unlock(&q->mu);
-	}
 	return job;
 }
 
