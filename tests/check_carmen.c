@@ -2,6 +2,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -133,6 +134,104 @@ static void expect_error(const char *text, const char *detail)
 	lm_carmen_close(r);
 }
 
+/* Consecutive scans of one geometry share the reader's bearings; a scan
+ * of another geometry (more rays, another start or range) takes new ones:
+ * every scan read is, bit for bit, the one lm_scan_set_range() builds. */
+START_TEST(test_geometry_changes)
+{
+	static const struct {
+		const char *line;
+		size_t n;
+		double start, step, maxr;
+	} recs[] = {
+		{ "FLASER 3 1.5 0 90 0 0 0 0 0 0 1", 3, -M_PI / 2, M_PI / 2, 80 },
+		{ "FLASER 3 2.25 7.75 0 0 0 0 0 0 0 2", 3, -M_PI / 2, M_PI / 2, 80 },
+		{ "FLASER 4 1 2 3 4 0 0 0 0 0 0 3", 4, -M_PI / 2, M_PI / 4, 80 },
+		{ "ROBOTLASER1 0 -1 2 0.5 8 0.01 0 4 1 7.5 8 0.25 0 0 0 0 0 0 0 0 0 0 0 4 h 4",
+		  4, -1, 0.5, 8 },
+		{ "ROBOTLASER1 0 -1 2 0.5 9 0.01 0 4 1 7.5 8 0.25 0 0 0 0 0 0 0 0 0 0 0 5 h 5",
+		  4, -1, 0.5, 9 },
+		{ "FLASER 3 3.5 0.001 79.999 0 0 0 0 0 0 6", 3, -M_PI / 2, M_PI / 2, 80 },
+	};
+	const char *path = tu_tmp("geometry.log");
+	char text[2048] = "";
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	size_t k, i;
+
+	for (k = 0; k < sizeof(recs) / sizeof(recs[0]); k++) {
+		strcat(text, recs[k].line);
+		strcat(text, "\n");
+	}
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	for (k = 0; k < sizeof(recs) / sizeof(recs[0]); k++) {
+		lm_scan *want;
+		double v[4];
+		const char *p;
+		int skip = recs[k].line[0] == 'F' ? 2 : 9; /* words before the readings */
+
+		ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+		ck_assert_uint_eq(lm_scan_size(rec.scan), recs[k].n);
+		ck_assert_int_eq(lm_scan_new(&want, recs[k].n, recs[k].start, recs[k].step,
+					     recs[k].maxr), 0);
+		for (p = recs[k].line; skip > 0; p++)
+			if (*p == ' ')
+				skip--;
+		for (i = 0; i < recs[k].n; i++) {
+			v[i] = strtod(p, (char **)&p);
+			ck_assert_int_eq(lm_scan_set_range(want, i, v[i]), 0);
+		}
+		ck_assert(lm_scan_start_angle(rec.scan) == lm_scan_start_angle(want));
+		ck_assert(lm_scan_step(rec.scan) == lm_scan_step(want));
+		ck_assert(lm_scan_max_range(rec.scan) == lm_scan_max_range(want));
+		for (i = 0; i < recs[k].n; i++) {
+			lm_point a = lm_scan_point(rec.scan, i), b = lm_scan_point(want, i);
+
+			ck_assert_int_eq(lm_scan_status(rec.scan, i), lm_scan_status(want, i));
+			ck_assert(lm_scan_range(rec.scan, i) == v[i]);
+			if (lm_scan_status(want, i) == LM_RAY_VALID) {
+				ck_assert(memcmp(&a, &b, sizeof(a)) == 0);
+			} else {
+				ck_assert(isnan(a.x) && isnan(a.y));
+			}
+		}
+		lm_scan_free(want);
+	}
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
+	lm_carmen_close(r);
+}
+END_TEST
+
+/* Readings in every form strtod takes are read as strtod reads them,
+ * the short decimals by the fast path, the rest by the general one. */
+START_TEST(test_reading_forms)
+{
+	static const char *forms[] = { "0.5", "+2.5", "1e1", "0x1p1", "007", ".5", "3.",
+				       "12345678901234567890.5", "0.1e-2", "4.25E+1", "-0" };
+	const char *path = tu_tmp("forms.log");
+	char text[1024];
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	size_t n = sizeof(forms) / sizeof(forms[0]), i;
+
+	snprintf(text, sizeof(text), "FLASER %zu", n);
+	for (i = 0; i < n; i++) {
+		strcat(text, i % 2 ? "\t" : "  ");
+		strcat(text, forms[i]);
+	}
+	strcat(text, " 0 0 0 0 0 0 1 h 1\n");
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+	for (i = 0; i < n; i++)
+		ck_assert_msg(lm_scan_range(rec.scan, i) == strtod(forms[i], NULL), "%s: %a", forms[i],
+			      lm_scan_range(rec.scan, i));
+	ck_assert_double_eq(rec.timestamp, 1.0);
+	lm_carmen_close(r);
+}
+END_TEST
+
 START_TEST(test_broken_logs)
 {
 	/* Truncated lines. */
@@ -150,6 +249,12 @@ START_TEST(test_broken_logs)
 	expect_error("FLASER 2 1 1,5 0 0 0 0 0 0 1 h 1\n", "not a number");
 	expect_error("ODOM 1 2 nan 0 0 0 1 h 1\n", "not finite");
 	expect_error("FLASER 2 1 -1 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
+	/* A reading the fast path reads only in part is the whole word's. */
+	expect_error("FLASER 2 1 1.5x 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number: \"1.5x\"");
+	expect_error("FLASER 2 1 1.5-3 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number: \"1.5-3\"");
+	expect_error("FLASER 2 1 2.5\r 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number");
+	expect_error("FLASER 2 1 1e999 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number");
+	expect_error("FLASER 2 1 -0.25 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
 	expect_error("ODOM 1 2 3 0 0 0 1 h 1 extra\n", "unexpected field");
 	/* Too many readings for the announced count end up where the pose
 	 * should be: caught when the trailer does not fit. */
@@ -206,6 +311,8 @@ static Suite *carmen_suite(void)
 
 	tcase_add_test(tc, test_good_log);
 	tcase_add_test(tc, test_gzip);
+	tcase_add_test(tc, test_geometry_changes);
+	tcase_add_test(tc, test_reading_forms);
 	tcase_add_test(tc, test_broken_logs);
 	tcase_add_test(tc, test_empty_and_missing);
 	tcase_add_test(tc, test_intel_sample);

@@ -3,7 +3,8 @@
  * needs (the views, the poses at the time), so its answer is the same
  * whichever thread computes it and whenever: the caller's thread takes
  * the oldest job itself when it needs the answer and nobody has started
- * it, and waits only for a job already being computed. */
+ * it, and while the worker computes that one, it computes later ones
+ * nobody has started instead of waiting. */
 #include "config.h"
 
 #include <stdint.h>
@@ -35,7 +36,7 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		lm__aligner_local_only(al, 1);
 		t->rc = lm_aligner_run(al, &r, t->view, job->scan, &here);
 		lm__aligner_local_only(al, 0);
-		if (job->search && (t->rc < 0 || r.score < job->least))
+		if (t->search && (t->rc < 0 || r.score < job->least))
 			t->rc = lm_aligner_run(al, &r, t->view, job->scan, NULL);
 		if (t->rc < 0)
 			continue;
@@ -50,30 +51,43 @@ static lm__loop_job *at(lm__loop_queue *q, size_t k)
 	return &q->ring[(q->head + k) % (LM__LOOP_LAG + 1)];
 }
 
+/* The first job from the k-th on that nobody has started, or NULL.
+ * Under the lock. */
+static lm__loop_job *first_queued(lm__loop_queue *q, size_t k)
+{
+	for (; k < q->count; k++)
+		if (at(q, k)->state == LM__JOB_QUEUED)
+			return at(q, k);
+	return NULL;
+}
+
+/* Compute a queued job with al, the lock let go meanwhile; the waiters
+ * are told. Under the lock. */
+static void compute(lm__loop_queue *q, lm__loop_job *job, lm_aligner *al)
+{
+	job->state = LM__JOB_RUNNING;
+	pthread_mutex_unlock(&q->mu);
+	run_job(job, al);
+	pthread_mutex_lock(&q->mu);
+	job->state = LM__JOB_DONE;
+	pthread_cond_broadcast(&q->cv);
+}
+
 static void *worker(void *arg)
 {
 	lm__loop_queue *q = arg;
 
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
-		lm__loop_job *job = NULL;
-		size_t k;
+		lm__loop_job *job = first_queued(q, 0);
 
-		for (k = 0; k < q->count && !job; k++)
-			if (at(q, k)->state == LM__JOB_QUEUED)
-				job = at(q, k);
 		if (!job) {
 			if (q->stop)
 				break;
 			pthread_cond_wait(&q->cv, &q->mu);
 			continue;
 		}
-		job->state = LM__JOB_RUNNING;
-		pthread_mutex_unlock(&q->mu);
-		run_job(job, q->al);
-		pthread_mutex_lock(&q->mu);
-		job->state = LM__JOB_DONE;
-		pthread_cond_broadcast(&q->cv);
+		compute(q, job, q->al);
 	}
 	pthread_mutex_unlock(&q->mu);
 	return NULL;
@@ -178,7 +192,6 @@ size_t lm__loop_queue_next(const lm__loop_queue *q)
 lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 {
 	lm__loop_job *job;
-	int mine = 0;
 
 	if (q->count == 0)
 		return NULL;
@@ -190,19 +203,21 @@ lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 		return job;
 	}
 	pthread_mutex_lock(&q->mu);
-	if (job->state == LM__JOB_QUEUED) {
-		job->state = LM__JOB_RUNNING;
-		mine = 1;
+	if (job->state == LM__JOB_QUEUED)
+		compute(q, job, al);
+	while (job->state != LM__JOB_DONE) {
+		/* While the worker computes the head, a later job the worker
+		 * has not started is computed here rather than waited beside:
+		 * the caller's core would otherwise idle (on Intel the loop
+		 * work is longer than the chain's). */
+		lm__loop_job *later = first_queued(q, 1);
+
+		if (later)
+			compute(q, later, al);
+		else
+			pthread_cond_wait(&q->cv, &q->mu);
 	}
-	while (!mine && job->state != LM__JOB_DONE)
-		pthread_cond_wait(&q->cv, &q->mu);
 	pthread_mutex_unlock(&q->mu);
-	if (mine) {
-		run_job(job, al);
-		pthread_mutex_lock(&q->mu);
-		job->state = LM__JOB_DONE;
-		pthread_mutex_unlock(&q->mu);
-	}
 	return job;
 }
 

@@ -157,7 +157,7 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		u = ray_of(lm__atan2(y, x), start_angle, step, span, margin, &near);
 		if (near)
 			u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
-		k = lround(u);
+		k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
 		if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
 			k = 0;
 		if (k < 0 || k >= (long)rays)
@@ -234,6 +234,11 @@ double lm_scan_angle(const lm_scan *s, size_t i)
 	return atan2(s->point[i].y, s->point[i].x);
 }
 
+static double bearing(const lm_scan *s, size_t i)
+{
+	return s->start_angle + (double)i * s->step;
+}
+
 static void place_ray(lm_scan *s, size_t i)
 {
 	double a;
@@ -242,9 +247,21 @@ static void place_ray(lm_scan *s, size_t i)
 		nan_point(&s->point[i]);
 		return;
 	}
-	a = s->start_angle + (double)i * s->step;
+	a = bearing(s, i);
 	s->point[i].x = s->range[i] * cos(a);
 	s->point[i].y = s->range[i] * sin(a);
+}
+
+void lm__scan_bearings(double *cs, const lm_scan *s)
+{
+	size_t i;
+
+	for (i = 0; i < s->n; i++) {
+		double a = bearing(s, i);
+
+		cs[2 * i] = cos(a);
+		cs[2 * i + 1] = sin(a);
+	}
 }
 
 int lm_scan_set_range(lm_scan *s, size_t i, double r)
