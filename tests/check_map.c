@@ -108,6 +108,45 @@ START_TEST(test_copies_in_sensor_frame)
 }
 END_TEST
 
+/* Whatever made the points, the map holds each where its ray and range
+ * put it: a scan as read (nothing to do), a translated copy of one, and a
+ * view, whose points keep their own bearings within their rays. */
+START_TEST(test_points_where_rays_put_them)
+{
+	const lm_point pts[3] = { { 2.0, 0.03 }, { 1.0, 1.04 }, { -0.02, 3.0 } };
+	lm_pose here = { 0, 0, 0 };
+	lm_scan *made[3], *placed;
+	lm_map *m = NULL;
+	size_t k, i;
+
+	tu_seed(3);
+	made[0] = random_scan(1, 5);
+	ck_assert_int_eq(lm_scan_copy(&made[1], made[0]), 0);
+	lm_scan_translate(made[1], 0.5, -0.25);
+	ck_assert_int_eq(lm_scan_new_view(&made[2], pts, 3, &here, 5, 0.0, M_PI / 4.0, 8.0),
+			 0);
+	ck_assert_int_eq(lm_map_new(&m), 0);
+	for (k = 0; k < 3; k++) {
+		ck_assert_int_eq(lm_map_add(m, made[k], &here), 0);
+		ck_assert_int_eq(lm_scan_copy(&placed, made[k]), 0);
+		lm_scan_reset_points(placed);
+		for (i = 0; i < lm_scan_size(placed); i++) {
+			lm_point a = lm_scan_point(placed, i), b = lm_scan_point(lm_map_scan(m, k), i);
+
+			if (isnan(a.x)) {
+				ck_assert(isnan(b.x));
+				continue;
+			}
+			ck_assert_msg(a.x == b.x && a.y == b.y, "scan %zu, ray %zu: (%g, %g) not (%g, %g)",
+				      k, i, b.x, b.y, a.x, a.y);
+		}
+		lm_scan_free(placed);
+		lm_scan_free(made[k]);
+	}
+	lm_map_free(m);
+}
+END_TEST
+
 START_TEST(test_points_and_bbox)
 {
 	enum { NSCANS = 7 };
@@ -572,6 +611,7 @@ static Suite *map_suite(void)
 
 	tcase_add_test(core, test_add_remove_clear);
 	tcase_add_test(core, test_copies_in_sensor_frame);
+	tcase_add_test(core, test_points_where_rays_put_them);
 	tcase_add_test(core, test_points_and_bbox);
 	tcase_add_test(core, test_set_pose_moves_points);
 	tcase_add_test(core, test_empty_bbox);

@@ -79,8 +79,10 @@ int lm_map_add(lm_map *m, const lm_scan *s, const lm_pose *global_pose)
 		return rc;
 	if ((rc = lm_scan_copy(&copy, s)) < 0)
 		return rc;
-	/* The map keeps sensor-frame points whatever the caller moved. */
-	lm_scan_reset_points(copy);
+	/* The map keeps sensor-frame points whatever the caller moved; a
+	 * scan as read needs nothing done. */
+	if (lm__scan_unplaced(copy))
+		lm_scan_reset_points(copy);
 	m->scan[m->n] = copy;
 	m->pose[m->n] = *global_pose;
 	m->n++;

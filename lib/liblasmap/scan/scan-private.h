@@ -16,6 +16,9 @@ struct lm_scan {
 	double *range;      /* raw readings (m) */
 	unsigned char *status;
 	lm_point *point;    /* current coordinates; NaN when invalid */
+	int unplaced;       /* some point is not where its ray and range put
+			     * it (moved, or a view's own): only then does
+			     * lm_scan_reset_points() change anything */
 	lm_pose pose;
 	double timestamp;
 };
@@ -51,6 +54,12 @@ static inline void lm__scan_put(lm_scan *s, size_t i, double r, const double *cs
 	s->status[i] = isnan(r) || r <= 0.0 ? LM_RAY_NO_ECHO : LM_RAY_OUT_OF_RANGE;
 	s->point[i].x = NAN;
 	s->point[i].y = NAN;
+}
+
+/* Whether the points may differ from where their rays put them. */
+static inline int lm__scan_unplaced(const lm_scan *s)
+{
+	return s->unplaced;
 }
 
 #endif

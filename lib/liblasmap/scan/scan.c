@@ -169,6 +169,7 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		s->point[k].x = x;
 		s->point[k].y = y;
 	}
+	s->unplaced = 1; /* the points keep their own bearings */
 	s->pose = *pose;
 	*out = s;
 	return 0;
@@ -192,6 +193,7 @@ int lm_scan_copy(lm_scan **out, const lm_scan *src)
 	memcpy(s->range, src->range, src->n * sizeof(*s->range));
 	memcpy(s->status, src->status, src->n);
 	memcpy(s->point, src->point, src->n * sizeof(*s->point));
+	s->unplaced = src->unplaced;
 	*out = s;
 	return 0;
 }
@@ -332,6 +334,7 @@ void lm_scan_translate(lm_scan *s, double dx, double dy)
 		s->point[i].x += dx;
 		s->point[i].y += dy;
 	}
+	s->unplaced = 1;
 }
 
 void lm_scan_transform(lm_scan *s, const lm_pose *p)
@@ -345,6 +348,7 @@ void lm_scan_transform(lm_scan *s, const lm_pose *p)
 		s->point[i].x = p->x + c * x - sn * y;
 		s->point[i].y = p->y + sn * x + c * y;
 	}
+	s->unplaced = 1;
 }
 
 void lm_scan_reset_points(lm_scan *s)
@@ -358,6 +362,7 @@ void lm_scan_reset_points(lm_scan *s)
 	}
 	for (i = 0; i < s->n; i++)
 		place_ray(s, i);
+	s->unplaced = 0;
 }
 
 int lm_scan_bbox(lm_bbox *out, const lm_scan *s)
