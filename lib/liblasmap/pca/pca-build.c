@@ -14,9 +14,9 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
-#include <unistd.h>
 
 #include "bigmem.h"
+#include "parallel.h"
 #include "lasmap/errors.h"
 #include "lm-hot.h"
 #include "pca-build-private.h"
@@ -360,8 +360,7 @@ static int check_options(const lm_pca_options *o, size_t n)
  * no more than there are blocks. */
 static size_t lanes_for(const lm_pca_options *o, size_t nblocks)
 {
-	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-	size_t t = o->threads ? o->threads : cpus > 0 ? (size_t)cpus : 1;
+	size_t t = o->threads ? o->threads : lm__online_cpus();
 
 	if (t > LM_PCA_MAX_THREADS)
 		t = LM_PCA_MAX_THREADS;
