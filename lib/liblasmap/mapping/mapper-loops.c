@@ -18,15 +18,21 @@
 #include "parallel.h"
 #include "sym3.h"
 
+void lm__loop_align_options(lm_align_options *out, const lm_align_options *chain)
+{
+	*out = *chain;
+	out->window_m = LM__LOOP_WINDOW_M;
+	out->window_deg = LM__LOOP_WINDOW_DEG;
+	out->threads = 1; /* the worker is a core of its own */
+}
+
 int lm__loops_init(lm_mapper *m)
 {
-	lm_align_options loop = m->o.align;
+	lm_align_options loop;
 	int threaded = m->o.loop_thread < 0 ? lm__online_cpus() > 1 : m->o.loop_thread;
 	int rc;
 
-	loop.window_m = LM__LOOP_WINDOW_M;
-	loop.window_deg = LM__LOOP_WINDOW_DEG;
-	loop.threads = 1; /* the worker is a core of its own */
+	lm__loop_align_options(&loop, &m->o.align);
 	lm__pindex_init(&m->index, m->o.loop_radius_m);
 	if ((rc = lm__loop_queue_init(&m->queue, &loop, threaded)) < 0)
 		return rc;

@@ -263,6 +263,9 @@ int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses
 		size_t n_scans, const lm_pose *at, double max_range);
 
 /* Loop closing (mapper-loops.c). Start and stop its state. */
+/* The loop searches' aligner options, from the chain's: their own
+ * windows, one thread (both the worker's and the chain's loop aligner). */
+void lm__loop_align_options(lm_align_options *out, const lm_align_options *chain);
 int lm__loops_init(lm_mapper *m);
 void lm__loops_free(lm_mapper *m);
 /* Scan i was placed: its chain edge, its drift, its loop search, and

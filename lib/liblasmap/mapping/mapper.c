@@ -547,12 +547,9 @@ int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 	if (!m)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	m->o = *options;
-	wide = loop = options->align;
+	wide = options->align;
 	wide.window_m = fmax(LM__RETRY_WINDOW_M, options->align.window_m);
-	loop.window_m = LM__LOOP_WINDOW_M;
-	loop.window_deg = LM__LOOP_WINDOW_DEG;
-	/* The loop worker has a core of its own. */
-	loop.threads = 1;
+	lm__loop_align_options(&loop, &options->align);
 	if ((rc = lm_aligner_new(&m->al, &options->align)) < 0 ||
 	    (rc = lm_aligner_new(&m->wide, &wide)) < 0 ||
 	    (rc = lm_aligner_new(&m->loop, &loop)) < 0 ||
