@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -302,50 +303,160 @@ static int cmp_double(const void *a, const void *b)
 
 /* Some lasers write "no echo" as a reading (an LMS in centimetre mode:
  * 51.15 m, below --max-range): the value that is the largest reading of
- * most scans, a ceiling no surface makes. Those rays are out of range. */
-static void mark_no_echo(logscans *ls)
+ * most scans, a ceiling no surface makes. Those rays are out of range.
+ * mx: each scan's largest valid reading (-1 for none), sorted here.
+ * Returns the ceiling, or 0 when there is none. */
+static double no_echo_ceiling(double *mx, size_t n)
 {
-	double *mx = malloc(ls->n * sizeof(*mx)), ceil_m = 0.0;
-	size_t i, j, run = 0, best = 0;
+	double ceil_m = 0.0;
+	size_t i, run = 0, best = 0;
 
-	if (!mx)
-		return;
-	for (i = 0; i < ls->n; i++) {
-		mx[i] = -1.0;
-		for (j = 0; j < lm_scan_size(ls->scan[i]); j++)
-			if (lm_scan_status(ls->scan[i], j) == LM_RAY_VALID &&
-			    lm_scan_range(ls->scan[i], j) > mx[i])
-				mx[i] = lm_scan_range(ls->scan[i], j);
-	}
-	qsort(mx, ls->n, sizeof(*mx), cmp_double);
-	for (i = 0; i < ls->n; i++) {
+	qsort(mx, n, sizeof(*mx), cmp_double);
+	for (i = 0; i < n; i++) {
 		run = i > 0 && mx[i] == mx[i - 1] ? run + 1 : 1;
 		if (run > best) {
 			best = run;
 			ceil_m = mx[i];
 		}
 	}
-	free(mx);
-	if (ls->n < 10 || 2 * best <= ls->n || !(ceil_m > 0.0))
+	if (n < 10 || 2 * best <= n || !(ceil_m > 0.0))
+		return 0.0;
+	return ceil_m;
+}
+
+static double largest_reading(const lm_scan *s)
+{
+	double mx = -1.0;
+	size_t j;
+
+	for (j = 0; j < lm_scan_size(s); j++)
+		if (lm_scan_status(s, j) == LM_RAY_VALID && lm_scan_range(s, j) > mx)
+			mx = lm_scan_range(s, j);
+	return mx;
+}
+
+static void cut_at_ceiling(lm_scan *s, double ceil_m)
+{
+	size_t j;
+
+	for (j = 0; j < lm_scan_size(s); j++)
+		if (lm_scan_status(s, j) == LM_RAY_VALID && lm_scan_range(s, j) >= ceil_m)
+			lm_scan_invalidate(s, j, LM_RAY_OUT_OF_RANGE);
+}
+
+static int regular_file(const char *path)
+{
+	struct stat sb;
+
+	return stat(path, &sb) == 0 && S_ISREG(sb.st_mode);
+}
+
+static void mark_no_echo(logscans *ls)
+{
+	double *mx = malloc(ls->n * sizeof(*mx)), ceil_m;
+	size_t i;
+
+	if (!mx)
 		return;
 	for (i = 0; i < ls->n; i++)
-		for (j = 0; j < lm_scan_size(ls->scan[i]); j++)
-			if (lm_scan_status(ls->scan[i], j) == LM_RAY_VALID &&
-			    lm_scan_range(ls->scan[i], j) >= ceil_m)
-				lm_scan_invalidate(ls->scan[i], j, LM_RAY_OUT_OF_RANGE);
+		mx[i] = largest_reading(ls->scan[i]);
+	ceil_m = no_echo_ceiling(mx, ls->n);
+	free(mx);
+	if (ceil_m > 0.0)
+		for (i = 0; i < ls->n; i++)
+			cut_at_ceiling(ls->scan[i], ceil_m);
+}
+
+static void open_log(const settings *st, lm_carmen_reader **r)
+{
+	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
+	int rc;
+
+	co.max_range_m = st->max_range_m;
+	if ((rc = lm_carmen_open(r, st->log, &co)) < 0)
+		cli_fail(rc, _("cannot read the log"));
+}
+
+/* A log in a regular file is read twice rather than held: first the
+ * count and the no-echo ceiling, then each scan straight into the
+ * mapper. Holding a copy of every scan costs more than the second
+ * parse (a fresh page of memory every 4 KiB, and a page fault is dear
+ * on a virtual machine). Returns the ceiling (0 for none); n: the scans. */
+static double survey_log(const settings *st, size_t *n)
+{
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	lm_carmen_kind chosen = 0;
+	double *mx = NULL, ceil_m;
+	size_t cap = 0;
+	int rc;
+
+	*n = 0;
+	open_log(st, &r);
+	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+		if (!wanted(st, rec.kind, &chosen))
+			continue;
+		if (*n == cap) {
+			cap = cap ? 2 * cap : 1024;
+			if (!(mx = realloc(mx, cap * sizeof(*mx))))
+				cli_fail(LM_ENOMEM, _("cannot read the log"));
+		}
+		mx[(*n)++] = largest_reading(rec.scan);
+	}
+	if (rc < 0)
+		cli_fail(rc, _("cannot read the log"));
+	lm_carmen_close(r);
+	if (*n == 0)
+		cli_fail(LM_EEMPTY, _("%s: no laser scans of the chosen kind"), st->log);
+	ceil_m = no_echo_ceiling(mx, *n);
+	free(mx);
+	return ceil_m;
+}
+
+/* The second reading: each wanted scan into the mapper; n as surveyed. */
+static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
+{
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	lm_carmen_kind chosen = 0;
+	size_t got = 0;
+	int rc;
+
+	open_log(st, &r);
+	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+		lm_scan *cut = NULL;
+
+		if (!wanted(st, rec.kind, &chosen))
+			continue;
+		if (++got > n)
+			break;
+		/* The reader only lends its scan: the ceiling's rays are cut
+		 * in a copy (the same memory every time). */
+		if (ceil_m > 0.0) {
+			if ((rc = lm_scan_copy(&cut, rec.scan)) < 0)
+				cli_fail(rc, _("cannot read the log"));
+			cut_at_ceiling(cut, ceil_m);
+		}
+		rc = lm_mapper_add(m, cut ? cut : rec.scan, &rec.odom);
+		lm_scan_free(cut);
+		if (rc < 0)
+			cli_fail(rc, _("cannot build the map"));
+	}
+	if (rc < 0)
+		cli_fail(rc, _("cannot read the log"));
+	lm_carmen_close(r);
+	if (got != n)
+		cli_fail(LM_EINVAL, _("%s: the log changed while it was read"), st->log);
 }
 
 static void read_log(const settings *st, logscans *ls)
 {
-	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
 	lm_carmen_reader *r;
 	lm_carmen_record rec;
 	lm_carmen_kind chosen = 0;
 	int rc;
 
-	co.max_range_m = st->max_range_m;
-	if ((rc = lm_carmen_open(&r, st->log, &co)) < 0)
-		cli_fail(rc, _("cannot read the log"));
+	open_log(st, &r);
 	while ((rc = lm_carmen_next(r, &rec)) > 0) {
 		if (!wanted(st, rec.kind, &chosen))
 			continue;
@@ -542,7 +653,9 @@ int main(int argc, char **argv)
 	lm_mapper_stats ms;
 	lm_stamped_pose *traj;
 	cli_progress prog;
-	size_t i;
+	size_t i, n;
+	double ceil_m = 0.0;
+	int held;
 	lm_output_batch *outputs;
 	double t0, el;
 	int rc;
@@ -563,7 +676,14 @@ int main(int argc, char **argv)
 	st.convention = LM_MAP_CONVENTION_STAGE;
 	parse_args(&st, argc, argv);
 	check_outputs(&st);
-	read_log(&st, &ls);
+	/* A pipe or a device cannot be read twice. */
+	held = st.poses || !regular_file(st.log);
+	if (held) {
+		read_log(&st, &ls);
+		n = ls.n;
+	} else {
+		ceil_m = survey_log(&st, &n);
+	}
 	if (st.poses) {
 		draw_with_poses(&st, &ls);
 		for (i = 0; i < ls.n; i++)
@@ -577,17 +697,21 @@ int main(int argc, char **argv)
 		mo.progress = on_progress;
 		mo.payload = &prog;
 	}
-	traj = malloc(ls.n * sizeof(*traj));
+	traj = malloc(n * sizeof(*traj));
 	if (!traj)
 		cli_fail(LM_ENOMEM, _("cannot start"));
 	if ((rc = lm_mapper_new(&m, &mo)) < 0)
 		cli_fail(rc, _("cannot start"));
 	if (!st.quiet)
-		cli_progress_start(&prog, _("aligning"), ls.n - 1);
+		cli_progress_start(&prog, _("aligning"), n - 1);
 	t0 = cli_now();
-	for (i = 0; i < ls.n; i++)
-		if ((rc = lm_mapper_add(m, ls.scan[i], &ls.odom[i])) < 0)
-			cli_fail(rc, _("cannot build the map"));
+	if (held) {
+		for (i = 0; i < n; i++)
+			if ((rc = lm_mapper_add(m, ls.scan[i], &ls.odom[i])) < 0)
+				cli_fail(rc, _("cannot build the map"));
+	} else {
+		map_log(&st, m, n, ceil_m);
+	}
 	if (!st.quiet)
 		cli_progress_end(&prog);
 	if ((rc = lm_mapper_finish(m)) < 0)
@@ -597,8 +721,8 @@ int main(int argc, char **argv)
 	/* All the outputs or none: held until every one is written. */
 	if ((rc = lm_output_batch_new(&outputs)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
-	if ((rc = lm_mapper_trajectory(traj, ls.n, m)) < 0 ||
-	    (rc = lm_trajectory_save(traj, ls.n, st.trajectory)) < 0)
+	if ((rc = lm_mapper_trajectory(traj, n, m)) < 0 ||
+	    (rc = lm_trajectory_save(traj, n, st.trajectory)) < 0)
 		cli_fail(rc, _("cannot write the trajectory"));
 	export_map(&st, lm_mapper_map(m));
 	if ((rc = lm_output_batch_commit(outputs)) < 0)
@@ -608,13 +732,13 @@ int main(int argc, char **argv)
 		fprintf(stderr,
 			_("%s: %zu scans, %zu aligned, %zu rejected (%s used), %zu failed, "
 			  "%zu searched again, %zu loop closures (%zu discarded); %.2f ms per scan\n"),
-			cli_program(), ls.n, ms.aligned, ms.rejected,
+			cli_program(), n, ms.aligned, ms.rejected,
 			mo.use_odometry ? _("odometry")
 			: mo.align.method == LM_ALIGN_REFINED ? _("a least-squares guess")
 							      : _("previous motion"),
 			ms.failed, ms.retried,
 			ms.loops, ms.loop_outliers,
-			ls.n > 1 ? 1000.0 * el / (double)(ls.n - 1) : 0.0);
+			n > 1 ? 1000.0 * el / (double)(n - 1) : 0.0);
 	for (i = 0; i < ls.n; i++)
 		lm_scan_free(ls.scan[i]);
 	free(ls.scan);

@@ -45,6 +45,20 @@ run noloops 0 "$map" -q --loop-closure off "$data/room-loop.log" -o "$tmp/noloop
 	accuracy noloops 0.02 0.3
 [ "$(wc -l < "$tmp/refined.traj")" = 40 ] || fail "refined: expected 40 poses"
 
+# A log in a file is read twice (no copy of every scan held); one from a
+# pipe is held: the same trajectory, with a laser that writes "no echo"
+# as a reading (6 m here, the largest reading of most scans) too.
+awk '$1 == "FLASER" { for (i = 3; i < 3 + $2; i++) if ($i + 0 >= 3.5) $i = "6.0" } { print }' \
+	"$data/room-loop.log" > "$tmp/ceiling.log"
+for log in room-loop ceiling; do
+	f="$data/$log.log"; [ "$log" = ceiling ] && f="$tmp/ceiling.log"
+	run "file-$log" 0 "$map" -q "$f" -o "$tmp/file-$log.traj" &&
+		cat "$f" | run "pipe-$log" 0 "$map" -q /dev/stdin -o "$tmp/pipe-$log.traj" &&
+		{ cmp -s "$tmp/file-$log.traj" "$tmp/pipe-$log.traj" ||
+			fail "$log: read from a pipe, another trajectory"; }
+done
+cmp -s "$tmp/file-ceiling.traj" "$tmp/file-room-loop.traj" && fail "ceiling: the cut rays changed nothing"
+
 # The summary says what happened.
 run summary 0 "$map" "$data/room-loop.log" -o "$tmp/summary.traj"
 stderr_has summary "40 scans"
