@@ -661,6 +661,10 @@ int main(int argc, char **argv)
 	int rc;
 
 	cli_init("lasmap-map");
+	/* The mapper's BLAS work is small and on threads of its own; the
+	 * pool OpenBLAS starts with the library would spin on a core the
+	 * loop closing needs (0.1 s of CPU a run). */
+	lm_pca_blas_threads(1);
 #if defined(__GLIBC__) && defined(M_MMAP_THRESHOLD)
 	/* The loop searches' views and the graph solves allocate and free
 	 * blocks of a few megabytes all run long; glibc's default maps each
