@@ -74,6 +74,54 @@ START_TEST(test_lines)
 }
 END_TEST
 
+/* Lines longer than a read block and lines across its ends, and a NUL
+ * far into the file: every byte where it was, the NUL on its line. */
+START_TEST(test_lines_across_blocks)
+{
+	const char *path = tu_tmp("long-lines.txt");
+	size_t lens[] = { 65535, 1, 200000, 65534, 3, 0, 70000 }, nl = 7, total = 0, i, j;
+	char *text, *p, *line;
+	lm__lines r;
+	FILE *f;
+
+	for (i = 0; i < nl; i++)
+		total += lens[i] + 1;
+	text = malloc(total + 1);
+	ck_assert_ptr_nonnull(text);
+	for (p = text, i = 0; i < nl; i++) {
+		for (j = 0; j < lens[i]; j++)
+			*p++ = (char)('a' + (i + j) % 26);
+		*p++ = '\n';
+	}
+	f = fopen(path, "wb");
+	ck_assert_ptr_nonnull(f);
+	ck_assert_uint_eq(fwrite(text, 1, total, f), total);
+	fclose(f);
+	ck_assert_int_eq(lm__lines_open(&r, path), 0);
+	for (p = text, i = 0; i < nl; i++) {
+		ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+		ck_assert_uint_eq(strlen(line), lens[i]);
+		ck_assert(memcmp(line, p, lens[i]) == 0);
+		p += lens[i] + 1;
+	}
+	ck_assert_int_eq(lm__lines_next(&r, &line), 0);
+	lm__lines_close(&r);
+
+	/* A NUL on line 3, past the first block. */
+	text[65535 + 1 + 2 + 100000] = '\0';
+	f = fopen(path, "wb");
+	ck_assert_uint_eq(fwrite(text, 1, total, f), total);
+	fclose(f);
+	ck_assert_int_eq(lm__lines_open(&r, path), 0);
+	ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+	ck_assert_int_eq(lm__lines_next(&r, &line), 1);
+	ck_assert_int_eq(lm__lines_next(&r, &line), LM_EFORMAT);
+	ck_assert_ptr_nonnull(strstr(lm_error_detail(), ":3: NUL byte"));
+	lm__lines_close(&r);
+	free(text);
+}
+END_TEST
+
 START_TEST(test_atomic_file)
 {
 	const char *p = tu_tmp("atomic.txt");
@@ -138,6 +186,7 @@ static Suite *io_suite(void)
 	tcase_add_test(tc, test_parse_doubles);
 	tcase_add_test(tc, test_c_locale);
 	tcase_add_test(tc, test_lines);
+	tcase_add_test(tc, test_lines_across_blocks);
 	tcase_add_test(tc, test_atomic_file);
 	tcase_add_test(tc, test_big_array);
 	suite_add_tcase(s, tc);

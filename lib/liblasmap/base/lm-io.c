@@ -157,52 +157,88 @@ int lm__lines_open_as(lm__lines *r, const char *file, const char *path)
 	return 0;
 }
 
+/* Read a block at a time: a character at a time costs some twenty
+ * instructions a byte, more than the numbers' parsing. */
+#define LINES_BLOCK 65536
+
+/* Room for len + 2 bytes of line in r->buf. */
+static int line_room(lm__lines *r, size_t len)
+{
+	size_t cap;
+	char *nb;
+
+	if (len + 2 <= r->cap)
+		return 0;
+	cap = r->cap ? r->cap : 4096;
+	while (cap < len + 2)
+		cap *= 2;
+	if (cap > (size_t)64 << 20)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: line longer than 64 MiB", r->path,
+				    r->lineno + 1);
+	nb = realloc(r->buf, cap);
+	if (!nb)
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
+	r->buf = nb;
+	r->cap = cap;
+	return 0;
+}
+
+/* The next block into r->in: its size, 0 at the end, or a negative status. */
+static int refill(lm__lines *r)
+{
+	int n, err;
+	const char *msg;
+
+	if (!r->in && !(r->in = malloc(LINES_BLOCK)))
+		return lm_error_set(LM_ENOMEM, "%s: out of memory", r->path);
+	r->at = r->got = 0;
+	n = gzread((gzFile)r->gz, r->in, LINES_BLOCK);
+	if (n > 0) {
+		r->got = (size_t)n;
+		return n;
+	}
+	msg = gzerror((gzFile)r->gz, &err);
+	/* zlib says Z_BUF_ERROR for compressed data that stops before its
+	 * end. */
+	if (err == Z_BUF_ERROR)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: the gzip data is cut short", r->path,
+				    r->lineno + 1);
+	if (err != Z_OK)
+		return lm_error_set(LM_EIO, "%s:%zu: %s", r->path, r->lineno + 1, msg);
+	return 0;
+}
+
 int lm__lines_next(lm__lines *r, char **line)
 {
 	size_t len = 0;
+	int rc;
 
 	for (;;) {
-		int c;
+		const char *from, *nl;
+		size_t take;
 
-		if (len + 2 > r->cap) {
-			size_t cap = r->cap ? r->cap * 2 : 4096;
-			char *nb;
-
-			if (cap > (size_t)64 << 20)
-				return lm_error_set(LM_EFORMAT,
-						    "%s:%zu: line longer than 64 MiB",
-						    r->path, r->lineno + 1);
-			nb = realloc(r->buf, cap);
-			if (!nb)
-				return lm_error_set(LM_ENOMEM, "%s: out of memory",
-						    r->path);
-			r->buf = nb;
-			r->cap = cap;
+		if (r->at == r->got) {
+			if ((rc = refill(r)) < 0)
+				return rc;
+			if (rc == 0) {
+				if (len == 0)
+					return 0;
+				break;
+			}
 		}
-		c = gzgetc((gzFile)r->gz);
-		if (c == -1) {
-			int err;
-			const char *msg = gzerror((gzFile)r->gz, &err);
-
-			/* zlib says Z_BUF_ERROR for compressed data that stops
-			 * before its end. */
-			if (err == Z_BUF_ERROR)
-				return lm_error_set(LM_EFORMAT,
-						    "%s:%zu: the gzip data is cut short",
-						    r->path, r->lineno + 1);
-			if (err != Z_OK)
-				return lm_error_set(LM_EIO, "%s:%zu: %s", r->path,
-						    r->lineno + 1, msg);
-			if (len == 0)
-				return 0;
+		from = r->in + r->at;
+		nl = memchr(from, '\n', r->got - r->at);
+		take = nl ? (size_t)(nl - from) : r->got - r->at;
+		if (memchr(from, '\0', take))
+			return lm_error_set(LM_EFORMAT, "%s:%zu: NUL byte in text", r->path,
+					    r->lineno + 1);
+		if ((rc = line_room(r, len + take)) < 0)
+			return rc;
+		memcpy(r->buf + len, from, take);
+		len += take;
+		r->at += take + (nl != NULL);
+		if (nl)
 			break;
-		}
-		if (c == '\n')
-			break;
-		if (c == '\0')
-			return lm_error_set(LM_EFORMAT, "%s:%zu: NUL byte in text",
-					    r->path, r->lineno + 1);
-		r->buf[len++] = (char)c;
 	}
 	if (len > 0 && r->buf[len - 1] == '\r')
 		len--;
@@ -217,6 +253,7 @@ void lm__lines_close(lm__lines *r)
 	if (r->gz)
 		gzclose((gzFile)r->gz);
 	free(r->buf);
+	free(r->in);
 	memset(r, 0, sizeof(*r));
 }
 

@@ -39,8 +39,10 @@ int lm__fprint_double(FILE *f, const char *sep, double v);
 /* Line reader over plain or gzip-compressed files. */
 typedef struct lm__lines {
 	void *gz;          /* gzFile */
-	char *buf;
+	char *buf;         /* the line returned */
 	size_t cap;
+	char *in;          /* what was read and not yet returned: in[at..got) */
+	size_t at, got;
 	size_t lineno;     /* number of the line last returned (1-based) */
 	const char *path;
 } lm__lines;
