@@ -28,31 +28,40 @@ static int is_alpha(char c)
 
 int lm__decimal_fast(const char *s, const char **end, double *out)
 {
-	const char *p = s;
+	const char *p = s, *from, *sig_from;
 	uint64_t m = 0;
-	int neg = 0, digits = 0, sig = 0, frac = 0;
+	int neg = 0, digits, sig, frac = 0;
 	long e10 = 0;
 	double v;
 
 	if (*p == '-' || *p == '+')
 		neg = *p++ == '-';
-	for (; is_digit(*p); p++, digits++) {
-		if (sig || *p != '0') {
-			if (++sig > MAX_DIGITS)
-				return 0;
-			m = 10 * m + (uint64_t)(*p - '0');
-		}
-	}
+	/* Leading zeros apart, every digit is significant: one loop each,
+	 * no test of which kind a digit is (the count decides at the end;
+	 * m may wrap before, harmlessly, as an unsigned). */
+	from = p;
+	while (*p == '0')
+		p++;
+	sig_from = p;
+	for (; is_digit(*p); p++)
+		m = 10 * m + (uint64_t)(*p - '0');
+	sig = (int)(p - sig_from);
+	digits = (int)(p - from);
 	if (*p == '.') {
-		for (p++; is_digit(*p); p++, digits++) {
-			frac++;
-			if (sig || *p != '0') {
-				if (++sig > MAX_DIGITS)
-					return 0;
-				m = 10 * m + (uint64_t)(*p - '0');
-			}
-		}
+		const char *f = ++p;
+
+		if (sig == 0)
+			while (*p == '0')
+				p++;
+		sig_from = p;
+		for (; is_digit(*p); p++)
+			m = 10 * m + (uint64_t)(*p - '0');
+		sig += (int)(p - sig_from);
+		frac = (int)(p - f);
+		digits += frac;
 	}
+	if (sig > MAX_DIGITS)
+		return 0;
 	if (digits == 0)
 		return 0; /* "", ".", "-", "inf", "nan", ... */
 	e10 = -(long)frac;
