@@ -49,6 +49,22 @@ static double select_kth(double *v, size_t n, size_t k)
 	return v[k];
 }
 
+/* The largest residual t such that any median residual up to t leaves a
+ * refinement's kernel at floor_keep (3σ below it, σ = 1.4826 × median)
+ * and, when tighten, its search at the 0.1 m floor (6σ + 5 cm at most
+ * 0.1 m), as rounded: the products are monotonic, so t itself is checked. */
+static double median_matters_above(double floor_keep, int tighten)
+{
+	double t = floor_keep / (3.0 * 1.4826);
+
+	if (tighten && t > 0.05 / (6.0 * 1.4826))
+		t = 0.05 / (6.0 * 1.4826);
+	while (t > 0.0 && !(3.0 * (1.4826 * t) <= floor_keep &&
+			    (!tighten || 6.0 * (1.4826 * t) + 0.05 <= 0.1)))
+		t = nextafter(t, 0.0);
+	return t;
+}
+
 /* Solve the 3×3 symmetric system A x = b (Cholesky, with a little damping
  * so a corridor's unconstrained direction stays put instead of drifting). */
 static int solve3(double A[3][3], const double b[3], double x[3])
@@ -149,14 +165,18 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	for (it = 0; it < max_iter; it++) {
 		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
-		double sigma, keep, sched, wsum = 0.0;
+		double sigma, keep, sched, floor_keep, small_max, wsum = 0.0;
 		/* Locals: the stores into pr[] could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
-		size_t i, m = 0, used = 0;
+		size_t i, m = 0, used = 0, small = 0, big = 0;
+		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
 			break;
+		sched = 0.25 * pow(0.6, (double)it);
+		floor_keep = fmax(s->tol_m, sched);
+		small_max = median_matters_above(floor_keep, it >= 2);
 		c = cos(pose->theta);
 		sn = sin(pose->theta);
 		for (i = 0; i < n; i += stride) {
@@ -181,17 +201,22 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 					       pr[m].n.y * (p.y - pr[m].q.y));
 			else
 				pr[m].r = sqrt(d2);
-			res[m] = pr[m].r;
+			if (pr[m].r <= small_max)
+				small++;
+			else
+				res[big++] = pr[m].r;
 			m++;
 		}
 		if (m < 3)
 			goto degenerate;
 		/* Robust scale from the median residual. The kernel starts wide,
 		 * so that the few points that pin a corridor's length still pull
-		 * from a few centimetres away, and narrows as the pose settles. */
-		sigma = 1.4826 * select_kth(res, m, m / 2);
-		sched = 0.25 * pow(0.6, (double)it);
-		keep = fmax(3.0 * sigma, fmax(s->tol_m, sched));
+		 * from a few centimetres away, and narrows as the pose settles.
+		 * A median at or below small_max gives the floor whatever its
+		 * value: then it is not looked for. */
+		median_small = small > m / 2;
+		sigma = median_small ? 0.0 : 1.4826 * select_kth(res, big, m / 2 - small);
+		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
 		for (i = 0; i < m; i++) {
 			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
 
@@ -262,7 +287,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		}
 		/* Tighten the search once the big moves are done. */
 		if (it >= 2)
-			dmax = fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
+			dmax = median_small ? 0.1 : fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
 		/* Done when the kernel has narrowed to the residuals and the
 		 * pose moves by less than a tenth of a millimetre (and a
 		 * thousandth of a degree) more. */
