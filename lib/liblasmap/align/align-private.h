@@ -124,26 +124,35 @@ static inline double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
 	return wx * wx + wy * wy;
 }
 
-/* The pairing of a projective surface (lm__surface_pair()): the nearest
- * of the points on the rays about q's bearing, O(1). Always inline: every
- * point of every least-squares iteration takes one. */
-static inline __attribute__((always_inline)) long
-lm__surface_pair_projective(const lm__surface *s, lm_point q, double r, double *d2)
-{
-	double a, u, best, e[4];
-	const lm_point *rp;
-	long k, j, hit = -1;
+/* lm__surface_ray()'s answer for a bearing out of the pairings' reach. */
+#define LM__NO_RAY (-0x40000000L)
 
-	/* The bearing as a ray index: the rays bracketing it and one either
-	 * side hold the points of whatever surface the scanner saw there. */
-	a = lm__atan2(q.y, q.x) - s->start_angle;
+/* The ray at or before bearing a (rad from the first ray; one just across
+ * the turn's wrap from it is taken to it), -2 .. nrays, or LM__NO_RAY
+ * beyond: the rays bracketing it and one either side hold the points of
+ * whatever surface the scanner saw there. */
+static inline long lm__surface_ray(const lm__surface *s, double a)
+{
+	double u;
+
 	if (a * s->step < 0.0 && fabs(a) > 0.5 * fabs(s->step))
 		a += s->step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI;
 	u = a / s->step;
 	if (!(u > -1.5 && u < (double)s->nrays + 0.5))
-		return -1;
-	k = lm__ifloor(u);
-	best = r * r;
+		return LM__NO_RAY;
+	return lm__ifloor(u);
+}
+
+/* The nearest point to q of rays k - 1 .. k + 2 (k: the ray at or before
+ * q's bearing, -2 .. nrays) within squared distance best, or -1; *d2
+ * gets its squared distance. */
+static inline __attribute__((always_inline)) long
+lm__surface_pair_ray(const lm__surface *s, lm_point q, long k, double best, double *d2)
+{
+	double e[4];
+	const lm_point *rp;
+	long j, hit = -1;
+
 	/* k - 1 .. k + 2 lie within the padding's reach: no bounds tests,
 	 * and the rays without a point lie beyond any reach. */
 	rp = s->ray_xy + k - 1;
@@ -161,6 +170,17 @@ lm__surface_pair_projective(const lm__surface *s, lm_point q, double r, double *
 		return -1;
 	*d2 = best;
 	return s->ray_pt[k - 1 + hit];
+}
+
+/* The pairing of a projective surface (lm__surface_pair()): the nearest
+ * of the points on the rays about q's bearing, O(1). Always inline: every
+ * point of every least-squares iteration takes one. */
+static inline __attribute__((always_inline)) long
+lm__surface_pair_projective(const lm__surface *s, lm_point q, double r, double *d2)
+{
+	long k = lm__surface_ray(s, lm__atan2(q.y, q.x) - s->start_angle);
+
+	return k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, q, k, r * r, d2);
 }
 
 /* The point a least-squares step pairs q with: for a projective surface,
@@ -360,5 +380,23 @@ void lm__shifts_free(lm__shifts *sh);
 int lm__best_shift(const buf *cv, double x0, double w, double *t);
 /* The pose of rotation th and shifts (tx, ty) in the main-direction frame. */
 lm_pose lm__pose_from(double th, double mu, double tx, double ty);
+
+/* ---- points placed a block at a time (align-place.c) ---- */
+
+/* Points a block holds: the stack's share of a pairing loop. */
+#define LM__PLACE_BLOCK 128
+
+typedef struct lm__placed {
+	double x[LM__PLACE_BLOCK], y[LM__PLACE_BLOCK]; /* placed by the pose */
+	double rho[LM__PLACE_BLOCK];    /* sqrt(x² + y²) */
+	double a[LM__PLACE_BLOCK];      /* lm__atan2(y, x) - start_angle */
+} lm__placed;
+
+/* pts[0], pts[stride], ... (n of them, at most LM__PLACE_BLOCK) placed by
+ * pose (c, sn: its cosine and sine), and their bearings from the first
+ * ray of s: the values of the scalar expressions of the pairings and the
+ * views' checks, by the same operations. */
+void lm__place(lm__placed *b, const lm__surface *s, const lm_point *pts, size_t n,
+	       size_t stride, const lm_pose *pose, double c, double sn);
 
 #endif

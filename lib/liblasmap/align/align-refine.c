@@ -142,6 +142,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
 	double stack_res[STACK_PAIRS], *res = stack_res;
 	double dmax = max_dist;
+	lm__placed blk;
 	unsigned int it;
 	size_t stride = 1;
 
@@ -169,7 +170,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		/* Locals: the stores into pr[] could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
-		size_t i, m = 0, used = 0, small = 0, big = 0;
+		size_t i, base, m = 0, used = 0, small = 0, big = 0;
 		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
@@ -179,33 +180,49 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		small_max = median_matters_above(floor_keep, it >= 2);
 		c = cos(pose->theta);
 		sn = sin(pose->theta);
-		for (i = 0; i < n; i += stride) {
-			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
-				       py + sn * pts[i].x + c * pts[i].y };
-			double d2;
-			long j;
+		for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+			size_t t, cnt = (n - base + stride - 1) / stride;
 
-			/* reach(), its product in the same order */
+			if (cnt > LM__PLACE_BLOCK)
+				cnt = LM__PLACE_BLOCK;
 			if (projective)
-				j = lm__surface_pair_projective(s, p, dmax + half_gap *
-								sqrt(p.x * p.x + p.y * p.y), &d2);
-			else
-				j = lm__surface_nearest(s, p, dmax, &d2);
-			if (j < 0)
-				continue;
-			pr[m].p = p;
-			pr[m].q = s->p[j];
-			pr[m].n = s->normal[j];
-			if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
-				pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
-					       pr[m].n.y * (p.y - pr[m].q.y));
-			else
-				pr[m].r = sqrt(d2);
-			if (pr[m].r <= small_max)
-				small++;
-			else
-				res[big++] = pr[m].r;
-			m++;
+				lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
+			for (t = 0; t < cnt; t++) {
+				const lm_point *v = &pts[base + t * stride];
+				lm_point p;
+				double d2, r;
+				long j, k;
+
+				if (projective) {
+					p.x = blk.x[t];
+					p.y = blk.y[t];
+					k = lm__surface_ray(s, blk.a[t]);
+					if (k == LM__NO_RAY)
+						continue;
+					/* reach(), its product in the same order */
+					r = dmax + half_gap * blk.rho[t];
+					j = lm__surface_pair_ray(s, p, k, r * r, &d2);
+				} else {
+					p.x = px + c * v->x - sn * v->y;
+					p.y = py + sn * v->x + c * v->y;
+					j = lm__surface_nearest(s, p, dmax, &d2);
+				}
+				if (j < 0)
+					continue;
+				pr[m].p = p;
+				pr[m].q = s->p[j];
+				pr[m].n = s->normal[j];
+				if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
+					pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
+						       pr[m].n.y * (p.y - pr[m].q.y));
+				else
+					pr[m].r = sqrt(d2);
+				if (pr[m].r <= small_max)
+					small++;
+				else
+					res[big++] = pr[m].r;
+				m++;
+			}
 		}
 		if (m < 3)
 			goto degenerate;

@@ -168,56 +168,65 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
 	double per_m = v->surf.tol_per_m;
-	size_t i;
+	lm__placed blk;
+	size_t base;
 
 	memset(out, 0, sizeof(*out));
-	for (i = 0; i < n; i += stride) {
-		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
-			       pose->y + sn * pts[i].x + c * pts[i].y };
-		double e2, rho, lo, hi, u = 0.0, dd = d;
+	for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+		size_t t, cnt = (n - base + stride - 1) / stride;
 
-		rho = sqrt(q.x * q.x + q.y * q.y);
-		/* Far points are spread wider by the beam: the match distance
-		 * grows with the range as the surface tolerance does. */
-		dd += per_m * rho;
-		if (v->polar) {
-			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
-			if (u < -0.5 || u > (double)s->n - 0.5)
-				continue; /* it did not look there */
-			e2 = projective_distance2(&v->surf, q, u);
-		} else {
-			double e = lm__surface_distance(&v->surf, q, dd + LM__GAP_REACH);
+		if (cnt > LM__PLACE_BLOCK)
+			cnt = LM__PLACE_BLOCK;
+		lm__place(&blk, &v->surf, pts + base, cnt, stride, pose, c, sn);
+		for (t = 0; t < cnt; t++) {
+			lm_point q = { blk.x[t], blk.y[t] };
+			double e2, rho = blk.rho[t], lo, hi, u = 0.0, dd = d;
+			size_t i = base + t * stride;
 
-			e2 = e * e;
-		}
-		if (e2 <= dd * dd) {
-			/* Biweight: 1 on the surface, 0 at d, smooth between. */
-			double t = 1.0 - e2 / (dd * dd);
+			/* Far points are spread wider by the beam: the match
+			 * distance grows with the range as the surface
+			 * tolerance does. */
+			dd += per_m * rho;
+			if (v->polar) {
+				u = blk.a[t] / s->step;
+				if (u < -0.5 || u > (double)s->n - 0.5)
+					continue; /* it did not look there */
+				e2 = projective_distance2(&v->surf, q, u);
+			} else {
+				double e = lm__surface_distance(&v->surf, q, dd + LM__GAP_REACH);
 
-			out->matched++;
-			out->comparable++;
-			out->closeness += t * t;
-			continue;
+				e2 = e * e;
+			}
+			if (e2 <= dd * dd) {
+				/* Biweight: 1 on the surface, 0 at d, smooth between. */
+				double w = 1.0 - e2 / (dd * dd);
+
+				out->matched++;
+				out->comparable++;
+				out->closeness += w * w;
+				continue;
+			}
+			if (!v->polar) {
+				out->comparable++;
+				continue;
+			}
+			if (!bracket(s, u, &lo, &hi))
+				continue; /* its rays there say nothing */
+			/* Free space is claimed with twice the margin: a far
+			 * surface seen at a grazing angle moves a lot in range
+			 * for a little turn. */
+			if (rho < lo - 2.0 * dd) {
+				/* Both rays went past: it saw through this point,
+				 * unless the point's object is narrow enough to fit
+				 * between them (a pole, a table leg: the rays miss
+				 * it). */
+				if (!width || (double)width[i] >= rho * fabs(s->step))
+					out->conflicts++;
+			}
+			else if (rho <= hi + dd)
+				out->comparable++; /* it saw this range, but nothing here */
+			/* else hidden behind what it saw */
 		}
-		if (!v->polar) {
-			out->comparable++;
-			continue;
-		}
-		if (!bracket(s, u, &lo, &hi))
-			continue; /* its rays there say nothing */
-		/* Free space is claimed with twice the margin: a far surface
-		 * seen at a grazing angle moves a lot in range for a little
-		 * turn. */
-		if (rho < lo - 2.0 * dd) {
-			/* Both rays went past: it saw through this point, unless
-			 * the point's object is narrow enough to fit between
-			 * them (a pole, a table leg: the rays miss it). */
-			if (!width || (double)width[i] >= rho * fabs(s->step))
-				out->conflicts++;
-		}
-		else if (rho <= hi + dd)
-			out->comparable++; /* it saw this range, but nothing here */
-		/* else hidden behind what it saw */
 	}
 }
 
