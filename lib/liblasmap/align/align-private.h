@@ -115,10 +115,19 @@ double lm__segment_distance(lm_point a, lm_point b, lm_point q);
 static inline double lm__segment_distance2(lm_point a, lm_point b, lm_point q)
 {
 	double vx = b.x - a.x, vy = b.y - a.y, wx = q.x - a.x, wy = q.y - a.y;
-	double l2 = vx * vx + vy * vy, t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
+	double l2 = vx * vx + vy * vy, dot = wx * vx + wy * vy, t;
 
-	if (t < 0) t = 0;
-	if (t > 1) t = 1;
+	/* Beyond either end the nearest point is that end, with no division:
+	 * dot / l2 would clamp to 0 or 1 there (the rounded quotient is
+	 * monotonic and l2 / l2 is 1), so the value is the same. */
+	if (!(l2 > 0) || dot <= 0)
+		return wx * wx + wy * wy;
+	if (dot >= l2) {
+		wx -= vx;
+		wy -= vy;
+		return wx * wx + wy * wy;
+	}
+	t = dot / l2;
 	wx -= t * vx;
 	wy -= t * vy;
 	return wx * wx + wy * wy;
