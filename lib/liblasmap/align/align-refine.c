@@ -344,27 +344,79 @@ static double corr(const lm__surface *s, double range)
 	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
+/* The pairs lm__information() takes: each point placed by the pose into
+ * p[], its pair (or -1) into pj[] and the squared distance into pd2[]. */
+static void info_pairs(lm_point *p, long *pj, double *pd2, const lm__surface *s,
+		       const lm_point *pts, size_t n, const lm_pose *pose, double c,
+		       double sn)
+{
+	lm__placed blk;
+	size_t base, t;
+
+	for (base = 0; base < n; base += LM__PLACE_BLOCK) {
+		size_t cnt = n - base < LM__PLACE_BLOCK ? n - base : LM__PLACE_BLOCK;
+
+		if (s->projective)
+			lm__place(&blk, s, pts + base, cnt, 1, pose, c, sn);
+		for (t = 0; t < cnt; t++) {
+			size_t i = base + t;
+			double r;
+			long k;
+
+			if (!s->projective) {
+				p[i].x = pose->x + c * pts[i].x - sn * pts[i].y;
+				p[i].y = pose->y + sn * pts[i].x + c * pts[i].y;
+				pj[i] = lm__surface_nearest(s, p[i], reach(s, p[i], 0.2), &pd2[i]);
+				continue;
+			}
+			p[i].x = blk.x[t];
+			p[i].y = blk.y[t];
+			k = lm__surface_ray(s, blk.a[t]);
+			/* reach(), its product in the same order */
+			r = 0.2 + 0.5 * s->spacing * blk.rho[t];
+			pj[i] = k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, p[i], k, r * r, &pd2[i]);
+		}
+	}
+}
+
+/* A += w J Jᵀ / v, entry by entry as the 3 × 3 loop would. */
+static void add_outer(double A[3][3], const double J[3], double w, double v)
+{
+	A[0][0] += w * J[0] * J[0] / v;
+	A[0][1] += w * J[0] * J[1] / v;
+	A[0][2] += w * J[0] * J[2] / v;
+	A[1][0] += w * J[1] * J[0] / v;
+	A[1][1] += w * J[1] * J[1] / v;
+	A[1][2] += w * J[1] * J[2] / v;
+	A[2][0] += w * J[2] * J[0] / v;
+	A[2][1] += w * J[2] * J[1] / v;
+	A[2][2] += w * J[2] * J[2] / v;
+}
+
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
 	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
 	double stack_res[STACK_PAIRS], *res = stack_res, sigma, keep;
-	/* Each point's pair and its squared distance, from the first pass. */
+	/* Each point's place, pair and squared distance, from the first pass. */
+	lm_point stack_pp[STACK_PAIRS], *pp = stack_pp;
 	long stack_pj[STACK_PAIRS], *pj = stack_pj;
 	double stack_pd2[STACK_PAIRS], *pd2 = stack_pd2;
 	size_t i, m = 0;
-	int k, l, pass;
+	int k, pass;
 
 	memset(info, 0, 9 * sizeof(*info));
 	if (n > STACK_PAIRS) {
 		res = malloc(n * sizeof(*res));
+		pp = malloc(n * sizeof(*pp));
 		pj = malloc(n * sizeof(*pj));
 		pd2 = malloc(n * sizeof(*pd2));
-		if (!res || !pj || !pd2)
+		if (!res || !pp || !pj || !pd2)
 			goto out;
 	}
-	/* First pass: the pairs and the residual spread; second: the
-	 * constraints within it. */
+	info_pairs(pp, pj, pd2, s, pts, n, pose, c, sn);
+	/* First pass: the residual spread; second: the constraints within
+	 * it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
 			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
@@ -372,16 +424,10 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			keep = 3.0 * sigma;
 		}
 		for (i = 0; i < n; i++) {
-			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
-				       pose->y + sn * pts[i].x + c * pts[i].y };
-			lm_point nn;
+			lm_point p = pp[i], nn;
 			double d2, r, J[3];
-			long j;
+			long j = pj[i];
 
-			if (pass == 0)
-				pj[i] = j = lm__surface_pair(s, p, reach(s, p, 0.2), &pd2[i]);
-			else
-				j = pj[i];
 			if (j < 0)
 				continue;
 			d2 = pd2[i];
@@ -394,7 +440,6 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				double ux = p.x - pose->x, uy = p.y - pose->y;
 				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
 				double range, gap, v, w;
-				int rr;
 
 				if (pass == 0)
 					continue;
@@ -404,10 +449,8 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				if (sqrt(d2) > 3.0 * sqrt(v))
 					continue;
 				w = corr(s, range);
-				for (rr = 0; rr < 2; rr++)
-					for (k = 0; k < 3; k++)
-						for (l = 0; l < 3; l++)
-							A[k][l] += w * Jp[rr][k] * Jp[rr][l] / v;
+				for (k = 0; k < 2; k++)
+					add_outer(A, Jp[k], w, v);
 				continue;
 			}
 			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
@@ -420,21 +463,18 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			J[0] = nn.x;
 			J[1] = nn.y;
 			J[2] = -nn.x * (p.y - pose->y) + nn.y * (p.x - pose->x);
-			{
-				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
-
-				for (k = 0; k < 3; k++)
-					for (l = 0; l < 3; l++)
-						A[k][l] += w * J[k] * J[l] / (sigma * sigma);
-			}
+			add_outer(A, J, corr(s, hypot(s->p[j].x, s->p[j].y)), sigma * sigma);
 		}
 	}
-	for (k = 0; k < 3; k++)
-		for (l = 0; l < 3; l++)
-			info[3 * k + l] = A[k][l];
+	for (k = 0; k < 3; k++) {
+		info[3 * k] = A[k][0];
+		info[3 * k + 1] = A[k][1];
+		info[3 * k + 2] = A[k][2];
+	}
 out:
 	if (res != stack_res) {
 		free(res);
+		free(pp);
 		free(pj);
 		free(pd2);
 	}
