@@ -1025,6 +1025,105 @@ START_TEST(test_search_shift_curves_are_exact)
 }
 END_TEST
 
+/* The block placement (lm__place(), vectorized) gives every point the
+ * values the scalar expressions give it, to the bit: the pairings and the
+ * views depend on it for the same answers. Points on the axes, at the
+ * origin, on both sides of the turn's wrap, at every stride and at
+ * lengths across a block. */
+START_TEST(test_place_as_scalar)
+{
+	static const size_t strides[] = { 1, 2, 3, 4 };
+	lm_point pts[3 * LM__PLACE_BLOCK + 7];
+	lm__surface s;
+	lm__placed b;
+	size_t n = sizeof(pts) / sizeof(pts[0]), i, k, t, lanes = 0;
+
+	memset(&s, 0, sizeof(s));
+	tu_seed(13);
+	for (i = 0; i < n; i++) {
+		pts[i].x = tu_uniform(-30.0, 30.0);
+		pts[i].y = tu_uniform(-30.0, 30.0);
+	}
+	pts[0].x = pts[0].y = 0.0;
+	pts[1].x = 0.0; pts[1].y = 2.0;
+	pts[2].x = -3.0; pts[2].y = 0.0;
+	pts[3].x = -3.0; pts[3].y = -0.0;
+	pts[4].x = 1.0; pts[4].y = 1.0;
+	pts[5].x = -1e-300; pts[5].y = 5.0;
+	for (k = 0; k < 4; k++) {
+		lm_pose pose = { k ? tu_uniform(-2, 2) : 0.0, k ? tu_uniform(-2, 2) : 0.0,
+				 k ? tu_uniform(-M_PI, M_PI) : 0.0 };
+		double c = cos(pose.theta), sn = sin(pose.theta);
+		size_t stride = strides[k], base;
+
+		s.start_angle = k % 2 ? -M_PI / 2 : -M_PI;
+		for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+			size_t cnt = (n - base + stride - 1) / stride;
+
+			if (cnt > LM__PLACE_BLOCK)
+				cnt = LM__PLACE_BLOCK;
+			lm__place(&b, &s, pts + base, cnt, stride, &pose, c, sn);
+			for (t = 0; t < cnt; t++) {
+				const lm_point *v = &pts[base + t * stride];
+				double x = pose.x + c * v->x - sn * v->y;
+				double y = pose.y + sn * v->x + c * v->y;
+				double rho = sqrt(x * x + y * y), a = lm__atan2(y, x) - s.start_angle;
+
+				ck_assert_msg(memcmp(&b.x[t], &x, sizeof(x)) == 0 &&
+					      memcmp(&b.y[t], &y, sizeof(y)) == 0,
+					      "point %zu stride %zu", base + t * stride, stride);
+				ck_assert_msg(memcmp(&b.rho[t], &rho, sizeof(rho)) == 0,
+					      "range of point %zu", base + t * stride);
+				ck_assert_msg(memcmp(&b.a[t], &a, sizeof(a)) == 0,
+					      "bearing of point %zu: %.17g, not %.17g",
+					      base + t * stride, b.a[t], a);
+				lanes++;
+			}
+		}
+	}
+	ck_assert_uint_eq(lanes, n + (n + 1) / 2 + (n + 2) / 3 + (n + 3) / 4);
+}
+END_TEST
+
+/* lm__segment_distance2() without its division beyond the ends is the
+ * clamped projection's value, to the bit: ends, beyond them, across the
+ * segment, and a segment of no length. */
+START_TEST(test_segment_distance_as_projection)
+{
+	int i;
+
+	tu_seed(29);
+	for (i = 0; i < 200000; i++) {
+		lm_point a = { tu_uniform(-5, 5), tu_uniform(-5, 5) }, b, q;
+		double vx, vy, wx, wy, l2, t, want, got;
+
+		b.x = i % 7 == 0 ? a.x : a.x + tu_uniform(-1, 1);
+		b.y = i % 7 == 0 ? a.y : a.y + tu_uniform(-1, 1);
+		switch (i % 5) {
+		case 0: q = a; break;
+		case 1: q = b; break;
+		default:
+			q.x = a.x + tu_uniform(-3, 3);
+			q.y = a.y + tu_uniform(-3, 3);
+		}
+		vx = b.x - a.x;
+		vy = b.y - a.y;
+		wx = q.x - a.x;
+		wy = q.y - a.y;
+		l2 = vx * vx + vy * vy;
+		t = l2 > 0 ? (wx * vx + wy * vy) / l2 : 0;
+		if (t < 0) t = 0;
+		if (t > 1) t = 1;
+		wx -= t * vx;
+		wy -= t * vy;
+		want = wx * wx + wy * wy;
+		got = lm__segment_distance2(a, b, q);
+		ck_assert_msg(memcmp(&got, &want, sizeof(got)) == 0,
+			      "case %d: %.17g, not %.17g", i, got, want);
+	}
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1052,6 +1151,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_normals_every_direction);
 	tcase_add_test(core, test_search_shift_curves_are_exact);
 	tcase_add_test(core, test_same_answers_on_any_threads);
+	tcase_add_test(core, test_place_as_scalar);
+	tcase_add_test(core, test_segment_distance_as_projection);
 	suite_add_tcase(s, core);
 	return s;
 }
