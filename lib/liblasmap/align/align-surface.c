@@ -28,20 +28,20 @@ static double max_gap(const lm_scan *scan, double range)
  * quantized readings would tilt the fit; none where they do not lie on a
  * line to within the reading's tolerance (clutter, foliage): there the
  * point is matched point to point. */
-static void fit_normal(lm__surface *s, size_t i)
+static void fit_normal(lm__surface *s, size_t i, size_t first, size_t last)
 {
 	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
 	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
 	double tol = s->tol_m + s->tol_per_m * r;
-	size_t lo = i, hi = i, j, m, half = 2;
+	size_t lo, hi, j, m, half = 2;
 
 	for (;;) {
 		double dx, dy;
 
-		while (lo > 0 && i - lo < half && s->link[lo - 1])
-			lo--;
-		while (hi + 1 < s->n && hi - i < half && s->link[hi])
-			hi++;
+		/* Up to half either side, within i's run of linked points
+		 * (first .. last). */
+		lo = i - first > half ? i - half : first;
+		hi = last - i > half ? i + half : last;
 		dx = s->p[hi].x - s->p[lo].x;
 		dy = s->p[hi].y - s->p[lo].y;
 		if (half >= 5 || dx * dx + dy * dy >= span2 ||
@@ -205,15 +205,20 @@ nomem:
 
 int lm__surface_normals(lm__surface *s)
 {
-	size_t i;
+	size_t i, first, last;
 
 	if (s->normal || s->n == 0)
 		return 0;
 	s->normal = malloc(s->n * sizeof(*s->normal));
 	if (!s->normal)
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < s->n; i++)
-		fit_normal(s, i);
+	/* Run by run of linked points: a normal's neighbours are its run's. */
+	for (first = 0; first < s->n; first = last + 1) {
+		for (last = first; last + 1 < s->n && s->link[last]; last++)
+			;
+		for (i = first; i <= last; i++)
+			fit_normal(s, i, first, last);
+	}
 	return 0;
 }
 
