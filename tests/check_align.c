@@ -1082,6 +1082,21 @@ START_TEST(test_place_as_scalar)
 		}
 	}
 	ck_assert_uint_eq(lanes, n + (n + 1) / 2 + (n + 2) / 3 + (n + 3) / 4);
+	/* The refinement's weights, likewise, residuals of 0 and far out. */
+	{
+		double r[37], w1[37], w2[37], keep = 0.0371, ik2 = 1.0 / (keep * keep);
+
+		for (i = 0; i < 37; i++)
+			r[i] = i == 0 ? 0.0 : tu_uniform(0.0, 0.5);
+		lm__cauchy_weights(w1, w2, r, 37, keep, ik2);
+		for (i = 0; i < 37; i++) {
+			double a = 1.0 / (1.0 + (r[i] / keep) * (r[i] / keep));
+			double b2 = 1.0 / (1.0 + r[i] * r[i] * ik2);
+
+			ck_assert(memcmp(&w1[i], &a, sizeof(a)) == 0);
+			ck_assert(memcmp(&w2[i], &b2, sizeof(b2)) == 0);
+		}
+	}
 }
 END_TEST
 

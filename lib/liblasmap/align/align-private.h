@@ -408,4 +408,10 @@ typedef struct lm__placed {
 void lm__place(lm__placed *b, const lm__surface *s, const lm_point *pts, size_t n,
 	       size_t stride, const lm_pose *pose, double c, double sn);
 
+/* lm__refine()'s Cauchy weights of residuals r[0..m-1] at kernel width
+ * keep (ik2 = 1 / keep²), by its two expressions: the centroid's into
+ * w1, the normal equations' into w2. */
+void lm__cauchy_weights(double *w1, double *w2, const double *r, size_t m, double keep,
+			double ik2);
+
 #endif

@@ -141,6 +141,9 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 {
 	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
 	double stack_res[STACK_PAIRS], *res = stack_res;
+	/* Every pair's residual, and its two weights (centroid, normal
+	 * equations): rr, w1, w2. */
+	double stack_rw[3 * STACK_PAIRS], *rr = stack_rw;
 	double dmax = max_dist;
 	lm__placed blk;
 	unsigned int it;
@@ -151,9 +154,11 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	if (n > STACK_PAIRS) {
 		pr = malloc(n * sizeof(*pr));
 		res = malloc(n * sizeof(*res));
-		if (!pr || !res) {
+		rr = malloc(3 * n * sizeof(*rr));
+		if (!pr || !res || !rr) {
 			free(pr);
 			free(res);
+			free(rr);
 			return 0;
 		}
 	}
@@ -166,7 +171,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	for (it = 0; it < max_iter; it++) {
 		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
-		double sigma, keep, sched, floor_keep, small_max, wsum = 0.0;
+		double sigma, keep, ik2, sched, floor_keep, small_max, wsum = 0.0;
 		/* Locals: the stores into pr[] could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
@@ -217,6 +222,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 						       pr[m].n.y * (p.y - pr[m].q.y));
 				else
 					pr[m].r = sqrt(d2);
+				rr[m] = pr[m].r;
 				if (pr[m].r <= small_max)
 					small++;
 				else
@@ -234,8 +240,10 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		median_small = small > m / 2;
 		sigma = median_small ? 0.0 : 1.4826 * select_kth(res, big, m / 2 - small);
 		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
+		ik2 = 1.0 / (keep * keep);
+		lm__cauchy_weights(rr + n, rr + 2 * n, rr, m, keep, ik2);
 		for (i = 0; i < m; i++) {
-			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
+			double w = rr[n + i];
 
 			cx += w * pr[i].p.x;
 			cy += w * pr[i].p.y;
@@ -250,12 +258,12 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		 * the one loop every pair of every iteration goes through. */
 		{
 			double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
-			double b0 = 0, b1 = 0, b2 = 0, ik2 = 1.0 / (keep * keep);
+			double b0 = 0, b1 = 0, b2 = 0;
 
 			for (i = 0; i < m; i++) {
 				const pair *q = &pr[i];
 				double ux = q->p.x - cx, uy = q->p.y - cy;
-				double w = 1.0 / (1.0 + q->r * q->r * ik2);
+				double w = rr[2 * n + i];
 				double ex = q->p.x - q->q.x, ey = q->p.y - q->q.y;
 
 				if (q->n.x != 0.0 || q->n.y != 0.0) {
@@ -329,6 +337,7 @@ degenerate:
 	if (pr != stack_pr) {
 		free(pr);
 		free(res);
+		free(rr);
 	}
 	return it;
 }
