@@ -170,11 +170,13 @@ lm__surface_pair_ray(const lm__surface *s, lm_point q, long k, double best, doub
 
 		e[j] = dx * dx + dy * dy;
 	}
-	for (j = 0; j < 4; j++)
-		if (e[j] <= best) {
-			best = e[j];
-			hit = j;
-		}
+	/* Choices, not branches: which ray wins is anyone's guess. */
+	for (j = 0; j < 4; j++) {
+		int take = e[j] <= best;
+
+		hit = take ? j : hit;
+		best = take ? e[j] : best;
+	}
 	if (hit < 0)
 		return -1;
 	*d2 = best;

@@ -149,6 +149,11 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	unsigned int it;
 	size_t stride = 1;
 
+	/* A copy that the stores into pr[] cannot alias: the surface's
+	 * constants stay in registers through the pairing loop. */
+	const lm__surface sc = *s;
+
+	s = &sc;
 	if (n == 0)
 		return 0;
 	if (n > STACK_PAIRS) {

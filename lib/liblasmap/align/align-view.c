@@ -99,14 +99,14 @@ void lm__view_free(lm__view *v)
 	memset(v, 0, sizeof(*v));
 }
 
-/* The readings of the two rays that bracket fractional ray u (lo <= hi).
+/* The readings of the two rays k, k + 1 that bracket a bearing (lo <= hi).
  * Returns 0 when the rays say nothing there (outside the field of view,
  * dazzle, filtered, and no echo: glass and dark surfaces return none at
  * any range, so an empty ray is no proof of free space). Using both rays means a point on a surface seen at a
  * grazing angle between them is neither free space nor hidden. */
-static int bracket(const lm_scan *s, double u, double *lo, double *hi)
+static int bracket(const lm_scan *s, long k, double *lo, double *hi)
 {
-	long k = lm__ifloor(u), j;
+	long j;
 
 	*lo = INFINITY;
 	*hi = -INFINITY;
@@ -125,15 +125,15 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 	return 1;
 }
 
-/* Squared distance from q (in the view's frame, at fractional ray u) to
+/* Squared distance from q (in the view's frame, between rays k and k + 1) to
  * what the scanner saw along q's bearing: the points of the rays about u
  * and the surface segments between them; beyond any reach when they saw
  * nothing.
  * A projective association: O(1), and exactly the question "does q land
  * on what this scanner saw?". */
-static double projective_distance2(const lm__surface *s, lm_point q, double u)
+static double projective_distance2(const lm__surface *s, lm_point q, long k)
 {
-	long k = lm__ifloor(u), j;
+	long j;
 	double best, e, dx, dy;
 
 	/* The points of the two rays that bracket the bearing (k and k + 1
@@ -167,7 +167,10 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
-	double per_m = v->surf.tol_per_m;
+	/* Locals: the counts out holds could alias the scan's and the
+	 * surface's. */
+	const lm__surface surf = v->surf;
+	const double per_m = surf.tol_per_m, top = (double)s->n - 0.5, step = s->step;
 	lm__placed blk;
 	size_t base;
 
@@ -177,23 +180,25 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 
 		if (cnt > LM__PLACE_BLOCK)
 			cnt = LM__PLACE_BLOCK;
-		lm__place(&blk, &v->surf, pts + base, cnt, stride, pose, c, sn);
+		lm__place(&blk, &surf, pts + base, cnt, stride, pose, c, sn);
 		for (t = 0; t < cnt; t++) {
 			lm_point q = { blk.x[t], blk.y[t] };
-			double e2, rho = blk.rho[t], lo, hi, u = 0.0, dd = d;
+			double e2, rho = blk.rho[t], lo, hi, u, dd = d;
 			size_t i = base + t * stride;
+			long k = 0;
 
 			/* Far points are spread wider by the beam: the match
 			 * distance grows with the range as the surface
 			 * tolerance does. */
 			dd += per_m * rho;
 			if (v->polar) {
-				u = blk.a[t] / s->step;
-				if (u < -0.5 || u > (double)s->n - 0.5)
+				u = blk.a[t] / step;
+				if (u < -0.5 || u > top)
 					continue; /* it did not look there */
-				e2 = projective_distance2(&v->surf, q, u);
+				k = lm__ifloor(u);
+				e2 = projective_distance2(&surf, q, k);
 			} else {
-				double e = lm__surface_distance(&v->surf, q, dd + LM__GAP_REACH);
+				double e = lm__surface_distance(&surf, q, dd + LM__GAP_REACH);
 
 				e2 = e * e;
 			}
@@ -210,7 +215,7 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 				out->comparable++;
 				continue;
 			}
-			if (!bracket(s, u, &lo, &hi))
+			if (!bracket(s, k, &lo, &hi))
 				continue; /* its rays there say nothing */
 			/* Free space is claimed with twice the margin: a far
 			 * surface seen at a grazing angle moves a lot in range
@@ -220,7 +225,7 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 				 * unless the point's object is narrow enough to fit
 				 * between them (a pole, a table leg: the rays miss
 				 * it). */
-				if (!width || (double)width[i] >= rho * fabs(s->step))
+				if (!width || (double)width[i] >= rho * fabs(step))
 					out->conflicts++;
 			}
 			else if (rho <= hi + dd)
