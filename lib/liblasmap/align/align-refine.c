@@ -49,6 +49,22 @@ static double select_kth(double *v, size_t n, size_t k)
 	return v[k];
 }
 
+/* The largest residual t such that any median residual up to t leaves a
+ * refinement's kernel at floor_keep (3σ below it, σ = 1.4826 × median)
+ * and, when tighten, its search at the 0.1 m floor (6σ + 5 cm at most
+ * 0.1 m), as rounded: the products are monotonic, so t itself is checked. */
+static double median_matters_above(double floor_keep, int tighten)
+{
+	double t = floor_keep / (3.0 * 1.4826);
+
+	if (tighten && t > 0.05 / (6.0 * 1.4826))
+		t = 0.05 / (6.0 * 1.4826);
+	while (t > 0.0 && !(3.0 * (1.4826 * t) <= floor_keep &&
+			    (!tighten || 6.0 * (1.4826 * t) + 0.05 <= 0.1)))
+		t = nextafter(t, 0.0);
+	return t;
+}
+
 /* Solve the 3×3 symmetric system A x = b (Cholesky, with a little damping
  * so a corridor's unconstrained direction stays put instead of drifting). */
 static int solve3(double A[3][3], const double b[3], double x[3])
@@ -125,18 +141,29 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 {
 	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
 	double stack_res[STACK_PAIRS], *res = stack_res;
+	/* Every pair's residual, and its two weights (centroid, normal
+	 * equations): rr, w1, w2. */
+	double stack_rw[3 * STACK_PAIRS], *rr = stack_rw;
 	double dmax = max_dist;
+	lm__placed blk;
 	unsigned int it;
 	size_t stride = 1;
 
+	/* A copy that the stores into pr[] cannot alias: the surface's
+	 * constants stay in registers through the pairing loop. */
+	const lm__surface sc = *s;
+
+	s = &sc;
 	if (n == 0)
 		return 0;
 	if (n > STACK_PAIRS) {
 		pr = malloc(n * sizeof(*pr));
 		res = malloc(n * sizeof(*res));
-		if (!pr || !res) {
+		rr = malloc(3 * n * sizeof(*rr));
+		if (!pr || !res || !rr) {
 			free(pr);
 			free(res);
+			free(rr);
 			return 0;
 		}
 	}
@@ -149,51 +176,79 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	for (it = 0; it < max_iter; it++) {
 		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
-		double sigma, keep, sched, wsum = 0.0;
+		double sigma, keep, ik2, sched, floor_keep, small_max, wsum = 0.0;
 		/* Locals: the stores into pr[] could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
-		size_t i, m = 0, used = 0;
+		size_t i, base, m = 0, used = 0, small = 0, big = 0;
+		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
 			break;
+		sched = 0.25 * pow(0.6, (double)it);
+		floor_keep = fmax(s->tol_m, sched);
+		small_max = median_matters_above(floor_keep, it >= 2);
 		c = cos(pose->theta);
 		sn = sin(pose->theta);
-		for (i = 0; i < n; i += stride) {
-			lm_point p = { px + c * pts[i].x - sn * pts[i].y,
-				       py + sn * pts[i].x + c * pts[i].y };
-			double d2;
-			long j;
+		for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+			size_t t, cnt = (n - base + stride - 1) / stride;
 
-			/* reach(), its product in the same order */
+			if (cnt > LM__PLACE_BLOCK)
+				cnt = LM__PLACE_BLOCK;
 			if (projective)
-				j = lm__surface_pair_projective(s, p, dmax + half_gap *
-								sqrt(p.x * p.x + p.y * p.y), &d2);
-			else
-				j = lm__surface_nearest(s, p, dmax, &d2);
-			if (j < 0)
-				continue;
-			pr[m].p = p;
-			pr[m].q = s->p[j];
-			pr[m].n = s->normal[j];
-			if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
-				pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
-					       pr[m].n.y * (p.y - pr[m].q.y));
-			else
-				pr[m].r = sqrt(d2);
-			res[m] = pr[m].r;
-			m++;
+				lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
+			for (t = 0; t < cnt; t++) {
+				const lm_point *v = &pts[base + t * stride];
+				lm_point p;
+				double d2, r;
+				long j, k;
+
+				if (projective) {
+					p.x = blk.x[t];
+					p.y = blk.y[t];
+					k = lm__surface_ray(s, blk.a[t]);
+					if (k == LM__NO_RAY)
+						continue;
+					/* reach(), its product in the same order */
+					r = dmax + half_gap * blk.rho[t];
+					j = lm__surface_pair_ray(s, p, k, r * r, &d2);
+				} else {
+					p.x = px + c * v->x - sn * v->y;
+					p.y = py + sn * v->x + c * v->y;
+					j = lm__surface_nearest(s, p, dmax, &d2);
+				}
+				if (j < 0)
+					continue;
+				pr[m].p = p;
+				pr[m].q = s->p[j];
+				pr[m].n = s->normal[j];
+				if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
+					pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
+						       pr[m].n.y * (p.y - pr[m].q.y));
+				else
+					pr[m].r = sqrt(d2);
+				rr[m] = pr[m].r;
+				if (pr[m].r <= small_max)
+					small++;
+				else
+					res[big++] = pr[m].r;
+				m++;
+			}
 		}
 		if (m < 3)
 			goto degenerate;
 		/* Robust scale from the median residual. The kernel starts wide,
 		 * so that the few points that pin a corridor's length still pull
-		 * from a few centimetres away, and narrows as the pose settles. */
-		sigma = 1.4826 * select_kth(res, m, m / 2);
-		sched = 0.25 * pow(0.6, (double)it);
-		keep = fmax(3.0 * sigma, fmax(s->tol_m, sched));
+		 * from a few centimetres away, and narrows as the pose settles.
+		 * A median at or below small_max gives the floor whatever its
+		 * value: then it is not looked for. */
+		median_small = small > m / 2;
+		sigma = median_small ? 0.0 : 1.4826 * select_kth(res, big, m / 2 - small);
+		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
+		ik2 = 1.0 / (keep * keep);
+		lm__cauchy_weights(rr + n, rr + 2 * n, rr, m, keep, ik2);
 		for (i = 0; i < m; i++) {
-			double w = 1.0 / (1.0 + (pr[i].r / keep) * (pr[i].r / keep));
+			double w = rr[n + i];
 
 			cx += w * pr[i].p.x;
 			cy += w * pr[i].p.y;
@@ -208,12 +263,12 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		 * the one loop every pair of every iteration goes through. */
 		{
 			double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
-			double b0 = 0, b1 = 0, b2 = 0, ik2 = 1.0 / (keep * keep);
+			double b0 = 0, b1 = 0, b2 = 0;
 
 			for (i = 0; i < m; i++) {
 				const pair *q = &pr[i];
 				double ux = q->p.x - cx, uy = q->p.y - cy;
-				double w = 1.0 / (1.0 + q->r * q->r * ik2);
+				double w = rr[2 * n + i];
 				double ex = q->p.x - q->q.x, ey = q->p.y - q->q.y;
 
 				if (q->n.x != 0.0 || q->n.y != 0.0) {
@@ -262,7 +317,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		}
 		/* Tighten the search once the big moves are done. */
 		if (it >= 2)
-			dmax = fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
+			dmax = median_small ? 0.1 : fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
 		/* Done when the kernel has narrowed to the residuals and the
 		 * pose moves by less than a tenth of a millimetre (and a
 		 * thousandth of a degree) more. */
@@ -287,6 +342,7 @@ degenerate:
 	if (pr != stack_pr) {
 		free(pr);
 		free(res);
+		free(rr);
 	}
 	return it;
 }
@@ -302,27 +358,79 @@ static double corr(const lm__surface *s, double range)
 	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
+/* The pairs lm__information() takes: each point placed by the pose into
+ * p[], its pair (or -1) into pj[] and the squared distance into pd2[]. */
+static void info_pairs(lm_point *p, long *pj, double *pd2, const lm__surface *s,
+		       const lm_point *pts, size_t n, const lm_pose *pose, double c,
+		       double sn)
+{
+	lm__placed blk;
+	size_t base, t;
+
+	for (base = 0; base < n; base += LM__PLACE_BLOCK) {
+		size_t cnt = n - base < LM__PLACE_BLOCK ? n - base : LM__PLACE_BLOCK;
+
+		if (s->projective)
+			lm__place(&blk, s, pts + base, cnt, 1, pose, c, sn);
+		for (t = 0; t < cnt; t++) {
+			size_t i = base + t;
+			double r;
+			long k;
+
+			if (!s->projective) {
+				p[i].x = pose->x + c * pts[i].x - sn * pts[i].y;
+				p[i].y = pose->y + sn * pts[i].x + c * pts[i].y;
+				pj[i] = lm__surface_nearest(s, p[i], reach(s, p[i], 0.2), &pd2[i]);
+				continue;
+			}
+			p[i].x = blk.x[t];
+			p[i].y = blk.y[t];
+			k = lm__surface_ray(s, blk.a[t]);
+			/* reach(), its product in the same order */
+			r = 0.2 + 0.5 * s->spacing * blk.rho[t];
+			pj[i] = k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, p[i], k, r * r, &pd2[i]);
+		}
+	}
+}
+
+/* A += w J Jᵀ / v, entry by entry as the 3 × 3 loop would. */
+static void add_outer(double A[3][3], const double J[3], double w, double v)
+{
+	A[0][0] += w * J[0] * J[0] / v;
+	A[0][1] += w * J[0] * J[1] / v;
+	A[0][2] += w * J[0] * J[2] / v;
+	A[1][0] += w * J[1] * J[0] / v;
+	A[1][1] += w * J[1] * J[1] / v;
+	A[1][2] += w * J[1] * J[2] / v;
+	A[2][0] += w * J[2] * J[0] / v;
+	A[2][1] += w * J[2] * J[1] / v;
+	A[2][2] += w * J[2] * J[2] / v;
+}
+
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
 	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
 	double stack_res[STACK_PAIRS], *res = stack_res, sigma, keep;
-	/* Each point's pair and its squared distance, from the first pass. */
+	/* Each point's place, pair and squared distance, from the first pass. */
+	lm_point stack_pp[STACK_PAIRS], *pp = stack_pp;
 	long stack_pj[STACK_PAIRS], *pj = stack_pj;
 	double stack_pd2[STACK_PAIRS], *pd2 = stack_pd2;
 	size_t i, m = 0;
-	int k, l, pass;
+	int k, pass;
 
 	memset(info, 0, 9 * sizeof(*info));
 	if (n > STACK_PAIRS) {
 		res = malloc(n * sizeof(*res));
+		pp = malloc(n * sizeof(*pp));
 		pj = malloc(n * sizeof(*pj));
 		pd2 = malloc(n * sizeof(*pd2));
-		if (!res || !pj || !pd2)
+		if (!res || !pp || !pj || !pd2)
 			goto out;
 	}
-	/* First pass: the pairs and the residual spread; second: the
-	 * constraints within it. */
+	info_pairs(pp, pj, pd2, s, pts, n, pose, c, sn);
+	/* First pass: the residual spread; second: the constraints within
+	 * it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
 			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
@@ -330,16 +438,10 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			keep = 3.0 * sigma;
 		}
 		for (i = 0; i < n; i++) {
-			lm_point p = { pose->x + c * pts[i].x - sn * pts[i].y,
-				       pose->y + sn * pts[i].x + c * pts[i].y };
-			lm_point nn;
+			lm_point p = pp[i], nn;
 			double d2, r, J[3];
-			long j;
+			long j = pj[i];
 
-			if (pass == 0)
-				pj[i] = j = lm__surface_pair(s, p, reach(s, p, 0.2), &pd2[i]);
-			else
-				j = pj[i];
 			if (j < 0)
 				continue;
 			d2 = pd2[i];
@@ -352,7 +454,6 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				double ux = p.x - pose->x, uy = p.y - pose->y;
 				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
 				double range, gap, v, w;
-				int rr;
 
 				if (pass == 0)
 					continue;
@@ -362,10 +463,8 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 				if (sqrt(d2) > 3.0 * sqrt(v))
 					continue;
 				w = corr(s, range);
-				for (rr = 0; rr < 2; rr++)
-					for (k = 0; k < 3; k++)
-						for (l = 0; l < 3; l++)
-							A[k][l] += w * Jp[rr][k] * Jp[rr][l] / v;
+				for (k = 0; k < 2; k++)
+					add_outer(A, Jp[k], w, v);
 				continue;
 			}
 			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
@@ -378,21 +477,18 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			J[0] = nn.x;
 			J[1] = nn.y;
 			J[2] = -nn.x * (p.y - pose->y) + nn.y * (p.x - pose->x);
-			{
-				double w = corr(s, hypot(s->p[j].x, s->p[j].y));
-
-				for (k = 0; k < 3; k++)
-					for (l = 0; l < 3; l++)
-						A[k][l] += w * J[k] * J[l] / (sigma * sigma);
-			}
+			add_outer(A, J, corr(s, hypot(s->p[j].x, s->p[j].y)), sigma * sigma);
 		}
 	}
-	for (k = 0; k < 3; k++)
-		for (l = 0; l < 3; l++)
-			info[3 * k + l] = A[k][l];
+	for (k = 0; k < 3; k++) {
+		info[3 * k] = A[k][0];
+		info[3 * k + 1] = A[k][1];
+		info[3 * k + 2] = A[k][2];
+	}
 out:
 	if (res != stack_res) {
 		free(res);
+		free(pp);
 		free(pj);
 		free(pd2);
 	}

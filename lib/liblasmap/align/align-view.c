@@ -99,14 +99,14 @@ void lm__view_free(lm__view *v)
 	memset(v, 0, sizeof(*v));
 }
 
-/* The readings of the two rays that bracket fractional ray u (lo <= hi).
+/* The readings of the two rays k, k + 1 that bracket a bearing (lo <= hi).
  * Returns 0 when the rays say nothing there (outside the field of view,
  * dazzle, filtered, and no echo: glass and dark surfaces return none at
  * any range, so an empty ray is no proof of free space). Using both rays means a point on a surface seen at a
  * grazing angle between them is neither free space nor hidden. */
-static int bracket(const lm_scan *s, double u, double *lo, double *hi)
+static int bracket(const lm_scan *s, long k, double *lo, double *hi)
 {
-	long k = lm__ifloor(u), j;
+	long j;
 
 	*lo = INFINITY;
 	*hi = -INFINITY;
@@ -125,15 +125,15 @@ static int bracket(const lm_scan *s, double u, double *lo, double *hi)
 	return 1;
 }
 
-/* Squared distance from q (in the view's frame, at fractional ray u) to
+/* Squared distance from q (in the view's frame, between rays k and k + 1) to
  * what the scanner saw along q's bearing: the points of the rays about u
  * and the surface segments between them; beyond any reach when they saw
  * nothing.
  * A projective association: O(1), and exactly the question "does q land
  * on what this scanner saw?". */
-static double projective_distance2(const lm__surface *s, lm_point q, double u)
+static double projective_distance2(const lm__surface *s, lm_point q, long k)
 {
-	long k = lm__ifloor(u), j;
+	long j;
 	double best, e, dx, dy;
 
 	/* The points of the two rays that bracket the bearing (k and k + 1
@@ -167,57 +167,71 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
-	double per_m = v->surf.tol_per_m;
-	size_t i;
+	/* Locals: the counts out holds could alias the scan's and the
+	 * surface's. */
+	const lm__surface surf = v->surf;
+	const double per_m = surf.tol_per_m, top = (double)s->n - 0.5, step = s->step;
+	lm__placed blk;
+	size_t base;
 
 	memset(out, 0, sizeof(*out));
-	for (i = 0; i < n; i += stride) {
-		lm_point q = { pose->x + c * pts[i].x - sn * pts[i].y,
-			       pose->y + sn * pts[i].x + c * pts[i].y };
-		double e2, rho, lo, hi, u = 0.0, dd = d;
+	for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+		size_t t, cnt = (n - base + stride - 1) / stride;
 
-		rho = sqrt(q.x * q.x + q.y * q.y);
-		/* Far points are spread wider by the beam: the match distance
-		 * grows with the range as the surface tolerance does. */
-		dd += per_m * rho;
-		if (v->polar) {
-			u = (lm__atan2(q.y, q.x) - s->start_angle) / s->step;
-			if (u < -0.5 || u > (double)s->n - 0.5)
-				continue; /* it did not look there */
-			e2 = projective_distance2(&v->surf, q, u);
-		} else {
-			double e = lm__surface_distance(&v->surf, q, dd + LM__GAP_REACH);
+		if (cnt > LM__PLACE_BLOCK)
+			cnt = LM__PLACE_BLOCK;
+		lm__place(&blk, &surf, pts + base, cnt, stride, pose, c, sn);
+		for (t = 0; t < cnt; t++) {
+			lm_point q = { blk.x[t], blk.y[t] };
+			double e2, rho = blk.rho[t], lo, hi, u, dd = d;
+			size_t i = base + t * stride;
+			long k = 0;
 
-			e2 = e * e;
-		}
-		if (e2 <= dd * dd) {
-			/* Biweight: 1 on the surface, 0 at d, smooth between. */
-			double t = 1.0 - e2 / (dd * dd);
+			/* Far points are spread wider by the beam: the match
+			 * distance grows with the range as the surface
+			 * tolerance does. */
+			dd += per_m * rho;
+			if (v->polar) {
+				u = blk.a[t] / step;
+				if (u < -0.5 || u > top)
+					continue; /* it did not look there */
+				k = lm__ifloor(u);
+				e2 = projective_distance2(&surf, q, k);
+			} else {
+				double e = lm__surface_distance(&surf, q, dd + LM__GAP_REACH);
 
-			out->matched++;
-			out->comparable++;
-			out->closeness += t * t;
-			continue;
+				e2 = e * e;
+			}
+			if (e2 <= dd * dd) {
+				/* Biweight: 1 on the surface, 0 at d, smooth between. */
+				double w = 1.0 - e2 / (dd * dd);
+
+				out->matched++;
+				out->comparable++;
+				out->closeness += w * w;
+				continue;
+			}
+			if (!v->polar) {
+				out->comparable++;
+				continue;
+			}
+			if (!bracket(s, k, &lo, &hi))
+				continue; /* its rays there say nothing */
+			/* Free space is claimed with twice the margin: a far
+			 * surface seen at a grazing angle moves a lot in range
+			 * for a little turn. */
+			if (rho < lo - 2.0 * dd) {
+				/* Both rays went past: it saw through this point,
+				 * unless the point's object is narrow enough to fit
+				 * between them (a pole, a table leg: the rays miss
+				 * it). */
+				if (!width || (double)width[i] >= rho * fabs(step))
+					out->conflicts++;
+			}
+			else if (rho <= hi + dd)
+				out->comparable++; /* it saw this range, but nothing here */
+			/* else hidden behind what it saw */
 		}
-		if (!v->polar) {
-			out->comparable++;
-			continue;
-		}
-		if (!bracket(s, u, &lo, &hi))
-			continue; /* its rays there say nothing */
-		/* Free space is claimed with twice the margin: a far surface
-		 * seen at a grazing angle moves a lot in range for a little
-		 * turn. */
-		if (rho < lo - 2.0 * dd) {
-			/* Both rays went past: it saw through this point, unless
-			 * the point's object is narrow enough to fit between
-			 * them (a pole, a table leg: the rays miss it). */
-			if (!width || (double)width[i] >= rho * fabs(s->step))
-				out->conflicts++;
-		}
-		else if (rho <= hi + dd)
-			out->comparable++; /* it saw this range, but nothing here */
-		/* else hidden behind what it saw */
 	}
 }
 
