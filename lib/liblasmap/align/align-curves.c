@@ -3,6 +3,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -341,43 +342,34 @@ static void high_pass(double *v, size_t n, size_t half)
 	free(cs);
 }
 
-/* Shift curve of one axis: correlation against the shift t (m) of cur
- * onto ref, for t in [t_est - W, t_est + W]; t = c_x0 + i·bin. */
-static int shift_curve(const lm_aligner *a, lm__shifts *sh, int axis, const lm_point *r,
-		       const double *wr, size_t nr, const lm_point *c,
-		       const double *wc, size_t nc, double t_est)
+/* What one axis's correlation reads: the two histograms, densely; or,
+ * in the search, the reference's non-zero bins listed and the current
+ * histogram's occupied blocks (lm__xcorr_linear_listed()). */
+typedef struct xc_in {
+	const buf *hr, *hc;
+	const size_t *ai;
+	const double *av;
+	size_t na;
+	const unsigned char *blk;
+	const unsigned int *next;
+} xc_in;
+
+/* Shift curve of one axis from its histograms (origins x0r, x0c):
+ * correlation against the shift t (m) of cur onto ref, for t in
+ * [t_est - W, t_est + W]; t = c_x0 + i·bin. */
+static int curve_of(const lm_aligner *a, lm__shifts *sh, int axis, const xc_in *x,
+		    double x0r, double x0c, double t_est)
 {
 	int splat = a->o.method == LM_ALIGN_REFINED;
 	double w = a->o.xy_bin_m;
-	buf *hr = axis ? &sh->hy_ref : &sh->hx_ref, *hc = axis ? &sh->hy_cur : &sh->hx_cur;
 	buf *cv = axis ? &sh->cy : &sh->cx;
-	double *r0 = axis ? &sh->hy_ref_x0 : &sh->hx_ref_x0;
-	double *c0 = axis ? &sh->hy_cur_x0 : &sh->hx_cur_x0;
 	double *cv0 = axis ? &sh->cy_x0 : &sh->cx_x0;
-	double base, x0r, x0c;
-	long jlo, jhi;
+	double base;
+	long jlo, jhi, mlo, mhi;
 	size_t n, i, half;
 	double *raw;
-	/* The histograms are kept only to be shown (the original's method,
-	 * lm_aligner_curve() after a run); the refined search leaves its
-	 * buffers clean. */
-	int dense = !splat || a->have_curves, ur = 0, uc = 0;
 	int rc;
 
-	if (dense) {
-		if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
-		    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
-			return rc;
-		x0r = *r0;
-		x0c = *c0;
-	} else {
-		if ((rc = coord_hist_clean(hr, &x0r, r, wr, nr, axis, w)) < 0)
-			goto out;
-		ur = 1;
-		if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w)) < 0)
-			goto out;
-		uc = 1;
-	}
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
 	base = (x0r - x0c) / w;
 	{
@@ -386,29 +378,30 @@ static int shift_curve(const lm_aligner *a, lm__shifts *sh, int axis, const lm_p
 
 		/* The lags are ints: an estimate far off the scans is refused
 		 * before it overflows them. */
-		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG)) {
-			rc = lm_error_set(LM_ERANGE,
-					  "the scans and the estimate lie too far apart "
-					  "to align in %g m bins", w);
-			goto out;
-		}
+		if (!(fabs(lo) < LM__MAX_LAG && fabs(hi) < LM__MAX_LAG))
+			return lm_error_set(LM_ERANGE,
+					    "the scans and the estimate lie too far apart "
+					    "to align in %g m bins", w);
 		jlo = (long)lo;
 		jhi = (long)hi;
 	}
 	n = (size_t)(jhi - jlo + 1);
 	if ((rc = lm__buf_size(cv, n)) < 0)
-		goto out;
+		return rc;
 	/* The refined method correlates high-passed histograms. Filtering
 	 * commutes with correlation, so correlate the sparse raw histograms
 	 * over a margin and high-pass the curve twice instead. */
 	half = splat ? (size_t)(HIGH_PASS_M / w + 0.5) : 0;
 	raw = malloc((n + 4 * half) * sizeof(*raw));
-	if (!raw) {
-		rc = lm_error_set(LM_ENOMEM, "out of memory");
-		goto out;
-	}
-	lm_xcorr_linear(raw, hr->v, hr->n, hc->v, hc->n, (int)(jlo - 2 * (long)half),
-			(int)(jhi + 2 * (long)half));
+	if (!raw)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	mlo = jlo - 2 * (long)half;
+	mhi = jhi + 2 * (long)half;
+	if (x->ai)
+		lm__xcorr_linear_listed(raw, x->ai, x->av, x->na, x->hc->v, x->hc->n, x->blk,
+					x->next, (int)mlo, (int)mhi);
+	else
+		lm_xcorr_linear(raw, x->hr->v, x->hr->n, x->hc->v, x->hc->n, (int)mlo, (int)mhi);
 	if (half) {
 		high_pass(raw, n + 4 * half, half);
 		high_pass(raw, n + 4 * half, half);
@@ -417,11 +410,114 @@ static int shift_curve(const lm_aligner *a, lm__shifts *sh, int axis, const lm_p
 		cv->v[i] = raw[n - 1 - i + 2 * half];
 	*cv0 = x0r - x0c - (double)jhi * w;
 	free(raw);
-out:
-	if (ur)
-		unsplat(hr, x0r, r, nr, axis, w);
-	if (uc)
-		unsplat(hc, x0c, c, nc, axis, w);
+	return 0;
+}
+
+/* Shift curve of one axis with both histograms drawn and kept (the
+ * original's method, lm_aligner_curve() after a run). */
+static int shift_curve_dense(const lm_aligner *a, lm__shifts *sh, int axis,
+			     const lm_point *r, const double *wr, size_t nr,
+			     const lm_point *c, const double *wc, size_t nc, double t_est)
+{
+	int splat = a->o.method == LM_ALIGN_REFINED;
+	double w = a->o.xy_bin_m;
+	buf *hr = axis ? &sh->hy_ref : &sh->hx_ref, *hc = axis ? &sh->hy_cur : &sh->hx_cur;
+	double *r0 = axis ? &sh->hy_ref_x0 : &sh->hx_ref_x0;
+	double *c0 = axis ? &sh->hy_cur_x0 : &sh->hx_cur_x0;
+	xc_in x = { hr, hc, NULL, NULL, 0, NULL, NULL };
+	int rc;
+
+	if ((rc = coord_hist(hr, r0, r, wr, nr, axis, w, splat)) < 0 ||
+	    (rc = coord_hist(hc, c0, c, wc, nc, axis, w, splat)) < 0)
+		return rc;
+	return curve_of(a, sh, axis, &x, *r0, *c0, t_est);
+}
+
+/* Runs of empty blocks shorter than this between occupied ones are
+ * multiplied through rather than passed over: a product with zero costs
+ * less than another slice. */
+#define MIN_GAP_BLOCKS 4
+
+/* The blocks of 8 bins of a histogram of nb bins (origin x0, w wide)
+ * that the splatted votes of points p went to, into blk[] (grown to
+ * *cap); short gaps between them filled (MIN_GAP_BLOCKS); *out the
+ * block count. 0 or LM_ENOMEM. */
+static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t nb, double x0,
+			  double w, const lm_point *p, size_t n, int axis)
+{
+	size_t nbk = (nb + 7) >> 3, i, k, last = (size_t)-1;
+	unsigned char *b = *blk;
+
+	if (nbk > *cap) {
+		if (!(b = realloc(*blk, nbk)))
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		*blk = b;
+		*cap = nbk;
+	}
+	*out = nbk;
+	memset(b, 0, nbk);
+	for (i = 0; i < n; i++) {
+		double t;
+		long v = splat_bin(axis ? p[i].y : p[i].x, x0, w, nb, &t);
+
+		if (v >= 0)
+			b[v >> 3] = b[(v + 1) >> 3] = 1;
+	}
+	for (k = 0; k < nbk; k++)
+		if (b[k]) {
+			if (last != (size_t)-1 && k - last - 1 < MIN_GAP_BLOCKS)
+				memset(b + last + 1, 1, k - last - 1);
+			last = k;
+		}
+	return 0;
+}
+
+/* The blocks of the current histogram h (drawn from points p) that hold
+ * its votes, and the ends of their runs (and of the empty runs), into
+ * sh. */
+static int mark_blocks(lm__shifts *sh, const buf *h, double x0, const lm_point *p, size_t n,
+		       int axis, double w)
+{
+	size_t nbk, k;
+	int rc = touched_blocks(&nbk, &sh->blk, &sh->blk_cap, h->n, x0, w, p, n, axis);
+
+	if (rc < 0)
+		return rc;
+	if (nbk > sh->next_cap) {
+		unsigned int *nx = realloc(sh->next, nbk * sizeof(*nx));
+
+		if (!nx)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		sh->next = nx;
+		sh->next_cap = nbk;
+	}
+	for (k = nbk; k-- > 0;)
+		sh->next[k] = (unsigned int)(k + 1 == nbk || sh->blk[k + 1] != sh->blk[k]
+						     ? k + 1 : sh->next[k + 1]);
+	return 0;
+}
+
+/* Shift curve of one axis in the search: the current histogram drawn
+ * into a clean buffer and cleaned again, the reference's from r. */
+static int shift_curve_ref(const lm_aligner *a, lm__shifts *sh, int axis,
+			   const lm__shift_ref *r, const lm_point *c, const double *wc,
+			   size_t nc, double t_est)
+{
+	double w = a->o.xy_bin_m, x0c;
+	buf *hc = axis ? &sh->hy_cur : &sh->hx_cur;
+	int rc;
+
+	if (r->rc[axis] < 0)
+		return lm_error_set(r->rc[axis], "%s", r->msg[axis]);
+	if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w)) < 0)
+		return rc;
+	if ((rc = mark_blocks(sh, hc, x0c, c, nc, axis, w)) == 0) {
+		xc_in x = { &r->h[axis], hc, r->nz[axis], r->nzv[axis], r->nnz[axis],
+			    sh->blk, sh->next };
+
+		rc = curve_of(a, sh, axis, &x, r->x0[axis], x0c, t_est);
+	}
+	unsplat(hc, x0c, c, nc, axis, w);
 	return rc;
 }
 
@@ -446,9 +542,6 @@ static void axis_weights(double *w, const lm_point *normal, size_t n, double th,
 	}
 }
 
-/* Both shift curves for rotation th (rad) and main direction mu (rad).
- * Shifts are in the main-direction frame. With normals (refined method)
- * the points are weighted per axis. */
 void lm__shifts_free(lm__shifts *sh)
 {
 	free(sh->hx_ref.v);
@@ -457,17 +550,170 @@ void lm__shifts_free(lm__shifts *sh)
 	free(sh->hy_cur.v);
 	free(sh->cx.v);
 	free(sh->cy.v);
+	free(sh->blk);
+	free(sh->next);
 }
 
+/* The rotation-independent part of lm__shift_curves(): the estimate's
+ * shift in the main-direction frame. */
+static void est_shift(double *tx, double *ty, const lm_pose *est, double mu)
+{
+	double cm = cos(-mu), sm = sin(-mu);
+
+	*tx = cm * est->x - sm * est->y;
+	*ty = sm * est->x + cm * est->y;
+}
+
+/* The non-zero bins of r's histogram of one axis, ascending: the ones
+ * lm_xcorr_linear() would multiply, looked for only in the blocks its
+ * votes went to. */
+static int list_nonzero(lm__shift_ref *r, int axis)
+{
+	const double *v = r->h[axis].v;
+	size_t nb = r->h[axis].n, m = 0, k, i, nbk;
+	int rc = touched_blocks(&nbk, &r->blk, &r->blk_cap, nb, r->x0[axis], r->w_m, r->rr, r->n,
+				axis);
+
+	if (rc < 0)
+		return rc;
+	if (r->nz_cap[axis] < 2 * r->n + 16) {
+		size_t cap = 2 * r->n + 16;
+		size_t *ix = realloc(r->nz[axis], cap * sizeof(*ix));
+		double *iv;
+
+		if (!ix)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		r->nz[axis] = ix;
+		if (!(iv = realloc(r->nzv[axis], cap * sizeof(*iv))))
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		r->nzv[axis] = iv;
+		r->nz_cap[axis] = cap;
+	}
+	for (k = 0; k < nbk; k++) {
+		size_t end = 8 * k + 8 < nb ? 8 * k + 8 : nb;
+
+		if (!r->blk[k])
+			continue;
+		/* At most two bins a point: the list cannot overflow, but an
+		 * index is never trusted unchecked. */
+		for (i = 8 * k; i < end && m < r->nz_cap[axis]; i++)
+			if (v[i] != 0.0) {
+				r->nz[axis][m] = i;
+				r->nzv[axis][m++] = v[i];
+			}
+	}
+	r->nnz[axis] = m;
+	return 0;
+}
+
+int lm__shift_ref_make(lm__shift_ref *r, const lm_aligner *a, double mu, const lm_point *nr)
+{
+	int axis, rc;
+
+	if ((!r->rr && !(r->rr = malloc(LM_SCAN_MAX_RAYS * sizeof(*r->rr)))) ||
+	    (!r->w && !(r->w = malloc(2 * LM_SCAN_MAX_RAYS * sizeof(*r->w)))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	r->n = a->nr;
+	r->w_m = a->o.xy_bin_m;
+	r->weighted = nr != NULL;
+	rotate_points(r->rr, a->pr, a->nr, -mu);
+	if (nr) {
+		axis_weights(r->w, nr, a->nr, -mu, 0);
+		axis_weights(r->w + a->nr, nr, a->nr, -mu, 1);
+	}
+	for (axis = 0; axis < 2; axis++) {
+		r->rc[axis] = coord_hist_clean(&r->h[axis], &r->x0[axis], r->rr,
+					       nr ? r->w + (size_t)axis * a->nr : NULL, a->nr,
+					       axis, a->o.xy_bin_m);
+		if (r->rc[axis] < 0) {
+			/* Said by each rotation's curve, as when it was drawn
+			 * there. */
+			snprintf(r->msg[axis], sizeof(r->msg[axis]), "%s", lm_error_detail());
+			continue;
+		}
+		r->made[axis] = 1;
+		if ((rc = list_nonzero(r, axis)) < 0)
+			return rc;
+	}
+	return 0;
+}
+
+void lm__shift_ref_clear(lm__shift_ref *r, const lm_aligner *a)
+{
+	int axis;
+
+	for (axis = 0; axis < 2; axis++)
+		if (r->made[axis]) {
+			unsplat(&r->h[axis], r->x0[axis], r->rr, r->n, axis, a->o.xy_bin_m);
+			r->made[axis] = 0;
+		}
+}
+
+void lm__shift_ref_free(lm__shift_ref *r)
+{
+	int axis;
+
+	if (!r)
+		return;
+	for (axis = 0; axis < 2; axis++) {
+		free(r->h[axis].v);
+		free(r->nz[axis]);
+		free(r->nzv[axis]);
+	}
+	free(r->rr);
+	free(r->w);
+	free(r->blk);
+}
+
+int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
+			 double th, double mu, const lm_pose *est, const lm_point *nc)
+{
+	lm_point *cc = malloc(a->nc * sizeof(*cc));
+	double *w = r->weighted && nc ? malloc(2 * a->nc * sizeof(*w)) : NULL;
+	double tx, ty;
+	int rc;
+
+	if (!cc || (r->weighted && nc && !w)) {
+		free(cc);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	est_shift(&tx, &ty, est, mu);
+	rotate_points(cc, a->pc, a->nc, th - mu);
+	if (w) {
+		axis_weights(w, nc, a->nc, th - mu, 0);
+		axis_weights(w + a->nc, nc, a->nc, th - mu, 1);
+	}
+	if ((rc = shift_curve_ref(a, sh, 0, r, cc, w, a->nc, tx)) == 0)
+		rc = shift_curve_ref(a, sh, 1, r, cc, w ? w + a->nc : NULL, a->nc, ty);
+	free(w);
+	free(cc);
+	return rc;
+}
+
+/* Both shift curves for rotation th (rad) and main direction mu (rad).
+ * Shifts are in the main-direction frame. With normals (refined method)
+ * the points are weighted per axis. */
 int lm__shift_curves(const lm_aligner *a, lm__shifts *sh, double th, double mu,
 		     const lm_pose *est, const lm_point *nr, const lm_point *nc)
 {
 	lm_point *rr = sh->rr, *cc;
-	double cm = cos(-mu), sm = sin(-mu);
-	double tx = cm * est->x - sm * est->y, ty = sm * est->x + cm * est->y;
+	double tx, ty;
 	double *w = NULL;
 	int rc;
 
+	if (a->o.method == LM_ALIGN_REFINED && !a->have_curves) {
+		/* The search's way (clean buffers), for one rotation. */
+		lm__shift_ref r;
+
+		memset(&r, 0, sizeof(r));
+		rc = lm__shift_ref_make(&r, a, mu, nr && nc ? nr : NULL);
+		if (rc == 0)
+			rc = lm__shift_curves_ref(a, sh, &r, th, mu, est, nc);
+		lm__shift_ref_clear(&r, a);
+		lm__shift_ref_free(&r);
+		return rc;
+	}
+	est_shift(&tx, &ty, est, mu);
 	cc = malloc(a->nc * sizeof(*cc));
 	if (nr && nc)
 		w = malloc(2 * (a->nr + a->nc) * sizeof(*w));
@@ -485,10 +731,11 @@ int lm__shift_curves(const lm_aligner *a, lm__shifts *sh, double th, double mu,
 		axis_weights(wry, nr, a->nr, -mu, 1);
 		axis_weights(wcx, nc, a->nc, th - mu, 0);
 		axis_weights(wcy, nc, a->nc, th - mu, 1);
-		if ((rc = shift_curve(a, sh, 0, rr, wrx, a->nr, cc, wcx, a->nc, tx)) == 0)
-			rc = shift_curve(a, sh, 1, rr, wry, a->nr, cc, wcy, a->nc, ty);
-	} else if ((rc = shift_curve(a, sh, 0, rr, NULL, a->nr, cc, NULL, a->nc, tx)) == 0) {
-		rc = shift_curve(a, sh, 1, rr, NULL, a->nr, cc, NULL, a->nc, ty);
+		if ((rc = shift_curve_dense(a, sh, 0, rr, wrx, a->nr, cc, wcx, a->nc, tx)) == 0)
+			rc = shift_curve_dense(a, sh, 1, rr, wry, a->nr, cc, wcy, a->nc, ty);
+	} else if ((rc = shift_curve_dense(a, sh, 0, rr, NULL, a->nr, cc, NULL, a->nc, tx)) ==
+		   0) {
+		rc = shift_curve_dense(a, sh, 1, rr, NULL, a->nr, cc, NULL, a->nc, ty);
 	}
 	free(w);
 	free(cc);

@@ -287,6 +287,12 @@ typedef struct lm__shifts {
 	double hx_ref_x0, hx_cur_x0, hy_ref_x0, hy_cur_x0; /* (m) */
 	double cx_x0, cy_x0;       /* shift of c*.v[0] (m) */
 	lm_point *rr;              /* LM_SCAN_MAX_RAYS points */
+	/* The current histogram's blocks of 8 bins that its votes went to,
+	 * and where each run of them (or of empty ones) ends: what
+	 * lm__xcorr_linear_listed() passes over. */
+	unsigned char *blk;
+	unsigned int *next;
+	size_t blk_cap, next_cap;
 } lm__shifts;
 
 struct lm_aligner {
@@ -325,6 +331,7 @@ struct lm_aligner {
 	lm__shifts *team_sh;       /* per helper: nthreads - 1 */
 	int team_failed;
 	int searched_last;         /* the last trusted run searched */
+	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is
@@ -360,5 +367,52 @@ void lm__shifts_free(lm__shifts *sh);
 int lm__best_shift(const buf *cv, double x0, double w, double *t);
 /* The pose of rotation th and shifts (tx, ty) in the main-direction frame. */
 lm_pose lm__pose_from(double th, double mu, double tx, double ty);
+
+/* ---- the search's shift curves, the reference's side made once ---- */
+
+/* lm_xcorr_linear(out, a, .., b, nb, shift_min, shift_max) from a's
+ * non-zero bins, listed (ai ascending, av their values), passing over
+ * b's empty blocks of 8 bins: blk[k] is 0 only when block k of b is all
+ * zero, next[k] the first block after k whose blk differs (or the block
+ * count). The same doubles as lm_xcorr_linear(). */
+void lm__xcorr_linear_listed(double *out, const size_t *ai, const double *av, size_t na,
+			     const double *b, size_t nb, const unsigned char *blk,
+			     const unsigned int *next, int shift_min, int shift_max);
+
+/* The reference's side of the refined search's shift curves, the same
+ * for every rotation hypothesis (the reference does not turn): its
+ * points turned into the main direction's frame, weighted per axis, and
+ * their two histograms (clean buffers, as the search's: all zero again
+ * after lm__shift_ref_clear()) with their non-zero bins listed. Read
+ * only by the screening's threads. */
+typedef struct lm__shift_ref {
+	lm_point *rr;              /* LM_SCAN_MAX_RAYS */
+	double *w;                 /* 2 × LM_SCAN_MAX_RAYS: x, y weights */
+	int weighted;              /* normals given */
+	size_t n;                  /* points */
+	buf h[2];                  /* x, y */
+	double x0[2];
+	size_t *nz[2];             /* non-zero bins, ascending */
+	double *nzv[2];
+	size_t nnz[2], nz_cap[2];
+	int rc[2];                 /* each axis's histogram: 0 or its error */
+	char msg[2][200];
+	int made[2];
+	double w_m;                /* the bin width */
+	unsigned char *blk;        /* scratch: blocks of 8 bins voted in */
+	size_t blk_cap;
+} lm__shift_ref;
+
+/* The reference side of mu (rad) for a's reference points, weighted by
+ * their normals nr (NULL: unweighted). 0 or LM_ENOMEM; an axis whose
+ * histogram cannot be made keeps its error for lm__shift_curves_ref(). */
+int lm__shift_ref_make(lm__shift_ref *r, const lm_aligner *a, double mu, const lm_point *nr);
+/* Zero the histograms again (the next make needs them clean). */
+void lm__shift_ref_clear(lm__shift_ref *r, const lm_aligner *a);
+void lm__shift_ref_free(lm__shift_ref *r);
+/* lm__shift_curves() of the search (clean buffers) from r, made for the
+ * same mu: the same doubles. */
+int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
+			 double th, double mu, const lm_pose *est, const lm_point *nc);
 
 #endif

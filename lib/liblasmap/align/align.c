@@ -177,6 +177,8 @@ void lm_aligner_free(lm_aligner *a)
 	free(a->ang_cur.v);
 	free(a->rot.v);
 	lm__shifts_free(&a->sh);
+	lm__shift_ref_free(a->shref);
+	free(a->shref);
 	if (a->team_sh) {
 		unsigned i;
 
@@ -491,8 +493,8 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	}
 	th = LM_DEG2RAD(c->rots[i - 1].x);
 	c->out[i].n = 0;
-	c->out[i].rc = lm__shift_curves(a, sh, th, c->mu, c->est, c->vr->surf.normal,
-				       c->vc->surf.normal);
+	c->out[i].rc = lm__shift_curves_ref(a, sh, a->shref, th, c->mu, c->est,
+					    c->vc->surf.normal);
 	if (c->out[i].rc < 0) {
 		snprintf(c->out[i].msg, sizeof(c->out[i].msg), "%s", lm_error_detail());
 		return;
@@ -511,19 +513,39 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	c->out[i].n = nx * ny;
 }
 
-/* The screening's buffers for nrot rotations: 0 or LM_ENOMEM. */
+/* The screening's buffers for nrot rotations, and the reference's side
+ * of its shift curves (the same for every rotation): 0, or LM_ENOMEM
+ * with nothing kept. */
 static int screen_alloc(screen_ctx *sc, size_t nrot)
 {
-	size_t S = sc->a->o.shift_hypotheses;
+	lm_aligner *a = sc->a;
+	size_t S = a->o.shift_hypotheses;
+	int rc;
 
+	if (!a->shref && !(a->shref = calloc(1, sizeof(*a->shref))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
 	sc->hy = malloc((nrot * (S * S + 1) + 1) * sizeof(*sc->hy));
 	sc->out = malloc((nrot + 1) * sizeof(*sc->out));
 	if (!sc->hy || !sc->out) {
-		free(sc->hy);
-		free(sc->out);
-		return lm_error_set(LM_ENOMEM, "out of memory");
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto fail;
 	}
+	if ((rc = lm__shift_ref_make(a->shref, a, sc->mu, sc->vr->surf.normal)) < 0)
+		goto fail;
 	return 0;
+fail:
+	lm__shift_ref_clear(a->shref, a);
+	free(sc->hy);
+	free(sc->out);
+	return rc;
+}
+
+/* The screening's buffers given back (hy stays: the search's). */
+static void screen_done(screen_ctx *sc)
+{
+	lm__shift_ref_clear(sc->a->shref, sc->a);
+	free(sc->out);
+	sc->out = NULL;
 }
 
 /* Least squares from the estimate, and its score (from the estimate
@@ -645,8 +667,9 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (trusted)
 		a->searched_last = !local_answers(a, &lf, trusted);
 	if (local_answers(a, &lf, trusted)) {
+		if (ahead)
+			screen_done(&sc);
 		free(sc.hy);
-		free(sc.out);
 		res->pose = local;
 		res->score = local_score;
 		res->matched = local_matched;
@@ -667,13 +690,13 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		for (i = 1; i <= nrot; i++) {
 			if (sc.out[i].rc < 0) {
 				rc = lm_error_set(sc.out[i].rc, "%s", sc.out[i].msg);
-				free(sc.out);
+				screen_done(&sc);
 				goto out;
 			}
 			memmove(&hy[nh], &hy[block_of(&sc, i)], sc.out[i].n * sizeof(*hy));
 			nh += sc.out[i].n;
 		}
-		free(sc.out);
+		screen_done(&sc);
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
 	for (est_at = 0; est_at < nh && !same_pose(&hy[est_at].pose, est); est_at++)

@@ -5,6 +5,7 @@
 
 #include "lasmap/errors.h"
 #include "lasmap/xcorr.h"
+#include "align-private.h"
 
 /* The inner loop of both correlations: out[0..m-1] += a * b[0..m-1].
  * GCC on x86-64 builds it for AVX2 and for the baseline and picks one at
@@ -94,6 +95,39 @@ int lm_xcorr_linear(double *out, const double *a, size_t na, const double *b,
 			     (size_t)(hi - lo + 1));
 	}
 	return 0;
+}
+
+void lm__xcorr_linear_listed(double *out, const size_t *ai, const double *av, size_t na,
+			     const double *b, size_t nb, const unsigned char *blk,
+			     const unsigned int *next, int shift_min, int shift_max)
+{
+	size_t m = (size_t)((long)shift_max - shift_min + 1), i;
+
+	memset(out, 0, m * sizeof(*out));
+	for (i = 0; i < na; i++) {
+		long lo = shift_min, hi = shift_max, at = (long)ai[i];
+		size_t s, e;
+
+		if ((long)at + lo < 0)
+			lo = -at;
+		if (at + hi > (long)nb - 1)
+			hi = (long)nb - 1 - at;
+		if (lo > hi)
+			continue;
+		/* b's stretches of empty blocks add nothing (a product with a
+		 * zero adds +0 to a sum that is never -0): passed over. */
+		s = (size_t)(at + lo);
+		e = (size_t)(at + hi) + 1;
+		while (s < e) {
+			size_t k = s >> 3, t = (size_t)next[k] << 3;
+
+			if (t > e)
+				t = e;
+			if (blk[k])
+				axpy(out + ((long)s - at - shift_min), av[i], b + s, t - s);
+			s = t;
+		}
+	}
 }
 
 double lm_xcorr_peak_offset(const double *c, size_t n, size_t i)
