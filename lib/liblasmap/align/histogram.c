@@ -188,9 +188,12 @@ int lm__angle_segments(const lm_point *p, size_t n, unsigned int k,
 			double inv = 1.0 / sqrt(l2), tol = line_tol;
 			size_t j;
 
-			if (tol_per_m > 0.0)
-				tol += tol_per_m * sqrt(fmax(a->x * a->x + a->y * a->y,
-							     b->x * b->x + b->y * b->y));
+			if (tol_per_m > 0.0) {
+				double ra = a->x * a->x + a->y * a->y, rb = b->x * b->x + b->y * b->y;
+
+				/* fmax() of finite values, without libm's call. */
+				tol += tol_per_m * sqrt(ra >= rb ? ra : rb);
+			}
 			for (j = i + 1; j < i + k; j++)
 				if (fabs((p[j].x - a->x) * dy - (p[j].y - a->y) * dx) * inv >
 				    tol)
