@@ -964,6 +964,85 @@ START_TEST(test_same_answers_on_any_threads)
 }
 END_TEST
 
+/* A lean aligner (the mapper's) makes no angle curves for an answer its
+ * local fit gives: that answer the same bit for bit but for the rotation
+ * peak and the main direction (NaN) and nothing to draw; a searched one
+ * the same in every field. Freiburg's steps (searched, some of them) and
+ * a room's (local fits), on one and two threads. Fails when a lean run
+ * searches without the angle curves it skipped. */
+START_TEST(test_lean_same_answers)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *full, *lean[2];
+	size_t f, k, t, local = 0, searched = 0;
+	tu_scene sc;
+	lm_curve cv;
+
+	ck_assert_int_eq(lm_aligner_new(&full, &o), 0);
+	for (t = 0; t < 2; t++) {
+		o.threads = (unsigned int)(t + 1);
+		ck_assert_int_eq(lm_aligner_new(&lean[t], &o), 0);
+		lm__aligner_lean(lean[t], 1);
+	}
+	tu_seed(3);
+	tu_scene_room(&sc);
+	for (f = 0; f < 3; f++) {
+		lm_scan *scan[16] = { NULL };
+		lm_pose odom[16];
+		size_t n;
+
+		if (f < 2) {
+			n = read_log(scan, odom, 16, logs[f]);
+		} else {
+			for (n = 0; n < 6; n++) {
+				lm_pose step = { 0.05 * (double)n, 0.02, 0.03 * (double)n };
+
+				odom[n] = step;
+				scan[n] = tu_scene_scan(&sc, &odom[n], 361, 180.0, 8.0, 0.01);
+			}
+		}
+		ck_assert_uint_ge(n, 4);
+		for (k = 0; k + 1 < n; k++) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm_align_result want, got;
+
+			ck_assert_int_eq(lm_aligner_run(full, &want, scan[k], scan[k + 1], &est), 0);
+			for (t = 0; t < 2; t++) {
+				ck_assert_int_eq(lm_aligner_run(lean[t], &got, scan[k], scan[k + 1],
+								&est), 0);
+				/* (Where the search is likely, after a searched
+				 * step on two threads, the curves are made
+				 * ahead and the peak said.) */
+				if (isnan(got.rotation_peak)) {
+					ck_assert_uint_eq(want.hypotheses, 1);
+					ck_assert(isnan(got.main_direction));
+					ck_assert_int_eq(lm_aligner_curve(&cv, lean[t],
+									  LM_CURVE_ANGLE_XCORR),
+							 LM_ENOTFOUND);
+					got.rotation_peak = want.rotation_peak;
+					got.main_direction = want.main_direction;
+					local++;
+				} else {
+					ck_assert_int_eq(lm_aligner_curve(&cv, lean[t],
+									  LM_CURVE_ANGLE_XCORR), 0);
+				}
+				same_result(&want, &got);
+			}
+			if (want.hypotheses > 1)
+				searched++;
+		}
+		for (k = 0; k < n; k++)
+			lm_scan_free(scan[k]);
+	}
+	ck_assert_uint_ge(local, 3);
+	ck_assert_uint_ge(searched, 3);
+	lm_aligner_free(full);
+	lm_aligner_free(lean[0]);
+	lm_aligner_free(lean[1]);
+}
+END_TEST
+
 /* The refined search never clears its shift histograms whole (it zeroes
  * only the bins its votes went to, of 16,000 over an outdoor scan's
  * 160 m); the curves drawn for lm_aligner_curve() are cleared and kept.
@@ -1052,6 +1131,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_normals_every_direction);
 	tcase_add_test(core, test_search_shift_curves_are_exact);
 	tcase_add_test(core, test_same_answers_on_any_threads);
+	tcase_add_test(core, test_lean_same_answers);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -6,6 +6,7 @@
 
 #include <lasmap.h>
 
+#include "align-private.h"
 #include "test-util.h"
 
 static size_t argmax(const double *c, size_t n)
@@ -98,6 +99,61 @@ START_TEST(test_peak_offset)
 }
 END_TEST
 
+
+/* The search's correlation from a's listed non-zero bins, passing over
+ * b's empty blocks, gives lm_xcorr_linear()'s doubles bit for bit:
+ * sparse histograms with runs of zeros of every length (some shorter
+ * than a block, some long), blocks marked as lm__xcorr_linear_listed()
+ * expects (a marked block may be all zero), lags that run off either
+ * end. Fails when a marked block is skipped or a slice misplaced. */
+START_TEST(test_linear_listed_exact)
+{
+	enum { NA = 700, NB = 900 };
+	static double a[NA], b[NB], want[2000], got[2000];
+	static size_t ai[NA];
+	static double av[NA];
+	unsigned char blk[(NB + 7) / 8];
+	unsigned int next[(NB + 7) / 8];
+	int round;
+
+	tu_seed(11);
+	for (round = 0; round < 200; round++) {
+		size_t i, na = 0, nbk = (NB + 7) / 8, k;
+		int lo = (int)tu_uniform(-1000, 800), hi = lo + (int)tu_uniform(0, 400);
+		double fill = tu_uniform(0.05, 0.9);
+
+		for (i = 0; i < NA; i++)
+			a[i] = tu_uniform(0, 1) < fill ? tu_uniform(0, 3) : 0.0;
+		memset(b, 0, sizeof(b));
+		for (i = 0; i < NB;) {
+			size_t run = (size_t)tu_uniform(1, 60);
+
+			if (tu_uniform(0, 1) < 0.5)
+				for (k = i; k < i + run && k < NB; k++)
+					b[k] = tu_uniform(0, 1) < 0.7 ? tu_uniform(0, 2) : 0.0;
+			i += run + (size_t)tu_uniform(0, 80);
+		}
+		for (i = 0; i < NA; i++)
+			if (a[i] != 0.0) {
+				ai[na] = i;
+				av[na++] = a[i];
+			}
+		for (k = 0; k < nbk; k++) {
+			blk[k] = tu_uniform(0, 1) < 0.1; /* marked, maybe all zero */
+			for (i = 8 * k; i < 8 * k + 8 && i < NB; i++)
+				if (b[i] != 0.0)
+					blk[k] = 1;
+		}
+		for (k = nbk; k-- > 0;)
+			next[k] = (unsigned int)(k + 1 == nbk || blk[k + 1] != blk[k] ? k + 1
+										 : next[k + 1]);
+		ck_assert_int_eq(lm_xcorr_linear(want, a, NA, b, NB, lo, hi), 0);
+		lm__xcorr_linear_listed(got, ai, av, na, b, NB, blk, next, lo, hi);
+		ck_assert_mem_eq(got, want, (size_t)(hi - lo + 1) * sizeof(*got));
+	}
+}
+END_TEST
+
 static Suite *xcorr_suite(void)
 {
 	Suite *s = suite_create("xcorr");
@@ -108,6 +164,7 @@ static Suite *xcorr_suite(void)
 	tcase_add_test(tc, test_linear_known_shift);
 	tcase_add_test(tc, test_linear_edges);
 	tcase_add_test(tc, test_peak_offset);
+	tcase_add_test(tc, test_linear_listed_exact);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -332,6 +332,7 @@ struct lm_aligner {
 	int team_failed;
 	int searched_last;         /* the last trusted run searched */
 	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
+	int lean;                  /* lm__aligner_lean() */
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is
@@ -339,6 +340,13 @@ struct lm_aligner {
  * judges the score itself and has nothing to gain from a search, such as
  * a loop seeded from a small drift. */
 void lm__aligner_local_only(lm_aligner *a, int on);
+
+/* Refined method: with on, the caller reads neither main_direction nor
+ * rotation_peak of an answer least squares from a given estimate made
+ * (they are NaN then, and lm_aligner_curve() has nothing to show): the
+ * angle histograms and their correlation are made only for a search,
+ * which needs them. The mapper's aligners. */
+void lm__aligner_lean(lm_aligner *a, int on);
 
 typedef struct peak {
 	double x;     /* position (deg or m), with sub-bin offset when refined */

@@ -600,27 +600,13 @@ static void ahead_item(void *ctx, size_t i, unsigned slot)
 	}
 }
 
-static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
-		       int trusted, double mu_deg, lm__view *vr, lm__view *vc)
+/* The search's rotation hypotheses, from the angle correlation: its
+ * strongest peaks, and the estimate's rotation; how many. */
+static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg)
 {
-	peak rots[65];
-	hyp *hy;
-	size_t nrot, nh = 0, i, j, est_at;
-	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
-	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
-	int rc, have_est = 0, ahead;
-	screen_ctx sc;
-	local_fit lf;
+	size_t nrot, i;
+	int have_est = 0;
 
-	lm_pose local;
-	unsigned int local_it;
-	double local_score;
-	size_t local_matched;
-
-	/* Normals weigh the shift histograms and serve least squares. */
-	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
-	    (rc = lm__surface_normals(&vc->surf)) < 0)
-		return rc;
 	nrot = lm__local_maxima(rots, a->o.rotation_hypotheses, a->rot.v, a->rot.n,
 			    a->rot_x0, a->o.angle_bin_deg, 1);
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
@@ -634,11 +620,36 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		rots[nrot].value = 0.0;
 		nrot++;
 	}
+	return nrot;
+}
+
+static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg);
+
+static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
+		       int trusted, double *mu_deg, lm__view *vr, lm__view *vc)
+{
+	peak rots[65];
+	hyp *hy;
+	size_t nrot = 0, nh = 0, i, j, est_at;
+	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
+	double best_score = -INFINITY;
+	int rc, ahead;
+	screen_ctx sc;
+	local_fit lf;
+
+	lm_pose local;
+	unsigned int local_it;
+	double local_score;
+	size_t local_matched;
+
+	/* Normals weigh the shift histograms and serve least squares. */
+	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
+	    (rc = lm__surface_normals(&vc->surf)) < 0)
+		return rc;
 	sc.a = a;
 	sc.vr = vr;
 	sc.vc = vc;
 	sc.rots = rots;
-	sc.mu = mu;
 	sc.est = est;
 	sc.hy = NULL;
 	sc.out = NULL;
@@ -647,6 +658,15 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	 * on another thread, rather than after it. Either way the same
 	 * answer. */
 	ahead = trusted && !a->local_only && a->searched_last && team_of(a);
+	/* The angle curves serve the search (and the answer's peak, unless
+	 * the caller reads none): made first when it is likely, else only
+	 * once the local fit was not the answer. */
+	if ((ahead || !trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
+		return rc;
+	if (!isnan(*mu_deg)) {
+		nrot = rotation_hypotheses(a, rots, est_deg);
+		sc.mu = LM_DEG2RAD(*mu_deg);
+	}
 	if (ahead && (rc = screen_alloc(&sc, nrot)) < 0)
 		return rc;
 	if (ahead) {
@@ -675,8 +695,14 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		res->matched = local_matched;
 		res->iterations = local_it;
 		res->hypotheses = 1;
-		res->rotation_peak = nearest_peak(a, local.theta);
+		res->rotation_peak = isnan(*mu_deg) ? NAN : nearest_peak(a, local.theta);
 		return 0;
+	}
+	if (isnan(*mu_deg)) {
+		if ((rc = angle_curves(a, est, mu_deg)) < 0)
+			return rc;
+		nrot = rotation_hypotheses(a, rots, est_deg);
+		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
 	if (!ahead && (rc = screen_alloc(&sc, nrot)) < 0)
 		return rc;
@@ -862,6 +888,32 @@ void lm__aligner_local_only(lm_aligner *a, int on)
 	a->local_only = on;
 }
 
+void lm__aligner_lean(lm_aligner *a, int on)
+{
+	a->lean = on;
+}
+
+/* The angle histograms of the run's two views, their correlation about
+ * the estimate's rotation and the reference's main direction (*mu_deg). */
+static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg)
+{
+	int n1 = view_angle_hist(a, &a->ang_ref, a->vref, a->pr, a->nr);
+	int n2 = n1 < 0 ? n1 : view_angle_hist(a, &a->ang_cur, a->vcur, a->pc, a->nc);
+	int rc;
+
+	if ((rc = n1 < 0 ? n1 : n2) < 0)
+		return rc;
+	/* Without surfaces (foliage, a far and sparse view) the refined
+	 * method still refines the estimate point to point, and its
+	 * information says what that pinned down. */
+	if ((n1 == 0 || n2 == 0) && a->o.method == LM_ALIGN_HISTOGRAM)
+		return lm_error_set(LM_EEMPTY, "no surface segments in the scans");
+	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(est->theta)))) < 0)
+		return rc;
+	*mu_deg = lm__main_direction(a);
+	return 0;
+}
+
 int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		   const lm_scan *cur, const lm_pose *estimate)
 {
@@ -904,27 +956,13 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		goto out;
 	vr = &a->view[a->vref];
 	vc = &a->view[a->vcur];
-	{
-		int n1 = view_angle_hist(a, &a->ang_ref, a->vref, a->pr, a->nr);
-		int n2 = n1 < 0 ? n1 : view_angle_hist(a, &a->ang_cur, a->vcur, a->pc, a->nc);
-
-		if ((rc = n1 < 0 ? n1 : n2) < 0)
-			goto out;
-		/* Without surfaces (foliage, a far and sparse view) the refined
-		 * method still refines the estimate point to point, and its
-		 * information says what that pinned down. */
-		if ((n1 == 0 || n2 == 0) && a->o.method == LM_ALIGN_HISTOGRAM) {
-			rc = lm_error_set(LM_EEMPTY, "no surface segments in the scans");
-			goto out;
-		}
+	mu_deg = NAN;
+	if (a->o.method == LM_ALIGN_HISTOGRAM) {
+		if ((rc = angle_curves(a, estimate, &mu_deg)) == 0)
+			rc = run_histogram(a, &res, estimate, mu_deg);
+	} else {
+		rc = run_refined(a, &res, estimate, trusted, &mu_deg, vr, vc);
 	}
-	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(estimate->theta)))) < 0)
-		goto out;
-	mu_deg = lm__main_direction(a);
-	if (a->o.method == LM_ALIGN_HISTOGRAM)
-		rc = run_histogram(a, &res, estimate, mu_deg);
-	else
-		rc = run_refined(a, &res, estimate, trusted, mu_deg, vr, vc);
 	if (rc < 0)
 		goto out;
 	res.main_direction = LM_DEG2RAD(mu_deg);
@@ -936,7 +974,8 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
-	a->have_curves = 1;
+	/* A lean run answered by its local fit made no curves to show. */
+	a->have_curves = !isnan(mu_deg);
 	a->shifts_drawn = a->o.method == LM_ALIGN_HISTOGRAM;
 	a->win_th = res.rotation_peak;
 	a->win_mu = LM_DEG2RAD(mu_deg);

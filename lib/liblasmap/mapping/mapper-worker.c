@@ -102,6 +102,7 @@ int lm__loop_queue_init(lm__loop_queue *q, const lm_align_options *loop, int thr
 		return 0;
 	if ((rc = lm_aligner_new(&q->al, loop)) < 0)
 		return rc;
+	lm__aligner_lean(q->al, 1);
 	if (pthread_mutex_init(&q->mu, NULL) != 0) {
 		lm_aligner_free(q->al);
 		q->al = NULL;

@@ -558,6 +558,10 @@ int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 		lm_mapper_free(m);
 		return rc;
 	}
+	/* It reads no answer's rotation peak: no angle curves for local fits. */
+	lm__aligner_lean(m->al, 1);
+	lm__aligner_lean(m->wide, 1);
+	lm__aligner_lean(m->loop, 1);
 	*out = m;
 	return 0;
 }
