@@ -642,9 +642,10 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	double local_score;
 	size_t local_matched;
 
-	/* Normals weigh the shift histograms and serve least squares. */
+	/* Normals serve least squares (the reference's) and weigh the shift
+	 * histograms (both; a lean run's current ones when it screens). */
 	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
-	    (rc = lm__surface_normals(&vc->surf)) < 0)
+	    (!a->lean && (rc = lm__surface_normals(&vc->surf)) < 0))
 		return rc;
 	sc.a = a;
 	sc.vr = vr;
@@ -667,7 +668,8 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		nrot = rotation_hypotheses(a, rots, est_deg);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
-	if (ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+	if (ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
+		      (rc = screen_alloc(&sc, nrot)) < 0))
 		return rc;
 	if (ahead) {
 		ahead_ctx ac;
@@ -704,7 +706,8 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		nrot = rotation_hypotheses(a, rots, est_deg);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
-	if (!ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+	if (!ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
+		       (rc = screen_alloc(&sc, nrot)) < 0))
 		return rc;
 	hy = sc.hy;
 	/* The estimate itself, and each rotation's shift peaks. */
