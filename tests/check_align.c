@@ -1008,6 +1008,16 @@ START_TEST(test_lean_same_answers)
 			lm_align_result want, got;
 
 			ck_assert_int_eq(lm_aligner_run(full, &want, scan[k], scan[k + 1], &est), 0);
+			{
+				/* The information is the answer's, however
+				 * the search came by it (the pin test's
+				 * reused). */
+				double info[9];
+
+				lm__information(info, &full->view[full->vref].surf, full->pc,
+						full->nc, &want.pose);
+				ck_assert_mem_eq(info, want.information, sizeof(info));
+			}
 			for (t = 0; t < 2; t++) {
 				ck_assert_int_eq(lm_aligner_run(lean[t], &got, scan[k], scan[k + 1],
 								&est), 0);

@@ -333,6 +333,7 @@ struct lm_aligner {
 	int searched_last;         /* the last trusted run searched */
 	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
 	int lean;                  /* lm__aligner_lean() */
+	int info_ready;            /* the run's answer has its information */
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is

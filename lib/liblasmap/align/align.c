@@ -294,9 +294,9 @@ static int near_pose(const lm_pose *a, const lm_pose *b)
  * angle bin): then two starts ending there agree on it. Not along a
  * corridor, where least squares leaves the unconstrained direction where
  * it started, so that nearby starts end together wherever they start. */
-static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
+static int pinned(double I[9], const lm_aligner *a, const lm__surface *s, const lm_pose *p)
 {
-	double I[9], C[9], half, big;
+	double C[9], half, big;
 	double dm = a->o.match_distance_m, dr = LM_DEG2RAD(a->o.angle_bin_deg);
 
 	lm__information(I, s, a->pc, a->nc, p);
@@ -363,6 +363,11 @@ typedef struct search {
 	size_t nends;
 	double best_score;
 	lm_align_result *res;
+	/* The information last computed for the pin test, and where: the
+	 * answer's, when the search ended there. */
+	double info[9];
+	lm_pose info_at;
+	int have_info;
 } search;
 
 /* Candidate k into the answer, the candidates before it taken. */
@@ -401,8 +406,12 @@ static void take(search *s, size_t k)
 	 * answer so far lands more than it contradicts: the weaker
 	 * hypotheses left rarely beat that (outdoors, where right fits score
 	 * below LOCAL_ACCEPT, half the search). */
-	if (agreed && s->best_score > 0.0 && pinned(s->a, &s->vr->surf, &p))
-		atomic_store(&s->stop, 1);
+	if (agreed && s->best_score > 0.0) {
+		s->have_info = 1;
+		s->info_at = p;
+		if (pinned(s->info, s->a, &s->vr->surf, &p))
+			atomic_store(&s->stop, 1);
+	}
 }
 
 static void cand_item(void *ctx, size_t k, unsigned slot)
@@ -433,7 +442,13 @@ static void cand_item(void *ctx, size_t k, unsigned slot)
 		c->score = lm__consistency(s->vr, s->vc, &p, d, 1, &c->matched);
 		c->end = p;
 	}
-	c->before = lm__consistency(s->vr, s->vc, &h->pose, d, 1, &c->m0);
+	if (!s->trusted && c->h == s->est_at) {
+		/* The estimate itself: scored already, as the local answer. */
+		c->before = s->local_score;
+		c->m0 = s->local_matched;
+	} else {
+		c->before = lm__consistency(s->vr, s->vc, &h->pose, d, 1, &c->m0);
+	}
 	/* Whoever finishes takes what is ready, in order. */
 	pthread_mutex_lock(&s->mu);
 	c->done = 1;
@@ -772,6 +787,11 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		lm__team_for(team_of(a), sr.n, cand_item, &sr);
 		pthread_mutex_destroy(&sr.mu);
 		best_score = sr.best_score;
+		/* The same function of the same pose: the same doubles. */
+		if (sr.have_info && same_pose(&sr.info_at, &res->pose)) {
+			memcpy(res->information, sr.info, sizeof(sr.info));
+			a->info_ready = 1;
+		}
 	}
 	res->score = best_score;
 	rc = 0;
@@ -937,6 +957,7 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		return lm_error_set(LM_EINVAL, "the estimate (%g, %g) m lies beyond %g m",
 				    estimate->x, estimate->y, LM_ALIGN_MAX_ESTIMATE_M);
 	a->have_curves = 0;
+	a->info_ready = 0;
 	memset(&res, 0, sizeof(res));
 	if (a->o.projection_filter) {
 		if (!ref->polar || !cur->polar)
@@ -974,7 +995,8 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		res.score = lm__consistency(vr, vc, &res.pose, a->o.match_distance_m, 1,
 					    &res.matched);
 	else
-		lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
+		if (!a->info_ready)
+			lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
 	/* A lean run answered by its local fit made no curves to show. */
