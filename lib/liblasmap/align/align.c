@@ -1226,7 +1226,8 @@ int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 	if (!out || !a || which < 0 || which >= LM_CURVE_COUNT)
 		return lm_error_set(LM_EINVAL, "no such curve");
 	if (!a->have_curves)
-		return lm_error_set(LM_ENOTFOUND, "no alignment has run yet");
+		return lm_error_set(LM_ENOTFOUND, a->lean ? "the last alignment made no curves "
+					   "(a lean aligner's local fit)" : "no alignment has run yet");
 	if (which >= LM_CURVE_X_HIST_REF && !a->shifts_drawn) {
 		/* Drawn now, from what the run kept: the points, the views'
 		 * normals and the answer. The aligner is the caller's, not
