@@ -177,6 +177,8 @@ void lm_aligner_free(lm_aligner *a)
 	free(a->ang_cur.v);
 	free(a->rot.v);
 	lm__shifts_free(&a->sh);
+	lm__shift_ref_free(a->shref);
+	free(a->shref);
 	if (a->team_sh) {
 		unsigned i;
 
@@ -292,9 +294,9 @@ static int near_pose(const lm_pose *a, const lm_pose *b)
  * angle bin): then two starts ending there agree on it. Not along a
  * corridor, where least squares leaves the unconstrained direction where
  * it started, so that nearby starts end together wherever they start. */
-static int pinned(const lm_aligner *a, const lm__surface *s, const lm_pose *p)
+static int pinned(double I[9], const lm_aligner *a, const lm__surface *s, const lm_pose *p)
 {
-	double I[9], C[9], half, big;
+	double C[9], half, big;
 	double dm = a->o.match_distance_m, dr = LM_DEG2RAD(a->o.angle_bin_deg);
 
 	lm__information(I, s, a->pc, a->nc, p);
@@ -361,6 +363,11 @@ typedef struct search {
 	size_t nends;
 	double best_score;
 	lm_align_result *res;
+	/* The information last computed for the pin test, and where: the
+	 * answer's, when the search ended there. */
+	double info[9];
+	lm_pose info_at;
+	int have_info;
 } search;
 
 /* Candidate k into the answer, the candidates before it taken. */
@@ -399,8 +406,12 @@ static void take(search *s, size_t k)
 	 * answer so far lands more than it contradicts: the weaker
 	 * hypotheses left rarely beat that (outdoors, where right fits score
 	 * below LOCAL_ACCEPT, half the search). */
-	if (agreed && s->best_score > 0.0 && pinned(s->a, &s->vr->surf, &p))
-		atomic_store(&s->stop, 1);
+	if (agreed && s->best_score > 0.0) {
+		s->have_info = 1;
+		s->info_at = p;
+		if (pinned(s->info, s->a, &s->vr->surf, &p))
+			atomic_store(&s->stop, 1);
+	}
 }
 
 static void cand_item(void *ctx, size_t k, unsigned slot)
@@ -431,7 +442,13 @@ static void cand_item(void *ctx, size_t k, unsigned slot)
 		c->score = lm__consistency(s->vr, s->vc, &p, d, 1, &c->matched);
 		c->end = p;
 	}
-	c->before = lm__consistency(s->vr, s->vc, &h->pose, d, 1, &c->m0);
+	if (!s->trusted && c->h == s->est_at) {
+		/* The estimate itself: scored already, as the local answer. */
+		c->before = s->local_score;
+		c->m0 = s->local_matched;
+	} else {
+		c->before = lm__consistency(s->vr, s->vc, &h->pose, d, 1, &c->m0);
+	}
 	/* Whoever finishes takes what is ready, in order. */
 	pthread_mutex_lock(&s->mu);
 	c->done = 1;
@@ -491,8 +508,8 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	}
 	th = LM_DEG2RAD(c->rots[i - 1].x);
 	c->out[i].n = 0;
-	c->out[i].rc = lm__shift_curves(a, sh, th, c->mu, c->est, c->vr->surf.normal,
-				       c->vc->surf.normal);
+	c->out[i].rc = lm__shift_curves_ref(a, sh, a->shref, th, c->mu, c->est,
+					    c->vc->surf.normal);
 	if (c->out[i].rc < 0) {
 		snprintf(c->out[i].msg, sizeof(c->out[i].msg), "%s", lm_error_detail());
 		return;
@@ -511,19 +528,39 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	c->out[i].n = nx * ny;
 }
 
-/* The screening's buffers for nrot rotations: 0 or LM_ENOMEM. */
+/* The screening's buffers for nrot rotations, and the reference's side
+ * of its shift curves (the same for every rotation): 0, or LM_ENOMEM
+ * with nothing kept. */
 static int screen_alloc(screen_ctx *sc, size_t nrot)
 {
-	size_t S = sc->a->o.shift_hypotheses;
+	lm_aligner *a = sc->a;
+	size_t S = a->o.shift_hypotheses;
+	int rc;
 
+	if (!a->shref && !(a->shref = calloc(1, sizeof(*a->shref))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
 	sc->hy = malloc((nrot * (S * S + 1) + 1) * sizeof(*sc->hy));
 	sc->out = malloc((nrot + 1) * sizeof(*sc->out));
 	if (!sc->hy || !sc->out) {
-		free(sc->hy);
-		free(sc->out);
-		return lm_error_set(LM_ENOMEM, "out of memory");
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto fail;
 	}
+	if ((rc = lm__shift_ref_make(a->shref, a, sc->mu, sc->vr->surf.normal)) < 0)
+		goto fail;
 	return 0;
+fail:
+	lm__shift_ref_clear(a->shref, a);
+	free(sc->hy);
+	free(sc->out);
+	return rc;
+}
+
+/* The screening's buffers given back (hy stays: the search's). */
+static void screen_done(screen_ctx *sc)
+{
+	lm__shift_ref_clear(sc->a->shref, sc->a);
+	free(sc->out);
+	sc->out = NULL;
 }
 
 /* Least squares from the estimate, and its score (from the estimate
@@ -578,27 +615,13 @@ static void ahead_item(void *ctx, size_t i, unsigned slot)
 	}
 }
 
-static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
-		       int trusted, double mu_deg, lm__view *vr, lm__view *vc)
+/* The search's rotation hypotheses, from the angle correlation: its
+ * strongest peaks, and the estimate's rotation; how many. */
+static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg)
 {
-	peak rots[65];
-	hyp *hy;
-	size_t nrot, nh = 0, i, j, est_at;
-	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
-	double mu = LM_DEG2RAD(mu_deg), best_score = -INFINITY;
-	int rc, have_est = 0, ahead;
-	screen_ctx sc;
-	local_fit lf;
+	size_t nrot, i;
+	int have_est = 0;
 
-	lm_pose local;
-	unsigned int local_it;
-	double local_score;
-	size_t local_matched;
-
-	/* Normals weigh the shift histograms and serve least squares. */
-	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
-	    (rc = lm__surface_normals(&vc->surf)) < 0)
-		return rc;
 	nrot = lm__local_maxima(rots, a->o.rotation_hypotheses, a->rot.v, a->rot.n,
 			    a->rot_x0, a->o.angle_bin_deg, 1);
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
@@ -612,11 +635,37 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		rots[nrot].value = 0.0;
 		nrot++;
 	}
+	return nrot;
+}
+
+static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg);
+
+static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
+		       int trusted, double *mu_deg, lm__view *vr, lm__view *vc)
+{
+	peak rots[65];
+	hyp *hy;
+	size_t nrot = 0, nh = 0, i, j, est_at;
+	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
+	double best_score = -INFINITY;
+	int rc, ahead;
+	screen_ctx sc;
+	local_fit lf;
+
+	lm_pose local;
+	unsigned int local_it;
+	double local_score;
+	size_t local_matched;
+
+	/* Normals serve least squares (the reference's) and weigh the shift
+	 * histograms (both; a lean run's current ones when it screens). */
+	if ((rc = lm__surface_normals(&vr->surf)) < 0 ||
+	    (!a->lean && (rc = lm__surface_normals(&vc->surf)) < 0))
+		return rc;
 	sc.a = a;
 	sc.vr = vr;
 	sc.vc = vc;
 	sc.rots = rots;
-	sc.mu = mu;
 	sc.est = est;
 	sc.hy = NULL;
 	sc.out = NULL;
@@ -625,7 +674,17 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	 * on another thread, rather than after it. Either way the same
 	 * answer. */
 	ahead = trusted && !a->local_only && a->searched_last && team_of(a);
-	if (ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+	/* The angle curves serve the search (and the answer's peak, unless
+	 * the caller reads none): made first when it is likely, else only
+	 * once the local fit was not the answer. */
+	if ((ahead || !trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
+		return rc;
+	if (!isnan(*mu_deg)) {
+		nrot = rotation_hypotheses(a, rots, est_deg);
+		sc.mu = LM_DEG2RAD(*mu_deg);
+	}
+	if (ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
+		      (rc = screen_alloc(&sc, nrot)) < 0))
 		return rc;
 	if (ahead) {
 		ahead_ctx ac;
@@ -645,17 +704,25 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (trusted)
 		a->searched_last = !local_answers(a, &lf, trusted);
 	if (local_answers(a, &lf, trusted)) {
+		if (ahead)
+			screen_done(&sc);
 		free(sc.hy);
-		free(sc.out);
 		res->pose = local;
 		res->score = local_score;
 		res->matched = local_matched;
 		res->iterations = local_it;
 		res->hypotheses = 1;
-		res->rotation_peak = nearest_peak(a, local.theta);
+		res->rotation_peak = isnan(*mu_deg) ? NAN : nearest_peak(a, local.theta);
 		return 0;
 	}
-	if (!ahead && (rc = screen_alloc(&sc, nrot)) < 0)
+	if (isnan(*mu_deg)) {
+		if ((rc = angle_curves(a, est, mu_deg)) < 0)
+			return rc;
+		nrot = rotation_hypotheses(a, rots, est_deg);
+		sc.mu = LM_DEG2RAD(*mu_deg);
+	}
+	if (!ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
+		       (rc = screen_alloc(&sc, nrot)) < 0))
 		return rc;
 	hy = sc.hy;
 	/* The estimate itself, and each rotation's shift peaks. */
@@ -667,13 +734,13 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		for (i = 1; i <= nrot; i++) {
 			if (sc.out[i].rc < 0) {
 				rc = lm_error_set(sc.out[i].rc, "%s", sc.out[i].msg);
-				free(sc.out);
+				screen_done(&sc);
 				goto out;
 			}
 			memmove(&hy[nh], &hy[block_of(&sc, i)], sc.out[i].n * sizeof(*hy));
 			nh += sc.out[i].n;
 		}
-		free(sc.out);
+		screen_done(&sc);
 	}
 	qsort(hy, nh, sizeof(*hy), cmp_hyp_desc);
 	for (est_at = 0; est_at < nh && !same_pose(&hy[est_at].pose, est); est_at++)
@@ -720,6 +787,11 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		lm__team_for(team_of(a), sr.n, cand_item, &sr);
 		pthread_mutex_destroy(&sr.mu);
 		best_score = sr.best_score;
+		/* The same function of the same pose: the same doubles. */
+		if (sr.have_info && same_pose(&sr.info_at, &res->pose)) {
+			memcpy(res->information, sr.info, sizeof(sr.info));
+			a->info_ready = 1;
+		}
 	}
 	res->score = best_score;
 	rc = 0;
@@ -839,6 +911,32 @@ void lm__aligner_local_only(lm_aligner *a, int on)
 	a->local_only = on;
 }
 
+void lm__aligner_lean(lm_aligner *a, int on)
+{
+	a->lean = on;
+}
+
+/* The angle histograms of the run's two views, their correlation about
+ * the estimate's rotation and the reference's main direction (*mu_deg). */
+static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg)
+{
+	int n1 = view_angle_hist(a, &a->ang_ref, a->vref, a->pr, a->nr);
+	int n2 = n1 < 0 ? n1 : view_angle_hist(a, &a->ang_cur, a->vcur, a->pc, a->nc);
+	int rc;
+
+	if ((rc = n1 < 0 ? n1 : n2) < 0)
+		return rc;
+	/* Without surfaces (foliage, a far and sparse view) the refined
+	 * method still refines the estimate point to point, and its
+	 * information says what that pinned down. */
+	if ((n1 == 0 || n2 == 0) && a->o.method == LM_ALIGN_HISTOGRAM)
+		return lm_error_set(LM_EEMPTY, "no surface segments in the scans");
+	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(est->theta)))) < 0)
+		return rc;
+	*mu_deg = lm__main_direction(a);
+	return 0;
+}
+
 int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		   const lm_scan *cur, const lm_pose *estimate)
 {
@@ -859,6 +957,7 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		return lm_error_set(LM_EINVAL, "the estimate (%g, %g) m lies beyond %g m",
 				    estimate->x, estimate->y, LM_ALIGN_MAX_ESTIMATE_M);
 	a->have_curves = 0;
+	a->info_ready = 0;
 	memset(&res, 0, sizeof(res));
 	if (a->o.projection_filter) {
 		if (!ref->polar || !cur->polar)
@@ -881,27 +980,13 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		goto out;
 	vr = &a->view[a->vref];
 	vc = &a->view[a->vcur];
-	{
-		int n1 = view_angle_hist(a, &a->ang_ref, a->vref, a->pr, a->nr);
-		int n2 = n1 < 0 ? n1 : view_angle_hist(a, &a->ang_cur, a->vcur, a->pc, a->nc);
-
-		if ((rc = n1 < 0 ? n1 : n2) < 0)
-			goto out;
-		/* Without surfaces (foliage, a far and sparse view) the refined
-		 * method still refines the estimate point to point, and its
-		 * information says what that pinned down. */
-		if ((n1 == 0 || n2 == 0) && a->o.method == LM_ALIGN_HISTOGRAM) {
-			rc = lm_error_set(LM_EEMPTY, "no surface segments in the scans");
-			goto out;
-		}
+	mu_deg = NAN;
+	if (a->o.method == LM_ALIGN_HISTOGRAM) {
+		if ((rc = angle_curves(a, estimate, &mu_deg)) == 0)
+			rc = run_histogram(a, &res, estimate, mu_deg);
+	} else {
+		rc = run_refined(a, &res, estimate, trusted, &mu_deg, vr, vc);
 	}
-	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(estimate->theta)))) < 0)
-		goto out;
-	mu_deg = lm__main_direction(a);
-	if (a->o.method == LM_ALIGN_HISTOGRAM)
-		rc = run_histogram(a, &res, estimate, mu_deg);
-	else
-		rc = run_refined(a, &res, estimate, trusted, mu_deg, vr, vc);
 	if (rc < 0)
 		goto out;
 	res.main_direction = LM_DEG2RAD(mu_deg);
@@ -910,10 +995,12 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		res.score = lm__consistency(vr, vc, &res.pose, a->o.match_distance_m, 1,
 					    &res.matched);
 	else
-		lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
+		if (!a->info_ready)
+			lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
-	a->have_curves = 1;
+	/* A lean run answered by its local fit made no curves to show. */
+	a->have_curves = !isnan(mu_deg);
 	a->shifts_drawn = a->o.method == LM_ALIGN_HISTOGRAM;
 	a->win_th = res.rotation_peak;
 	a->win_mu = LM_DEG2RAD(mu_deg);
@@ -1139,7 +1226,8 @@ int lm_aligner_curve(lm_curve *out, const lm_aligner *a, lm_align_curve which)
 	if (!out || !a || which < 0 || which >= LM_CURVE_COUNT)
 		return lm_error_set(LM_EINVAL, "no such curve");
 	if (!a->have_curves)
-		return lm_error_set(LM_ENOTFOUND, "no alignment has run yet");
+		return lm_error_set(LM_ENOTFOUND, a->lean ? "the last alignment made no curves "
+					   "(a lean aligner's local fit)" : "no alignment has run yet");
 	if (which >= LM_CURVE_X_HIST_REF && !a->shifts_drawn) {
 		/* Drawn now, from what the run kept: the points, the views'
 		 * normals and the answer. The aligner is the caller's, not
