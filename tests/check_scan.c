@@ -328,6 +328,64 @@ START_TEST(test_view_rays_as_libm)
 }
 END_TEST
 
+/* Thousands of points (several of the view's blocks, a ragged last one,
+ * points at the viewpoint and beyond the range): each ray holds the
+ * nearest point libm's atan2 puts on it, the first of equals, with the
+ * very doubles of the point placed one at a time (the view's loop is
+ * vectorized: no lane may round otherwise). */
+START_TEST(test_view_many_points)
+{
+	enum { N = 2000, RAYS = 720 };
+	lm_pose at = { 1.25, -0.5, 2.0 }, inv = lm_pose_inverse(&at);
+	double c = cos(inv.theta), sn = sin(inv.theta), want_r[RAYS];
+	lm_point *pts = malloc(N * sizeof(*pts)), want_p[RAYS];
+	size_t i, k, valid = 0;
+	lm_scan *v;
+
+	ck_assert_ptr_nonnull(pts);
+	srand(7);
+	for (i = 0; i < N; i++) {
+		pts[i].x = at.x + 20.0 * (rand() / (double)RAND_MAX - 0.5);
+		pts[i].y = at.y + 20.0 * (rand() / (double)RAND_MAX - 0.5);
+	}
+	pts[3].x = at.x;
+	pts[3].y = at.y;
+	pts[1999] = pts[1998]; /* the first of equals stays */
+	for (k = 0; k < RAYS; k++)
+		want_r[k] = INFINITY;
+	for (i = 0; i < N; i++) {
+		double x = inv.x + c * pts[i].x - sn * pts[i].y;
+		double y = inv.y + sn * pts[i].x + c * pts[i].y;
+		double r = sqrt(x * x + y * y);
+		lm_point q = { x, y };
+		long ray;
+
+		if (!(r > 1e-3 && r < 8.0))
+			continue;
+		ray = libm_ray(q, RAYS, -M_PI, M_PI / 360.0);
+		if (ray >= 0 && r < want_r[ray]) {
+			want_r[ray] = r;
+			want_p[ray] = q;
+		}
+	}
+	ck_assert_int_eq(lm_scan_new_view(&v, pts, N, &at, RAYS, -M_PI, M_PI / 360.0, 8.0), 0);
+	for (k = 0; k < RAYS; k++) {
+		if (want_r[k] == INFINITY) {
+			ck_assert_int_ne(lm_scan_status(v, k), LM_RAY_VALID);
+			continue;
+		}
+		valid++;
+		ck_assert_int_eq(lm_scan_status(v, k), LM_RAY_VALID);
+		ck_assert(lm_scan_range(v, k) == want_r[k]);
+		ck_assert(lm_scan_point(v, k).x == want_p[k].x);
+		ck_assert(lm_scan_point(v, k).y == want_p[k].y);
+	}
+	ck_assert_uint_gt(valid, 400);
+	lm_scan_free(v);
+	free(pts);
+}
+END_TEST
+
 /* ------------------------------------------------------------ files */
 
 START_TEST(test_points_roundtrip)
@@ -611,6 +669,7 @@ static Suite *scan_suite(void)
 	tcase_add_test(core, test_projection_filter);
 	tcase_add_test(core, test_view);
 	tcase_add_test(core, test_view_rays_as_libm);
+	tcase_add_test(core, test_view_many_points);
 	suite_add_tcase(s, core);
 	tcase_add_test(io, test_points_roundtrip);
 	tcase_add_test(io, test_append);

@@ -9,6 +9,7 @@
 #include "lasmap/pose.h"
 #include "scan-private.h"
 #include "fast-math.h"
+#include "scan-view.h"
 
 static int scan_alloc(lm_scan **out, size_t n)
 {
@@ -123,14 +124,18 @@ static inline double ray_of(double a, double start_angle, double step, double sp
 	return u;
 }
 
+/* A view's points are placed VIEW_BLOCK at a time (on the stack). */
+#define VIEW_BLOCK 256
+
 int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		     const lm_pose *pose, size_t rays, double start_angle,
 		     double step, double max_range)
 {
+	double xy[2 * VIEW_BLOCK], rb[VIEW_BLOCK], ab[VIEW_BLOCK];
 	lm_pose inv;
 	double c, sn, span, margin;
 	lm_scan *s;
-	size_t i;
+	size_t i0, i;
 	int rc;
 
 	if (!pose || (n && !points))
@@ -142,32 +147,35 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 	sn = sin(inv.theta);
 	span = step * (double)rays;
 	margin = 2.0 * LM__ATAN2_ERR / fabs(step) + 1e-9;
-	for (i = 0; i < n; i++) {
-		double x = inv.x + c * points[i].x - sn * points[i].y;
-		double y = inv.y + sn * points[i].x + c * points[i].y;
-		double r = sqrt(x * x + y * y), u;
-		long k;
-		int near;
+	for (i0 = 0; i0 < n; i0 += VIEW_BLOCK) {
+		size_t nb = n - i0 < VIEW_BLOCK ? n - i0 : VIEW_BLOCK;
 
-		if (!(r > 1e-3 && r < s->max_range))
-			continue;
-		/* The ray nearest the bearing, as libm's atan2 gives it: the
-		 * fast one decides but where the bearing lies so near the
-		 * middle between two rays that its error could tip it. */
-		u = ray_of(lm__atan2(y, x), start_angle, step, span, margin, &near);
-		if (near)
-			u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
-		k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
-		if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
-			k = 0;
-		if (k < 0 || k >= (long)rays)
-			continue;
-		if (s->status[k] == LM_RAY_VALID && s->range[k] <= r)
-			continue;
-		s->range[k] = r;
-		s->status[k] = LM_RAY_VALID;
-		s->point[k].x = x;
-		s->point[k].y = y;
+		lm__view_points(xy, rb, ab, points + i0, nb, &inv, c, sn);
+		for (i = 0; i < nb; i++) {
+			double x = xy[2 * i], y = xy[2 * i + 1], r = rb[i], u;
+			long k;
+			int near;
+
+			if (!(r > 1e-3 && r < s->max_range))
+				continue;
+			/* The ray nearest the bearing, as libm's atan2 gives it:
+			 * the fast one decides but where the bearing lies so near
+			 * the middle between two rays that its error could tip it. */
+			u = ray_of(ab[i], start_angle, step, span, margin, &near);
+			if (near)
+				u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
+			k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
+			if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
+				k = 0;
+			if (k < 0 || k >= (long)rays)
+				continue;
+			if (s->status[k] == LM_RAY_VALID && s->range[k] <= r)
+				continue;
+			s->range[k] = r;
+			s->status[k] = LM_RAY_VALID;
+			s->point[k].x = x;
+			s->point[k].y = y;
+		}
 	}
 	s->unplaced = 1; /* the points keep their own bearings */
 	s->pose = *pose;

@@ -1,0 +1,18 @@
+/* The per-point part of a view (lm_scan_new_view()), built apart with
+ * the flags that let it vectorize (scan/view.mk). Not installed. */
+#ifndef LM_SCAN_VIEW_H
+#define LM_SCAN_VIEW_H
+
+#include <stddef.h>
+
+#include "lasmap/pose.h"
+#include "lasmap/scan.h"
+
+/* Points p[0..n-1] in the frame of which inv is the inverse pose, its
+ * cosine and sine c and sn: their coordinates (x, y interleaved), ranges
+ * and bearings by lm__atan2(), the same doubles as computed one point at
+ * a time in that order. */
+void lm__view_points(double *xy, double *r, double *a, const lm_point *p, size_t n,
+		     const lm_pose *inv, double c, double sn);
+
+#endif
