@@ -169,6 +169,79 @@ START_TEST(test_grown_graph)
 }
 END_TEST
 
+/* Edges given twice and both ways round, and many loops into a few nodes
+ * (several neighbours per unknown, node 0 among them): every edge agrees
+ * with the true poses, so from a scrambled start both graphs (this and
+ * each edge once with its information doubled) reach them, in fewer than
+ * the iterations allowed. Fails when an entry of the normal equations goes
+ * to another's slot. */
+START_TEST(test_repeated_edges)
+{
+	enum { SIDE = 5, N = 4 * SIDE };
+	lm_graph *twice, *once;
+	lm_graph_report rep;
+	double two[9];
+	size_t i, k;
+
+	for (k = 0; k < 9; k++)
+		two[k] = 2.0 * LOOP_INFO[k];
+	tu_seed(3);
+	ck_assert_int_eq(lm_graph_new(&twice, N + 1), 0);
+	ck_assert_int_eq(lm_graph_new(&once, N + 1), 0);
+	for (i = 1; i <= N; i++) {
+		lm_pose p = true_pose(i, SIDE), a = true_pose(i - 1, SIDE);
+		lm_pose z = lm_pose_between(&a, &p);
+
+		p.x += tu_gauss(0.2);
+		p.y += tu_gauss(0.2);
+		p.theta += tu_gauss(0.1);
+		lm_graph_set_pose(twice, i, &p);
+		lm_graph_set_pose(once, i, &p);
+		ck_assert_int_eq(lm_graph_add_edge(twice, i - 1, i, &z, ODO_INFO, 0), 0);
+		ck_assert_int_eq(lm_graph_add_edge(once, i - 1, i, &z, ODO_INFO, 0), 0);
+	}
+	/* Loops from every third node into nodes 0, 1, 2 and 7. */
+	for (i = 3; i <= N; i += 3) {
+		static const size_t to[] = { 0, 1, 2, 7 };
+
+		for (k = 0; k < 4; k++) {
+			lm_pose a = true_pose(to[k], SIDE), b = true_pose(i, SIDE);
+			lm_pose z = lm_pose_between(&a, &b), back = lm_pose_between(&b, &a);
+
+			if (to[k] + 2 > i)
+				continue;
+			ck_assert_int_eq(lm_graph_add_edge(twice, to[k], i, &z, LOOP_INFO, 0), 0);
+			ck_assert_int_eq(lm_graph_add_edge(twice, to[k], i, &z, LOOP_INFO, 0), 0);
+			/* and from the other end (every edge agrees with the truth,
+			 * so any information leaves the answer there) */
+			ck_assert_int_eq(lm_graph_add_edge(twice, i, to[k], &back, ODO_INFO, 0), 0);
+			ck_assert_int_eq(lm_graph_add_edge(once, to[k], i, &z, two, 0), 0);
+		}
+	}
+	{
+		lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+
+		go.tolerance = 1e-10;
+		ck_assert_int_eq(lm_graph_optimize(twice, &rep, &go), 0);
+		ck_assert_uint_lt(rep.iterations, go.iterations);
+		ck_assert_int_eq(lm_graph_optimize(once, &rep, &go), 0);
+		ck_assert_uint_lt(rep.iterations, go.iterations);
+	}
+	for (i = 0; i <= N; i++) {
+		lm_pose t = true_pose(i, SIDE), u = lm_graph_pose(twice, i), v = lm_graph_pose(once, i);
+
+		ck_assert_double_eq_tol(u.x, v.x, 1e-8);
+		ck_assert_double_eq_tol(u.y, v.y, 1e-8);
+		ck_assert_double_eq_tol(lm_angle_wrap(u.theta - v.theta), 0.0, 1e-8);
+		ck_assert_double_eq_tol(v.x, t.x, 1e-6);
+		ck_assert_double_eq_tol(v.y, t.y, 1e-6);
+		ck_assert_double_eq_tol(lm_angle_wrap(v.theta - t.theta), 0.0, 1e-6);
+	}
+	lm_graph_free(twice);
+	lm_graph_free(once);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -202,6 +275,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_false_loop_is_discarded);
 	tcase_add_test(tc, test_consistent_graph_stays);
 	tcase_add_test(tc, test_grown_graph);
+	tcase_add_test(tc, test_repeated_edges);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

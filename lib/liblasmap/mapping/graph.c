@@ -290,19 +290,129 @@ out:
  * factorization. */
 #define LM__GRAPH_REFACTOR_STEP 0.05
 
-/* The normal equations of one iteration, lower triangle. The first
- * iteration makes CHOLMOD triplets (duplicates are summed, in the order
- * they came, when they become a sparse matrix); the pattern is the same in
- * every iteration (the edges do not change), so the later ones add each
- * entry straight into the matrix's slot for it, in the same order: the
- * same sums without the triplets' sort. Lower, not upper: the simplicial
+/* The normal equations of one iteration, lower triangle, in a CHOLMOD
+ * matrix whose pattern comes from the edges (make_pattern()): each entry
+ * is added straight into its slot, in the order the edges give them, the
+ * slots found in the first iteration and kept (the pattern is the same in
+ * every iteration: the edges do not change). The sums are those
+ * cholmod_triplet_to_sparse() made of the same entries as triplets,
+ * without the triplets' sort. Lower, not upper: the simplicial
  * factorization transposes an upper matrix twice and a lower one once. */
 typedef struct filler {
-	cholmod_triplet *T;
-	cholmod_sparse *A; /* set from the second iteration on */
+	cholmod_sparse *A;
+	int *nbr;          /* nbr[start[q]..start[q]+count[q]): the unknowns
+			    * after q that an edge joins to q, ascending */
+	int *start, *count;
 	int *slot;         /* slot[k]: where the k-th entry goes in A->x */
+	int known;         /* 1 once slot[] is filled */
 	size_t k;
 } filler;
+
+static void filler_free(filler *f, cholmod_common *cc)
+{
+	cholmod_free_sparse(&f->A, cc);
+	free(f->nbr);
+	free(f->start);
+	free(f->count);
+	free(f->slot);
+}
+
+/* The unknowns' blocks (pos[node] each) and the pairs the edges join:
+ * every diagonal block, each joined pair's block below it, columns
+ * sorted, the values zero. 0 or LM_ENOMEM. */
+static int make_pattern(filler *f, const lm_graph *g, const size_t *pos, size_t N,
+			cholmod_common *cc)
+{
+	size_t nb = N / 3, k, q, nnz = 0;
+	int *fill = NULL, *Ap, *Ai, c;
+
+	f->start = calloc(nb + 1, sizeof(*f->start));
+	f->count = calloc(nb + 1, sizeof(*f->count));
+	f->nbr = malloc((g->ne ? g->ne : 1) * sizeof(*f->nbr));
+	f->slot = malloc((21 * g->ne + N) * sizeof(*f->slot));
+	fill = malloc((nb + 1) * sizeof(*fill));
+	if (!f->start || !f->count || !f->nbr || !f->slot || !fill) {
+		free(fill);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	for (k = 0; k < g->ne; k++) {
+		const edge *e = &g->e[k];
+
+		if (e->a != 0 && e->b != 0 && pos[e->a] != pos[e->b])
+			f->start[(pos[e->a] < pos[e->b] ? pos[e->a] : pos[e->b]) + 1]++;
+	}
+	for (q = 0; q < nb; q++)
+		f->start[q + 1] += f->start[q];
+	memcpy(fill, f->start, nb * sizeof(*fill));
+	for (k = 0; k < g->ne; k++) {
+		const edge *e = &g->e[k];
+		size_t lo, hi;
+
+		if (e->a == 0 || e->b == 0 || pos[e->a] == pos[e->b])
+			continue;
+		lo = pos[e->a] < pos[e->b] ? pos[e->a] : pos[e->b];
+		hi = pos[e->a] < pos[e->b] ? pos[e->b] : pos[e->a];
+		f->nbr[fill[lo]++] = (int)hi;
+	}
+	free(fill);
+	/* Each list sorted (a handful of neighbours), repeats dropped. */
+	for (q = 0; q < nb; q++) {
+		int *l = f->nbr + f->start[q], n = f->start[q + 1] - f->start[q], i, m = 0;
+
+		for (i = 1; i < n; i++) {
+			int v = l[i], j = i;
+
+			while (j > 0 && l[j - 1] > v) {
+				l[j] = l[j - 1];
+				j--;
+			}
+			l[j] = v;
+		}
+		for (i = 0; i < n; i++)
+			if (m == 0 || l[m - 1] != l[i])
+				l[m++] = l[i];
+		f->count[q] = m;
+		nnz += 6 + 9 * (size_t)m;
+	}
+	f->A = cholmod_allocate_sparse(N, N, nnz, 1, 1, -1, CHOLMOD_REAL, cc);
+	if (!f->A)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	Ap = f->A->p;
+	Ai = f->A->i;
+	Ap[0] = 0;
+	for (q = 0; q < nb; q++)
+		for (c = 0; c < 3; c++) {
+			int col = 3 * (int)q + c, p = Ap[col], i, r;
+
+			for (r = col; r < 3 * (int)q + 3; r++)
+				Ai[p++] = r;
+			for (i = 0; i < f->count[q]; i++)
+				for (r = 0; r < 3; r++)
+					Ai[p++] = 3 * f->nbr[f->start[q] + i] + r;
+			Ap[col + 1] = p;
+		}
+	memset(f->A->x, 0, nnz * sizeof(double));
+	return 0;
+}
+
+/* Where entry (i, j), i ≥ j, lies in A->x. */
+static int slot_of(const filler *f, size_t i, size_t j)
+{
+	const int *Ap = f->A->p, *l = f->nbr + f->start[j / 3];
+	int lo = 0, hi = f->count[j / 3] - 1, P = (int)(i / 3);
+
+	if (i / 3 == j / 3)
+		return Ap[j] + (int)(i - j);
+	while (lo < hi) {
+		int mid = lo + (hi - lo) / 2;
+
+		if (l[mid] < P)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return Ap[j] + (int)(3 - j % 3) + 3 * lo + (int)(i % 3);
+}
 
 static void add_entry(filler *f, size_t i, size_t j, double v)
 {
@@ -314,40 +424,9 @@ static void add_entry(filler *f, size_t i, size_t j, double v)
 		i = j;
 		j = t;
 	}
-	if (f->A) {
-		((double *)f->A->x)[f->slot[k]] += v;
-		return;
-	}
-	((int *)f->T->i)[k] = (int)i;
-	((int *)f->T->j)[k] = (int)j;
-	((double *)f->T->x)[k] = v;
-	f->T->nnz = k + 1;
-}
-
-/* Each triplet's slot in A (packed, sorted columns). 0 or LM_ENOMEM. */
-static int find_slots(filler *f, cholmod_sparse *A)
-{
-	const int *Ap = A->p, *Ai = A->i, *Ti = f->T->i, *Tj = f->T->j;
-	size_t k;
-
-	f->slot = malloc((f->T->nnz ? f->T->nnz : 1) * sizeof(*f->slot));
-	if (!f->slot)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (k = 0; k < f->T->nnz; k++) {
-		int lo = Ap[Tj[k]], hi = Ap[Tj[k] + 1] - 1;
-
-		while (lo < hi) {
-			int mid = lo + (hi - lo) / 2;
-
-			if (Ai[mid] < Ti[k])
-				lo = mid + 1;
-			else
-				hi = mid;
-		}
-		f->slot[k] = lo;
-	}
-	f->A = A;
-	return 0;
+	if (!f->known)
+		f->slot[k] = slot_of(f, i, j);
+	((double *)f->A->x)[f->slot[k]] += v;
 }
 
 int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
@@ -358,7 +437,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	size_t *pos = NULL, hb = 0, N, k;
 	double *rhs = NULL;
 	cholmod_common cc;
-	filler f = { NULL, NULL, NULL, 0 };
+	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0 };
 	cholmod_factor *L = NULL;
 	cholmod_dense *B = NULL;
 	unsigned int it;
@@ -396,12 +475,13 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
 	 * one does the same work in milliseconds. */
 	cc.supernodal = CHOLMOD_SIMPLICIAL;
-	f.T = cholmod_allocate_triplet(N, N, 21 * g->ne + N, -1, CHOLMOD_REAL, &cc);
 	B = cholmod_zeros(N, 1, CHOLMOD_REAL, &cc);
-	if (!f.T || !B) {
+	if (!B) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
+	if ((rc = make_pattern(&f, g, pos, N, &cc)) < 0)
+		goto out;
 	rhs = B->x;
 	for (k = 0; k < g->ne; k++) {
 		double r[3];
@@ -421,7 +501,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		f.k = 0;
 		memset(rhs, 0, N * sizeof(*rhs));
 		if (refactor) {
-			if (A)
+			if (f.known)
 				memset(A->x, 0, A->nzmax * sizeof(double));
 			diag = calloc(N, sizeof(*diag));
 			if (!diag) {
@@ -490,14 +570,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			add_entry(&f, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
 		free(diag);
 		if (refactor) {
-			if (!A) {
-				A = cholmod_triplet_to_sparse(f.T, f.T->nnz, &cc);
-				if (!A || find_slots(&f, A) < 0) {
-					cholmod_free_sparse(&A, &cc);
-					rc = lm_error_set(LM_ENOMEM, "out of memory");
-					goto out;
-				}
-			}
+			f.known = 1;
 			if (!L)
 				L = cholmod_analyze(A, &cc);
 			if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 ||
@@ -542,9 +615,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		*report = rep;
 out:
 	cholmod_free_factor(&L, &cc);
-	cholmod_free_sparse(&f.A, &cc);
-	free(f.slot);
-	cholmod_free_triplet(&f.T, &cc);
+	filler_free(&f, &cc);
 	cholmod_free_dense(&B, &cc);
 	cholmod_finish(&cc);
 	free(pos);
