@@ -15,4 +15,12 @@
 void lm__view_points(double *xy, double *r, double *a, const lm_point *p, size_t n,
 		     const lm_pose *inv, double c, double sn);
 
+/* The rays of bearings a[0..n-1] on a full turn of rays from start by
+ * step (lm_scan_new_view()'s ray_of() and rounding, the same doubles):
+ * ray[i] is the ray, -1 for none, or -2 where the caller must decide the
+ * point itself (a bearing within margin rays of where its ray changes, or
+ * beyond a turn from start). */
+void lm__view_rays(double *ray, const double *a, size_t n, double start, double step,
+		   double margin, size_t rays);
+
 #endif

@@ -132,11 +132,12 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		     double step, double max_range)
 {
 	double xy[2 * VIEW_BLOCK], rb[VIEW_BLOCK], ab[VIEW_BLOCK];
+	double rayb[VIEW_BLOCK];
 	lm_pose inv;
 	double c, sn, span, margin;
 	lm_scan *s;
 	size_t i0, i;
-	int rc;
+	int rc, turn;
 
 	if (!pose || (n && !points))
 		return lm_error_set(LM_EINVAL, "no pose or points given");
@@ -146,11 +147,16 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 	c = cos(inv.theta);
 	sn = sin(inv.theta);
 	span = step * (double)rays;
+	turn = span >= 2.0 * M_PI - 1e-9;
 	margin = 2.0 * LM__ATAN2_ERR / fabs(step) + 1e-9;
 	for (i0 = 0; i0 < n; i0 += VIEW_BLOCK) {
 		size_t nb = n - i0 < VIEW_BLOCK ? n - i0 : VIEW_BLOCK;
 
 		lm__view_points(xy, rb, ab, points + i0, nb, &inv, c, sn);
+		/* A full turn's rays (a loop view's) are found for the whole
+		 * block at once, but where a point needs deciding here. */
+		if (turn)
+			lm__view_rays(rayb, ab, nb, start_angle, step, margin, rays);
 		for (i = 0; i < nb; i++) {
 			double x = xy[2 * i], y = xy[2 * i + 1], r = rb[i], u;
 			long k;
@@ -158,15 +164,20 @@ int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 
 			if (!(r > 1e-3 && r < s->max_range))
 				continue;
-			/* The ray nearest the bearing, as libm's atan2 gives it:
-			 * the fast one decides but where the bearing lies so near
-			 * the middle between two rays that its error could tip it. */
-			u = ray_of(ab[i], start_angle, step, span, margin, &near);
-			if (near)
-				u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
-			k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
-			if (k == (long)rays && span >= 2.0 * M_PI - 1e-9)
-				k = 0;
+			if (turn && rayb[i] > -2.0) {
+				k = (long)rayb[i];
+			} else {
+				/* The ray nearest the bearing, as libm's atan2 gives
+				 * it: the fast one decides but where the bearing lies
+				 * so near the middle between two rays that its error
+				 * could tip it. */
+				u = ray_of(ab[i], start_angle, step, span, margin, &near);
+				if (near)
+					u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
+				k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
+				if (k == (long)rays && turn)
+					k = 0;
+			}
 			if (k < 0 || k >= (long)rays)
 				continue;
 			if (s->status[k] == LM_RAY_VALID && s->range[k] <= r)
