@@ -242,6 +242,59 @@ START_TEST(test_repeated_edges)
 }
 END_TEST
 
+/* A graph solved again and again as it grows, as a mapper does (each
+ * solve from the last one's poses), answers as the graph made whole and
+ * solved once. */
+START_TEST(test_solved_as_it_grows)
+{
+	enum { SIDE = 8, LAP = 4 * SIDE, N = 2 * LAP };
+	lm_graph *grown, *whole;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_pose p = { 0, 0, 0 };
+	size_t i, k;
+
+	go.tolerance = 1e-10;
+	tu_seed(5);
+	ck_assert_int_eq(lm_graph_new(&grown, 1), 0);
+	ck_assert_int_eq(lm_graph_new(&whole, N + 1), 0);
+	for (i = 1; i <= N; i++) {
+		lm_pose a = true_pose(i - 1, SIDE), b = true_pose(i, SIDE);
+		lm_pose z = lm_pose_between(&a, &b);
+
+		z.x += 0.02 + tu_gauss(0.01);
+		z.theta += LM_DEG2RAD(0.7);
+		p = lm_pose_compose(&p, &z);
+		ck_assert_int_eq(lm_graph_add_node(grown, &p), 0);
+		lm_graph_set_pose(whole, i, &p);
+		ck_assert_int_eq(lm_graph_add_edge(grown, i - 1, i, &z, ODO_INFO, 0), 0);
+		ck_assert_int_eq(lm_graph_add_edge(whole, i - 1, i, &z, ODO_INFO, 0), 0);
+		/* The second lap sees the first every few steps. */
+		if (i >= LAP && i % 3 == 0) {
+			size_t j = i - LAP;
+			lm_pose s = true_pose(j, SIDE), t = true_pose(i, SIDE);
+			lm_pose l = lm_pose_between(&s, &t);
+
+			ck_assert_int_eq(lm_graph_add_edge(grown, j, i, &l, LOOP_INFO, 0), 0);
+			ck_assert_int_eq(lm_graph_add_edge(whole, j, i, &l, LOOP_INFO, 0), 0);
+		}
+		/* Solved every few nodes, as a mapper does. */
+		if (i >= LAP && i % 2 == 0)
+			ck_assert_int_eq(lm_graph_optimize(grown, NULL, &go), 0);
+	}
+	ck_assert_int_eq(lm_graph_optimize(grown, NULL, &go), 0);
+	ck_assert_int_eq(lm_graph_optimize(whole, NULL, &go), 0);
+	for (k = 0; k <= N; k++) {
+		lm_pose u = lm_graph_pose(grown, k), v = lm_graph_pose(whole, k);
+
+		ck_assert_double_eq_tol(u.x, v.x, 1e-7);
+		ck_assert_double_eq_tol(u.y, v.y, 1e-7);
+		ck_assert_double_eq_tol(lm_angle_wrap(u.theta - v.theta), 0.0, 1e-7);
+	}
+	lm_graph_free(grown);
+	lm_graph_free(whole);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -276,6 +329,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_consistent_graph_stays);
 	tcase_add_test(tc, test_grown_graph);
 	tcase_add_test(tc, test_repeated_edges);
+	tcase_add_test(tc, test_solved_as_it_grows);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;
