@@ -166,6 +166,13 @@ static void residual(const lm_graph *g, const edge *e, double r[3], double Ja[3]
 	Jb[2][0] = 0;  Jb[2][1] = 0;  Jb[2][2] = 1;
 }
 
+/* Which entries of residual()'s Jacobians (over a's parameters, then
+ * b's: [which][row][column]) are not zero by their form. */
+static const unsigned char NZ[2][3][3] = {
+	{ { 1, 1, 1 }, { 1, 1, 1 }, { 0, 0, 1 } },
+	{ { 1, 1, 0 }, { 1, 1, 0 }, { 0, 0, 1 } },
+};
+
 static double chi2(const edge *e, const double r[3])
 {
 	double v = 0.0;
@@ -522,39 +529,55 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 
 				e->w = 1.0 / (1.0 + chi2(e, r) / (c * c));
 			}
-			/* Ω r and Ω J, weighted. */
+			/* Ω r and Ω J, weighted. A product with an entry of J that is
+			 * zero by its form (NZ) is left out of its sum: adding it
+			 * adds nothing (the entries are finite). */
+#pragma GCC unroll 3
 			for (i = 0; i < 3; i++) {
 				Wr[i] = 0.0;
+#pragma GCC unroll 3
 				for (l = 0; l < 3; l++)
 					Wr[i] += e->w * e->info[3 * i + l] * r[l];
+#pragma GCC unroll 2
 				for (s = 0; refactor && s < 2; s++)
+#pragma GCC unroll 3
 					for (j = 0; j < 3; j++) {
 						WJ[s][i][j] = 0.0;
+#pragma GCC unroll 3
 						for (l = 0; l < 3; l++)
-							WJ[s][i][j] += e->w * e->info[3 * i + l] * J[s][l][j];
+							if (NZ[s][l][j])
+								WJ[s][i][j] += e->w * e->info[3 * i + l] * J[s][l][j];
 					}
 			}
 			/* Every ordered pair of blocks, the upper triangle only:
 			 * each unordered pair of unknowns is added once. */
+#pragma GCC unroll 2
 			for (s = 0; s < 2; s++) {
 				if (node[s] == 0)
 					continue;
+#pragma GCC unroll 3
 				for (i = 0; i < 3; i++) {
 					size_t vi = 3 * pos[node[s]] + (size_t)i;
 
+#pragma GCC unroll 3
 					for (l = 0; l < 3; l++)
-						rhs[vi] -= J[s][l][i] * Wr[l];
+						if (NZ[s][l][i])
+							rhs[vi] -= J[s][l][i] * Wr[l];
+#pragma GCC unroll 2
 					for (t = 0; refactor && t < 2; t++) {
 						if (node[t] == 0)
 							continue;
+#pragma GCC unroll 3
 						for (j = 0; j < 3; j++) {
 							size_t vj = 3 * pos[node[t]] + (size_t)j;
 							double h = 0.0;
 
 							if (vi > vj)
 								continue;
+#pragma GCC unroll 3
 							for (l = 0; l < 3; l++)
-								h += J[s][l][i] * WJ[t][l][j];
+								if (NZ[s][l][i])
+									h += J[s][l][i] * WJ[t][l][j];
 							if (vi == vj)
 								diag[vi] += h;
 							else
