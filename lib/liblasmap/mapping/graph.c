@@ -403,7 +403,7 @@ static int make_pattern(filler *f, const lm_graph *g, const size_t *pos, size_t 
 }
 
 /* Where entry (i, j), i ≥ j, lies in A->x. */
-static int slot_of(const filler *f, size_t i, size_t j)
+__attribute__((noinline)) static int slot_of(const filler *f, size_t i, size_t j)
 {
 	const int *Ap = f->A->p, *l = f->nbr + f->start[j / 3];
 	int lo = 0, hi = f->count[j / 3] - 1, P = (int)(i / 3);
@@ -421,18 +421,14 @@ static int slot_of(const filler *f, size_t i, size_t j)
 	return Ap[j] + (int)(3 - j % 3) + 3 * lo + (int)(i % 3);
 }
 
-static void add_entry(filler *f, size_t i, size_t j, double v)
+/* Entry (i, j) or (j, i), the k-th of the iteration, adds v. Inline: it
+ * is called for every entry of every edge. */
+static inline void add_entry(filler *f, size_t i, size_t j, double v)
 {
 	size_t k = f->k++;
 
-	if (i < j) {
-		size_t t = i;
-
-		i = j;
-		j = t;
-	}
 	if (!f->known)
-		f->slot[k] = slot_of(f, i, j);
+		f->slot[k] = i < j ? slot_of(f, j, i) : slot_of(f, i, j);
 	((double *)f->A->x)[f->slot[k]] += v;
 }
 
