@@ -24,6 +24,32 @@ static lm_pose true_pose(size_t i, size_t n)
 	return p;
 }
 
+/* The true step to node i on a square of the given side, as an odometry
+ * measures it: bias_m too far (with 1 cm of noise) and turn_deg too much. */
+static lm_pose odometry_step(size_t i, size_t side, double bias_m, double turn_deg)
+{
+	lm_pose a = true_pose(i - 1, side), b = true_pose(i, side);
+	lm_pose z = lm_pose_between(&a, &b);
+
+	z.x += bias_m + tu_gauss(0.01);
+	z.theta += LM_DEG2RAD(turn_deg);
+	return z;
+}
+
+/* Nodes 0..n of a and b within tol (m, rad) of each other. */
+static void assert_same_poses(const lm_graph *a, const lm_graph *b, size_t n, double tol)
+{
+	size_t k;
+
+	for (k = 0; k <= n; k++) {
+		lm_pose u = lm_graph_pose(a, k), v = lm_graph_pose(b, k);
+
+		ck_assert_double_eq_tol(u.x, v.x, tol);
+		ck_assert_double_eq_tol(u.y, v.y, tol);
+		ck_assert_double_eq_tol(lm_angle_wrap(u.theta - v.theta), 0.0, tol);
+	}
+}
+
 START_TEST(test_loop_closing)
 {
 	enum { SIDE = 10, N = 4 * SIDE };
@@ -134,11 +160,7 @@ START_TEST(test_grown_graph)
 	ck_assert_int_eq(lm_graph_new(&grown, 1), 0);
 	ck_assert_int_eq(lm_graph_add_node(grown, &bad), LM_EINVAL);
 	for (i = 1; i <= N; i++) {
-		lm_pose a = true_pose(i - 1, SIDE), b = true_pose(i, SIDE);
-		lm_pose z = lm_pose_between(&a, &b);
-
-		z.x += 0.03 + tu_gauss(0.01);
-		z.theta += LM_DEG2RAD(1.0);
+		lm_pose z = odometry_step(i, SIDE, 0.03, 1.0);
 		p = lm_pose_compose(&p, &z);
 		lm_graph_set_pose(whole, i, &p);
 		ck_assert_int_eq(lm_graph_add_node(grown, &p), 0);
@@ -168,6 +190,7 @@ START_TEST(test_grown_graph)
 	lm_graph_free(grown);
 }
 END_TEST
+
 
 /* Edges given twice and both ways round, and many loops into a few nodes
  * (several neighbours per unknown, node 0 among them): every edge agrees
@@ -227,12 +250,10 @@ START_TEST(test_repeated_edges)
 		ck_assert_int_eq(lm_graph_optimize(once, &rep, &go), 0);
 		ck_assert_uint_lt(rep.iterations, go.iterations);
 	}
+	assert_same_poses(twice, once, N, 1e-8);
 	for (i = 0; i <= N; i++) {
-		lm_pose t = true_pose(i, SIDE), u = lm_graph_pose(twice, i), v = lm_graph_pose(once, i);
+		lm_pose t = true_pose(i, SIDE), v = lm_graph_pose(once, i);
 
-		ck_assert_double_eq_tol(u.x, v.x, 1e-8);
-		ck_assert_double_eq_tol(u.y, v.y, 1e-8);
-		ck_assert_double_eq_tol(lm_angle_wrap(u.theta - v.theta), 0.0, 1e-8);
 		ck_assert_double_eq_tol(v.x, t.x, 1e-6);
 		ck_assert_double_eq_tol(v.y, t.y, 1e-6);
 		ck_assert_double_eq_tol(lm_angle_wrap(v.theta - t.theta), 0.0, 1e-6);
@@ -251,18 +272,14 @@ START_TEST(test_solved_as_it_grows)
 	lm_graph *grown, *whole;
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 	lm_pose p = { 0, 0, 0 };
-	size_t i, k;
+	size_t i;
 
 	go.tolerance = 1e-10;
 	tu_seed(5);
 	ck_assert_int_eq(lm_graph_new(&grown, 1), 0);
 	ck_assert_int_eq(lm_graph_new(&whole, N + 1), 0);
 	for (i = 1; i <= N; i++) {
-		lm_pose a = true_pose(i - 1, SIDE), b = true_pose(i, SIDE);
-		lm_pose z = lm_pose_between(&a, &b);
-
-		z.x += 0.02 + tu_gauss(0.01);
-		z.theta += LM_DEG2RAD(0.7);
+		lm_pose z = odometry_step(i, SIDE, 0.02, 0.7);
 		p = lm_pose_compose(&p, &z);
 		ck_assert_int_eq(lm_graph_add_node(grown, &p), 0);
 		lm_graph_set_pose(whole, i, &p);
@@ -283,13 +300,7 @@ START_TEST(test_solved_as_it_grows)
 	}
 	ck_assert_int_eq(lm_graph_optimize(grown, NULL, &go), 0);
 	ck_assert_int_eq(lm_graph_optimize(whole, NULL, &go), 0);
-	for (k = 0; k <= N; k++) {
-		lm_pose u = lm_graph_pose(grown, k), v = lm_graph_pose(whole, k);
-
-		ck_assert_double_eq_tol(u.x, v.x, 1e-7);
-		ck_assert_double_eq_tol(u.y, v.y, 1e-7);
-		ck_assert_double_eq_tol(lm_angle_wrap(u.theta - v.theta), 0.0, 1e-7);
-	}
+	assert_same_poses(grown, whole, N, 1e-7);
 	lm_graph_free(grown);
 	lm_graph_free(whole);
 }
