@@ -24,7 +24,7 @@ pkgconfig_DATA =
 pkgconfigdir = $(libdir)/pkgconfig
 
 include $(srcdir)/lib/liblasmap/local.mk
-include $(srcdir)/lib/liblasmap/scan/view.mk
+include $(srcdir)/lib/liblasmap/lanes.mk
 include $(srcdir)/lib/liblasmap/base/output.mk
 include $(srcdir)/lib/liblasmap/base/decimal.mk
 include $(srcdir)/lib/liblasmap/protocol/protocol.mk

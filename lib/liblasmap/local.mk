@@ -119,15 +119,6 @@ lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
 	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm \
 	$(YAML_LIBS) $(DL_LIBS) $(CHOLMOD_LIBS)
 
-# The pairings' lanes (align-place.c) on their own: arithmetic that may
-# not trap and a sqrt without errno let GCC vectorize their choices; the
-# values are the same.
-noinst_LTLIBRARIES += lib/liblasmap/liblasmap-place.la
-lib_liblasmap_liblasmap_place_la_SOURCES = lib/liblasmap/align/align-place.c
-lib_liblasmap_liblasmap_place_la_CFLAGS = $(lib_liblasmap_liblasmap_core_la_CFLAGS) \
-	-fno-trapping-math -fno-math-errno
-lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-place.la
-
 lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
 lib_liblasmap_liblasmap_la_SOURCES =
 lib_liblasmap_liblasmap_la_LIBADD = lib/liblasmap/liblasmap-core.la

@@ -9,37 +9,17 @@
 #include <math.h>
 
 #include "align-private.h"
+#include "fast-math.h"
 
 /* GCC on x86-64 builds the loops for AVX2 and for the baseline and picks
- * one at load time, as the correlation's (xcorr.c). */
+ * one at load time, as the correlation's (xcorr.c); built without traps
+ * or errno (lanes.mk), lm__atan2()'s tests become selections. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
 	defined(__linux__)
 #define LANES __attribute__((target_clones("avx2", "default"), optimize("O3")))
 #else
 #define LANES
 #endif
-
-/* lm__atan2() with its tests as selections, so that lanes can take it:
- * the same operations on every value it returns. */
-static inline __attribute__((always_inline)) double atan2_lane(double y, double x)
-{
-	double ax = __builtin_fabs(x), ay = __builtin_fabs(y);
-	int zero = (ax == 0.0) & (ay == 0.0);
-	double lo = ax < ay ? ax : ay, hi = ax < ay ? ay : ax, t, t2, r;
-
-	t = lo / hi; /* 0/0 at the origin: not a trap, and not returned */
-	t2 = t * t;
-	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
-	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
-	      t2 * 0.00681183))))));
-	/* Both sides of each choice computed: lanes take both. */
-	t = M_PI_2 - r;
-	r = ay > ax ? t : r;
-	t = M_PI - r;
-	r = x < 0.0 ? t : r;
-	r = y < 0.0 ? -r : r;
-	return zero ? 0.0 : r;
-}
 
 /* Static: GCC would export the dispatch of an extern clone whatever its
  * visibility. */
@@ -57,7 +37,7 @@ static void place(lm__placed *b, const lm__surface *s, const lm_point *pts,
 		b->x[i] = qx;
 		b->y[i] = qy;
 		b->rho[i] = sqrt(qx * qx + qy * qy);
-		b->a[i] = atan2_lane(qy, qx) - start;
+		b->a[i] = lm__atan2(qy, qx) - start;
 	}
 }
 

@@ -20,12 +20,13 @@ static inline long lm__ifloor(double x)
  * its map. */
 static inline double lm__atan2(double y, double x)
 {
-	double ax = __builtin_fabs(x), ay = __builtin_fabs(y), lo, hi, t, t2, r;
+	double ax = __builtin_fabs(x), ay = __builtin_fabs(y);
+	int zero = (ax == 0.0) & (ay == 0.0);
+	double lo = ax < ay ? ax : ay, hi = ax < ay ? ay : ax, t, t2, r;
 
-	if (ax == 0.0 && ay == 0.0)
-		return 0.0;
-	lo = ax < ay ? ax : ay;
-	hi = ax < ay ? ay : ax;
+	/* Every test a selection, both sides computed, so that loops over
+	 * points vectorize it (built without FP traps: the origin's 0/0 is
+	 * computed and not returned). */
 	t = lo / hi;
 	t2 = t * t;
 	/* Odd polynomial for atan on [0, 1] (error at most 2.01e-6 rad,
@@ -33,11 +34,12 @@ static inline double lm__atan2(double y, double x)
 	r = t * (0.99999726 + t2 * (-0.33317492 + t2 * (0.19807498 +
 	      t2 * (-0.13233769 + t2 * (0.07962581 + t2 * (-0.03360036 +
 	      t2 * 0.00681183))))));
-	if (ay > ax)
-		r = M_PI_2 - r;
-	if (x < 0.0)
-		r = M_PI - r;
-	return y < 0.0 ? -r : r;
+	t = M_PI_2 - r;
+	r = ay > ax ? t : r;
+	t = M_PI - r;
+	r = x < 0.0 ? t : r;
+	r = y < 0.0 ? -r : r;
+	return zero ? 0.0 : r;
 }
 
 /* A bound on |lm__atan2(y, x) - atan2(y, x)| (rad), with a margin, for

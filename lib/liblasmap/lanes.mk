@@ -1,0 +1,12 @@
+## The per-point loops written to vectorize (align/align-place.c, the
+## pairings' placement; scan/scan-view.c, the views'), in a convenience
+## library of their own: the flags that let GCC vectorize them (no value
+## changes: no traps, no errno from sqrt) apply to those files alone.
+noinst_LTLIBRARIES += lib/liblasmap/liblasmap-lanes.la
+lib_liblasmap_liblasmap_lanes_la_SOURCES = \
+	lib/liblasmap/align/align-place.c \
+	lib/liblasmap/scan/scan-view.c \
+	lib/liblasmap/scan/scan-view.h
+lib_liblasmap_liblasmap_lanes_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
+	-fno-trapping-math -fno-math-errno
+lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
