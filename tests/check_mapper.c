@@ -462,6 +462,16 @@ START_TEST(test_index_against_brute_force)
 			qx = tu_uniform(-210.0, 210.0);
 			qy = tu_uniform(-210.0, 210.0);
 		}
+		if (q % 7 == 3) {
+			/* A disc whose edge passes through a pose, or an ulp
+			 * inside or outside it: hypot() decides there. */
+			i = (size_t)tu_uniform(0.0, NP - 1.0);
+			r = hypot(x[i] - qx, y[i] - qy);
+			if (q % 3 == 1)
+				r = nextafter(r, 0.0);
+			else if (q % 3 == 2)
+				r = nextafter(r, INFINITY);
+		}
 		n = lm__pindex_within(&ix, qx, qy, r, limit, got, NP);
 		for (i = 0; i < NP && i < limit; i++)
 			if (hypot(x[i] - qx, y[i] - qy) <= r)
@@ -479,6 +489,94 @@ START_TEST(test_index_against_brute_force)
 		ck_assert_uint_eq(one, 17);
 	}
 	lm__pindex_free(&ix);
+}
+END_TEST
+
+/* The loop candidates' choice as it was first written: for every choice,
+ * the oldest candidate not within LOOP_GAP of those chosen, then the
+ * nearest of its visit, looking through all of them each time. */
+static int near_one_chosen(size_t j, const size_t *chosen, size_t nchosen)
+{
+	size_t c;
+
+	for (c = 0; c < nchosen; c++)
+		if ((j > chosen[c] ? j - chosen[c] : chosen[c] - j) < LM__LOOP_GAP)
+			return 1;
+	return 0;
+}
+
+static size_t choose_by_scanning(size_t *chosen, size_t tries, const size_t *cand,
+				 size_t n, const lm_pose *ti, const lm_stamped_pose *traj)
+{
+	size_t nchosen = 0, k;
+
+	while (nchosen < tries) {
+		size_t first = (size_t)-1, best = (size_t)-1;
+		double bd = INFINITY;
+
+		for (k = 0; k < n; k++)
+			if (cand[k] < first && !near_one_chosen(cand[k], chosen, nchosen))
+				first = cand[k];
+		if (first == (size_t)-1)
+			break;
+		for (k = 0; k < n; k++) {
+			size_t j = cand[k];
+			double d = hypot(ti->x - traj[j].pose.x, ti->y - traj[j].pose.y);
+
+			if (j - first >= LM__LOOP_GAP || j < first ||
+			    near_one_chosen(j, chosen, nchosen))
+				continue;
+			if (d < bd || (d == bd && j < best)) {
+				bd = d;
+				best = j;
+			}
+		}
+		chosen[nchosen++] = best;
+	}
+	return nchosen;
+}
+
+/* lm__loop_choose() chooses what the first version chose, in the same
+ * order, on candidate sets in any order: visits of every length, gaps
+ * around LOOP_GAP, and ties (poses on a lattice, so that distances
+ * repeat exactly). */
+START_TEST(test_loop_choice_as_first_written)
+{
+	enum { NT = 4000, NC = 600 };
+	static lm_stamped_pose traj[NT];
+	static size_t cand[NC], shuffled[NC];
+	size_t round, i;
+
+	tu_seed(5);
+	for (i = 0; i < NT; i++) {
+		traj[i].pose.x = 0.5 * (double)(int)tu_uniform(-8.0, 8.0);
+		traj[i].pose.y = 0.5 * (double)(int)tu_uniform(-8.0, 8.0);
+	}
+	for (round = 0; round < 300; round++) {
+		size_t n = 0, j = (size_t)tu_uniform(0.0, 50.0), want[LM__LOOP_MAX_TRIES],
+		       got[LM__LOOP_MAX_TRIES], nw, ng, tries = 1 + round % LM__LOOP_MAX_TRIES;
+		lm_pose ti = { tu_uniform(-4.0, 4.0), tu_uniform(-4.0, 4.0), 0.0 };
+
+		if (round % 3 == 0)
+			ti.x = ti.y = 0.5; /* on the lattice: exact ties */
+		while (n < NC && j < NT) {
+			cand[n++] = j;
+			/* Within a visit, or a jump of about LOOP_GAP. */
+			j += round % 2 ? 1 + (size_t)tu_uniform(0.0, 3.0)
+				       : (size_t)tu_uniform(1.0, 2.5 * LM__LOOP_GAP);
+		}
+		memcpy(shuffled, cand, n * sizeof(*cand));
+		for (i = n; i > 1; i--) {
+			size_t r = (size_t)tu_uniform(0.0, (double)i - 1e-9), t = shuffled[i - 1];
+
+			shuffled[i - 1] = shuffled[r];
+			shuffled[r] = t;
+		}
+		nw = choose_by_scanning(want, tries, shuffled, n, &ti, traj);
+		ng = lm__loop_choose(got, tries, shuffled, n, &ti, traj);
+		ck_assert_uint_eq(ng, nw);
+		ck_assert_mem_eq(got, want, ng * sizeof(*got));
+	}
 }
 END_TEST
 
@@ -726,6 +824,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
 	tcase_add_test(tc, test_index_against_brute_force);
+	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);

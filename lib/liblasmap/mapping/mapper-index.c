@@ -177,10 +177,29 @@ int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y)
 	return link_node(ix, i, x, y);
 }
 
+/* !(hypot(dx, dy) > r), decided by the squares when they are far enough
+ * from r² to decide it the same way, by hypot() only when they are not.
+ * The bounds: hypot() is within an ulp of √(dx² + dy²) and the sum of
+ * squares within a few ulps of its value, a billionth is far more than
+ * both; radii and offsets kept between 1e-100 and 1e100 keep the squares
+ * normal numbers (NaN and infinities go to hypot()). */
+static int within(double dx, double dy, double r)
+{
+	double s = dx * dx + dy * dy, r2 = r * r;
+
+	if (r >= 1e-100 && r <= 1e100 && fabs(dx) < 1e100 && fabs(dy) < 1e100) {
+		if (s < r2 * (1.0 - 1e-9))
+			return 1;
+		if (s > r2 * (1.0 + 1e-9))
+			return 0;
+	}
+	return !(hypot(dx, dy) > r);
+}
+
 static size_t take(const lm__pindex *ix, size_t v, double x, double y, double r,
 		   size_t *out, size_t max, size_t n)
 {
-	if (hypot(ix->node[v].x - x, ix->node[v].y - y) > r)
+	if (!within(ix->node[v].x - x, ix->node[v].y - y, r))
 		return n;
 	if (n < max)
 		out[n] = v;

@@ -162,16 +162,6 @@ static int cand_room(lm_mapper *m, size_t n)
 	return 0;
 }
 
-static int near_chosen(size_t j, const size_t *chosen, size_t nchosen)
-{
-	size_t c;
-
-	for (c = 0; c < nchosen; c++)
-		if ((j > chosen[c] ? j - chosen[c] : chosen[c] - j) < LM__LOOP_GAP)
-			return 1;
-	return 0;
-}
-
 /* Up to loop_tries older scans near scan i, each from a different visit
  * of the place (at least LOOP_GAP scans from the others chosen), the
  * oldest visits first and, within a visit, the nearest pose. Tying new
@@ -192,7 +182,7 @@ static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
 			return rc;
 		n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
 	}
-	/* Drop the views that face away; the rest in no order. */
+	/* Drop the views that face away. */
 	for (k = 0; k < n;) {
 		const lm_pose *tj = &m->traj[m->cand[k]].pose;
 
@@ -201,32 +191,51 @@ static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
 		else
 			k++;
 	}
-	*nchosen = 0;
-	while (*nchosen < m->o.loop_tries) {
-		size_t first = (size_t)-1, best = (size_t)-1;
+	*nchosen = lm__loop_choose(chosen, m->o.loop_tries, m->cand, n, ti, m->traj);
+	return 0;
+}
+
+static int by_scan(const void *a, const void *b)
+{
+	size_t x = *(const size_t *)a, y = *(const size_t *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* In the order of the scans, the visits come one after another: the
+ * oldest scan not within LOOP_GAP of those chosen lies past the last
+ * one chosen's LOOP_GAP (the chosen only grow), and its visit is the
+ * run of scans from it up to LOOP_GAP on. So one pass over the sorted
+ * candidates, each distance taken once, chooses what looking through
+ * all of them for every choice chooses. */
+size_t lm__loop_choose(size_t *chosen, size_t tries, size_t *cand, size_t n,
+		       const lm_pose *ti, const lm_stamped_pose *traj)
+{
+	size_t k = 0, nchosen = 0;
+
+	qsort(cand, n, sizeof(*cand), by_scan);
+	while (nchosen < tries) {
+		size_t first, best = (size_t)-1, q;
 		double bd = INFINITY;
 
-		for (k = 0; k < n; k++)
-			if (m->cand[k] < first && !near_chosen(m->cand[k], chosen, *nchosen))
-				first = m->cand[k];
-		if (first == (size_t)-1)
+		while (k < n && nchosen > 0 && cand[k] < chosen[nchosen - 1] + LM__LOOP_GAP)
+			k++;
+		if (k == n)
 			break;
-		for (k = 0; k < n; k++) {
-			size_t j = m->cand[k];
-			const lm_pose *tj = &m->traj[j].pose;
+		first = cand[k];
+		for (q = k; q < n && cand[q] - first < LM__LOOP_GAP; q++) {
+			const lm_pose *tj = &traj[cand[q]].pose;
 			double d = hypot(ti->x - tj->x, ti->y - tj->y);
 
-			if (j - first >= LM__LOOP_GAP || j < first || near_chosen(j, chosen, *nchosen))
-				continue;
-			/* Ties go to the older scan, whatever order the index gave. */
-			if (d < bd || (d == bd && j < best)) {
+			/* Ties go to the older scan. */
+			if (d < bd || (d == bd && cand[q] < best)) {
 				bd = d;
-				best = j;
+				best = cand[q];
 			}
 		}
-		chosen[(*nchosen)++] = best;
+		chosen[nchosen++] = best;
 	}
-	return 0;
+	return nchosen;
 }
 
 /* Whether scan i is a keyframe: it moved LOOP_KEY_SHARE of the loop
