@@ -306,6 +306,67 @@ START_TEST(test_solved_as_it_grows)
 }
 END_TEST
 
+/* Nodes held where they are (fixed_nodes): held at the whole graph's
+ * optimum, the rest solved alone lands on that optimum too; the held
+ * ones do not move by a bit; holding every node moves nothing. */
+START_TEST(test_held_nodes)
+{
+	enum { SIDE = 8, LAP = 4 * SIDE, N = 2 * LAP };
+	lm_graph *whole, *held;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report rep;
+	lm_pose p = { 0, 0, 0 }, odo[N + 1];
+	size_t i;
+
+	go.tolerance = 1e-10;
+	tu_seed(6);
+	ck_assert_int_eq(lm_graph_new(&whole, N + 1), 0);
+	ck_assert_int_eq(lm_graph_new(&held, N + 1), 0);
+	odo[0] = p;
+	for (i = 1; i <= N; i++) {
+		lm_pose z = odometry_step(i, SIDE, 0.02, 0.7);
+
+		p = lm_pose_compose(&p, &z);
+		odo[i] = p;
+		lm_graph_set_pose(whole, i, &p);
+		ck_assert_int_eq(lm_graph_add_edge(whole, i - 1, i, &z, ODO_INFO, 0), 0);
+		ck_assert_int_eq(lm_graph_add_edge(held, i - 1, i, &z, ODO_INFO, 0), 0);
+		if (i >= LAP && i % 3 == 0) {
+			lm_pose s = true_pose(i - LAP, SIDE), t = true_pose(i, SIDE);
+			lm_pose l = lm_pose_between(&s, &t);
+
+			ck_assert_int_eq(lm_graph_add_edge(whole, i - LAP, i, &l, LOOP_INFO, 0), 0);
+			ck_assert_int_eq(lm_graph_add_edge(held, i - LAP, i, &l, LOOP_INFO, 0), 0);
+		}
+	}
+	ck_assert_int_eq(lm_graph_optimize(whole, NULL, &go), 0);
+	/* The first lap where the whole solve put it, the second where the
+	 * odometry did. */
+	for (i = 0; i <= N; i++) {
+		lm_pose q = i <= LAP ? lm_graph_pose(whole, i) : odo[i];
+
+		lm_graph_set_pose(held, i, &q);
+	}
+	go.fixed_nodes = LAP + 1;
+	ck_assert_int_eq(lm_graph_optimize(held, &rep, &go), 0);
+	ck_assert_uint_gt(rep.iterations, 1);
+	assert_same_poses(held, whole, N, 1e-7);
+	for (i = 0; i <= LAP; i++) {
+		lm_pose a = lm_graph_pose(held, i), b = lm_graph_pose(whole, i);
+
+		ck_assert(a.x == b.x && a.y == b.y && a.theta == b.theta);
+	}
+	/* Every node held: nothing to move. */
+	lm_graph_set_pose(held, N, &odo[N]);
+	go.fixed_nodes = N + 1;
+	ck_assert_int_eq(lm_graph_optimize(held, &rep, &go), 0);
+	p = lm_graph_pose(held, N);
+	ck_assert(p.x == odo[N].x && p.y == odo[N].y && p.theta == odo[N].theta);
+	lm_graph_free(whole);
+	lm_graph_free(held);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -341,6 +402,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_grown_graph);
 	tcase_add_test(tc, test_repeated_edges);
 	tcase_add_test(tc, test_solved_as_it_grows);
+	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

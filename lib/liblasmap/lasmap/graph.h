@@ -6,7 +6,7 @@
  * An edge from node a to node b says "b is at z in the frame of a", with
  * an information matrix over the three parameters (x, y, theta) of that
  * relative pose, as lm_align_result.information gives it. The optimizer
- * (Gauss–Newton, node 0 held fixed) moves the poses to minimize the sum
+ * (Gauss–Newton, node 0 held fixed, or a first run of nodes) moves the poses to minimize the sum
  * of the edges' squared, information-weighted errors; edges marked robust
  * (loop closures, which can be wrong) are reweighted with a Cauchy kernel
  * so that a false one cannot tear the map. The linear systems are solved
@@ -33,10 +33,14 @@ typedef struct lm_graph_options {
 	double robust_scale;
 	/** Stop when no pose moves more than this (m, and rad): 1e-5. */
 	double tolerance;
+	/** Nodes 0 .. fixed_nodes - 1 are held where they are (node 0 always
+	 *  is): 1. Holding a solved map and moving only what came since
+	 *  costs a system as large as what came since, not as the graph. */
+	size_t fixed_nodes;
 } lm_graph_options;
 
-#define LM_GRAPH_OPTIONS_VERSION 1
-#define LM_GRAPH_OPTIONS_INIT { LM_GRAPH_OPTIONS_VERSION, 20, 3.0, 1e-5 }
+#define LM_GRAPH_OPTIONS_VERSION 2
+#define LM_GRAPH_OPTIONS_INIT { LM_GRAPH_OPTIONS_VERSION, 20, 3.0, 1e-5, 1 }
 
 /** What an optimization did. */
 typedef struct lm_graph_report {

@@ -184,10 +184,10 @@ static double chi2(const edge *e, const double r[3])
 	return v > 0.0 ? v : 0.0;
 }
 
-/* Reverse Cuthill–McKee over nodes 1..n-1 (node 0 is fixed and not an
- * unknown): pos[node] = its place among the unknowns. Also checks that
- * every node is connected to node 0. */
-static int order_nodes(const lm_graph *g, size_t *pos, size_t *half_band)
+/* Reverse Cuthill–McKee over nodes nf..n-1 (nodes 0..nf-1 are fixed and
+ * not unknowns): pos[node] = its place among the unknowns. Also checks
+ * that every node is connected to node 0 (or to a fixed node). */
+static int order_nodes(const lm_graph *g, size_t nf, size_t *pos, size_t *half_band)
 {
 	size_t n = g->n, *deg, *start, *adj, *fill, *queue, *order, i, k, head, tail, m;
 	unsigned char *seen;
@@ -215,10 +215,12 @@ static int order_nodes(const lm_graph *g, size_t *pos, size_t *half_band)
 		adj[fill[g->e[k].a]++] = g->e[k].b;
 		adj[fill[g->e[k].b]++] = g->e[k].a;
 	}
-	/* Connected to node 0? */
+	/* Connected to the fixed nodes? */
 	head = tail = 0;
-	queue[tail++] = 0;
-	seen[0] = 1;
+	for (i = 0; i < nf; i++) {
+		queue[tail++] = i;
+		seen[i] = 1;
+	}
 	while (head < tail) {
 		size_t u = queue[head++];
 
@@ -235,12 +237,12 @@ static int order_nodes(const lm_graph *g, size_t *pos, size_t *half_band)
 	}
 	/* Cuthill–McKee from low-degree nodes, neighbours by degree. */
 	memset(seen, 0, n);
-	seen[0] = 1;
+	memset(seen, 1, nf);
 	m = 0;
-	while (m < n - 1) {
+	while (m < n - nf) {
 		size_t s = 0, best = (size_t)-1;
 
-		for (i = 1; i < n; i++)
+		for (i = nf; i < n; i++)
 			if (!seen[i] && deg[i] < best) {
 				best = deg[i];
 				s = i;
@@ -275,7 +277,7 @@ static int order_nodes(const lm_graph *g, size_t *pos, size_t *half_band)
 	for (k = 0; k < g->ne; k++) {
 		size_t a = g->e[k].a, b = g->e[k].b, d;
 
-		if (a == 0 || b == 0)
+		if (a < nf || b < nf)
 			continue;
 		d = pos[a] > pos[b] ? pos[a] - pos[b] : pos[b] - pos[a];
 		if (d > *half_band)
@@ -327,8 +329,8 @@ static void filler_free(filler *f, cholmod_common *cc)
 /* The unknowns' blocks (pos[node] each) and the pairs the edges join:
  * every diagonal block, each joined pair's block below it, columns
  * sorted, the values zero. 0 or LM_ENOMEM. */
-static int make_pattern(filler *f, const lm_graph *g, const size_t *pos, size_t N,
-			cholmod_common *cc)
+static int make_pattern(filler *f, const lm_graph *g, size_t nf, const size_t *pos,
+			size_t N, cholmod_common *cc)
 {
 	size_t nb = N / 3, k, q, nnz = 0;
 	int *fill = NULL, *Ap, *Ai, c;
@@ -345,7 +347,7 @@ static int make_pattern(filler *f, const lm_graph *g, const size_t *pos, size_t 
 	for (k = 0; k < g->ne; k++) {
 		const edge *e = &g->e[k];
 
-		if (e->a != 0 && e->b != 0 && pos[e->a] != pos[e->b])
+		if (e->a >= nf && e->b >= nf && pos[e->a] != pos[e->b])
 			f->start[(pos[e->a] < pos[e->b] ? pos[e->a] : pos[e->b]) + 1]++;
 	}
 	for (q = 0; q < nb; q++)
@@ -355,7 +357,7 @@ static int make_pattern(filler *f, const lm_graph *g, const size_t *pos, size_t 
 		const edge *e = &g->e[k];
 		size_t lo, hi;
 
-		if (e->a == 0 || e->b == 0 || pos[e->a] == pos[e->b])
+		if (e->a < nf || e->b < nf || pos[e->a] == pos[e->b])
 			continue;
 		lo = pos[e->a] < pos[e->b] ? pos[e->a] : pos[e->b];
 		hi = pos[e->a] < pos[e->b] ? pos[e->b] : pos[e->a];
@@ -437,7 +439,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 {
 	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep = { 0 };
-	size_t *pos = NULL, hb = 0, N, k;
+	size_t *pos = NULL, hb = 0, N, k, nf;
 	double *rhs = NULL;
 	cholmod_common cc;
 	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0 };
@@ -455,8 +457,12 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		return lm_error_set(LM_EINVAL, "bad graph options");
 	if (g->ne == 0)
 		return lm_error_set(LM_EEMPTY, "the graph has no edge");
-	if (g->n == 1)
+	nf = options->fixed_nodes > 1 ? options->fixed_nodes : 1;
+	if (g->n <= nf) {
+		if (report)
+			*report = rep; /* nothing to move: nothing done */
 		return 0;
+	}
 	if (3 * g->n > (size_t)INT_MAX / 8 || g->ne > (size_t)INT_MAX / 64)
 		return lm_error_set(LM_EINVAL, "the pose graph is too large");
 	pos = malloc(g->n * sizeof(*pos));
@@ -465,11 +471,11 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	/* The ordering is kept for the report's bandwidth; CHOLMOD orders the
 	 * factorization itself (AMD), so loops across the whole run cost
 	 * fill, not a band as wide as the run. */
-	if ((rc = order_nodes(g, pos, &hb)) < 0) {
+	if ((rc = order_nodes(g, nf, pos, &hb)) < 0) {
 		free(pos);
 		return rc;
 	}
-	N = 3 * (g->n - 1);
+	N = 3 * (g->n - nf);
 	cholmod_start(&cc);
 	cc.print = 0;
 	cc.error_handler = NULL;
@@ -483,7 +489,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
-	if ((rc = make_pattern(&f, g, pos, N, &cc)) < 0)
+	if ((rc = make_pattern(&f, g, nf, pos, N, &cc)) < 0)
 		goto out;
 	rhs = B->x;
 	for (k = 0; k < g->ne; k++) {
@@ -519,6 +525,8 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			size_t node[2] = { e->a, e->b };
 			int s, t, i, j, l;
 
+			if (e->a < nf && e->b < nf)
+				continue; /* held at both ends: nothing to move */
 			residual(g, e, r, Ja, Jb);
 			if (e->robust) {
 				double c = options->robust_scale;
@@ -549,7 +557,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			 * each unordered pair of unknowns is added once. */
 #pragma GCC unroll 2
 			for (s = 0; s < 2; s++) {
-				if (node[s] == 0)
+				if (node[s] < nf)
 					continue;
 #pragma GCC unroll 3
 				for (i = 0; i < 3; i++) {
@@ -561,7 +569,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 							rhs[vi] -= J[s][l][i] * Wr[l];
 #pragma GCC unroll 2
 					for (t = 0; refactor && t < 2; t++) {
-						if (node[t] == 0)
+						if (node[t] < nf)
 							continue;
 #pragma GCC unroll 3
 						for (j = 0; j < 3; j++) {
@@ -607,7 +615,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			rc = lm_error_set(LM_ENOMEM, "out of memory");
 			goto out;
 		}
-		for (k = 1; k < g->n; k++) {
+		for (k = nf; k < g->n; k++) {
 			const double *d = (const double *)X->x + 3 * pos[k];
 
 			g->x[k].x += d[0];

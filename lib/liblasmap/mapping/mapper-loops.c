@@ -5,7 +5,10 @@
  * the map last held it; the alignments against them run in the worker
  * (mapper-worker.c) and their answers become robust edges LOOP_LAG scans
  * later; the graph is solved, from where it is, when new edges came and
- * enough scans passed. */
+ * enough scans passed: the whole graph when it grew by a quarter since
+ * it last was, else only the scans since the last solve, against the
+ * map as solved (a building's loops make the whole graph's factor fill
+ * in faster than the scans grow). */
 #include "config.h"
 
 #include <math.h>
@@ -409,11 +412,12 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
  * millimetre (and 0.06°): the solve is warm-started and redone as loops
  * come; the kits' and the office run's errors are the same as with
  * 0.01 mm, and Intel's solves cost 13 % less. */
-static int optimize(lm_graph *g, lm_graph_report *rep)
+static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed)
 {
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
+	go.fixed_nodes = fixed;
 	return lm_graph_optimize(g, rep, &go);
 }
 
@@ -422,8 +426,19 @@ static void *solver_main(void *arg)
 	lm_mapper *m = arg;
 
 	lm__background_thread();
-	m->pending_rc = optimize(m->pending, &m->pending_rep);
+	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
 	return NULL;
+}
+
+/* The nodes a solve at scan i holds: none but node 0 when the graph grew
+ * by FULL_SOLVE_GROWTH since the last full solve (and in the last one),
+ * else those the last solve placed: the loops found since move what came
+ * since, against the map as solved. */
+static size_t solve_fixed(const lm_mapper *m, size_t i, int last)
+{
+	if (last || m->full_n == 0 || (double)(i + 1) >= LM__FULL_SOLVE_GROWTH * (double)m->full_n)
+		return 1;
+	return m->last_at + 1;
 }
 
 static void drop_pending(lm_mapper *m)
@@ -438,13 +453,14 @@ static void drop_pending(lm_mapper *m)
 /* Solve a copy of the graph as it is at scan i, by a thread of its own
  * when threaded (and one can be started), else when the answer is
  * wanted. 0 or LM_ENOMEM. */
-static int start_solve(lm_mapper *m, size_t i, int threaded)
+static int start_solve(lm_mapper *m, size_t i, int threaded, int last)
 {
 	int rc;
 
 	if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0)
 		return rc;
 	m->pending_at = i;
+	m->pending_fixed = solve_fixed(m, i, last);
 	m->pending_anchor = m->newest_loop;
 	m->pending_edges = m->loop_edges;
 	m->pending_rc = 0;
@@ -469,7 +485,7 @@ static int finish_solve(lm_mapper *m, size_t i)
 	if (m->pending_threaded)
 		pthread_join(m->solver, NULL);
 	else
-		m->pending_rc = optimize(m->pending, &m->pending_rep);
+		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
 	m->pending_threaded = 0;
 	m->solves++;
 	m->fixed = 0;
@@ -497,6 +513,9 @@ static int finish_solve(lm_mapper *m, size_t i)
 			return rc;
 		}
 	}
+	m->last_at = at;
+	if (m->pending_fixed <= 1)
+		m->full_n = at + 1;
 	m->st.loops = m->pending_edges - m->pending_rep.outliers;
 	m->st.loop_outliers = m->pending_rep.outliers;
 	m->anchor = m->pending_anchor;
@@ -557,7 +576,7 @@ int lm__loops_added(lm_mapper *m, size_t i)
 		solved = 1;
 	}
 	if (!m->pending && m->new_edges && m->since_loops >= solve_every(m) &&
-	    (rc = start_solve(m, i, m->queue.threaded)) < 0)
+	    (rc = start_solve(m, i, m->queue.threaded, 0)) < 0)
 		return rc;
 	if ((rc = submit(m, i)) < 0)
 		return rc;
@@ -578,7 +597,7 @@ int lm__loops_finish(lm_mapper *m)
 	if (m->pending && (solved = finish_solve(m, m->n - 1)) < 0)
 		return solved;
 	if (m->new_edges) {
-		if ((rc = start_solve(m, m->n - 1, 0)) < 0)
+		if ((rc = start_solve(m, m->n - 1, 0, 1)) < 0)
 			return rc;
 		if ((rc = finish_solve(m, m->n - 1)) != 0)
 			return rc;

@@ -68,6 +68,10 @@
  * newest solved one, whoever computed it: the result does not depend on
  * how fast that thread was. */
 #define LM__SOLVE_LAG 16
+/* A solve moves the whole graph once it grew by this factor since the
+ * last that did; those between move only the nodes since the last solve,
+ * the older held (lm_graph_options.fixed_nodes). */
+#define LM__FULL_SOLVE_GROWTH 1.25
 /* The solves stop when no pose moves more than this (m and rad). */
 #define LM__LOOP_SOLVE_TOLERANCE 1e-3
 /* Keyframes: a scan searches for loops only when it moved LOOP_KEY_SHARE
@@ -238,6 +242,9 @@ struct lm_mapper {
 	size_t ncand_cap;
 	/* The solve in flight (mapper-loops.c). */
 	lm_graph *pending;      /* the copy being solved, or NULL */
+	size_t pending_fixed;   /* the nodes its solve holds (1: a full solve) */
+	size_t last_at;         /* the newest node the last solve moved */
+	size_t full_n;          /* the nodes the last full solve moved, or 0 */
 	size_t pending_at;      /* its newest node */
 	size_t pending_anchor;  /* the newest loop's scan when it was taken */
 	size_t pending_edges;   /* the loop edges it holds */
