@@ -1228,6 +1228,114 @@ START_TEST(test_segment_distance_as_projection)
 }
 END_TEST
 
+/* The block pairing (lm__pair_rays(), in lanes) gives every point the
+ * pair and squared distance of the scalar lm__surface_ray() and
+ * lm__surface_pair_ray(), to the bit: ties between rays (neighbours made
+ * to coincide) won by the same ray, bearings out of the field and across
+ * the turn's wrap, rays without an echo, every block length. */
+START_TEST(test_pair_rays_as_scalar)
+{
+	static const struct { size_t n; double start_deg, step_deg; } cfg[] = {
+		{ 181, -90.0, 1.0 }, { 361, -90.0, 0.5 }, { 360, -180.0, 1.0 }, { 541, -135.0, 0.5 },
+	};
+	static const double reach_m[] = { 0.05, 0.2, 1.0, 30.0 };
+	lm_point pts[2 * LM__PLACE_BLOCK + 9];
+	size_t npts = sizeof(pts) / sizeof(pts[0]), c, i, t, paired = 0, unpaired = 0, ties = 0;
+
+	tu_seed(41);
+	for (c = 0; c < sizeof(cfg) / sizeof(cfg[0]); c++) {
+		lm_scan *scan;
+		lm__surface sf;
+		size_t q;
+
+		ck_assert_int_eq(lm_scan_new(&scan, cfg[c].n, LM_DEG2RAD(cfg[c].start_deg),
+					     LM_DEG2RAD(cfg[c].step_deg), 30.0), 0);
+		for (i = 0; i < cfg[c].n; i++)
+			ck_assert_int_eq(lm_scan_set_range(scan, i, i % 7 == 3 ? 0.0 :
+							  tu_uniform(0.5, 8.0)), 0);
+		ck_assert_int_eq(lm__surface_build(&sf, scan, NULL), 0);
+		/* Neighbours at one place: their distances tie. */
+		for (i = 10; i + 1 < cfg[c].n; i += 9)
+			if (sf.ray_pt[i] >= 0 && sf.ray_pt[i + 1] >= 0)
+				sf.ray_xy[i + 1] = sf.ray_xy[i];
+		for (q = 0; q < 4; q++) {
+			lm_pose pose = { tu_uniform(-1, 1), tu_uniform(-1, 1), tu_uniform(-M_PI, M_PI) };
+			double cs = cos(pose.theta), sn = sin(pose.theta);
+			lm__placed blk;
+			lm__paired bp;
+			size_t base, cnt;
+
+			/* Points near the rays' points (and on them), and anywhere. */
+			for (i = 0; i < npts; i++) {
+				lm_point g;
+				double dx, dy;
+
+				if (i % 3 == 2) {
+					g.x = tu_uniform(-10, 10);
+					g.y = tu_uniform(-10, 10);
+				} else {
+					g = sf.p[(size_t)(tu_uniform(0, 1) * (double)(sf.n - 1))];
+					if (i % 3 == 1) {
+						g.x += tu_uniform(-0.3, 0.3);
+						g.y += tu_uniform(-0.3, 0.3);
+					}
+				}
+				/* into the frame the pose places from */
+				dx = g.x - pose.x;
+				dy = g.y - pose.y;
+				pts[i].x = cs * dx + sn * dy;
+				pts[i].y = -sn * dx + cs * dy;
+			}
+			sf.projective = 1;
+			for (base = 0; base < npts; base += cnt) {
+				double dmax = reach_m[(base / 7) % 4], half_gap = 0.5 * sf.spacing;
+
+				/* every block length: 1 .. LM__PLACE_BLOCK */
+				cnt = base == 0 ? LM__PLACE_BLOCK : 1 + (base * 7) % LM__PLACE_BLOCK;
+				if (cnt > npts - base)
+					cnt = npts - base;
+				lm__place(&blk, &sf, pts + base, cnt, 1, &pose, cs, sn);
+				lm__pair_rays(&bp, &sf, &blk, cnt, dmax, half_gap);
+				for (t = 0; t < cnt; t++) {
+					lm_point p = { blk.x[t], blk.y[t] };
+					long k = lm__surface_ray(&sf, blk.a[t]), want = -1;
+					double r = dmax + half_gap * blk.rho[t], d2 = -1.0;
+
+					if (k != LM__NO_RAY) {
+						int a, b, tie = 0;
+
+						want = lm__surface_pair_ray(&sf, p, k, r * r, &d2);
+						for (a = 0; a < 4; a++)
+							for (b = a + 1; b < 4; b++) {
+								lm_point u = sf.ray_xy[k - 1 + a], v = sf.ray_xy[k - 1 + b];
+
+								tie |= u.x == v.x && u.y == v.y && sf.ray_pt[k - 1 + a] >= 0 &&
+								       (u.x - p.x) * (u.x - p.x) + (u.y - p.y) * (u.y - p.y) <= r * r;
+							}
+						ties += tie;
+					}
+					ck_assert_msg(bp.j[t] == want, "point %zu of scan %zu: %ld, not %ld",
+						      base + t, c, bp.j[t], want);
+					if (want >= 0) {
+						ck_assert_msg(memcmp(&bp.d2[t], &d2, sizeof(d2)) == 0,
+							      "point %zu: %.17g, not %.17g", base + t, bp.d2[t], d2);
+						paired++;
+					} else {
+						unpaired++;
+					}
+				}
+			}
+		}
+		lm__surface_free(&sf);
+		lm_scan_free(scan);
+	}
+	/* The cases were there to compare. */
+	ck_assert_uint_gt(paired, 1000);
+	ck_assert_uint_gt(unpaired, 100);
+	ck_assert_uint_gt(ties, 20);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1258,6 +1366,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_pair_rays_as_scalar);
 	suite_add_tcase(s, core);
 	return s;
 }

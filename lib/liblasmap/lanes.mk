@@ -10,3 +10,7 @@ lib_liblasmap_liblasmap_lanes_la_SOURCES = \
 lib_liblasmap_liblasmap_lanes_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	-fno-trapping-math -fno-math-errno
 lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
+## The projective pairing's lanes (align/align-pair.c): AVX2 intrinsics,
+## exact only without contraction into FMA.
+lib_liblasmap_liblasmap_lanes_la_SOURCES += lib/liblasmap/align/align-pair.c
+lib_liblasmap_liblasmap_lanes_la_CFLAGS += -ffp-contract=off

@@ -478,4 +478,20 @@ void lm__shift_ref_free(lm__shift_ref *r);
 int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
 			 double th, double mu, const lm_pose *est, const lm_point *nc);
 
+/* ---- the projective pairing a block at a time (align-pair.c) ---- */
+
+/* Each placed point's pair: the point index (-1: none) and its squared
+ * distance (meaningful only with a pair). */
+typedef struct lm__paired {
+	long j[LM__PLACE_BLOCK];
+	double d2[LM__PLACE_BLOCK];
+} lm__paired;
+
+/* The pairs of b's first n points on projective surface s within
+ * dmax + half_gap × ρ of each: for every point the answer of
+ * lm__surface_ray() and lm__surface_pair_ray() (none when the first is
+ * LM__NO_RAY), the same doubles. */
+void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap);
+
 #endif

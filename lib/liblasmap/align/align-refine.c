@@ -146,6 +146,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	double stack_rw[3 * STACK_PAIRS], *rr = stack_rw;
 	double dmax = max_dist;
 	lm__placed blk;
+	lm__paired bp;
 	unsigned int it;
 	size_t stride = 1;
 
@@ -195,23 +196,24 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 
 			if (cnt > LM__PLACE_BLOCK)
 				cnt = LM__PLACE_BLOCK;
-			if (projective)
+			if (projective) {
 				lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
+				/* reach(), its product in the same order */
+				lm__pair_rays(&bp, s, &blk, cnt, dmax, half_gap);
+			}
 			for (t = 0; t < cnt; t++) {
 				const lm_point *v = &pts[base + t * stride];
 				lm_point p;
-				double d2, r;
-				long j, k;
+				double d2;
+				long j;
 
 				if (projective) {
+					j = bp.j[t];
+					if (j < 0)
+						continue;
 					p.x = blk.x[t];
 					p.y = blk.y[t];
-					k = lm__surface_ray(s, blk.a[t]);
-					if (k == LM__NO_RAY)
-						continue;
-					/* reach(), its product in the same order */
-					r = dmax + half_gap * blk.rho[t];
-					j = lm__surface_pair_ray(s, p, k, r * r, &d2);
+					d2 = bp.d2[t];
 				} else {
 					p.x = px + c * v->x - sn * v->y;
 					p.y = py + sn * v->x + c * v->y;
@@ -365,17 +367,19 @@ static void info_pairs(lm_point *p, long *pj, double *pd2, const lm__surface *s,
 		       double sn)
 {
 	lm__placed blk;
+	lm__paired bp;
 	size_t base, t;
 
 	for (base = 0; base < n; base += LM__PLACE_BLOCK) {
 		size_t cnt = n - base < LM__PLACE_BLOCK ? n - base : LM__PLACE_BLOCK;
 
-		if (s->projective)
+		if (s->projective) {
 			lm__place(&blk, s, pts + base, cnt, 1, pose, c, sn);
+			/* reach(), its product in the same order */
+			lm__pair_rays(&bp, s, &blk, cnt, 0.2, 0.5 * s->spacing);
+		}
 		for (t = 0; t < cnt; t++) {
 			size_t i = base + t;
-			double r;
-			long k;
 
 			if (!s->projective) {
 				p[i].x = pose->x + c * pts[i].x - sn * pts[i].y;
@@ -385,10 +389,8 @@ static void info_pairs(lm_point *p, long *pj, double *pd2, const lm__surface *s,
 			}
 			p[i].x = blk.x[t];
 			p[i].y = blk.y[t];
-			k = lm__surface_ray(s, blk.a[t]);
-			/* reach(), its product in the same order */
-			r = 0.2 + 0.5 * s->spacing * blk.rho[t];
-			pj[i] = k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, p[i], k, r * r, &pd2[i]);
+			pj[i] = bp.j[t];
+			pd2[i] = bp.d2[t];
 		}
 	}
 }
