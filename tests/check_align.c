@@ -1232,7 +1232,9 @@ END_TEST
  * pair and squared distance of the scalar lm__surface_ray() and
  * lm__surface_pair_ray(), to the bit: ties between rays (neighbours made
  * to coincide) won by the same ray, bearings out of the field and across
- * the turn's wrap, rays without an echo, every block length. */
+ * the turn's wrap, rays without an echo, every block length; and the
+ * refinement's records of them (lm__pair_full()) as lm__pairs_add()
+ * makes them. */
 START_TEST(test_pair_rays_as_scalar)
 {
 	static const struct { size_t n; double start_deg, step_deg; } cfg[] = {
@@ -1241,6 +1243,11 @@ START_TEST(test_pair_rays_as_scalar)
 	static const double reach_m[] = { 0.05, 0.2, 1.0, 30.0 };
 	lm_point pts[2 * LM__PLACE_BLOCK + 9];
 	size_t npts = sizeof(pts) / sizeof(pts[0]), c, i, t, paired = 0, unpaired = 0, ties = 0;
+	size_t smalls = 0, bigs = 0;
+	/* lm__pair_full()'s records (got) and those of the scalar pairs
+	 * added one by one (want_full): 7 arrays and the residuals each. */
+	double got_v[8 * (LM__PLACE_BLOCK + 3)], want_v[8 * (LM__PLACE_BLOCK + 3)];
+	lm__pairs got, want_full;
 
 	tu_seed(41);
 	for (c = 0; c < sizeof(cfg) / sizeof(cfg[0]); c++) {
@@ -1256,8 +1263,11 @@ START_TEST(test_pair_rays_as_scalar)
 		ck_assert_int_eq(lm__surface_build(&sf, scan, NULL), 0);
 		/* Neighbours at one place: their distances tie. */
 		for (i = 10; i + 1 < cfg[c].n; i += 9)
-			if (sf.ray_pt[i] >= 0 && sf.ray_pt[i + 1] >= 0)
+			if (sf.ray_pt[i] >= 0 && sf.ray_pt[i + 1] >= 0) {
 				sf.ray_xy[i + 1] = sf.ray_xy[i];
+				sf.p[sf.ray_pt[i + 1]] = sf.p[sf.ray_pt[i]];
+			}
+		ck_assert_int_eq(lm__surface_normals(&sf), 0);
 		for (q = 0; q < 4; q++) {
 			lm_pose pose = { tu_uniform(-1, 1), tu_uniform(-1, 1), tu_uniform(-M_PI, M_PI) };
 			double cs = cos(pose.theta), sn = sin(pose.theta);
@@ -1296,6 +1306,9 @@ START_TEST(test_pair_rays_as_scalar)
 					cnt = npts - base;
 				lm__place(&blk, &sf, pts + base, cnt, 1, &pose, cs, sn);
 				lm__pair_rays(&bp, &sf, &blk, cnt, dmax, half_gap);
+				lm__pairs_on(&got, got_v, LM__PLACE_BLOCK + 3, 0.02);
+				lm__pairs_on(&want_full, want_v, LM__PLACE_BLOCK + 3, 0.02);
+				lm__pair_full(&got, &sf, &blk, cnt, dmax, half_gap);
 				for (t = 0; t < cnt; t++) {
 					lm_point p = { blk.x[t], blk.y[t] };
 					long k = lm__surface_ray(&sf, blk.a[t]), want = -1;
@@ -1319,17 +1332,32 @@ START_TEST(test_pair_rays_as_scalar)
 					if (want >= 0) {
 						ck_assert_msg(memcmp(&bp.d2[t], &d2, sizeof(d2)) == 0,
 							      "point %zu: %.17g, not %.17g", base + t, bp.d2[t], d2);
+						lm__pairs_add(&want_full, p, sf.p[want], sf.normal[want], d2);
 						paired++;
 					} else {
 						unpaired++;
 					}
 				}
+				/* The refinement's records of the same pairs. */
+				ck_assert_uint_eq(got.m, want_full.m);
+				ck_assert_uint_eq(got.small, want_full.small);
+				ck_assert_uint_eq(got.big, want_full.big);
+				ck_assert(memcmp(got.res, want_full.res, got.big * sizeof(double)) == 0);
+				for (i = 0; i < 7; i++)
+					ck_assert_msg(memcmp(got_v + i * (LM__PLACE_BLOCK + 3),
+							     want_v + i * (LM__PLACE_BLOCK + 3),
+							     got.m * sizeof(double)) == 0,
+						      "record %zu of a block of %zu", i, cnt);
+				smalls += got.small;
+				bigs += got.big;
 			}
 		}
 		lm__surface_free(&sf);
 		lm_scan_free(scan);
 	}
 	/* The cases were there to compare. */
+	ck_assert_uint_gt(smalls, 100);
+	ck_assert_uint_gt(bigs, 100);
 	ck_assert_uint_gt(paired, 1000);
 	ck_assert_uint_gt(unpaired, 100);
 	ck_assert_uint_gt(ties, 20);

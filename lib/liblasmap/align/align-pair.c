@@ -22,6 +22,20 @@ static void pair_one(lm__paired *o, const lm__surface *s, const lm__placed *b, s
 	o->j[t] = k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, q, k, r * r, &o->d2[t]);
 }
 
+/* The same for the refinement: the pair added to o. */
+static void pair_one_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t t,
+			  double dmax, double half_gap)
+{
+	lm_point p = { b->x[t], b->y[t] };
+	long k = lm__surface_ray(s, b->a[t]), j = -1;
+	double r = dmax + half_gap * b->rho[t], d2;
+
+	if (k != LM__NO_RAY)
+		j = lm__surface_pair_ray(s, p, k, r * r, &d2);
+	if (j >= 0)
+		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
+}
+
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
 #define PAIR_LANES 1
@@ -44,15 +58,39 @@ static inline void rays2(__m256d *xa, __m256d *ya, __m256d *xb, __m256d *yb,
 	*yb = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
+/* The lanes of v that pk (a row of keep[] below) keeps, stored from
+ * to[0] on; the rest of to[0..3] is overwritten. */
+__attribute__((target("avx2"), always_inline))
+static inline void keep4(double *to, __m256d v, __m256i pk)
+{
+	_mm256_storeu_si256((__m256i *)to, _mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), pk));
+}
+
 /* Four points a step; returns how many points it did (a multiple of 4).
  * Every operation is the scalar one's, in IEEE double lanes: multiplies
  * and adds apart (no FMA: the target is AVX2 alone, and the lanes' build
  * has -ffp-contract=off), the floor of a value taken exactly, the choice
  * among the four rays the same sequence of <= tests. */
-__attribute__((target("avx2")))
-static size_t pair_avx2(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
-			double dmax, double half_gap)
+__attribute__((target("avx2"), always_inline))
+static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s,
+			       const lm__placed *b, size_t n, double dmax, double half_gap,
+			       const int full)
 {
+	/* Lanes a mask keeps, moved to the front (as 8 × 32 bits), and
+	 * how many. */
+	static const int keep[16][8] __attribute__((aligned(32))) = {
+		{ 0, 0, 0, 0, 0, 0, 0, 0 }, { 0, 1, 0, 0, 0, 0, 0, 0 },
+		{ 2, 3, 0, 0, 0, 0, 0, 0 }, { 0, 1, 2, 3, 0, 0, 0, 0 },
+		{ 4, 5, 0, 0, 0, 0, 0, 0 }, { 0, 1, 4, 5, 0, 0, 0, 0 },
+		{ 2, 3, 4, 5, 0, 0, 0, 0 }, { 0, 1, 2, 3, 4, 5, 0, 0 },
+		{ 6, 7, 0, 0, 0, 0, 0, 0 }, { 0, 1, 6, 7, 0, 0, 0, 0 },
+		{ 2, 3, 6, 7, 0, 0, 0, 0 }, { 0, 1, 2, 3, 6, 7, 0, 0 },
+		{ 4, 5, 6, 7, 0, 0, 0, 0 }, { 0, 1, 4, 5, 6, 7, 0, 0 },
+		{ 2, 3, 4, 5, 6, 7, 0, 0 }, { 0, 1, 2, 3, 4, 5, 6, 7 },
+	};
+	static const unsigned char kept[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+	size_t m = full ? f->m : 0, small = full ? f->small : 0, big = full ? f->big : 0;
+	const __m256d vsmall = _mm256_set1_pd(full ? f->small_max : 0.0);
 	const double step = s->step;
 	const __m256d vstep = _mm256_set1_pd(step), zero = _mm256_setzero_pd();
 	const __m256d hs = _mm256_set1_pd(0.5 * fabs(step));
@@ -62,12 +100,13 @@ static size_t pair_avx2(lm__paired *o, const lm__surface *s, const lm__placed *b
 	const __m256d vgap = _mm256_set1_pd(half_gap), none = _mm256_set1_pd(-1.0);
 	const __m256d one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
 	const __m256d three = _mm256_set1_pd(3.0);
+	const double *nrm = (const double *)s->normal;
 	const double *xy = (const double *)s->ray_xy;
 	const long long *ray_pt = (const long long *)s->ray_pt;
 	size_t i;
 
 	for (i = 0; i + 4 <= n; i += 4) {
-		__m256d a = _mm256_loadu_pd(b->a + i), u, ok, uc, r, best, hit, qx, qy;
+		__m256d a = _mm256_loadu_pd(b->a + i), u, ok, uc, r, best, hit, qx, qy, px, py;
 		__m256d x0, x1, x2, x3, y0, y1, y2, y3;
 		__m128i k, ridx;
 		__m256i j;
@@ -97,17 +136,22 @@ static size_t pair_avx2(lm__paired *o, const lm__surface *s, const lm__placed *b
 		 * takes its place. */
 		r = _mm256_add_pd(vdmax, _mm256_mul_pd(vgap, _mm256_loadu_pd(b->rho + i)));
 		best = _mm256_mul_pd(r, r);
-		qx = _mm256_loadu_pd(b->x + i);
-		qy = _mm256_loadu_pd(b->y + i);
+		px = _mm256_loadu_pd(b->x + i);
+		py = _mm256_loadu_pd(b->y + i);
 		hit = none;
+		qx = qy = zero;
 #define TRY(X, Y, C)                                                                  \
 	do {                                                                            \
-		__m256d dx = _mm256_sub_pd(X, qx), dy = _mm256_sub_pd(Y, qy);           \
+		__m256d dx = _mm256_sub_pd(X, px), dy = _mm256_sub_pd(Y, py);           \
 		__m256d e = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)); \
 		__m256d take = _mm256_cmp_pd(e, best, _CMP_LE_OQ);                      \
                                                                                         \
 		hit = _mm256_blendv_pd(hit, C, take);                                   \
 		best = _mm256_blendv_pd(best, e, take);                                 \
+		if (full) {                                                             \
+			qx = _mm256_blendv_pd(qx, X, take);                             \
+			qy = _mm256_blendv_pd(qy, Y, take);                             \
+		}                                                                       \
 	} while (0)
 		TRY(x0, y0, zero);
 		TRY(x1, y1, one);
@@ -120,22 +164,93 @@ static size_t pair_avx2(lm__paired *o, const lm__surface *s, const lm__placed *b
 				     _mm256_cvttpd_epi32(_mm256_max_pd(hit, zero)));
 		j = _mm256_i32gather_epi64(ray_pt, ridx, 8);
 		j = _mm256_blendv_epi8(_mm256_set1_epi64x(-1), j, _mm256_castpd_si256(ok));
-		_mm256_storeu_si256((__m256i *)(o->j + i), j);
-		_mm256_storeu_pd(o->d2 + i, best);
+		if (!full) {
+			_mm256_storeu_si256((__m256i *)(o->j + i), j);
+			_mm256_storeu_pd(o->d2 + i, best);
+			continue;
+		}
+		{
+			/* The pair's normal and the residual (s->p[j] is
+			 * ray_xy[k - 1 + hit]), the paired lanes added in order:
+			 * each vector's kept lanes moved to the front and stored
+			 * at the end of its array. */
+			__m256i j2 = _mm256_slli_epi64(j, 1);
+			__m256d nx = _mm256_mask_i64gather_pd(zero, nrm, j2, ok, 8);
+			__m256d ny = _mm256_mask_i64gather_pd(zero, nrm + 1, j2, ok, 8);
+			__m256d line = _mm256_add_pd(_mm256_mul_pd(nx, _mm256_sub_pd(px, qx)),
+						     _mm256_mul_pd(ny, _mm256_sub_pd(py, qy)));
+			__m256d has = _mm256_or_pd(_mm256_cmp_pd(nx, zero, _CMP_NEQ_UQ),
+						   _mm256_cmp_pd(ny, zero, _CMP_NEQ_UQ));
+			__m256d rv = _mm256_blendv_pd(_mm256_sqrt_pd(best),
+						      _mm256_andnot_pd(sign, line), has);
+			int mk = _mm256_movemask_pd(ok);
+			int ms = mk & _mm256_movemask_pd(_mm256_cmp_pd(rv, vsmall, _CMP_LE_OQ));
+			int mb = mk & ~ms;
+			__m256i pk = _mm256_load_si256((const __m256i *)keep[mk]);
+			__m256i pb = _mm256_load_si256((const __m256i *)keep[mb]);
+
+			keep4(f->px + m, px, pk);
+			keep4(f->py + m, py, pk);
+			keep4(f->qx + m, qx, pk);
+			keep4(f->qy + m, qy, pk);
+			keep4(f->nx + m, nx, pk);
+			keep4(f->ny + m, ny, pk);
+			keep4(f->r + m, rv, pk);
+			keep4(f->res + big, rv, pb);
+			m += kept[mk];
+			small += kept[ms];
+			big += kept[mb];
+		}
+	}
+	if (full) {
+		f->m = m;
+		f->small = small;
+		f->big = big;
 	}
 	return i;
 }
+
+__attribute__((target("avx2")))
+static size_t pair_avx2_d2(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+			   double dmax, double half_gap)
+{
+	return pair_avx2(o, NULL, s, b, n, dmax, half_gap, 0);
+}
+
+__attribute__((target("avx2")))
+static size_t pair_avx2_full(lm__pairs *f, const lm__surface *s, const lm__placed *b,
+			     size_t n, double dmax, double half_gap)
+{
+	return pair_avx2(NULL, f, s, b, n, dmax, half_gap, 1);
+}
 #endif
 
-void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
-		   double dmax, double half_gap)
+/* Either o's pairs (f NULL) or f's. */
+static void pair_block(lm__paired *o, lm__pairs *f, const lm__surface *s, const lm__placed *b,
+		       size_t n, double dmax, double half_gap)
 {
 	size_t t = 0;
 
 #ifdef PAIR_LANES
 	if (__builtin_cpu_supports("avx2"))
-		t = pair_avx2(o, s, b, n, dmax, half_gap);
+		t = f ? pair_avx2_full(f, s, b, n, dmax, half_gap) :
+			pair_avx2_d2(o, s, b, n, dmax, half_gap);
 #endif
 	for (; t < n; t++)
-		pair_one(o, s, b, t, dmax, half_gap);
+		if (f)
+			pair_one_full(f, s, b, t, dmax, half_gap);
+		else
+			pair_one(o, s, b, t, dmax, half_gap);
+}
+
+void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap)
+{
+	pair_block(o, NULL, s, b, n, dmax, half_gap);
+}
+
+void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap)
+{
+	pair_block(NULL, o, s, b, n, dmax, half_gap);
 }

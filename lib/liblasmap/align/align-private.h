@@ -494,4 +494,58 @@ typedef struct lm__paired {
 void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
 		   double dmax, double half_gap);
 
+/* The refinement's pairs as arrays, in the order found: the point as
+ * placed, its pair and the pair's normal ((0, 0): point to point), and
+ * the residual |n·(p - q)| (with no normal |p - q|), m of them (the
+ * arrays have room for 3 more); the residuals above small_max also into
+ * res (big of them), those at or below it counted in small. */
+typedef struct lm__pairs {
+	double *px, *py, *qx, *qy, *nx, *ny, *r;
+	double *res;
+	size_t m, small, big;
+	double small_max;
+} lm__pairs;
+
+/* o's 8 arrays (its 7 and res) in v, cap entries each; no pairs yet. */
+static inline void lm__pairs_on(lm__pairs *o, double *v, size_t cap, double small_max)
+{
+	o->px = v;
+	o->py = v + cap;
+	o->qx = v + 2 * cap;
+	o->qy = v + 3 * cap;
+	o->nx = v + 4 * cap;
+	o->ny = v + 5 * cap;
+	o->r = v + 6 * cap;
+	o->res = v + 7 * cap;
+	o->m = o->small = o->big = 0;
+	o->small_max = small_max;
+}
+
+/* Add p's pair q (normal nn; squared distance d2) to o. */
+static inline void lm__pairs_add(lm__pairs *o, lm_point p, lm_point q, lm_point nn, double d2)
+{
+	double r;
+
+	if (nn.x != 0.0 || nn.y != 0.0)
+		r = fabs(nn.x * (p.x - q.x) + nn.y * (p.y - q.y));
+	else
+		r = sqrt(d2);
+	o->px[o->m] = p.x;
+	o->py[o->m] = p.y;
+	o->qx[o->m] = q.x;
+	o->qy[o->m] = q.y;
+	o->nx[o->m] = nn.x;
+	o->ny[o->m] = nn.y;
+	o->r[o->m++] = r;
+	if (r <= o->small_max)
+		o->small++;
+	else
+		o->res[o->big++] = r;
+}
+
+/* The pairs of b's first n points (lm__pair_rays()) added to o, each
+ * as lm__pairs_add() would add it, in order. Needs the normals. */
+void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap);
+
 #endif

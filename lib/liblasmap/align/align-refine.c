@@ -7,13 +7,6 @@
 
 #include "align-private.h"
 
-typedef struct pair {
-	lm_point p;   /* current point, moved by the pose */
-	lm_point n;   /* reference normal; (0, 0) = point-to-point */
-	lm_point q;   /* reference point */
-	double r;     /* |residual| */
-} pair;
-
 /* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
 static double select_kth(double *v, size_t n, size_t k)
 {
@@ -129,6 +122,21 @@ static double reach(const lm__surface *s, lm_point q, double r)
 #define COARSE_STEP_RAD 5e-3
 #define FINE_LAST 2
 
+/* A point scan's pair of point v (lm__surface_nearest()) added to o. */
+static void pair_nearest(lm__pairs *o, const lm__surface *s, const lm_point *v, double px,
+			 double py, double c, double sn, double dmax)
+{
+	lm_point p;
+	double d2;
+	long j;
+
+	p.x = px + c * v->x - sn * v->y;
+	p.y = py + sn * v->x + c * v->y;
+	j = lm__surface_nearest(s, p, dmax, &d2);
+	if (j >= 0)
+		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
+}
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
@@ -139,18 +147,18 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			       lm_pose *pose, double max_dist, unsigned int max_iter,
 			       const atomic_int *stop)
 {
-	pair stack_pr[STACK_PAIRS], *pr = stack_pr;
-	double stack_res[STACK_PAIRS], *res = stack_res;
-	/* Every pair's residual, and its two weights (centroid, normal
-	 * equations): rr, w1, w2. */
-	double stack_rw[3 * STACK_PAIRS], *rr = stack_rw;
+	/* The pairs (lm__pairs: 8 arrays) and their two weights (centroid,
+	 * normal equations): 10 arrays, each with room for 3 more. */
+	const size_t cap = n + 3;
+	double stack_pv[10 * (STACK_PAIRS + 3)], *pv = stack_pv;
+	double *w1, *w2;
+	lm__pairs pr;
 	double dmax = max_dist;
 	lm__placed blk;
-	lm__paired bp;
 	unsigned int it;
 	size_t stride = 1;
 
-	/* A copy that the stores into pr[] cannot alias: the surface's
+	/* A copy that the stores into the pairs cannot alias: the surface's
 	 * constants stay in registers through the pairing loop. */
 	const lm__surface sc = *s;
 
@@ -158,16 +166,12 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	if (n == 0)
 		return 0;
 	if (n > STACK_PAIRS) {
-		pr = malloc(n * sizeof(*pr));
-		res = malloc(n * sizeof(*res));
-		rr = malloc(3 * n * sizeof(*rr));
-		if (!pr || !res || !rr) {
-			free(pr);
-			free(res);
-			free(rr);
+		pv = malloc(10 * cap * sizeof(*pv));
+		if (!pv)
 			return 0;
-		}
 	}
+	w1 = pv + 8 * cap;
+	w2 = pv + 9 * cap;
 	/* Coarse to fine: the big moves from a far start need not every
 	 * point, so the first iterations take every stride-th (no fewer
 	 * than COARSE_POINTS of them); the finer levels follow as the steps
@@ -178,10 +182,10 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
 		double sigma, keep, ik2, sched, floor_keep, small_max, wsum = 0.0;
-		/* Locals: the stores into pr[] could alias *pose and s. */
+		/* Locals: the stores into the pairs could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
-		size_t i, base, m = 0, used = 0, small = 0, big = 0;
+		size_t i, base, m, used = 0, small, big;
 		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
@@ -191,6 +195,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		small_max = median_matters_above(floor_keep, it >= 2);
 		c = cos(pose->theta);
 		sn = sin(pose->theta);
+		lm__pairs_on(&pr, pv, cap, small_max);
 		for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
 			size_t t, cnt = (n - base + stride - 1) / stride;
 
@@ -199,44 +204,16 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			if (projective) {
 				lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
 				/* reach(), its product in the same order */
-				lm__pair_rays(&bp, s, &blk, cnt, dmax, half_gap);
-			}
-			for (t = 0; t < cnt; t++) {
-				const lm_point *v = &pts[base + t * stride];
-				lm_point p;
-				double d2;
-				long j;
-
-				if (projective) {
-					j = bp.j[t];
-					if (j < 0)
-						continue;
-					p.x = blk.x[t];
-					p.y = blk.y[t];
-					d2 = bp.d2[t];
-				} else {
-					p.x = px + c * v->x - sn * v->y;
-					p.y = py + sn * v->x + c * v->y;
-					j = lm__surface_nearest(s, p, dmax, &d2);
-				}
-				if (j < 0)
-					continue;
-				pr[m].p = p;
-				pr[m].q = s->p[j];
-				pr[m].n = s->normal[j];
-				if (pr[m].n.x != 0.0 || pr[m].n.y != 0.0)
-					pr[m].r = fabs(pr[m].n.x * (p.x - pr[m].q.x) +
-						       pr[m].n.y * (p.y - pr[m].q.y));
-				else
-					pr[m].r = sqrt(d2);
-				rr[m] = pr[m].r;
-				if (pr[m].r <= small_max)
-					small++;
-				else
-					res[big++] = pr[m].r;
-				m++;
+				lm__pair_full(&pr, s, &blk, cnt, dmax, half_gap);
+			} else {
+				for (t = 0; t < cnt; t++)
+					pair_nearest(&pr, s, &pts[base + t * stride], px, py, c, sn,
+						     dmax);
 			}
 		}
+		m = pr.m;
+		small = pr.small;
+		big = pr.big;
 		if (m < 3)
 			goto degenerate;
 		/* Robust scale from the median residual. The kernel starts wide,
@@ -245,15 +222,15 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		 * A median at or below small_max gives the floor whatever its
 		 * value: then it is not looked for. */
 		median_small = small > m / 2;
-		sigma = median_small ? 0.0 : 1.4826 * select_kth(res, big, m / 2 - small);
+		sigma = median_small ? 0.0 : 1.4826 * select_kth(pr.res, big, m / 2 - small);
 		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
 		ik2 = 1.0 / (keep * keep);
-		lm__cauchy_weights(rr + n, rr + 2 * n, rr, m, keep, ik2);
+		lm__cauchy_weights(w1, w2, pr.r, m, keep, ik2);
 		for (i = 0; i < m; i++) {
-			double w = rr[n + i];
+			double w = w1[i];
 
-			cx += w * pr[i].p.x;
-			cy += w * pr[i].p.y;
+			cx += w * pr.px[i];
+			cy += w * pr.py[i];
 			wsum += w;
 			used++;
 		}
@@ -268,14 +245,14 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			double b0 = 0, b1 = 0, b2 = 0;
 
 			for (i = 0; i < m; i++) {
-				const pair *q = &pr[i];
-				double ux = q->p.x - cx, uy = q->p.y - cy;
-				double w = rr[2 * n + i];
-				double ex = q->p.x - q->q.x, ey = q->p.y - q->q.y;
+				double ux = pr.px[i] - cx, uy = pr.py[i] - cy;
+				double w = w2[i];
+				double ex = pr.px[i] - pr.qx[i], ey = pr.py[i] - pr.qy[i];
+				double nx = pr.nx[i], ny = pr.ny[i];
 
-				if (q->n.x != 0.0 || q->n.y != 0.0) {
-					double j0 = q->n.x, j1 = q->n.y;
-					double j2 = -q->n.x * uy + q->n.y * ux;
+				if (nx != 0.0 || ny != 0.0) {
+					double j0 = nx, j1 = ny;
+					double j2 = -nx * uy + ny * ux;
 					double e = j0 * ex + j1 * ey;
 
 					a00 += w * j0 * j0;
@@ -341,11 +318,8 @@ degenerate:
 		stride = 1;
 		it--;
 	}
-	if (pr != stack_pr) {
-		free(pr);
-		free(res);
-		free(rr);
-	}
+	if (pv != stack_pv)
+		free(pv);
 	return it;
 }
 
