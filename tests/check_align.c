@@ -1234,7 +1234,8 @@ END_TEST
  * to coincide) won by the same ray, bearings out of the field and across
  * the turn's wrap, rays without an echo, every block length; and the
  * refinement's records of them (lm__pair_full()) as lm__pairs_add()
- * makes them. */
+ * makes them, and their normal equations in lanes as the scalar sums
+ * make them. */
 START_TEST(test_pair_rays_as_scalar)
 {
 	static const struct { size_t n; double start_deg, step_deg; } cfg[] = {
@@ -1243,7 +1244,7 @@ START_TEST(test_pair_rays_as_scalar)
 	static const double reach_m[] = { 0.05, 0.2, 1.0, 30.0 };
 	lm_point pts[2 * LM__PLACE_BLOCK + 9];
 	size_t npts = sizeof(pts) / sizeof(pts[0]), c, i, t, paired = 0, unpaired = 0, ties = 0;
-	size_t smalls = 0, bigs = 0;
+	size_t smalls = 0, bigs = 0, lines = 0;
 	/* lm__pair_full()'s records (got) and those of the scalar pairs
 	 * added one by one (want_full): 7 arrays and the residuals each. */
 	double got_v[8 * (LM__PLACE_BLOCK + 3)], want_v[8 * (LM__PLACE_BLOCK + 3)];
@@ -1350,6 +1351,20 @@ START_TEST(test_pair_rays_as_scalar)
 						      "record %zu of a block of %zu", i, cnt);
 				smalls += got.small;
 				bigs += got.big;
+				/* Their normal equations, weights of 0 to 1. */
+				{
+					double w[LM__PLACE_BLOCK], ab[9], want_ab[9];
+					double cx = tu_uniform(-3, 3), cy = tu_uniform(-3, 3);
+
+					for (i = 0; i < got.m; i++) {
+						w[i] = i % 5 ? tu_uniform(0, 1) : (double)(i % 2);
+						lines += got.nx[i] != 0.0 || got.ny[i] != 0.0;
+					}
+					lm__pairs_normal_equations(ab, &got, w, cx, cy);
+					lm__pairs_normal_equations_scalar(want_ab, &got, w, cx, cy);
+					ck_assert_msg(memcmp(ab, want_ab, sizeof(ab)) == 0,
+						      "normal equations of %zu pairs", got.m);
+				}
 			}
 		}
 		lm__surface_free(&sf);
@@ -1358,6 +1373,9 @@ START_TEST(test_pair_rays_as_scalar)
 	/* The cases were there to compare. */
 	ck_assert_uint_gt(smalls, 100);
 	ck_assert_uint_gt(bigs, 100);
+	/* point to line and point to point */
+	ck_assert_uint_gt(lines, 100);
+	ck_assert_uint_gt(paired - lines, 100);
 	ck_assert_uint_gt(paired, 1000);
 	ck_assert_uint_gt(unpaired, 100);
 	ck_assert_uint_gt(ties, 20);

@@ -36,6 +36,81 @@ static void pair_one_full(lm__pairs *o, const lm__surface *s, const lm__placed *
 		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
 }
 
+/* Pair i's terms in the normal equations: the point about the centroid
+ * (ux, uy), its weight, its offset from its pair (ex, ey), the normal,
+ * and with one (line) the Jacobian's turn term j2 and the signed
+ * residual e. */
+typedef struct pair_terms {
+	double ux, uy, w, ex, ey, nx, ny, j2, e;
+	int line;
+} pair_terms;
+
+static inline __attribute__((always_inline)) pair_terms
+terms_of(const lm__pairs *o, const double *w2, size_t i, double cx, double cy)
+{
+	pair_terms t;
+
+	t.ux = o->px[i] - cx;
+	t.uy = o->py[i] - cy;
+	t.w = w2[i];
+	t.ex = o->px[i] - o->qx[i];
+	t.ey = o->py[i] - o->qy[i];
+	t.nx = o->nx[i];
+	t.ny = o->ny[i];
+	t.line = t.nx != 0.0 || t.ny != 0.0;
+	if (t.line) {
+		t.j2 = -t.nx * t.uy + t.ny * t.ux;
+		t.e = t.nx * t.ex + t.ny * t.ey;
+	} else {
+		t.j2 = t.e = 0.0;
+	}
+	return t;
+}
+
+/* The normal equations of o's pairs by the scalar expressions: the six
+ * distinct entries of A and b, each a serial sum in pair order. */
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+				       double cx, double cy)
+{
+	double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+	double b0 = 0, b1 = 0, b2 = 0;
+	size_t i;
+
+	for (i = 0; i < o->m; i++) {
+		pair_terms T = terms_of(o, w2, i, cx, cy);
+		const double ux = T.ux, uy = T.uy, w = T.w, ex = T.ex, ey = T.ey;
+
+		if (T.line) {
+			const double j0 = T.nx, j1 = T.ny, j2 = T.j2, e = T.e;
+
+			a00 += w * j0 * j0;
+			a01 += w * j0 * j1;
+			a02 += w * j0 * j2;
+			a11 += w * j1 * j1;
+			a12 += w * j1 * j2;
+			a22 += w * j2 * j2;
+			b0 -= w * j0 * e;
+			b1 -= w * j1 * e;
+			b2 -= w * j2 * e;
+		} else {
+			/* Isolated points pull less than surfaces:
+			 * both rows at half, so a quarter of the weight. */
+			double v = 0.25 * w;
+
+			a00 += v;
+			a02 -= v * uy;
+			a11 += v;
+			a12 += v * ux;
+			a22 += v * (ux * ux + uy * uy);
+			b0 -= v * ex;
+			b1 -= v * ey;
+			b2 -= v * (-uy * ex + ux * ey);
+		}
+	}
+	ab[0] = a00; ab[1] = a01; ab[2] = a02; ab[3] = a11; ab[4] = a12; ab[5] = a22;
+	ab[6] = b0; ab[7] = b1; ab[8] = b2;
+}
+
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
 #define PAIR_LANES 1
@@ -223,6 +298,49 @@ static size_t pair_avx2_full(lm__pairs *f, const lm__surface *s, const lm__place
 {
 	return pair_avx2(NULL, f, s, b, n, dmax, half_gap, 1);
 }
+/* lm__pairs_normal_equations_scalar() with eight of its nine sums in two vectors,
+ * (a00 a01 a02 a11) and (a12 a22 b0 b1): each lane the same serial sum,
+ * its terms the same products (x -= t is x += -t, and -(a·b) is
+ * a·(-b), exactly). A point-to-point pair adds +0 to the sums it leaves
+ * alone (a01), which changes none: a sum that starts at +0 is never -0. */
+__attribute__((target("avx2")))
+static void normal_equations_avx2(double ab[9], const lm__pairs *o, const double *w2,
+				  double cx, double cy)
+{
+	__m256d s1 = _mm256_setzero_pd(), s2 = _mm256_setzero_pd();
+	const __m256d neg_hi = _mm256_set_pd(-0.0, -0.0, 0.0, 0.0);
+	double b2 = 0;
+	size_t i;
+
+	for (i = 0; i < o->m; i++) {
+		pair_terms T = terms_of(o, w2, i, cx, cy);
+
+		if (T.line) {
+			/* j0 = nx, j1 = ny, j2, e */
+			__m256d J = _mm256_set_pd(T.e, T.j2, T.ny, T.nx);
+			__m256d wj = _mm256_mul_pd(_mm256_set1_pd(T.w), J); /* w j0, w j1, w j2, . */
+
+			/* (w j0) j0, (w j0) j1, (w j0) j2, (w j1) j1 */
+			s1 = _mm256_add_pd(s1, _mm256_mul_pd(_mm256_permute4x64_pd(wj, 0x40),
+							     _mm256_permute4x64_pd(J, 0x64)));
+			/* (w j1) j2, (w j2) j2, (w j0)(-e), (w j1)(-e) */
+			s2 = _mm256_add_pd(s2, _mm256_mul_pd(_mm256_permute4x64_pd(wj, 0x49),
+							     _mm256_xor_pd(_mm256_permute4x64_pd(J, 0xfa),
+									   neg_hi)));
+			b2 -= T.w * T.j2 * T.e;
+		} else {
+			double v = 0.25 * T.w;
+
+			s1 = _mm256_add_pd(s1, _mm256_set_pd(v, -(v * T.uy), 0.0, v));
+			s2 = _mm256_add_pd(s2, _mm256_set_pd(-(v * T.ey), -(v * T.ex),
+							     v * (T.ux * T.ux + T.uy * T.uy), v * T.ux));
+			b2 -= v * (-T.uy * T.ex + T.ux * T.ey);
+		}
+	}
+	_mm256_storeu_pd(ab, s1);
+	_mm256_storeu_pd(ab + 4, s2);
+	ab[8] = b2;
+}
 #endif
 
 /* Either o's pairs (f NULL) or f's. */
@@ -253,4 +371,16 @@ void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size
 		   double dmax, double half_gap)
 {
 	pair_block(NULL, o, s, b, n, dmax, half_gap);
+}
+
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+				double cy)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2")) {
+		normal_equations_avx2(ab, o, w2, cx, cy);
+		return;
+	}
+#endif
+	lm__pairs_normal_equations_scalar(ab, o, w2, cx, cy);
 }

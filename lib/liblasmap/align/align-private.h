@@ -548,4 +548,14 @@ static inline void lm__pairs_add(lm__pairs *o, lm_point p, lm_point q, lm_point 
 void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
 		   double dmax, double half_gap);
 
+/* The refinement's normal equations of o's pairs with weights w2 about
+ * the centroid (cx, cy): A's six distinct entries (a00 a01 a02 a11 a12
+ * a22) and b (b0 b1 b2) into ab, the values of lm__refine_unless()'s
+ * serial sums. */
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+				double cy);
+/* The same by the scalar expressions alone (the reference of the lanes). */
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+				       double cx, double cy);
+
 #endif

@@ -238,50 +238,15 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			goto degenerate;
 		cx /= wsum;
 		cy /= wsum;
-		/* The normal equations, their six distinct entries written out:
-		 * the one loop every pair of every iteration goes through. */
+		/* The normal equations: the one loop every pair of every
+		 * iteration goes through. */
 		{
-			double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
-			double b0 = 0, b1 = 0, b2 = 0;
+			double ab[9];
 
-			for (i = 0; i < m; i++) {
-				double ux = pr.px[i] - cx, uy = pr.py[i] - cy;
-				double w = w2[i];
-				double ex = pr.px[i] - pr.qx[i], ey = pr.py[i] - pr.qy[i];
-				double nx = pr.nx[i], ny = pr.ny[i];
-
-				if (nx != 0.0 || ny != 0.0) {
-					double j0 = nx, j1 = ny;
-					double j2 = -nx * uy + ny * ux;
-					double e = j0 * ex + j1 * ey;
-
-					a00 += w * j0 * j0;
-					a01 += w * j0 * j1;
-					a02 += w * j0 * j2;
-					a11 += w * j1 * j1;
-					a12 += w * j1 * j2;
-					a22 += w * j2 * j2;
-					b0 -= w * j0 * e;
-					b1 -= w * j1 * e;
-					b2 -= w * j2 * e;
-				} else {
-					/* Isolated points pull less than surfaces:
-					 * both rows at half, so a quarter of the weight. */
-					double v = 0.25 * w;
-
-					a00 += v;
-					a02 -= v * uy;
-					a11 += v;
-					a12 += v * ux;
-					a22 += v * (ux * ux + uy * uy);
-					b0 -= v * ex;
-					b1 -= v * ey;
-					b2 -= v * (-uy * ex + ux * ey);
-				}
-			}
-			A[0][0] = a00; A[0][1] = A[1][0] = a01; A[0][2] = A[2][0] = a02;
-			A[1][1] = a11; A[1][2] = A[2][1] = a12; A[2][2] = a22;
-			b[0] = b0; b[1] = b1; b[2] = b2;
+			lm__pairs_normal_equations(ab, &pr, w2, cx, cy);
+			A[0][0] = ab[0]; A[0][1] = A[1][0] = ab[1]; A[0][2] = A[2][0] = ab[2];
+			A[1][1] = ab[3]; A[1][2] = A[2][1] = ab[4]; A[2][2] = ab[5];
+			b[0] = ab[6]; b[1] = ab[7]; b[2] = ab[8];
 		}
 		if (solve3(A, b, x) < 0)
 			goto degenerate;
