@@ -478,4 +478,84 @@ void lm__shift_ref_free(lm__shift_ref *r);
 int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
 			 double th, double mu, const lm_pose *est, const lm_point *nc);
 
+/* ---- the projective pairing a block at a time (align-pair.c) ---- */
+
+/* Each placed point's pair: the point index (-1: none) and its squared
+ * distance (meaningful only with a pair). */
+typedef struct lm__paired {
+	long j[LM__PLACE_BLOCK];
+	double d2[LM__PLACE_BLOCK];
+} lm__paired;
+
+/* The pairs of b's first n points on projective surface s within
+ * dmax + half_gap × ρ of each: for every point the answer of
+ * lm__surface_ray() and lm__surface_pair_ray() (none when the first is
+ * LM__NO_RAY), the same doubles. */
+void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap);
+
+/* The refinement's pairs as arrays, in the order found: the point as
+ * placed, its pair and the pair's normal ((0, 0): point to point), and
+ * the residual |n·(p - q)| (with no normal |p - q|), m of them (the
+ * arrays have room for 3 more); the residuals above small_max also into
+ * res (big of them), those at or below it counted in small. */
+typedef struct lm__pairs {
+	double *px, *py, *qx, *qy, *nx, *ny, *r;
+	double *res;
+	size_t m, small, big;
+	double small_max;
+} lm__pairs;
+
+/* o's 8 arrays (its 7 and res) in v, cap entries each; no pairs yet. */
+static inline void lm__pairs_on(lm__pairs *o, double *v, size_t cap, double small_max)
+{
+	o->px = v;
+	o->py = v + cap;
+	o->qx = v + 2 * cap;
+	o->qy = v + 3 * cap;
+	o->nx = v + 4 * cap;
+	o->ny = v + 5 * cap;
+	o->r = v + 6 * cap;
+	o->res = v + 7 * cap;
+	o->m = o->small = o->big = 0;
+	o->small_max = small_max;
+}
+
+/* Add p's pair q (normal nn; squared distance d2) to o. */
+static inline void lm__pairs_add(lm__pairs *o, lm_point p, lm_point q, lm_point nn, double d2)
+{
+	double r;
+
+	if (nn.x != 0.0 || nn.y != 0.0)
+		r = fabs(nn.x * (p.x - q.x) + nn.y * (p.y - q.y));
+	else
+		r = sqrt(d2);
+	o->px[o->m] = p.x;
+	o->py[o->m] = p.y;
+	o->qx[o->m] = q.x;
+	o->qy[o->m] = q.y;
+	o->nx[o->m] = nn.x;
+	o->ny[o->m] = nn.y;
+	o->r[o->m++] = r;
+	if (r <= o->small_max)
+		o->small++;
+	else
+		o->res[o->big++] = r;
+}
+
+/* The pairs of b's first n points (lm__pair_rays()) added to o, each
+ * as lm__pairs_add() would add it, in order. Needs the normals. */
+void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap);
+
+/* The refinement's normal equations of o's pairs with weights w2 about
+ * the centroid (cx, cy): A's six distinct entries (a00 a01 a02 a11 a12
+ * a22) and b (b0 b1 b2) into ab, the values of lm__refine_unless()'s
+ * serial sums. */
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+				double cy);
+/* The same by the scalar expressions alone (the reference of the lanes). */
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+				       double cx, double cy);
+
 #endif

@@ -1,0 +1,386 @@
+/* The projective pairing of a block of placed points, four points at a
+ * time in AVX2 lanes: each point's ray (lm__surface_ray()) and the
+ * nearest of the four rays about it (lm__surface_pair_ray()), with the
+ * same doubles and the same choice, ties included. GCC 12 does not
+ * vectorize the scalar loop (the table lookups keep it from if-converting
+ * it), so the lanes are written out; the scalar expressions remain the
+ * baseline and do a block's last few points. */
+#include "config.h"
+
+#include <math.h>
+
+#include "align-private.h"
+
+/* One point by the scalar expressions: the reference for the lanes. */
+static void pair_one(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t t,
+		     double dmax, double half_gap)
+{
+	lm_point q = { b->x[t], b->y[t] };
+	long k = lm__surface_ray(s, b->a[t]);
+	double r = dmax + half_gap * b->rho[t];
+
+	o->j[t] = k == LM__NO_RAY ? -1 : lm__surface_pair_ray(s, q, k, r * r, &o->d2[t]);
+}
+
+/* The same for the refinement: the pair added to o. */
+static void pair_one_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t t,
+			  double dmax, double half_gap)
+{
+	lm_point p = { b->x[t], b->y[t] };
+	long k = lm__surface_ray(s, b->a[t]), j = -1;
+	double r = dmax + half_gap * b->rho[t], d2;
+
+	if (k != LM__NO_RAY)
+		j = lm__surface_pair_ray(s, p, k, r * r, &d2);
+	if (j >= 0)
+		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
+}
+
+/* Pair i's terms in the normal equations: the point about the centroid
+ * (ux, uy), its weight, its offset from its pair (ex, ey), the normal,
+ * and with one (line) the Jacobian's turn term j2 and the signed
+ * residual e. */
+typedef struct pair_terms {
+	double ux, uy, w, ex, ey, nx, ny, j2, e;
+	int line;
+} pair_terms;
+
+static inline __attribute__((always_inline)) pair_terms
+terms_of(const lm__pairs *o, const double *w2, size_t i, double cx, double cy)
+{
+	pair_terms t;
+
+	t.ux = o->px[i] - cx;
+	t.uy = o->py[i] - cy;
+	t.w = w2[i];
+	t.ex = o->px[i] - o->qx[i];
+	t.ey = o->py[i] - o->qy[i];
+	t.nx = o->nx[i];
+	t.ny = o->ny[i];
+	t.line = t.nx != 0.0 || t.ny != 0.0;
+	if (t.line) {
+		t.j2 = -t.nx * t.uy + t.ny * t.ux;
+		t.e = t.nx * t.ex + t.ny * t.ey;
+	} else {
+		t.j2 = t.e = 0.0;
+	}
+	return t;
+}
+
+/* The normal equations of o's pairs by the scalar expressions: the six
+ * distinct entries of A and b, each a serial sum in pair order. */
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+				       double cx, double cy)
+{
+	double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+	double b0 = 0, b1 = 0, b2 = 0;
+	size_t i;
+
+	for (i = 0; i < o->m; i++) {
+		pair_terms T = terms_of(o, w2, i, cx, cy);
+		const double ux = T.ux, uy = T.uy, w = T.w, ex = T.ex, ey = T.ey;
+
+		if (T.line) {
+			const double j0 = T.nx, j1 = T.ny, j2 = T.j2, e = T.e;
+
+			a00 += w * j0 * j0;
+			a01 += w * j0 * j1;
+			a02 += w * j0 * j2;
+			a11 += w * j1 * j1;
+			a12 += w * j1 * j2;
+			a22 += w * j2 * j2;
+			b0 -= w * j0 * e;
+			b1 -= w * j1 * e;
+			b2 -= w * j2 * e;
+		} else {
+			/* Isolated points pull less than surfaces:
+			 * both rows at half, so a quarter of the weight. */
+			double v = 0.25 * w;
+
+			a00 += v;
+			a02 -= v * uy;
+			a11 += v;
+			a12 += v * ux;
+			a22 += v * (ux * ux + uy * uy);
+			b0 -= v * ex;
+			b1 -= v * ey;
+			b2 -= v * (-uy * ex + ux * ey);
+		}
+	}
+	ab[0] = a00; ab[1] = a01; ab[2] = a02; ab[3] = a11; ab[4] = a12; ab[5] = a22;
+	ab[6] = b0; ab[7] = b1; ab[8] = b2;
+}
+
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
+#include <immintrin.h>
+#define PAIR_LANES 1
+
+/* Two rays' points for each of four lanes, at xy[k0], .., xy[k3] (x y x y
+ * each), turned into a vector per ray and axis: (xa, ya) the first ray's
+ * of every lane, (xb, yb) the second's. */
+__attribute__((target("avx2"), always_inline))
+static inline void rays2(__m256d *xa, __m256d *ya, __m256d *xb, __m256d *yb,
+			 const double *xy, long k0, long k1, long k2, long k3)
+{
+	__m256d l0 = _mm256_loadu_pd(xy + k0), l1 = _mm256_loadu_pd(xy + k1);
+	__m256d l2 = _mm256_loadu_pd(xy + k2), l3 = _mm256_loadu_pd(xy + k3);
+	__m256d t0 = _mm256_unpacklo_pd(l0, l1), t1 = _mm256_unpackhi_pd(l0, l1);
+	__m256d t2 = _mm256_unpacklo_pd(l2, l3), t3 = _mm256_unpackhi_pd(l2, l3);
+
+	*xa = _mm256_permute2f128_pd(t0, t2, 0x20);
+	*xb = _mm256_permute2f128_pd(t0, t2, 0x31);
+	*ya = _mm256_permute2f128_pd(t1, t3, 0x20);
+	*yb = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* The lanes of v that pk (a row of keep[] below) keeps, stored from
+ * to[0] on; the rest of to[0..3] is overwritten. */
+__attribute__((target("avx2"), always_inline))
+static inline void keep4(double *to, __m256d v, __m256i pk)
+{
+	_mm256_storeu_si256((__m256i *)to, _mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), pk));
+}
+
+/* Four points a step; returns how many points it did (a multiple of 4).
+ * Every operation is the scalar one's, in IEEE double lanes: multiplies
+ * and adds apart (no FMA: the target is AVX2 alone, and the lanes' build
+ * has -ffp-contract=off), the floor of a value taken exactly, the choice
+ * among the four rays the same sequence of <= tests. */
+__attribute__((target("avx2"), always_inline))
+static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s,
+			       const lm__placed *b, size_t n, double dmax, double half_gap,
+			       const int full)
+{
+	/* Lanes a mask keeps, moved to the front (as 8 × 32 bits), and
+	 * how many. */
+	static const int keep[16][8] __attribute__((aligned(32))) = {
+		{ 0, 0, 0, 0, 0, 0, 0, 0 }, { 0, 1, 0, 0, 0, 0, 0, 0 },
+		{ 2, 3, 0, 0, 0, 0, 0, 0 }, { 0, 1, 2, 3, 0, 0, 0, 0 },
+		{ 4, 5, 0, 0, 0, 0, 0, 0 }, { 0, 1, 4, 5, 0, 0, 0, 0 },
+		{ 2, 3, 4, 5, 0, 0, 0, 0 }, { 0, 1, 2, 3, 4, 5, 0, 0 },
+		{ 6, 7, 0, 0, 0, 0, 0, 0 }, { 0, 1, 6, 7, 0, 0, 0, 0 },
+		{ 2, 3, 6, 7, 0, 0, 0, 0 }, { 0, 1, 2, 3, 6, 7, 0, 0 },
+		{ 4, 5, 6, 7, 0, 0, 0, 0 }, { 0, 1, 4, 5, 6, 7, 0, 0 },
+		{ 2, 3, 4, 5, 6, 7, 0, 0 }, { 0, 1, 2, 3, 4, 5, 6, 7 },
+	};
+	static const unsigned char kept[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
+	size_t m = full ? f->m : 0, small = full ? f->small : 0, big = full ? f->big : 0;
+	const __m256d vsmall = _mm256_set1_pd(full ? f->small_max : 0.0);
+	const double step = s->step;
+	const __m256d vstep = _mm256_set1_pd(step), zero = _mm256_setzero_pd();
+	const __m256d hs = _mm256_set1_pd(0.5 * fabs(step));
+	const __m256d wrap = _mm256_set1_pd(step > 0.0 ? 2.0 * M_PI : -2.0 * M_PI);
+	const __m256d lo = _mm256_set1_pd(-1.5), top = _mm256_set1_pd((double)s->nrays + 0.5);
+	const __m256d sign = _mm256_set1_pd(-0.0), vdmax = _mm256_set1_pd(dmax);
+	const __m256d vgap = _mm256_set1_pd(half_gap), none = _mm256_set1_pd(-1.0);
+	const __m256d one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0);
+	const __m256d three = _mm256_set1_pd(3.0);
+	const double *nrm = (const double *)s->normal;
+	const double *xy = (const double *)s->ray_xy;
+	const long long *ray_pt = (const long long *)s->ray_pt;
+	size_t i;
+
+	for (i = 0; i + 4 <= n; i += 4) {
+		__m256d a = _mm256_loadu_pd(b->a + i), u, ok, uc, r, best, hit, qx, qy, px, py;
+		__m256d x0, x1, x2, x3, y0, y1, y2, y3;
+		__m128i k, ridx;
+		__m256i j;
+		long k0, k1, k2, k3;
+
+		/* lm__surface_ray(): across the wrap, the ray's index, in reach */
+		u = _mm256_and_pd(_mm256_cmp_pd(_mm256_mul_pd(a, vstep), zero, _CMP_LT_OQ),
+				  _mm256_cmp_pd(_mm256_andnot_pd(sign, a), hs, _CMP_GT_OQ));
+		a = _mm256_blendv_pd(a, _mm256_add_pd(a, wrap), u);
+		u = _mm256_div_pd(a, vstep);
+		ok = _mm256_and_pd(_mm256_cmp_pd(u, lo, _CMP_GT_OQ), _mm256_cmp_pd(u, top, _CMP_LT_OQ));
+		/* Out of reach: ray 0, whose neighbours the padding holds; the
+		 * lane's answer is dropped. The floor of a value in reach is an
+		 * integer below 2^31: its conversion is exact. */
+		uc = _mm256_and_pd(u, ok);
+		k = _mm256_cvttpd_epi32(_mm256_floor_pd(uc));
+		k0 = 2L * _mm_cvtsi128_si32(k);
+		k1 = 2L * _mm_extract_epi32(k, 1);
+		k2 = 2L * _mm_extract_epi32(k, 2);
+		k3 = 2L * _mm_extract_epi32(k, 3);
+		/* The four rays k - 1 .. k + 2 of each point, two of them per
+		 * load (x y x y), transposed into one vector per ray and axis. */
+		rays2(&x0, &y0, &x1, &y1, xy - 2, k0, k1, k2, k3);
+		rays2(&x2, &y2, &x3, &y3, xy + 2, k0, k1, k2, k3);
+		/* lm__surface_pair_ray() from best = r², r = dmax + half_gap ρ:
+		 * ray by ray, a squared distance at or under the best so far
+		 * takes its place. */
+		r = _mm256_add_pd(vdmax, _mm256_mul_pd(vgap, _mm256_loadu_pd(b->rho + i)));
+		best = _mm256_mul_pd(r, r);
+		px = _mm256_loadu_pd(b->x + i);
+		py = _mm256_loadu_pd(b->y + i);
+		hit = none;
+		qx = qy = zero;
+#define TRY(X, Y, C)                                                                  \
+	do {                                                                            \
+		__m256d dx = _mm256_sub_pd(X, px), dy = _mm256_sub_pd(Y, py);           \
+		__m256d e = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)); \
+		__m256d take = _mm256_cmp_pd(e, best, _CMP_LE_OQ);                      \
+                                                                                        \
+		hit = _mm256_blendv_pd(hit, C, take);                                   \
+		best = _mm256_blendv_pd(best, e, take);                                 \
+		if (full) {                                                             \
+			qx = _mm256_blendv_pd(qx, X, take);                             \
+			qy = _mm256_blendv_pd(qy, Y, take);                             \
+		}                                                                       \
+	} while (0)
+		TRY(x0, y0, zero);
+		TRY(x1, y1, one);
+		TRY(x2, y2, two);
+		TRY(x3, y3, three);
+#undef TRY
+		/* The point of ray k - 1 + hit, or -1: none in reach, or no ray. */
+		ok = _mm256_and_pd(ok, _mm256_cmp_pd(hit, zero, _CMP_GE_OQ));
+		ridx = _mm_add_epi32(_mm_sub_epi32(k, _mm_set1_epi32(1)),
+				     _mm256_cvttpd_epi32(_mm256_max_pd(hit, zero)));
+		j = _mm256_i32gather_epi64(ray_pt, ridx, 8);
+		j = _mm256_blendv_epi8(_mm256_set1_epi64x(-1), j, _mm256_castpd_si256(ok));
+		if (!full) {
+			_mm256_storeu_si256((__m256i *)(o->j + i), j);
+			_mm256_storeu_pd(o->d2 + i, best);
+			continue;
+		}
+		{
+			/* The pair's normal and the residual (s->p[j] is
+			 * ray_xy[k - 1 + hit]), the paired lanes added in order:
+			 * each vector's kept lanes moved to the front and stored
+			 * at the end of its array. */
+			__m256i j2 = _mm256_slli_epi64(j, 1);
+			__m256d nx = _mm256_mask_i64gather_pd(zero, nrm, j2, ok, 8);
+			__m256d ny = _mm256_mask_i64gather_pd(zero, nrm + 1, j2, ok, 8);
+			__m256d line = _mm256_add_pd(_mm256_mul_pd(nx, _mm256_sub_pd(px, qx)),
+						     _mm256_mul_pd(ny, _mm256_sub_pd(py, qy)));
+			__m256d has = _mm256_or_pd(_mm256_cmp_pd(nx, zero, _CMP_NEQ_UQ),
+						   _mm256_cmp_pd(ny, zero, _CMP_NEQ_UQ));
+			__m256d rv = _mm256_blendv_pd(_mm256_sqrt_pd(best),
+						      _mm256_andnot_pd(sign, line), has);
+			int mk = _mm256_movemask_pd(ok);
+			int ms = mk & _mm256_movemask_pd(_mm256_cmp_pd(rv, vsmall, _CMP_LE_OQ));
+			int mb = mk & ~ms;
+			__m256i pk = _mm256_load_si256((const __m256i *)keep[mk]);
+			__m256i pb = _mm256_load_si256((const __m256i *)keep[mb]);
+
+			keep4(f->px + m, px, pk);
+			keep4(f->py + m, py, pk);
+			keep4(f->qx + m, qx, pk);
+			keep4(f->qy + m, qy, pk);
+			keep4(f->nx + m, nx, pk);
+			keep4(f->ny + m, ny, pk);
+			keep4(f->r + m, rv, pk);
+			keep4(f->res + big, rv, pb);
+			m += kept[mk];
+			small += kept[ms];
+			big += kept[mb];
+		}
+	}
+	if (full) {
+		f->m = m;
+		f->small = small;
+		f->big = big;
+	}
+	return i;
+}
+
+__attribute__((target("avx2")))
+static size_t pair_avx2_d2(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+			   double dmax, double half_gap)
+{
+	return pair_avx2(o, NULL, s, b, n, dmax, half_gap, 0);
+}
+
+__attribute__((target("avx2")))
+static size_t pair_avx2_full(lm__pairs *f, const lm__surface *s, const lm__placed *b,
+			     size_t n, double dmax, double half_gap)
+{
+	return pair_avx2(NULL, f, s, b, n, dmax, half_gap, 1);
+}
+/* lm__pairs_normal_equations_scalar() with eight of its nine sums in two vectors,
+ * (a00 a01 a02 a11) and (a12 a22 b0 b1): each lane the same serial sum,
+ * its terms the same products (x -= t is x += -t, and -(a·b) is
+ * a·(-b), exactly). A point-to-point pair adds +0 to the sums it leaves
+ * alone (a01), which changes none: a sum that starts at +0 is never -0. */
+__attribute__((target("avx2")))
+static void normal_equations_avx2(double ab[9], const lm__pairs *o, const double *w2,
+				  double cx, double cy)
+{
+	__m256d s1 = _mm256_setzero_pd(), s2 = _mm256_setzero_pd();
+	const __m256d neg_hi = _mm256_set_pd(-0.0, -0.0, 0.0, 0.0);
+	double b2 = 0;
+	size_t i;
+
+	for (i = 0; i < o->m; i++) {
+		pair_terms T = terms_of(o, w2, i, cx, cy);
+
+		if (T.line) {
+			/* j0 = nx, j1 = ny, j2, e */
+			__m256d J = _mm256_set_pd(T.e, T.j2, T.ny, T.nx);
+			__m256d wj = _mm256_mul_pd(_mm256_set1_pd(T.w), J); /* w j0, w j1, w j2, . */
+
+			/* (w j0) j0, (w j0) j1, (w j0) j2, (w j1) j1 */
+			s1 = _mm256_add_pd(s1, _mm256_mul_pd(_mm256_permute4x64_pd(wj, 0x40),
+							     _mm256_permute4x64_pd(J, 0x64)));
+			/* (w j1) j2, (w j2) j2, (w j0)(-e), (w j1)(-e) */
+			s2 = _mm256_add_pd(s2, _mm256_mul_pd(_mm256_permute4x64_pd(wj, 0x49),
+							     _mm256_xor_pd(_mm256_permute4x64_pd(J, 0xfa),
+									   neg_hi)));
+			b2 -= T.w * T.j2 * T.e;
+		} else {
+			double v = 0.25 * T.w;
+
+			s1 = _mm256_add_pd(s1, _mm256_set_pd(v, -(v * T.uy), 0.0, v));
+			s2 = _mm256_add_pd(s2, _mm256_set_pd(-(v * T.ey), -(v * T.ex),
+							     v * (T.ux * T.ux + T.uy * T.uy), v * T.ux));
+			b2 -= v * (-T.uy * T.ex + T.ux * T.ey);
+		}
+	}
+	_mm256_storeu_pd(ab, s1);
+	_mm256_storeu_pd(ab + 4, s2);
+	ab[8] = b2;
+}
+#endif
+
+/* Either o's pairs (f NULL) or f's. */
+static void pair_block(lm__paired *o, lm__pairs *f, const lm__surface *s, const lm__placed *b,
+		       size_t n, double dmax, double half_gap)
+{
+	size_t t = 0;
+
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2"))
+		t = f ? pair_avx2_full(f, s, b, n, dmax, half_gap) :
+			pair_avx2_d2(o, s, b, n, dmax, half_gap);
+#endif
+	for (; t < n; t++)
+		if (f)
+			pair_one_full(f, s, b, t, dmax, half_gap);
+		else
+			pair_one(o, s, b, t, dmax, half_gap);
+}
+
+void lm__pair_rays(lm__paired *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap)
+{
+	pair_block(o, NULL, s, b, n, dmax, half_gap);
+}
+
+void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
+		   double dmax, double half_gap)
+{
+	pair_block(NULL, o, s, b, n, dmax, half_gap);
+}
+
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+				double cy)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2")) {
+		normal_equations_avx2(ab, o, w2, cx, cy);
+		return;
+	}
+#endif
+	lm__pairs_normal_equations_scalar(ab, o, w2, cx, cy);
+}
