@@ -198,45 +198,44 @@ static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
 	return 0;
 }
 
-static int by_scan(const void *a, const void *b)
-{
-	size_t x = *(const size_t *)a, y = *(const size_t *)b;
-
-	return (x > y) - (x < y);
-}
-
-/* In the order of the scans, the visits come one after another: the
+/* The visits come one after another in the order of the scans: the
  * oldest scan not within LOOP_GAP of those chosen lies past the last
  * one chosen's LOOP_GAP (the chosen only grow), and its visit is the
- * run of scans from it up to LOOP_GAP on. So one pass over the sorted
- * candidates, each distance taken once, chooses what looking through
- * all of them for every choice chooses. */
-size_t lm__loop_choose(size_t *chosen, size_t tries, size_t *cand, size_t n,
+ * run of scans from it up to LOOP_GAP on. So each choice looks at the
+ * scans' numbers twice and measures distances within one visit only,
+ * and chooses what looking through every candidate's distance for every
+ * choice chooses. */
+size_t lm__loop_choose(size_t *chosen, size_t tries, const size_t *cand, size_t n,
 		       const lm_pose *ti, const lm_stamped_pose *traj)
 {
-	size_t k = 0, nchosen = 0;
+	size_t nchosen = 0, from = 0;
 
-	qsort(cand, n, sizeof(*cand), by_scan);
 	while (nchosen < tries) {
-		size_t first, best = (size_t)-1, q;
+		size_t first = (size_t)-1, best = (size_t)-1, k;
 		double bd = INFINITY;
 
-		while (k < n && nchosen > 0 && cand[k] < chosen[nchosen - 1] + LM__LOOP_GAP)
-			k++;
-		if (k == n)
+		for (k = 0; k < n; k++)
+			if (cand[k] >= from && cand[k] < first)
+				first = cand[k];
+		if (first == (size_t)-1)
 			break;
-		first = cand[k];
-		for (q = k; q < n && cand[q] - first < LM__LOOP_GAP; q++) {
-			const lm_pose *tj = &traj[cand[q]].pose;
-			double d = hypot(ti->x - tj->x, ti->y - tj->y);
+		for (k = 0; k < n; k++) {
+			size_t j = cand[k];
+			const lm_pose *tj;
+			double d;
 
+			if (j < first || j - first >= LM__LOOP_GAP)
+				continue;
+			tj = &traj[j].pose;
+			d = hypot(ti->x - tj->x, ti->y - tj->y);
 			/* Ties go to the older scan. */
-			if (d < bd || (d == bd && cand[q] < best)) {
+			if (d < bd || (d == bd && j < best)) {
 				bd = d;
-				best = cand[q];
+				best = j;
 			}
 		}
 		chosen[nchosen++] = best;
+		from = best + LM__LOOP_GAP;
 	}
 	return nchosen;
 }

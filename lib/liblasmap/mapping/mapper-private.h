@@ -257,12 +257,12 @@ struct lm_mapper {
 /* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
  * 0 or LM_ENOMEM. */
 int lm__graph_copy(lm_graph **out, const lm_graph *g);
-/* Up to tries of the scans cand[0..n) (sorted here) for a loop search
+/* Up to tries of the scans cand[0..n) (in any order) for a loop search
  * from pose ti: each from a different visit of the place (at least
  * LOOP_GAP scans from the others chosen), the oldest visits first and,
  * within a visit, the pose nearest ti (traj[j] is scan j's), ties to the
  * older. Returns how many, in chosen[]. */
-size_t lm__loop_choose(size_t *chosen, size_t tries, size_t *cand, size_t n,
+size_t lm__loop_choose(size_t *chosen, size_t tries, const size_t *cand, size_t n,
 		       const lm_pose *ti, const lm_stamped_pose *traj);
 
 /* Information over parameters p given over parameters q, where
