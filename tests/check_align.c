@@ -10,6 +10,7 @@
 #include <lasmap.h>
 
 #include "align-private.h"
+#include "scan-private.h"
 #include "scene.h"
 #include "test-util.h"
 
@@ -1228,6 +1229,192 @@ START_TEST(test_segment_distance_as_projection)
 }
 END_TEST
 
+/* The view check as it was written before its lanes (align-view.c at
+ * ba2c2b8), point by point: the two rays about the bearing, the
+ * segments reaching into them, the readings that bracket it. */
+static int ref_bracket(const lm_scan *s, long k, double *lo, double *hi)
+{
+	long j;
+
+	*lo = INFINITY;
+	*hi = -INFINITY;
+	for (j = k; j <= k + 1; j++) {
+		double r;
+
+		if (j < 0 || j >= (long)s->n || s->status[j] != LM_RAY_VALID)
+			return 0;
+		r = s->range[j];
+		if (r < *lo) *lo = r;
+		if (r > *hi) *hi = r;
+	}
+	return 1;
+}
+
+static double ref_projective(const lm__surface *s, lm_point q, long k)
+{
+	double best, e, dx, dy;
+	long j;
+
+	dx = s->ray_xy[k].x - q.x;
+	dy = s->ray_xy[k].y - q.y;
+	best = dx * dx + dy * dy;
+	dx = s->ray_xy[k + 1].x - q.x;
+	dy = s->ray_xy[k + 1].y - q.y;
+	e = dx * dx + dy * dy;
+	if (e < best)
+		best = e;
+	for (j = k - 1; j <= k + 1; j++) {
+		long i = s->ray_pt[j];
+
+		if (i >= 0 && s->link[i]) {
+			e = lm__segment_distance2(s->p[i], s->p[i + 1], q);
+			if (e < best)
+				best = e;
+		}
+	}
+	return best;
+}
+
+static void ref_view_check(const lm__view *v, const lm_point *pts, const float *width, size_t n,
+			   size_t stride, const lm_pose *pose, double d, lm__check *out)
+{
+	const lm_scan *s = v->scan;
+	double c = cos(pose->theta), sn = sin(pose->theta);
+	double top = (double)s->n - 0.5, step = s->step;
+	size_t i;
+
+	memset(out, 0, sizeof(*out));
+	for (i = 0; i < n; i += stride) {
+		double x = pose->x + c * pts[i].x - sn * pts[i].y;
+		double y = pose->y + sn * pts[i].x + c * pts[i].y;
+		lm_point q = { x, y };
+		double rho = sqrt(x * x + y * y), a = lm__atan2(y, x) - v->surf.start_angle;
+		double dd = d + v->surf.tol_per_m * rho, u = a / step, e2, lo, hi;
+		long k;
+
+		if (u < -0.5 || u > top)
+			continue;
+		k = lm__ifloor(u);
+		e2 = ref_projective(&v->surf, q, k);
+		if (e2 <= dd * dd) {
+			double w = 1.0 - e2 / (dd * dd);
+
+			out->matched++;
+			out->comparable++;
+			out->closeness += w * w;
+			continue;
+		}
+		if (!ref_bracket(s, k, &lo, &hi))
+			continue;
+		if (rho < lo - 2.0 * dd) {
+			if (!width || (double)width[i] >= rho * fabs(step))
+				out->conflicts++;
+		} else if (rho <= hi + dd) {
+			out->comparable++;
+		}
+	}
+}
+
+/* Six scans of sc from random poses; how many. */
+static size_t scattered_scans(lm_scan **scan, lm_pose *pose, const tu_scene *sc)
+{
+	size_t n;
+
+	for (n = 0; n < 6; n++) {
+		pose[n] = tu_scene_random_pose(sc, 0.4);
+		scan[n] = tu_scene_scan(sc, &pose[n], 361, 180, 8.191, NOISE_M);
+	}
+	return n;
+}
+
+/* The view check, four points at a time and one by one, is the scalar
+ * code's, to the bit: real outdoor and indoor scans and a simulated
+ * cluttered room, at their odometry, near it and far off, every stride
+ * the searches use, with and without the objects' widths. */
+START_TEST(test_view_check_as_scalar)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "carmen/intel-head.log" };
+	size_t f, k, cases = 0, landed = 0, conflicts = 0, seen = 0;
+	tu_scene sc;
+
+	tu_seed(41);
+	tu_scene_clutter(&sc, 5);
+	for (f = 0; f < 3; f++) {
+		lm_scan *scan[16] = { NULL };
+		lm_pose odom[16];
+		size_t n = f < 2 ? read_log(scan, odom, 16, logs[f]) : scattered_scans(scan, odom, &sc);
+
+		ck_assert_uint_ge(n, 4);
+		for (k = 0; k + 1 < n; k++) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm__view vr, vc;
+			size_t t;
+
+			ck_assert_int_eq(lm__view_build(&vr, scan[k], NULL), 0);
+			ck_assert_int_eq(lm__view_build(&vc, scan[k + 1], NULL), 0);
+			ck_assert(vr.polar && vc.polar);
+			for (t = 0; t < 24; t++) {
+				lm_pose p = est;
+				size_t stride = t % 4 + 1;
+				double d = t % 3 ? 0.05 : 0.1;
+				const float *w = t % 5 ? vc.width : NULL;
+				lm__check want, got[2];
+				int lanes;
+
+				if (t == 1) {
+					p.x = p.y = p.theta = 0.0; /* the view's own points */
+				} else if (t > 1) {
+					double r = t < 12 ? 0.3 : 3.0;
+
+					p.x += tu_uniform(-r, r);
+					p.y += tu_uniform(-r, r);
+					p.theta += tu_uniform(-r, r) / 3.0;
+				}
+				if (t == 1)
+					ref_view_check(&vr, vr.pts, vr.width, vr.npts, 1, &p, d, &want);
+				else
+					ref_view_check(&vr, vc.pts, w, vc.npts, stride, &p, d, &want);
+				for (lanes = 0; lanes < 2; lanes++) {
+					if (t == 1)
+						lm__view_check_lanes(&vr, vr.pts, vr.width, vr.npts, 1, &p, d,
+								     &got[lanes], lanes);
+					else
+						lm__view_check_lanes(&vr, vc.pts, w, vc.npts, stride, &p, d,
+								     &got[lanes], lanes);
+					ck_assert_msg(got[lanes].matched == want.matched &&
+						      got[lanes].comparable == want.comparable &&
+						      got[lanes].conflicts == want.conflicts,
+						      "log %zu pair %zu case %zu lanes %d: counts %zu %zu %zu, "
+						      "not %zu %zu %zu", f, k, t, lanes, got[lanes].matched,
+						      got[lanes].comparable, got[lanes].conflicts, want.matched,
+						      want.comparable, want.conflicts);
+					ck_assert_msg(memcmp(&got[lanes].closeness, &want.closeness,
+							     sizeof(want.closeness)) == 0,
+						      "log %zu pair %zu case %zu lanes %d: closeness %.17g, "
+						      "not %.17g", f, k, t, lanes, got[lanes].closeness,
+						      want.closeness);
+				}
+				cases++;
+				landed += want.matched;
+				conflicts += want.conflicts;
+				seen += want.comparable - want.matched;
+			}
+			lm__view_free(&vr);
+			lm__view_free(&vc);
+		}
+		for (k = 0; k < n; k++)
+			lm_scan_free(scan[k]);
+	}
+	/* Every branch taken, many times over. */
+	ck_assert_uint_ge(cases, 250);
+	ck_assert_uint_ge(landed, 4000);
+	ck_assert_uint_ge(conflicts, 4000);
+	ck_assert_uint_ge(seen, 800);
+	if (!lm__view_block_lanes())
+		printf("  (no AVX2 here: the view check's lanes were not run)\n");
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1258,6 +1445,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_view_check_as_scalar);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -10,3 +10,7 @@ lib_liblasmap_liblasmap_lanes_la_SOURCES = \
 lib_liblasmap_liblasmap_lanes_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	-fno-trapping-math -fno-math-errno
 lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
+## The view check's points four at a time (AVX2 intrinsics, chosen at run
+## time; no FMA, so the same doubles as its scalar code).
+lib_liblasmap_liblasmap_lanes_la_SOURCES += \
+	lib/liblasmap/align/align-view-lanes.c

@@ -216,6 +216,8 @@ typedef struct lm__view {
 	/* Per point, how wide the object it lies on is (m): the span of its
 	 * run of linked points; 0 for a point alone (a pole, a leg, a leaf). */
 	float *width;
+	/* polar: per ray, what the check reads of it (align-view.c) */
+	struct lm__ray_rec *rays;
 } lm__view;
 
 int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool);
@@ -477,5 +479,36 @@ void lm__shift_ref_free(lm__shift_ref *r);
  * same mu: the same doubles. */
 int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
 			 double th, double mu, const lm_pose *est, const lm_point *nc);
+
+/* ---- the view check's rays, and its points a block at a time ---- */
+
+/* What lm__view_check() reads of a polar view's ray j, in one place: its
+ * point (as ray_xy[j]), the surface segment from it to the next point
+ * (b - a, and its squared length; vx = vy = NaN, l2 = 1 when it starts
+ * none, so that its distance is NaN and never the nearest) and the
+ * readings of rays j, j + 1 that bracket a bearing there (lo = -INFINITY,
+ * hi = NaN when they say nothing: no test of them then holds). Padded by
+ * LM__RAY_PAD rays either side, as ray_xy[]. */
+typedef struct lm__ray_rec {
+	double x, y, vx, vy, l2, lo, hi, unused;
+} lm__ray_rec;
+
+/* The points of block b (cnt of them; width[t * stride] the t-th's
+ * object width, or width NULL) checked against a polar view's rays, as
+ * lm__view_check() checks them: the counts added to out's, closeness
+ * added to out->closeness point by point in order. lanes: 1 to take four
+ * points at a time where the processor can (AVX2), 0 for the scalar
+ * code; the same doubles either way. */
+void lm__view_block(lm__check *out, const lm__ray_rec *rays, const lm__placed *b, size_t cnt,
+		    const float *width, size_t stride, double d, double per_m, double top,
+		    double step, int lanes);
+
+/* lm__view_check() with the choice of lm__view_block()'s lanes (tests). */
+void lm__view_check_lanes(const lm__view *v, const lm_point *pts, const float *width,
+			  size_t n, size_t stride, const lm_pose *pose, double d,
+			  lm__check *out, int lanes);
+
+/* Whether lm__view_block() takes four points at a time here. */
+int lm__view_block_lanes(void);
 
 #endif

@@ -59,52 +59,12 @@ static void object_widths(float *w, const lm__surface *s)
 	}
 }
 
-int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
-{
-	size_t i;
-	int rc;
-
-	memset(v, 0, sizeof(*v));
-	v->scan = scan;
-	v->polar = in_sensor_frame(scan);
-	v->pts = malloc(scan->n * sizeof(*v->pts));
-	if (!v->pts)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < scan->n; i++)
-		if (scan->status[i] == LM_RAY_VALID)
-			v->pts[v->npts++] = scan->point[i];
-	rc = lm__surface_build(&v->surf, scan, pool);
-	v->surf.projective = v->polar;
-	if (rc == 0 && !(v->width = malloc((v->npts ? v->npts : 1) * sizeof(*v->width))))
-		rc = lm_error_set(LM_ENOMEM, "out of memory");
-	if (rc < 0 ||
-	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
-		lm__surface_free(&v->surf);
-		free(v->pts);
-		free(v->width);
-		v->pts = NULL;
-		v->width = NULL;
-		return rc;
-	}
-	/* The surface holds the same points in the same order. */
-	object_widths(v->width, &v->surf);
-	return rc;
-}
-
-void lm__view_free(lm__view *v)
-{
-	lm__surface_free(&v->surf);
-	free(v->pts);
-	free(v->width);
-	memset(v, 0, sizeof(*v));
-}
-
 /* The readings of the two rays k, k + 1 that bracket a bearing (lo <= hi).
  * Returns 0 when the rays say nothing there (outside the field of view,
  * dazzle, filtered, and no echo: glass and dark surfaces return none at
  * any range, so an empty ray is no proof of free space). Using both rays means a point on a surface seen at a
  * grazing angle between them is neither free space nor hidden. */
-static int bracket(const lm_scan *s, long k, double *lo, double *hi)
+static inline int bracket(const lm_scan *s, long k, double *lo, double *hi)
 {
 	long j;
 
@@ -125,45 +85,90 @@ static int bracket(const lm_scan *s, long k, double *lo, double *hi)
 	return 1;
 }
 
-/* Squared distance from q (in the view's frame, between rays k and k + 1) to
- * what the scanner saw along q's bearing: the points of the rays about u
- * and the surface segments between them; beyond any reach when they saw
- * nothing.
- * A projective association: O(1), and exactly the question "does q land
- * on what this scanner saw?". */
-static double projective_distance2(const lm__surface *s, lm_point q, long k)
+/* What the check reads of each ray (lm__ray_rec), in one table, so that
+ * a point's rays are one index and their segments need no tests: the
+ * same doubles as projective_distance2() and bracket() computed. */
+static lm__ray_rec *view_rays(const lm_scan *scan, const lm__surface *s)
 {
+	const lm__ray_rec none = { LM__FAR_M, LM__FAR_M, NAN, NAN, 1.0, -INFINITY, NAN, 0.0 };
+	const long n = (long)scan->n, pad = LM__RAY_PAD;
+	lm__ray_rec *r = malloc((size_t)(n + 2 * pad) * sizeof(*r));
 	long j;
-	double best, e, dx, dy;
 
-	/* The points of the two rays that bracket the bearing (k and k + 1
-	 * lie within the surface's padding; rays without a point lie out of
-	 * any reach)... */
-	dx = s->ray_xy[k].x - q.x;
-	dy = s->ray_xy[k].y - q.y;
-	best = dx * dx + dy * dy;
-	dx = s->ray_xy[k + 1].x - q.x;
-	dy = s->ray_xy[k + 1].y - q.y;
-	e = dx * dx + dy * dy;
-	if (e < best)
-		best = e;
-	/* ...and the surface segments that reach into the bracket from
-	 * either side (the last point has no link). */
-	for (j = k - 1; j <= k + 1; j++) {
+	if (!r)
+		return NULL;
+	r += pad;
+	for (j = 1; j <= pad; j++)
+		r[-j] = r[n - 1 + j] = none;
+	for (j = 0; j < n; j++) {
 		long i = s->ray_pt[j];
 
-		if (i >= 0 && s->link[i]) {
-			e = lm__segment_distance2(s->p[i], s->p[i + 1], q);
-			if (e < best)
-				best = e;
+		r[j] = none;
+		if (i < 0)
+			continue; /* no point, so no segment nor bracket */
+		r[j].x = s->p[i].x;
+		r[j].y = s->p[i].y;
+		if (s->link[i]) {
+			r[j].vx = s->p[i + 1].x - s->p[i].x;
+			r[j].vy = s->p[i + 1].y - s->p[i].y;
+			r[j].l2 = r[j].vx * r[j].vx + r[j].vy * r[j].vy;
 		}
+		if (j + 1 < n && s->ray_pt[j + 1] >= 0)
+			bracket(scan, j, &r[j].lo, &r[j].hi);
 	}
-	return best;
+	return r;
 }
 
-void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
-		    size_t n, size_t stride, const lm_pose *pose, double d,
-		    lm__check *out)
+int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool)
+{
+	size_t i;
+	int rc;
+
+	memset(v, 0, sizeof(*v));
+	v->scan = scan;
+	v->polar = in_sensor_frame(scan);
+	v->pts = malloc(scan->n * sizeof(*v->pts));
+	if (!v->pts)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	for (i = 0; i < scan->n; i++)
+		if (scan->status[i] == LM_RAY_VALID)
+			v->pts[v->npts++] = scan->point[i];
+	rc = lm__surface_build(&v->surf, scan, pool);
+	v->surf.projective = v->polar;
+	if (rc == 0 && !(v->width = malloc((v->npts ? v->npts : 1) * sizeof(*v->width))))
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+	if (rc == 0 && v->polar && !(v->rays = view_rays(scan, &v->surf)))
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+	if (rc < 0 ||
+	    (!v->polar && (rc = lm__surface_prepare(&v->surf)) < 0)) {
+		lm__surface_free(&v->surf);
+		free(v->pts);
+		free(v->width);
+		if (v->rays)
+			free(v->rays - LM__RAY_PAD);
+		v->pts = NULL;
+		v->width = NULL;
+		v->rays = NULL;
+		return rc;
+	}
+	/* The surface holds the same points in the same order. */
+	object_widths(v->width, &v->surf);
+	return rc;
+}
+
+void lm__view_free(lm__view *v)
+{
+	lm__surface_free(&v->surf);
+	free(v->pts);
+	free(v->width);
+	if (v->rays)
+		free(v->rays - LM__RAY_PAD);
+	memset(v, 0, sizeof(*v));
+}
+
+void lm__view_check_lanes(const lm__view *v, const lm_point *pts, const float *width,
+			  size_t n, size_t stride, const lm_pose *pose, double d,
+			  lm__check *out, int lanes)
 {
 	const lm_scan *s = v->scan;
 	double c = cos(pose->theta), sn = sin(pose->theta);
@@ -172,67 +177,49 @@ void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
 	const lm__surface surf = v->surf;
 	const double per_m = surf.tol_per_m, top = (double)s->n - 0.5, step = s->step;
 	lm__placed blk;
+	lm__check acc;
 	size_t base;
 
-	memset(out, 0, sizeof(*out));
+	memset(&acc, 0, sizeof(acc));
 	for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
 		size_t t, cnt = (n - base + stride - 1) / stride;
 
 		if (cnt > LM__PLACE_BLOCK)
 			cnt = LM__PLACE_BLOCK;
 		lm__place(&blk, &surf, pts + base, cnt, stride, pose, c, sn);
+		/* A polar view: each point against what the scanner saw along
+		 * its bearing (align-view-lanes.c). */
+		if (v->polar) {
+			lm__view_block(&acc, v->rays, &blk, cnt, width ? width + base : NULL, stride,
+				       d, per_m, top, step, lanes);
+			continue;
+		}
 		for (t = 0; t < cnt; t++) {
 			lm_point q = { blk.x[t], blk.y[t] };
-			double e2, rho = blk.rho[t], lo, hi, u, dd = d;
-			size_t i = base + t * stride;
-			long k = 0;
-
 			/* Far points are spread wider by the beam: the match
 			 * distance grows with the range as the surface
 			 * tolerance does. */
-			dd += per_m * rho;
-			if (v->polar) {
-				u = blk.a[t] / step;
-				if (u < -0.5 || u > top)
-					continue; /* it did not look there */
-				k = lm__ifloor(u);
-				e2 = projective_distance2(&surf, q, k);
-			} else {
-				double e = lm__surface_distance(&surf, q, dd + LM__GAP_REACH);
+			double dd = d + per_m * blk.rho[t];
+			double e = lm__surface_distance(&surf, q, dd + LM__GAP_REACH), e2 = e * e;
 
-				e2 = e * e;
-			}
+			acc.comparable++;
 			if (e2 <= dd * dd) {
 				/* Biweight: 1 on the surface, 0 at d, smooth between. */
 				double w = 1.0 - e2 / (dd * dd);
 
-				out->matched++;
-				out->comparable++;
-				out->closeness += w * w;
-				continue;
+				acc.matched++;
+				acc.closeness += w * w;
 			}
-			if (!v->polar) {
-				out->comparable++;
-				continue;
-			}
-			if (!bracket(s, k, &lo, &hi))
-				continue; /* its rays there say nothing */
-			/* Free space is claimed with twice the margin: a far
-			 * surface seen at a grazing angle moves a lot in range
-			 * for a little turn. */
-			if (rho < lo - 2.0 * dd) {
-				/* Both rays went past: it saw through this point,
-				 * unless the point's object is narrow enough to fit
-				 * between them (a pole, a table leg: the rays miss
-				 * it). */
-				if (!width || (double)width[i] >= rho * fabs(step))
-					out->conflicts++;
-			}
-			else if (rho <= hi + dd)
-				out->comparable++; /* it saw this range, but nothing here */
-			/* else hidden behind what it saw */
 		}
 	}
+	*out = acc;
+}
+
+void lm__view_check(const lm__view *v, const lm_point *pts, const float *width,
+		    size_t n, size_t stride, const lm_pose *pose, double d,
+		    lm__check *out)
+{
+	lm__view_check_lanes(v, pts, width, n, stride, pose, d, out, 1);
 }
 
 double lm__consistency(const lm__view *ref, const lm__view *cur,
