@@ -59,35 +59,17 @@ static void object_widths(float *w, const lm__surface *s)
 	}
 }
 
-/* The readings of the two rays k, k + 1 that bracket a bearing (lo <= hi).
- * Returns 0 when the rays say nothing there (outside the field of view,
- * dazzle, filtered, and no echo: glass and dark surfaces return none at
- * any range, so an empty ray is no proof of free space). Using both rays means a point on a surface seen at a
- * grazing angle between them is neither free space nor hidden. */
-static inline int bracket(const lm_scan *s, long k, double *lo, double *hi)
-{
-	long j;
-
-	*lo = INFINITY;
-	*hi = -INFINITY;
-	for (j = k; j <= k + 1; j++) {
-		double r;
-
-		if (j < 0 || j >= (long)s->n)
-			return 0;
-		if (s->status[j] == LM_RAY_VALID)
-			r = s->range[j];
-		else
-			return 0;
-		if (r < *lo) *lo = r;
-		if (r > *hi) *hi = r;
-	}
-	return 1;
-}
-
 /* What the check reads of each ray (lm__ray_rec), in one table, so that
- * a point's rays are one index and their segments need no tests: the
- * same doubles as projective_distance2() and bracket() computed. */
+ * a point's rays are one index and their segments need no tests.
+ *
+ * A point is checked against the points of the two rays k, k + 1 that
+ * bracket its bearing, the surface segments that reach into the bracket
+ * from either side (from rays k - 1, k, k + 1), and the readings of the
+ * two rays (lo <= hi). Those say nothing unless both rays hold a point
+ * (outside the field of view, dazzle, filtered, and no echo: glass and
+ * dark surfaces return none at any range, so an empty ray is no proof
+ * of free space); using both means a point on a surface seen at a
+ * grazing angle between them is neither free space nor hidden. */
 static lm__ray_rec *view_rays(const lm_scan *scan, const lm__surface *s)
 {
 	const lm__ray_rec none = { LM__FAR_M, LM__FAR_M, NAN, NAN, 1.0, -INFINITY, NAN, 0.0 };
@@ -113,8 +95,19 @@ static lm__ray_rec *view_rays(const lm_scan *scan, const lm__surface *s)
 			r[j].vy = s->p[i + 1].y - s->p[i].y;
 			r[j].l2 = r[j].vx * r[j].vx + r[j].vy * r[j].vy;
 		}
-		if (j + 1 < n && s->ray_pt[j + 1] >= 0)
-			bracket(scan, j, &r[j].lo, &r[j].hi);
+		if (j + 1 < n && s->ray_pt[j + 1] >= 0) {
+			/* The comparisons of the scalar code this replaced,
+			 * in its order (the same doubles). */
+			double a = scan->range[j], b = scan->range[j + 1], lo = INFINITY,
+			       hi = -INFINITY;
+
+			if (a < lo) lo = a;
+			if (a > hi) hi = a;
+			if (b < lo) lo = b;
+			if (b > hi) hi = b;
+			r[j].lo = lo;
+			r[j].hi = hi;
+		}
 	}
 	return r;
 }
