@@ -172,9 +172,14 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		m = _mm256_and_pd(in, _mm256_cmp_pd(best, dd2, _CMP_LE_OQ));
 		w = _mm256_sub_pd(one, _mm256_div_pd(best, dd2));
 		_mm256_storeu_pd(cl + t, _mm256_and_pd(m, _mm256_mul_pd(w, w)));
+		hit = _mm256_movemask_pd(m);
+		matched += (size_t)__builtin_popcount((unsigned)hit);
+		comparable += (size_t)__builtin_popcount((unsigned)hit);
 		/* Off its surface: in front of both readings (free space,
 		 * unless its object is narrow), or at their range. */
 		nm = _mm256_andnot_pd(m, in);
+		if (_mm256_movemask_pd(nm) == 0)
+			continue;
 		c1 = _mm256_cmp_pd(rho, _mm256_sub_pd(GATHER(base, idx, 0, F_LO),
 						      _mm256_mul_pd(two, dd)), _CMP_LT_OQ);
 		conf = _mm256_and_pd(nm, c1);
@@ -188,10 +193,7 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		}
 		near = _mm256_cmp_pd(rho, _mm256_add_pd(GATHER(base, idx, 0, F_HI), dd), _CMP_LE_OQ);
 		near = _mm256_and_pd(_mm256_andnot_pd(c1, nm), near);
-		hit = _mm256_movemask_pd(m);
-		matched += (size_t)__builtin_popcount((unsigned)hit);
-		comparable += (size_t)__builtin_popcount((unsigned)hit) +
-			      (size_t)__builtin_popcount((unsigned)_mm256_movemask_pd(near));
+		comparable += (size_t)__builtin_popcount((unsigned)_mm256_movemask_pd(near));
 		conflicts += (size_t)__builtin_popcount((unsigned)_mm256_movemask_pd(conf));
 	}
 	out->matched += matched;
