@@ -83,17 +83,22 @@ static lm__ray_rec *view_rays(const lm_scan *scan, const lm__surface *s)
 	for (j = 1; j <= pad; j++)
 		r[-j] = r[n - 1 + j] = none;
 	for (j = 0; j < n; j++) {
+		lm__ray_rec *q = &r[j];
 		long i = s->ray_pt[j];
 
-		r[j] = none;
-		if (i < 0)
-			continue; /* no point, so no segment nor bracket */
-		r[j].x = s->p[i].x;
-		r[j].y = s->p[i].y;
+		if (i < 0) {
+			*q = none; /* no point, so no segment nor bracket */
+			continue;
+		}
+		q->x = s->p[i].x;
+		q->y = s->p[i].y;
 		if (s->link[i]) {
-			r[j].vx = s->p[i + 1].x - s->p[i].x;
-			r[j].vy = s->p[i + 1].y - s->p[i].y;
-			r[j].l2 = r[j].vx * r[j].vx + r[j].vy * r[j].vy;
+			q->vx = s->p[i + 1].x - s->p[i].x;
+			q->vy = s->p[i + 1].y - s->p[i].y;
+			q->l2 = q->vx * q->vx + q->vy * q->vy;
+		} else {
+			q->vx = q->vy = NAN;
+			q->l2 = 1.0;
 		}
 		if (j + 1 < n && s->ray_pt[j + 1] >= 0) {
 			/* The comparisons of the scalar code this replaced,
@@ -105,9 +110,13 @@ static lm__ray_rec *view_rays(const lm_scan *scan, const lm__surface *s)
 			if (a > hi) hi = a;
 			if (b < lo) lo = b;
 			if (b > hi) hi = b;
-			r[j].lo = lo;
-			r[j].hi = hi;
+			q->lo = lo;
+			q->hi = hi;
+		} else {
+			q->lo = -INFINITY;
+			q->hi = NAN;
 		}
+		q->unused = 0.0;
 	}
 	return r;
 }
