@@ -14,3 +14,7 @@ lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
 ## exact only without contraction into FMA.
 lib_liblasmap_liblasmap_lanes_la_SOURCES += lib/liblasmap/align/align-pair.c
 lib_liblasmap_liblasmap_lanes_la_CFLAGS += -ffp-contract=off
+## The view check's points four at a time (AVX2 intrinsics, chosen at run
+## time; no FMA, so the same doubles as its scalar code).
+lib_liblasmap_liblasmap_lanes_la_SOURCES += \
+	lib/liblasmap/align/align-view-lanes.c
