@@ -1380,6 +1380,9 @@ START_TEST(test_pair_rays_as_scalar)
 	ck_assert_uint_gt(paired, 1000);
 	ck_assert_uint_gt(unpaired, 100);
 	ck_assert_uint_gt(ties, 20);
+}
+END_TEST
+
 /* The view check as it was written before its lanes (align-view.c at
  * ba2c2b8), point by point: the two rays about the bearing, the
  * segments reaching into them, the readings that bracket it. */
