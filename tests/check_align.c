@@ -10,6 +10,7 @@
 #include <lasmap.h>
 
 #include "align-private.h"
+#include "surface-lanes.h"
 #include "scene.h"
 #include "test-util.h"
 
@@ -1228,6 +1229,93 @@ START_TEST(test_segment_distance_as_projection)
 }
 END_TEST
 
+/* lm__range_quantum() as it was, one reading at a time. */
+static double scalar_quantum(const lm_scan *scan)
+{
+	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
+	size_t i, k, valid = 0, n = lm_scan_size(scan);
+
+	for (i = 0; i < n; i++)
+		valid += lm_scan_status(scan, i) == LM_RAY_VALID;
+	if (valid < 10)
+		return 0.0;
+	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
+		size_t on = 0, seen = 0;
+
+		for (i = 0; i < n; i++) {
+			double u;
+
+			if (lm_scan_status(scan, i) != LM_RAY_VALID)
+				continue;
+			if ((double)(on + (valid - seen)) < 0.6 * (double)valid)
+				break;
+			seen++;
+			u = lm_scan_range(scan, i) / q[k];
+			on += fabs(u - floor(u + 0.5)) < 1e-3;
+		}
+		if ((double)on >= 0.6 * (double)valid)
+			return q[k];
+	}
+	return 0.0;
+}
+
+/* The range quantum of scans on each quantum, of mixtures about the
+ * "most" of it and of none, and the lanes' count of readings on a
+ * quantum at the edges of its test: the scalar answers. */
+START_TEST(test_quantum_as_scalar)
+{
+	static const double qs[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 0.0 };
+	double r[200];
+	size_t t, i, k, hits[8] = { 0 };
+
+	tu_seed(31);
+	for (t = 0; t < 400; t++) {
+		size_t n = 5 + (size_t)tu_uniform(0, 356);
+		double q = qs[t % 8], share = tu_uniform(0.5, 0.7);
+		lm_scan *s;
+
+		ck_assert_int_eq(lm_scan_new(&s, n, -M_PI / 2, M_PI / (double)n, 81.0), 0);
+		for (i = 0; i < n; i++) {
+			double v = tu_uniform(0.0, 85.0);
+
+			if (q > 0.0 && tu_uniform(0, 1) < share)
+				v = q * round(v / q) + (t % 3 ? 0.0 : tu_uniform(-2e-3, 2e-3) * q);
+			if (tu_uniform(0, 1) < 0.05)
+				v = t % 2 ? NAN : 0.0;
+			lm_scan_set_range(s, i, v);
+		}
+		for (k = 0; k < 8 && scalar_quantum(s) != qs[k]; k++)
+			;
+		hits[k]++;
+		ck_assert_msg(lm__range_quantum(s) == scalar_quantum(s),
+			      "scan %zu: %g, not %g", t, lm__range_quantum(s), scalar_quantum(s));
+		lm_scan_free(s);
+	}
+	for (k = 0; k < 8; k++)
+		ck_assert_msg(hits[k] > 0, "no scan on quantum %g", qs[k]);
+	/* Readings on and just off the test's edges: u - floor(u + 0.5) near
+	 * ±1e-3 and u near a half. */
+	for (k = 0; k < 7; k++)
+		for (t = 0; t < 50; t++) {
+			size_t want = 0;
+
+			for (i = 0; i < 200; i++) {
+				double m = floor(tu_uniform(1, 8000)), u;
+				int steps = (int)(i % 9) - 4;
+
+				/* A few ulps either side of the edge: a quotient off by
+				 * one ulp (a product by 1/q, say) tips some. */
+				r[i] = (i % 4 == 0 ? m + 0.5 : i % 2 ? m + 1e-3 : m - 1e-3) * qs[k];
+				for (; steps != 0; steps += steps < 0 ? 1 : -1)
+					r[i] = nextafter(r[i], steps < 0 ? 0.0 : INFINITY);
+				u = r[i] / qs[k];
+				want += fabs(u - floor(u + 0.5)) < 1e-3;
+			}
+			ck_assert_uint_eq(lm__quantum_count(r, 200, qs[k]), want);
+		}
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1258,6 +1346,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_quantum_as_scalar);
 	suite_add_tcase(s, core);
 	return s;
 }

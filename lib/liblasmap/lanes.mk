@@ -10,3 +10,7 @@ lib_liblasmap_liblasmap_lanes_la_SOURCES = \
 lib_liblasmap_liblasmap_lanes_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	-fno-trapping-math -fno-math-errno
 lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
+## The surface's range quantum and normals (align/surface-lanes.c).
+lib_liblasmap_liblasmap_lanes_la_SOURCES += \
+	lib/liblasmap/align/surface-lanes.c \
+	lib/liblasmap/align/surface-lanes.h

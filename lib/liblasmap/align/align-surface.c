@@ -10,6 +10,10 @@
 #include "lasmap/pose.h"
 #include "align-private.h"
 #include "scan-private.h"
+#include "surface-lanes.h"
+
+/* The range quantum's readings are counted this many at a time. */
+#define QUANTUM_BLOCK 32
 
 /* Consecutive points are one surface when the gap is what a surface seen
  * at up to ~80° incidence leaves between two rays, capped; point scans
@@ -105,35 +109,32 @@ static void fit_normal(lm__surface *s, size_t i, size_t first, size_t last)
 double lm__range_quantum(const lm_scan *scan)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
+	double r[LM_SCAN_MAX_RAYS];
 	size_t i, k, valid = 0;
 
-	if (!scan->range)
+	if (!scan->range || scan->n > LM_SCAN_MAX_RAYS)
 		return 0.0;
 	for (i = 0; i < scan->n; i++)
-		valid += scan->status[i] == LM_RAY_VALID;
+		if (scan->status[i] == LM_RAY_VALID)
+			r[valid++] = scan->range[i];
 	if (valid < 10)
 		return 0.0;
 	/* "Most": well above the half of the readings that a quantum of
 	 * half the size would put on its even multiples by chance. The
 	 * coarsest quantum that most readings are on; each given up as soon
 	 * as the readings left cannot make it most (a scan that has none
-	 * reads only part of its readings per quantum). */
+	 * reads only part of its readings per quantum), a block at a time:
+	 * the answer is whether most are on, whatever the order they are
+	 * counted in. */
 	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
 		size_t on = 0, seen = 0;
 
-		for (i = 0; i < scan->n; i++) {
-			double u, h, f;
+		while (seen < valid &&
+		       (double)(on + (valid - seen)) >= 0.6 * (double)valid) {
+			size_t nb = valid - seen < QUANTUM_BLOCK ? valid - seen : QUANTUM_BLOCK;
 
-			if (scan->status[i] != LM_RAY_VALID)
-				continue;
-			if ((double)(on + (valid - seen)) < 0.6 * (double)valid)
-				break;
-			seen++;
-			u = scan->range[i] / q[k];
-			h = u + 0.5;
-			/* floor() inline where it is exact (libm's is a call). */
-			f = h < 4.5e15 && h > -4.5e15 ? (double)lm__ifloor(h) : floor(h);
-			on += fabs(u - f) < 1e-3;
+			on += lm__quantum_count(r + seen, nb, q[k]);
+			seen += nb;
 		}
 		if ((double)on >= 0.6 * (double)valid)
 			return q[k];
