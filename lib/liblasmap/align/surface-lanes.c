@@ -13,12 +13,8 @@
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
 	defined(__linux__)
-#define LANES __attribute__((target_clones("avx2", "default"), optimize("O3")))
-#else
-#define LANES
+__attribute__((target_clones("avx2", "default"), optimize("O3")))
 #endif
-
-LANES
 static size_t quantum_count(const double *restrict r, size_t n, double q)
 {
 	size_t i, on = 0;
