@@ -1229,6 +1229,131 @@ START_TEST(test_segment_distance_as_projection)
 }
 END_TEST
 
+/* align-surface.c's fit_normal() as it was, one point at a time: what
+ * the normals' lanes (surface-lanes.c) must give, bit for bit. */
+static void scalar_normal(lm_point *out, const lm__surface *s, size_t i, size_t first,
+			  size_t last)
+{
+	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
+	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
+	double tol = s->tol_m + s->tol_per_m * r, h, lmin, c2, s2, rr, ca, sa;
+	size_t lo, hi, j, m, half = 2;
+
+	for (;;) {
+		double dx, dy;
+
+		lo = i - first > half ? i - half : first;
+		hi = last - i > half ? i + half : last;
+		dx = s->p[hi].x - s->p[lo].x;
+		dy = s->p[hi].y - s->p[lo].y;
+		if (half >= 5 || dx * dx + dy * dy >= span2 || (i - lo < half && hi - i < half))
+			break;
+		half++;
+	}
+	m = hi - lo + 1;
+	out->x = out->y = 0.0;
+	if (m < 2)
+		return;
+	for (j = lo; j <= hi; j++) {
+		mx += s->p[j].x;
+		my += s->p[j].y;
+	}
+	mx /= (double)m;
+	my /= (double)m;
+	for (j = lo; j <= hi; j++) {
+		double dx = s->p[j].x - mx, dy = s->p[j].y - my;
+
+		sxx += dx * dx;
+		sxy += dx * dy;
+		syy += dy * dy;
+	}
+	h = 0.5 * (sxx - syy);
+	lmin = 0.5 * (sxx + syy) - sqrt(h * h + sxy * sxy);
+	if (m >= 3 && lmin > (double)m * tol * tol / 4.0)
+		return;
+	c2 = sxx - syy;
+	s2 = 2.0 * sxy;
+	rr = sqrt(c2 * c2 + s2 * s2);
+	if (!(rr > 0.0)) {
+		ca = 1.0;
+		sa = 0.0;
+	} else if (c2 >= 0.0) {
+		ca = sqrt(0.5 * (1.0 + c2 / rr));
+		sa = s2 / (2.0 * rr * ca);
+	} else {
+		sa = copysign(sqrt(0.5 * (1.0 - c2 / rr)), s2);
+		ca = s2 / (2.0 * rr * sa);
+	}
+	out->x = -sa;
+	out->y = ca;
+}
+
+/* Surfaces of every kind of run (points alone, short runs that end
+ * before the fit's window, lines in every direction, repeated points,
+ * quantized and cluttered ones): each normal the scalar one's. */
+START_TEST(test_normals_as_scalar)
+{
+	enum { N = 700 };
+	lm_point p[N];
+	unsigned char link[N];
+	size_t t, i, checked = 0, zero = 0;
+
+	tu_seed(29);
+	for (t = 0; t < 60; t++) {
+		lm__surface s;
+		double q = t % 3 == 0 ? 0.05 : t % 3 == 1 ? 0.001 : 0.0;
+		size_t n = 1 + (size_t)tu_uniform(0, N - 1), first, last;
+
+		memset(&s, 0, sizeof(s));
+		for (i = 0; i < n; i++) {
+			double a = tu_uniform(-M_PI, M_PI), r = tu_uniform(0.2, 40.0);
+			int kind = (int)tu_uniform(0, 5);
+
+			if (i > 0 && kind < 3) {
+				/* On along a line, or the same point again. */
+				double d = kind == 2 ? 0.0 : tu_uniform(0.0, 0.1);
+
+				a = kind == 0 ? 0.3 * (double)(t % 12) : atan2(p[i - 1].y, p[i - 1].x);
+				p[i].x = p[i - 1].x + d * cos(a) + tu_gauss(0.3 * q);
+				p[i].y = p[i - 1].y + d * sin(a) + tu_gauss(0.3 * q);
+			} else {
+				p[i].x = r * cos(a);
+				p[i].y = r * sin(a);
+			}
+			if (q > 0.0) {
+				p[i].x = q * round(p[i].x / q);
+				p[i].y = q * round(p[i].y / q);
+			}
+			link[i] = i + 1 < n && tu_uniform(0, 1) < (t % 4 == 0 ? 0.5 : 0.93);
+		}
+		s.n = n;
+		s.p = p;
+		s.link = link;
+		s.tol_m = t % 5 == 0 ? 0.0 : tu_uniform(0.005, 0.1);
+		s.tol_per_m = t % 2 ? tu_uniform(0.0, 0.01) : 0.0;
+		ck_assert_int_eq(lm__surface_normals(&s), 0);
+		for (first = 0; first < n; first = last + 1) {
+			for (last = first; last + 1 < n && link[last]; last++)
+				;
+			for (i = first; i <= last; i++) {
+				lm_point want;
+
+				scalar_normal(&want, &s, i, first, last);
+				ck_assert_msg(memcmp(&want, &s.normal[i], sizeof(want)) == 0,
+					      "surface %zu point %zu: (%.17g, %.17g), not (%.17g, %.17g)",
+					      t, i, s.normal[i].x, s.normal[i].y, want.x, want.y);
+				checked++;
+				zero += want.x == 0.0 && want.y == 0.0;
+			}
+		}
+		free(s.normal);
+	}
+	/* Both kinds of answer were met. */
+	ck_assert_uint_gt(zero, 100);
+	ck_assert_uint_gt(checked - zero, 5000);
+}
+END_TEST
+
 /* lm__range_quantum() as it was, one reading at a time. */
 static double scalar_quantum(const lm_scan *scan)
 {
@@ -1346,6 +1471,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_normals_as_scalar);
 	tcase_add_test(core, test_quantum_as_scalar);
 	suite_add_tcase(s, core);
 	return s;

@@ -27,85 +27,6 @@ static double max_gap(const lm_scan *scan, double range)
 	return g > 1.0 ? 1.0 : g;
 }
 
-/* The normal of point i from its linked neighbours: two either side,
- * more (up to five) while they span less than a few noise widths, where
- * quantized readings would tilt the fit; none where they do not lie on a
- * line to within the reading's tolerance (clutter, foliage): there the
- * point is matched point to point. */
-static void fit_normal(lm__surface *s, size_t i, size_t first, size_t last)
-{
-	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
-	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
-	double tol = s->tol_m + s->tol_per_m * r;
-	size_t lo, hi, j, m, half = 2;
-
-	for (;;) {
-		double dx, dy;
-
-		/* Up to half either side, within i's run of linked points
-		 * (first .. last). */
-		lo = i - first > half ? i - half : first;
-		hi = last - i > half ? i + half : last;
-		dx = s->p[hi].x - s->p[lo].x;
-		dy = s->p[hi].y - s->p[lo].y;
-		if (half >= 5 || dx * dx + dy * dy >= span2 ||
-		    (i - lo < half && hi - i < half))
-			break;
-		half++;
-	}
-	m = hi - lo + 1;
-	if (m < 2) {
-		s->normal[i].x = s->normal[i].y = 0.0;
-		return;
-	}
-	for (j = lo; j <= hi; j++) {
-		mx += s->p[j].x;
-		my += s->p[j].y;
-	}
-	mx /= (double)m;
-	my /= (double)m;
-	for (j = lo; j <= hi; j++) {
-		double dx = s->p[j].x - mx, dy = s->p[j].y - my;
-
-		sxx += dx * dx;
-		sxy += dx * dy;
-		syy += dy * dy;
-	}
-	{
-		/* The spread across the principal axis, against the tolerance
-		 * (rms about a third of it on a true surface). */
-		double h = 0.5 * (sxx - syy);
-		double lmin = 0.5 * (sxx + syy) - sqrt(h * h + sxy * sxy);
-
-		if (m >= 3 && lmin > (double)m * tol * tol / 4.0) {
-			s->normal[i].x = s->normal[i].y = 0.0;
-			return;
-		}
-	}
-	{
-		/* Direction a of the principal axis, a = atan2(2sxy, sxx - syy)/2
-		 * in (-90°, 90°]; the normal (-sin a, cos a) is across it. Its
-		 * sine and cosine from those of 2a by the half-angle formulas
-		 * (no atan2, sin, cos per point): the larger of the two from
-		 * 1 ± cos 2a, the other from sin 2a, both stable. */
-		double c2 = sxx - syy, s2 = 2.0 * sxy, rr = sqrt(c2 * c2 + s2 * s2);
-		double ca, sa;
-
-		if (!(rr > 0.0)) {
-			ca = 1.0; /* no direction: atan2(0, 0) = 0 */
-			sa = 0.0;
-		} else if (c2 >= 0.0) {
-			ca = sqrt(0.5 * (1.0 + c2 / rr));
-			sa = s2 / (2.0 * rr * ca);
-		} else {
-			sa = copysign(sqrt(0.5 * (1.0 - c2 / rr)), s2);
-			ca = s2 / (2.0 * rr * sa);
-		}
-		s->normal[i].x = -sa;
-		s->normal[i].y = ca;
-	}
-}
-
 double lm__range_quantum(const lm_scan *scan)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
@@ -204,22 +125,68 @@ nomem:
 	return lm_error_set(LM_ENOMEM, "out of memory");
 }
 
+/* The normal of each point from its linked neighbours: two either side,
+ * more (up to five) while they span less than a few noise widths, where
+ * quantized readings would tilt the fit; none where they do not lie on a
+ * line to within the reading's tolerance (clutter, foliage): there the
+ * point is matched point to point. The fit itself is
+ * lm__normals_fit()'s; here the arrays it reads. */
 int lm__surface_normals(lm__surface *s)
 {
+	const size_t pad = LM__NORMAL_PAD, n = s->n;
+	lm__normal_in in;
+	double *w, *x, *y, *a, *b, *fx, *fy, *lx, *ly;
 	size_t i, first, last;
 
-	if (s->normal || s->n == 0)
+	if (s->normal || n == 0)
 		return 0;
-	s->normal = malloc(s->n * sizeof(*s->normal));
-	if (!s->normal)
+	s->normal = malloc(n * sizeof(*s->normal));
+	w = malloc((8 * n + 4 * pad) * sizeof(*w));
+	if (!s->normal || !w) {
+		free(s->normal);
+		free(w);
+		s->normal = NULL;
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	/* Run by run of linked points: a normal's neighbours are its run's. */
-	for (first = 0; first < s->n; first = last + 1) {
-		for (last = first; last + 1 < s->n && s->link[last]; last++)
-			;
-		for (i = first; i <= last; i++)
-			fit_normal(s, i, first, last);
 	}
+	x = w + pad;
+	y = x + n + 2 * pad;
+	a = y + n + pad;
+	b = a + n;
+	fx = b + n;
+	fy = fx + n;
+	lx = fy + n;
+	ly = lx + n;
+	for (i = 1; i <= pad; i++)
+		x[-(long)i] = y[-(long)i] = x[n - 1 + i] = y[n - 1 + i] = 0.0;
+	/* Run by run of linked points: a normal's neighbours are its run's. */
+	for (first = 0; first < n; first = last + 1) {
+		for (last = first; last + 1 < n && s->link[last]; last++)
+			;
+		for (i = first; i <= last; i++) {
+			x[i] = s->p[i].x;
+			y[i] = s->p[i].y;
+			a[i] = (double)(i - first);
+			b[i] = (double)(last - i);
+			fx[i] = s->p[first].x;
+			fy[i] = s->p[first].y;
+			lx[i] = s->p[last].x;
+			ly[i] = s->p[last].y;
+		}
+	}
+	in.x = x;
+	in.y = y;
+	in.a = a;
+	in.b = b;
+	in.fx = fx;
+	in.fy = fy;
+	in.lx = lx;
+	in.ly = ly;
+	in.n = n;
+	in.tol_m = s->tol_m;
+	in.tol_per_m = s->tol_per_m;
+	in.span2 = 16.0 * s->tol_m * s->tol_m;
+	lm__normals_fit(&s->normal[0].x, &in);
+	free(w);
 	return 0;
 }
 
