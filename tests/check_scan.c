@@ -652,6 +652,85 @@ START_TEST(test_failed_write_keeps_old_file)
 }
 END_TEST
 
+/* The view of several scans at their poses, made a block of rays at a
+ * time, against the view of their valid points gathered and placed one
+ * at a time (lm__view_of() of old): every ray the same doubles, for a
+ * full turn of rays and for a half one. */
+START_TEST(test_view_of_scans_as_gathered)
+{
+	enum { MAXN = 6 * LM_SCAN_MAX_RAYS };
+	static const struct { size_t rays; double start, step; } g[] = {
+		{ 720, -M_PI, M_PI / 360.0 }, { 181, -M_PI / 2.0, M_PI / 180.0 },
+	};
+	lm_point *pts = malloc(MAXN * sizeof(*pts));
+	size_t t, i, j, k, taken = 0;
+
+	ck_assert_ptr_nonnull(pts);
+	tu_seed(37);
+	for (t = 0; t < 40; t++) {
+		lm_scan *sc[6], *want, *got;
+		lm_pose pose[6], at = { tu_uniform(-3, 3), tu_uniform(-3, 3), tu_uniform(-4, 4) };
+		size_t ns = 1 + t % 6, n = 0, beams = t % 5 == 0 ? LM_SCAN_MAX_RAYS : 361;
+		size_t gi = t % 4 == 3;
+
+		for (i = 0; i < ns; i++) {
+			ck_assert_int_eq(lm_scan_new(&sc[i], beams, -M_PI / 2, M_PI / (double)(beams - 1),
+						     30.0), 0);
+			for (j = 0; j < beams; j++) {
+				double u = tu_uniform(0, 1);
+
+				lm_scan_set_range(sc[i], j, u < 0.1 ? 0.0 : u < 0.15 ? 40.0
+							   : tu_uniform(0.0005, 29.0));
+				if (u > 0.97)
+					lm_scan_invalidate(sc[i], j, LM_RAY_FILTERED);
+			}
+			pose[i].x = at.x + tu_uniform(-1, 1);
+			pose[i].y = at.y + tu_uniform(-1, 1);
+			pose[i].theta = tu_uniform(-4, 4);
+			/* The points gathered as lm__view_of() did. */
+			{
+				double c = cos(pose[i].theta), sn = sin(pose[i].theta);
+
+				for (j = 0; j < beams; j++)
+					if (lm_scan_status(sc[i], j) == LM_RAY_VALID) {
+						lm_point q = lm_scan_point(sc[i], j);
+
+						pts[n].x = pose[i].x + c * q.x - sn * q.y;
+						pts[n++].y = pose[i].y + sn * q.x + c * q.y;
+					}
+			}
+		}
+		ck_assert_int_eq(lm_scan_new_view(&want, pts, n, &at, g[gi].rays,
+						  g[gi].start, g[gi].step, 25.0), 0);
+		ck_assert_int_eq(lm__scan_new_view_of(&got, (const lm_scan *const *)sc, pose, ns, &at,
+						      g[gi].rays, g[gi].start, g[gi].step, 25.0), 0);
+		ck_assert_uint_eq(lm_scan_size(got), g[gi].rays);
+		for (k = 0; k < g[gi].rays; k++) {
+			lm_point a = lm_scan_point(want, k), b = lm_scan_point(got, k);
+			double ra = lm_scan_range(want, k), rb = lm_scan_range(got, k);
+
+			ck_assert_int_eq(lm_scan_status(got, k), lm_scan_status(want, k));
+			ck_assert_msg(memcmp(&ra, &rb, sizeof(ra)) == 0 &&
+				      memcmp(&a, &b, sizeof(a)) == 0,
+				      "view %zu ray %zu: %.17g (%.17g, %.17g), not %.17g (%.17g, %.17g)",
+				      t, k, rb, b.x, b.y, ra, a.x, a.y);
+			taken += lm_scan_status(got, k) == LM_RAY_VALID;
+		}
+		{
+			lm_pose gp = lm_scan_pose(got);
+
+			ck_assert(memcmp(&gp, &at, sizeof(at)) == 0);
+		}
+		lm_scan_free(want);
+		lm_scan_free(got);
+		for (i = 0; i < ns; i++)
+			lm_scan_free(sc[i]);
+	}
+	ck_assert_uint_gt(taken, 10000);
+	free(pts);
+}
+END_TEST
+
 static Suite *scan_suite(void)
 {
 	Suite *s = suite_create("scan");
@@ -670,6 +749,7 @@ static Suite *scan_suite(void)
 	tcase_add_test(core, test_view);
 	tcase_add_test(core, test_view_rays_as_libm);
 	tcase_add_test(core, test_view_many_points);
+	tcase_add_test(core, test_view_of_scans_as_gathered);
 	suite_add_tcase(s, core);
 	tcase_add_test(io, test_points_roundtrip);
 	tcase_add_test(io, test_append);

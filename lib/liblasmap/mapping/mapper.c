@@ -38,35 +38,11 @@ void lm__reframe_info(double out[9], const double in[9], double angle)
 int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
 		size_t n_scans, const lm_pose *at, double max_range)
 {
-	size_t cap = 0, n = 0, i, j;
-	lm_point *pts = NULL;
-	int rc;
-
-	for (i = 0; i < n_scans; i++)
-		cap += scans[i]->n;
-	pts = malloc((cap ? cap : 1) * sizeof(*pts));
-	if (!pts)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	for (i = 0; i < n_scans; i++) {
-		/* lm_pose_apply()'s sums, its cosine and sine once a scan; the
-		 * scan's arrays read in place (a loop try's view is thousands
-		 * of points). */
-		const lm_pose *p = &poses[i];
-		const lm_scan *s = scans[i];
-		double c = cos(p->theta), sn = sin(p->theta);
-
-		for (j = 0; j < s->n; j++)
-			if (s->status[j] == LM_RAY_VALID) {
-				lm_point q = s->point[j];
-
-				pts[n].x = p->x + c * q.x - sn * q.y;
-				pts[n++].y = p->y + sn * q.x + c * q.y;
-			}
-	}
-	/* Half-degree rays all round: the map behind the robot counts too. */
-	rc = lm_scan_new_view(out, pts, n, at, 720, -M_PI, M_PI / 360.0, max_range);
-	free(pts);
-	return rc;
+	/* Half-degree rays all round: the map behind the robot counts too.
+	 * The scans' points are placed and viewed a block at a time (a loop
+	 * try's view is thousands of points). */
+	return lm__scan_new_view_of(out, scans, poses, n_scans, at, 720, -M_PI, M_PI / 360.0,
+				    max_range);
 }
 
 int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,

@@ -62,4 +62,12 @@ static inline int lm__scan_unplaced(const lm_scan *s)
 	return s->unplaced;
 }
 
+/* lm_scan_new_view() of the valid points of scans[0..n_scans-1], each
+ * placed at poses[i] (x + c·px - s·py, y + s·px + c·py, c and s the
+ * cosine and sine of its angle), in the order of the scans and of their
+ * rays: the same view, made without gathering the points first. */
+int lm__scan_new_view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
+			 size_t n_scans, const lm_pose *pose, size_t rays,
+			 double start_angle, double step, double max_range);
+
 #endif

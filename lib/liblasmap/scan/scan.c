@@ -127,70 +127,149 @@ static inline double ray_of(double a, double start_angle, double step, double sp
 /* A view's points are placed VIEW_BLOCK at a time (on the stack). */
 #define VIEW_BLOCK 256
 
+/* The rays of a view being made, and its points of one block. */
+typedef struct view_rays {
+	lm_scan *s;
+	size_t rays;
+	double start_angle, step, span, margin;
+	int turn; /* a full turn: the rays found a block at a time */
+	lm_pose pose, inv;
+	double ic, isn; /* inv's cosine and sine */
+	double xy[2 * VIEW_BLOCK], r[VIEW_BLOCK], a[VIEW_BLOCK], ray[VIEW_BLOCK];
+} view_rays;
+
+/* A view from pose of rays rays from start_angle by step. */
+static int view_start(view_rays *v, const lm_pose *pose, size_t rays, double start_angle,
+		      double step, double max_range)
+{
+	int rc = lm_scan_new(&v->s, rays, start_angle, step, max_range);
+
+	if (rc < 0)
+		return rc;
+	v->pose = *pose;
+	v->inv = lm_pose_inverse(pose);
+	v->ic = cos(v->inv.theta);
+	v->isn = sin(v->inv.theta);
+	v->rays = rays;
+	v->start_angle = start_angle;
+	v->step = step;
+	v->span = step * (double)rays;
+	v->turn = v->span >= 2.0 * M_PI - 1e-9;
+	v->margin = 2.0 * LM__ATAN2_ERR / fabs(step) + 1e-9;
+	return 0;
+}
+
+/* The block's nb points (xy, r, a placed) each onto its ray, the nearest
+ * kept, the first of equals: a point within (1 mm, max_range) of the
+ * viewpoint on the ray nearest its bearing. */
+static void view_take(view_rays *v, size_t nb)
+{
+	/* Locals: the stores into the scan could alias v. */
+	lm_scan *s = v->s;
+	const double *ray = v->ray, *xy = v->xy, *ra = v->r;
+	double *range = s->range;
+	unsigned char *status = s->status;
+	lm_point *point = s->point;
+	const long rays = (long)v->rays;
+	const int turn = v->turn;
+	size_t i;
+
+	/* A full turn's rays (a loop view's) are found for the whole block
+	 * at once, but where a point needs deciding here. */
+	if (turn)
+		lm__view_rays(v->ray, v->a, v->r, nb, v->start_angle, v->step, v->margin,
+			      v->rays, s->max_range);
+	for (i = 0; i < nb; i++) {
+		double r = ra[i], u;
+		long k;
+		int near;
+
+		if (turn && ray[i] >= 0.0) {
+			k = (long)ray[i];
+		} else if (turn && ray[i] > -2.0) {
+			continue; /* no ray, or not within range */
+		} else {
+			if (!(r > 1e-3 && r < s->max_range))
+				continue;
+			/* The ray nearest the bearing, as libm's atan2 gives it:
+			 * the fast one decides but where the bearing lies so near
+			 * the middle between two rays that its error could tip
+			 * it. */
+			u = ray_of(v->a[i], v->start_angle, v->step, v->span, v->margin, &near);
+			if (near)
+				u = ray_of(atan2(xy[2 * i + 1], xy[2 * i]), v->start_angle, v->step,
+					   v->span, v->margin, &near);
+			k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
+			if (k == rays && turn)
+				k = 0;
+			if (k < 0 || k >= rays)
+				continue;
+		}
+		if (status[k] == LM_RAY_VALID && range[k] <= r)
+			continue;
+		range[k] = r;
+		status[k] = LM_RAY_VALID;
+		point[k].x = xy[2 * i];
+		point[k].y = xy[2 * i + 1];
+	}
+}
+
+static void view_done(lm_scan **out, view_rays *v)
+{
+	v->s->unplaced = 1; /* the points keep their own bearings */
+	v->s->pose = v->pose;
+	*out = v->s;
+}
+
 int lm_scan_new_view(lm_scan **out, const lm_point *points, size_t n,
 		     const lm_pose *pose, size_t rays, double start_angle,
 		     double step, double max_range)
 {
-	double xy[2 * VIEW_BLOCK], rb[VIEW_BLOCK], ab[VIEW_BLOCK];
-	double rayb[VIEW_BLOCK];
-	lm_pose inv;
-	double c, sn, span, margin;
-	lm_scan *s;
-	size_t i0, i;
-	int rc, turn;
+	view_rays v;
+	size_t i0;
+	int rc;
 
 	if (!pose || (n && !points))
 		return lm_error_set(LM_EINVAL, "no pose or points given");
-	if ((rc = lm_scan_new(&s, rays, start_angle, step, max_range)) < 0)
+	if ((rc = view_start(&v, pose, rays, start_angle, step, max_range)) < 0)
 		return rc;
-	inv = lm_pose_inverse(pose);
-	c = cos(inv.theta);
-	sn = sin(inv.theta);
-	span = step * (double)rays;
-	turn = span >= 2.0 * M_PI - 1e-9;
-	margin = 2.0 * LM__ATAN2_ERR / fabs(step) + 1e-9;
 	for (i0 = 0; i0 < n; i0 += VIEW_BLOCK) {
 		size_t nb = n - i0 < VIEW_BLOCK ? n - i0 : VIEW_BLOCK;
 
-		lm__view_points(xy, rb, ab, points + i0, nb, &inv, c, sn);
-		/* A full turn's rays (a loop view's) are found for the whole
-		 * block at once, but where a point needs deciding here. */
-		if (turn)
-			lm__view_rays(rayb, ab, nb, start_angle, step, margin, rays);
-		for (i = 0; i < nb; i++) {
-			double x = xy[2 * i], y = xy[2 * i + 1], r = rb[i], u;
-			long k;
-			int near;
+		lm__view_points(v.xy, v.r, v.a, points + i0, nb, &v.inv, v.ic, v.isn);
+		view_take(&v, nb);
+	}
+	view_done(out, &v);
+	return 0;
+}
 
-			if (!(r > 1e-3 && r < s->max_range))
-				continue;
-			if (turn && rayb[i] > -2.0) {
-				k = (long)rayb[i];
-			} else {
-				/* The ray nearest the bearing, as libm's atan2 gives
-				 * it: the fast one decides but where the bearing lies
-				 * so near the middle between two rays that its error
-				 * could tip it. */
-				u = ray_of(ab[i], start_angle, step, span, margin, &near);
-				if (near)
-					u = ray_of(atan2(y, x), start_angle, step, span, margin, &near);
-				k = fabs(u) < 1e15 ? lm__round_away(u) : -1; /* else no ray of ours */
-				if (k == (long)rays && turn)
-					k = 0;
-			}
-			if (k < 0 || k >= (long)rays)
-				continue;
-			if (s->status[k] == LM_RAY_VALID && s->range[k] <= r)
-				continue;
-			s->range[k] = r;
-			s->status[k] = LM_RAY_VALID;
-			s->point[k].x = x;
-			s->point[k].y = y;
+int lm__scan_new_view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
+			 size_t n_scans, const lm_pose *pose, size_t rays,
+			 double start_angle, double step, double max_range)
+{
+	view_rays v;
+	size_t i, j0;
+	int rc;
+
+	if (!pose || (n_scans && (!scans || !poses)))
+		return lm_error_set(LM_EINVAL, "no pose or scans given");
+	if ((rc = view_start(&v, pose, rays, start_angle, step, max_range)) < 0)
+		return rc;
+	for (i = 0; i < n_scans; i++) {
+		const lm_scan *s = scans[i];
+		double c = cos(poses[i].theta), sn = sin(poses[i].theta);
+
+		/* Every ray of the scan, in order; those without a point are
+		 * taken by no ray of the view. */
+		for (j0 = 0; j0 < s->n; j0 += VIEW_BLOCK) {
+			size_t nb = s->n - j0 < VIEW_BLOCK ? s->n - j0 : VIEW_BLOCK;
+
+			lm__view_scan_points(v.xy, v.r, v.a, s->point + j0, s->status + j0, nb,
+					     &poses[i], c, sn, &v.inv, v.ic, v.isn);
+			view_take(&v, nb);
 		}
 	}
-	s->unplaced = 1; /* the points keep their own bearings */
-	s->pose = *pose;
-	*out = s;
+	view_done(out, &v);
 	return 0;
 }
 
