@@ -1441,6 +1441,55 @@ START_TEST(test_quantum_as_scalar)
 }
 END_TEST
 
+/* The links between neighbours from the lanes against the scalar test of
+ * lm__surface_build() of old, for polar scans of several steps (gaps
+ * about the limits, rays missed) and for point scans. */
+START_TEST(test_links_as_scalar)
+{
+	enum { N = 500 };
+	double xy[2 * N], r[N], ray[N];
+	unsigned char link[N];
+	size_t t, i, on = 0, off = 0;
+
+	tu_seed(41);
+	for (t = 0; t < 40; t++) {
+		int polar = t % 4 != 0;
+		double step = polar ? LM_DEG2RAD(t % 3 == 0 ? 1.0 : t % 3 == 1 ? 0.5 : 0.25) : 0.0;
+		size_t n = 1 + (size_t)tu_uniform(0, N - 1), k = 0;
+
+		for (i = 0; i < n; i++) {
+			double a = tu_uniform(-M_PI, M_PI), gap = tu_uniform(0.0, 1.2);
+
+			r[i] = tu_uniform(0.1, 60.0);
+			k += tu_uniform(0, 1) < 0.8 ? 1 : tu_uniform(0, 1) < 0.5 ? 2 : 3;
+			ray[i] = (double)k;
+			xy[2 * i] = i ? xy[2 * i - 2] + gap * cos(a) : r[i];
+			xy[2 * i + 1] = i ? xy[2 * i - 1] + gap * sin(a) : 0.0;
+		}
+		memset(link, 0xaa, sizeof(link));
+		lm__surface_links(link, xy, r, ray, n, polar, step);
+		for (i = 0; i + 1 < n; i++) {
+			double dx = xy[2 * i + 2] - xy[2 * i], dy = xy[2 * i + 3] - xy[2 * i + 1];
+			double g = polar ? 6.0 * r[i] * step : 0.0;
+			int want;
+
+			if (g < 0.2)
+				g = 0.2;
+			g = g > 1.0 ? 1.0 : g;
+			want = (!polar || (size_t)ray[i + 1] - (size_t)ray[i] <= 2) &&
+			       dx * dx + dy * dy <= g * g;
+			ck_assert_msg(link[i] == want, "case %zu link %zu: %d, not %d", t, i,
+				      link[i], want);
+			on += want;
+			off += !want;
+		}
+		ck_assert_uint_eq(link[n - 1], 0xaa); /* the last point has none */
+	}
+	ck_assert_uint_gt(on, 1000);
+	ck_assert_uint_gt(off, 1000);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1473,6 +1522,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_lean_same_answers);
 	tcase_add_test(core, test_normals_as_scalar);
 	tcase_add_test(core, test_quantum_as_scalar);
+	tcase_add_test(core, test_links_as_scalar);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -15,18 +15,6 @@
 /* The range quantum's readings are counted this many at a time. */
 #define QUANTUM_BLOCK 32
 
-/* Consecutive points are one surface when the gap is what a surface seen
- * at up to ~80° incidence leaves between two rays, capped; point scans
- * (no step known) get a fixed gap. */
-static double max_gap(const lm_scan *scan, double range)
-{
-	double g = scan->polar ? 6.0 * range * scan->step : 0.0;
-
-	if (g < 0.2)
-		g = 0.2;
-	return g > 1.0 ? 1.0 : g;
-}
-
 double lm__range_quantum(const lm_scan *scan)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
@@ -67,7 +55,8 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 {
 	const lm_point far = { LM__FAR_M, LM__FAR_M };
 	double quantum;
-	size_t i, n = 0, *ray;
+	size_t i, n = 0;
+	double *rr, *ray;
 
 	memset(s, 0, sizeof(*s));
 	s->pool = pool;
@@ -75,7 +64,9 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->link = calloc(scan->n, 1);
 	s->ray_pt = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_pt));
 	s->ray_xy = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_xy));
-	ray = malloc(scan->n * sizeof(*ray));
+	/* Per point its range and ray, for the links. */
+	rr = malloc(2 * scan->n * sizeof(*rr));
+	ray = rr ? rr + scan->n : NULL;
 	if (s->ray_pt) {
 		s->ray_pt += LM__RAY_PAD;
 		for (i = 1; i <= LM__RAY_PAD; i++)
@@ -86,7 +77,7 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 		for (i = 1; i <= LM__RAY_PAD; i++)
 			s->ray_xy[-(long)i] = s->ray_xy[scan->n - 1 + i] = far;
 	}
-	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !ray)
+	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !rr)
 		goto nomem;
 	s->nrays = scan->n;
 	/* A reading strays by its noise and up to half its quantum (uniform:
@@ -106,21 +97,15 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 		s->ray_pt[i] = (long)n;
 		s->ray_xy[i] = scan->point[i];
 		s->p[n] = scan->point[i];
-		ray[n++] = i;
+		rr[n] = scan->range ? scan->range[i] : 0.0;
+		ray[n++] = (double)i;
 	}
 	s->n = n;
-	for (i = 0; i + 1 < n; i++) {
-		double dx = s->p[i + 1].x - s->p[i].x, dy = s->p[i + 1].y - s->p[i].y;
-		double g = max_gap(scan, scan->range[ray[i]]);
-
-		/* One missing ray between them is tolerated, not more. */
-		s->link[i] = (!scan->polar || ray[i + 1] - ray[i] <= 2) &&
-			     dx * dx + dy * dy <= g * g;
-	}
-	free(ray);
+	lm__surface_links(s->link, &s->p[0].x, rr, ray, n, scan->polar, scan->step);
+	free(rr);
 	return 0;
 nomem:
-	free(ray);
+	free(rr);
 	lm__surface_free(s);
 	return lm_error_set(LM_ENOMEM, "out of memory");
 }

@@ -1,5 +1,5 @@
-/* A surface's per-point loops, vectorized: the range quantum's test and
- * the normals. Every test is a selection and both sides are computed, so
+/* A surface's per-point loops, vectorized: the range quantum's test, the
+ * links between neighbours and the normals. Every test is a selection and both sides are computed, so
  * that GCC makes them four points at a time on AVX2 and two on the
  * baseline, picked at load time. The values are those of the scalar code
  * they replace, operation for operation: IEEE, no contraction (the AVX2
@@ -117,4 +117,36 @@ void lm__normals_fit(double *xy, const lm__normal_in *in)
 {
 	normals(xy, in->x, in->y, in->a, in->b, in->fx, in->fy, in->lx, in->ly, in->n,
 		in->tol_m, in->tol_per_m, in->span2);
+}
+
+/* Consecutive points are one surface when the gap is what a surface seen
+ * at up to ~80° incidence leaves between two rays (6 r step, within 0.2
+ * to 1 m; 0.2 m for a point scan, step 0), and one missing ray between
+ * them is tolerated, not more (polar scans). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+	defined(__linux__)
+__attribute__((target_clones("avx2", "default"), optimize("O3")))
+#endif
+static void links(unsigned char *restrict link, const double *restrict xy,
+		  const double *restrict r, const double *restrict ray, size_t n, double polar,
+		  double step)
+{
+	size_t i;
+
+	for (i = 0; i + 1 < n; i++) {
+		double dx = xy[2 * i + 2] - xy[2 * i], dy = xy[2 * i + 3] - xy[2 * i + 1];
+		double g = polar != 0.0 ? 6.0 * r[i] * step : 0.0;
+		double near;
+
+		g = g < 0.2 ? 0.2 : g;
+		g = g > 1.0 ? 1.0 : g;
+		near = polar == 0.0 || ray[i + 1] - ray[i] <= 2.0 ? 1.0 : 0.0;
+		link[i] = near != 0.0 && dx * dx + dy * dy <= g * g;
+	}
+}
+
+void lm__surface_links(unsigned char *link, const double *xy, const double *r,
+		       const double *ray, size_t n, int polar, double step)
+{
+	links(link, xy, r, ray, n, polar ? 1.0 : 0.0, step);
 }

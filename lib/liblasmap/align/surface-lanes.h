@@ -10,6 +10,13 @@
  * doubles). */
 size_t lm__quantum_count(const double *r, size_t n, double q);
 
+/* link[i] for the n points xy (x, y interleaved) of ranges r and rays
+ * ray (as doubles), i < n - 1: whether points i and i + 1 are one
+ * surface (lm__surface_build()'s test, the same doubles); polar: a polar
+ * scan of that step (rad), else a scan of points. */
+void lm__surface_links(unsigned char *link, const double *xy, const double *r,
+		       const double *ray, size_t n, int polar, double step);
+
 /* Padding either side of the point arrays lm__normals_fit() reads: the
  * widest fit reaches this many points from its own. */
 #define LM__NORMAL_PAD 5
