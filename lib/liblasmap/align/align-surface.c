@@ -143,19 +143,26 @@ int lm__surface_normals(lm__surface *s)
 	ly = lx + n;
 	for (i = 1; i <= pad; i++)
 		x[-(long)i] = y[-(long)i] = x[n - 1 + i] = y[n - 1 + i] = 0.0;
-	/* Run by run of linked points: a normal's neighbours are its run's. */
+	/* Run by run of linked points: a normal's neighbours are its run's.
+	 * (Locals: the stores could alias the surface's points.) */
 	for (first = 0; first < n; first = last + 1) {
-		for (last = first; last + 1 < n && s->link[last]; last++)
+		const lm_point *p = s->p;
+		const unsigned char *link = s->link;
+		lm_point f, l;
+
+		for (last = first; last + 1 < n && link[last]; last++)
 			;
+		f = p[first];
+		l = p[last];
 		for (i = first; i <= last; i++) {
-			x[i] = s->p[i].x;
-			y[i] = s->p[i].y;
+			x[i] = p[i].x;
+			y[i] = p[i].y;
 			a[i] = (double)(i - first);
 			b[i] = (double)(last - i);
-			fx[i] = s->p[first].x;
-			fy[i] = s->p[first].y;
-			lx[i] = s->p[last].x;
-			ly[i] = s->p[last].y;
+			fx[i] = f.x;
+			fy[i] = f.y;
+			lx[i] = l.x;
+			ly[i] = l.y;
 		}
 	}
 	in.x = x;
