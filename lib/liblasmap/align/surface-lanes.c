@@ -9,6 +9,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "surface-lanes.h"
 
@@ -45,9 +46,11 @@ static void normals(double *restrict xy, const double *restrict x, const double 
 		    const double *restrict lx, const double *restrict ly, size_t n,
 		    double tol_m, double tol_per_m, double span2)
 {
-	size_t i;
+	/* Signed: the neighbours before the first point are at negative
+	 * indices (the padding). */
+	ptrdiff_t i, np = (ptrdiff_t)n;
 
-	for (i = 0; i < n; i++) {
+	for (i = 0; i < np; i++) {
 		double ai = a[i], bi = b[i], half = 5.0, done = 0.0, lo, hi, m;
 		double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0;
 		double r, tol, hh, lmin, c2, s2, rr, ca, sa, cb, sb, cc, sc, zero;
