@@ -180,13 +180,13 @@ static void view_take(view_rays *v, size_t nb)
 		lm__view_rays(v->ray, v->a, v->r, nb, v->start_angle, v->step, v->margin,
 			      v->rays, s->max_range);
 	for (i = 0; i < nb; i++) {
-		double r = ra[i], u;
+		double r = ra[i], u, kr = turn ? ray[i] : -2.0;
 		long k;
 		int near;
 
-		if (turn && ray[i] >= 0.0) {
-			k = (long)ray[i];
-		} else if (turn && ray[i] > -2.0) {
+		if (kr >= 0.0) {
+			k = (long)kr;
+		} else if (kr > -2.0) {
 			continue; /* no ray, or not within range */
 		} else {
 			if (!(r > 1e-3 && r < s->max_range))
