@@ -11,6 +11,7 @@
 
 #include "align-private.h"
 #include "scan-private.h"
+#include "surface-lanes.h"
 #include "scene.h"
 #include "test-util.h"
 
@@ -1569,6 +1570,267 @@ START_TEST(test_view_check_as_scalar)
 }
 END_TEST
 
+/* align-surface.c's fit_normal() as it was, one point at a time: what
+ * the normals' lanes (surface-lanes.c) must give, bit for bit. */
+static void scalar_normal(lm_point *out, const lm__surface *s, size_t i, size_t first,
+			  size_t last)
+{
+	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
+	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
+	double tol = s->tol_m + s->tol_per_m * r, h, lmin, c2, s2, rr, ca, sa;
+	size_t lo, hi, j, m, half = 2;
+
+	for (;;) {
+		double dx, dy;
+
+		lo = i - first > half ? i - half : first;
+		hi = last - i > half ? i + half : last;
+		dx = s->p[hi].x - s->p[lo].x;
+		dy = s->p[hi].y - s->p[lo].y;
+		if (half >= 5 || dx * dx + dy * dy >= span2 || (i - lo < half && hi - i < half))
+			break;
+		half++;
+	}
+	m = hi - lo + 1;
+	out->x = out->y = 0.0;
+	if (m < 2)
+		return;
+	for (j = lo; j <= hi; j++) {
+		mx += s->p[j].x;
+		my += s->p[j].y;
+	}
+	mx /= (double)m;
+	my /= (double)m;
+	for (j = lo; j <= hi; j++) {
+		double dx = s->p[j].x - mx, dy = s->p[j].y - my;
+
+		sxx += dx * dx;
+		sxy += dx * dy;
+		syy += dy * dy;
+	}
+	h = 0.5 * (sxx - syy);
+	lmin = 0.5 * (sxx + syy) - sqrt(h * h + sxy * sxy);
+	if (m >= 3 && lmin > (double)m * tol * tol / 4.0)
+		return;
+	c2 = sxx - syy;
+	s2 = 2.0 * sxy;
+	rr = sqrt(c2 * c2 + s2 * s2);
+	if (!(rr > 0.0)) {
+		ca = 1.0;
+		sa = 0.0;
+	} else if (c2 >= 0.0) {
+		ca = sqrt(0.5 * (1.0 + c2 / rr));
+		sa = s2 / (2.0 * rr * ca);
+	} else {
+		sa = copysign(sqrt(0.5 * (1.0 - c2 / rr)), s2);
+		ca = s2 / (2.0 * rr * sa);
+	}
+	out->x = -sa;
+	out->y = ca;
+}
+
+/* Surfaces of every kind of run (points alone, short runs that end
+ * before the fit's window, lines in every direction, repeated points,
+ * quantized and cluttered ones): each normal the scalar one's. */
+START_TEST(test_normals_as_scalar)
+{
+	enum { N = 700 };
+	lm_point p[N];
+	unsigned char link[N];
+	size_t t, i, checked = 0, zero = 0;
+
+	tu_seed(29);
+	for (t = 0; t < 60; t++) {
+		lm__surface s;
+		double q = t % 3 == 0 ? 0.05 : t % 3 == 1 ? 0.001 : 0.0;
+		size_t n = 1 + (size_t)tu_uniform(0, N - 1), first, last;
+
+		memset(&s, 0, sizeof(s));
+		for (i = 0; i < n; i++) {
+			double a = tu_uniform(-M_PI, M_PI), r = tu_uniform(0.2, 40.0);
+			int kind = (int)tu_uniform(0, 5);
+
+			if (i > 0 && kind < 3) {
+				/* On along a line, or the same point again. */
+				double d = kind == 2 ? 0.0 : tu_uniform(0.0, 0.1);
+
+				a = kind == 0 ? 0.3 * (double)(t % 12) : atan2(p[i - 1].y, p[i - 1].x);
+				p[i].x = p[i - 1].x + d * cos(a) + tu_gauss(0.3 * q);
+				p[i].y = p[i - 1].y + d * sin(a) + tu_gauss(0.3 * q);
+			} else {
+				p[i].x = r * cos(a);
+				p[i].y = r * sin(a);
+			}
+			if (q > 0.0) {
+				p[i].x = q * round(p[i].x / q);
+				p[i].y = q * round(p[i].y / q);
+			}
+			link[i] = i + 1 < n && tu_uniform(0, 1) < (t % 4 == 0 ? 0.5 : 0.93);
+		}
+		s.n = n;
+		s.p = p;
+		s.link = link;
+		s.tol_m = t % 5 == 0 ? 0.0 : tu_uniform(0.005, 0.1);
+		s.tol_per_m = t % 2 ? tu_uniform(0.0, 0.01) : 0.0;
+		ck_assert_int_eq(lm__surface_normals(&s), 0);
+		for (first = 0; first < n; first = last + 1) {
+			for (last = first; last + 1 < n && link[last]; last++)
+				;
+			for (i = first; i <= last; i++) {
+				lm_point want;
+
+				scalar_normal(&want, &s, i, first, last);
+				ck_assert_msg(memcmp(&want, &s.normal[i], sizeof(want)) == 0,
+					      "surface %zu point %zu: (%.17g, %.17g), not (%.17g, %.17g)",
+					      t, i, s.normal[i].x, s.normal[i].y, want.x, want.y);
+				checked++;
+				zero += want.x == 0.0 && want.y == 0.0;
+			}
+		}
+		free(s.normal);
+	}
+	/* Both kinds of answer were met. */
+	ck_assert_uint_gt(zero, 100);
+	ck_assert_uint_gt(checked - zero, 5000);
+}
+END_TEST
+
+/* lm__range_quantum() as it was, one reading at a time. */
+static double scalar_quantum(const lm_scan *scan)
+{
+	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
+	size_t i, k, valid = 0, n = lm_scan_size(scan);
+
+	for (i = 0; i < n; i++)
+		valid += lm_scan_status(scan, i) == LM_RAY_VALID;
+	if (valid < 10)
+		return 0.0;
+	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
+		size_t on = 0, seen = 0;
+
+		for (i = 0; i < n; i++) {
+			double u;
+
+			if (lm_scan_status(scan, i) != LM_RAY_VALID)
+				continue;
+			if ((double)(on + (valid - seen)) < 0.6 * (double)valid)
+				break;
+			seen++;
+			u = lm_scan_range(scan, i) / q[k];
+			on += fabs(u - floor(u + 0.5)) < 1e-3;
+		}
+		if ((double)on >= 0.6 * (double)valid)
+			return q[k];
+	}
+	return 0.0;
+}
+
+/* The range quantum of scans on each quantum, of mixtures about the
+ * "most" of it and of none, and the lanes' count of readings on a
+ * quantum at the edges of its test: the scalar answers. */
+START_TEST(test_quantum_as_scalar)
+{
+	static const double qs[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 0.0 };
+	double r[200];
+	size_t t, i, k, hits[8] = { 0 };
+
+	tu_seed(31);
+	for (t = 0; t < 400; t++) {
+		size_t n = 5 + (size_t)tu_uniform(0, 356);
+		double q = qs[t % 8], share = tu_uniform(0.5, 0.7);
+		lm_scan *s;
+
+		ck_assert_int_eq(lm_scan_new(&s, n, -M_PI / 2, M_PI / (double)n, 81.0), 0);
+		for (i = 0; i < n; i++) {
+			double v = tu_uniform(0.0, 85.0);
+
+			if (q > 0.0 && tu_uniform(0, 1) < share)
+				v = q * round(v / q) + (t % 3 ? 0.0 : tu_uniform(-2e-3, 2e-3) * q);
+			if (tu_uniform(0, 1) < 0.05)
+				v = t % 2 ? NAN : 0.0;
+			lm_scan_set_range(s, i, v);
+		}
+		for (k = 0; k < 8 && scalar_quantum(s) != qs[k]; k++)
+			;
+		hits[k]++;
+		ck_assert_msg(lm__range_quantum(s) == scalar_quantum(s),
+			      "scan %zu: %g, not %g", t, lm__range_quantum(s), scalar_quantum(s));
+		lm_scan_free(s);
+	}
+	for (k = 0; k < 8; k++)
+		ck_assert_msg(hits[k] > 0, "no scan on quantum %g", qs[k]);
+	/* Readings on and just off the test's edges: u - floor(u + 0.5) near
+	 * ±1e-3 and u near a half. */
+	for (k = 0; k < 7; k++)
+		for (t = 0; t < 50; t++) {
+			size_t want = 0;
+
+			for (i = 0; i < 200; i++) {
+				double m = floor(tu_uniform(1, 8000)), u;
+				int steps = (int)(i % 9) - 4;
+
+				/* A few ulps either side of the edge: a quotient off by
+				 * one ulp (a product by 1/q, say) tips some. */
+				r[i] = (i % 4 == 0 ? m + 0.5 : i % 2 ? m + 1e-3 : m - 1e-3) * qs[k];
+				for (; steps != 0; steps += steps < 0 ? 1 : -1)
+					r[i] = nextafter(r[i], steps < 0 ? 0.0 : INFINITY);
+				u = r[i] / qs[k];
+				want += fabs(u - floor(u + 0.5)) < 1e-3;
+			}
+			ck_assert_uint_eq(lm__quantum_count(r, 200, qs[k]), want);
+		}
+}
+END_TEST
+
+/* The links between neighbours from the lanes against the scalar test of
+ * lm__surface_build() of old, for polar scans of several steps (gaps
+ * about the limits, rays missed) and for point scans. */
+START_TEST(test_links_as_scalar)
+{
+	enum { N = 500 };
+	double xy[2 * N], r[N], ray[N];
+	unsigned char link[N];
+	size_t t, i, on = 0, off = 0;
+
+	tu_seed(41);
+	for (t = 0; t < 40; t++) {
+		int polar = t % 4 != 0;
+		double step = polar ? LM_DEG2RAD(t % 3 == 0 ? 1.0 : t % 3 == 1 ? 0.5 : 0.25) : 0.0;
+		size_t n = 1 + (size_t)tu_uniform(0, N - 1), k = 0;
+
+		for (i = 0; i < n; i++) {
+			double a = tu_uniform(-M_PI, M_PI), gap = tu_uniform(0.0, 1.2);
+
+			r[i] = tu_uniform(0.1, 60.0);
+			k += tu_uniform(0, 1) < 0.8 ? 1 : tu_uniform(0, 1) < 0.5 ? 2 : 3;
+			ray[i] = (double)k;
+			xy[2 * i] = i ? xy[2 * i - 2] + gap * cos(a) : r[i];
+			xy[2 * i + 1] = i ? xy[2 * i - 1] + gap * sin(a) : 0.0;
+		}
+		memset(link, 0xaa, sizeof(link));
+		lm__surface_links(link, xy, r, ray, n, polar, step);
+		for (i = 0; i + 1 < n; i++) {
+			double dx = xy[2 * i + 2] - xy[2 * i], dy = xy[2 * i + 3] - xy[2 * i + 1];
+			double g = polar ? 6.0 * r[i] * step : 0.0;
+			int want;
+
+			if (g < 0.2)
+				g = 0.2;
+			g = g > 1.0 ? 1.0 : g;
+			want = (!polar || (size_t)ray[i + 1] - (size_t)ray[i] <= 2) &&
+			       dx * dx + dy * dy <= g * g;
+			ck_assert_msg(link[i] == want, "case %zu link %zu: %d, not %d", t, i,
+				      link[i], want);
+			on += want;
+			off += !want;
+		}
+		ck_assert_uint_eq(link[n - 1], 0xaa); /* the last point has none */
+	}
+	ck_assert_uint_gt(on, 1000);
+	ck_assert_uint_gt(off, 1000);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1601,6 +1863,9 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_lean_same_answers);
 	tcase_add_test(core, test_pair_rays_as_scalar);
 	tcase_add_test(core, test_view_check_as_scalar);
+	tcase_add_test(core, test_normals_as_scalar);
+	tcase_add_test(core, test_quantum_as_scalar);
+	tcase_add_test(core, test_links_as_scalar);
 	suite_add_tcase(s, core);
 	return s;
 }

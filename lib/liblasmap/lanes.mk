@@ -18,3 +18,7 @@ lib_liblasmap_liblasmap_lanes_la_CFLAGS += -ffp-contract=off
 ## time; no FMA, so the same doubles as its scalar code).
 lib_liblasmap_liblasmap_lanes_la_SOURCES += \
 	lib/liblasmap/align/align-view-lanes.c
+## The surface's range quantum and normals (align/surface-lanes.c).
+lib_liblasmap_liblasmap_lanes_la_SOURCES += \
+	lib/liblasmap/align/surface-lanes.c \
+	lib/liblasmap/align/surface-lanes.h

@@ -10,130 +10,40 @@
 #include "lasmap/pose.h"
 #include "align-private.h"
 #include "scan-private.h"
+#include "surface-lanes.h"
 
-/* Consecutive points are one surface when the gap is what a surface seen
- * at up to ~80° incidence leaves between two rays, capped; point scans
- * (no step known) get a fixed gap. */
-static double max_gap(const lm_scan *scan, double range)
-{
-	double g = scan->polar ? 6.0 * range * scan->step : 0.0;
-
-	if (g < 0.2)
-		g = 0.2;
-	return g > 1.0 ? 1.0 : g;
-}
-
-/* The normal of point i from its linked neighbours: two either side,
- * more (up to five) while they span less than a few noise widths, where
- * quantized readings would tilt the fit; none where they do not lie on a
- * line to within the reading's tolerance (clutter, foliage): there the
- * point is matched point to point. */
-static void fit_normal(lm__surface *s, size_t i, size_t first, size_t last)
-{
-	double mx = 0, my = 0, sxx = 0, sxy = 0, syy = 0, span2 = 16.0 * s->tol_m * s->tol_m;
-	double r = sqrt(s->p[i].x * s->p[i].x + s->p[i].y * s->p[i].y);
-	double tol = s->tol_m + s->tol_per_m * r;
-	size_t lo, hi, j, m, half = 2;
-
-	for (;;) {
-		double dx, dy;
-
-		/* Up to half either side, within i's run of linked points
-		 * (first .. last). */
-		lo = i - first > half ? i - half : first;
-		hi = last - i > half ? i + half : last;
-		dx = s->p[hi].x - s->p[lo].x;
-		dy = s->p[hi].y - s->p[lo].y;
-		if (half >= 5 || dx * dx + dy * dy >= span2 ||
-		    (i - lo < half && hi - i < half))
-			break;
-		half++;
-	}
-	m = hi - lo + 1;
-	if (m < 2) {
-		s->normal[i].x = s->normal[i].y = 0.0;
-		return;
-	}
-	for (j = lo; j <= hi; j++) {
-		mx += s->p[j].x;
-		my += s->p[j].y;
-	}
-	mx /= (double)m;
-	my /= (double)m;
-	for (j = lo; j <= hi; j++) {
-		double dx = s->p[j].x - mx, dy = s->p[j].y - my;
-
-		sxx += dx * dx;
-		sxy += dx * dy;
-		syy += dy * dy;
-	}
-	{
-		/* The spread across the principal axis, against the tolerance
-		 * (rms about a third of it on a true surface). */
-		double h = 0.5 * (sxx - syy);
-		double lmin = 0.5 * (sxx + syy) - sqrt(h * h + sxy * sxy);
-
-		if (m >= 3 && lmin > (double)m * tol * tol / 4.0) {
-			s->normal[i].x = s->normal[i].y = 0.0;
-			return;
-		}
-	}
-	{
-		/* Direction a of the principal axis, a = atan2(2sxy, sxx - syy)/2
-		 * in (-90°, 90°]; the normal (-sin a, cos a) is across it. Its
-		 * sine and cosine from those of 2a by the half-angle formulas
-		 * (no atan2, sin, cos per point): the larger of the two from
-		 * 1 ± cos 2a, the other from sin 2a, both stable. */
-		double c2 = sxx - syy, s2 = 2.0 * sxy, rr = sqrt(c2 * c2 + s2 * s2);
-		double ca, sa;
-
-		if (!(rr > 0.0)) {
-			ca = 1.0; /* no direction: atan2(0, 0) = 0 */
-			sa = 0.0;
-		} else if (c2 >= 0.0) {
-			ca = sqrt(0.5 * (1.0 + c2 / rr));
-			sa = s2 / (2.0 * rr * ca);
-		} else {
-			sa = copysign(sqrt(0.5 * (1.0 - c2 / rr)), s2);
-			ca = s2 / (2.0 * rr * sa);
-		}
-		s->normal[i].x = -sa;
-		s->normal[i].y = ca;
-	}
-}
+/* The range quantum's readings are counted this many at a time. */
+#define QUANTUM_BLOCK 32
 
 double lm__range_quantum(const lm_scan *scan)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
+	double r[LM_SCAN_MAX_RAYS];
 	size_t i, k, valid = 0;
 
-	if (!scan->range)
+	if (!scan->range || scan->n > LM_SCAN_MAX_RAYS)
 		return 0.0;
 	for (i = 0; i < scan->n; i++)
-		valid += scan->status[i] == LM_RAY_VALID;
+		if (scan->status[i] == LM_RAY_VALID)
+			r[valid++] = scan->range[i];
 	if (valid < 10)
 		return 0.0;
 	/* "Most": well above the half of the readings that a quantum of
 	 * half the size would put on its even multiples by chance. The
 	 * coarsest quantum that most readings are on; each given up as soon
 	 * as the readings left cannot make it most (a scan that has none
-	 * reads only part of its readings per quantum). */
+	 * reads only part of its readings per quantum), a block at a time:
+	 * the answer is whether most are on, whatever the order they are
+	 * counted in. */
 	for (k = 0; k < sizeof(q) / sizeof(q[0]); k++) {
 		size_t on = 0, seen = 0;
 
-		for (i = 0; i < scan->n; i++) {
-			double u, h, f;
+		while (seen < valid &&
+		       (double)(on + (valid - seen)) >= 0.6 * (double)valid) {
+			size_t nb = valid - seen < QUANTUM_BLOCK ? valid - seen : QUANTUM_BLOCK;
 
-			if (scan->status[i] != LM_RAY_VALID)
-				continue;
-			if ((double)(on + (valid - seen)) < 0.6 * (double)valid)
-				break;
-			seen++;
-			u = scan->range[i] / q[k];
-			h = u + 0.5;
-			/* floor() inline where it is exact (libm's is a call). */
-			f = h < 4.5e15 && h > -4.5e15 ? (double)lm__ifloor(h) : floor(h);
-			on += fabs(u - f) < 1e-3;
+			on += lm__quantum_count(r + seen, nb, q[k]);
+			seen += nb;
 		}
 		if ((double)on >= 0.6 * (double)valid)
 			return q[k];
@@ -145,7 +55,8 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 {
 	const lm_point far = { LM__FAR_M, LM__FAR_M };
 	double quantum;
-	size_t i, n = 0, *ray;
+	size_t i, n = 0;
+	double *rr, *ray;
 
 	memset(s, 0, sizeof(*s));
 	s->pool = pool;
@@ -153,7 +64,9 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	s->link = calloc(scan->n, 1);
 	s->ray_pt = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_pt));
 	s->ray_xy = malloc((scan->n + 2 * LM__RAY_PAD) * sizeof(*s->ray_xy));
-	ray = malloc(scan->n * sizeof(*ray));
+	/* Per point its range and ray, for the links. */
+	rr = malloc(2 * scan->n * sizeof(*rr));
+	ray = rr ? rr + scan->n : NULL;
 	if (s->ray_pt) {
 		s->ray_pt += LM__RAY_PAD;
 		for (i = 1; i <= LM__RAY_PAD; i++)
@@ -164,7 +77,7 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 		for (i = 1; i <= LM__RAY_PAD; i++)
 			s->ray_xy[-(long)i] = s->ray_xy[scan->n - 1 + i] = far;
 	}
-	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !ray)
+	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !rr)
 		goto nomem;
 	s->nrays = scan->n;
 	/* A reading strays by its noise and up to half its quantum (uniform:
@@ -184,41 +97,88 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 		s->ray_pt[i] = (long)n;
 		s->ray_xy[i] = scan->point[i];
 		s->p[n] = scan->point[i];
-		ray[n++] = i;
+		rr[n] = scan->range ? scan->range[i] : 0.0;
+		ray[n++] = (double)i;
 	}
 	s->n = n;
-	for (i = 0; i + 1 < n; i++) {
-		double dx = s->p[i + 1].x - s->p[i].x, dy = s->p[i + 1].y - s->p[i].y;
-		double g = max_gap(scan, scan->range[ray[i]]);
-
-		/* One missing ray between them is tolerated, not more. */
-		s->link[i] = (!scan->polar || ray[i + 1] - ray[i] <= 2) &&
-			     dx * dx + dy * dy <= g * g;
-	}
-	free(ray);
+	lm__surface_links(s->link, &s->p[0].x, rr, ray, n, scan->polar, scan->step);
+	free(rr);
 	return 0;
 nomem:
-	free(ray);
+	free(rr);
 	lm__surface_free(s);
 	return lm_error_set(LM_ENOMEM, "out of memory");
 }
 
+/* The normal of each point from its linked neighbours: two either side,
+ * more (up to five) while they span less than a few noise widths, where
+ * quantized readings would tilt the fit; none where they do not lie on a
+ * line to within the reading's tolerance (clutter, foliage): there the
+ * point is matched point to point. The fit itself is
+ * lm__normals_fit()'s; here the arrays it reads. */
 int lm__surface_normals(lm__surface *s)
 {
+	const size_t pad = LM__NORMAL_PAD, n = s->n;
+	lm__normal_in in;
+	double *w, *x, *y, *a, *b, *fx, *fy, *lx, *ly;
 	size_t i, first, last;
 
-	if (s->normal || s->n == 0)
+	if (s->normal || n == 0)
 		return 0;
-	s->normal = malloc(s->n * sizeof(*s->normal));
-	if (!s->normal)
+	s->normal = malloc(n * sizeof(*s->normal));
+	w = malloc((8 * n + 4 * pad) * sizeof(*w));
+	if (!s->normal || !w) {
+		free(s->normal);
+		free(w);
+		s->normal = NULL;
 		return lm_error_set(LM_ENOMEM, "out of memory");
-	/* Run by run of linked points: a normal's neighbours are its run's. */
-	for (first = 0; first < s->n; first = last + 1) {
-		for (last = first; last + 1 < s->n && s->link[last]; last++)
-			;
-		for (i = first; i <= last; i++)
-			fit_normal(s, i, first, last);
 	}
+	x = w + pad;
+	y = x + n + 2 * pad;
+	a = y + n + pad;
+	b = a + n;
+	fx = b + n;
+	fy = fx + n;
+	lx = fy + n;
+	ly = lx + n;
+	for (i = 1; i <= pad; i++)
+		x[-(long)i] = y[-(long)i] = x[n - 1 + i] = y[n - 1 + i] = 0.0;
+	/* Run by run of linked points: a normal's neighbours are its run's.
+	 * (Locals: the stores could alias the surface's points.) */
+	for (first = 0; first < n; first = last + 1) {
+		const lm_point *p = s->p;
+		const unsigned char *link = s->link;
+		lm_point f, l;
+
+		for (last = first; last + 1 < n && link[last]; last++)
+			;
+		f = p[first];
+		l = p[last];
+		for (i = first; i <= last; i++) {
+			x[i] = p[i].x;
+			y[i] = p[i].y;
+			a[i] = (double)(i - first);
+			b[i] = (double)(last - i);
+			fx[i] = f.x;
+			fy[i] = f.y;
+			lx[i] = l.x;
+			ly[i] = l.y;
+		}
+	}
+	in.x = x;
+	in.y = y;
+	in.a = a;
+	in.b = b;
+	in.fx = fx;
+	in.fy = fy;
+	in.lx = lx;
+	in.ly = ly;
+	in.n = n;
+	in.tol_m = s->tol_m;
+	in.tol_per_m = s->tol_per_m;
+	in.span2 = 16.0 * s->tol_m * s->tol_m;
+	lm__normals_fit(&s->normal[0].x, &in);
+	free(w);
 	return 0;
 }
 
