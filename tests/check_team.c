@@ -1,18 +1,13 @@
 /* The team of persistent helper threads (base/team.c): every item of
  * every loop runs once, on the caller's thread or a helper's, and the
- * loop returns only when all are done. Also the background threads'
- * priority (base/parallel.c). */
+ * loop returns only when all are done. */
 #include "config.h"
 
 #include <check.h>
-#include <errno.h>
-#include <pthread.h>
 #include <stdatomic.h>
-#include <sys/resource.h>
 #include <stdlib.h>
 #include <time.h>
 
-#include "parallel.h"
 #include "team.h"
 #include "test-util.h"
 
@@ -111,41 +106,6 @@ START_TEST(test_without_a_team)
 }
 END_TEST
 
-typedef struct nice_seen {
-	int before, after;
-} nice_seen;
-
-static void *background(void *arg)
-{
-	nice_seen *n = arg;
-
-	n->before = getpriority(PRIO_PROCESS, 0);
-	lm__background_thread();
-	errno = 0;
-	n->after = getpriority(PRIO_PROCESS, 0);
-	return NULL;
-}
-
-/* A background thread yields to the others: its own nice value goes up
- * by LM__BACKGROUND_NICE (to 19 at most), and only its own (on Linux the
- * nice value is per thread); the caller's thread keeps its priority. */
-START_TEST(test_background_thread)
-{
-#ifdef __linux__
-	pthread_t tid;
-	nice_seen n;
-	int mine = getpriority(PRIO_PROCESS, 0), want;
-
-	ck_assert_int_eq(pthread_create(&tid, NULL, background, &n), 0);
-	ck_assert_int_eq(pthread_join(tid, NULL), 0);
-	ck_assert_int_eq(n.before, mine);
-	want = n.before + LM__BACKGROUND_NICE;
-	ck_assert_int_eq(n.after, want > 19 ? 19 : want);
-	ck_assert_int_eq(getpriority(PRIO_PROCESS, 0), mine);
-#endif
-}
-END_TEST
-
 static Suite *team_suite(void)
 {
 	Suite *s = suite_create("team");
@@ -154,7 +114,6 @@ static Suite *team_suite(void)
 	tcase_set_timeout(tc, 60);
 	tcase_add_test(tc, test_every_item_once);
 	tcase_add_test(tc, test_without_a_team);
-	tcase_add_test(tc, test_background_thread);
 	suite_add_tcase(s, tc);
 	return s;
 }

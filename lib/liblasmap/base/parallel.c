@@ -1,11 +1,9 @@
 /* A parallel loop over an index range with pthreads. */
 #include "config.h"
 
-#include <errno.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include "parallel.h"
@@ -22,21 +20,6 @@ unsigned lm__online_cpus(void)
 	long n = sysconf(_SC_NPROCESSORS_ONLN);
 
 	return n >= 1 ? (unsigned)n : 1u;
-}
-
-void lm__background_thread(void)
-{
-#ifdef __linux__
-	/* Linux keeps a nice value per thread: PRIO_PROCESS with 0 names
-	 * the calling thread, not the process. */
-	int now;
-
-	errno = 0;
-	now = getpriority(PRIO_PROCESS, 0);
-	if (now == -1 && errno != 0)
-		return;
-	(void)setpriority(PRIO_PROCESS, 0, now + LM__BACKGROUND_NICE);
-#endif
 }
 
 static void *worker(void *arg)

@@ -17,13 +17,4 @@ unsigned lm__online_cpus(void);
 void lm__parallel_for(size_t n, size_t chunk, unsigned threads,
 		      lm__range_fn fn, void *ctx);
 
-/* Called first by a thread whose work can wait: the loop closing's
- * tries and solves, which the chain applies some scans later and does
- * itself, or waits for, when they are late. It makes the calling thread
- * (only it, on Linux) yield the processor to the chain's threads, the
- * run's critical path, when both want one: a higher nice value, by
- * LM__BACKGROUND_NICE. Elsewhere, or if refused, nothing changes. */
-#define LM__BACKGROUND_NICE 5
-void lm__background_thread(void);
-
 #endif

@@ -424,7 +424,6 @@ static void *solver_main(void *arg)
 {
 	lm_mapper *m = arg;
 
-	lm__background_thread();
 	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
 	return NULL;
 }

@@ -14,7 +14,6 @@
 #include "lasmap/errors.h"
 #include "align-private.h"
 #include "mapper-private.h"
-#include "parallel.h"
 
 static void run_job(lm__loop_job *job, lm_aligner *al)
 {
@@ -78,7 +77,6 @@ static void *worker(void *arg)
 {
 	lm__loop_queue *q = arg;
 
-	lm__background_thread();
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
 		lm__loop_job *job = first_queued(q, 0);
