@@ -5,6 +5,7 @@
 
 #include <lasmap.h>
 
+#include "mapper-private.h"
 #include "test-util.h"
 
 static const double ODO_INFO[9] = { 100, 0, 0, 0, 100, 0, 0, 0, 400 };
@@ -106,22 +107,33 @@ START_TEST(test_loop_closing)
 }
 END_TEST
 
-START_TEST(test_false_loop_is_discarded)
+/* n nodes on a straight line, 0.5 m steps measured well, and a loop
+ * closure from node 2 to node n - 3 that contradicts it; the last node's
+ * pose into *end. */
+static lm_graph *line_with_false_loop(size_t n, lm_pose *end)
 {
-	enum { N = 30 };
 	lm_graph *g;
-	lm_graph_report rep;
 	lm_pose z = { 0.5, 0, 0 }, p = { 0, 0, 0 }, wrong = { 3.0, 2.0, 1.0 };
 	size_t i;
 
-	ck_assert_int_eq(lm_graph_new(&g, N), 0);
-	for (i = 1; i < N; i++) {
+	ck_assert_int_eq(lm_graph_new(&g, n), 0);
+	for (i = 1; i < n; i++) {
 		p = lm_pose_compose(&p, &z);
 		lm_graph_set_pose(g, i, &p);
 		lm_graph_add_edge(g, i - 1, i, &z, LOOP_INFO, 0);
 	}
-	/* A loop closure that contradicts a well-measured straight line. */
-	lm_graph_add_edge(g, 2, N - 3, &wrong, LOOP_INFO, 1);
+	lm_graph_add_edge(g, 2, n - 3, &wrong, LOOP_INFO, 1);
+	*end = p;
+	return g;
+}
+
+START_TEST(test_false_loop_is_discarded)
+{
+	enum { N = 30 };
+	lm_graph_report rep;
+	lm_pose p;
+	lm_graph *g = line_with_false_loop(N, &p);
+
 	ck_assert_int_eq(lm_graph_optimize(g, &rep, NULL), 0);
 	ck_assert_uint_eq(rep.outliers, 1);
 	p = lm_graph_pose(g, N - 1);
@@ -367,6 +379,38 @@ START_TEST(test_held_nodes)
 }
 END_TEST
 
+/* A solve that holds the nodes of a false loop closure still counts it
+ * as an outlier once the weights of the solve that found it are taken
+ * back (as the mapper does with its copies). */
+START_TEST(test_held_outlier_counted)
+{
+	enum { N = 30, MORE = 10 };
+	lm_graph *c;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report rep;
+	lm_pose z = { 0.5, 0, 0 }, p;
+	lm_graph *g = line_with_false_loop(N, &p);
+	size_t i;
+
+	ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+	ck_assert_int_eq(lm_graph_optimize(c, &rep, NULL), 0);
+	ck_assert_uint_eq(rep.outliers, 1);
+	lm__graph_take_weights(g, c);
+	lm_graph_free(c);
+	for (i = N; i < N + MORE; i++) {
+		p = lm_pose_compose(&p, &z);
+		ck_assert_int_eq(lm_graph_add_node(g, &p), 0);
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, LOOP_INFO, 0), 0);
+	}
+	ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+	go.fixed_nodes = N;
+	ck_assert_int_eq(lm_graph_optimize(c, &rep, &go), 0);
+	ck_assert_uint_eq(rep.outliers, 1);
+	lm_graph_free(c);
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -403,6 +447,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_repeated_edges);
 	tcase_add_test(tc, test_solved_as_it_grows);
 	tcase_add_test(tc, test_held_nodes);
+	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

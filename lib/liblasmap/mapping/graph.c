@@ -76,6 +76,14 @@ int lm__graph_copy(lm_graph **out, const lm_graph *g)
 
 size_t lm_graph_size(const lm_graph *g) { return g->n; }
 
+void lm__graph_take_weights(lm_graph *g, const lm_graph *solved)
+{
+	size_t k, n = g->ne < solved->ne ? g->ne : solved->ne;
+
+	for (k = 0; k < n; k++)
+		g->e[k].w = solved->e[k].w;
+}
+
 int lm_graph_add_node(lm_graph *g, const lm_pose *p)
 {
 	if (!g || !p || !isfinite(p->x) || !isfinite(p->y) || !isfinite(p->theta))

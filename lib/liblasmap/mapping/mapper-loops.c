@@ -188,8 +188,12 @@ static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
 	/* Drop the views that face away. */
 	for (k = 0; k < n;) {
 		const lm_pose *tj = &m->traj[m->cand[k]].pose;
+		double turn = ti->theta - tj->theta;
 
-		if (fabs(lm_angle_wrap(ti->theta - tj->theta)) > LM_DEG2RAD(120.0))
+		/* lm_angle_wrap() returns a turn within (-π, π] as it is. */
+		if (!(turn > -M_PI && turn <= M_PI))
+			turn = lm_angle_wrap(turn);
+		if (fabs(turn) > LM_DEG2RAD(120.0))
 			m->cand[k] = m->cand[--n];
 		else
 			k++;
@@ -493,6 +497,7 @@ static int finish_solve(lm_mapper *m, size_t i)
 		return rc == LM_ENOMEM ? lm_error_set(rc, "out of memory") : 0;
 	}
 	new_at = lm_graph_pose(m->pending, at);
+	lm__graph_take_weights(m->graph, m->pending);
 	for (k = 0; k <= i; k++) {
 		lm_pose p;
 

@@ -257,6 +257,11 @@ struct lm_mapper {
 /* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
  * 0 or LM_ENOMEM. */
 int lm__graph_copy(lm_graph **out, const lm_graph *g);
+/* The robust edges' weights of solved, a copy of g made earlier, into
+ * g's first edges: a solve that holds some nodes leaves the weights of
+ * the edges between them as the last solve that moved them made them,
+ * so that its outliers are still counted. */
+void lm__graph_take_weights(lm_graph *g, const lm_graph *solved);
 /* Up to tries of the scans cand[0..n) (in any order) for a loop search
  * from pose ti: each from a different visit of the place (at least
  * LOOP_GAP scans from the others chosen), the oldest visits first and,
