@@ -1,7 +1,9 @@
 /* A grid hash over the mapper's poses, for loop candidates: each node
- * sits in the list of its square cell; a query visits only the cells a
- * disc covers, so finding the places near a pose does not look at every
- * older one. Nodes move when the pose graph corrects them. */
+ * sits in the array of its square cell, with its position (a query reads
+ * a cell's nodes one after another, not through a list over the run's
+ * nodes); a query visits only the cells a disc covers, so finding the
+ * places near a pose does not look at every older one. Nodes move when
+ * the pose graph corrects them. */
 #include "config.h"
 
 #include <math.h>
@@ -45,6 +47,10 @@ void lm__pindex_init(lm__pindex *ix, double cell_m)
 
 void lm__pindex_free(lm__pindex *ix)
 {
+	size_t k;
+
+	for (k = 0; k < ix->nslot; k++)
+		free(ix->slot[k].e);
 	free(ix->slot);
 	free(ix->node);
 	memset(ix, 0, sizeof(*ix));
@@ -74,10 +80,10 @@ static size_t find_slot(lm__pindex *ix, long cx, long cy)
 		return s;
 	for (s = hash_cell(cx, cy) & mask; ix->slot[s].used; s = (s + 1) & mask)
 		;
+	memset(&ix->slot[s], 0, sizeof(ix->slot[s]));
 	ix->slot[s].used = 1;
 	ix->slot[s].cx = cx;
 	ix->slot[s].cy = cy;
-	ix->slot[s].head = NONE;
 	ix->ncells++;
 	return s;
 }
@@ -85,66 +91,73 @@ static size_t find_slot(lm__pindex *ix, long cx, long cy)
 static int rehash(lm__pindex *ix, size_t cap)
 {
 	lm__pindex_cell *old = ix->slot;
-	size_t oldcap = ix->nslot, k;
+	size_t oldcap = ix->nslot, k, t;
 
-	ix->slot = malloc(cap * sizeof(*ix->slot));
+	ix->slot = calloc(cap, sizeof(*ix->slot));
 	if (!ix->slot) {
 		ix->slot = old;
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
-	for (k = 0; k < cap; k++)
-		ix->slot[k].head = NONE, ix->slot[k].used = 0;
 	ix->nslot = cap;
 	ix->ncells = 0;
-	/* Cells keep their lists; only their slots move, so the nodes'
+	/* Cells keep their arrays; only their slots move, so the nodes'
 	 * slot numbers are rewritten. */
 	for (k = 0; k < oldcap; k++) {
-		size_t s, v;
+		size_t s;
 
 		if (!old[k].used)
 			continue;
 		s = find_slot(ix, old[k].cx, old[k].cy);
-		ix->slot[s].head = old[k].head;
-		for (v = old[k].head; v != NONE; v = ix->node[v].next)
-			ix->node[v].slot = s;
+		ix->slot[s] = old[k];
+		for (t = 0; t < old[k].n; t++)
+			ix->node[old[k].e[t].id].slot = s;
 	}
 	free(old);
 	return 0;
 }
 
-static void unlink_node(lm__pindex *ix, size_t i)
+/* Node i at (x, y) into the cell of slot s. */
+static int append(lm__pindex *ix, size_t s, size_t i, double x, double y)
 {
-	lm__pindex_node *v = &ix->node[i];
+	lm__pindex_cell *c = &ix->slot[s];
 
-	if (v->prev != NONE)
-		ix->node[v->prev].next = v->next;
-	else
-		ix->slot[v->slot].head = v->next;
-	if (v->next != NONE)
-		ix->node[v->next].prev = v->prev;
+	if (c->n == c->cap) {
+		size_t cap = c->cap ? 2 * c->cap : 8;
+		lm__pindex_entry *e = realloc(c->e, cap * sizeof(*e));
+
+		if (!e)
+			return lm_error_set(LM_ENOMEM, "out of memory");
+		c->e = e;
+		c->cap = cap;
+	}
+	c->e[c->n].x = x;
+	c->e[c->n].y = y;
+	c->e[c->n].id = i;
+	ix->node[i].slot = s;
+	ix->node[i].at = c->n++;
+	return 0;
+}
+
+/* Node i out of its cell: the cell's last node takes its place. */
+static void take_out(lm__pindex *ix, size_t i)
+{
+	lm__pindex_cell *c = &ix->slot[ix->node[i].slot];
+	size_t at = ix->node[i].at;
+
+	c->e[at] = c->e[--c->n];
+	ix->node[c->e[at].id].at = at;
 }
 
 static int link_node(lm__pindex *ix, size_t i, double x, double y)
 {
 	long cx = cell_of(x, ix->cell_m), cy = cell_of(y, ix->cell_m);
-	lm__pindex_node *v = &ix->node[i];
-	size_t s;
 	int rc;
 
 	/* At most half full, so that probes stay short. */
 	if (2 * (ix->ncells + 1) > ix->nslot &&
 	    (rc = rehash(ix, ix->nslot ? 2 * ix->nslot : 64)) < 0)
 		return rc;
-	s = find_slot(ix, cx, cy);
-	v->x = x;
-	v->y = y;
-	v->slot = s;
-	v->prev = NONE;
-	v->next = ix->slot[s].head;
-	if (v->next != NONE)
-		ix->node[v->next].prev = i;
-	ix->slot[s].head = i;
-	return 0;
+	return append(ix, find_slot(ix, cx, cy), i, x, y);
 }
 
 int lm__pindex_add(lm__pindex *ix, double x, double y)
@@ -167,14 +180,23 @@ int lm__pindex_add(lm__pindex *ix, double x, double y)
 int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y)
 {
 	lm__pindex_cell *c = &ix->slot[ix->node[i].slot];
+	long cx = c->cx, cy = c->cy;
+	lm__pindex_entry was;
 
-	if (c->cx == cell_of(x, ix->cell_m) && c->cy == cell_of(y, ix->cell_m)) {
-		ix->node[i].x = x;
-		ix->node[i].y = y;
+	if (cx == cell_of(x, ix->cell_m) && cy == cell_of(y, ix->cell_m)) {
+		c->e[ix->node[i].at].x = x;
+		c->e[ix->node[i].at].y = y;
 		return 0;
 	}
-	unlink_node(ix, i);
-	return link_node(ix, i, x, y);
+	was = c->e[ix->node[i].at];
+	take_out(ix, i);
+	if (link_node(ix, i, x, y) < 0) {
+		/* Back where it was, in its old cell, which has the room it
+		 * left (the table may have been rehashed: looked up again). */
+		(void)append(ix, lookup(ix, cx, cy), i, was.x, was.y);
+		return LM_ENOMEM;
+	}
+	return 0;
 }
 
 /* !(hypot(dx, dy) > r), decided by the squares when they are far enough
@@ -196,21 +218,30 @@ static int within(double dx, double dy, double r)
 	return !(hypot(dx, dy) > r);
 }
 
-static size_t take(const lm__pindex *ix, size_t v, double x, double y, double r,
-		   size_t *out, size_t max, size_t n)
+/* The nodes of slot s's cell below limit within r of (x, y), counted
+ * into n and the first max of them into out. */
+static size_t take_cell(const lm__pindex_cell *c, double x, double y, double r,
+			size_t limit, size_t *out, size_t max, size_t n)
 {
-	if (!within(ix->node[v].x - x, ix->node[v].y - y, r))
-		return n;
-	if (n < max)
-		out[n] = v;
-	return n + 1;
+	size_t t;
+
+	for (t = 0; t < c->n; t++) {
+		const lm__pindex_entry *e = &c->e[t];
+
+		if (e->id >= limit || !within(e->x - x, e->y - y, r))
+			continue;
+		if (n < max)
+			out[n] = e->id;
+		n++;
+	}
+	return n;
 }
 
 size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
 			 size_t limit, size_t *out, size_t max)
 {
 	long cx0, cx1, cy0, cy1, cx, cy;
-	size_t n = 0, v;
+	size_t n = 0, s;
 
 	if (!(r >= 0.0) || ix->n == 0)
 		return 0;
@@ -218,21 +249,19 @@ size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
 	cx1 = cell_of(x + r, ix->cell_m);
 	cy0 = cell_of(y - r, ix->cell_m);
 	cy1 = cell_of(y + r, ix->cell_m);
-	if ((double)(cx1 - cx0 + 1) * (double)(cy1 - cy0 + 1) > (double)ix->n) {
-		/* A disc wider than the nodes are many: every node, once. */
-		for (v = 0; v < ix->n && v < limit; v++)
-			n = take(ix, v, x, y, r, out, max, n);
+	if ((double)(cx1 - cx0 + 1) * (double)(cy1 - cy0 + 1) > (double)ix->nslot) {
+		/* A disc over more cells than the table has slots: every
+		 * cell, once. */
+		for (s = 0; s < ix->nslot; s++)
+			if (ix->slot[s].used)
+				n = take_cell(&ix->slot[s], x, y, r, limit, out, max, n);
 		return n;
 	}
 	for (cx = cx0; cx <= cx1; cx++)
 		for (cy = cy0; cy <= cy1; cy++) {
-			size_t s = lookup(ix, cx, cy);
-
-			if (s == NONE)
-				continue;
-			for (v = ix->slot[s].head; v != NONE; v = ix->node[v].next)
-				if (v < limit)
-					n = take(ix, v, x, y, r, out, max, n);
+			s = lookup(ix, cx, cy);
+			if (s != NONE)
+				n = take_cell(&ix->slot[s], x, y, r, limit, out, max, n);
 		}
 	return n;
 }

@@ -94,15 +94,20 @@ typedef struct lm__loop_edge {
 } lm__loop_edge;
 
 /* Grid hash over the poses (mapper-index.c). */
+typedef struct lm__pindex_entry {
+	double x, y;
+	size_t id;
+} lm__pindex_entry;
+
 typedef struct lm__pindex_cell {
 	long cx, cy;
-	size_t head; /* first node in the cell, SIZE_MAX for none */
+	lm__pindex_entry *e; /* its nodes, in no order, where they are */
+	size_t n, cap;
 	int used;
 } lm__pindex_cell;
 
 typedef struct lm__pindex_node {
-	double x, y;
-	size_t slot, prev, next;
+	size_t slot, at; /* its cell's slot, and its place in the cell */
 } lm__pindex_node;
 
 typedef struct lm__pindex {
