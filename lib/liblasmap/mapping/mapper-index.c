@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "lasmap/errors.h"
 #include "mapper-private.h"
 
@@ -120,16 +121,11 @@ static int rehash(lm__pindex *ix, size_t cap)
 static int append(lm__pindex *ix, size_t s, size_t i, double x, double y)
 {
 	lm__pindex_cell *c = &ix->slot[s];
+	lm__pindex_entry *e = lm__grown(c->e, &c->cap, c->n, sizeof(*e), 8);
 
-	if (c->n == c->cap) {
-		size_t cap = c->cap ? 2 * c->cap : 8;
-		lm__pindex_entry *e = realloc(c->e, cap * sizeof(*e));
-
-		if (!e)
-			return lm_error_set(LM_ENOMEM, "out of memory");
-		c->e = e;
-		c->cap = cap;
-	}
+	if (!e)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	c->e = e;
 	c->e[c->n].x = x;
 	c->e[c->n].y = y;
 	c->e[c->n].id = i;
@@ -162,15 +158,11 @@ static int link_node(lm__pindex *ix, size_t i, double x, double y)
 
 int lm__pindex_add(lm__pindex *ix, double x, double y)
 {
-	if (ix->n == ix->cap) {
-		size_t cap = ix->cap ? 2 * ix->cap : 256;
-		lm__pindex_node *q = realloc(ix->node, cap * sizeof(*q));
+	lm__pindex_node *q = lm__grown(ix->node, &ix->cap, ix->n, sizeof(*q), 256);
 
-		if (!q)
-			return lm_error_set(LM_ENOMEM, "out of memory");
-		ix->node = q;
-		ix->cap = cap;
-	}
+	if (!q)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	ix->node = q;
 	if (link_node(ix, ix->n, x, y) < 0)
 		return LM_ENOMEM;
 	ix->n++;
