@@ -275,6 +275,22 @@ START_TEST(test_repeated_edges)
 }
 END_TEST
 
+/* Step i of two laps of the square of the given side: its odometry edge
+ * z, and on the second lap, every third step, an exact loop edge to the
+ * same place on the first. */
+static void add_lap_edges(lm_graph *g, size_t i, const lm_pose *z, size_t side)
+{
+	size_t lap = 4 * side;
+
+	ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, z, ODO_INFO, 0), 0);
+	if (i >= lap && i % 3 == 0) {
+		lm_pose s = true_pose(i - lap, side), t = true_pose(i, side);
+		lm_pose l = lm_pose_between(&s, &t);
+
+		ck_assert_int_eq(lm_graph_add_edge(g, i - lap, i, &l, LOOP_INFO, 0), 0);
+	}
+}
+
 /* A graph solved again and again as it grows, as a mapper does (each
  * solve from the last one's poses), answers as the graph made whole and
  * solved once. */
@@ -295,17 +311,9 @@ START_TEST(test_solved_as_it_grows)
 		p = lm_pose_compose(&p, &z);
 		ck_assert_int_eq(lm_graph_add_node(grown, &p), 0);
 		lm_graph_set_pose(whole, i, &p);
-		ck_assert_int_eq(lm_graph_add_edge(grown, i - 1, i, &z, ODO_INFO, 0), 0);
-		ck_assert_int_eq(lm_graph_add_edge(whole, i - 1, i, &z, ODO_INFO, 0), 0);
 		/* The second lap sees the first every few steps. */
-		if (i >= LAP && i % 3 == 0) {
-			size_t j = i - LAP;
-			lm_pose s = true_pose(j, SIDE), t = true_pose(i, SIDE);
-			lm_pose l = lm_pose_between(&s, &t);
-
-			ck_assert_int_eq(lm_graph_add_edge(grown, j, i, &l, LOOP_INFO, 0), 0);
-			ck_assert_int_eq(lm_graph_add_edge(whole, j, i, &l, LOOP_INFO, 0), 0);
-		}
+		add_lap_edges(grown, i, &z, SIDE);
+		add_lap_edges(whole, i, &z, SIDE);
 		/* Solved every few nodes, as a mapper does. */
 		if (i >= LAP && i % 2 == 0)
 			ck_assert_int_eq(lm_graph_optimize(grown, NULL, &go), 0);
@@ -341,15 +349,8 @@ START_TEST(test_held_nodes)
 		p = lm_pose_compose(&p, &z);
 		odo[i] = p;
 		lm_graph_set_pose(whole, i, &p);
-		ck_assert_int_eq(lm_graph_add_edge(whole, i - 1, i, &z, ODO_INFO, 0), 0);
-		ck_assert_int_eq(lm_graph_add_edge(held, i - 1, i, &z, ODO_INFO, 0), 0);
-		if (i >= LAP && i % 3 == 0) {
-			lm_pose s = true_pose(i - LAP, SIDE), t = true_pose(i, SIDE);
-			lm_pose l = lm_pose_between(&s, &t);
-
-			ck_assert_int_eq(lm_graph_add_edge(whole, i - LAP, i, &l, LOOP_INFO, 0), 0);
-			ck_assert_int_eq(lm_graph_add_edge(held, i - LAP, i, &l, LOOP_INFO, 0), 0);
-		}
+		add_lap_edges(whole, i, &z, SIDE);
+		add_lap_edges(held, i, &z, SIDE);
 	}
 	ck_assert_int_eq(lm_graph_optimize(whole, NULL, &go), 0);
 	/* The first lap where the whole solve put it, the second where the
