@@ -10,20 +10,12 @@
 
 #include "align-private.h"
 #include "fast-math.h"
+#include "lm-hot.h"
 
-/* GCC on x86-64 builds the loops for AVX2 and for the baseline and picks
- * one at load time, as the correlation's (xcorr.c); built without traps
- * or errno (lanes.mk), lm__atan2()'s tests become selections. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-#define LANES __attribute__((target_clones("avx2", "default"), optimize("O3")))
-#else
-#define LANES
-#endif
-
-/* Static: GCC would export the dispatch of an extern clone whatever its
+/* The loops in lanes (LM_LANES), built without traps or errno
+ * (lanes.mk), so that lm__atan2()'s tests become selections. Static: GCC would export the dispatch of an extern clone whatever its
  * visibility. */
-LANES
+LM_LANES
 static void place(lm__placed *b, const lm__surface *s, const lm_point *pts,
 		  size_t n, size_t stride, const lm_pose *pose, double c, double sn)
 {
@@ -47,7 +39,7 @@ void lm__place(lm__placed *b, const lm__surface *s, const lm_point *pts,
 	place(b, s, pts, n, stride, pose, c, sn);
 }
 
-LANES
+LM_LANES
 static void cauchy_weights(double *restrict w1, double *restrict w2, const double *restrict r,
 			   size_t m, double keep, double ik2)
 {

@@ -12,11 +12,9 @@
 #include <stddef.h>
 
 #include "surface-lanes.h"
+#include "lm-hot.h"
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static size_t quantum_count(const double *restrict r, size_t n, double q)
 {
 	size_t i, on = 0;
@@ -36,10 +34,7 @@ size_t lm__quantum_count(const double *r, size_t n, double q)
 
 /* Point i's neighbours from o = -PAD to PAD, the fit's window a selection
  * of them; its size (half either side) as the scalar loop grew it. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void normals(double *restrict xy, const double *restrict x, const double *restrict y,
 		    const double *restrict a, const double *restrict b,
 		    const double *restrict fx, const double *restrict fy,
@@ -126,10 +121,7 @@ void lm__normals_fit(double *xy, const lm__normal_in *in)
  * at up to ~80° incidence leaves between two rays (6 r step, within 0.2
  * to 1 m; 0.2 m for a point scan, step 0), and one missing ray between
  * them is tolerated, not more (polar scans). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void links(unsigned char *restrict link, const double *restrict xy,
 		  const double *restrict r, const double *restrict ray, size_t n, double polar,
 		  double step)

@@ -6,14 +6,12 @@
 #include "lasmap/errors.h"
 #include "lasmap/xcorr.h"
 #include "align-private.h"
+#include "lm-hot.h"
 
 /* The inner loop of both correlations: out[0..m-1] += a * b[0..m-1].
  * GCC on x86-64 builds it for AVX2 and for the baseline and picks one at
  * load time; the loop is written plainly so that it vectorizes. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void axpy(double *restrict out, double a, const double *restrict b, size_t m)
 {
 	size_t j;

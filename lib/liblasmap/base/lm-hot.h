@@ -11,4 +11,14 @@
 #define LM_VECTORIZED
 #endif
 
+/* A loop that streams many points, built twice, for AVX2 and for the
+ * baseline, the one the processor runs chosen at load time (ifunc, so
+ * GCC on x86-64 Linux only; plain elsewhere). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+	defined(__linux__)
+#define LM_LANES __attribute__((target_clones("avx2", "default"), optimize("O3")))
+#else
+#define LM_LANES
+#endif
+
 #endif

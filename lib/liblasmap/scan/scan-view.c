@@ -13,11 +13,9 @@
 
 #include "fast-math.h"
 #include "scan-view.h"
+#include "lm-hot.h"
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void points(double *restrict xy, double *restrict r, double *restrict a,
 		   const lm_point *restrict p, size_t n, double ix, double iy, double c,
 		   double sn)
@@ -43,10 +41,7 @@ void lm__view_points(double *xy, double *r, double *a, const lm_point *p, size_t
 
 /* A scan's points at its pose (c, sn its cosine and sine): lm__view_of()'s
  * sums of old. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void placed(lm_point *restrict w, const lm_point *restrict p, size_t n, double px,
 		   double py, double c, double sn)
 {
@@ -61,10 +56,7 @@ static void placed(lm_point *restrict w, const lm_point *restrict p, size_t n, d
 /* The range NaN where the ray holds no point, so that no ray takes it:
  * a loop of its own, as one with bytes among the doubles is vectorized
  * 32 points at a time and leaves most of a scan to its scalar tail. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void unseen(double *restrict r, const unsigned char *restrict status, size_t n)
 {
 	size_t i;
@@ -96,10 +88,7 @@ void lm__view_scan_points(double *xy, double *r, double *a, const lm_point *p,
  * in doubles, flags too, and selects rather than || : GCC vectorizes
  * nothing less plain. A range r[i] that is not within (1 mm, max_range)
  * gives -1 first: no ray takes its point. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-	defined(__linux__)
-__attribute__((target_clones("avx2", "default"), optimize("O3")))
-#endif
+LM_LANES
 static void rays_of(double *restrict ray, const double *restrict a,
 		    const double *restrict r, size_t n, double start, double step,
 		    double turn, double margin, double rays, double max_range)
