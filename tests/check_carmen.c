@@ -304,6 +304,100 @@ START_TEST(test_intel_sample)
 }
 END_TEST
 
+/* What a reader gives, record by record: kind, line and timestamp. */
+typedef struct seen {
+	int kind;
+	size_t line;
+	double t;
+} seen;
+
+static size_t read_all(lm_carmen_reader *r, seen *out, size_t at, size_t max)
+{
+	lm_carmen_record rec;
+	int rc;
+
+	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+		ck_assert_uint_lt(at, max);
+		out[at].kind = (int)rec.kind;
+		out[at].line = rec.line;
+		out[at].t = rec.timestamp;
+		at++;
+	}
+	ck_assert_int_eq(rc, 0);
+	return at;
+}
+
+/* The parts of a log, read one after the other, are the log read whole:
+ * every record once, in order, with the whole file's line numbers,
+ * whatever the cuts (in a line, at its start, more parts than lines). */
+START_TEST(test_parts)
+{
+	const char *path = tu_tmp("parts.log");
+	seen whole[64], parted[64];
+	lm_carmen_reader *r;
+	size_t n, got, k;
+	unsigned part, parts;
+	char text[4096];
+
+	/* Lines of many lengths, a blank, a CRLF and no final newline. */
+	snprintf(text, sizeof(text),
+		 "# head\nODOM 1 2 3 0 0 0 1 h 1\n\nFLASER 2 1 2 0 0 0 0 0 0 2 h 2\r\n"
+		 "PARAM x y\nODOM 1 2 3 0 0 0 3 h 3\nFLASER 3 1 2 3 0 0 0 0 0 0 4 h 4\n"
+		 "ODOM 1 2 3 0 0 0 5 h 5\nSYNC\nODOM 1 2 3 0 0 0 6 h 6\n"
+		 "FLASER 2 5 5 0 0 0 0 0 0 7 h 7");
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	n = read_all(r, whole, 0, 64);
+	lm_carmen_close(r);
+	ck_assert_uint_eq(n, 7);
+	for (parts = 1; parts <= 2 * strlen(text); parts++) {
+		got = 0;
+		for (part = 0; part < parts; part++) {
+			ck_assert_int_eq(lm_carmen_open_part(&r, path, NULL, part, parts), 0);
+			got = read_all(r, parted, got, 64);
+			lm_carmen_close(r);
+		}
+		ck_assert_msg(got == n, "%u parts: %zu records, not %zu", parts, got, n);
+		for (k = 0; k < n; k++) {
+			ck_assert_int_eq(parted[k].kind, whole[k].kind);
+			ck_assert_uint_eq(parted[k].line, whole[k].line);
+			ck_assert_double_eq(parted[k].t, whole[k].t);
+		}
+	}
+}
+END_TEST
+
+/* A part's failure names the whole file's line; a gzip log, and a part
+ * that does not exist, are refused. */
+START_TEST(test_part_errors)
+{
+	char path[4096], cmd[8192], gz[4200];
+	lm_carmen_reader *r = (lm_carmen_reader *)0x1;
+	lm_carmen_record rec;
+	int rc;
+
+	snprintf(path, sizeof(path), "%s", tu_tmp("part-bad.log")); /* tu_tmp()'s is reused */
+	tu_write(path, "ODOM 1 2 3 0 0 0 1 h 1\nODOM 1 2 3 0 0 0 1 h 1\n"
+		       "ODOM 1 2 3 0 0 0 1 h 1\nFLASER 3 1 2\n");
+	ck_assert_int_eq(lm_carmen_open_part(&r, path, NULL, 1, 2), 0);
+	while ((rc = lm_carmen_next(r, &rec)) > 0)
+		;
+	ck_assert_int_eq(rc, LM_EFORMAT);
+	ck_assert_msg(strstr(lm_error_detail(), "part-bad.log:4: FLASER") != NULL, "%s",
+		      lm_error_detail());
+	lm_carmen_close(r);
+	r = (lm_carmen_reader *)0x1;
+	ck_assert_int_eq(lm_carmen_open_part(&r, path, NULL, 2, 2), LM_EINVAL);
+	ck_assert_int_eq(lm_carmen_open_part(&r, path, NULL, 0, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_carmen_open_part(&r, tu_tmp("nope.log"), NULL, 0, 2), LM_EIO);
+	snprintf(cmd, sizeof(cmd), "gzip -kf '%s'", path);
+	ck_assert_int_eq(system(cmd), 0);
+	snprintf(gz, sizeof(gz), "%s.gz", path);
+	ck_assert_int_eq(lm_carmen_open_part(&r, gz, NULL, 0, 2), LM_EUNSUPPORTED);
+	ck_assert_ptr_eq(r, (lm_carmen_reader *)0x1);
+}
+END_TEST
+
 static Suite *carmen_suite(void)
 {
 	Suite *s = suite_create("carmen");
@@ -316,6 +410,8 @@ static Suite *carmen_suite(void)
 	tcase_add_test(tc, test_broken_logs);
 	tcase_add_test(tc, test_empty_and_missing);
 	tcase_add_test(tc, test_intel_sample);
+	tcase_add_test(tc, test_parts);
+	tcase_add_test(tc, test_part_errors);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -4,6 +4,7 @@
 
 
 #include <errno.h>
+#include <limits.h>
 #include <locale.h>
 #include <math.h>
 #include <pthread.h>
@@ -150,6 +151,7 @@ int lm__lines_open_as(lm__lines *r, const char *file, const char *path)
 {
 	memset(r, 0, sizeof(*r));
 	r->path = path;
+	r->end = ULLONG_MAX;
 	r->gz = gzopen(file, "rb");
 	if (!r->gz)
 		return lm_error_set(LM_EIO, "%s: %s", path,
@@ -208,11 +210,72 @@ static int refill(lm__lines *r)
 	return 0;
 }
 
+/* Skip the lines that start before byte `from`, counting them (the
+ * part before reads and checks them). */
+static int lines_skip(lm__lines *r, unsigned long long from)
+{
+	unsigned long long pos = r->off; /* the next byte's offset */
+	int rc;
+
+	while (r->off < from) {
+		const char *nl;
+
+		if (r->at == r->got) {
+			if ((rc = refill(r)) < 0)
+				return rc;
+			if (rc == 0)
+				break;
+		}
+		nl = memchr(r->in + r->at, '\n', r->got - r->at);
+		if (!nl) {
+			pos += r->got - r->at;
+			r->at = r->got;
+			continue;
+		}
+		pos += (size_t)(nl - (r->in + r->at)) + 1;
+		r->at = (size_t)(nl - r->in) + 1;
+		r->lineno++;
+		r->off = pos;
+	}
+	return 0;
+}
+
+int lm__lines_open_part(lm__lines *r, const char *path, unsigned part, unsigned parts)
+{
+	struct stat sb;
+	unsigned long long size;
+	int rc;
+
+	if (parts == 0 || part >= parts)
+		return lm_error_set(LM_EINVAL, "%s: no part %u of %u", path, part, parts);
+	if (stat(path, &sb) != 0)
+		return lm_error_set(LM_EIO, "%s: %s", path, strerror(errno));
+	if ((rc = lm__lines_open(r, path)) < 0)
+		return rc;
+	/* Offsets are the file's only when zlib copies it as it is. */
+	if (!gzdirect((gzFile)r->gz)) {
+		lm__lines_close(r);
+		return lm_error_set(LM_EUNSUPPORTED, "%s: a compressed file is read whole",
+				    path);
+	}
+	size = (unsigned long long)sb.st_size;
+	if (part + 1 < parts)
+		r->end = size / parts * (part + 1) + size % parts * (part + 1) / parts;
+	if (part > 0 &&
+	    (rc = lines_skip(r, size / parts * part + size % parts * part / parts)) < 0) {
+		lm__lines_close(r);
+		return rc;
+	}
+	return 0;
+}
+
 int lm__lines_next(lm__lines *r, char **line)
 {
 	size_t len = 0;
 	int rc;
 
+	if (r->off >= r->end)
+		return 0;
 	for (;;) {
 		const char *from, *nl;
 		size_t take;
@@ -237,6 +300,7 @@ int lm__lines_next(lm__lines *r, char **line)
 		memcpy(r->buf + len, from, take);
 		len += take;
 		r->at += take + (nl != NULL);
+		r->off += take + (nl != NULL);
 		if (nl)
 			break;
 	}

@@ -45,11 +45,18 @@ typedef struct lm__lines {
 	size_t at, got;
 	size_t lineno;     /* number of the line last returned (1-based) */
 	const char *path;
+	/* The next line's offset in the (uncompressed) file, and where
+	 * reading stops: no line starting at or beyond `end` is returned. */
+	unsigned long long off, end;
 } lm__lines;
 
 int lm__lines_open(lm__lines *r, const char *path);
 /* Open file but name path in messages (see lm__input). */
 int lm__lines_open_as(lm__lines *r, const char *file, const char *path);
+/* Part `part` of `parts` (0-based) of a plain, uncompressed file, cut
+ * in equal runs of bytes: the lines starting in that run, numbered as
+ * in the whole file. LM_EUNSUPPORTED for a gzip file. */
+int lm__lines_open_part(lm__lines *r, const char *path, unsigned part, unsigned parts);
 /* Next line without its newline: 1 and *line set, 0 at end of file, or a
  * negative status. A NUL byte inside a line is LM_EFORMAT. */
 int lm__lines_next(lm__lines *r, char **line);

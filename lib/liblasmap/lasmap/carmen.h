@@ -73,6 +73,22 @@ LM_EXTERN(int) lm_carmen_open(lm_carmen_reader **out, const char *path,
 			      const lm_carmen_options *options);
 
 /**
+ * Open one of @p parts runs of a plain (uncompressed) log, for reading
+ * a log on several threads: the file is cut into runs of about equal
+ * bytes and part @p part (0-based) reads the records of the lines that
+ * start in its run. The parts together read each line once, in the
+ * log's order part after part; line numbers (in records and messages)
+ * are the whole file's. A part does not check the lines before its
+ * run (part 0 does).
+ * @param options NULL for the defaults
+ * @return 0, LM_EINVAL (no such part), LM_EUNSUPPORTED (a gzip log: read
+ *         it whole with lm_carmen_open()) or LM_EIO
+ */
+LM_EXTERN(int) lm_carmen_open_part(lm_carmen_reader **out, const char *path,
+				   const lm_carmen_options *options, unsigned part,
+				   unsigned parts);
+
+/**
  * The next record.
  * @return 1 with *rec filled, 0 at the end of the log, or a negative
  *         status (LM_EFORMAT names the line)

@@ -25,8 +25,9 @@ struct lm_carmen_reader {
 	char *path;
 };
 
-int lm_carmen_open(lm_carmen_reader **out, const char *path,
-		   const lm_carmen_options *options)
+/* parts 0: the whole log. */
+static int open_reader(lm_carmen_reader **out, const char *path,
+		       const lm_carmen_options *options, unsigned part, unsigned parts)
 {
 	static const lm_carmen_options defaults = LM_CARMEN_OPTIONS_INIT;
 	lm_carmen_reader *r;
@@ -45,13 +46,29 @@ int lm_carmen_open(lm_carmen_reader **out, const char *path,
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	}
 	r->o = *options;
-	if ((rc = lm__lines_open(&r->lines, r->path)) < 0) {
+	rc = parts ? lm__lines_open_part(&r->lines, r->path, part, parts)
+		   : lm__lines_open(&r->lines, r->path);
+	if (rc < 0) {
 		free(r->path);
 		free(r);
 		return rc;
 	}
 	*out = r;
 	return 0;
+}
+
+int lm_carmen_open(lm_carmen_reader **out, const char *path,
+		   const lm_carmen_options *options)
+{
+	return open_reader(out, path, options, 0, 0);
+}
+
+int lm_carmen_open_part(lm_carmen_reader **out, const char *path,
+			const lm_carmen_options *options, unsigned part, unsigned parts)
+{
+	if (parts == 0 || part >= parts)
+		return lm_error_set(LM_EINVAL, "no part %u of %u", part, parts);
+	return open_reader(out, path, options, part, parts);
 }
 
 void lm_carmen_close(lm_carmen_reader *r)
