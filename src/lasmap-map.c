@@ -4,6 +4,8 @@
 
 #include <getopt.h>
 #include <math.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +18,7 @@
 #include <lasmap.h>
 
 #include "cli.h"
+#include "read-ahead.h"
 
 enum laser { LASER_AUTO, LASER_FRONT, LASER_REAR, LASER_ROBOT };
 
@@ -335,15 +338,6 @@ static double largest_reading(const lm_scan *s)
 	return mx;
 }
 
-static void cut_at_ceiling(lm_scan *s, double ceil_m)
-{
-	size_t j;
-
-	for (j = 0; j < lm_scan_size(s); j++)
-		if (lm_scan_status(s, j) == LM_RAY_VALID && lm_scan_range(s, j) >= ceil_m)
-			lm_scan_invalidate(s, j, LM_RAY_OUT_OF_RANGE);
-}
-
 static int regular_file(const char *path)
 {
 	struct stat sb;
@@ -413,38 +407,159 @@ static double survey_log(const settings *st, size_t *n)
 	return ceil_m;
 }
 
-/* The second reading: each wanted scan into the mapper; n as surveyed. */
+/* One part of a surveyed log: each laser kind's scans' largest
+ * readings (by kind), and the first laser kind it holds. */
+typedef struct survey_part {
+	const settings *st;
+	unsigned part;
+	lm_carmen_kind first;
+	double *mx[LM_CARMEN_ROBOTLASER1 + 1];
+	size_t n[LM_CARMEN_ROBOTLASER1 + 1], cap[LM_CARMEN_ROBOTLASER1 + 1];
+	int rc;
+} survey_part;
+
+#define SURVEY_PARTS 2
+
+static void *survey_part_run(void *arg)
+{
+	survey_part *sp = arg;
+	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	int rc;
+
+	co.max_range_m = sp->st->max_range_m;
+	if ((rc = lm_carmen_open_part(&r, sp->st->log, &co, sp->part, SURVEY_PARTS)) < 0) {
+		sp->rc = rc;
+		return NULL;
+	}
+	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+		int k = (int)rec.kind;
+
+		if (rec.kind == LM_CARMEN_ODOM)
+			continue;
+		if (!sp->first)
+			sp->first = rec.kind;
+		if (sp->n[k] == sp->cap[k]) {
+			double *mx;
+
+			sp->cap[k] = sp->cap[k] ? 2 * sp->cap[k] : 1024;
+			if (!(mx = realloc(sp->mx[k], sp->cap[k] * sizeof(*mx)))) {
+				rc = LM_ENOMEM;
+				break;
+			}
+			sp->mx[k] = mx;
+		}
+		sp->mx[k][sp->n[k]++] = largest_reading(rec.scan);
+	}
+	lm_carmen_close(r);
+	sp->rc = rc;
+	return NULL;
+}
+
+/* survey_log() on two threads, each over half the file: 1 with the
+ * ceiling in *ceil_m and *n, or 0 when the halves cannot say (a gzip
+ * log, any failure: the serial survey then says why, with its line). */
+static int survey_halves(const settings *st, size_t *n, double *ceil_m)
+{
+	survey_part sp[SURVEY_PARTS];
+	pthread_t th;
+	sigset_t all, old;
+	lm_carmen_kind kind = 0;
+	double *mx;
+	size_t i, at = 0;
+	int k, started, ok = 1;
+
+	memset(sp, 0, sizeof(sp));
+	for (i = 0; i < SURVEY_PARTS; i++) {
+		sp[i].st = st;
+		sp[i].part = (unsigned)i;
+	}
+	/* Signals stay the main thread's, whose handlers clean up. */
+	sigfillset(&all);
+	pthread_sigmask(SIG_SETMASK, &all, &old);
+	started = pthread_create(&th, NULL, survey_part_run, &sp[1]) == 0;
+	pthread_sigmask(SIG_SETMASK, &old, NULL);
+	survey_part_run(&sp[0]);
+	if (started)
+		pthread_join(th, NULL);
+	else
+		survey_part_run(&sp[1]);
+	switch (st->laser) {
+	case LASER_FRONT: kind = LM_CARMEN_FLASER; break;
+	case LASER_REAR: kind = LM_CARMEN_RLASER; break;
+	case LASER_ROBOT: kind = LM_CARMEN_ROBOTLASER1; break;
+	default:
+		for (i = 0; i < SURVEY_PARTS && !kind; i++)
+			kind = sp[i].first;
+	}
+	*n = 0;
+	for (i = 0; i < SURVEY_PARTS; i++) {
+		ok = ok && sp[i].rc == 0;
+		*n += kind ? sp[i].n[kind] : 0;
+	}
+	if (ok && *n > 0 && (mx = malloc(*n * sizeof(*mx)))) {
+		/* The ceiling is a property of the sorted readings: the
+		 * halves' order does not matter. */
+		for (i = 0; i < SURVEY_PARTS; i++) {
+			memcpy(mx + at, sp[i].mx[kind], sp[i].n[kind] * sizeof(*mx));
+			at += sp[i].n[kind];
+		}
+		*ceil_m = no_echo_ceiling(mx, *n);
+		free(mx);
+	} else {
+		ok = 0;
+	}
+	for (i = 0; i < SURVEY_PARTS; i++)
+		for (k = 0; k <= LM_CARMEN_ROBOTLASER1; k++)
+			free(sp[i].mx[k]);
+	lm_error_clear();
+	return ok;
+}
+
+/* wanted() for the reader thread, with the kind it chose. */
+typedef struct want_state {
+	const settings *st;
+	lm_carmen_kind chosen;
+} want_state;
+
+static int want_ahead(lm_carmen_kind kind, void *payload)
+{
+	want_state *w = payload;
+
+	return wanted(w->st, kind, &w->chosen);
+}
+
+/* The second reading: each wanted scan into the mapper; n as surveyed.
+ * The parse (and the ceiling's cut) runs on a thread of its own ahead
+ * of the mapper, whose thread is the critical path. */
 static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 {
 	lm_carmen_reader *r;
-	lm_carmen_record rec;
-	lm_carmen_kind chosen = 0;
+	read_ahead *ra;
+	want_state ws = { st, 0 };
+	lm_scan *scan;
+	lm_pose odom;
 	size_t got = 0;
 	int rc;
 
 	open_log(st, &r);
-	while ((rc = lm_carmen_next(r, &rec)) > 0) {
-		lm_scan *cut = NULL;
-
-		if (!wanted(st, rec.kind, &chosen))
-			continue;
-		if (++got > n)
+	/* One more than surveyed, to see a log that grew. */
+	if ((rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1)) < 0)
+		cli_fail(rc, _("cannot read the log"));
+	while ((rc = read_ahead_next(ra, &scan, &odom)) > 0) {
+		if (++got > n) {
+			lm_scan_free(scan);
 			break;
-		/* The reader only lends its scan: the ceiling's rays are cut
-		 * in a copy (the same memory every time). */
-		if (ceil_m > 0.0) {
-			if ((rc = lm_scan_copy(&cut, rec.scan)) < 0)
-				cli_fail(rc, _("cannot read the log"));
-			cut_at_ceiling(cut, ceil_m);
 		}
-		rc = lm_mapper_add(m, cut ? cut : rec.scan, &rec.odom);
-		lm_scan_free(cut);
+		rc = lm_mapper_add(m, scan, &odom);
+		lm_scan_free(scan);
 		if (rc < 0)
 			cli_fail(rc, _("cannot build the map"));
 	}
 	if (rc < 0)
 		cli_fail(rc, _("cannot read the log"));
-	lm_carmen_close(r);
+	read_ahead_free(ra);
 	if (got != n)
 		cli_fail(LM_EINVAL, _("%s: the log changed while it was read"), st->log);
 }
@@ -685,7 +800,7 @@ int main(int argc, char **argv)
 	if (held) {
 		read_log(&st, &ls);
 		n = ls.n;
-	} else {
+	} else if (!survey_halves(&st, &n, &ceil_m)) {
 		ceil_m = survey_log(&st, &n);
 	}
 	if (st.poses) {

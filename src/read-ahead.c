@@ -1,0 +1,186 @@
+/* The read-ahead queue of lasmap-map: one reader thread, one consumer. */
+#include "config.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "read-ahead.h"
+
+/* Scans parsed ahead: enough to ride over a slow line or a slow step,
+ * few enough to stay small (a 361-ray scan is some 15 KiB). */
+#define QUEUE 32
+
+typedef struct slot {
+	lm_scan *scan;
+	lm_pose odom;
+} slot;
+
+struct read_ahead {
+	lm_carmen_reader *r;
+	read_ahead_want want;
+	void *payload;
+	double ceil_m;
+	size_t limit;
+
+	pthread_t thread;
+	pthread_mutex_t lock;
+	pthread_cond_t filled, emptied;
+	slot q[QUEUE];
+	size_t head, count; /* q[head] is the oldest */
+	int done, stop, rc; /* rc: the reader's status once done */
+	char detail[512];   /* its lm_error_detail(), which is per thread */
+};
+
+void cut_at_ceiling(lm_scan *s, double ceil_m)
+{
+	size_t j;
+
+	for (j = 0; j < lm_scan_size(s); j++)
+		if (lm_scan_status(s, j) == LM_RAY_VALID && lm_scan_range(s, j) >= ceil_m)
+			lm_scan_invalidate(s, j, LM_RAY_OUT_OF_RANGE);
+}
+
+/* Wait for room; returns 0 when told to stop instead. */
+static int wait_room(read_ahead *ra)
+{
+	while (ra->count == QUEUE && !ra->stop)
+		pthread_cond_wait(&ra->emptied, &ra->lock);
+	return !ra->stop;
+}
+
+static void finish(read_ahead *ra, int rc)
+{
+	pthread_mutex_lock(&ra->lock);
+	ra->rc = rc < 0 ? rc : 0;
+	if (rc < 0) {
+		const char *d = lm_error_detail();
+
+		snprintf(ra->detail, sizeof(ra->detail), "%s", d ? d : "");
+	}
+	ra->done = 1;
+	pthread_cond_signal(&ra->filled);
+	pthread_mutex_unlock(&ra->lock);
+}
+
+static void *reader_main(void *arg)
+{
+	read_ahead *ra = arg;
+	lm_carmen_record rec;
+	size_t got = 0;
+	int rc = 0;
+
+	while (got < ra->limit && (rc = lm_carmen_next(ra->r, &rec)) > 0) {
+		lm_scan *copy = NULL;
+		int go;
+
+		if (!ra->want(rec.kind, ra->payload))
+			continue;
+		if ((rc = lm_scan_copy(&copy, rec.scan)) < 0)
+			break;
+		if (ra->ceil_m > 0.0)
+			cut_at_ceiling(copy, ra->ceil_m);
+		pthread_mutex_lock(&ra->lock);
+		if ((go = wait_room(ra))) {
+			slot *s = &ra->q[(ra->head + ra->count) % QUEUE];
+
+			s->scan = copy;
+			s->odom = rec.odom;
+			ra->count++;
+			pthread_cond_signal(&ra->filled);
+		}
+		pthread_mutex_unlock(&ra->lock);
+		if (!go) {
+			lm_scan_free(copy);
+			return NULL;
+		}
+		got++;
+	}
+	if (got == ra->limit)
+		rc = 0;
+	finish(ra, rc);
+	return NULL;
+}
+
+int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
+		     void *payload, double ceil_m, size_t limit)
+{
+	read_ahead *ra = calloc(1, sizeof(*ra));
+	sigset_t all, old;
+	int err;
+
+	if (!ra)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	ra->r = r;
+	ra->want = want;
+	ra->payload = payload;
+	ra->ceil_m = ceil_m;
+	ra->limit = limit;
+	pthread_mutex_init(&ra->lock, NULL);
+	pthread_cond_init(&ra->filled, NULL);
+	pthread_cond_init(&ra->emptied, NULL);
+	/* Signals go to the main thread, whose handlers clean up. */
+	sigfillset(&all);
+	pthread_sigmask(SIG_SETMASK, &all, &old);
+	err = pthread_create(&ra->thread, NULL, reader_main, ra);
+	pthread_sigmask(SIG_SETMASK, &old, NULL);
+	if (err) {
+		pthread_cond_destroy(&ra->emptied);
+		pthread_cond_destroy(&ra->filled);
+		pthread_mutex_destroy(&ra->lock);
+		free(ra);
+		return lm_error_set(LM_ENOMEM, "cannot start the reader thread: %s",
+				    strerror(err));
+	}
+	*out = ra;
+	return 0;
+}
+
+int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom)
+{
+	int rc = 1;
+
+	pthread_mutex_lock(&ra->lock);
+	while (ra->count == 0 && !ra->done)
+		pthread_cond_wait(&ra->filled, &ra->lock);
+	if (ra->count > 0) {
+		slot *s = &ra->q[ra->head];
+
+		*scan = s->scan;
+		*odom = s->odom;
+		s->scan = NULL;
+		ra->head = (ra->head + 1) % QUEUE;
+		/* The reader, stopped by a full queue, is woken once half is
+		 * free: a wake-up per scan costs more than the scan. */
+		if (ra->count-- == QUEUE / 2 + 1)
+			pthread_cond_signal(&ra->emptied);
+	} else {
+		rc = ra->rc;
+	}
+	pthread_mutex_unlock(&ra->lock);
+	if (rc < 0)
+		lm_error_set(rc, "%s", ra->detail);
+	return rc;
+}
+
+void read_ahead_free(read_ahead *ra)
+{
+	size_t i;
+
+	if (!ra)
+		return;
+	pthread_mutex_lock(&ra->lock);
+	ra->stop = 1;
+	pthread_cond_signal(&ra->emptied);
+	pthread_mutex_unlock(&ra->lock);
+	pthread_join(ra->thread, NULL);
+	for (i = 0; i < ra->count; i++)
+		lm_scan_free(ra->q[(ra->head + i) % QUEUE].scan);
+	lm_carmen_close(ra->r);
+	pthread_cond_destroy(&ra->emptied);
+	pthread_cond_destroy(&ra->filled);
+	pthread_mutex_destroy(&ra->lock);
+	free(ra);
+}

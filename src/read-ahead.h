@@ -1,0 +1,40 @@
+/*
+ * Reading a CARMEN log ahead of its user: a thread parses the wanted
+ * scans into a small bounded queue while the caller (lasmap-map's
+ * mapper) works on the ones before, so the parse is off the caller's
+ * critical path. The scans come out in the log's order, each a copy the
+ * caller owns; a reading failure comes out after the scans before it,
+ * with the reader thread's detail (file:line) made the caller's.
+ */
+#ifndef LM_READ_AHEAD_H
+#define LM_READ_AHEAD_H
+
+#include <stddef.h>
+
+#include <lasmap.h>
+
+typedef struct read_ahead read_ahead;
+
+/* Which records to queue; called on the reader thread, in order. */
+typedef int (*read_ahead_want)(lm_carmen_kind kind, void *payload);
+
+/* Start the reader thread on @p r (taken over: closed by
+ * read_ahead_free()). It queues at most @p limit wanted scans, with the
+ * rays at or beyond @p ceil_m made out of range when ceil_m > 0; a
+ * log with more stops there. Returns 0 or a negative status. */
+int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
+		     void *payload, double ceil_m, size_t limit);
+
+/* The next scan: 1 with *scan (the caller's, lm_scan_free() it) and
+ * *odom; 0 after the last; or the reader's negative status, its detail
+ * set on the calling thread (lm_error_detail()). */
+int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom);
+
+/* Stop the thread (it may be mid-log), drop what is queued, close the
+ * reader. NULL is ignored. */
+void read_ahead_free(read_ahead *ra);
+
+/* The rays of @p s at or beyond @p ceil_m, out of range. */
+void cut_at_ceiling(lm_scan *s, double ceil_m);
+
+#endif
