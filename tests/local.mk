@@ -22,6 +22,7 @@ CHECK_SUITES = \
 	tests/check_io \
 	tests/check_mapper \
 	tests/check_pose \
+	tests/check_read_ahead \
 	tests/check_scan \
 	tests/check_trajectory \
 	tests/check_xcorr
@@ -70,6 +71,12 @@ tests_check_mapper_LDADD = $(TEST_LIBS)
 tests_check_pose_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_pose_CFLAGS = $(TEST_CFLAGS)
 tests_check_pose_LDADD = $(TEST_LIBS)
+## lasmap-map's reader thread (src/read-ahead.c), against a reader on
+## the test's own thread.
+tests_check_read_ahead_SOURCES = tests/check_read_ahead.c src/read-ahead.c src/read-ahead.h
+tests_check_read_ahead_CPPFLAGS = $(TEST_CPPFLAGS)
+tests_check_read_ahead_CFLAGS = $(TEST_CFLAGS) $(PTHREAD_CFLAGS)
+tests_check_read_ahead_LDADD = $(TEST_LIBS) $(PTHREAD_LIBS)
 tests_check_scan_CPPFLAGS = $(TEST_CPPFLAGS)
 tests_check_scan_CFLAGS = $(TEST_CFLAGS)
 tests_check_scan_LDADD = $(TEST_LIBS)
