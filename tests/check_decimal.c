@@ -137,6 +137,51 @@ START_TEST(test_random_es_locale)
 }
 END_TEST
 
+/* The shapes a log is made of, which the one-pass path takes: every
+ * "i.fff" below 100 m in mm and cm, signs, leading zeros, the edges of
+ * its digit count (19 and 20 digits) and of an exact mantissa (2^53),
+ * and the characters that may follow a number or end the path. */
+START_TEST(test_log_shapes)
+{
+	static const char *const cases[] = {
+		"9007199254740991", "9007199254740991.", "900719925474099.1",
+		"9007199254740992", "9007199254740993", "90071992547409.93",
+		"1234567890123456789", "1234567890.123456789", "12345678901234567890",
+		"1.234567890123456789", "0.0000000000000000001", "0.00000000000000000001",
+		"0000000000000000000012.5", "-0.000", "-0", "0.", "-5.", "00.5", "1.5.",
+		"1.5e", "1.5e3", "1.5E-3", "1.5\r", "1.5,2", "1.5-2", "1.5+", "1.5x",
+		"1.5 ", "1.5\t", "-1.5", "+1.5", "--1", "-.5", "-", "5.072", "81.91",
+		"1.5\xc3\xa9", "7\x01", "3.25_", "12.5/", "2.5:",
+	};
+	char buf[64];
+	size_t k;
+	int i, f;
+
+	for (k = 0; k < sizeof(cases) / sizeof(cases[0]); k++)
+		same_as_strtod(cases[k]);
+	for (i = 0; i < 100; i++)
+		for (f = 0; f < 1000; f++) {
+			snprintf(buf, sizeof(buf), "%d.%03d", i, f);
+			ck_assert(same_as_strtod(buf));
+			snprintf(buf, sizeof(buf), "-%d.%02d ", i, f % 100);
+			ck_assert(same_as_strtod(buf));
+		}
+	/* Every digit count and point position up to 21 digits. */
+	for (i = 1; i <= 21; i++)
+		for (f = 0; f <= i; f++) {
+			int d, n = 0;
+
+			for (d = 0; d < i; d++) {
+				if (d == i - f && f > 0)
+					buf[n++] = '.';
+				buf[n++] = (char)('1' + (d * 7) % 9);
+			}
+			buf[n] = '\0';
+			same_as_strtod(buf);
+		}
+}
+END_TEST
+
 static Suite *decimal_suite(void)
 {
 	Suite *s = suite_create("decimal");
@@ -145,6 +190,7 @@ static Suite *decimal_suite(void)
 	tcase_set_timeout(tc, 60);
 	tcase_add_test(tc, test_awkward);
 	tcase_add_test(tc, test_random);
+	tcase_add_test(tc, test_log_shapes);
 	tcase_add_test(tc, test_random_es_locale);
 	suite_add_tcase(s, tc);
 	return s;

@@ -26,7 +26,9 @@ static int is_alpha(char c)
 	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
 }
 
-int lm__decimal_fast(const char *s, const char **end, double *out)
+/* Any decimal the fast path takes; see short_decimal() for the common
+ * ones. */
+static int any_decimal(const char *s, const char **end, double *out)
 {
 	const char *p = s, *from, *sig_from;
 	uint64_t m = 0;
@@ -93,4 +95,54 @@ int lm__decimal_fast(const char *s, const char **end, double *out)
 	*out = neg ? -v : v;
 	*end = p;
 	return 1;
+}
+
+/* What a log is made of, "[-]ddd[.ddd]" and a blank or the end after it,
+ * in one pass with few tests: 1 and the same double as any_decimal()
+ * (the same one exact division), or 0 for any_decimal() to decide
+ * (more digits, '+', an exponent, ".5", a letter or a point after). */
+static int short_decimal(const char *s, const char **end, double *out)
+{
+	const unsigned char *p = (const unsigned char *)s, *from;
+	uint64_t m;
+	unsigned d, c;
+	int neg = *p == '-', nfrac = 0, nd;
+	double v;
+
+	p += neg;
+	from = p;
+	if ((d = (unsigned)*p - '0') > 9)
+		return 0;
+	m = d;
+	while ((d = (unsigned)*++p - '0') <= 9)
+		m = 10 * m + d;
+	nd = (int)(p - from);
+	if (*p == '.') {
+		const unsigned char *f = ++p;
+
+		while ((d = (unsigned)*p - '0') <= 9) {
+			m = 10 * m + d;
+			p++;
+		}
+		nfrac = (int)(p - f);
+		nd += nfrac;
+	}
+	/* Up to 19 digits m has not wrapped; below 2^53 it is exact, and
+	 * nfrac <= 19 has its exact power of ten. */
+	if (nd > MAX_DIGITS || m >= MANTISSA_EXACT)
+		return 0;
+	c = *p;
+	if (c > ' ' && (c == '.' || is_alpha((char)c)))
+		return 0; /* "1.2.3", "1e5", "0x1p3", "1.5f" */
+	v = (double)m;
+	if (nfrac)
+		v /= pow10_exact[nfrac];
+	*out = neg ? -v : v;
+	*end = (const char *)p;
+	return 1;
+}
+
+int lm__decimal_fast(const char *s, const char **end, double *out)
+{
+	return short_decimal(s, end, out) || any_decimal(s, end, out);
 }
