@@ -547,34 +547,15 @@ static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 	/* One more than surveyed, to see a log that grew. */
 	if ((rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1)) < 0)
 		cli_fail(rc, _("cannot read the log"));
-	/* One scan held back: the next one's view is made while the mapper
-	 * aligns this one (lm_mapper_prepare()). */
-	rc = read_ahead_next(ra, &scan, &odom);
-	while (rc > 0) {
-		lm_scan *next = NULL;
-		lm_pose next_odom;
-		int more = read_ahead_next(ra, &next, &next_odom);
-		char why[512];
-
-		/* Said after this scan's step, which may set details of its own. */
-		if (more < 0)
-			snprintf(why, sizeof(why), "%s", lm_error_detail());
+	while ((rc = read_ahead_next(ra, &scan, &odom)) > 0) {
 		if (++got > n) {
 			lm_scan_free(scan);
-			lm_scan_free(next);
 			break;
 		}
-		if (more > 0 && got < n && lm_mapper_prepare(m, next) < 0)
-			lm_error_clear(); /* only a matter of time */
 		rc = lm_mapper_add(m, scan, &odom);
 		lm_scan_free(scan);
 		if (rc < 0)
 			cli_fail(rc, _("cannot build the map"));
-		if (more < 0)
-			lm_error_set(more, "%s", why);
-		scan = next;
-		odom = next_odom;
-		rc = more;
 	}
 	if (rc < 0)
 		cli_fail(rc, _("cannot read the log"));
