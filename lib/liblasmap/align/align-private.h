@@ -56,9 +56,6 @@ typedef struct lm__surface {
 	long nx, ny;
 	int *near;           /* nx*ny point indices, -1 beyond reach */
 	lm__pool *pool;      /* where near lives, or NULL: its own */
-	/* normal made ahead (align-ahead.c): lm__surface_normals() makes
-	 * it the normal when asked, as if it made it then. */
-	lm_point *normal_ahead;
 } lm__surface;
 
 /* Rays of -1 before and after ray_pt[]: the pairings look one or two
@@ -226,21 +223,6 @@ typedef struct lm__view {
 int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool);
 void lm__view_free(lm__view *v);
 
-/* What a view is made of, hashed (align.c): equal keys, equal views. */
-unsigned long long lm__scan_key(const lm_scan *s);
-
-/* The next scan's view made ahead on a thread of its own (align-ahead.c). */
-typedef struct lm__ahead lm__ahead;
-/* Start making the view of a copy of scan (*slot started on first use;
- * a view made before and not taken is dropped). */
-int lm__ahead_post(lm__ahead **slot, const lm_scan *scan);
-/* 1 with the view made ahead of scan (content key `key`) moved into *v
- * (empty) and its pool's buffers into *pool (the slot's, whose own go to
- * the next view made ahead); 0 when there is none for it. */
-int lm__ahead_take(lm__ahead *h, unsigned long long key, const lm_scan *scan, lm__view *v,
-		   lm__pool *pool);
-void lm__ahead_free(lm__ahead *h);
-
 /* What a view's scanner makes of a set of points placed by a pose. */
 typedef struct lm__check {
 	size_t matched;    /* within d of its surface */
@@ -385,13 +367,7 @@ struct lm_aligner {
 	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
 	int lean;                  /* lm__aligner_lean() */
 	int info_ready;            /* the run's answer has its information */
-	lm__ahead *ahead;          /* lm__aligner_prepare(); NULL until then */
 };
-
-/* The scan of a coming run's `cur`: its view is made ahead on another
- * thread, taken by that run when the content is the same (the answer is
- * the same either way). The mapper's chain. */
-int lm__aligner_prepare(lm_aligner *a, const lm_scan *next);
 
 /* Refined method: with on, a given estimate's least-squares refinement is
  * the answer whatever it scores (no hypothesis search): for a caller that

@@ -172,7 +172,6 @@ void lm_aligner_free(lm_aligner *a)
 {
 	if (!a)
 		return;
-	lm__ahead_free(a->ahead);
 	lm__team_free(a->team);
 	free(a->ang_ref.v);
 	free(a->ang_cur.v);
@@ -813,7 +812,7 @@ static size_t valid_points(lm_point *out, const lm_scan *s)
 
 /* FNV-1a over what a scan's view is made of: its geometry, readings and
  * statuses. */
-unsigned long long lm__scan_key(const lm_scan *s)
+static unsigned long long scan_key(const lm_scan *s)
 {
 	unsigned long long h = 1469598103934665603ULL, w;
 	size_t i;
@@ -856,8 +855,7 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	lm__view_free(&a->view[i]);
 	a->keyed[i] = 0;
 	a->view_hist_n[i] = -1;
-	if (!lm__ahead_take(a->ahead, k, scan, &a->view[i], &a->pool[i]) &&
-	    (rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0)
+	if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0)
 		return rc;
 	if (a->o.method == LM_ALIGN_HISTOGRAM) {
 		/* The original's score: a fixed match distance. */
@@ -868,17 +866,10 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	return 0;
 }
 
-int lm__aligner_prepare(lm_aligner *a, const lm_scan *next)
-{
-	if (!a || !next)
-		return lm_error_set(LM_EINVAL, "no aligner or scan given");
-	return lm__ahead_post(&a->ahead, next);
-}
-
 /* The views of ref and cur, reusing the last run's where they match. */
 static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 {
-	unsigned long long kr = lm__scan_key(ref), kc = lm__scan_key(cur);
+	unsigned long long kr = scan_key(ref), kc = scan_key(cur);
 	int ir = find_view(a, kr, -1), ic, rc;
 
 	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);

@@ -153,17 +153,6 @@ LM_EXTERN(int) lm_mapper_add(lm_mapper *m, const lm_scan *scan,
 			     const lm_pose *odometry);
 
 /**
- * Name the scan that follows the one about to be added: called with scan
- * i+1 before lm_mapper_add() of scan i, it lets the mapper make what it
- * needs of scan i+1 alone (its view for the alignment) on a thread of its
- * own while it aligns scan i. @p next is copied.
- * Optional, and only a matter of time: the trajectory is the same with or
- * without, and with a scan that does not come after all.
- * @return 0, LM_EINVAL (no mapper or scan) or LM_ENOMEM
- */
-LM_EXTERN(int) lm_mapper_prepare(lm_mapper *m, const lm_scan *next);
-
-/**
  * Apply the loop searches still pending (when loop closing is on) and
  * leave the trajectory at the graph's optimum. Scans may still be added
  * afterwards.

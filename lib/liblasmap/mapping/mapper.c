@@ -631,15 +631,6 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 	return 0;
 }
 
-int lm_mapper_prepare(lm_mapper *m, const lm_scan *next)
-{
-	if (!m || !next)
-		return lm_error_set(LM_EINVAL, "no mapper or scan given");
-	/* The chain's aligner is the one whose runs take each new scan's
-	 * view (the map's copy: the same content). */
-	return lm__aligner_prepare(m->al, next);
-}
-
 int lm_mapper_finish(lm_mapper *m)
 {
 	int rc;
