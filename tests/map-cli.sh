@@ -58,6 +58,22 @@ for log in room-loop ceiling; do
 			fail "$log: read from a pipe, another trajectory"; }
 done
 cmp -s "$tmp/file-ceiling.traj" "$tmp/file-room-loop.traj" && fail "ceiling: the cut rays changed nothing"
+# A file is surveyed in two halves on two threads and read on a thread
+# ahead of the mapper: the same trajectory when every scan is in the
+# second half (the laser kind chosen is the log's first), from gzip (read
+# whole), and a bad line late in the log named with its line.
+{ i=0; while [ $i -lt 3000 ]; do echo "# padding line $i, more than the scans' bytes"; i=$((i + 1)); done
+  cat "$data/room-loop.log"; } > "$tmp/late.log"
+run late 0 "$map" -q "$tmp/late.log" -o "$tmp/late.traj" &&
+	{ cmp -s "$tmp/late.traj" "$tmp/file-room-loop.traj" || fail "late: another trajectory"; }
+gzip -c "$data/room-loop.log" > "$tmp/room.log.gz"
+run gzip 0 "$map" -q "$tmp/room.log.gz" -o "$tmp/gzip.traj" &&
+	{ cmp -s "$tmp/gzip.traj" "$tmp/file-room-loop.traj" || fail "gzip: another trajectory"; }
+{ cat "$data/room-loop.log"; printf 'FLASER 3 1 1 x 0 0 0 0 0 0 0 h 0\n'; } > "$tmp/bad-late.log"
+run bad-late 1 "$map" -q "$tmp/bad-late.log" -o "$tmp/x.traj" &&
+	stderr_has bad-late "bad-late.log:$(wc -l < "$tmp/bad-late.log"): FLASER"
+run no-rear 1 "$map" -q --laser rear "$data/room-loop.log" -o "$tmp/x.traj" &&
+	stderr_has no-rear "no laser scans"
 
 # The summary says what happened.
 run summary 0 "$map" "$data/room-loop.log" -o "$tmp/summary.traj"
