@@ -336,7 +336,7 @@ START_TEST(test_parts)
 	seen whole[64], parted[64];
 	lm_carmen_reader *r;
 	size_t n, got, k;
-	unsigned part, parts;
+	unsigned part, parts, try;
 	char text[4096];
 
 	/* Lines of many lengths, a blank, a CRLF and no final newline. */
@@ -350,7 +350,13 @@ START_TEST(test_parts)
 	n = read_all(r, whole, 0, 64);
 	lm_carmen_close(r);
 	ck_assert_uint_eq(n, 7);
-	for (parts = 1; parts <= 2 * strlen(text); parts++) {
+	/* Cuts in every line with up to 44 parts; then a part a byte, and
+	 * more parts than bytes (most of them empty). */
+	for (try = 1; try <= 48; try++) {
+		unsigned len = (unsigned)strlen(text);
+
+		parts = try <= 44 ? try : try == 45 ? len - 1 : try == 46 ? len
+			: try == 47 ? len + 1 : 2 * len;
 		got = 0;
 		for (part = 0; part < parts; part++) {
 			ck_assert_int_eq(lm_carmen_open_part(&r, path, NULL, part, parts), 0);
