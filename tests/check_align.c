@@ -356,6 +356,76 @@ START_TEST(test_point_scans)
 }
 END_TEST
 
+/* A view made ahead (lm__made_view) is the view made in place, array
+ * for array, its normals aside until asked for; given to a slot, its
+ * pool's buffers go with it. */
+static void same_made_view(const lm_scan *s)
+{
+	lm__made_view mv;
+	lm__view v, w;
+	lm__pool slot = { 0 }, pool = { 0 };
+	const lm__surface *a = &v.surf, *b = &w.surf;
+	size_t n = lm_scan_size(s), pad = LM__RAY_PAD;
+
+	ck_assert_int_eq(lm__made_view_build(&mv, s), 0);
+	ck_assert_uint_eq(mv.key, lm__scan_key(s));
+	lm__made_view_give(&mv, s, &v, &slot);
+	lm__made_view_free(&mv);
+	ck_assert_ptr_eq(v.scan, s);
+	ck_assert_ptr_null(v.surf.normal);
+	ck_assert_ptr_nonnull(v.surf.normal_ahead);
+	ck_assert_int_eq(lm__surface_normals(&v.surf), 0);
+	ck_assert_ptr_null(v.surf.normal_ahead);
+	ck_assert_int_eq(lm__view_build(&w, s, &pool), 0);
+	ck_assert_int_eq(lm__surface_normals(&w.surf), 0);
+	ck_assert_int_eq(v.polar, w.polar);
+	ck_assert_uint_eq(v.npts, w.npts);
+	ck_assert_mem_eq(v.pts, w.pts, w.npts * sizeof(*w.pts));
+	ck_assert_mem_eq(v.width, w.width, w.npts * sizeof(*w.width));
+	ck_assert_uint_eq(a->n, b->n);
+	ck_assert_mem_eq(a->p, b->p, b->n * sizeof(*b->p));
+	ck_assert_mem_eq(a->link, b->link, n);
+	ck_assert_mem_eq(a->ray_pt - pad, b->ray_pt - pad, (n + 2 * pad) * sizeof(*b->ray_pt));
+	ck_assert_mem_eq(a->ray_xy - pad, b->ray_xy - pad, (n + 2 * pad) * sizeof(*b->ray_xy));
+	ck_assert_mem_eq(a->normal, b->normal, b->n * sizeof(*b->normal));
+	ck_assert(a->tol_m == b->tol_m && a->tol_per_m == b->tol_per_m &&
+		  a->spacing == b->spacing && a->projective == b->projective);
+	ck_assert_ptr_eq(a->pool, &slot);
+	if (w.polar) {
+		ck_assert_mem_eq(v.rays, w.rays, n * sizeof(*w.rays));
+	} else {
+		ck_assert_ptr_eq(a->near, slot.near);
+		ck_assert(a->nx == b->nx && a->ny == b->ny && a->x0 == b->x0 && a->cell == b->cell);
+		ck_assert_mem_eq(a->near, b->near, (size_t)(b->nx * b->ny) * sizeof(*b->near));
+	}
+	lm__view_free(&v);
+	lm__view_free(&w);
+	lm__pool_free(&slot);
+	lm__pool_free(&pool);
+}
+
+START_TEST(test_view_made_ahead)
+{
+	tu_scene sc;
+	lm_pose p = { 4.0, 3.0, 2.0 };
+	lm_point pts[361];
+	lm_scan *polar, *points;
+	size_t i, n = 0;
+
+	tu_scene_room(&sc);
+	tu_seed(5);
+	polar = tu_scene_scan(&sc, &p, 361, 180, 8.191, NOISE_M);
+	for (i = 0; i < 361; i++)
+		if (lm_scan_status(polar, i) == LM_RAY_VALID)
+			pts[n++] = lm_scan_point(polar, i);
+	ck_assert_int_eq(lm_scan_new_points(&points, pts, n), 0);
+	same_made_view(polar);  /* the pool unused */
+	same_made_view(points); /* the nearest-point map in the pool */
+	lm_scan_free(polar);
+	lm_scan_free(points);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
@@ -1846,6 +1916,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_estimate_moves_windows);
 	tcase_add_test(core, test_projection_filter_option);
 	tcase_add_test(core, test_point_scans);
+	tcase_add_test(core, test_view_made_ahead);
 	tcase_add_test(core, test_errors);
 	tcase_add_test(core, test_overlap);
 	tcase_add_test(core, test_far_scans);

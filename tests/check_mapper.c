@@ -757,6 +757,81 @@ START_TEST(test_same_with_any_align_threads)
 }
 END_TEST
 
+/* The Freiburg steps through lm_mapper_add_with_view(): each scan's own
+ * view (ahead 1), the scan before's (2: of no use), or none (0). */
+static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
+			       lm_mapper_stats *st)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	lm_scan *scan[FR_N];
+	lm_pose odom[FR_N];
+	lm_mapper *m;
+	size_t n = 0, i;
+	int rc;
+
+	ck_assert_int_eq(lm_carmen_open(&r, tu_data("map/freiburg-1652.log"), NULL), 0);
+	while ((rc = lm_carmen_next(r, &rec)) == 1)
+		if (rec.scan) {
+			ck_assert_uint_lt(n, FR_N);
+			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
+			odom[n++] = rec.odom;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(r);
+	ck_assert_uint_eq(n, FR_N);
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < n; i++) {
+		lm_mapper_view *v = NULL;
+
+		if (ahead == 1 || (ahead == 2 && i > 0))
+			ck_assert_int_eq(lm_mapper_view_new(&v, scan[ahead == 1 ? i : i - 1]), 0);
+		ck_assert_int_eq(lm_mapper_add_with_view(m, scan[i], odometry ? &odom[i] : NULL, v),
+				 0);
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_int_eq(lm_mapper_trajectory(traj, FR_N, m), 0);
+	lm_mapper_get_stats(st, m);
+	lm_mapper_free(m);
+	for (i = 0; i < n; i++)
+		lm_scan_free(scan[i]);
+}
+
+/* Views made ahead change nothing: bit for bit the same trajectory from
+ * the odometry (lean runs) and without it (searches, sweeps), whether
+ * the view is the scan's or another's. */
+START_TEST(test_same_with_views_made_ahead)
+{
+	lm_stamped_pose none[FR_N], own[FR_N], wrong[FR_N];
+	lm_mapper_stats s0, s1, s2;
+	lm_mapper_view *v = (lm_mapper_view *)0x1;
+	int odometry;
+
+	for (odometry = 0; odometry <= 1; odometry++) {
+		map_freiburg_views(0, odometry, none, &s0);
+		map_freiburg_views(1, odometry, own, &s1);
+		map_freiburg_views(2, odometry, wrong, &s2);
+		ck_assert_mem_eq(none, own, sizeof(none));
+		ck_assert_mem_eq(none, wrong, sizeof(none));
+		ck_assert_mem_eq(&s0, &s1, sizeof(s0));
+		ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+	}
+	ck_assert_int_eq(lm_mapper_view_new(&v, NULL), LM_EINVAL);
+	ck_assert_ptr_eq(v, (lm_mapper_view *)0x1);
+	lm_mapper_view_free(NULL);
+	/* No mapper: an error, and the view still freed (the leak check). */
+	{
+		lm_scan *s;
+
+		ck_assert_int_eq(lm_scan_new(&s, 5, -1.0, 0.5, 8.0), 0);
+		ck_assert_int_eq(lm_mapper_view_new(&v, s), 0);
+		ck_assert_int_eq(lm_mapper_add_with_view(NULL, s, NULL, v), LM_EINVAL);
+		lm_scan_free(s);
+	}
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
@@ -828,6 +903,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);
+	tcase_add_test(tc, test_same_with_views_made_ahead);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

@@ -37,6 +37,7 @@ include_HEADERS = lib/liblasmap/lasmap.h
 noinst_LTLIBRARIES += lib/liblasmap/liblasmap-core.la
 lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/align/align-curves.c \
+	lib/liblasmap/align/align-made.c \
 	lib/liblasmap/align/align-private.h \
 	lib/liblasmap/align/align-refine.c \
 	lib/liblasmap/align/align-surface.c \

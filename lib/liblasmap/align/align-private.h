@@ -56,6 +56,9 @@ typedef struct lm__surface {
 	long nx, ny;
 	int *near;           /* nx*ny point indices, -1 beyond reach */
 	lm__pool *pool;      /* where near lives, or NULL: its own */
+	/* normal made ahead (lm__made_view): lm__surface_normals() makes it
+	 * the normal when asked, as if it made it then. */
+	lm_point *normal_ahead;
 } lm__surface;
 
 /* Rays of -1 before and after ray_pt[]: the pairings look one or two
@@ -223,6 +226,26 @@ typedef struct lm__view {
 int lm__view_build(lm__view *v, const lm_scan *scan, lm__pool *pool);
 void lm__view_free(lm__view *v);
 
+/* What a view is made of, hashed (align.c): equal keys, equal views. */
+unsigned long long lm__scan_key(const lm_scan *s);
+
+/* A scan's view made before its run, on any thread (align-made.c): the
+ * view lm__view_build() makes, with the normals lm__surface_normals()
+ * would make kept aside, so that a run sees them only where it would
+ * have made them (the shift curves weigh by the reference's normals when
+ * it has them). */
+typedef struct lm__made_view {
+	unsigned long long key; /* lm__scan_key() of the scan */
+	lm__view view;
+	lm__pool pool;          /* the view's nearest-point map, if any */
+} lm__made_view;
+
+int lm__made_view_build(lm__made_view *mv, const lm_scan *scan);
+void lm__made_view_free(lm__made_view *mv);
+/* Move mv's view (made of a scan with scan's content) into the empty *v,
+ * and its pool's buffers into *pool (whose own go to mv, to be freed). */
+void lm__made_view_give(lm__made_view *mv, const lm_scan *scan, lm__view *v, lm__pool *pool);
+
 /* What a view's scanner makes of a set of points placed by a pose. */
 typedef struct lm__check {
 	size_t matched;    /* within d of its surface */
@@ -367,7 +390,14 @@ struct lm_aligner {
 	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
 	int lean;                  /* lm__aligner_lean() */
 	int info_ready;            /* the run's answer has its information */
+	/* lm__aligner_offer(): a view made ahead, for the first run whose
+	 * current scan has its key (borrowed; NULL once taken). */
+	lm__made_view *offer;
 };
+
+/* Offer the next runs a view made ahead (NULL: withdraw it). The
+ * answers are the same whether a run takes it or builds its own. */
+void lm__aligner_offer(lm_aligner *a, lm__made_view *mv);
 
 /* Refined method: with on, a given estimate's least-squares refinement is
  * the answer whatever it scores (no hypothesis search): for a caller that

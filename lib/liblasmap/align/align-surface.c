@@ -125,6 +125,11 @@ int lm__surface_normals(lm__surface *s)
 
 	if (s->normal || n == 0)
 		return 0;
+	if (s->normal_ahead) {
+		s->normal = s->normal_ahead;
+		s->normal_ahead = NULL;
+		return 0;
+	}
 	s->normal = malloc(n * sizeof(*s->normal));
 	w = malloc((8 * n + 4 * pad) * sizeof(*w));
 	if (!s->normal || !w) {
@@ -282,6 +287,7 @@ void lm__surface_free(lm__surface *s)
 {
 	free(s->p);
 	free(s->normal);
+	free(s->normal_ahead);
 	free(s->link);
 	if (s->ray_pt)
 		free(s->ray_pt - LM__RAY_PAD);

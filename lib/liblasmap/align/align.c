@@ -812,7 +812,7 @@ static size_t valid_points(lm_point *out, const lm_scan *s)
 
 /* FNV-1a over what a scan's view is made of: its geometry, readings and
  * statuses. */
-static unsigned long long scan_key(const lm_scan *s)
+unsigned long long lm__scan_key(const lm_scan *s)
 {
 	unsigned long long h = 1469598103934665603ULL, w;
 	size_t i;
@@ -855,8 +855,12 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	lm__view_free(&a->view[i]);
 	a->keyed[i] = 0;
 	a->view_hist_n[i] = -1;
-	if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0)
+	if (a->offer && a->offer->key == k) {
+		lm__made_view_give(a->offer, scan, &a->view[i], &a->pool[i]);
+		a->offer = NULL;
+	} else if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0) {
 		return rc;
+	}
 	if (a->o.method == LM_ALIGN_HISTOGRAM) {
 		/* The original's score: a fixed match distance. */
 		a->view[i].surf.tol_per_m = 0.0;
@@ -866,10 +870,15 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	return 0;
 }
 
+void lm__aligner_offer(lm_aligner *a, lm__made_view *mv)
+{
+	a->offer = mv;
+}
+
 /* The views of ref and cur, reusing the last run's where they match. */
 static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 {
-	unsigned long long kr = scan_key(ref), kc = scan_key(cur);
+	unsigned long long kr = lm__scan_key(ref), kc = lm__scan_key(cur);
 	int ir = find_view(a, kr, -1), ic, rc;
 
 	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);

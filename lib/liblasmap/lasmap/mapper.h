@@ -152,6 +152,31 @@ LM_EXTERN(void) lm_mapper_free(lm_mapper *m);
 LM_EXTERN(int) lm_mapper_add(lm_mapper *m, const lm_scan *scan,
 			     const lm_pose *odometry);
 
+/** What a mapper's alignment makes of a scan alone (its view), made
+ *  ahead: see lm_mapper_view_new(). */
+typedef struct lm_mapper_view lm_mapper_view;
+
+/**
+ * Make ahead what aligning @p scan needs of it alone, on any thread (it
+ * touches no mapper), e.g. the thread that reads the scans while the
+ * mapper works on the ones before: lm_mapper_add_with_view() then does
+ * not make it on the mapper's thread.
+ * @return 0 or LM_ENOMEM (LM_EINVAL: no scan)
+ */
+LM_EXTERN(int) lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan);
+
+/** Free; NULL is ignored. */
+LM_EXTERN(void) lm_mapper_view_free(lm_mapper_view *view);
+
+/**
+ * lm_mapper_add() with what lm_mapper_view_new() made of the scan; the
+ * view is taken over (freed, used or not). Only a matter of time: the
+ * mapper is left as lm_mapper_add() would leave it, also with a view of
+ * another scan, or NULL.
+ */
+LM_EXTERN(int) lm_mapper_add_with_view(lm_mapper *m, const lm_scan *scan,
+				       const lm_pose *odometry, lm_mapper_view *view);
+
 /**
  * Apply the loop searches still pending (when loop closing is on) and
  * leave the trajectory at the graph's optimum. Scans may still be added

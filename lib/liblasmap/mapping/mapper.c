@@ -631,6 +631,51 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 	return 0;
 }
 
+struct lm_mapper_view {
+	lm__made_view mv;
+};
+
+int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
+{
+	lm_mapper_view *v;
+	int rc;
+
+	if (!out || !scan)
+		return lm_error_set(LM_EINVAL, "no view or scan given");
+	if (!(v = malloc(sizeof(*v))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	if ((rc = lm__made_view_build(&v->mv, scan)) < 0) {
+		free(v);
+		return rc;
+	}
+	*out = v;
+	return 0;
+}
+
+void lm_mapper_view_free(lm_mapper_view *view)
+{
+	if (!view)
+		return;
+	lm__made_view_free(&view->mv);
+	free(view);
+}
+
+int lm_mapper_add_with_view(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry,
+			    lm_mapper_view *view)
+{
+	int rc;
+
+	/* The chain's aligner makes each new scan's view (of the map's copy,
+	 * the same content): offered to it for this step only. */
+	if (m && view)
+		lm__aligner_offer(m->al, &view->mv);
+	rc = lm_mapper_add(m, scan, odometry);
+	if (m)
+		lm__aligner_offer(m->al, NULL);
+	lm_mapper_view_free(view);
+	return rc;
+}
+
 int lm_mapper_finish(lm_mapper *m)
 {
 	int rc;
