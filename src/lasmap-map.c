@@ -531,8 +531,9 @@ static int want_ahead(lm_carmen_kind kind, void *payload)
 }
 
 /* The second reading: each wanted scan into the mapper; n as surveyed.
- * The parse (and the ceiling's cut) runs on a thread of its own ahead
- * of the mapper, whose thread is the critical path. */
+ * The parse, the ceiling's cut and each scan's view for its alignment
+ * run on a thread of its own ahead of the mapper, whose thread is the
+ * critical path. */
 static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 {
 	lm_carmen_reader *r;
@@ -540,19 +541,22 @@ static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 	want_state ws = { st, 0 };
 	lm_scan *scan;
 	lm_pose odom;
+	lm_mapper_view *view;
 	size_t got = 0;
 	int rc;
 
 	open_log(st, &r);
 	/* One more than surveyed, to see a log that grew. */
-	if ((rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1)) < 0)
+	if ((rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1, 1)) < 0)
 		cli_fail(rc, _("cannot read the log"));
-	while ((rc = read_ahead_next(ra, &scan, &odom)) > 0) {
+	while ((rc = read_ahead_next(ra, &scan, &odom, &view)) > 0) {
 		if (++got > n) {
 			lm_scan_free(scan);
+			lm_mapper_view_free(view);
 			break;
 		}
-		rc = lm_mapper_add(m, scan, &odom);
+		/* Its view was made on the reader thread too. */
+		rc = lm_mapper_add_with_view(m, scan, &odom, view);
 		lm_scan_free(scan);
 		if (rc < 0)
 			cli_fail(rc, _("cannot build the map"));

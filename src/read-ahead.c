@@ -16,6 +16,7 @@
 typedef struct slot {
 	lm_scan *scan;
 	lm_pose odom;
+	lm_mapper_view *view;
 } slot;
 
 struct read_ahead {
@@ -24,6 +25,7 @@ struct read_ahead {
 	void *payload;
 	double ceil_m;
 	size_t limit;
+	int views;
 
 	pthread_t thread;
 	pthread_mutex_t lock;
@@ -74,6 +76,7 @@ static void *reader_main(void *arg)
 
 	while (got < ra->limit && (rc = lm_carmen_next(ra->r, &rec)) > 0) {
 		lm_scan *copy = NULL;
+		lm_mapper_view *view = NULL;
 		int go;
 
 		if (!ra->want(rec.kind, ra->payload))
@@ -82,18 +85,23 @@ static void *reader_main(void *arg)
 			break;
 		if (ra->ceil_m > 0.0)
 			cut_at_ceiling(copy, ra->ceil_m);
+		/* Only a matter of time: without it the mapper makes its own. */
+		if (ra->views && lm_mapper_view_new(&view, copy) < 0)
+			view = NULL;
 		pthread_mutex_lock(&ra->lock);
 		if ((go = wait_room(ra))) {
 			slot *s = &ra->q[(ra->head + ra->count) % QUEUE];
 
 			s->scan = copy;
 			s->odom = rec.odom;
+			s->view = view;
 			ra->count++;
 			pthread_cond_signal(&ra->filled);
 		}
 		pthread_mutex_unlock(&ra->lock);
 		if (!go) {
 			lm_scan_free(copy);
+			lm_mapper_view_free(view);
 			return NULL;
 		}
 		got++;
@@ -105,7 +113,7 @@ static void *reader_main(void *arg)
 }
 
 int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
-		     void *payload, double ceil_m, size_t limit)
+		     void *payload, double ceil_m, size_t limit, int views)
 {
 	read_ahead *ra = calloc(1, sizeof(*ra));
 	sigset_t all, old;
@@ -118,6 +126,7 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 	ra->payload = payload;
 	ra->ceil_m = ceil_m;
 	ra->limit = limit;
+	ra->views = views;
 	pthread_mutex_init(&ra->lock, NULL);
 	pthread_cond_init(&ra->filled, NULL);
 	pthread_cond_init(&ra->emptied, NULL);
@@ -138,7 +147,7 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 	return 0;
 }
 
-int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom)
+int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_view **view)
 {
 	int rc = 1;
 
@@ -150,7 +159,9 @@ int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom)
 
 		*scan = s->scan;
 		*odom = s->odom;
+		*view = s->view;
 		s->scan = NULL;
+		s->view = NULL;
 		ra->head = (ra->head + 1) % QUEUE;
 		/* The reader, stopped by a full queue, is woken once half is
 		 * free: a wake-up per scan costs more than the scan. */
@@ -176,8 +187,10 @@ void read_ahead_free(read_ahead *ra)
 	pthread_cond_signal(&ra->emptied);
 	pthread_mutex_unlock(&ra->lock);
 	pthread_join(ra->thread, NULL);
-	for (i = 0; i < ra->count; i++)
+	for (i = 0; i < ra->count; i++) {
 		lm_scan_free(ra->q[(ra->head + i) % QUEUE].scan);
+		lm_mapper_view_free(ra->q[(ra->head + i) % QUEUE].view);
+	}
 	lm_carmen_close(ra->r);
 	pthread_cond_destroy(&ra->emptied);
 	pthread_cond_destroy(&ra->filled);

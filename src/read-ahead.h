@@ -20,15 +20,17 @@ typedef int (*read_ahead_want)(lm_carmen_kind kind, void *payload);
 
 /* Start the reader thread on @p r (taken over: closed by
  * read_ahead_free()). It queues at most @p limit wanted scans, with the
- * rays at or beyond @p ceil_m made out of range when ceil_m > 0; a
- * log with more stops there. Returns 0 or a negative status. */
+ * rays at or beyond @p ceil_m made out of range when ceil_m > 0, and
+ * with @p views each one's lm_mapper_view (made on the reader thread);
+ * a log with more stops there. Returns 0 or a negative status. */
 int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
-		     void *payload, double ceil_m, size_t limit);
+		     void *payload, double ceil_m, size_t limit, int views);
 
-/* The next scan: 1 with *scan (the caller's, lm_scan_free() it) and
- * *odom; 0 after the last; or the reader's negative status, its detail
- * set on the calling thread (lm_error_detail()). */
-int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom);
+/* The next scan: 1 with *scan (the caller's, lm_scan_free() it), *odom
+ * and *view (the caller's too; NULL without views or when it could not
+ * be made); 0 after the last; or the reader's negative status, its
+ * detail set on the calling thread (lm_error_detail()). */
+int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_view **view);
 
 /* Stop the thread (it may be mid-log), drop what is queued, close the
  * reader. NULL is ignored. */

@@ -58,22 +58,26 @@ static int same_scan(const lm_scan *a, const lm_scan *b)
 
 /* Read path ahead (limit, ceiling) against a reader on this thread, to
  * the end; returns the status read_ahead_next() ended with. */
-static int against_direct(const char *path, double ceil_m, size_t limit, size_t *count)
+static int against_direct(const char *path, double ceil_m, size_t limit, int views,
+			  size_t *count)
 {
 	lm_carmen_reader *r, *direct;
 	lm_carmen_record rec;
 	read_ahead *ra;
 	lm_scan *s;
 	lm_pose odom;
+	lm_mapper_view *view;
 	int calls = 0, rc, drc;
 
 	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
 	ck_assert_int_eq(lm_carmen_open(&direct, path, NULL), 0);
-	ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, ceil_m, limit), 0);
+	ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, ceil_m, limit, views), 0);
 	*count = 0;
-	while ((rc = read_ahead_next(ra, &s, &odom)) > 0) {
+	while ((rc = read_ahead_next(ra, &s, &odom, &view)) > 0) {
 		lm_scan *want = NULL;
 
+		ck_assert(views ? view != NULL : view == NULL);
+		lm_mapper_view_free(view);
 		while ((drc = lm_carmen_next(direct, &rec)) > 0 && rec.kind != LM_CARMEN_FLASER)
 			;
 		ck_assert_int_eq(drc, 1);
@@ -113,13 +117,13 @@ START_TEST(test_in_order)
 	size_t n;
 
 	/* Ten times the queue: the reader waits for room, often. */
-	ck_assert_int_eq(against_direct(path, 0.0, 1000, &n), 0);
+	ck_assert_int_eq(against_direct(path, 0.0, 1000, 0, &n), 0);
 	ck_assert_uint_eq(n, 300);
 	/* The ceiling's cut is made on the reader thread. */
-	ck_assert_int_eq(against_direct(path, 2.5, 1000, &n), 0);
+	ck_assert_int_eq(against_direct(path, 2.5, 1000, 1, &n), 0);
 	ck_assert_uint_eq(n, 300);
 	/* A limit stops the reader there. */
-	ck_assert_int_eq(against_direct(path, 0.0, 41, &n), 0);
+	ck_assert_int_eq(against_direct(path, 0.0, 41, 1, &n), 0);
 	ck_assert_uint_eq(n, 41);
 	free(path);
 }
@@ -133,7 +137,7 @@ START_TEST(test_gzip)
 	snprintf(cmd, sizeof(cmd), "gzip -f '%s'", path);
 	ck_assert_int_eq(system(cmd), 0);
 	snprintf(gz, sizeof(gz), "%s.gz", path);
-	ck_assert_int_eq(against_direct(gz, 0.0, 1000, &n), 0);
+	ck_assert_int_eq(against_direct(gz, 0.0, 1000, 0, &n), 0);
 	ck_assert_uint_eq(n, 100);
 	free(path);
 }
@@ -147,11 +151,11 @@ START_TEST(test_failures)
 	char *cut = write_log("ahead-cut.log", 50, "ODOM 1 2 3 0 0 0 1 h 1\nFLASER 5 1 2 3");
 	size_t n;
 
-	ck_assert_int_eq(against_direct(bad, 0.0, 1000, &n), LM_EFORMAT);
+	ck_assert_int_eq(against_direct(bad, 0.0, 1000, 1, &n), LM_EFORMAT);
 	ck_assert_uint_eq(n, 70);
 	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "ahead-bad.log:141: FLASER: a range "
 					 "reading is not a number: \"x\""));
-	ck_assert_int_eq(against_direct(cut, 0.0, 1000, &n), LM_EFORMAT);
+	ck_assert_int_eq(against_direct(cut, 0.0, 1000, 0, &n), LM_EFORMAT);
 	ck_assert_uint_eq(n, 50);
 	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "ahead-cut.log:102: FLASER line ends"));
 	free(bad);
@@ -170,13 +174,15 @@ START_TEST(test_free_early)
 		read_ahead *ra;
 		lm_scan *s;
 		lm_pose odom;
+		lm_mapper_view *view;
 		int calls = 0, i;
 
 		ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
-		ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, 0.0, 1000), 0);
+		ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, 0.0, 1000, k % 2), 0);
 		for (i = 0; i < k; i++) {
-			ck_assert_int_eq(read_ahead_next(ra, &s, &odom), 1);
+			ck_assert_int_eq(read_ahead_next(ra, &s, &odom, &view), 1);
 			lm_scan_free(s);
+			lm_mapper_view_free(view);
 		}
 		read_ahead_free(ra);
 	}
