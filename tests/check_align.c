@@ -1831,6 +1831,63 @@ START_TEST(test_links_as_scalar)
 }
 END_TEST
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* lm__select_kth() against the sorted values: residuals drawn freely, in
+ * a few quantized levels (ties with the pivot), all equal, zero, sorted
+ * and reversed; every rank of the short ones. */
+START_TEST(test_select_kth_is_sorted_kth)
+{
+	static const size_t sizes[] = { 1, 2, 3, 11, 12, 13, 40, 257, 768, 1500 };
+	double *v = malloc(1500 * sizeof(*v)), *s = malloc(1500 * sizeof(*s));
+	double *t1 = malloc(1500 * sizeof(*t1)), *t2 = malloc(1500 * sizeof(*t2));
+	size_t z, i, k;
+	int kind;
+
+	ck_assert_ptr_nonnull(v);
+	ck_assert_ptr_nonnull(s);
+	ck_assert_ptr_nonnull(t1);
+	ck_assert_ptr_nonnull(t2);
+	tu_seed(97);
+	for (z = 0; z < sizeof(sizes) / sizeof(sizes[0]); z++) {
+		size_t n = sizes[z];
+
+		for (kind = 0; kind < 6; kind++) {
+			for (i = 0; i < n; i++) {
+				double u = tu_uniform(0.0, 0.3);
+
+				s[i] = kind == 0 ? u
+				     : kind == 1 ? floor(u * 30.0) / 100.0
+				     : kind == 2 ? 0.0125
+				     : kind == 3 ? 0.0
+				     : kind == 4 ? (double)i * 1e-3
+						 : (double)(n - i) * 1e-3;
+			}
+			for (k = 0; k < n; k += n <= 40 ? 1 : 1 + n / 17) {
+				double want, got;
+
+				memcpy(v, s, n * sizeof(*v));
+				qsort(v, n, sizeof(*v), cmp_double);
+				want = v[k];
+				memcpy(v, s, n * sizeof(*v));
+				got = lm__select_kth(v, n, k, t1, t2);
+				ck_assert_msg(got == want, "n %zu kind %d k %zu: %.17g, sorted %.17g",
+					      n, kind, k, got, want);
+			}
+		}
+	}
+	free(v);
+	free(s);
+	free(t1);
+	free(t2);
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1866,6 +1923,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_normals_as_scalar);
 	tcase_add_test(core, test_quantum_as_scalar);
 	tcase_add_test(core, test_links_as_scalar);
+	tcase_add_test(core, test_select_kth_is_sorted_kth);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -42,6 +42,7 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/align/align-surface.c \
 	lib/liblasmap/align/align-view.c \
 	lib/liblasmap/align/align.c \
+	lib/liblasmap/align/select-kth.c \
 	lib/liblasmap/scan/carmen.c \
 	lib/liblasmap/base/errors.c \
 	lib/liblasmap/base/grow.h \

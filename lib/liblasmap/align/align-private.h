@@ -268,6 +268,10 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			       lm_pose *pose, double max_dist, unsigned int max_iter,
 			       const atomic_int *stop);
 
+/* The k-th smallest of v[0..n-1], k < n, the values not NaN; v, s1 and
+ * s2 (room for n each) are scratch. */
+double lm__select_kth(double *v, size_t n, size_t k, double *s1, double *s2);
+
 /* The information of *pose (as lm_align_result.information) from the
  * point-to-line constraints of pts against the surface. */
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,

@@ -7,41 +7,6 @@
 
 #include "align-private.h"
 
-/* The k-th smallest of v[0..n-1] (Hoare's selection; v is reordered). */
-static double select_kth(double *v, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-
-	while (lo < hi) {
-		double pivot = v[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-
-		while (i <= j) {
-			while (v[i] < pivot)
-				i++;
-			while (v[j] > pivot)
-				j--;
-			if (i <= j) {
-				double t = v[i];
-
-				v[i] = v[j];
-				v[j] = t;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return v[k];
-}
-
 /* The largest residual t such that any median residual up to t leaves a
  * refinement's kernel at floor_keep (3σ below it, σ = 1.4826 × median)
  * and, when tighten, its search at the 0.1 m floor (6σ + 5 cm at most
@@ -222,7 +187,8 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		 * A median at or below small_max gives the floor whatever its
 		 * value: then it is not looked for. */
 		median_small = small > m / 2;
-		sigma = median_small ? 0.0 : 1.4826 * select_kth(pr.res, big, m / 2 - small);
+		sigma = median_small ? 0.0
+				     : 1.4826 * lm__select_kth(pr.res, big, m / 2 - small, w1, w2);
 		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
 		ik2 = 1.0 / (keep * keep);
 		lm__cauchy_weights(w1, w2, pr.r, m, keep, ik2);
@@ -352,7 +318,8 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
 	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
-	double stack_res[STACK_PAIRS], *res = stack_res, sigma, keep;
+	/* The residuals, and room for their selection's scratch. */
+	double stack_res[3 * STACK_PAIRS], *res = stack_res, sigma, keep;
 	/* Each point's place, pair and squared distance, from the first pass. */
 	lm_point stack_pp[STACK_PAIRS], *pp = stack_pp;
 	long stack_pj[STACK_PAIRS], *pj = stack_pj;
@@ -362,7 +329,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 
 	memset(info, 0, 9 * sizeof(*info));
 	if (n > STACK_PAIRS) {
-		res = malloc(n * sizeof(*res));
+		res = malloc(3 * n * sizeof(*res));
 		pp = malloc(n * sizeof(*pp));
 		pj = malloc(n * sizeof(*pj));
 		pd2 = malloc(n * sizeof(*pd2));
@@ -374,7 +341,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	 * it. */
 	for (pass = 0; pass < 2; pass++) {
 		if (pass == 1) {
-			sigma = m >= 3 ? 1.4826 * select_kth(res, m, m / 2) : 0.0;
+			sigma = m >= 3 ? 1.4826 * lm__select_kth(res, m, m / 2, res + n, res + 2 * n) : 0.0;
 			sigma = fmax(sigma, s->tol_m / 3.0);
 			keep = 3.0 * sigma;
 		}
