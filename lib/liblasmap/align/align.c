@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -592,15 +593,70 @@ static int local_answers(const lm_aligner *a, const local_fit *l, int trusted)
 	return trusted && (l->score >= LOCAL_ACCEPT || a->local_only);
 }
 
-/* The local fit (item 0) beside the screening (items 1..), for when the
- * search is likely: the screening is thrown away (what has not started
- * of it skipped) when the local fit is the answer. */
+/* The local fit (item 0) beside the search's set-up and screening (item
+ * 1), for when the search is likely. The set-up (the angle curves, the
+ * rotation hypotheses, the current scan's normals, the reference's side
+ * of the shift curves) is done once, by whichever thread comes to it
+ * first: the helper while the caller fits, or the caller itself when the
+ * helper is late. Then both claim the screening's items from one
+ * counter; once the local fit is the answer no more are started (what
+ * was started is thrown away). The set-up is done either way, so that
+ * the answer's fields do not depend on which thread was first. */
 typedef struct ahead_ctx {
 	screen_ctx *sc;
+	lm__view *vc;        /* sc's, to be given its normals */
 	const lm_pose *est;
+	double *mu_deg;
+	peak *rots;
+	size_t nrot;
 	local_fit local;
 	atomic_int answered;
+	atomic_int setup;    /* 0 not started, 1 under way, 2 done */
+	int setup_rc;
+	char setup_msg[200]; /* the failure's detail, from its thread */
+	atomic_size_t next;  /* the next screening item */
 } ahead_ctx;
+
+static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg);
+static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg);
+
+static void ahead_setup(ahead_ctx *c)
+{
+	screen_ctx *sc = c->sc;
+	lm_aligner *a = sc->a;
+	int rc = angle_curves(a, c->est, c->mu_deg);
+
+	if (rc == 0 && !isnan(*c->mu_deg)) {
+		c->nrot = rotation_hypotheses(a, c->rots,
+					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)));
+		sc->mu = LM_DEG2RAD(*c->mu_deg);
+	}
+	if (rc == 0 && (rc = lm__surface_normals(&c->vc->surf)) == 0)
+		rc = screen_alloc(sc, c->nrot);
+	c->setup_rc = rc;
+	if (rc < 0)
+		snprintf(c->setup_msg, sizeof(c->setup_msg), "%s", lm_error_detail());
+	atomic_store(&c->setup, 2);
+}
+
+/* The set-up, done here or waited for (it is under way on the other
+ * thread: some tens of microseconds); then the screening's items until
+ * none is left or the local fit answered. */
+static void ahead_screen(ahead_ctx *c, unsigned slot)
+{
+	int idle = 0;
+	size_t i;
+
+	if (atomic_compare_exchange_strong(&c->setup, &idle, 1))
+		ahead_setup(c);
+	else
+		while (atomic_load(&c->setup) != 2)
+			sched_yield();
+	if (c->setup_rc < 0)
+		return;
+	while (!atomic_load(&c->answered) && (i = atomic_fetch_add(&c->next, 1)) <= c->nrot)
+		screen_item(c->sc, i, slot);
+}
 
 static void ahead_item(void *ctx, size_t i, unsigned slot)
 {
@@ -608,11 +664,12 @@ static void ahead_item(void *ctx, size_t i, unsigned slot)
 
 	if (i == 0) {
 		fit_local(c->sc->a, c->sc->vr, c->sc->vc, c->est, 1, &c->local);
-		if (local_answers(c->sc->a, &c->local, 1))
+		if (local_answers(c->sc->a, &c->local, 1)) {
 			atomic_store(&c->answered, 1);
-	} else if (!atomic_load(&c->answered)) {
-		screen_item(c->sc, i - 1, slot);
+			return;
+		}
 	}
+	ahead_screen(c, slot);
 }
 
 /* The search's rotation hypotheses, from the angle correlation: its
@@ -637,8 +694,6 @@ static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est
 	}
 	return nrot;
 }
-
-static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg);
 
 static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		       int trusted, double *mu_deg, lm__view *vr, lm__view *vc)
@@ -675,24 +730,30 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	 * answer. */
 	ahead = trusted && !a->local_only && a->searched_last && team_of(a);
 	/* The angle curves serve the search (and the answer's peak, unless
-	 * the caller reads none): made first when it is likely, else only
-	 * once the local fit was not the answer. */
-	if ((ahead || !trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
+	 * the caller reads none): made beside the local fit when the search
+	 * is likely, else only once the local fit was not the answer. */
+	if (!ahead && (!trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
 		return rc;
-	if (!isnan(*mu_deg)) {
+	if (!ahead && !isnan(*mu_deg)) {
 		nrot = rotation_hypotheses(a, rots, est_deg);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
-	if (ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
-		      (rc = screen_alloc(&sc, nrot)) < 0))
-		return rc;
 	if (ahead) {
 		ahead_ctx ac;
 
 		ac.sc = &sc;
+		ac.vc = vc;
 		ac.est = est;
+		ac.mu_deg = mu_deg;
+		ac.rots = rots;
+		ac.nrot = 0;
 		atomic_init(&ac.answered, 0);
-		lm__team_for(team_of(a), nrot + 2, ahead_item, &ac);
+		atomic_init(&ac.setup, 0);
+		atomic_init(&ac.next, 0);
+		lm__team_for(team_of(a), 2, ahead_item, &ac);
+		if (ac.setup_rc < 0)
+			return lm_error_set(ac.setup_rc, "%s", ac.setup_msg);
+		nrot = ac.nrot;
 		lf = ac.local;
 	} else {
 		fit_local(a, vr, vc, est, trusted, &lf);
