@@ -105,7 +105,10 @@ END_TEST
  * sparse histograms with runs of zeros of every length (some shorter
  * than a block, some long), blocks marked as lm__xcorr_linear_listed()
  * expects (a marked block may be all zero), lags that run off either
- * end. Fails when a marked block is skipped or a slice misplaced. */
+ * end, and a's bins taken in groups of two to eight in one pass. Fails
+ * when a marked block is skipped, a slice misplaced, a group's rows added
+ * in another order or the lags past an empty run that a group's later
+ * bins reach left out. */
 START_TEST(test_linear_listed_exact)
 {
 	enum { NA = 700, NB = 900 };
@@ -119,7 +122,10 @@ START_TEST(test_linear_listed_exact)
 	tu_seed(11);
 	for (round = 0; round < 200; round++) {
 		size_t i, na = 0, nbk = (NB + 7) / 8, k;
-		int lo = (int)tu_uniform(-1000, 800), hi = lo + (int)tu_uniform(0, 400);
+		/* Half the rounds with lags that keep most of a's bins inside
+		 * b, where the listed bins are taken in groups. */
+		int lo = round < 100 ? (int)tu_uniform(-1000, 800) : (int)tu_uniform(-150, 50);
+		int hi = lo + (int)tu_uniform(0, round < 100 ? 400 : 250);
 		double fill = tu_uniform(0.05, 0.9);
 
 		for (i = 0; i < NA; i++)
