@@ -1888,6 +1888,58 @@ START_TEST(test_select_kth_is_sorted_kth)
 }
 END_TEST
 
+/* lm__local_maxima() against every maximum sorted stably, strongest
+ * first (what it did before it kept only the strongest): curves with
+ * plateaus, equal peaks, negative stretches; each bound on the count. */
+START_TEST(test_local_maxima_as_sorted)
+{
+	enum { N = 281 };
+	double c[N];
+	peak got[70], all[N];
+	static const size_t maxes[] = { 1, 3, 7, 64 };
+	int round;
+
+	tu_seed(5);
+	for (round = 0; round < 300; round++) {
+		size_t i, j, m = 0, z, n = round % 3 ? N : 1 + (size_t)round % 17;
+		int subbin = round & 1;
+
+		for (i = 0; i < n; i++) {
+			double u = tu_uniform(-1.0, 3.0);
+
+			/* A few levels: equal peaks and plateaus. */
+			c[i] = round % 4 == 0 ? floor(u * 2.0) / 2.0 : u;
+		}
+		for (i = 0; i < n; i++) {
+			int up = i == 0 || c[i] > c[i - 1];
+			int down = i + 1 == n || c[i] >= c[i + 1];
+
+			if (c[i] > 0.0 && up && down) {
+				peak p = { 0.5 + ((double)i + (subbin ? lm_xcorr_peak_offset(c, n, i) : 0.0)) *
+							 0.01,
+					   c[i] };
+
+				for (j = m++; j > 0 && all[j - 1].value < p.value; j--)
+					all[j] = all[j - 1];
+				all[j] = p;
+			}
+		}
+		for (z = 0; z < sizeof(maxes) / sizeof(maxes[0]); z++) {
+			size_t k = lm__local_maxima(got, maxes[z], c, n, 0.5, 0.01, subbin);
+			size_t want = m < maxes[z] ? m : maxes[z];
+
+			ck_assert_uint_eq(k, want);
+			for (i = 0; i < k; i++) {
+				ck_assert_msg(got[i].x == all[i].x && got[i].value == all[i].value,
+					      "round %d max %zu peak %zu: %.17g %.17g, sorted %.17g %.17g",
+					      round, maxes[z], i, got[i].x, got[i].value, all[i].x,
+					      all[i].value);
+			}
+		}
+	}
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1924,6 +1976,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_quantum_as_scalar);
 	tcase_add_test(core, test_links_as_scalar);
 	tcase_add_test(core, test_select_kth_is_sorted_kth);
+	tcase_add_test(core, test_local_maxima_as_sorted);
 	suite_add_tcase(s, core);
 	return s;
 }

@@ -182,9 +182,11 @@ static long splat_bin(double v, double x0, double w, size_t nb, double *t)
 }
 
 /* coord_hist() with splatting into a clean buffer (clean_buf()): the
- * same votes in the same order, so the same doubles. */
+ * same votes in the same order, so the same doubles. With kb, each
+ * point's first bin (or -1) into kb[i], for touched_blocks() and
+ * unsplat() to read rather than work out again. */
 static int coord_hist_clean(buf *h, double *x0, const lm_point *p, const double *wt,
-			    size_t n, int axis, double w)
+			    size_t n, int axis, double w, long *kb)
 {
 	size_t i, nb;
 	int rc;
@@ -195,6 +197,8 @@ static int coord_hist_clean(buf *h, double *x0, const lm_point *p, const double 
 		double g = wt ? wt[i] : 1.0, t;
 		long k = splat_bin(axis ? p[i].y : p[i].x, *x0, w, nb, &t);
 
+		if (kb)
+			kb[i] = k;
 		if (k < 0)
 			continue;
 		h->v[k] += g * (1.0 - t);
@@ -204,14 +208,23 @@ static int coord_hist_clean(buf *h, double *x0, const lm_point *p, const double 
 	return 0;
 }
 
+/* The first bin of point i's vote: kb[i] when given, else worked out. */
+static inline long vote_bin(const long *kb, size_t i, const lm_point *p, int axis, double x0,
+			    double w, size_t nb)
+{
+	double t;
+
+	return kb ? kb[i] : splat_bin(axis ? p[i].y : p[i].x, x0, w, nb, &t);
+}
+
 /* Zero what coord_hist_clean() put into h: clean again. */
-static void unsplat(buf *h, double x0, const lm_point *p, size_t n, int axis, double w)
+static void unsplat(buf *h, double x0, const lm_point *p, size_t n, int axis, double w,
+		    const long *kb)
 {
 	size_t i;
 
 	for (i = 0; i < n; i++) {
-		double t;
-		long k = splat_bin(axis ? p[i].y : p[i].x, x0, w, h->n, &t);
+		long k = vote_bin(kb, i, p, axis, x0, w, h->n);
 
 		if (k >= 0)
 			h->v[k] = h->v[k + 1] = 0.0;
@@ -222,42 +235,30 @@ static void unsplat(buf *h, double x0, const lm_point *p, size_t n, int axis, do
 /* ------------------------------------------------------------- peaks */
 
 
-static int cmp_peak_desc(const void *a, const void *b)
-{
-	double x = ((const peak *)a)->value, y = ((const peak *)b)->value;
-
-	return (x < y) - (x > y);
-}
-
-/* Local maxima of c (abscissa x0 + i·dx), strongest first, at most max. */
+/* Local maxima of c (abscissa x0 + i·dx), strongest first, at most max;
+ * of equal ones the first first (as the stable sort of all of them that
+ * it replaces: the few strongest kept in order as they come, not every
+ * maximum of a 281-lag curve sorted). */
 size_t lm__local_maxima(peak *out, size_t max, const double *c, size_t n,
 			   double x0, double dx, int subbin)
 {
-	peak *all;
 	size_t i, m = 0;
 
-	if (n == 0)
-		return 0;
-	all = malloc(n * sizeof(*all));
-	if (!all)
+	if (max == 0)
 		return 0;
 	for (i = 0; i < n; i++) {
 		int up = i == 0 || c[i] > c[i - 1];
 		int down = i + 1 == n || c[i] >= c[i + 1];
+		size_t j;
 
-		if (c[i] > 0.0 && up && down) {
-			double off = subbin ? lm_xcorr_peak_offset(c, n, i) : 0.0;
-
-			all[m].x = x0 + ((double)i + off) * dx;
-			all[m].value = c[i];
-			m++;
-		}
+		if (!(c[i] > 0.0 && up && down) || (m == max && !(c[i] > out[max - 1].value)))
+			continue;
+		j = m < max ? m++ : max - 1;
+		for (; j > 0 && c[i] > out[j - 1].value; j--)
+			out[j] = out[j - 1];
+		out[j].x = x0 + ((double)i + (subbin ? lm_xcorr_peak_offset(c, n, i) : 0.0)) * dx;
+		out[j].value = c[i];
 	}
-	qsort(all, m, sizeof(*all), cmp_peak_desc);
-	if (m > max)
-		m = max;
-	memcpy(out, all, m * sizeof(*out));
-	free(all);
 	return m;
 }
 
@@ -325,21 +326,36 @@ static void rotate_points(lm_point *out, const lm_point *in, size_t n, double th
  * ends use the part of the window that exists. */
 static void high_pass(double *v, size_t n, size_t half)
 {
-	double *cs = malloc((n + 1) * sizeof(*cs));
-	size_t i;
+	double stack_cs[512], *cs = n < 512 ? stack_cs : malloc((n + 1) * sizeof(*cs));
+	double width = (double)(2 * half + 1);
+	size_t i, a, b;
 
 	if (!cs)
 		return;
 	cs[0] = 0.0;
 	for (i = 0; i < n; i++)
 		cs[i + 1] = cs[i] + v[i];
-	for (i = 0; i < n; i++) {
-		size_t lo = i > half ? i - half : 0;
-		size_t hi = i + half + 1 < n ? i + half + 1 : n;
+	/* The same quotients as one loop over lo = max(i - half, 0), hi =
+	 * min(i + half + 1, n), in three stretches: the middle one, where
+	 * the window is whole, without a test per bin. */
+	a = half < n ? half + 1 : n;
+	b = n > half + 1 ? n - half - 1 : 0;
+	if (b < a)
+		b = a;
+	for (i = 0; i < a; i++) {
+		size_t lo = i > half ? i - half : 0, hi = i + half + 1 < n ? i + half + 1 : n;
 
 		v[i] -= (cs[hi] - cs[lo]) / (double)(hi - lo);
 	}
-	free(cs);
+	for (i = a; i < b; i++)
+		v[i] -= (cs[i + half + 1] - cs[i - half]) / width;
+	for (i = b; i < n; i++) {
+		size_t lo = i > half ? i - half : 0, hi = i + half + 1 < n ? i + half + 1 : n;
+
+		v[i] -= (cs[hi] - cs[lo]) / (double)(hi - lo);
+	}
+	if (cs != stack_cs)
+		free(cs);
 }
 
 /* What one axis's correlation reads: the two histograms, densely; or,
@@ -443,7 +459,7 @@ static int shift_curve_dense(const lm_aligner *a, lm__shifts *sh, int axis,
  * *cap); short gaps between them filled (MIN_GAP_BLOCKS); *out the
  * block count. 0 or LM_ENOMEM. */
 static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t nb, double x0,
-			  double w, const lm_point *p, size_t n, int axis)
+			  double w, const lm_point *p, size_t n, int axis, const long *kb)
 {
 	size_t nbk = (nb + 7) >> 3, i, k, last = (size_t)-1;
 	unsigned char *b = *blk;
@@ -457,8 +473,7 @@ static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t 
 	*out = nbk;
 	memset(b, 0, nbk);
 	for (i = 0; i < n; i++) {
-		double t;
-		long v = splat_bin(axis ? p[i].y : p[i].x, x0, w, nb, &t);
+		long v = vote_bin(kb, i, p, axis, x0, w, nb);
 
 		if (v >= 0)
 			b[v >> 3] = b[(v + 1) >> 3] = 1;
@@ -476,10 +491,10 @@ static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t 
  * its votes, and the ends of their runs (and of the empty runs), into
  * sh. */
 static int mark_blocks(lm__shifts *sh, const buf *h, double x0, const lm_point *p, size_t n,
-		       int axis, double w)
+		       int axis, double w, const long *kb)
 {
 	size_t nbk, k;
-	int rc = touched_blocks(&nbk, &sh->blk, &sh->blk_cap, h->n, x0, w, p, n, axis);
+	int rc = touched_blocks(&nbk, &sh->blk, &sh->blk_cap, h->n, x0, w, p, n, axis, kb);
 
 	if (rc < 0)
 		return rc;
@@ -509,15 +524,19 @@ static int shift_curve_ref(const lm_aligner *a, lm__shifts *sh, int axis,
 
 	if (r->rc[axis] < 0)
 		return lm_error_set(r->rc[axis], "%s", r->msg[axis]);
-	if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w)) < 0)
+	long kb[LM_SCAN_MAX_RAYS];
+
+	if (nc > LM_SCAN_MAX_RAYS)
+		return lm_error_set(LM_EINVAL, "more points than a scan has rays");
+	if ((rc = coord_hist_clean(hc, &x0c, c, wc, nc, axis, w, kb)) < 0)
 		return rc;
-	if ((rc = mark_blocks(sh, hc, x0c, c, nc, axis, w)) == 0) {
+	if ((rc = mark_blocks(sh, hc, x0c, c, nc, axis, w, kb)) == 0) {
 		xc_in x = { &r->h[axis], hc, r->nz[axis], r->nzv[axis], r->nnz[axis],
 			    sh->blk, sh->next };
 
 		rc = curve_of(a, sh, axis, &x, r->x0[axis], x0c, t_est);
 	}
-	unsplat(hc, x0c, c, nc, axis, w);
+	unsplat(hc, x0c, c, nc, axis, w, kb);
 	return rc;
 }
 
@@ -572,7 +591,7 @@ static int list_nonzero(lm__shift_ref *r, int axis)
 	const double *v = r->h[axis].v;
 	size_t nb = r->h[axis].n, m = 0, k, i, nbk;
 	int rc = touched_blocks(&nbk, &r->blk, &r->blk_cap, nb, r->x0[axis], r->w_m, r->rr, r->n,
-				axis);
+				axis, NULL);
 
 	if (rc < 0)
 		return rc;
@@ -624,7 +643,7 @@ int lm__shift_ref_make(lm__shift_ref *r, const lm_aligner *a, double mu, const l
 	for (axis = 0; axis < 2; axis++) {
 		r->rc[axis] = coord_hist_clean(&r->h[axis], &r->x0[axis], r->rr,
 					       nr ? r->w + (size_t)axis * a->nr : NULL, a->nr,
-					       axis, a->o.xy_bin_m);
+					       axis, a->o.xy_bin_m, NULL);
 		if (r->rc[axis] < 0) {
 			/* Said by each rotation's curve, as when it was drawn
 			 * there. */
@@ -644,7 +663,7 @@ void lm__shift_ref_clear(lm__shift_ref *r, const lm_aligner *a)
 
 	for (axis = 0; axis < 2; axis++)
 		if (r->made[axis]) {
-			unsplat(&r->h[axis], r->x0[axis], r->rr, r->n, axis, a->o.xy_bin_m);
+			unsplat(&r->h[axis], r->x0[axis], r->rr, r->n, axis, a->o.xy_bin_m, NULL);
 			r->made[axis] = 0;
 		}
 }
