@@ -1020,12 +1020,16 @@ START_TEST(test_lean_same_answers)
 						full->nc, &want.pose);
 				ck_assert_mem_eq(info, want.information, sizeof(info));
 			}
+			int no_peak[2];
+
 			for (t = 0; t < 2; t++) {
 				ck_assert_int_eq(lm_aligner_run(lean[t], &got, scan[k], scan[k + 1],
 								&est), 0);
-				/* (Where the search is likely, after a searched
-				 * step on two threads, the curves are made
-				 * ahead and the peak said.) */
+				/* A local answer has no peak, on any number of
+				 * threads: also where the search was likely
+				 * (after a searched step) and its set-up begun
+				 * beside the local fit. */
+				no_peak[t] = isnan(got.rotation_peak);
 				if (isnan(got.rotation_peak)) {
 					ck_assert_uint_eq(want.hypotheses, 1);
 					ck_assert(isnan(got.main_direction));
@@ -1041,6 +1045,7 @@ START_TEST(test_lean_same_answers)
 				}
 				same_result(&want, &got);
 			}
+			ck_assert_int_eq(no_peak[0], no_peak[1]);
 			if (want.hypotheses > 1)
 				searched++;
 		}

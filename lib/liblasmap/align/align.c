@@ -600,8 +600,11 @@ static int local_answers(const lm_aligner *a, const local_fit *l, int trusted)
  * first: the helper while the caller fits, or the caller itself when the
  * helper is late. Then both claim the screening's items from one
  * counter; once the local fit is the answer no more are started (what
- * was started is thrown away). The set-up is done either way, so that
- * the answer's fields do not depend on which thread was first. */
+ * was started is thrown away). A full aligner's set-up is done either
+ * way, so that the answer's rotation peak does not depend on which
+ * thread was first; a lean one's answer has none (as when the search was
+ * not likely), and its set-up stops or is skipped once the local fit
+ * answered: the caller need not wait for it. */
 typedef struct ahead_ctx {
 	screen_ctx *sc;
 	lm__view *vc;        /* sc's, to be given its normals */
@@ -612,6 +615,8 @@ typedef struct ahead_ctx {
 	local_fit local;
 	atomic_int answered;
 	atomic_int setup;    /* 0 not started, 1 under way, 2 done */
+	int lean;
+	int allocated;       /* screen_alloc() done: screen_done() to come */
 	int setup_rc;
 	char setup_msg[200]; /* the failure's detail, from its thread */
 	atomic_size_t next;  /* the next screening item */
@@ -631,8 +636,9 @@ static void ahead_setup(ahead_ctx *c)
 					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)));
 		sc->mu = LM_DEG2RAD(*c->mu_deg);
 	}
-	if (rc == 0 && (rc = lm__surface_normals(&c->vc->surf)) == 0)
-		rc = screen_alloc(sc, c->nrot);
+	if (rc == 0 && !(c->lean && atomic_load(&c->answered)) &&
+	    (rc = lm__surface_normals(&c->vc->surf)) == 0 && (rc = screen_alloc(sc, c->nrot)) == 0)
+		c->allocated = 1;
 	c->setup_rc = rc;
 	if (rc < 0)
 		snprintf(c->setup_msg, sizeof(c->setup_msg), "%s", lm_error_detail());
@@ -647,12 +653,14 @@ static void ahead_screen(ahead_ctx *c, unsigned slot)
 	int idle = 0;
 	size_t i;
 
+	if (c->lean && atomic_load(&c->answered))
+		return;
 	if (atomic_compare_exchange_strong(&c->setup, &idle, 1))
 		ahead_setup(c);
 	else
 		while (atomic_load(&c->setup) != 2)
 			sched_yield();
-	if (c->setup_rc < 0)
+	if (!c->allocated)
 		return;
 	while (!atomic_load(&c->answered) && (i = atomic_fetch_add(&c->next, 1)) <= c->nrot)
 		screen_item(c->sc, i, slot);
@@ -703,7 +711,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	size_t nrot = 0, nh = 0, i, j, est_at;
 	double est_deg = LM_RAD2DEG(lm_angle_wrap(est->theta));
 	double best_score = -INFINITY;
-	int rc, ahead;
+	int rc, ahead, allocated = 0;
 	screen_ctx sc;
 	local_fit lf;
 
@@ -747,14 +755,23 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 		ac.mu_deg = mu_deg;
 		ac.rots = rots;
 		ac.nrot = 0;
+		ac.lean = a->lean;
+		ac.allocated = 0;
+		ac.setup_rc = 0;
 		atomic_init(&ac.answered, 0);
 		atomic_init(&ac.setup, 0);
 		atomic_init(&ac.next, 0);
 		lm__team_for(team_of(a), 2, ahead_item, &ac);
-		if (ac.setup_rc < 0)
-			return lm_error_set(ac.setup_rc, "%s", ac.setup_msg);
-		nrot = ac.nrot;
 		lf = ac.local;
+		if (a->lean && local_answers(a, &lf, trusted)) {
+			/* What the set-up made, if anything, is not the
+			 * answer's: as when the search was not likely. */
+			*mu_deg = NAN;
+		} else if (ac.setup_rc < 0) {
+			return lm_error_set(ac.setup_rc, "%s", ac.setup_msg);
+		}
+		nrot = ac.nrot;
+		allocated = ac.allocated;
 	} else {
 		fit_local(a, vr, vc, est, trusted, &lf);
 	}
@@ -765,7 +782,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (trusted)
 		a->searched_last = !local_answers(a, &lf, trusted);
 	if (local_answers(a, &lf, trusted)) {
-		if (ahead)
+		if (allocated)
 			screen_done(&sc);
 		free(sc.hy);
 		res->pose = local;
