@@ -370,6 +370,9 @@ typedef struct xc_in {
 	const unsigned int *next;
 } xc_in;
 
+/* The lags of a curve kept on the stack. */
+#define STACK_LAGS 1024
+
 /* Shift curve of one axis from its histograms (origins x0r, x0c):
  * correlation against the shift t (m) of cur onto ref, for t in
  * [t_est - W, t_est + W]; t = c_x0 + i·bin. */
@@ -383,7 +386,7 @@ static int curve_of(const lm_aligner *a, lm__shifts *sh, int axis, const xc_in *
 	double base;
 	long jlo, jhi, mlo, mhi;
 	size_t n, i, half;
-	double *raw;
+	double stack_raw[STACK_LAGS], *raw;
 	int rc;
 
 	/* ref(x) = cur(x - t): c(j) peaks at j = (r0 - c0 - t)/w. */
@@ -408,7 +411,9 @@ static int curve_of(const lm_aligner *a, lm__shifts *sh, int axis, const xc_in *
 	 * commutes with correlation, so correlate the sparse raw histograms
 	 * over a margin and high-pass the curve twice instead. */
 	half = splat ? (size_t)(HIGH_PASS_M / w + 0.5) : 0;
-	raw = malloc((n + 4 * half) * sizeof(*raw));
+	/* The search's curves (241 lags and the margin, by default) on the
+	 * stack: seven rotations' worth a search. */
+	raw = n + 4 * half <= STACK_LAGS ? stack_raw : malloc((n + 4 * half) * sizeof(*raw));
 	if (!raw)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	mlo = jlo - 2 * (long)half;
@@ -425,7 +430,8 @@ static int curve_of(const lm_aligner *a, lm__shifts *sh, int axis, const xc_in *
 	for (i = 0; i < n; i++)
 		cv->v[i] = raw[n - 1 - i + 2 * half];
 	*cv0 = x0r - x0c - (double)jhi * w;
-	free(raw);
+	if (raw != stack_raw)
+		free(raw);
 	return 0;
 }
 
@@ -687,15 +693,15 @@ void lm__shift_ref_free(lm__shift_ref *r)
 int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_ref *r,
 			 double th, double mu, const lm_pose *est, const lm_point *nc)
 {
-	lm_point *cc = malloc(a->nc * sizeof(*cc));
-	double *w = r->weighted && nc ? malloc(2 * a->nc * sizeof(*w)) : NULL;
+	/* A scan's points and their weights on the stack (a->pc holds
+	 * LM_SCAN_MAX_RAYS at most). */
+	lm_point cc[LM_SCAN_MAX_RAYS];
+	double wv[2 * LM_SCAN_MAX_RAYS], *w = r->weighted && nc ? wv : NULL;
 	double tx, ty;
 	int rc;
 
-	if (!cc || (r->weighted && nc && !w)) {
-		free(cc);
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	}
+	if (a->nc > LM_SCAN_MAX_RAYS)
+		return lm_error_set(LM_EINVAL, "more points than a scan has rays");
 	est_shift(&tx, &ty, est, mu);
 	rotate_points(cc, a->pc, a->nc, th - mu);
 	if (w) {
@@ -704,8 +710,6 @@ int lm__shift_curves_ref(const lm_aligner *a, lm__shifts *sh, const lm__shift_re
 	}
 	if ((rc = shift_curve_ref(a, sh, 0, r, cc, w, a->nc, tx)) == 0)
 		rc = shift_curve_ref(a, sh, 1, r, cc, w ? w + a->nc : NULL, a->nc, ty);
-	free(w);
-	free(cc);
 	return rc;
 }
 
