@@ -462,12 +462,11 @@ static int shift_curve_dense(const lm_aligner *a, lm__shifts *sh, int axis,
 
 /* The blocks of 8 bins of a histogram of nb bins (origin x0, w wide)
  * that the splatted votes of points p went to, into blk[] (grown to
- * *cap); short gaps between them filled (MIN_GAP_BLOCKS); *out the
- * block count. 0 or LM_ENOMEM. */
+ * *cap); *out the block count. 0 or LM_ENOMEM. */
 static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t nb, double x0,
 			  double w, const lm_point *p, size_t n, int axis, const long *kb)
 {
-	size_t nbk = (nb + 7) >> 3, i, k, last = (size_t)-1;
+	size_t nbk = (nb + 7) >> 3, i;
 	unsigned char *b = *blk;
 
 	if (nbk > *cap) {
@@ -484,22 +483,18 @@ static int touched_blocks(size_t *out, unsigned char **blk, size_t *cap, size_t 
 		if (v >= 0)
 			b[v >> 3] = b[(v + 1) >> 3] = 1;
 	}
-	for (k = 0; k < nbk; k++)
-		if (b[k]) {
-			if (last != (size_t)-1 && k - last - 1 < MIN_GAP_BLOCKS)
-				memset(b + last + 1, 1, k - last - 1);
-			last = k;
-		}
 	return 0;
 }
 
 /* The blocks of the current histogram h (drawn from points p) that hold
- * its votes, and the ends of their runs (and of the empty runs), into
- * sh. */
+ * its votes, short gaps between them bridged (MIN_GAP_BLOCKS), and the
+ * ends of their runs (and of the empty runs), into sh: the bridging and
+ * the runs' ends in one pass over the blocks. */
 static int mark_blocks(lm__shifts *sh, const buf *h, double x0, const lm_point *p, size_t n,
 		       int axis, double w, const long *kb)
 {
-	size_t nbk, k;
+	size_t nbk = 0, i, k, g;
+	unsigned char *b;
 	int rc = touched_blocks(&nbk, &sh->blk, &sh->blk_cap, h->n, x0, w, p, n, axis, kb);
 
 	if (rc < 0)
@@ -512,9 +507,28 @@ static int mark_blocks(lm__shifts *sh, const buf *h, double x0, const lm_point *
 		sh->next = nx;
 		sh->next_cap = nbk;
 	}
-	for (k = nbk; k-- > 0;)
-		sh->next[k] = (unsigned int)(k + 1 == nbk || sh->blk[k + 1] != sh->blk[k]
-						     ? k + 1 : sh->next[k + 1]);
+	b = sh->blk;
+	for (k = 0; k < nbk;) {
+		size_t s0 = k;
+
+		if (!b[k]) {
+			while (k < nbk && !b[k])
+				k++;
+		} else {
+			for (;;) {
+				while (k < nbk && b[k])
+					k++;
+				for (g = k; g < nbk && !b[g] && g - k < MIN_GAP_BLOCKS; g++)
+					;
+				if (!(g < nbk && b[g]))
+					break;
+				memset(b + k, 1, g - k);
+				k = g;
+			}
+		}
+		for (i = s0; i < k; i++)
+			sh->next[i] = (unsigned int)k;
+	}
 	return 0;
 }
 
@@ -595,7 +609,7 @@ static void est_shift(double *tx, double *ty, const lm_pose *est, double mu)
 static int list_nonzero(lm__shift_ref *r, int axis)
 {
 	const double *v = r->h[axis].v;
-	size_t nb = r->h[axis].n, m = 0, k, i, nbk;
+	size_t nb = r->h[axis].n, m = 0, k, i, nbk = 0;
 	int rc = touched_blocks(&nbk, &r->blk, &r->blk_cap, nb, r->x0[axis], r->w_m, r->rr, r->n,
 				axis, NULL);
 
