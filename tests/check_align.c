@@ -1090,12 +1090,16 @@ START_TEST(test_lean_same_answers)
 						full->nc, &want.pose);
 				ck_assert_mem_eq(info, want.information, sizeof(info));
 			}
+			int no_peak[2];
+
 			for (t = 0; t < 2; t++) {
 				ck_assert_int_eq(lm_aligner_run(lean[t], &got, scan[k], scan[k + 1],
 								&est), 0);
-				/* (Where the search is likely, after a searched
-				 * step on two threads, the curves are made
-				 * ahead and the peak said.) */
+				/* A local answer has no peak, on any number of
+				 * threads: also where the search was likely
+				 * (after a searched step) and its set-up begun
+				 * beside the local fit. */
+				no_peak[t] = isnan(got.rotation_peak);
 				if (isnan(got.rotation_peak)) {
 					ck_assert_uint_eq(want.hypotheses, 1);
 					ck_assert(isnan(got.main_direction));
@@ -1111,6 +1115,7 @@ START_TEST(test_lean_same_answers)
 				}
 				same_result(&want, &got);
 			}
+			ck_assert_int_eq(no_peak[0], no_peak[1]);
 			if (want.hypotheses > 1)
 				searched++;
 		}
@@ -1901,6 +1906,115 @@ START_TEST(test_links_as_scalar)
 }
 END_TEST
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* lm__select_kth() against the sorted values: residuals drawn freely, in
+ * a few quantized levels (ties with the pivot), all equal, zero, sorted
+ * and reversed; every rank of the short ones. */
+START_TEST(test_select_kth_is_sorted_kth)
+{
+	static const size_t sizes[] = { 1, 2, 3, 11, 12, 13, 40, 257, 768, 1500 };
+	double *v = malloc(1500 * sizeof(*v)), *s = malloc(1500 * sizeof(*s));
+	double *t1 = malloc(1500 * sizeof(*t1)), *t2 = malloc(1500 * sizeof(*t2));
+	size_t z, i, k;
+	int kind;
+
+	ck_assert_ptr_nonnull(v);
+	ck_assert_ptr_nonnull(s);
+	ck_assert_ptr_nonnull(t1);
+	ck_assert_ptr_nonnull(t2);
+	tu_seed(97);
+	for (z = 0; z < sizeof(sizes) / sizeof(sizes[0]); z++) {
+		size_t n = sizes[z];
+
+		for (kind = 0; kind < 6; kind++) {
+			for (i = 0; i < n; i++) {
+				double u = tu_uniform(0.0, 0.3);
+
+				s[i] = kind == 0 ? u
+				     : kind == 1 ? floor(u * 30.0) / 100.0
+				     : kind == 2 ? 0.0125
+				     : kind == 3 ? 0.0
+				     : kind == 4 ? (double)i * 1e-3
+						 : (double)(n - i) * 1e-3;
+			}
+			for (k = 0; k < n; k += n <= 40 ? 1 : 1 + n / 17) {
+				double want, got;
+
+				memcpy(v, s, n * sizeof(*v));
+				qsort(v, n, sizeof(*v), cmp_double);
+				want = v[k];
+				memcpy(v, s, n * sizeof(*v));
+				got = lm__select_kth(v, n, k, t1, t2);
+				ck_assert_msg(got == want, "n %zu kind %d k %zu: %.17g, sorted %.17g",
+					      n, kind, k, got, want);
+			}
+		}
+	}
+	free(v);
+	free(s);
+	free(t1);
+	free(t2);
+}
+END_TEST
+
+/* lm__local_maxima() against every maximum sorted stably, strongest
+ * first (what it did before it kept only the strongest): curves with
+ * plateaus, equal peaks, negative stretches; each bound on the count. */
+START_TEST(test_local_maxima_as_sorted)
+{
+	enum { N = 281 };
+	double c[N];
+	peak got[70], all[N];
+	static const size_t maxes[] = { 1, 3, 7, 64 };
+	int round;
+
+	tu_seed(5);
+	for (round = 0; round < 300; round++) {
+		size_t i, j, m = 0, z, n = round % 3 ? N : 1 + (size_t)round % 17;
+		int subbin = round & 1;
+
+		for (i = 0; i < n; i++) {
+			double u = tu_uniform(-1.0, 3.0);
+
+			/* A few levels: equal peaks and plateaus. */
+			c[i] = round % 4 == 0 ? floor(u * 2.0) / 2.0 : u;
+		}
+		for (i = 0; i < n; i++) {
+			int up = i == 0 || c[i] > c[i - 1];
+			int down = i + 1 == n || c[i] >= c[i + 1];
+
+			if (c[i] > 0.0 && up && down) {
+				peak p = { 0.5 + ((double)i + (subbin ? lm_xcorr_peak_offset(c, n, i) : 0.0)) *
+							 0.01,
+					   c[i] };
+
+				for (j = m++; j > 0 && all[j - 1].value < p.value; j--)
+					all[j] = all[j - 1];
+				all[j] = p;
+			}
+		}
+		for (z = 0; z < sizeof(maxes) / sizeof(maxes[0]); z++) {
+			size_t k = lm__local_maxima(got, maxes[z], c, n, 0.5, 0.01, subbin);
+			size_t want = m < maxes[z] ? m : maxes[z];
+
+			ck_assert_uint_eq(k, want);
+			for (i = 0; i < k; i++) {
+				ck_assert_msg(got[i].x == all[i].x && got[i].value == all[i].value,
+					      "round %d max %zu peak %zu: %.17g %.17g, sorted %.17g %.17g",
+					      round, maxes[z], i, got[i].x, got[i].value, all[i].x,
+					      all[i].value);
+			}
+		}
+	}
+}
+END_TEST
+
 static Suite *align_suite(void)
 {
 	Suite *s = suite_create("align");
@@ -1937,6 +2051,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_normals_as_scalar);
 	tcase_add_test(core, test_quantum_as_scalar);
 	tcase_add_test(core, test_links_as_scalar);
+	tcase_add_test(core, test_select_kth_is_sorted_kth);
+	tcase_add_test(core, test_local_maxima_as_sorted);
 	suite_add_tcase(s, core);
 	return s;
 }
