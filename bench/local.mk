@@ -18,7 +18,7 @@ bench_raycast_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_raycast_LDADD = lib/liblasmap/liblasmap.la -lm
 
 LM_BENCHSH = bench/map.sh
-EXTRA_DIST += $(LM_BENCHSH) bench/peer-icp.sh bench/peer-icp.cpp bench/bench-clock.h
+EXTRA_DIST += $(LM_BENCHSH) bench/paired.sh bench/peer-icp.sh bench/peer-icp.cpp bench/bench-clock.h
 
 bench: $(LM_BENCHES) $(bin_PROGRAMS)
 	@for b in $(LM_BENCHES); do ./$$b || exit 1; done
