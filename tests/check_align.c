@@ -1055,6 +1055,100 @@ START_TEST(test_lean_same_answers)
 }
 END_TEST
 
+/* A run told to leave out the information of answers scoring below a
+ * least (the loop worker's, lm__aligner_info_least()) gives every other
+ * field as before, the information zero below it and the same doubles
+ * at it or above; lm__aligner_information() afterwards, on an aligner
+ * that has seen other scans since, gives the run's information bit for
+ * bit: the loop edge the worker left it out of gets the same. Searched
+ * and local-only runs (the loop worker's), with the projection filter
+ * and without. */
+/* One step's checks for test_information_left_out; 1. */
+static size_t left_out_once(lm_aligner *full, lm_aligner *cut, lm_aligner *late,
+			    const lm_scan *ref, const lm_scan *cur, const lm_pose *est)
+{
+	static const double zero9[9] = { 0 };
+	lm_align_result want, got;
+	double info[9];
+
+	ck_assert_int_eq(lm_aligner_run(full, &want, ref, cur, est), 0);
+	/* Just above the score: left out. */
+	lm__aligner_info_least(cut, nextafter(want.score, INFINITY));
+	ck_assert_int_eq(lm_aligner_run(cut, &got, ref, cur, est), 0);
+	ck_assert_mem_eq(got.information, zero9, sizeof(zero9));
+	memcpy(got.information, want.information, sizeof(got.information));
+	got.rotation_peak = want.rotation_peak;
+	got.main_direction = want.main_direction;
+	same_result(&want, &got);
+	/* At the score: made. */
+	lm__aligner_info_least(cut, want.score);
+	ck_assert_int_eq(lm_aligner_run(cut, &got, ref, cur, est), 0);
+	ck_assert_mem_eq(got.information, want.information, sizeof(want.information));
+	/* Made afterwards, by an aligner whose views were others. */
+	ck_assert_int_eq(lm__aligner_information(info, late, cur, ref, est, &want.pose), 0);
+	ck_assert_int_eq(lm__aligner_information(info, late, ref, cur, est, &want.pose), 0);
+	ck_assert_mem_eq(info, want.information, sizeof(info));
+	return 1;
+}
+
+/* A run told to leave out the information of answers scoring below a
+ * least (the loop worker's, lm__aligner_info_least()) gives every other
+ * field as before, the information zero below it and the same doubles
+ * at it or above; lm__aligner_information() afterwards, on an aligner
+ * that has seen other scans since, gives the run's information bit for
+ * bit: the loop edge the worker left it out of gets the same. Searched
+ * and local-only runs (the loop worker's), with the projection filter
+ * and without. */
+START_TEST(test_information_left_out)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *scan[2][16] = { { NULL } };
+	lm_pose odom[2][16];
+	size_t n[2], f, k, run, checked = 0;
+	lm_aligner *a;
+	double info[9];
+
+	for (f = 0; f < 2; f++) {
+		n[f] = read_log(scan[f], odom[f], 16, logs[f]);
+		ck_assert_uint_ge(n[f], 4);
+	}
+	/* Run 0..3: local-only or not, the projection filter or not. */
+	for (run = 0; run < 4; run++) {
+		lm_aligner *full, *cut, *late;
+
+		o.projection_filter = (int)(run / 2);
+		ck_assert_int_eq(lm_aligner_new(&full, &o), 0);
+		ck_assert_int_eq(lm_aligner_new(&cut, &o), 0);
+		ck_assert_int_eq(lm_aligner_new(&late, &o), 0);
+		lm__aligner_lean(cut, 1);
+		lm__aligner_lean(late, 1);
+		lm__aligner_local_only(full, (int)(run % 2));
+		lm__aligner_local_only(cut, (int)(run % 2));
+		for (f = 0; f < 2; f++)
+			for (k = 0; k + 1 < n[f]; k++) {
+				lm_pose est = lm_pose_between(&odom[f][k], &odom[f][k + 1]);
+
+				checked += left_out_once(full, cut, late, scan[f][k],
+							 scan[f][k + 1], &est);
+			}
+		lm_aligner_free(full);
+		lm_aligner_free(cut);
+		lm_aligner_free(late);
+	}
+	ck_assert_uint_ge(checked, 12);
+	for (f = 0; f < 2; f++)
+		for (k = 0; k < n[f]; k++)
+			lm_scan_free(scan[f][k]);
+	ck_assert_int_eq(lm_aligner_new(&a, &o), 0);
+	ck_assert_int_eq(lm__aligner_information(NULL, a, NULL, NULL, NULL, &odom[0][0]),
+			 LM_EINVAL);
+	ck_assert_int_eq(lm__aligner_information(info, a, NULL, NULL, NULL, &odom[0][0]),
+			 LM_EINVAL);
+	lm_aligner_free(a);
+}
+END_TEST
+
 /* The refined search never clears its shift histograms whole (it zeroes
  * only the bins its votes went to, of 16,000 over an outdoor scan's
  * 160 m); the curves drawn for lm_aligner_curve() are cleared and kept.
@@ -1861,6 +1955,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_information_left_out);
 	tcase_add_test(core, test_pair_rays_as_scalar);
 	tcase_add_test(core, test_view_check_as_scalar);
 	tcase_add_test(core, test_normals_as_scalar);

@@ -340,8 +340,10 @@ static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *paylo
 	nanosleep(&ts, NULL);
 }
 
-static void map_drive(const drive *d, int thread, int slow, lm_stamped_pose *traj,
-		      lm_mapper_stats *st)
+/* late: the loop edges' information made by apply(), none by the
+ * worker; how many into *made_late. */
+static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped_pose *traj,
+		      lm_mapper_stats *st, size_t *made_late)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
@@ -352,30 +354,44 @@ static void map_drive(const drive *d, int thread, int slow, lm_stamped_pose *tra
 	if (slow)
 		o.progress = dawdle;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	m->infos_late = late;
 	for (i = 0; i < N; i++)
 		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, N, m), 0);
 	lm_mapper_get_stats(st, m);
+	*made_late = m->late_infos;
 	lm_mapper_free(m);
 }
 
 START_TEST(test_same_with_and_without_the_thread)
 {
 	static drive d;
-	static lm_stamped_pose alone[N], beside[N], slow[N];
-	lm_mapper_stats s0, s1, s2;
+	static lm_stamped_pose alone[N], beside[N], slow[N], late[N], late_alone[N];
+	lm_mapper_stats s0, s1, s2, s3, s4;
+	size_t made[5];
 
 	make_drive(&d);
-	map_drive(&d, 0, 0, alone, &s0);
-	map_drive(&d, 1, 0, beside, &s1);
-	map_drive(&d, 1, 1, slow, &s2);
+	map_drive(&d, 0, 0, 0, alone, &s0, &made[0]);
+	map_drive(&d, 1, 0, 0, beside, &s1, &made[1]);
+	map_drive(&d, 1, 1, 0, slow, &s2, &made[2]);
 	ck_assert_uint_gt(s0.loops, 0);
 	/* Bit for bit: the worker's answers are applied at fixed scans. */
 	ck_assert_mem_eq(alone, beside, sizeof(alone));
 	ck_assert_mem_eq(alone, slow, sizeof(alone));
 	ck_assert_mem_eq(&s0, &s1, sizeof(s0));
 	ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+	/* The worker makes the information of the tries scoring the job's
+	 * least only; should the least fall by the time a try is applied,
+	 * apply() makes it: every edge's made that way here, the same map. */
+	map_drive(&d, 1, 0, 1, late, &s3, &made[3]);
+	map_drive(&d, 0, 0, 1, late_alone, &s4, &made[4]);
+	ck_assert_uint_eq(made[0], 0);
+	ck_assert_uint_ge(made[3], s0.loops);
+	ck_assert_uint_eq(made[3], made[4]);
+	ck_assert_mem_eq(alone, late, sizeof(alone));
+	ck_assert_mem_eq(alone, late_alone, sizeof(alone));
+	ck_assert_mem_eq(&s0, &s3, sizeof(s0));
 	free_drive(&d);
 }
 END_TEST

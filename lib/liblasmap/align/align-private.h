@@ -367,6 +367,7 @@ struct lm_aligner {
 	struct lm__shift_ref *shref; /* the search's reference side, made on first need */
 	int lean;                  /* lm__aligner_lean() */
 	int info_ready;            /* the run's answer has its information */
+	double info_least;         /* lm__aligner_info_least() */
 };
 
 /* Refined method: with on, a given estimate's least-squares refinement is
@@ -381,6 +382,19 @@ void lm__aligner_local_only(lm_aligner *a, int on);
  * angle histograms and their correlation are made only for a search,
  * which needs them. The mapper's aligners. */
 void lm__aligner_lean(lm_aligner *a, int on);
+
+/* Refined method: a run whose answer scores below least leaves its
+ * information zero instead of computing it (-INFINITY, the default:
+ * always computed), for a caller that keeps only answers scoring least
+ * or more. lm__aligner_information() makes it afterwards, the same
+ * doubles, should the caller want it after all. */
+void lm__aligner_info_least(lm_aligner *a, double least);
+
+/* The information lm_aligner_run(a, ., ref, cur, estimate) gives an
+ * answer at pose (a run of a's options, estimate for the projection
+ * filter), into out. 0 or a negative LM_E*. */
+int lm__aligner_information(double out[9], lm_aligner *a, const lm_scan *ref,
+			    const lm_scan *cur, const lm_pose *estimate, const lm_pose *pose);
 
 typedef struct peak {
 	double x;     /* position (deg or m), with sub-bin offset when refined */

@@ -156,6 +156,7 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	a->nthreads = options->threads ? options->threads : lm__online_cpus() >= 2 ? 2 : 1;
 	a->nang = (size_t)floor(180.0 / options->angle_bin_deg + 0.5);
 	a->view_hist_n[0] = a->view_hist_n[1] = -1;
+	a->info_least = -INFINITY;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
 	if (!a->pr) {
 		free(a);
@@ -916,6 +917,11 @@ void lm__aligner_lean(lm_aligner *a, int on)
 	a->lean = on;
 }
 
+void lm__aligner_info_least(lm_aligner *a, double least)
+{
+	a->info_least = least;
+}
+
 /* The angle histograms of the run's two views, their correlation about
  * the estimate's rotation and the reference's main direction (*mu_deg). */
 static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg)
@@ -934,6 +940,21 @@ static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg)
 	if ((rc = lm__rotation_curve(a, LM_RAD2DEG(lm_angle_wrap(est->theta)))) < 0)
 		return rc;
 	*mu_deg = lm__main_direction(a);
+	return 0;
+}
+
+/* The projection filter's copies of ref and cur, filtered about the
+ * estimate, into *rf and *cf (freed by the caller whatever the answer). */
+static int filtered(lm_scan **rf, lm_scan **cf, const lm_scan *ref, const lm_scan *cur,
+		    const lm_pose *estimate)
+{
+	int rc;
+
+	if (!ref->polar || !cur->polar)
+		return lm_error_set(LM_EINVAL, "the projection filter needs polar scans");
+	if ((rc = lm_scan_copy(rf, ref)) < 0 || (rc = lm_scan_copy(cf, cur)) < 0)
+		return rc;
+	lm_scan_projection_filter(*rf, *cf, estimate, 0.3);
 	return 0;
 }
 
@@ -960,12 +981,8 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	a->info_ready = 0;
 	memset(&res, 0, sizeof(res));
 	if (a->o.projection_filter) {
-		if (!ref->polar || !cur->polar)
-			return lm_error_set(LM_EINVAL,
-					    "the projection filter needs polar scans");
-		if ((rc = lm_scan_copy(&rf, ref)) < 0 || (rc = lm_scan_copy(&cf, cur)) < 0)
+		if ((rc = filtered(&rf, &cf, ref, cur, estimate)) < 0)
 			goto out;
-		lm_scan_projection_filter(rf, cf, estimate, 0.3);
 		ref = rf;
 		cur = cf;
 	}
@@ -994,11 +1011,12 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 	if (a->o.method == LM_ALIGN_HISTOGRAM)
 		res.score = lm__consistency(vr, vc, &res.pose, a->o.match_distance_m, 1,
 					    &res.matched);
-	else
-		if (!a->info_ready)
-			lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	if (res.score < 0.0)
 		res.score = 0.0;
+	if (res.score < a->info_least)
+		memset(res.information, 0, sizeof(res.information)); /* even the search's */
+	else if (a->o.method != LM_ALIGN_HISTOGRAM && !a->info_ready)
+		lm__information(res.information, &vr->surf, a->pc, a->nc, &res.pose);
 	/* A lean run answered by its local fit made no curves to show. */
 	a->have_curves = !isnan(mu_deg);
 	a->shifts_drawn = a->o.method == LM_ALIGN_HISTOGRAM;
@@ -1035,6 +1053,38 @@ static int sweep_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	    (rc = lm__surface_normals(&a->view[a->vcur].surf)) < 0)
 		return rc;
 	return 0;
+}
+
+int lm__aligner_information(double out[9], lm_aligner *a, const lm_scan *ref,
+			    const lm_scan *cur, const lm_pose *estimate, const lm_pose *pose)
+{
+	static const lm_pose zero = { 0.0, 0.0, 0.0 };
+	lm_scan *rf = NULL, *cf = NULL;
+	double info[9] = { 0 };
+	int rc = 0;
+
+	if (!out || !a || !ref || !cur || !pose)
+		return lm_error_set(LM_EINVAL, "no information, aligner, scans or pose given");
+	if (a->o.method == LM_ALIGN_HISTOGRAM)
+		goto done; /* its runs leave the information zero */
+	if (a->o.projection_filter) {
+		/* The run's filtered copies. */
+		if ((rc = filtered(&rf, &cf, ref, cur, estimate ? estimate : &zero)) < 0)
+			goto out;
+		ref = rf;
+		cur = cf;
+	}
+	if ((rc = sweep_views(a, ref, cur)) < 0)
+		goto out;
+	lm__information(info, &a->view[a->vref].surf, a->pc, a->nc, pose);
+done:
+	memcpy(out, info, sizeof(info));
+out:
+	if (rf)
+		a->keyed[0] = a->keyed[1] = 0;
+	lm_scan_free(rf);
+	lm_scan_free(cf);
+	return rc;
 }
 
 int lm__aligner_score(double *out, lm_aligner *a, const lm_scan *ref,

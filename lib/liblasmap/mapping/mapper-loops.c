@@ -17,6 +17,7 @@
 
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
+#include "align-private.h"
 #include "mapper-private.h"
 #include "parallel.h"
 #include "sym3.h"
@@ -308,6 +309,7 @@ static int submit(lm_mapper *m, size_t i)
 	job->ti = raw;
 	job->solved = m->solves;
 	job->least = least_score(m);
+	job->info_least = m->infos_late ? INFINITY : job->least;
 	job->search = drift_large(m, i);
 	m->wide_searches += (size_t)job->search;
 	job->scan = lm_map_scan(m->map, i);
@@ -366,19 +368,31 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 	for (k = 0; k < job->ntries; k++) {
 		const lm__loop_try *t = &job->t[k];
 		lm_pose g_i, z;
-		double info[9], dl[9];
+		double info[9], dl[9], ti_info[9];
 		int l;
 
 		if (t->rc == LM_ENOMEM)
 			return t->rc;
 		if (t->rc < 0 || t->score < least)
 			continue;
+		if (!t->info_made) {
+			/* The least fell since the job was made: the information
+			 * the worker left out, made here from the same view. */
+			static const lm_pose here = { 0.0, 0.0, 0.0 };
+
+			if ((rc = lm__aligner_information(ti_info, m->loop, t->view, job->scan,
+							  &here, &t->pose)) < 0)
+				return rc;
+			m->late_infos++;
+		} else {
+			memcpy(ti_info, t->info, sizeof(ti_info));
+		}
 		g_i = lm_pose_compose(&t->ti, &t->pose);
 		z = lm_pose_between(&t->tj, &g_i);
 		/* The information is over i's pose in its own predicted frame;
 		 * the edge's parameters are in j's frame. */
 		for (l = 0; l < 9; l++)
-			dl[l] = t->info[l] / LM__INFO_DISCOUNT;
+			dl[l] = ti_info[l] / LM__INFO_DISCOUNT;
 		lm__reframe_info(info, dl, -lm_angle_wrap(t->ti.theta - t->tj.theta));
 		rc = lm_graph_add_edge(m->graph, t->j, job->i, &z, info, 1);
 		if (rc == LM_ENOMEM)

@@ -144,7 +144,10 @@ typedef struct lm__loop_try {
 	int rc;         /* the alignment's answer */
 	double score;
 	lm_pose pose;   /* the correction of i's pose */
+	/* Its information, made by the worker when the answer scores the
+	 * job's least (most tries score less and are refused): info_made. */
 	double info[9];
+	int info_made;
 } lm__loop_try;
 
 enum { LM__JOB_FREE, LM__JOB_QUEUED, LM__JOB_RUNNING, LM__JOB_DONE };
@@ -155,6 +158,7 @@ typedef struct lm__loop_job {
 	lm_pose ti;          /* i's pose as the chain had it */
 	size_t solved;       /* the mapper's solves when it was made */
 	double least;        /* a seeded alignment scoring this is kept */
+	double info_least;   /* the worker makes the information from this on */
 	int search;          /* 1: the drift is too large to seed from ti */
 	const lm_scan *scan; /* the map's copy, which never moves */
 	size_t ntries;
@@ -236,6 +240,8 @@ struct lm_mapper {
 	size_t refixes;         /* fixes made */
 	size_t solves;          /* graph solves made */
 	size_t wide_searches;   /* searches made with a large drift */
+	size_t late_infos;      /* loop edges whose information apply() made */
+	int infos_late;         /* tests: the worker makes none, apply() all */
 	size_t newest_loop;     /* the newest scan with a loop edge */
 	size_t last_search;     /* the newest scan searched for loops */
 	size_t searches;        /* loop searches made (keyframes) */

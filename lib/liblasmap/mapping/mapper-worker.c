@@ -7,6 +7,7 @@
  * nobody has started instead of waiting. */
 #include "config.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,11 +21,16 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 	static const lm_pose here = { 0.0, 0.0, 0.0 };
 	size_t k;
 
+	/* Only an answer scoring the job's least can become an edge (or
+	 * one scoring a little less, should the least fall by the time it is
+	 * applied: then apply() makes its information). */
+	lm__aligner_info_least(al, job->info_least);
 	for (k = 0; k < job->ntries; k++) {
 		lm__loop_try *t = &job->t[k];
 		lm_align_result r;
 
 		t->score = -1.0;
+		t->info_made = 0;
 		t->rc = lm__view_of(&t->view, t->src, t->src_pose, t->nsrc, &t->ti,
 				    lm_scan_max_range(job->scan));
 		if (t->rc < 0) /* nothing to see there, or no memory */
@@ -42,8 +48,10 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 			continue;
 		t->score = r.score;
 		t->pose = r.pose;
+		t->info_made = r.score >= job->info_least;
 		memcpy(t->info, r.information, sizeof(t->info));
 	}
+	lm__aligner_info_least(al, -INFINITY);
 }
 
 static lm__loop_job *at(lm__loop_queue *q, size_t k)
