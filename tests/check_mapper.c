@@ -286,6 +286,14 @@ START_TEST(test_rare_solves_predict_from_the_map)
 }
 END_TEST
 
+/* a and b within a nanometre (and nanoradian). */
+static void near_pose(const lm_pose *a, const lm_pose *b)
+{
+	ck_assert_double_eq_tol(a->x, b->x, 1e-9);
+	ck_assert_double_eq_tol(a->y, b->y, 1e-9);
+	ck_assert_double_eq_tol(lm_angle_wrap(a->theta - b->theta), 0.0, 1e-9);
+}
+
 /* The fix from a loop edge carries the chain rigidly: the edge's scan
  * lands where the edge puts it, a later scan keeps its motion from it,
  * and the drift starts again at the edge's scan. */
@@ -309,21 +317,74 @@ START_TEST(test_fix_carries_the_chain)
 	g = lm_pose_compose(&m->traj[k].pose, &off);
 	lm__loop_refix(m, k, &g);
 	p = lm__loop_predicted(m, k);
-	ck_assert_double_eq_tol(p.x, g.x, 1e-9);
-	ck_assert_double_eq_tol(p.y, g.y, 1e-9);
-	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - g.theta), 0.0, 1e-9);
+	near_pose(&p, &g);
 	z = lm_pose_between(&m->traj[k].pose, &m->traj[later].pose);
 	want = lm_pose_compose(&g, &z);
 	p = lm__loop_predicted(m, later);
-	ck_assert_double_eq_tol(p.x, want.x, 1e-9);
-	ck_assert_double_eq_tol(p.y, want.y, 1e-9);
-	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - want.theta), 0.0, 1e-9);
+	near_pose(&p, &want);
 	for (i = 0; i < 9; i++)
 		ck_assert_double_eq(m->cov[k][i], 0.0);
 	ck_assert_double_gt(m->cov[later][0], 0.0);
 	ck_assert_double_lt(m->cov[later][0], before);
 	lm_mapper_free(m);
 	free_drive(&d);
+}
+END_TEST
+
+/* A fix made while a partial solve is in flight, into the nodes that
+ * solve holds, of a scan it moves rigidly, outlasts the solve's answer:
+ * the fix's scan stays where the fix put it, the drift counts from it.
+ * The dense drive with solves far apart; whenever a partial solve is in
+ * flight without a fix, one is made (the newest scan 0.3 m and 4° off,
+ * by an edge into node 0), and each answer with a fix in flight checked
+ * (unless the same call made a newer fix). */
+START_TEST(test_fix_kept_across_partial_solves)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	tu_scene scene;
+	lm_mapper *m;
+	lm_pose odo = { 10.0, -4.0, 1.0 }, off = { 0.3, 0.0, LM_DEG2RAD(4.0) };
+	size_t i, checked = 0;
+
+	o.loop_every = 16;
+	tu_seed(17);
+	tu_scene_room(&scene);
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < DN; i++) {
+		lm_pose t = dense_pose(i), g = { 0.0, 0.0, 0.0 };
+		lm_scan *scan = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
+		size_t solves = m->solves, fix_i = m->fix_i, carried = m->carried;
+		int can = m->pending && m->fixed && m->pending_fixed > 1 &&
+			  m->fix_j < m->pending_fixed && m->fix_i > m->pending_at;
+
+		ck_assert_ptr_nonnull(scan);
+		if (can)
+			g = lm__loop_predicted(m, m->fix_i);
+		if (i > 0)
+			odo = wheels(&odo, dense_pose(i - 1), t, 0.25);
+		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
+		lm_scan_free(scan);
+		if (m->solves != solves && can && m->fix_i == fix_i) {
+			lm_pose p = lm__loop_predicted(m, fix_i);
+			size_t k;
+
+			ck_assert_uint_eq(m->carried, carried + 1);
+			ck_assert(m->fixed);
+			near_pose(&p, &g);
+			for (k = 0; k < 9; k++)
+				ck_assert_double_eq(m->cov[fix_i][k], 0.0);
+			ck_assert_double_gt(m->cov[i][0], 0.0);
+			checked++;
+		}
+		if (m->pending && m->pending_fixed > 1 && !m->fixed && i > m->pending_at) {
+			g = lm_pose_compose(&m->traj[i].pose, &off);
+			lm__loop_refix(m, i, &g);
+			m->fix_j = 0;
+		}
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_uint_ge(checked, 2);
+	lm_mapper_free(m);
 }
 END_TEST
 
@@ -839,6 +900,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
+	tcase_add_test(tc, test_fix_kept_across_partial_solves);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);

@@ -12,6 +12,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -351,6 +352,8 @@ void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i)
 
 	m->fix = lm_pose_compose(g_i, &back);
 	m->fixed = 1;
+	m->fix_i = i;
+	m->fix_j = SIZE_MAX; /* apply() says */
 	m->refixes++;
 	memset(m->cov[i], 0, sizeof(m->cov[i]));
 	for (k = i + 1; k < m->n; k++)
@@ -362,7 +365,7 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 {
 	double least = least_score(m), best = LM__LOOP_SCORE;
 	lm_pose g_best;
-	size_t k;
+	size_t k, j_best = SIZE_MAX;
 	int rc, refixed = 0;
 
 	for (k = 0; k < job->ntries; k++) {
@@ -415,11 +418,14 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 		if (t->j <= m->anchor && job->solved == m->solves && t->score >= best) {
 			best = t->score;
 			g_best = g_i;
+			j_best = t->j;
 			refixed = 1;
 		}
 	}
-	if (refixed)
+	if (refixed) {
 		lm__loop_refix(m, job->i, &g_best);
+		m->fix_j = j_best;
+	}
 	return 0;
 }
 
@@ -494,10 +500,18 @@ static int start_solve(lm_mapper *m, size_t i, int threaded, int last)
  * 0 when the graph could not be solved (they stay), LM_ENOMEM. */
 static int finish_solve(lm_mapper *m, size_t i)
 {
-	size_t k, at = m->pending_at;
-	lm_pose old_at = m->traj[at].pose, new_at;
+	size_t k, at = m->pending_at, from;
+	lm_pose old_at = m->traj[at].pose, new_at, g_fix;
 	int rc;
+	/* A fix made meanwhile into nodes the solve held (a partial solve
+	 * does not move them), of a scan the solve moves rigidly, still
+	 * says where the map has the chain: kept, the drift counting from
+	 * it rather than from the solve's anchor. */
+	int carry = m->fixed && m->pending_fixed > 1 && m->fix_j < m->pending_fixed &&
+		    m->fix_i > at && m->fix_i <= i;
 
+	if (carry)
+		g_fix = lm_pose_compose(&m->fix, &m->traj[m->fix_i].pose);
 	if (m->pending_threaded)
 		pthread_join(m->solver, NULL);
 	else
@@ -536,8 +550,18 @@ static int finish_solve(lm_mapper *m, size_t i)
 	m->st.loops = m->pending_edges - m->pending_rep.outliers;
 	m->st.loop_outliers = m->pending_rep.outliers;
 	m->anchor = m->pending_anchor;
-	memset(m->cov[m->anchor], 0, sizeof(m->cov[m->anchor]));
-	for (k = m->anchor + 1; k <= i; k++)
+	from = m->anchor;
+	if (carry) {
+		lm_pose back = lm_pose_inverse(&m->traj[m->fix_i].pose);
+
+		m->fix = lm_pose_compose(&g_fix, &back);
+		m->fixed = 1;
+		m->carried++;
+		if (m->fix_i > from)
+			from = m->fix_i;
+	}
+	memset(m->cov[from], 0, sizeof(m->cov[from]));
+	for (k = from + 1; k <= i; k++)
 		propagate(m, k);
 	drop_pending(m);
 	return 1;

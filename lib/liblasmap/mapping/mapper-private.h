@@ -234,9 +234,13 @@ struct lm_mapper {
 	/* Since the last solve: where the newest loop edge into the solved
 	 * map puts the chain (fix ⊕ a chain pose = where the map has it),
 	 * so that later loop searches predict from the map, not from the
-	 * drifted chain; the drift then counts from that edge's scan. */
+	 * drifted chain; the drift then counts from that edge's scan. Kept
+	 * across a partial solve's answer when the edge went into the nodes
+	 * that solve held (they did not move). */
 	lm_pose fix;
 	int fixed;
+	size_t fix_i, fix_j;    /* the fix's scan, and its edge's map scan */
+	size_t carried;         /* fixes kept across a solve's answer */
 	size_t refixes;         /* fixes made */
 	size_t solves;          /* graph solves made */
 	size_t wide_searches;   /* searches made with a large drift */
