@@ -209,12 +209,12 @@ static lm_pose dense_pose(size_t i)
 
 /* Maps the dense drive with o (the mapper keeps copies of the scans);
  * the worst errors a lap apart. */
-static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
+/* The dense drive's scans into a new mapper with o, not finished. */
+static lm_mapper *dense_drive(const lm_mapper_options *o)
 {
 	tu_scene scene;
 	lm_mapper *m;
-	lm_mapper_stats st;
-	lm_pose odo = { 10.0, -4.0, 1.0 }, a, b, zt, zm;
+	lm_pose odo = { 10.0, -4.0, 1.0 };
 	size_t i;
 
 	tu_seed(17);
@@ -230,6 +230,16 @@ static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
 		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
 		lm_scan_free(scan);
 	}
+	return m;
+}
+
+static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
+{
+	lm_mapper *m = dense_drive(o);
+	lm_mapper_stats st;
+	lm_pose a, b, zt, zm;
+	size_t i;
+
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	lm_mapper_get_stats(&st, m);
 	ck_assert_uint_eq(st.failed, 0);
@@ -384,6 +394,35 @@ START_TEST(test_fix_kept_across_partial_solves)
 	}
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_uint_ge(checked, 2);
+	lm_mapper_free(m);
+}
+END_TEST
+
+/* The drift between two scans from cov[] as it is (cov[i] less cov[j]
+ * carried to i) against cov[] propagated afresh from zero at j (a fix
+ * made at j starts it there); none once j is before cov[]'s start. */
+START_TEST(test_drift_between_as_propagated)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m = dense_drive(&o);
+	double R[9], scale = 0.0;
+	size_t i = m->n - 1, j, k;
+
+	ck_assert_uint_ge(i, m->cov_from + 20);
+	j = m->cov_from + (i - m->cov_from) / 2;
+	ck_assert_int_eq(lm__loop_drift_between(R, m, j, i), 1);
+	ck_assert_int_eq(lm__loop_drift_between(R + 0, m, i, j), 0);
+	/* Less than the drift since cov[]'s start, and some. */
+	ck_assert_double_le(R[0], m->cov[i][0]);
+	ck_assert_double_gt(R[0] + R[4], 0.0);
+	lm__loop_refix(m, j, &m->traj[j].pose);
+	ck_assert_uint_eq(m->cov_from, j);
+	for (k = 0; k < 9; k++)
+		scale = fmax(scale, fabs(m->cov[i][k]));
+	for (k = 0; k < 9; k++)
+		ck_assert_double_eq_tol(R[k], m->cov[i][k], 1e-9 * scale);
+	ck_assert_int_eq(lm__loop_drift_between(R, m, j - 1, i), 0);
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	lm_mapper_free(m);
 }
 END_TEST
@@ -901,6 +940,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
 	tcase_add_test(tc, test_fix_kept_across_partial_solves);
+	tcase_add_test(tc, test_drift_between_as_propagated);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);

@@ -76,20 +76,13 @@ static void invert3(double out[9], const double a[9])
 		out[4 * k] = a[4 * k] > 0.0 ? 1.0 / a[4 * k] : 1e6;
 }
 
-/* cov[i] from cov[i-1] and step i: Σ = F Σ Fᵀ + G Q Gᵀ in the world
- * frame, F the composition's Jacobian over the previous pose, G its
- * Jacobian over the step, Q the step's covariance. */
-static void propagate(lm_mapper *m, size_t i)
+/* F P Fᵀ: a drift P carried through a composition whose Jacobian over
+ * the pose is F. */
+static void carried(double out[9], const double F[9], const double P[9])
 {
-	const lm_pose *a = &m->traj[i - 1].pose, *b = &m->traj[i].pose;
-	double c = cos(a->theta), s = sin(a->theta);
-	double F[9] = { 1, 0, -(b->y - a->y), 0, 1, b->x - a->x, 0, 0, 1 };
-	double G[9] = { c, -s, 0, s, c, 0, 0, 0, 1 };
-	double Q[9], t[9], out[9];
-	const double *P = m->cov[i - 1];
+	double t[9];
 	int r, k, l;
 
-	invert3(Q, m->step_info[i]);
 	for (r = 0; r < 3; r++)
 		for (k = 0; k < 3; k++) {
 			double v = 0.0;
@@ -100,17 +93,39 @@ static void propagate(lm_mapper *m, size_t i)
 		}
 	for (r = 0; r < 3; r++)
 		for (k = 0; k < 3; k++) {
-			double v = 0.0, w = 0.0;
+			double v = 0.0;
 
 			for (l = 0; l < 3; l++)
 				v += t[3 * r + l] * F[3 * k + l];
+			out[3 * r + k] = v;
+		}
+}
+
+/* cov[i] from cov[i-1] and step i: Σ = F Σ Fᵀ + G Q Gᵀ in the world
+ * frame, F the composition's Jacobian over the previous pose, G its
+ * Jacobian over the step, Q the step's covariance. */
+static void propagate(lm_mapper *m, size_t i)
+{
+	const lm_pose *a = &m->traj[i - 1].pose, *b = &m->traj[i].pose;
+	double c = cos(a->theta), s = sin(a->theta);
+	double F[9] = { 1, 0, -(b->y - a->y), 0, 1, b->x - a->x, 0, 0, 1 };
+	double G[9] = { c, -s, 0, s, c, 0, 0, 0, 1 };
+	double Q[9], v[9], out[9];
+	int r, k, l;
+
+	invert3(Q, m->step_info[i]);
+	carried(v, F, m->cov[i - 1]);
+	for (r = 0; r < 3; r++)
+		for (k = 0; k < 3; k++) {
+			double w = 0.0;
+
 			for (l = 0; l < 3; l++) {
 				int p;
 
 				for (p = 0; p < 3; p++)
 					w += G[3 * r + l] * Q[3 * l + p] * G[3 * k + p];
 			}
-			out[3 * r + k] = v + w;
+			out[3 * r + k] = v[3 * r + k] + w;
 		}
 	memcpy(m->cov[i], out, sizeof(out));
 }
@@ -138,17 +153,56 @@ static double least_score(const lm_mapper *m)
 	return least;
 }
 
+/* The largest standard deviation in position of a drift P. */
+static double sigma_xy(const double P[9])
+{
+	double h = 0.5 * (P[0] - P[4]);
+	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
+
+	return sqrt(fmax(lmax, 0.0));
+}
+
 /* Whether scan i's drift since the anchor is too large for least squares
  * from its predicted pose to reach a loop's true pose: its standard
  * deviation beyond LOOP_SEED_M or LOOP_SEED_DEG. */
 static int drift_large(const lm_mapper *m, size_t i)
 {
 	const double *P = m->cov[i];
-	double h = 0.5 * (P[0] - P[4]);
-	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
 
-	return sqrt(fmax(lmax, 0.0)) > LM__LOOP_SEED_M ||
+	return sigma_xy(P) > LM__LOOP_SEED_M ||
 	       sqrt(fmax(P[8], 0.0)) > LM_DEG2RAD(LM__LOOP_SEED_DEG);
+}
+
+/* The drift between scan j and scan i along the chain, where both come
+ * from one propagation (j at or after cov_from): cov[i] less cov[j]
+ * carried to i, F cov[j] Fᵀ, F the composition's Jacobian over j's pose
+ * (the steps' F multiply to this one). 0 when it cannot be told. */
+int lm__loop_drift_between(double out[9], const lm_mapper *m, size_t j, size_t i)
+{
+	const lm_pose *a = &m->traj[j].pose, *b = &m->traj[i].pose;
+	const double F[9] = { 1, 0, -(b->y - a->y), 0, 1, b->x - a->x, 0, 0, 1 };
+	double v[9];
+	int k;
+
+	if (j < m->cov_from || j > i)
+		return 0;
+	carried(v, F, m->cov[j]);
+	for (k = 0; k < 9; k++)
+		out[k] = m->cov[i][k] - v[k];
+	return 1;
+}
+
+/* Whether a whole search of scan j's place from scan i cannot decide:
+ * the drift between them (since the anchor, when j is in the solved
+ * map) beyond the largest search radius. */
+static int search_hopeless(const lm_mapper *m, size_t i, size_t j)
+{
+	double R[9];
+	const double *P = m->cov[i];
+
+	if (j > m->anchor && lm__loop_drift_between(R, m, j, i))
+		P = R;
+	return sigma_xy(P) > LM__LOOP_RADIUS_GROWTH * m->o.loop_radius_m;
 }
 
 /* ------------------------------------------------------------ search */
@@ -330,7 +384,7 @@ static int submit(lm_mapper *m, size_t i)
 		 * one is in the chain's, as scan i is without the fix. */
 		t->ti = j <= m->anchor ? fixed : raw;
 		t->search = job->search;
-		if (job->search && joined(m, i, j, &t->ti))
+		if (job->search && (joined(m, i, j, &t->ti) || search_hopeless(m, i, j)))
 			t->search = 0;
 		job->ntries++;
 	}
@@ -355,6 +409,7 @@ void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i)
 	m->fix_i = i;
 	m->fix_j = SIZE_MAX; /* apply() says */
 	m->refixes++;
+	m->cov_from = i;
 	memset(m->cov[i], 0, sizeof(m->cov[i]));
 	for (k = i + 1; k < m->n; k++)
 		propagate(m, k);
@@ -560,6 +615,7 @@ static int finish_solve(lm_mapper *m, size_t i)
 		if (m->fix_i > from)
 			from = m->fix_i;
 	}
+	m->cov_from = from;
 	memset(m->cov[from], 0, sizeof(m->cov[from]));
 	for (k = from + 1; k <= i; k++)
 		propagate(m, k);
@@ -596,6 +652,7 @@ int lm__loops_added(lm_mapper *m, size_t i)
 		if ((rc = lm_graph_new(&m->graph, 1)) < 0)
 			return rc;
 		memset(m->cov[0], 0, sizeof(m->cov[0]));
+		m->cov_from = 0;
 		return lm__pindex_add(&m->index, p->x, p->y);
 	}
 	if ((rc = lm_graph_add_node(m->graph, p)) < 0 ||

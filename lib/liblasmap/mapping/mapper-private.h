@@ -46,6 +46,12 @@
  * any drift lost 0.004 m (and most loops without odometry). */
 #define LM__LOOP_SEED_M 0.5
 #define LM__LOOP_SEED_DEG 10.0
+/* No whole search, though, where the drift between the candidate and
+ * the scan (the chain's between them, or since the anchor when the
+ * candidate is in the solved map) is beyond the largest search radius,
+ * LOOP_RADIUS_GROWTH loop radii: the search's window (2 m) about the
+ * prediction then holds a few percent of where the scan may be, and the
+ * candidates came from a disc the drift outgrew (mapper-loops.c). */
 /* The search for scan i's loops is made when it is added and its answer
  * applied LOOP_LAG scans later, whoever computed it: the result does not
  * depend on how fast the worker thread was. */
@@ -230,6 +236,7 @@ struct lm_mapper {
 	lm__loop_queue queue;
 	int queue_up;
 	double (*cov)[9];       /* cov[i]: the chain's drift since the anchor */
+	size_t cov_from;        /* the scan cov[] last started from (zero) */
 	size_t anchor;          /* the newest scan tied to the map by a solve */
 	/* Since the last solve: where the newest loop edge into the solved
 	 * map puts the chain (fix ⊕ a chain pose = where the map has it),
@@ -310,6 +317,9 @@ int lm__loops_finish(lm_mapper *m);
 /* Scan i's pose in the solved map's frame as the loop searches predict
  * it: the chain's, carried by the fix when there is one. */
 lm_pose lm__loop_predicted(const lm_mapper *m, size_t i);
+/* The chain's drift from scan j to scan i into out, when cov[] holds
+ * both from one start (1), else 0. */
+int lm__loop_drift_between(double out[9], const lm_mapper *m, size_t j, size_t i);
 /* The newest loop edge into the solved map puts scan i at g_i there:
  * the fix follows, and the drift counts from scan i. */
 void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i);
