@@ -209,12 +209,12 @@ static lm_pose dense_pose(size_t i)
 
 /* Maps the dense drive with o (the mapper keeps copies of the scans);
  * the worst errors a lap apart. */
-static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
+/* The dense drive's scans into a new mapper with o, not finished. */
+static lm_mapper *dense_drive(const lm_mapper_options *o)
 {
 	tu_scene scene;
 	lm_mapper *m;
-	lm_mapper_stats st;
-	lm_pose odo = { 10.0, -4.0, 1.0 }, a, b, zt, zm;
+	lm_pose odo = { 10.0, -4.0, 1.0 };
 	size_t i;
 
 	tu_seed(17);
@@ -230,6 +230,16 @@ static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
 		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
 		lm_scan_free(scan);
 	}
+	return m;
+}
+
+static lm_mapper *dense_run(const lm_mapper_options *o, double *et, double *er)
+{
+	lm_mapper *m = dense_drive(o);
+	lm_mapper_stats st;
+	lm_pose a, b, zt, zm;
+	size_t i;
+
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	lm_mapper_get_stats(&st, m);
 	ck_assert_uint_eq(st.failed, 0);
@@ -286,6 +296,14 @@ START_TEST(test_rare_solves_predict_from_the_map)
 }
 END_TEST
 
+/* a and b within a nanometre (and nanoradian). */
+static void near_pose(const lm_pose *a, const lm_pose *b)
+{
+	ck_assert_double_eq_tol(a->x, b->x, 1e-9);
+	ck_assert_double_eq_tol(a->y, b->y, 1e-9);
+	ck_assert_double_eq_tol(lm_angle_wrap(a->theta - b->theta), 0.0, 1e-9);
+}
+
 /* The fix from a loop edge carries the chain rigidly: the edge's scan
  * lands where the edge puts it, a later scan keeps its motion from it,
  * and the drift starts again at the edge's scan. */
@@ -309,21 +327,103 @@ START_TEST(test_fix_carries_the_chain)
 	g = lm_pose_compose(&m->traj[k].pose, &off);
 	lm__loop_refix(m, k, &g);
 	p = lm__loop_predicted(m, k);
-	ck_assert_double_eq_tol(p.x, g.x, 1e-9);
-	ck_assert_double_eq_tol(p.y, g.y, 1e-9);
-	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - g.theta), 0.0, 1e-9);
+	near_pose(&p, &g);
 	z = lm_pose_between(&m->traj[k].pose, &m->traj[later].pose);
 	want = lm_pose_compose(&g, &z);
 	p = lm__loop_predicted(m, later);
-	ck_assert_double_eq_tol(p.x, want.x, 1e-9);
-	ck_assert_double_eq_tol(p.y, want.y, 1e-9);
-	ck_assert_double_eq_tol(lm_angle_wrap(p.theta - want.theta), 0.0, 1e-9);
+	near_pose(&p, &want);
 	for (i = 0; i < 9; i++)
 		ck_assert_double_eq(m->cov[k][i], 0.0);
 	ck_assert_double_gt(m->cov[later][0], 0.0);
 	ck_assert_double_lt(m->cov[later][0], before);
 	lm_mapper_free(m);
 	free_drive(&d);
+}
+END_TEST
+
+/* A fix made while a partial solve is in flight, into the nodes that
+ * solve holds, of a scan it moves rigidly, outlasts the solve's answer:
+ * the fix's scan stays where the fix put it, the drift counts from it.
+ * The dense drive with solves far apart; whenever a partial solve is in
+ * flight without a fix, one is made (the newest scan 0.3 m and 4° off,
+ * by an edge into node 0), and each answer with a fix in flight checked
+ * (unless the same call made a newer fix). */
+START_TEST(test_fix_kept_across_partial_solves)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	tu_scene scene;
+	lm_mapper *m;
+	lm_pose odo = { 10.0, -4.0, 1.0 }, off = { 0.3, 0.0, LM_DEG2RAD(4.0) };
+	size_t i, checked = 0;
+
+	o.loop_every = 16;
+	tu_seed(17);
+	tu_scene_room(&scene);
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < DN; i++) {
+		lm_pose t = dense_pose(i), g = { 0.0, 0.0, 0.0 };
+		lm_scan *scan = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
+		size_t solves = m->solves, fix_i = m->fix_i, carried = m->carried;
+		int can = m->pending && m->fixed && m->pending_fixed > 1 &&
+			  m->fix_j < m->pending_fixed && m->fix_i > m->pending_at;
+
+		ck_assert_ptr_nonnull(scan);
+		if (can)
+			g = lm__loop_predicted(m, m->fix_i);
+		if (i > 0)
+			odo = wheels(&odo, dense_pose(i - 1), t, 0.25);
+		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
+		lm_scan_free(scan);
+		if (m->solves != solves && can && m->fix_i == fix_i) {
+			lm_pose p = lm__loop_predicted(m, fix_i);
+			size_t k;
+
+			ck_assert_uint_eq(m->carried, carried + 1);
+			ck_assert(m->fixed);
+			near_pose(&p, &g);
+			for (k = 0; k < 9; k++)
+				ck_assert_double_eq(m->cov[fix_i][k], 0.0);
+			ck_assert_double_gt(m->cov[i][0], 0.0);
+			checked++;
+		}
+		if (m->pending && m->pending_fixed > 1 && !m->fixed && i > m->pending_at) {
+			g = lm_pose_compose(&m->traj[i].pose, &off);
+			lm__loop_refix(m, i, &g);
+			m->fix_j = 0;
+		}
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_uint_ge(checked, 2);
+	lm_mapper_free(m);
+}
+END_TEST
+
+/* The drift between two scans from cov[] as it is (cov[i] less cov[j]
+ * carried to i) against cov[] propagated afresh from zero at j (a fix
+ * made at j starts it there); none once j is before cov[]'s start. */
+START_TEST(test_drift_between_as_propagated)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m = dense_drive(&o);
+	double R[9], scale = 0.0;
+	size_t i = m->n - 1, j, k;
+
+	ck_assert_uint_ge(i, m->cov_from + 20);
+	j = m->cov_from + (i - m->cov_from) / 2;
+	ck_assert_int_eq(lm__loop_drift_between(R, m, j, i), 1);
+	ck_assert_int_eq(lm__loop_drift_between(R + 0, m, i, j), 0);
+	/* Less than the drift since cov[]'s start, and some. */
+	ck_assert_double_le(R[0], m->cov[i][0]);
+	ck_assert_double_gt(R[0] + R[4], 0.0);
+	lm__loop_refix(m, j, &m->traj[j].pose);
+	ck_assert_uint_eq(m->cov_from, j);
+	for (k = 0; k < 9; k++)
+		scale = fmax(scale, fabs(m->cov[i][k]));
+	for (k = 0; k < 9; k++)
+		ck_assert_double_eq_tol(R[k], m->cov[i][k], 1e-9 * scale);
+	ck_assert_int_eq(lm__loop_drift_between(R, m, j - 1, i), 0);
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	lm_mapper_free(m);
 }
 END_TEST
 
@@ -340,8 +440,10 @@ static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *paylo
 	nanosleep(&ts, NULL);
 }
 
-static void map_drive(const drive *d, int thread, int slow, lm_stamped_pose *traj,
-		      lm_mapper_stats *st)
+/* late: the loop edges' information made by apply(), none by the
+ * worker; how many into *made_late. */
+static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped_pose *traj,
+		      lm_mapper_stats *st, size_t *made_late)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
@@ -352,30 +454,44 @@ static void map_drive(const drive *d, int thread, int slow, lm_stamped_pose *tra
 	if (slow)
 		o.progress = dawdle;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	m->infos_late = late;
 	for (i = 0; i < N; i++)
 		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, N, m), 0);
 	lm_mapper_get_stats(st, m);
+	*made_late = m->late_infos;
 	lm_mapper_free(m);
 }
 
 START_TEST(test_same_with_and_without_the_thread)
 {
 	static drive d;
-	static lm_stamped_pose alone[N], beside[N], slow[N];
-	lm_mapper_stats s0, s1, s2;
+	static lm_stamped_pose alone[N], beside[N], slow[N], late[N], late_alone[N];
+	lm_mapper_stats s0, s1, s2, s3, s4;
+	size_t made[5];
 
 	make_drive(&d);
-	map_drive(&d, 0, 0, alone, &s0);
-	map_drive(&d, 1, 0, beside, &s1);
-	map_drive(&d, 1, 1, slow, &s2);
+	map_drive(&d, 0, 0, 0, alone, &s0, &made[0]);
+	map_drive(&d, 1, 0, 0, beside, &s1, &made[1]);
+	map_drive(&d, 1, 1, 0, slow, &s2, &made[2]);
 	ck_assert_uint_gt(s0.loops, 0);
 	/* Bit for bit: the worker's answers are applied at fixed scans. */
 	ck_assert_mem_eq(alone, beside, sizeof(alone));
 	ck_assert_mem_eq(alone, slow, sizeof(alone));
 	ck_assert_mem_eq(&s0, &s1, sizeof(s0));
 	ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+	/* The worker makes the information of the tries scoring the job's
+	 * least only; should the least fall by the time a try is applied,
+	 * apply() makes it: every edge's made that way here, the same map. */
+	map_drive(&d, 1, 0, 1, late, &s3, &made[3]);
+	map_drive(&d, 0, 0, 1, late_alone, &s4, &made[4]);
+	ck_assert_uint_eq(made[0], 0);
+	ck_assert_uint_ge(made[3], s0.loops);
+	ck_assert_uint_eq(made[3], made[4]);
+	ck_assert_mem_eq(alone, late, sizeof(alone));
+	ck_assert_mem_eq(alone, late_alone, sizeof(alone));
+	ck_assert_mem_eq(&s0, &s3, sizeof(s0));
 	free_drive(&d);
 }
 END_TEST
@@ -898,6 +1014,8 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
+	tcase_add_test(tc, test_fix_kept_across_partial_solves);
+	tcase_add_test(tc, test_drift_between_as_propagated);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);

@@ -46,6 +46,12 @@
  * any drift lost 0.004 m (and most loops without odometry). */
 #define LM__LOOP_SEED_M 0.5
 #define LM__LOOP_SEED_DEG 10.0
+/* No whole search, though, where the drift between the candidate and
+ * the scan (the chain's between them, or since the anchor when the
+ * candidate is in the solved map) is beyond the largest search radius,
+ * LOOP_RADIUS_GROWTH loop radii: the search's window (2 m) about the
+ * prediction then holds a few percent of where the scan may be, and the
+ * candidates came from a disc the drift outgrew (mapper-loops.c). */
 /* The search for scan i's loops is made when it is added and its answer
  * applied LOOP_LAG scans later, whoever computed it: the result does not
  * depend on how fast the worker thread was. */
@@ -144,7 +150,10 @@ typedef struct lm__loop_try {
 	int rc;         /* the alignment's answer */
 	double score;
 	lm_pose pose;   /* the correction of i's pose */
+	/* Its information, made by the worker when the answer scores the
+	 * job's least (most tries score less and are refused): info_made. */
 	double info[9];
+	int info_made;
 } lm__loop_try;
 
 enum { LM__JOB_FREE, LM__JOB_QUEUED, LM__JOB_RUNNING, LM__JOB_DONE };
@@ -155,6 +164,7 @@ typedef struct lm__loop_job {
 	lm_pose ti;          /* i's pose as the chain had it */
 	size_t solved;       /* the mapper's solves when it was made */
 	double least;        /* a seeded alignment scoring this is kept */
+	double info_least;   /* the worker makes the information from this on */
 	int search;          /* 1: the drift is too large to seed from ti */
 	const lm_scan *scan; /* the map's copy, which never moves */
 	size_t ntries;
@@ -226,16 +236,23 @@ struct lm_mapper {
 	lm__loop_queue queue;
 	int queue_up;
 	double (*cov)[9];       /* cov[i]: the chain's drift since the anchor */
+	size_t cov_from;        /* the scan cov[] last started from (zero) */
 	size_t anchor;          /* the newest scan tied to the map by a solve */
 	/* Since the last solve: where the newest loop edge into the solved
 	 * map puts the chain (fix ⊕ a chain pose = where the map has it),
 	 * so that later loop searches predict from the map, not from the
-	 * drifted chain; the drift then counts from that edge's scan. */
+	 * drifted chain; the drift then counts from that edge's scan. Kept
+	 * across a partial solve's answer when the edge went into the nodes
+	 * that solve held (they did not move). */
 	lm_pose fix;
 	int fixed;
+	size_t fix_i, fix_j;    /* the fix's scan, and its edge's map scan */
+	size_t carried;         /* fixes kept across a solve's answer */
 	size_t refixes;         /* fixes made */
 	size_t solves;          /* graph solves made */
 	size_t wide_searches;   /* searches made with a large drift */
+	size_t late_infos;      /* loop edges whose information apply() made */
+	int infos_late;         /* tests: the worker makes none, apply() all */
 	size_t newest_loop;     /* the newest scan with a loop edge */
 	size_t last_search;     /* the newest scan searched for loops */
 	size_t searches;        /* loop searches made (keyframes) */
@@ -300,6 +317,9 @@ int lm__loops_finish(lm_mapper *m);
 /* Scan i's pose in the solved map's frame as the loop searches predict
  * it: the chain's, carried by the fix when there is one. */
 lm_pose lm__loop_predicted(const lm_mapper *m, size_t i);
+/* The chain's drift from scan j to scan i into out, when cov[] holds
+ * both from one start (1), else 0. */
+int lm__loop_drift_between(double out[9], const lm_mapper *m, size_t j, size_t i);
 /* The newest loop edge into the solved map puts scan i at g_i there:
  * the fix follows, and the drift counts from scan i. */
 void lm__loop_refix(lm_mapper *m, size_t i, const lm_pose *g_i);
