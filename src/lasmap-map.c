@@ -501,7 +501,10 @@ static int survey_halves(const settings *st, size_t *n, double *ceil_m)
 	if (ok && *n > 0 && (mx = malloc(*n * sizeof(*mx)))) {
 		/* The ceiling is a property of the sorted readings: the
 		 * halves' order does not matter. */
+		/* A half without scans of the kind has no array (NULL). */
 		for (i = 0; i < SURVEY_PARTS; i++) {
+			if (sp[i].n[kind] == 0)
+				continue;
 			memcpy(mx + at, sp[i].mx[kind], sp[i].n[kind] * sizeof(*mx));
 			at += sp[i].n[kind];
 		}
