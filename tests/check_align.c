@@ -1342,21 +1342,6 @@ START_TEST(test_place_as_scalar)
 		}
 	}
 	ck_assert_uint_eq(lanes, n + (n + 1) / 2 + (n + 2) / 3 + (n + 3) / 4);
-	/* The refinement's weights, likewise, residuals of 0 and far out. */
-	{
-		double r[37], w1[37], w2[37], keep = 0.0371, ik2 = 1.0 / (keep * keep);
-
-		for (i = 0; i < 37; i++)
-			r[i] = i == 0 ? 0.0 : tu_uniform(0.0, 0.5);
-		lm__cauchy_weights(w1, w2, r, 37, keep, ik2);
-		for (i = 0; i < 37; i++) {
-			double a = 1.0 / (1.0 + (r[i] / keep) * (r[i] / keep));
-			double b2 = 1.0 / (1.0 + r[i] * r[i] * ik2);
-
-			ck_assert(memcmp(&w1[i], &a, sizeof(a)) == 0);
-			ck_assert(memcmp(&w2[i], &b2, sizeof(b2)) == 0);
-		}
-	}
 }
 END_TEST
 
@@ -1522,17 +1507,22 @@ START_TEST(test_pair_rays_as_scalar)
 						      "record %zu of a block of %zu", i, cnt);
 				smalls += got.small;
 				bigs += got.big;
-				/* Their normal equations, weights of 0 to 1. */
+				/* Their centroid and normal equations, with kernels
+				 * from every weight 1 (ik2 = 0) to most near 0. */
 				{
-					double w[LM__PLACE_BLOCK], ab[9], want_ab[9];
+					static const double keeps[] = { 0.004, 0.03, 0.5, INFINITY };
+					double ab[9], want_ab[9], cw[3], want_cw[3];
 					double cx = tu_uniform(-3, 3), cy = tu_uniform(-3, 3);
+					double keep = keeps[(cnt + c) % 4], ik2 = 1.0 / (keep * keep);
 
-					for (i = 0; i < got.m; i++) {
-						w[i] = i % 5 ? tu_uniform(0, 1) : (double)(i % 2);
+					for (i = 0; i < got.m; i++)
 						lines += got.nx[i] != 0.0 || got.ny[i] != 0.0;
-					}
-					lm__pairs_normal_equations(ab, &got, w, cx, cy);
-					lm__pairs_normal_equations_scalar(want_ab, &got, w, cx, cy);
+					lm__pairs_centroid(cw, &got, keep);
+					lm__pairs_centroid_scalar(want_cw, &got, keep);
+					ck_assert_msg(memcmp(cw, want_cw, sizeof(cw)) == 0,
+						      "centroid of %zu pairs", got.m);
+					lm__pairs_normal_equations(ab, &got, ik2, cx, cy);
+					lm__pairs_normal_equations_scalar(want_ab, &got, ik2, cx, cy);
 					ck_assert_msg(memcmp(ab, want_ab, sizeof(ab)) == 0,
 						      "normal equations of %zu pairs", got.m);
 				}
@@ -2057,6 +2047,114 @@ START_TEST(test_select_kth_is_sorted_kth)
 }
 END_TEST
 
+/* lm__split() (lanes) against lm__split_scalar(): the same counts and
+ * the same values in the same order, bit for bit, for every length up to
+ * 67 and a long one, pivots inside, below and above the values, ties,
+ * NaN (neither below nor above) and -0 against +0. */
+START_TEST(test_split_as_scalar)
+{
+	enum { N = 1030 };
+	double *x = malloc(N * sizeof(*x)), *l1 = malloc(N * sizeof(*l1));
+	double *h1 = malloc(N * sizeof(*h1)), *l2 = malloc(N * sizeof(*l2));
+	double *h2 = malloc(N * sizeof(*h2));
+	size_t n, i, a1, a2, b1, b2;
+	int kind, pi;
+
+	ck_assert_ptr_nonnull(x);
+	ck_assert_ptr_nonnull(l1);
+	ck_assert_ptr_nonnull(h1);
+	ck_assert_ptr_nonnull(l2);
+	ck_assert_ptr_nonnull(h2);
+	tu_seed(41);
+	for (n = 0; n < N; n = n < 67 ? n + 1 : N) {
+		for (kind = 0; kind < 4; kind++) {
+			for (i = 0; i < n; i++) {
+				double u = tu_uniform(0.0, 0.3);
+
+				x[i] = kind == 0 ? u
+				     : kind == 1 ? floor(u * 30.0) / 100.0
+				     : kind == 2 ? (i % 7 == 3 ? NAN : u)
+						 : (i % 2 ? -0.0 : 0.0);
+			}
+			for (pi = 0; pi < 4; pi++) {
+				double p = pi == 0 ? 0.1 : pi == 1 ? -1.0 : pi == 2 ? 1.0
+				     : (n ? x[n / 2] : 0.0);
+
+				if (kind == 3 && pi == 0)
+					p = -0.0;
+				memset(l1, 0, N * sizeof(*l1));
+				memset(h1, 0, N * sizeof(*h1));
+				memset(l2, 0xff, N * sizeof(*l2));
+				memset(h2, 0xff, N * sizeof(*h2));
+				a1 = lm__split_scalar(l1, h1, x, n, p, &b1);
+				a2 = lm__split(l2, h2, x, n, p, &b2);
+				ck_assert_uint_eq(a1, a2);
+				ck_assert_uint_eq(b1, b2);
+				ck_assert_msg(memcmp(l1, l2, a1 * sizeof(*l1)) == 0 &&
+						      memcmp(h1, h2, b1 * sizeof(*h1)) == 0,
+					      "n %zu kind %d pivot %d", n, kind, pi);
+			}
+		}
+	}
+	free(x);
+	free(l1);
+	free(h1);
+	free(l2);
+	free(h2);
+}
+END_TEST
+
+/* The refinement's centroid and normal equations in lanes against their
+ * scalar expressions, bit for bit, on pairs drawn freely: any count up
+ * to 67 and a long run, point-to-line pairs mixed with point-to-point
+ * ones (none, some, all), kernels from every weight 1 to most near 0. */
+START_TEST(test_pairs_sums_as_scalar)
+{
+	enum { N = 900 };
+	static const double keeps[] = { 0.004, 0.03, 0.5, INFINITY };
+	double *v = malloc(8 * (N + 3) * sizeof(*v));
+	size_t m, i, kk;
+	int mix;
+
+	ck_assert_ptr_nonnull(v);
+	tu_seed(53);
+	for (m = 0; m < N; m = m < 67 ? m + 1 : N) {
+		for (mix = 0; mix < 3; mix++) {
+			for (kk = 0; kk < 4; kk++) {
+				lm__pairs o;
+				double ab[9], want_ab[9], cw[3], want_cw[3];
+				double keep = keeps[kk], ik2 = 1.0 / (keep * keep);
+				double cx = tu_uniform(-3, 3), cy = tu_uniform(-3, 3);
+
+				lm__pairs_on(&o, v, N + 3, 0.0);
+				for (i = 0; i < m; i++) {
+					double a = tu_uniform(-M_PI, M_PI);
+					int line = mix == 0 ? 1 : mix == 1 ? i % 3 != 1 : 0;
+
+					o.px[i] = tu_uniform(-20, 20);
+					o.py[i] = tu_uniform(-20, 20);
+					o.qx[i] = o.px[i] + tu_uniform(-0.3, 0.3);
+					o.qy[i] = o.py[i] + tu_uniform(-0.3, 0.3);
+					o.nx[i] = line ? cos(a) : 0.0;
+					o.ny[i] = line ? sin(a) : 0.0;
+					o.r[i] = i % 11 == 5 ? 0.0 : tu_uniform(0.0, 0.3);
+				}
+				o.m = m;
+				lm__pairs_centroid(cw, &o, keep);
+				lm__pairs_centroid_scalar(want_cw, &o, keep);
+				ck_assert_msg(memcmp(cw, want_cw, sizeof(cw)) == 0,
+					      "centroid: m %zu mix %d keep %g", m, mix, keep);
+				lm__pairs_normal_equations(ab, &o, ik2, cx, cy);
+				lm__pairs_normal_equations_scalar(want_ab, &o, ik2, cx, cy);
+				ck_assert_msg(memcmp(ab, want_ab, sizeof(ab)) == 0,
+					      "normal equations: m %zu mix %d keep %g", m, mix, keep);
+			}
+		}
+	}
+	free(v);
+}
+END_TEST
+
 /* lm__local_maxima() against every maximum sorted stably, strongest
  * first (what it did before it kept only the strongest): curves with
  * plateaus, equal peaks, negative stretches; each bound on the count. */
@@ -2147,6 +2245,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_quantum_as_scalar);
 	tcase_add_test(core, test_links_as_scalar);
 	tcase_add_test(core, test_select_kth_is_sorted_kth);
+	tcase_add_test(core, test_split_as_scalar);
+	tcase_add_test(core, test_pairs_sums_as_scalar);
 	tcase_add_test(core, test_local_maxima_as_sorted);
 	suite_add_tcase(s, core);
 	return s;

@@ -36,6 +36,19 @@ static void pair_one_full(lm__pairs *o, const lm__surface *s, const lm__placed *
 		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
 }
 
+/* The refinement's two Cauchy weights of residual r, each by its own
+ * expression: the centroid's at kernel width keep, the normal
+ * equations' with ik2 = 1 / keep². */
+static inline double centroid_weight(double r, double keep)
+{
+	return 1.0 / (1.0 + (r / keep) * (r / keep));
+}
+
+static inline double equations_weight(double r, double ik2)
+{
+	return 1.0 / (1.0 + r * r * ik2);
+}
+
 /* Pair i's terms in the normal equations: the point about the centroid
  * (ux, uy), its weight, its offset from its pair (ex, ey), the normal,
  * and with one (line) the Jacobian's turn term j2 and the signed
@@ -46,13 +59,13 @@ typedef struct pair_terms {
 } pair_terms;
 
 static inline __attribute__((always_inline)) pair_terms
-terms_of(const lm__pairs *o, const double *w2, size_t i, double cx, double cy)
+terms_of(const lm__pairs *o, double ik2, size_t i, double cx, double cy)
 {
 	pair_terms t;
 
 	t.ux = o->px[i] - cx;
 	t.uy = o->py[i] - cy;
-	t.w = w2[i];
+	t.w = equations_weight(o->r[i], ik2);
 	t.ex = o->px[i] - o->qx[i];
 	t.ey = o->py[i] - o->qy[i];
 	t.nx = o->nx[i];
@@ -69,7 +82,7 @@ terms_of(const lm__pairs *o, const double *w2, size_t i, double cx, double cy)
 
 /* The normal equations of o's pairs by the scalar expressions: the six
  * distinct entries of A and b, each a serial sum in pair order. */
-void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, double ik2,
 				       double cx, double cy)
 {
 	double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
@@ -77,7 +90,7 @@ void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const d
 	size_t i;
 
 	for (i = 0; i < o->m; i++) {
-		pair_terms T = terms_of(o, w2, i, cx, cy);
+		pair_terms T = terms_of(o, ik2, i, cx, cy);
 		const double ux = T.ux, uy = T.uy, w = T.w, ex = T.ex, ey = T.ey;
 
 		if (T.line) {
@@ -111,9 +124,40 @@ void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const d
 	ab[6] = b0; ab[7] = b1; ab[8] = b2;
 }
 
+/* The centroid's sums of o's pairs by the scalar expressions: the
+ * weighted x and y and the weights, each a serial sum in pair order. */
+void lm__pairs_centroid_scalar(double cw[3], const lm__pairs *o, double keep)
+{
+	double cx = 0, cy = 0, wsum = 0;
+	size_t i;
+
+	for (i = 0; i < o->m; i++) {
+		double w = centroid_weight(o->r[i], keep);
+
+		cx += w * o->px[i];
+		cy += w * o->py[i];
+		wsum += w;
+	}
+	cw[0] = cx;
+	cw[1] = cy;
+	cw[2] = wsum;
+}
+
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
 #define PAIR_LANES 1
+
+const int lm__lanes_keep[16][8] __attribute__((aligned(32))) = {
+	{ 0, 0, 0, 0, 0, 0, 0, 0 }, { 0, 1, 0, 0, 0, 0, 0, 0 },
+	{ 2, 3, 0, 0, 0, 0, 0, 0 }, { 0, 1, 2, 3, 0, 0, 0, 0 },
+	{ 4, 5, 0, 0, 0, 0, 0, 0 }, { 0, 1, 4, 5, 0, 0, 0, 0 },
+	{ 2, 3, 4, 5, 0, 0, 0, 0 }, { 0, 1, 2, 3, 4, 5, 0, 0 },
+	{ 6, 7, 0, 0, 0, 0, 0, 0 }, { 0, 1, 6, 7, 0, 0, 0, 0 },
+	{ 2, 3, 6, 7, 0, 0, 0, 0 }, { 0, 1, 2, 3, 6, 7, 0, 0 },
+	{ 4, 5, 6, 7, 0, 0, 0, 0 }, { 0, 1, 4, 5, 6, 7, 0, 0 },
+	{ 2, 3, 4, 5, 6, 7, 0, 0 }, { 0, 1, 2, 3, 4, 5, 6, 7 },
+};
+const unsigned char lm__lanes_kept[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
 
 /* Two rays' points for each of four lanes, at xy[k0], .., xy[k3] (x y x y
  * each), turned into a vector per ray and axis: (xa, ya) the first ray's
@@ -133,7 +177,7 @@ static inline void rays2(__m256d *xa, __m256d *ya, __m256d *xb, __m256d *yb,
 	*yb = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-/* The lanes of v that pk (a row of keep[] below) keeps, stored from
+/* The lanes of v that pk (a row of lm__lanes_keep) keeps, stored from
  * to[0] on; the rest of to[0..3] is overwritten. */
 __attribute__((target("avx2"), always_inline))
 static inline void keep4(double *to, __m256d v, __m256i pk)
@@ -151,19 +195,6 @@ static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s
 			       const lm__placed *b, size_t n, double dmax, double half_gap,
 			       const int full)
 {
-	/* Lanes a mask keeps, moved to the front (as 8 × 32 bits), and
-	 * how many. */
-	static const int keep[16][8] __attribute__((aligned(32))) = {
-		{ 0, 0, 0, 0, 0, 0, 0, 0 }, { 0, 1, 0, 0, 0, 0, 0, 0 },
-		{ 2, 3, 0, 0, 0, 0, 0, 0 }, { 0, 1, 2, 3, 0, 0, 0, 0 },
-		{ 4, 5, 0, 0, 0, 0, 0, 0 }, { 0, 1, 4, 5, 0, 0, 0, 0 },
-		{ 2, 3, 4, 5, 0, 0, 0, 0 }, { 0, 1, 2, 3, 4, 5, 0, 0 },
-		{ 6, 7, 0, 0, 0, 0, 0, 0 }, { 0, 1, 6, 7, 0, 0, 0, 0 },
-		{ 2, 3, 6, 7, 0, 0, 0, 0 }, { 0, 1, 2, 3, 6, 7, 0, 0 },
-		{ 4, 5, 6, 7, 0, 0, 0, 0 }, { 0, 1, 4, 5, 6, 7, 0, 0 },
-		{ 2, 3, 4, 5, 6, 7, 0, 0 }, { 0, 1, 2, 3, 4, 5, 6, 7 },
-	};
-	static const unsigned char kept[16] = { 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4 };
 	size_t m = full ? f->m : 0, small = full ? f->small : 0, big = full ? f->big : 0;
 	const __m256d vsmall = _mm256_set1_pd(full ? f->small_max : 0.0);
 	const double step = s->step;
@@ -261,8 +292,8 @@ static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s
 			int mk = _mm256_movemask_pd(ok);
 			int ms = mk & _mm256_movemask_pd(_mm256_cmp_pd(rv, vsmall, _CMP_LE_OQ));
 			int mb = mk & ~ms;
-			__m256i pk = _mm256_load_si256((const __m256i *)keep[mk]);
-			__m256i pb = _mm256_load_si256((const __m256i *)keep[mb]);
+			__m256i pk = _mm256_load_si256((const __m256i *)lm__lanes_keep[mk]);
+			__m256i pb = _mm256_load_si256((const __m256i *)lm__lanes_keep[mb]);
 
 			keep4(f->px + m, px, pk);
 			keep4(f->py + m, py, pk);
@@ -272,9 +303,9 @@ static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s
 			keep4(f->ny + m, ny, pk);
 			keep4(f->r + m, rv, pk);
 			keep4(f->res + big, rv, pb);
-			m += kept[mk];
-			small += kept[ms];
-			big += kept[mb];
+			m += lm__lanes_kept[mk];
+			small += lm__lanes_kept[ms];
+			big += lm__lanes_kept[mb];
 		}
 	}
 	if (full) {
@@ -298,22 +329,165 @@ static size_t pair_avx2_full(lm__pairs *f, const lm__surface *s, const lm__place
 {
 	return pair_avx2(NULL, f, s, b, n, dmax, half_gap, 1);
 }
+/* Four vectors of four lanes each (a lane a pair) turned into four
+ * vectors of one pair each: r[k] = (v0[k], v1[k], v2[k], v3[k]). */
+__attribute__((target("avx2"), always_inline))
+static inline void transpose4(__m256d r[4], __m256d v0, __m256d v1, __m256d v2, __m256d v3)
+{
+	__m256d t0 = _mm256_unpacklo_pd(v0, v1), t1 = _mm256_unpackhi_pd(v0, v1);
+	__m256d t2 = _mm256_unpacklo_pd(v2, v3), t3 = _mm256_unpackhi_pd(v2, v3);
+
+	r[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+	r[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+	r[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+	r[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* lm__pairs_centroid_scalar() four pairs a step: the weights and the
+ * products in lanes, then each pair's (w x, w y, w, 0) added to one
+ * vector of the three sums, pair after pair: each lane the same serial
+ * sum. */
+__attribute__((target("avx2")))
+static void centroid_avx2(double cw[3], const lm__pairs *o, double keep)
+{
+	const __m256d vk = _mm256_set1_pd(keep), one = _mm256_set1_pd(1.0);
+	const __m256d zero = _mm256_setzero_pd();
+	__m256d acc = zero, t[4];
+	double out[4];
+	size_t i;
+
+	for (i = 0; i + 4 <= o->m; i += 4) {
+		__m256d q = _mm256_div_pd(_mm256_loadu_pd(o->r + i), vk);
+		__m256d w = _mm256_div_pd(one, _mm256_add_pd(one, _mm256_mul_pd(q, q)));
+
+		transpose4(t, _mm256_mul_pd(w, _mm256_loadu_pd(o->px + i)),
+			   _mm256_mul_pd(w, _mm256_loadu_pd(o->py + i)), w, zero);
+		acc = _mm256_add_pd(acc, t[0]);
+		acc = _mm256_add_pd(acc, t[1]);
+		acc = _mm256_add_pd(acc, t[2]);
+		acc = _mm256_add_pd(acc, t[3]);
+	}
+	_mm256_storeu_pd(out, acc);
+	for (; i < o->m; i++) {
+		double w = centroid_weight(o->r[i], keep);
+
+		out[0] += w * o->px[i];
+		out[1] += w * o->py[i];
+		out[2] += w;
+	}
+	cw[0] = out[0];
+	cw[1] = out[1];
+	cw[2] = out[2];
+}
+
 /* lm__pairs_normal_equations_scalar() with eight of its nine sums in two vectors,
  * (a00 a01 a02 a11) and (a12 a22 b0 b1): each lane the same serial sum,
  * its terms the same products (x -= t is x += -t, and -(a·b) is
  * a·(-b), exactly). A point-to-point pair adds +0 to the sums it leaves
- * alone (a01), which changes none: a sum that starts at +0 is never -0. */
+ * alone (a01), which changes none: a sum that starts at +0 is never -0.
+ * Four pairs a step: their terms in lanes (a lane a pair; the line's
+ * and the point's both made, one kept per lane), turned into one vector
+ * per pair and added pair after pair; the last few pairs one by one. */
 __attribute__((target("avx2")))
-static void normal_equations_avx2(double ab[9], const lm__pairs *o, const double *w2,
-				  double cx, double cy)
+static void normal_equations_avx2(double ab[9], const lm__pairs *o, double ik2, double cx,
+				  double cy)
 {
 	__m256d s1 = _mm256_setzero_pd(), s2 = _mm256_setzero_pd();
 	const __m256d neg_hi = _mm256_set_pd(-0.0, -0.0, 0.0, 0.0);
-	double b2 = 0;
+	const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+	const __m256d one = _mm256_set1_pd(1.0), quarter = _mm256_set1_pd(0.25);
+	const __m256d vik2 = _mm256_set1_pd(ik2), vcx = _mm256_set1_pd(cx);
+	const __m256d vcy = _mm256_set1_pd(cy);
+	double b2 = 0, bt[4];
 	size_t i;
 
-	for (i = 0; i < o->m; i++) {
-		pair_terms T = terms_of(o, w2, i, cx, cy);
+	for (i = 0; i + 4 <= o->m; i += 4) {
+		__m256d r = _mm256_loadu_pd(o->r + i);
+		__m256d px = _mm256_loadu_pd(o->px + i), py = _mm256_loadu_pd(o->py + i);
+		__m256d nx = _mm256_loadu_pd(o->nx + i), ny = _mm256_loadu_pd(o->ny + i);
+		__m256d w = _mm256_div_pd(one, _mm256_add_pd(one, _mm256_mul_pd(_mm256_mul_pd(r, r),
+										vik2)));
+		__m256d ux = _mm256_sub_pd(px, vcx), uy = _mm256_sub_pd(py, vcy);
+		__m256d ex = _mm256_sub_pd(px, _mm256_loadu_pd(o->qx + i));
+		__m256d ey = _mm256_sub_pd(py, _mm256_loadu_pd(o->qy + i));
+		__m256d line = _mm256_or_pd(_mm256_cmp_pd(nx, zero, _CMP_NEQ_UQ),
+					    _mm256_cmp_pd(ny, zero, _CMP_NEQ_UQ));
+		int ml = _mm256_movemask_pd(line);
+		__m256d a0, a1, a2, a3, c0, c1, c2, c3, bb, t[4];
+
+		if (ml) {
+			/* j0 = nx, j1 = ny, j2 = -nx uy + ny ux, e = nx ex + ny ey */
+			__m256d j2 = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(nx, sign), uy),
+						   _mm256_mul_pd(ny, ux));
+			__m256d e = _mm256_add_pd(_mm256_mul_pd(nx, ex), _mm256_mul_pd(ny, ey));
+			__m256d ne = _mm256_xor_pd(e, sign);
+			__m256d w0 = _mm256_mul_pd(w, nx), w1 = _mm256_mul_pd(w, ny);
+			__m256d w2 = _mm256_mul_pd(w, j2);
+
+			a0 = _mm256_mul_pd(w0, nx);
+			a1 = _mm256_mul_pd(w0, ny);
+			a2 = _mm256_mul_pd(w0, j2);
+			a3 = _mm256_mul_pd(w1, ny);
+			c0 = _mm256_mul_pd(w1, j2);
+			c1 = _mm256_mul_pd(w2, j2);
+			c2 = _mm256_mul_pd(w0, ne);
+			c3 = _mm256_mul_pd(w1, ne);
+			bb = _mm256_mul_pd(w2, e);
+		}
+		if (ml != 0xf) {
+			/* Isolated points: both rows at half, a quarter of the
+			 * weight. */
+			__m256d v = _mm256_mul_pd(quarter, w);
+			__m256d p2 = _mm256_mul_pd(v, _mm256_add_pd(_mm256_mul_pd(ux, ux),
+								    _mm256_mul_pd(uy, uy)));
+			__m256d pb = _mm256_mul_pd(v, _mm256_add_pd(
+							      _mm256_mul_pd(_mm256_xor_pd(uy, sign), ex),
+							      _mm256_mul_pd(ux, ey)));
+			__m256d p02 = _mm256_xor_pd(_mm256_mul_pd(v, uy), sign);
+			__m256d p12 = _mm256_mul_pd(v, ux);
+			__m256d pe0 = _mm256_xor_pd(_mm256_mul_pd(v, ex), sign);
+			__m256d pe1 = _mm256_xor_pd(_mm256_mul_pd(v, ey), sign);
+
+			if (ml) {
+				a0 = _mm256_blendv_pd(v, a0, line);
+				a1 = _mm256_blendv_pd(zero, a1, line);
+				a2 = _mm256_blendv_pd(p02, a2, line);
+				a3 = _mm256_blendv_pd(v, a3, line);
+				c0 = _mm256_blendv_pd(p12, c0, line);
+				c1 = _mm256_blendv_pd(p2, c1, line);
+				c2 = _mm256_blendv_pd(pe0, c2, line);
+				c3 = _mm256_blendv_pd(pe1, c3, line);
+				bb = _mm256_blendv_pd(pb, bb, line);
+			} else {
+				a0 = v;
+				a1 = zero;
+				a2 = p02;
+				a3 = v;
+				c0 = p12;
+				c1 = p2;
+				c2 = pe0;
+				c3 = pe1;
+				bb = pb;
+			}
+		}
+		transpose4(t, a0, a1, a2, a3);
+		s1 = _mm256_add_pd(s1, t[0]);
+		s1 = _mm256_add_pd(s1, t[1]);
+		s1 = _mm256_add_pd(s1, t[2]);
+		s1 = _mm256_add_pd(s1, t[3]);
+		transpose4(t, c0, c1, c2, c3);
+		s2 = _mm256_add_pd(s2, t[0]);
+		s2 = _mm256_add_pd(s2, t[1]);
+		s2 = _mm256_add_pd(s2, t[2]);
+		s2 = _mm256_add_pd(s2, t[3]);
+		_mm256_storeu_pd(bt, bb);
+		b2 -= bt[0];
+		b2 -= bt[1];
+		b2 -= bt[2];
+		b2 -= bt[3];
+	}
+	for (; i < o->m; i++) {
+		pair_terms T = terms_of(o, ik2, i, cx, cy);
 
 		if (T.line) {
 			/* j0 = nx, j1 = ny, j2, e */
@@ -373,14 +547,25 @@ void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size
 	pair_block(NULL, o, s, b, n, dmax, half_gap);
 }
 
-void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, double ik2, double cx,
 				double cy)
 {
 #ifdef PAIR_LANES
 	if (__builtin_cpu_supports("avx2")) {
-		normal_equations_avx2(ab, o, w2, cx, cy);
+		normal_equations_avx2(ab, o, ik2, cx, cy);
 		return;
 	}
 #endif
-	lm__pairs_normal_equations_scalar(ab, o, w2, cx, cy);
+	lm__pairs_normal_equations_scalar(ab, o, ik2, cx, cy);
+}
+
+void lm__pairs_centroid(double cw[3], const lm__pairs *o, double keep)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2")) {
+		centroid_avx2(cw, o, keep);
+		return;
+	}
+#endif
+	lm__pairs_centroid_scalar(cw, o, keep);
 }

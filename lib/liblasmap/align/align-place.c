@@ -38,21 +38,3 @@ void lm__place(lm__placed *b, const lm__surface *s, const lm_point *pts,
 {
 	place(b, s, pts, n, stride, pose, c, sn);
 }
-
-LM_LANES
-static void cauchy_weights(double *restrict w1, double *restrict w2, const double *restrict r,
-			   size_t m, double keep, double ik2)
-{
-	size_t i;
-
-	for (i = 0; i < m; i++) {
-		w1[i] = 1.0 / (1.0 + (r[i] / keep) * (r[i] / keep));
-		w2[i] = 1.0 / (1.0 + r[i] * r[i] * ik2);
-	}
-}
-
-void lm__cauchy_weights(double *w1, double *w2, const double *r, size_t m, double keep,
-			double ik2)
-{
-	cauchy_weights(w1, w2, r, m, keep, ik2);
-}

@@ -294,6 +294,13 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 /* The k-th smallest of v[0..n-1], k < n, the values not NaN; v, s1 and
  * s2 (room for n each) are scratch. */
 double lm__select_kth(double *v, size_t n, size_t k, double *s1, double *s2);
+/* One pass of it: x's n values below p copied to lo (the count
+ * returned), those above p to hi (*nhi of them), each in x's order; lo
+ * and hi hold n values each and alias neither x nor each other. */
+size_t lm__split(double *lo, double *hi, const double *x, size_t n, double p, size_t *nhi);
+/* The same by the scalar loop (the reference of the lanes). */
+size_t lm__split_scalar(double *lo, double *hi, const double *x, size_t n, double p,
+			size_t *nhi);
 
 /* The information of *pose (as lm_align_result.information) from the
  * point-to-line constraints of pts against the surface. */
@@ -476,11 +483,6 @@ typedef struct lm__placed {
 void lm__place(lm__placed *b, const lm__surface *s, const lm_point *pts, size_t n,
 	       size_t stride, const lm_pose *pose, double c, double sn);
 
-/* lm__refine()'s Cauchy weights of residuals r[0..m-1] at kernel width
- * keep (ik2 = 1 / keep²), by its two expressions: the centroid's into
- * w1, the normal equations' into w2. */
-void lm__cauchy_weights(double *w1, double *w2, const double *r, size_t m, double keep,
-			double ik2);
 /* ---- the search's shift curves, the reference's side made once ---- */
 
 /* lm_xcorr_linear(out, a, .., b, nb, shift_min, shift_max) from a's
@@ -595,18 +597,30 @@ static inline void lm__pairs_add(lm__pairs *o, lm_point p, lm_point q, lm_point 
 
 /* The pairs of b's first n points (lm__pair_rays()) added to o, each
  * as lm__pairs_add() would add it, in order. Needs the normals. */
+/* The lanes of a vector of four doubles that a 4-bit mask keeps,
+ * moved to the front (as 8 × 32-bit indices for a permutation), and how
+ * many (align-pair.c). */
+extern const int lm__lanes_keep[16][8];
+extern const unsigned char lm__lanes_kept[16];
+
 void lm__pair_full(lm__pairs *o, const lm__surface *s, const lm__placed *b, size_t n,
 		   double dmax, double half_gap);
 
-/* The refinement's normal equations of o's pairs with weights w2 about
- * the centroid (cx, cy): A's six distinct entries (a00 a01 a02 a11 a12
- * a22) and b (b0 b1 b2) into ab, the values of lm__refine_unless()'s
- * serial sums. */
-void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, const double *w2, double cx,
+/* The refinement's normal equations of o's pairs about the centroid
+ * (cx, cy), each pair weighted 1 / (1 + r² ik2) (ik2 = 1 / keep², the
+ * Cauchy kernel): A's six distinct entries (a00 a01 a02 a11 a12 a22) and
+ * b (b0 b1 b2) into ab, the values of lm__refine_unless()'s serial sums. */
+void lm__pairs_normal_equations(double ab[9], const lm__pairs *o, double ik2, double cx,
 				double cy);
 /* The same by the scalar expressions alone (the reference of the lanes). */
-void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, const double *w2,
+void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, double ik2,
 				       double cx, double cy);
+/* The refinement's centroid sums of o's pairs, each pair weighted
+ * 1 / (1 + (r / keep)²): Σ w px, Σ w py and Σ w into cw, serial sums in
+ * pair order. */
+void lm__pairs_centroid(double cw[3], const lm__pairs *o, double keep);
+/* The same by the scalar expressions alone. */
+void lm__pairs_centroid_scalar(double cw[3], const lm__pairs *o, double keep);
 /* ---- the view check's rays, and its points a block at a time ---- */
 
 /* What lm__view_check() reads of a polar view's ray j, in one place: its

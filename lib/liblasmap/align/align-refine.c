@@ -112,8 +112,8 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 			       lm_pose *pose, double max_dist, unsigned int max_iter,
 			       const atomic_int *stop)
 {
-	/* The pairs (lm__pairs: 8 arrays) and their two weights (centroid,
-	 * normal equations): 10 arrays, each with room for 3 more. */
+	/* The pairs (lm__pairs: 8 arrays) and the median's two scratch
+	 * arrays: 10 arrays, each with room for 3 more. */
 	const size_t cap = n + 3;
 	double stack_pv[10 * (STACK_PAIRS + 3)], *pv = stack_pv;
 	double *w1, *w2;
@@ -150,7 +150,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		/* Locals: the stores into the pairs could alias *pose and s. */
 		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
 		const int projective = s->projective;
-		size_t i, base, m, used = 0, small, big;
+		size_t base, m, small, big;
 		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
@@ -191,16 +191,16 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 				     : 1.4826 * lm__select_kth(pr.res, big, m / 2 - small, w1, w2);
 		keep = median_small ? floor_keep : fmax(3.0 * sigma, floor_keep);
 		ik2 = 1.0 / (keep * keep);
-		lm__cauchy_weights(w1, w2, pr.r, m, keep, ik2);
-		for (i = 0; i < m; i++) {
-			double w = w1[i];
+		/* The weights as the sums read them, no pass of their own. */
+		{
+			double cw[3];
 
-			cx += w * pr.px[i];
-			cy += w * pr.py[i];
-			wsum += w;
-			used++;
+			lm__pairs_centroid(cw, &pr, keep);
+			cx = cw[0];
+			cy = cw[1];
+			wsum = cw[2];
 		}
-		if (used < 3 || !(wsum > 0.0))
+		if (!(wsum > 0.0))
 			goto degenerate;
 		cx /= wsum;
 		cy /= wsum;
@@ -209,7 +209,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		{
 			double ab[9];
 
-			lm__pairs_normal_equations(ab, &pr, w2, cx, cy);
+			lm__pairs_normal_equations(ab, &pr, ik2, cx, cy);
 			A[0][0] = ab[0]; A[0][1] = A[1][0] = ab[1]; A[0][2] = A[2][0] = ab[2];
 			A[1][1] = ab[3]; A[1][2] = A[2][1] = ab[4]; A[2][2] = ab[5];
 			b[0] = ab[6]; b[1] = ab[7]; b[2] = ab[8];
