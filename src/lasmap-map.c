@@ -5,7 +5,6 @@
 #include <getopt.h>
 #include <math.h>
 #include <pthread.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -282,19 +281,28 @@ static void parse_args(settings *st, int argc, char **argv)
 		cli_usage_error(_("--yaml describes a raster: give --map too"));
 }
 
+/* The laser kind --laser names; 0 for auto (the log's first). */
+static lm_carmen_kind named_kind(const settings *st)
+{
+	switch (st->laser) {
+	case LASER_FRONT: return LM_CARMEN_FLASER;
+	case LASER_REAR: return LM_CARMEN_RLASER;
+	case LASER_ROBOT: return LM_CARMEN_ROBOTLASER1;
+	default: return 0;
+	}
+}
+
 static int wanted(const settings *st, lm_carmen_kind k, lm_carmen_kind *chosen)
 {
+	lm_carmen_kind named = named_kind(st);
+
 	if (k == LM_CARMEN_ODOM)
 		return 0;
-	switch (st->laser) {
-	case LASER_FRONT: return k == LM_CARMEN_FLASER;
-	case LASER_REAR: return k == LM_CARMEN_RLASER;
-	case LASER_ROBOT: return k == LM_CARMEN_ROBOTLASER1;
-	default:
-		if (!*chosen)
-			*chosen = k;
-		return k == *chosen;
-	}
+	if (named)
+		return k == named;
+	if (!*chosen)
+		*chosen = k;
+	return k == *chosen;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -464,8 +472,7 @@ static int survey_halves(const settings *st, size_t *n, double *ceil_m)
 {
 	survey_part sp[SURVEY_PARTS];
 	pthread_t th;
-	sigset_t all, old;
-	lm_carmen_kind kind = 0;
+	lm_carmen_kind kind;
 	double *mx;
 	size_t i, at = 0;
 	int k, started, ok = 1;
@@ -475,24 +482,15 @@ static int survey_halves(const settings *st, size_t *n, double *ceil_m)
 		sp[i].st = st;
 		sp[i].part = (unsigned)i;
 	}
-	/* Signals stay the main thread's, whose handlers clean up. */
-	sigfillset(&all);
-	pthread_sigmask(SIG_SETMASK, &all, &old);
-	started = pthread_create(&th, NULL, survey_part_run, &sp[1]) == 0;
-	pthread_sigmask(SIG_SETMASK, &old, NULL);
+	started = start_quiet_thread(&th, survey_part_run, &sp[1]) == 0;
 	survey_part_run(&sp[0]);
 	if (started)
 		pthread_join(th, NULL);
 	else
 		survey_part_run(&sp[1]);
-	switch (st->laser) {
-	case LASER_FRONT: kind = LM_CARMEN_FLASER; break;
-	case LASER_REAR: kind = LM_CARMEN_RLASER; break;
-	case LASER_ROBOT: kind = LM_CARMEN_ROBOTLASER1; break;
-	default:
-		for (i = 0; i < SURVEY_PARTS && !kind; i++)
-			kind = sp[i].first;
-	}
+	kind = named_kind(st);
+	for (i = 0; i < SURVEY_PARTS && !kind; i++)
+		kind = sp[i].first;
 	*n = 0;
 	for (i = 0; i < SURVEY_PARTS; i++) {
 		ok = ok && sp[i].rc == 0;
@@ -500,8 +498,8 @@ static int survey_halves(const settings *st, size_t *n, double *ceil_m)
 	}
 	if (ok && *n > 0 && (mx = malloc(*n * sizeof(*mx)))) {
 		/* The ceiling is a property of the sorted readings: the
-		 * halves' order does not matter. */
-		/* A half without scans of the kind has no array (NULL). */
+		 * halves' order does not matter. A half without scans of
+		 * the kind has no array (NULL). */
 		for (i = 0; i < SURVEY_PARTS; i++) {
 			if (sp[i].n[kind] == 0)
 				continue;

@@ -36,6 +36,19 @@ struct read_ahead {
 	char detail[512];   /* its lm_error_detail(), which is per thread */
 };
 
+int start_quiet_thread(pthread_t *thread, void *(*fn)(void *), void *arg)
+{
+	sigset_t all, old;
+	int err;
+
+	/* Signals stay the main thread's, whose handlers clean up. */
+	sigfillset(&all);
+	pthread_sigmask(SIG_SETMASK, &all, &old);
+	err = pthread_create(thread, NULL, fn, arg);
+	pthread_sigmask(SIG_SETMASK, &old, NULL);
+	return err;
+}
+
 void cut_at_ceiling(lm_scan *s, double ceil_m)
 {
 	size_t j;
@@ -116,7 +129,6 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 		     void *payload, double ceil_m, size_t limit, int views)
 {
 	read_ahead *ra = calloc(1, sizeof(*ra));
-	sigset_t all, old;
 	int err;
 
 	if (!ra)
@@ -130,12 +142,7 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 	pthread_mutex_init(&ra->lock, NULL);
 	pthread_cond_init(&ra->filled, NULL);
 	pthread_cond_init(&ra->emptied, NULL);
-	/* Signals go to the main thread, whose handlers clean up. */
-	sigfillset(&all);
-	pthread_sigmask(SIG_SETMASK, &all, &old);
-	err = pthread_create(&ra->thread, NULL, reader_main, ra);
-	pthread_sigmask(SIG_SETMASK, &old, NULL);
-	if (err) {
+	if ((err = start_quiet_thread(&ra->thread, reader_main, ra)) != 0) {
 		pthread_cond_destroy(&ra->emptied);
 		pthread_cond_destroy(&ra->filled);
 		pthread_mutex_destroy(&ra->lock);

@@ -9,6 +9,7 @@
 #ifndef LM_READ_AHEAD_H
 #define LM_READ_AHEAD_H
 
+#include <pthread.h>
 #include <stddef.h>
 
 #include <lasmap.h>
@@ -35,6 +36,11 @@ int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_vie
 /* Stop the thread (it may be mid-log), drop what is queued, close the
  * reader. NULL is ignored. */
 void read_ahead_free(read_ahead *ra);
+
+/* pthread_create() with every signal blocked on the new thread, so that
+ * they reach the main thread's handlers (which remove temporaries):
+ * pthread_create()'s status. */
+int start_quiet_thread(pthread_t *thread, void *(*fn)(void *), void *arg);
 
 /* The rays of @p s at or beyond @p ceil_m, out of range. */
 void cut_at_ceiling(lm_scan *s, double ceil_m);
