@@ -2155,6 +2155,230 @@ START_TEST(test_pairs_sums_as_scalar)
 }
 END_TEST
 
+/* The information's reference: its scalar code of old, point by point
+ * (each placed, paired and tested, the sums entry by entry). */
+static double ref_corr(const lm__surface *s, double range)
+{
+	double gap = s->spacing > 0.0 ? range * s->spacing : LM__POINT_GAP_M;
+	double f = gap / LM__CORRELATION_M;
+
+	return f < 1.0 ? f : 1.0;
+}
+
+static void ref_add_outer(double A[9], const double J[3], double w, double v)
+{
+	int a, b;
+
+	for (a = 0; a < 3; a++)
+		for (b = 0; b < 3; b++)
+			A[3 * a + b] += w * J[a] * J[b] / v;
+}
+
+static void ref_information(double A[9], const lm__surface *s, const lm_point *pts, size_t n,
+			    const lm_pose *pose)
+{
+	double c = cos(pose->theta), sn = sin(pose->theta), sigma = 0.0, keep = 0.0;
+	double *res = malloc((3 * n + 1) * sizeof(*res)), *d2 = malloc((n + 1) * sizeof(*d2));
+	lm_point *p = malloc((n + 1) * sizeof(*p));
+	long *pj = malloc((n + 1) * sizeof(*pj));
+	size_t i, m = 0;
+	int pass, k;
+
+	ck_assert(res && d2 && p && pj);
+	memset(A, 0, 9 * sizeof(*A));
+	for (i = 0; i < n; i++) {
+		p[i].x = pose->x + c * pts[i].x - sn * pts[i].y;
+		p[i].y = pose->y + sn * pts[i].x + c * pts[i].y;
+		if (s->projective) {
+			double r = 0.2 + 0.5 * s->spacing * sqrt(p[i].x * p[i].x + p[i].y * p[i].y);
+
+			pj[i] = lm__surface_pair_projective(s, p[i], r, &d2[i]);
+		} else {
+			pj[i] = lm__surface_nearest(s, p[i], 0.2, &d2[i]);
+		}
+	}
+	for (pass = 0; pass < 2; pass++) {
+		if (pass == 1) {
+			sigma = m >= 3 ? 1.4826 * lm__select_kth(res, m, m / 2, res + n, res + 2 * n)
+				       : 0.0;
+			sigma = fmax(sigma, s->tol_m / 3.0);
+			keep = 3.0 * sigma;
+		}
+		for (i = 0; i < n; i++) {
+			long j = pj[i];
+			lm_point nn, q;
+			double r, J[3];
+
+			if (j < 0)
+				continue;
+			nn = s->normal[j];
+			q = s->p[j];
+			if (nn.x == 0.0 && nn.y == 0.0) {
+				double ux = p[i].x - pose->x, uy = p[i].y - pose->y;
+				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
+				double range, gap, v;
+
+				if (pass == 0)
+					continue;
+				range = hypot(q.x, q.y);
+				gap = 0.5 * s->spacing * range;
+				v = sigma * sigma + gap * gap / 3.0;
+				if (sqrt(d2[i]) > 3.0 * sqrt(v))
+					continue;
+				for (k = 0; k < 2; k++)
+					ref_add_outer(A, Jp[k], ref_corr(s, range), v);
+				continue;
+			}
+			r = fabs(nn.x * (p[i].x - q.x) + nn.y * (p[i].y - q.y));
+			if (pass == 0) {
+				res[m++] = r;
+				continue;
+			}
+			if (r > keep)
+				continue;
+			J[0] = nn.x;
+			J[1] = nn.y;
+			J[2] = -nn.x * (p[i].y - pose->y) + nn.y * (p[i].x - pose->x);
+			ref_add_outer(A, J, ref_corr(s, hypot(q.x, q.y)), sigma * sigma);
+		}
+	}
+	free(res);
+	free(d2);
+	free(p);
+	free(pj);
+}
+
+/* lm__information() against its scalar code of old, bit for bit:
+ * projective scans and point scans of a room and of clutter (points
+ * with no normal: point-to-point pairs), from far and near poses (few
+ * pairs to all), an empty point set and one of more than 768 points. */
+START_TEST(test_information_as_scalar)
+{
+	static const size_t beams[] = { 181, 361, 1081 };
+	tu_scene scenes[2];
+	size_t sc, b, t, ppairs = 0, lpairs = 0, cases = 0;
+
+	tu_scene_room(&scenes[0]);
+	tu_scene_clutter(&scenes[1], 7);
+	tu_seed(61);
+	for (sc = 0; sc < 2; sc++)
+		for (b = 0; b < 3; b++)
+			for (t = 0; t < 6; t++) {
+				const tu_scene *scene = &scenes[sc];
+				lm_pose pa = tu_scene_random_pose(scene, 0.4), pb, d;
+				lm_scan *a, *c, *pa_s = NULL;
+				lm_point *cur = malloc(LM_SCAN_MAX_RAYS * sizeof(*cur));
+				lm__view v;
+				size_t i, n = 0;
+				int points = t % 3 == 2, k;
+
+				ck_assert_ptr_nonnull(cur);
+				do {
+					pb = pa;
+					pb.x += tu_uniform(-0.3, 0.3);
+					pb.y += tu_uniform(-0.3, 0.3);
+					pb.theta += tu_uniform(-0.2, 0.2);
+				} while (!tu_scene_is_free(scene, pb.x, pb.y, 0.3));
+				a = tu_scene_scan(scene, &pa, beams[b], b == 2 ? 270 : 180, 8.191,
+						  0.01);
+				c = tu_scene_scan(scene, &pb, beams[b], b == 2 ? 270 : 180, 8.191,
+						  0.01);
+				for (i = 0; i < beams[b]; i++)
+					if (lm_scan_status(c, i) == LM_RAY_VALID)
+						cur[n++] = lm_scan_point(c, i);
+				if (points) {
+					lm_point *pts = malloc(LM_SCAN_MAX_RAYS * sizeof(*pts));
+					size_t na = 0;
+
+					ck_assert_ptr_nonnull(pts);
+					for (i = 0; i < beams[b]; i++)
+						if (lm_scan_status(a, i) == LM_RAY_VALID)
+							pts[na++] = lm_scan_point(a, i);
+					ck_assert_int_eq(lm_scan_new_points(&pa_s, pts, na), 0);
+					free(pts);
+				}
+				ck_assert_int_eq(lm__view_build(&v, points ? pa_s : a, NULL), 0);
+				ck_assert_int_eq(lm__surface_normals(&v.surf), 0);
+				ck_assert_int_eq(v.surf.projective, !points);
+				d = lm_pose_between(&pa, &pb);
+				for (k = 0; k < 4; k++) {
+					/* the answer, near it, off it, and no points */
+					lm_pose q = d;
+					double got[9], want[9];
+					size_t m = k == 3 ? 0 : n;
+
+					if (k == 1) {
+						q.x += 0.02;
+						q.theta -= 0.01;
+					} else if (k == 2) {
+						q.x -= 0.15;
+						q.y += 0.1;
+						q.theta += 0.05;
+					}
+					ref_information(want, &v.surf, cur, m, &q);
+					memset(got, 0xff, sizeof(got));
+					lm__information(got, &v.surf, cur, m, &q);
+					ck_assert_msg(memcmp(got, want, sizeof(got)) == 0,
+						      "scene %zu beams %zu case %zu pose %d: %.17g, not %.17g",
+						      sc, beams[b], t, k, got[8], want[8]);
+					cases += want[0] != 0.0;
+				}
+				for (i = 0; i < v.surf.n; i++) {
+					int line = v.surf.normal[i].x != 0.0 || v.surf.normal[i].y != 0.0;
+
+					lpairs += line;
+					ppairs += !line;
+				}
+				lm__view_free(&v);
+				lm_scan_free(a);
+				lm_scan_free(c);
+				lm_scan_free(pa_s);
+				free(cur);
+			}
+	/* Both kinds of points were there to pair with, and most cases had
+	 * some information. */
+	ck_assert_uint_gt(ppairs, 100);
+	ck_assert_uint_gt(lpairs, 1000);
+	ck_assert_uint_gt(cases, 2 * 3 * 6 * 3 / 2);
+}
+END_TEST
+
+/* lm__info_rows_add() (lanes) against lm__info_rows_add_scalar(), bit for
+ * bit: every row count up to 67 and a long one, added to sums that are
+ * not zero, rows with zero entries, weights and variances of every size. */
+START_TEST(test_info_rows_as_scalar)
+{
+	enum { N = 600 };
+	double *v = malloc(5 * (N + 3) * sizeof(*v));
+	size_t n, i, z;
+
+	ck_assert_ptr_nonnull(v);
+	tu_seed(67);
+	for (n = 0; n < N; n = n < 67 ? n + 1 : N) {
+		lm__info_rows r = { v, v + (N + 3), v + 2 * (N + 3), v + 3 * (N + 3),
+				    v + 4 * (N + 3), n };
+		double got[9], want[9];
+
+		for (i = 0; i < n; i++) {
+			double a = tu_uniform(-M_PI, M_PI);
+			int pp = i % 5 == 2;
+
+			r.j0[i] = pp ? (i % 2 ? 0.5 : 0.0) : cos(a);
+			r.j1[i] = pp ? (i % 2 ? 0.0 : 0.5) : sin(a);
+			r.j2[i] = tu_uniform(-20, 20);
+			r.w[i] = i % 7 == 3 ? 1.0 : tu_uniform(1e-4, 1.0);
+			r.v[i] = exp(tu_uniform(-18, 0));
+		}
+		for (z = 0; z < 9; z++)
+			want[z] = got[z] = n % 2 ? tu_uniform(-1, 1) : 0.0;
+		lm__info_rows_add(got, &r);
+		lm__info_rows_add_scalar(want, &r);
+		ck_assert_msg(memcmp(got, want, sizeof(got)) == 0, "rows %zu", n);
+	}
+	free(v);
+}
+END_TEST
+
 /* lm__local_maxima() against every maximum sorted stably, strongest
  * first (what it did before it kept only the strongest): curves with
  * plateaus, equal peaks, negative stretches; each bound on the count. */
@@ -2247,6 +2471,8 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_select_kth_is_sorted_kth);
 	tcase_add_test(core, test_split_as_scalar);
 	tcase_add_test(core, test_pairs_sums_as_scalar);
+	tcase_add_test(core, test_information_as_scalar);
+	tcase_add_test(core, test_info_rows_as_scalar);
 	tcase_add_test(core, test_local_maxima_as_sorted);
 	suite_add_tcase(s, core);
 	return s;

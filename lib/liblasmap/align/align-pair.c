@@ -143,6 +143,31 @@ void lm__pairs_centroid_scalar(double cw[3], const lm__pairs *o, double keep)
 	cw[2] = wsum;
 }
 
+/* One row's w J Jᵀ / v added to acc, entry by entry. */
+static inline void info_row_add(double acc[9], double j0, double j1, double j2, double w,
+				double v)
+{
+	const double wj0 = w * j0, wj1 = w * j1, wj2 = w * j2;
+
+	acc[0] += wj0 * j0 / v;
+	acc[1] += wj0 * j1 / v;
+	acc[2] += wj0 * j2 / v;
+	acc[3] += wj1 * j0 / v;
+	acc[4] += wj1 * j1 / v;
+	acc[5] += wj1 * j2 / v;
+	acc[6] += wj2 * j0 / v;
+	acc[7] += wj2 * j1 / v;
+	acc[8] += wj2 * j2 / v;
+}
+
+void lm__info_rows_add_scalar(double acc[9], const lm__info_rows *r)
+{
+	size_t i;
+
+	for (i = 0; i < r->n; i++)
+		info_row_add(acc, r->j0[i], r->j1[i], r->j2[i], r->w[i], r->v[i]);
+}
+
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
 #define PAIR_LANES 1
@@ -515,6 +540,60 @@ static void normal_equations_avx2(double ab[9], const lm__pairs *o, double ik2, 
 	_mm256_storeu_pd(ab + 4, s2);
 	ab[8] = b2;
 }
+
+/* lm__info_rows_add_scalar() four rows a step: the nine entries' terms in
+ * lanes (a lane a row), turned into one vector per row for the first
+ * eight entries, (a00 a01 a02 a10) and (a11 a12 a20 a21), and added row
+ * after row; a22's four added one by one; the last few rows by the
+ * scalar code. */
+/* s plus four rows' terms (v0 .. v3: a term each, a lane a row), row
+ * after row. */
+__attribute__((target("avx2"), always_inline))
+static inline __m256d add_rows(__m256d s, __m256d v0, __m256d v1, __m256d v2, __m256d v3)
+{
+	__m256d t[4];
+
+	transpose4(t, v0, v1, v2, v3);
+	s = _mm256_add_pd(s, t[0]);
+	s = _mm256_add_pd(s, t[1]);
+	s = _mm256_add_pd(s, t[2]);
+	return _mm256_add_pd(s, t[3]);
+}
+
+__attribute__((target("avx2")))
+static void info_rows_avx2(double acc[9], const lm__info_rows *r)
+{
+	__m256d s1 = _mm256_loadu_pd(acc), s2 = _mm256_loadu_pd(acc + 4);
+	double a22 = acc[8], last[4];
+	size_t i;
+
+	for (i = 0; i + 4 <= r->n; i += 4) {
+		__m256d j0 = _mm256_loadu_pd(r->j0 + i), j1 = _mm256_loadu_pd(r->j1 + i);
+		__m256d j2 = _mm256_loadu_pd(r->j2 + i), w = _mm256_loadu_pd(r->w + i);
+		__m256d v = _mm256_loadu_pd(r->v + i);
+		__m256d w0 = _mm256_mul_pd(w, j0), w1 = _mm256_mul_pd(w, j1);
+		__m256d w2 = _mm256_mul_pd(w, j2);
+
+		s1 = add_rows(s1, _mm256_div_pd(_mm256_mul_pd(w0, j0), v),
+			      _mm256_div_pd(_mm256_mul_pd(w0, j1), v),
+			      _mm256_div_pd(_mm256_mul_pd(w0, j2), v),
+			      _mm256_div_pd(_mm256_mul_pd(w1, j0), v));
+		s2 = add_rows(s2, _mm256_div_pd(_mm256_mul_pd(w1, j1), v),
+			      _mm256_div_pd(_mm256_mul_pd(w1, j2), v),
+			      _mm256_div_pd(_mm256_mul_pd(w2, j0), v),
+			      _mm256_div_pd(_mm256_mul_pd(w2, j1), v));
+		_mm256_storeu_pd(last, _mm256_div_pd(_mm256_mul_pd(w2, j2), v));
+		a22 += last[0];
+		a22 += last[1];
+		a22 += last[2];
+		a22 += last[3];
+	}
+	_mm256_storeu_pd(acc, s1);
+	_mm256_storeu_pd(acc + 4, s2);
+	acc[8] = a22;
+	for (; i < r->n; i++)
+		info_row_add(acc, r->j0[i], r->j1[i], r->j2[i], r->w[i], r->v[i]);
+}
 #endif
 
 /* Either o's pairs (f NULL) or f's. */
@@ -568,4 +647,15 @@ void lm__pairs_centroid(double cw[3], const lm__pairs *o, double keep)
 	}
 #endif
 	lm__pairs_centroid_scalar(cw, o, keep);
+}
+
+void lm__info_rows_add(double acc[9], const lm__info_rows *r)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2")) {
+		info_rows_avx2(acc, r);
+		return;
+	}
+#endif
+	lm__info_rows_add_scalar(acc, r);
 }

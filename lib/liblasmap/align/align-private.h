@@ -307,6 +307,21 @@ size_t lm__split_scalar(double *lo, double *hi, const double *x, size_t n, doubl
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose);
 
+/* The information's constraints, a row each: the Jacobian's row
+ * (j0 j1 j2), its weight w and its noise's variance v; n of them (the
+ * arrays have room for 3 more). */
+typedef struct lm__info_rows {
+	double *j0, *j1, *j2, *w, *v;
+	size_t n;
+} lm__info_rows;
+
+/* Each row's w J Jᵀ / v added to the 3 × 3 sums acc (row-major), entry
+ * by entry ((w j_a) j_b / v as rounded in that order) and row after row:
+ * each entry the same serial sum. */
+void lm__info_rows_add(double acc[9], const lm__info_rows *r);
+/* The same by the scalar expressions alone (the reference of the lanes). */
+void lm__info_rows_add_scalar(double acc[9], const lm__info_rows *r);
+
 /* The last resort when every hypothesis failed (clutter hides the wall
  * directions the rotation search relies on, and the estimate is too far
  * off for least squares to come back): least squares from the estimate

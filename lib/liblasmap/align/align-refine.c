@@ -63,16 +63,6 @@ static int solve3(double A[3][3], const double b[3], double x[3])
 	return 0;
 }
 
-/* How far from q its pair may lie (m): r, and for a projective pairing
- * half the gap between two rays at q's range, where a sparse surface
- * leaves its nearest point. (The map's pairs reach LM__NEAR_REACH.) */
-static double reach(const lm__surface *s, lm_point q, double r)
-{
-	if (!s->projective)
-		return r;
-	return r + 0.5 * s->spacing * sqrt(q.x * q.x + q.y * q.y);
-}
-
 /* Pairs a refinement keeps on the stack (a scan of up to 721 beams);
  * larger point sets take the heap. */
 #define STACK_PAIRS 768
@@ -102,6 +92,38 @@ static void pair_nearest(lm__pairs *o, const lm__surface *s, const lm_point *v, 
 		lm__pairs_add(o, p, s->p[j], s->normal[j], d2);
 }
 
+/* The pairs of pts[0], pts[stride], .. (n / stride of them) placed by
+ * pose (c, sn: its cosine and sine) within dmax of s (a projective
+ * surface: and half the gap between rays at their range) added to o, in
+ * order: the refinement's and the information's. */
+static inline __attribute__((always_inline)) void
+pairs_of(lm__pairs *o, const lm__surface *s, const lm_point *pts, size_t n, size_t stride,
+	 const lm_pose *pose, double c, double sn, double dmax)
+{
+	/* Locals: the stores into the pairs could alias *pose and s. */
+	const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
+	const int projective = s->projective;
+	lm__placed blk;
+	size_t base, t;
+
+	for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
+		size_t cnt = (n - base + stride - 1) / stride;
+
+		if (cnt > LM__PLACE_BLOCK)
+			cnt = LM__PLACE_BLOCK;
+		if (projective) {
+			lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
+			/* within dmax + half_gap ρ: half the gap between
+			 * two rays at the point's range, where a sparse
+			 * surface leaves its nearest point */
+			lm__pair_full(o, s, &blk, cnt, dmax, half_gap);
+		} else {
+			for (t = 0; t < cnt; t++)
+				pair_nearest(o, s, &pts[base + t * stride], px, py, c, sn, dmax);
+		}
+	}
+}
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
@@ -119,7 +141,6 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 	double *w1, *w2;
 	lm__pairs pr;
 	double dmax = max_dist;
-	lm__placed blk;
 	unsigned int it;
 	size_t stride = 1;
 
@@ -147,10 +168,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		double c, sn;
 		double A[3][3] = { { 0 } }, b[3] = { 0 }, x[3], cx = 0, cy = 0;
 		double sigma, keep, ik2, sched, floor_keep, small_max, wsum = 0.0;
-		/* Locals: the stores into the pairs could alias *pose and s. */
-		const double px = pose->x, py = pose->y, half_gap = 0.5 * s->spacing;
-		const int projective = s->projective;
-		size_t base, m, small, big;
+		size_t m, small, big;
 		int median_small;
 
 		if (stop && atomic_load_explicit(stop, memory_order_relaxed))
@@ -161,21 +179,7 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		c = cos(pose->theta);
 		sn = sin(pose->theta);
 		lm__pairs_on(&pr, pv, cap, small_max);
-		for (base = 0; base < n; base += LM__PLACE_BLOCK * stride) {
-			size_t t, cnt = (n - base + stride - 1) / stride;
-
-			if (cnt > LM__PLACE_BLOCK)
-				cnt = LM__PLACE_BLOCK;
-			if (projective) {
-				lm__place(&blk, s, pts + base, cnt, stride, pose, c, sn);
-				/* reach(), its product in the same order */
-				lm__pair_full(&pr, s, &blk, cnt, dmax, half_gap);
-			} else {
-				for (t = 0; t < cnt; t++)
-					pair_nearest(&pr, s, &pts[base + t * stride], px, py, c, sn,
-						     dmax);
-			}
-		}
+		pairs_of(&pr, s, pts, n, stride, pose, c, sn, dmax);
 		m = pr.m;
 		small = pr.small;
 		big = pr.big;
@@ -265,139 +269,87 @@ static double corr(const lm__surface *s, double range)
 	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
-/* The pairs lm__information() takes: each point placed by the pose into
- * p[], its pair (or -1) into pj[] and the squared distance into pd2[]. */
-static void info_pairs(lm_point *p, long *pj, double *pd2, const lm__surface *s,
-		       const lm_point *pts, size_t n, const lm_pose *pose, double c,
-		       double sn)
+/* Rows the information adds at a time. */
+#define INFO_ROWS 128
+
+/* One constraint row into r, the full rows added to acc first. */
+static inline void info_row(lm__info_rows *r, double acc[9], double j0, double j1, double j2,
+			    double w, double v)
 {
-	lm__placed blk;
-	lm__paired bp;
-	size_t base, t;
+	size_t k = r->n;
 
-	for (base = 0; base < n; base += LM__PLACE_BLOCK) {
-		size_t cnt = n - base < LM__PLACE_BLOCK ? n - base : LM__PLACE_BLOCK;
-
-		if (s->projective) {
-			lm__place(&blk, s, pts + base, cnt, 1, pose, c, sn);
-			/* reach(), its product in the same order */
-			lm__pair_rays(&bp, s, &blk, cnt, 0.2, 0.5 * s->spacing);
-		}
-		for (t = 0; t < cnt; t++) {
-			size_t i = base + t;
-
-			if (!s->projective) {
-				p[i].x = pose->x + c * pts[i].x - sn * pts[i].y;
-				p[i].y = pose->y + sn * pts[i].x + c * pts[i].y;
-				pj[i] = lm__surface_nearest(s, p[i], reach(s, p[i], 0.2), &pd2[i]);
-				continue;
-			}
-			p[i].x = blk.x[t];
-			p[i].y = blk.y[t];
-			pj[i] = bp.j[t];
-			pd2[i] = bp.d2[t];
-		}
+	r->j0[k] = j0;
+	r->j1[k] = j1;
+	r->j2[k] = j2;
+	r->w[k] = w;
+	r->v[k] = v;
+	if (++r->n == INFO_ROWS) {
+		lm__info_rows_add(acc, r);
+		r->n = 0;
 	}
-}
-
-/* A += w J Jᵀ / v, entry by entry as the 3 × 3 loop would. */
-static void add_outer(double A[3][3], const double J[3], double w, double v)
-{
-	A[0][0] += w * J[0] * J[0] / v;
-	A[0][1] += w * J[0] * J[1] / v;
-	A[0][2] += w * J[0] * J[2] / v;
-	A[1][0] += w * J[1] * J[0] / v;
-	A[1][1] += w * J[1] * J[1] / v;
-	A[1][2] += w * J[1] * J[2] / v;
-	A[2][0] += w * J[2] * J[0] / v;
-	A[2][1] += w * J[2] * J[1] / v;
-	A[2][2] += w * J[2] * J[2] / v;
 }
 
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose)
 {
-	double c = cos(pose->theta), sn = sin(pose->theta), A[3][3] = { { 0 } };
-	/* The residuals, and room for their selection's scratch. */
-	double stack_res[3 * STACK_PAIRS], *res = stack_res, sigma, keep;
-	/* Each point's place, pair and squared distance, from the first pass. */
-	lm_point stack_pp[STACK_PAIRS], *pp = stack_pp;
-	long stack_pj[STACK_PAIRS], *pj = stack_pj;
-	double stack_pd2[STACK_PAIRS], *pd2 = stack_pd2;
+	/* The pairs (lm__pairs: 8 arrays) and the median's two scratch
+	 * arrays, as the refinement's; the rows a block at a time. */
+	const size_t cap = n + 3;
+	double stack_pv[10 * (STACK_PAIRS + 3)], *pv = stack_pv;
+	double rv[5][INFO_ROWS + 3];
+	lm__info_rows rows = { rv[0], rv[1], rv[2], rv[3], rv[4], 0 };
+	double c = cos(pose->theta), sn = sin(pose->theta), acc[9] = { 0 };
+	double sigma, keep, var;
+	lm__pairs pr;
 	size_t i, m = 0;
-	int k, pass;
 
 	memset(info, 0, 9 * sizeof(*info));
-	if (n > STACK_PAIRS) {
-		res = malloc(3 * n * sizeof(*res));
-		pp = malloc(n * sizeof(*pp));
-		pj = malloc(n * sizeof(*pj));
-		pd2 = malloc(n * sizeof(*pd2));
-		if (!res || !pp || !pj || !pd2)
-			goto out;
+	if (n > STACK_PAIRS && !(pv = malloc(10 * cap * sizeof(*pv))))
+		return;
+	/* Every point placed by the pose and its pair within 0.2 m (and
+	 * half the rays' gap); no residual is small (res is the line pairs'
+	 * alone, below). */
+	lm__pairs_on(&pr, pv, cap, INFINITY);
+	pairs_of(&pr, s, pts, n, 1, pose, c, sn, 0.2);
+	/* The residual spread, of the point-to-line pairs. */
+	for (i = 0; i < pr.m; i++) {
+		pr.res[m] = pr.r[i];
+		m += pr.nx[i] != 0.0 || pr.ny[i] != 0.0;
 	}
-	info_pairs(pp, pj, pd2, s, pts, n, pose, c, sn);
-	/* First pass: the residual spread; second: the constraints within
-	 * it. */
-	for (pass = 0; pass < 2; pass++) {
-		if (pass == 1) {
-			sigma = m >= 3 ? 1.4826 * lm__select_kth(res, m, m / 2, res + n, res + 2 * n) : 0.0;
-			sigma = fmax(sigma, s->tol_m / 3.0);
-			keep = 3.0 * sigma;
-		}
-		for (i = 0; i < n; i++) {
-			lm_point p = pp[i], nn;
-			double d2, r, J[3];
-			long j = pj[i];
+	sigma = m >= 3 ? 1.4826 * lm__select_kth(pr.res, m, m / 2, pv + 8 * cap, pv + 9 * cap)
+		       : 0.0;
+	sigma = fmax(sigma, s->tol_m / 3.0);
+	keep = 3.0 * sigma;
+	var = sigma * sigma;
+	/* The constraints within it, pair after pair. */
+	for (i = 0; i < pr.m; i++) {
+		const double px = pr.px[i], py = pr.py[i], nx = pr.nx[i], ny = pr.ny[i];
 
-			if (j < 0)
-				continue;
-			d2 = pd2[i];
-			nn = s->normal[j];
-			if (nn.x == 0.0 && nn.y == 0.0) {
-				/* Point to point, at a quarter of the weight, as in
-				 * the refinement; its noise is the spread (set by the
-				 * point-to-line residuals) and the sampling: a point
-				 * may land anywhere between two neighbours. */
-				double ux = p.x - pose->x, uy = p.y - pose->y;
-				double Jp[2][3] = { { 0.5, 0.0, -0.5 * uy }, { 0.0, 0.5, 0.5 * ux } };
-				double range, gap, v, w;
+		if (nx == 0.0 && ny == 0.0) {
+			/* Point to point, at a quarter of the weight, as in
+			 * the refinement; its noise is the spread (set by the
+			 * point-to-line residuals) and the sampling: a point
+			 * may land anywhere between two neighbours. r is
+			 * √d², d² the squared distance. */
+			double ux = px - pose->x, uy = py - pose->y;
+			double range = hypot(pr.qx[i], pr.qy[i]), gap, v, w;
 
-				if (pass == 0)
-					continue;
-				range = hypot(s->p[j].x, s->p[j].y);
-				gap = 0.5 * s->spacing * range;
-				v = sigma * sigma + gap * gap / 3.0;
-				if (sqrt(d2) > 3.0 * sqrt(v))
-					continue;
-				w = corr(s, range);
-				for (k = 0; k < 2; k++)
-					add_outer(A, Jp[k], w, v);
+			gap = 0.5 * s->spacing * range;
+			v = sigma * sigma + gap * gap / 3.0;
+			if (pr.r[i] > 3.0 * sqrt(v))
 				continue;
-			}
-			r = fabs(nn.x * (p.x - s->p[j].x) + nn.y * (p.y - s->p[j].y));
-			if (pass == 0) {
-				res[m++] = r;
-				continue;
-			}
-			if (r > keep)
-				continue;
-			J[0] = nn.x;
-			J[1] = nn.y;
-			J[2] = -nn.x * (p.y - pose->y) + nn.y * (p.x - pose->x);
-			add_outer(A, J, corr(s, hypot(s->p[j].x, s->p[j].y)), sigma * sigma);
+			w = corr(s, range);
+			info_row(&rows, acc, 0.5, 0.0, -0.5 * uy, w, v);
+			info_row(&rows, acc, 0.0, 0.5, 0.5 * ux, w, v);
+			continue;
 		}
+		if (pr.r[i] > keep)
+			continue;
+		info_row(&rows, acc, nx, ny, -nx * (py - pose->y) + ny * (px - pose->x),
+			 corr(s, hypot(pr.qx[i], pr.qy[i])), var);
 	}
-	for (k = 0; k < 3; k++) {
-		info[3 * k] = A[k][0];
-		info[3 * k + 1] = A[k][1];
-		info[3 * k + 2] = A[k][2];
-	}
-out:
-	if (res != stack_res) {
-		free(res);
-		free(pp);
-		free(pj);
-		free(pd2);
-	}
+	lm__info_rows_add(acc, &rows);
+	memcpy(info, acc, sizeof(acc));
+	if (pv != stack_pv)
+		free(pv);
 }
