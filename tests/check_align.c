@@ -2356,7 +2356,7 @@ START_TEST(test_info_rows_as_scalar)
 	tu_seed(67);
 	for (n = 0; n < N; n = n < 67 ? n + 1 : N) {
 		lm__info_rows r = { v, v + (N + 3), v + 2 * (N + 3), v + 3 * (N + 3),
-				    v + 4 * (N + 3), n };
+				    v + 4 * (N + 3), NULL, NULL, n };
 		double got[9], want[9];
 
 		for (i = 0; i < n; i++) {
@@ -2375,6 +2375,77 @@ START_TEST(test_info_rows_as_scalar)
 		lm__info_rows_add_scalar(want, &r);
 		ck_assert_msg(memcmp(got, want, sizeof(got)) == 0, "rows %zu", n);
 	}
+	free(v);
+}
+END_TEST
+
+/* lm__info_lines() and lm__info_line_residuals() (lanes) against their
+ * scalar code, bit for bit: pairs drawn freely, point-to-point ones none,
+ * a few, most; residuals above, at, below the kernel and NaN; walked as
+ * lm__information() walks them (a point-to-point pair passed over, the
+ * rows emptied when full) with little room and with much. */
+START_TEST(test_info_lines_as_scalar)
+{
+	enum { N = 300, ROOM = 40 };
+	double *v = malloc(8 * (N + 3) * sizeof(*v)), rv[2][7][ROOM + 3];
+	double got_res[N + 3], want_res[N + 3];
+	size_t m, i, lines, runs = 0;
+	int mix, rm;
+
+	ck_assert_ptr_nonnull(v);
+	tu_seed(71);
+	for (m = 0; m < N; m = m < 40 ? m + 1 : m + 37) {
+		for (mix = 0; mix < 3; mix++) {
+			lm__pairs o;
+			double keep = 0.05, x0 = tu_uniform(-3, 3), y0 = tu_uniform(-3, 3);
+
+			lm__pairs_on(&o, v, N + 3, INFINITY);
+			for (i = 0; i < m; i++) {
+				double a = tu_uniform(-M_PI, M_PI);
+				int line = mix == 0 ? 1 : mix == 1 ? i % 9 != 4 : i % 4 == 0;
+
+				o.px[i] = tu_uniform(-20, 20);
+				o.py[i] = tu_uniform(-20, 20);
+				o.qx[i] = o.px[i] + tu_uniform(-0.3, 0.3);
+				o.qy[i] = o.py[i] + tu_uniform(-0.3, 0.3);
+				o.nx[i] = line ? cos(a) : 0.0;
+				o.ny[i] = line ? (i % 13 == 6 ? 0.0 : sin(a)) : i % 8 == 2 ? -0.0 : 0.0;
+				o.r[i] = i % 11 == 5 ? keep : i % 17 == 3 ? NAN : tu_uniform(0.0, 0.1);
+			}
+			o.m = m;
+			memset(got_res, 0, sizeof(got_res));
+			memset(want_res, 0, sizeof(want_res));
+			lines = lm__info_line_residuals(got_res, &o);
+			ck_assert_uint_eq(lines, lm__info_line_residuals_scalar(want_res, &o));
+			ck_assert(memcmp(got_res, want_res, lines * sizeof(*got_res)) == 0);
+			for (rm = 0; rm < 2; rm++) {
+				size_t room = rm ? ROOM : 6, ig = 0, iw = 0;
+				lm__info_rows g = { rv[0][0], rv[0][1], rv[0][2], rv[0][3], rv[0][4],
+						    rv[0][5], rv[0][6], 0 };
+				lm__info_rows w = { rv[1][0], rv[1][1], rv[1][2], rv[1][3], rv[1][4],
+						    rv[1][5], rv[1][6], 0 };
+
+				while (ig < m) {
+					ig = lm__info_lines(&g, &o, ig, room, keep, x0, y0);
+					iw = lm__info_lines_scalar(&w, &o, iw, room, keep, x0, y0);
+					ck_assert_uint_eq(ig, iw);
+					ck_assert_uint_eq(g.n, w.n);
+					ck_assert_msg(memcmp(g.j0, w.j0, g.n * sizeof(double)) == 0 &&
+							      memcmp(g.j1, w.j1, g.n * sizeof(double)) == 0 &&
+							      memcmp(g.j2, w.j2, g.n * sizeof(double)) == 0 &&
+							      memcmp(g.qx, w.qx, g.n * sizeof(double)) == 0 &&
+							      memcmp(g.qy, w.qy, g.n * sizeof(double)) == 0,
+						      "m %zu mix %d room %zu at %zu", m, mix, room, ig);
+					if (g.n + 2 > room)
+						g.n = w.n = 0;
+					if (ig < m && o.nx[ig] == 0.0 && o.ny[ig] == 0.0)
+						ig = ++iw;
+					runs++;
+				}
+			}
+		}
+	}
+	ck_assert_uint_gt(runs, 1000);
 	free(v);
 }
 END_TEST
@@ -2473,6 +2544,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_pairs_sums_as_scalar);
 	tcase_add_test(core, test_information_as_scalar);
 	tcase_add_test(core, test_info_rows_as_scalar);
+	tcase_add_test(core, test_info_lines_as_scalar);
 	tcase_add_test(core, test_local_maxima_as_sorted);
 	suite_add_tcase(s, core);
 	return s;

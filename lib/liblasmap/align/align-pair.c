@@ -168,6 +168,39 @@ void lm__info_rows_add_scalar(double acc[9], const lm__info_rows *r)
 		info_row_add(acc, r->j0[i], r->j1[i], r->j2[i], r->w[i], r->v[i]);
 }
 
+size_t lm__info_line_residuals_scalar(double *res, const lm__pairs *o)
+{
+	size_t i, m = 0;
+
+	for (i = 0; i < o->m; i++) {
+		res[m] = o->r[i];
+		m += o->nx[i] != 0.0 || o->ny[i] != 0.0;
+	}
+	return m;
+}
+
+size_t lm__info_lines_scalar(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room,
+			     double keep, double x0, double y0)
+{
+	size_t k = r->n;
+
+	for (; i < o->m && k < room; i++) {
+		const double nx = o->nx[i], ny = o->ny[i];
+
+		if (nx == 0.0 && ny == 0.0)
+			break;
+		if (o->r[i] > keep)
+			continue;
+		r->j0[k] = nx;
+		r->j1[k] = ny;
+		r->j2[k] = -nx * (o->py[i] - y0) + ny * (o->px[i] - x0);
+		r->qx[k] = o->qx[i];
+		r->qy[k++] = o->qy[i];
+	}
+	r->n = k;
+	return i;
+}
+
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
 #define PAIR_LANES 1
@@ -594,6 +627,76 @@ static void info_rows_avx2(double acc[9], const lm__info_rows *r)
 	for (; i < r->n; i++)
 		info_row_add(acc, r->j0[i], r->j1[i], r->j2[i], r->w[i], r->v[i]);
 }
+
+/* The pairs' (nx, ny) != (0, 0) of four pairs from i, as a mask vector. */
+__attribute__((target("avx2"), always_inline))
+static inline __m256d line_lanes(const lm__pairs *o, size_t i)
+{
+	const __m256d zero = _mm256_setzero_pd();
+
+	return _mm256_or_pd(_mm256_cmp_pd(_mm256_loadu_pd(o->nx + i), zero, _CMP_NEQ_UQ),
+			    _mm256_cmp_pd(_mm256_loadu_pd(o->ny + i), zero, _CMP_NEQ_UQ));
+}
+
+/* lm__info_line_residuals_scalar() four pairs a step: the line pairs'
+ * lanes moved to the front and stored at the end of res. */
+__attribute__((target("avx2")))
+static size_t info_line_residuals_avx2(double *res, const lm__pairs *o)
+{
+	size_t i, m = 0;
+
+	for (i = 0; i + 4 <= o->m; i += 4) {
+		int ml = _mm256_movemask_pd(line_lanes(o, i));
+
+		keep4(res + m, _mm256_loadu_pd(o->r + i),
+		      _mm256_load_si256((const __m256i *)lm__lanes_keep[ml]));
+		m += lm__lanes_kept[ml];
+	}
+	for (; i < o->m; i++) {
+		res[m] = o->r[i];
+		m += o->nx[i] != 0.0 || o->ny[i] != 0.0;
+	}
+	return m;
+}
+
+/* lm__info_lines_scalar() four pairs a step while all four are lines
+ * and the rows have room for them: j2 in lanes, the rows kept moved to
+ * the front and stored at the end of r's arrays; the scalar code from
+ * the first four with a point-to-point pair on. */
+__attribute__((target("avx2")))
+static size_t info_lines_avx2(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room,
+			      double keep, double x0, double y0)
+{
+	const __m256d vkeep = _mm256_set1_pd(keep), vx0 = _mm256_set1_pd(x0);
+	const __m256d vy0 = _mm256_set1_pd(y0), sign = _mm256_set1_pd(-0.0);
+	size_t k = r->n;
+
+	for (; i + 4 <= o->m && k + 4 <= room; i += 4) {
+		__m256d nx, ny, j2;
+		__m256i pk;
+		int mk;
+
+		if (_mm256_movemask_pd(line_lanes(o, i)) != 0xf)
+			break;
+		nx = _mm256_loadu_pd(o->nx + i);
+		ny = _mm256_loadu_pd(o->ny + i);
+		/* not above keep (NaN kept, as the scalar test keeps it) */
+		mk = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(o->r + i), vkeep, _CMP_NGT_UQ));
+		j2 = _mm256_add_pd(
+			_mm256_mul_pd(_mm256_xor_pd(nx, sign),
+				      _mm256_sub_pd(_mm256_loadu_pd(o->py + i), vy0)),
+			_mm256_mul_pd(ny, _mm256_sub_pd(_mm256_loadu_pd(o->px + i), vx0)));
+		pk = _mm256_load_si256((const __m256i *)lm__lanes_keep[mk]);
+		keep4(r->j0 + k, nx, pk);
+		keep4(r->j1 + k, ny, pk);
+		keep4(r->j2 + k, j2, pk);
+		keep4(r->qx + k, _mm256_loadu_pd(o->qx + i), pk);
+		keep4(r->qy + k, _mm256_loadu_pd(o->qy + i), pk);
+		k += lm__lanes_kept[mk];
+	}
+	r->n = k;
+	return lm__info_lines_scalar(r, o, i, room, keep, x0, y0);
+}
 #endif
 
 /* Either o's pairs (f NULL) or f's. */
@@ -658,4 +761,23 @@ void lm__info_rows_add(double acc[9], const lm__info_rows *r)
 	}
 #endif
 	lm__info_rows_add_scalar(acc, r);
+}
+
+size_t lm__info_line_residuals(double *res, const lm__pairs *o)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2"))
+		return info_line_residuals_avx2(res, o);
+#endif
+	return lm__info_line_residuals_scalar(res, o);
+}
+
+size_t lm__info_lines(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room, double keep,
+		      double x0, double y0)
+{
+#ifdef PAIR_LANES
+	if (__builtin_cpu_supports("avx2"))
+		return info_lines_avx2(r, o, i, room, keep, x0, y0);
+#endif
+	return lm__info_lines_scalar(r, o, i, room, keep, x0, y0);
 }

@@ -307,21 +307,6 @@ size_t lm__split_scalar(double *lo, double *hi, const double *x, size_t n, doubl
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 		     size_t n, const lm_pose *pose);
 
-/* The information's constraints, a row each: the Jacobian's row
- * (j0 j1 j2), its weight w and its noise's variance v; n of them (the
- * arrays have room for 3 more). */
-typedef struct lm__info_rows {
-	double *j0, *j1, *j2, *w, *v;
-	size_t n;
-} lm__info_rows;
-
-/* Each row's w J Jᵀ / v added to the 3 × 3 sums acc (row-major), entry
- * by entry ((w j_a) j_b / v as rounded in that order) and row after row:
- * each entry the same serial sum. */
-void lm__info_rows_add(double acc[9], const lm__info_rows *r);
-/* The same by the scalar expressions alone (the reference of the lanes). */
-void lm__info_rows_add_scalar(double acc[9], const lm__info_rows *r);
-
 /* The last resort when every hypothesis failed (clutter hides the wall
  * directions the rotation search relies on, and the estimate is too far
  * off for least squares to come back): least squares from the estimate
@@ -636,6 +621,38 @@ void lm__pairs_normal_equations_scalar(double ab[9], const lm__pairs *o, double 
 void lm__pairs_centroid(double cw[3], const lm__pairs *o, double keep);
 /* The same by the scalar expressions alone. */
 void lm__pairs_centroid_scalar(double cw[3], const lm__pairs *o, double keep);
+
+/* ---- the information's constraints (align-refine.c, in lanes in align-pair.c) ---- */
+
+/* The information's constraints, a row each: the Jacobian's row
+ * (j0 j1 j2), its weight w and its noise's variance v, and the pair's
+ * surface point (qx, qy), which the weight is made of; n of them (the
+ * arrays have room for 3 more). */
+typedef struct lm__info_rows {
+	double *j0, *j1, *j2, *w, *v, *qx, *qy;
+	size_t n;
+} lm__info_rows;
+
+/* The residuals of o's point-to-line pairs into res, in order; their
+ * count. */
+size_t lm__info_line_residuals(double *res, const lm__pairs *o);
+size_t lm__info_line_residuals_scalar(double *res, const lm__pairs *o);
+
+/* From o's pair i on, the rows of its point-to-line pairs whose residual
+ * is not above keep appended to r (j0 = nx, j1 = ny, j2 = -nx (py - y0)
+ * + ny (px - x0), and qx, qy; w and v not set), until the first
+ * point-to-point pair, the last pair or room rows: where it stopped. */
+size_t lm__info_lines(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room, double keep,
+		      double x0, double y0);
+size_t lm__info_lines_scalar(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room,
+			     double keep, double x0, double y0);
+
+/* Each row's w J Jᵀ / v added to the 3 × 3 sums acc (row-major), entry
+ * by entry ((w j_a) j_b / v as rounded in that order) and row after row:
+ * each entry the same serial sum. */
+void lm__info_rows_add(double acc[9], const lm__info_rows *r);
+/* The same by the scalar expressions alone (the reference of the lanes). */
+void lm__info_rows_add_scalar(double acc[9], const lm__info_rows *r);
 /* ---- the view check's rays, and its points a block at a time ---- */
 
 /* What lm__view_check() reads of a polar view's ray j, in one place: its

@@ -272,21 +272,17 @@ static double corr(const lm__surface *s, double range)
 /* Rows the information adds at a time. */
 #define INFO_ROWS 128
 
-/* One constraint row into r, the full rows added to acc first. */
-static inline void info_row(lm__info_rows *r, double acc[9], double j0, double j1, double j2,
-			    double w, double v)
+/* One point-to-point row into r. */
+static inline void info_row(lm__info_rows *r, double j0, double j1, double j2, double w,
+			    double v)
 {
-	size_t k = r->n;
+	size_t k = r->n++;
 
 	r->j0[k] = j0;
 	r->j1[k] = j1;
 	r->j2[k] = j2;
 	r->w[k] = w;
 	r->v[k] = v;
-	if (++r->n == INFO_ROWS) {
-		lm__info_rows_add(acc, r);
-		r->n = 0;
-	}
 }
 
 void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
@@ -296,12 +292,12 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	 * arrays, as the refinement's; the rows a block at a time. */
 	const size_t cap = n + 3;
 	double stack_pv[10 * (STACK_PAIRS + 3)], *pv = stack_pv;
-	double rv[5][INFO_ROWS + 3];
-	lm__info_rows rows = { rv[0], rv[1], rv[2], rv[3], rv[4], 0 };
+	double rv[7][INFO_ROWS + 3];
+	lm__info_rows rows = { rv[0], rv[1], rv[2], rv[3], rv[4], rv[5], rv[6], 0 };
 	double c = cos(pose->theta), sn = sin(pose->theta), acc[9] = { 0 };
 	double sigma, keep, var;
 	lm__pairs pr;
-	size_t i, m = 0;
+	size_t i, k, m;
 
 	memset(info, 0, 9 * sizeof(*info));
 	if (n > STACK_PAIRS && !(pv = malloc(10 * cap * sizeof(*pv))))
@@ -312,41 +308,44 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 	lm__pairs_on(&pr, pv, cap, INFINITY);
 	pairs_of(&pr, s, pts, n, 1, pose, c, sn, 0.2);
 	/* The residual spread, of the point-to-line pairs. */
-	for (i = 0; i < pr.m; i++) {
-		pr.res[m] = pr.r[i];
-		m += pr.nx[i] != 0.0 || pr.ny[i] != 0.0;
-	}
+	m = lm__info_line_residuals(pr.res, &pr);
 	sigma = m >= 3 ? 1.4826 * lm__select_kth(pr.res, m, m / 2, pv + 8 * cap, pv + 9 * cap)
 		       : 0.0;
 	sigma = fmax(sigma, s->tol_m / 3.0);
 	keep = 3.0 * sigma;
 	var = sigma * sigma;
-	/* The constraints within it, pair after pair. */
-	for (i = 0; i < pr.m; i++) {
-		const double px = pr.px[i], py = pr.py[i], nx = pr.nx[i], ny = pr.ny[i];
+	/* The constraints within it, pair after pair: runs of point-to-line
+	 * pairs, then a point-to-point one. */
+	for (i = 0; i < pr.m;) {
+		size_t k0 = rows.n;
 
-		if (nx == 0.0 && ny == 0.0) {
+		i = lm__info_lines(&rows, &pr, i, INFO_ROWS, keep, pose->x, pose->y);
+		for (k = k0; k < rows.n; k++) {
+			rows.w[k] = corr(s, hypot(rows.qx[k], rows.qy[k]));
+			rows.v[k] = var;
+		}
+		if (rows.n + 2 > INFO_ROWS) {
+			lm__info_rows_add(acc, &rows);
+			rows.n = 0;
+		}
+		if (i < pr.m && pr.nx[i] == 0.0 && pr.ny[i] == 0.0) {
 			/* Point to point, at a quarter of the weight, as in
 			 * the refinement; its noise is the spread (set by the
 			 * point-to-line residuals) and the sampling: a point
 			 * may land anywhere between two neighbours. r is
 			 * √d², d² the squared distance. */
-			double ux = px - pose->x, uy = py - pose->y;
+			double ux = pr.px[i] - pose->x, uy = pr.py[i] - pose->y;
 			double range = hypot(pr.qx[i], pr.qy[i]), gap, v, w;
 
 			gap = 0.5 * s->spacing * range;
 			v = sigma * sigma + gap * gap / 3.0;
-			if (pr.r[i] > 3.0 * sqrt(v))
-				continue;
-			w = corr(s, range);
-			info_row(&rows, acc, 0.5, 0.0, -0.5 * uy, w, v);
-			info_row(&rows, acc, 0.0, 0.5, 0.5 * ux, w, v);
-			continue;
+			if (!(pr.r[i] > 3.0 * sqrt(v))) {
+				w = corr(s, range);
+				info_row(&rows, 0.5, 0.0, -0.5 * uy, w, v);
+				info_row(&rows, 0.0, 0.5, 0.5 * ux, w, v);
+			}
+			i++;
 		}
-		if (pr.r[i] > keep)
-			continue;
-		info_row(&rows, acc, nx, ny, -nx * (py - pose->y) + ny * (px - pose->x),
-			 corr(s, hypot(pr.qx[i], pr.qy[i])), var);
 	}
 	lm__info_rows_add(acc, &rows);
 	memcpy(info, acc, sizeof(acc));
