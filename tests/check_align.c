@@ -1036,6 +1036,53 @@ START_TEST(test_same_answers_on_any_threads)
 }
 END_TEST
 
+/* Runs told the scans' keys (lm__aligner_run_keyed(), as the mapper
+ * runs them) answer as runs that hash the scans, bit for bit, views reused
+ * or not: chain steps, steps over a scan, a key for one side only, with
+ * and without the projection filter (whose copies hash their own). */
+START_TEST(test_keyed_runs_as_unkeyed)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	size_t f, k, runs = 0;
+	int filt;
+
+	for (filt = 0; filt < 2; filt++)
+		for (f = 0; f < 2; f++) {
+			lm_scan *scan[16] = { NULL };
+			unsigned long long key[16];
+			lm_pose odom[16];
+			lm_aligner *plain, *keyed;
+			size_t n = read_log(scan, odom, 16, logs[f]);
+
+			o.projection_filter = filt;
+			ck_assert_int_eq(lm_aligner_new(&plain, &o), 0);
+			ck_assert_int_eq(lm_aligner_new(&keyed, &o), 0);
+			for (k = 0; k < n; k++)
+				key[k] = lm__scan_key(scan[k]);
+			for (k = 0; k + 1 < n; k++) {
+				size_t from = k % 3 == 2 && k > 0 ? k - 1 : k;
+				lm_pose est = lm_pose_between(&odom[from], &odom[k + 1]);
+				lm_align_result want, got;
+				int rw = lm_aligner_run(plain, &want, scan[from], scan[k + 1], &est);
+				int rg = lm__aligner_run_keyed(keyed, &got, scan[from],
+							       k % 4 == 3 ? NULL : &key[from],
+							       scan[k + 1], &key[k + 1], &est);
+
+				ck_assert_int_eq(rw, rg);
+				if (rw == 0)
+					same_result(&want, &got);
+				runs += rw == 0;
+			}
+			lm_aligner_free(plain);
+			lm_aligner_free(keyed);
+			for (k = 0; k < n; k++)
+				lm_scan_free(scan[k]);
+		}
+	ck_assert_uint_ge(runs, 20);
+}
+END_TEST
+
 /* A lean aligner (the mapper's) makes no angle curves for an answer its
  * local fit gives: that answer the same bit for bit but for the rotation
  * peak and the main direction (NaN) and nothing to draw; a searched one
@@ -2533,6 +2580,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_place_as_scalar);
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
+	tcase_add_test(core, test_keyed_runs_as_unkeyed);
 	tcase_add_test(core, test_information_left_out);
 	tcase_add_test(core, test_pair_rays_as_scalar);
 	tcase_add_test(core, test_view_check_as_scalar);

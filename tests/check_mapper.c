@@ -14,6 +14,7 @@
 
 #include <lasmap.h>
 
+#include "align-private.h"
 #include "mapper-private.h"
 #include "scene.h"
 #include "test-util.h"
@@ -833,7 +834,7 @@ static void map_freiburg(unsigned threads, int odometry, lm_stamped_pose *traj,
 	lm_carmen_reader *r;
 	lm_carmen_record rec;
 	lm_mapper *m;
-	size_t n = 0;
+	size_t n = 0, i;
 	int rc;
 
 	o.align.threads = threads;
@@ -850,6 +851,9 @@ static void map_freiburg(unsigned threads, int odometry, lm_stamped_pose *traj,
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, FR_N, m), 0);
 	lm_mapper_get_stats(st, m);
+	/* The keys the runs were told, made once: the map's copies' own. */
+	for (i = 0; i < n; i++)
+		ck_assert(m->key[i] == lm__scan_key(lm_map_scan(m->map, i)));
 	lm_mapper_free(m);
 }
 
@@ -909,6 +913,9 @@ static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, FR_N, m), 0);
 	lm_mapper_get_stats(st, m);
+	/* The keys the runs were told, made once: the map's copies' own. */
+	for (i = 0; i < n; i++)
+		ck_assert(m->key[i] == lm__scan_key(lm_map_scan(m->map, i)));
 	lm_mapper_free(m);
 	for (i = 0; i < n; i++)
 		lm_scan_free(scan[i]);

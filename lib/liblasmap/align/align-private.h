@@ -229,6 +229,13 @@ void lm__view_free(lm__view *v);
 /* What a view is made of, hashed (align.c): equal keys, equal views. */
 unsigned long long lm__scan_key(const lm_scan *s);
 
+/* lm_aligner_run() told the scans' keys (lm__scan_key() of ref and cur,
+ * or NULL: made here), for a caller that keeps each scan's key, made
+ * once: the same answers. */
+int lm__aligner_run_keyed(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
+			  const unsigned long long *kref, const lm_scan *cur,
+			  const unsigned long long *kcur, const lm_pose *estimate);
+
 /* A scan's view made before its run, on any thread (align-made.c): the
  * view lm__view_build() makes, with the normals lm__surface_normals()
  * would make kept aside, so that a run sees them only where it would

@@ -954,10 +954,13 @@ void lm__aligner_offer(lm_aligner *a, lm__made_view *mv)
 	a->offer = mv;
 }
 
-/* The views of ref and cur, reusing the last run's where they match. */
-static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
+/* The views of ref and cur, reusing the last run's where they match;
+ * their keys (lm__scan_key()) from kref, kcur where given. */
+static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
+		     const unsigned long long *kref, const unsigned long long *kcur)
 {
-	unsigned long long kr = lm__scan_key(ref), kc = lm__scan_key(cur);
+	unsigned long long kr = kref ? *kref : lm__scan_key(ref);
+	unsigned long long kc = kcur ? *kcur : lm__scan_key(cur);
 	int ir = find_view(a, kr, -1), ic, rc;
 
 	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);
@@ -1048,6 +1051,13 @@ static int filtered(lm_scan **rf, lm_scan **cf, const lm_scan *ref, const lm_sca
 int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 		   const lm_scan *cur, const lm_pose *estimate)
 {
+	return lm__aligner_run_keyed(a, out, ref, NULL, cur, NULL, estimate);
+}
+
+int lm__aligner_run_keyed(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
+			  const unsigned long long *kref, const lm_scan *cur,
+			  const unsigned long long *kcur, const lm_pose *estimate)
+{
 	static const lm_pose zero = { 0.0, 0.0, 0.0 };
 	lm_scan *rf = NULL, *cf = NULL;
 	lm__view *vr, *vc;
@@ -1072,6 +1082,7 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 			goto out;
 		ref = rf;
 		cur = cf;
+		kref = kcur = NULL; /* the copies' keys are their own */
 	}
 	a->nr = valid_points(a->pr, ref);
 	a->nc = valid_points(a->pc, cur);
@@ -1080,7 +1091,7 @@ int lm_aligner_run(lm_aligner *a, lm_align_result *out, const lm_scan *ref,
 				  a->nr, a->nc);
 		goto out;
 	}
-	if ((rc = get_views(a, ref, cur)) < 0)
+	if ((rc = get_views(a, ref, cur, kref, kcur)) < 0)
 		goto out;
 	vr = &a->view[a->vref];
 	vc = &a->view[a->vcur];
@@ -1134,7 +1145,7 @@ static int sweep_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur)
 	if (a->nr < a->o.k + 2 || a->nc < a->o.k + 2)
 		return lm_error_set(LM_EEMPTY, "too few valid points to align (%zu and %zu)",
 				    a->nr, a->nc);
-	if ((rc = get_views(a, ref, cur)) < 0)
+	if ((rc = get_views(a, ref, cur, NULL, NULL)) < 0)
 		return rc;
 	if ((rc = lm__surface_normals(&a->view[a->vref].surf)) < 0 ||
 	    (rc = lm__surface_normals(&a->view[a->vcur].surf)) < 0)

@@ -368,6 +368,7 @@ static int submit(lm_mapper *m, size_t i)
 	job->search = drift_large(m, i);
 	m->wide_searches += (size_t)job->search;
 	job->scan = lm_map_scan(m->map, i);
+	job->key = m->key[i];
 	for (k = 0; k < nchosen; k++) {
 		size_t j = chosen[k], c;
 		lm__loop_try *t = &job->t[job->ntries];

@@ -167,6 +167,7 @@ typedef struct lm__loop_job {
 	double info_least;   /* the worker makes the information from this on */
 	int search;          /* 1: the drift is too large to seed from ti */
 	const lm_scan *scan; /* the map's copy, which never moves */
+	unsigned long long key; /* its lm__scan_key() */
 	size_t ntries;
 	lm__loop_try t[LM__LOOP_MAX_TRIES];
 	int state;           /* LM__JOB_*, under the worker's lock */
@@ -218,6 +219,9 @@ struct lm_mapper {
 	lm_aligner *al, *wide, *loop;
 	lm_map *map;            /* the scans (sensor frame) at their poses */
 	size_t n, cap;
+	/* key[i]: lm__scan_key() of the map's copy of scan i, made once (the
+	 * copies never change): what the aligners would hash at every run. */
+	unsigned long long *key;
 	lm_stamped_pose *traj;
 	lm_pose *odom;          /* the odometry given with each scan */
 	unsigned char *has_odom;

@@ -40,10 +40,11 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		 * where it is large, the whole hypothesis search around the
 		 * prediction when least squares do not make a loop edge. */
 		lm__aligner_local_only(al, 1);
-		t->rc = lm_aligner_run(al, &r, t->view, job->scan, &here);
+		t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key, &here);
 		lm__aligner_local_only(al, 0);
 		if (t->search && (t->rc < 0 || r.score < job->least))
-			t->rc = lm_aligner_run(al, &r, t->view, job->scan, NULL);
+			t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key,
+						      NULL);
 		if (t->rc < 0)
 			continue;
 		t->score = r.score;

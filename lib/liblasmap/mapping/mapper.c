@@ -132,8 +132,9 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 
 	start_attempt(out, est);
 	if (mode == LM_MAPPER_CHAIN) {
-		chain_attempt(out, lm_aligner_run(al, &r, scan_at(m, i - 1), scan_at(m, i),
-						  trusted ? est : NULL), &r);
+		chain_attempt(out, lm__aligner_run_keyed(al, &r, scan_at(m, i - 1), &m->key[i - 1],
+							 scan_at(m, i), &m->key[i],
+							 trusted ? est : NULL), &r);
 		keep_within_reach(out, window_of(m, al));
 		return;
 	} else {
@@ -145,8 +146,8 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 		out->rc = lm__local_view(&view, m->map, m->good + first, m->ngood - first,
 					 &predicted, lm_scan_max_range(scan_at(m, i)));
 		if (out->rc == 0)
-			out->rc = lm_aligner_run(al, &r, view, scan_at(m, i),
-						 trusted ? &zero_pose : NULL);
+			out->rc = lm__aligner_run_keyed(al, &r, view, NULL, scan_at(m, i),
+							&m->key[i], trusted ? &zero_pose : NULL);
 		lm_scan_free(view);
 		if (out->rc < 0)
 			return;
@@ -168,7 +169,8 @@ static void try_skip(lm_mapper *m, size_t i, const lm_pose *est, lm__attempt *ou
 	lm_align_result r;
 
 	start_attempt(out, est);
-	out->rc = lm_aligner_run(m->al, &r, scan_at(m, i - 2), scan_at(m, i), &est2);
+	out->rc = lm__aligner_run_keyed(m->al, &r, scan_at(m, i - 2), &m->key[i - 2], scan_at(m, i),
+					&m->key[i], &est2);
 	if (out->rc < 0)
 		return;
 	{
@@ -557,6 +559,7 @@ void lm_mapper_free(lm_mapper *m)
 	free(m->good);
 	free(m->step);
 	free(m->step_info);
+	free(m->key);
 	free(m->cov);
 	free(m);
 }
@@ -582,6 +585,7 @@ static int reserve(lm_mapper *m)
 	GROW(m->step, cap);
 	GROW(m->step_info, cap);
 	GROW(m->cov, cap);
+	GROW(m->key, cap);
 	m->cap = cap;
 	return 0;
 }
@@ -609,6 +613,7 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 	 * sensor frame, is the one aligned. */
 	if ((rc = lm_map_add(m->map, scan, i ? &m->traj[i - 1].pose : &zero_pose)) < 0)
 		return rc;
+	m->key[i] = lm__scan_key(scan_at(m, i));
 	m->n++;
 	m->traj[i].t = lm_scan_timestamp(scan);
 	m->traj[i].pose = zero_pose;
