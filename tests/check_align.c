@@ -1036,6 +1036,65 @@ START_TEST(test_same_answers_on_any_threads)
 }
 END_TEST
 
+/* The FNV-1a of lm__scan_key() of old, word by word in one loop. */
+static unsigned long long ref_scan_key(const lm_scan *s)
+{
+	unsigned long long h = 1469598103934665603ULL, w;
+	size_t i;
+
+	w = (unsigned long long)s->n * 2u + (unsigned long long)(s->polar != 0);
+	h = (h ^ w) * 1099511628211ULL;
+	memcpy(&w, &s->start_angle, 8);
+	h = (h ^ w) * 1099511628211ULL;
+	memcpy(&w, &s->step, 8);
+	h = (h ^ w) * 1099511628211ULL;
+	for (i = 0; i < s->n; i++) {
+		h = (h ^ s->status[i]) * 1099511628211ULL;
+		if (s->range) {
+			memcpy(&w, &s->range[i], 8);
+			h = (h ^ w) * 1099511628211ULL;
+		}
+		memcpy(&w, &s->point[i].x, 8);
+		h = (h ^ w) * 1099511628211ULL;
+		memcpy(&w, &s->point[i].y, 8);
+		h = (h ^ w) * 1099511628211ULL;
+	}
+	return h;
+}
+
+/* lm__scan_key() is the FNV-1a it always was (the keys the views were
+ * ever told apart by): polar scans of odd and even ray counts, invalid
+ * rays, and point scans (no readings). */
+START_TEST(test_scan_key_as_fnv)
+{
+	size_t n, i;
+	lm_point pts[40];
+
+	tu_seed(73);
+	for (n = 1; n <= 40; n++) {
+		lm_scan *s, *p;
+		unsigned long long k;
+
+		ck_assert_int_eq(lm_scan_new(&s, n, -1.2, 0.05, 20.0), 0);
+		for (i = 0; i < n; i++) {
+			ck_assert_int_eq(lm_scan_set_range(s, i, i % 5 == 3 ? 0.0 : tu_uniform(0.2, 19.0)),
+					 0);
+			pts[i].x = tu_uniform(-9, 9);
+			pts[i].y = tu_uniform(-9, 9);
+		}
+		ck_assert_int_eq(lm_scan_new_points(&p, pts, n), 0);
+		ck_assert(lm__scan_key(s) == ref_scan_key(s));
+		ck_assert(lm__scan_key(p) == ref_scan_key(p));
+		k = lm__scan_key(s);
+		ck_assert_int_eq(lm_scan_set_range(s, n - 1, 3.25), 0);
+		ck_assert(lm__scan_key(s) == ref_scan_key(s));
+		ck_assert(lm__scan_key(s) != k);
+		lm_scan_free(s);
+		lm_scan_free(p);
+	}
+}
+END_TEST
+
 /* Runs told the scans' keys (lm__aligner_run_keyed(), as the mapper
  * runs them) answer as runs that hash the scans, bit for bit, views reused
  * or not: chain steps, steps over a scan, a key for one side only, with
@@ -2581,6 +2640,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
 	tcase_add_test(core, test_keyed_runs_as_unkeyed);
+	tcase_add_test(core, test_scan_key_as_fnv);
 	tcase_add_test(core, test_information_left_out);
 	tcase_add_test(core, test_pair_rays_as_scalar);
 	tcase_add_test(core, test_view_check_as_scalar);

@@ -890,26 +890,54 @@ static size_t valid_points(lm_point *out, const lm_scan *s)
 }
 
 /* FNV-1a over what a scan's view is made of: its geometry, readings and
- * statuses. */
+ * statuses, word by word. */
+#define FNV_PRIME 1099511628211ULL
+
+static inline unsigned long long fnv_word(unsigned long long h, double x)
+{
+	unsigned long long w;
+
+	memcpy(&w, &x, sizeof(w));
+	return (h ^ w) * FNV_PRIME;
+}
+
+/* The rays of s into h, each its status, reading (with_range) and
+ * point in turn: a loop of its own per kind of scan, two rays a step. */
+static inline __attribute__((always_inline)) unsigned long long
+key_rays(unsigned long long h, const lm_scan *s, int with_range)
+{
+	const unsigned char *st = s->status;
+	const double *rg = s->range;
+	const lm_point *pt = s->point;
+	size_t i, n = s->n;
+
+	for (i = 0; i + 2 <= n; i += 2) {
+		h = (h ^ st[i]) * FNV_PRIME;
+		if (with_range)
+			h = fnv_word(h, rg[i]);
+		h = fnv_word(fnv_word(h, pt[i].x), pt[i].y);
+		h = (h ^ st[i + 1]) * FNV_PRIME;
+		if (with_range)
+			h = fnv_word(h, rg[i + 1]);
+		h = fnv_word(fnv_word(h, pt[i + 1].x), pt[i + 1].y);
+	}
+	for (; i < n; i++) {
+		h = (h ^ st[i]) * FNV_PRIME;
+		if (with_range)
+			h = fnv_word(h, rg[i]);
+		h = fnv_word(fnv_word(h, pt[i].x), pt[i].y);
+	}
+	return h;
+}
+
 unsigned long long lm__scan_key(const lm_scan *s)
 {
 	unsigned long long h = 1469598103934665603ULL, w;
-	size_t i;
 
-#define MIX(x) do { memcpy(&w, &(x), sizeof(w)); h = (h ^ w) * 1099511628211ULL; } while (0)
 	w = (unsigned long long)s->n * 2u + (unsigned long long)(s->polar != 0);
-	h = (h ^ w) * 1099511628211ULL;
-	MIX(s->start_angle);
-	MIX(s->step);
-	for (i = 0; i < s->n; i++) {
-		h = (h ^ s->status[i]) * 1099511628211ULL;
-		if (s->range)
-			MIX(s->range[i]);
-		MIX(s->point[i].x);
-		MIX(s->point[i].y);
-	}
-#undef MIX
-	return h;
+	h = (h ^ w) * FNV_PRIME;
+	h = fnv_word(fnv_word(h, s->start_angle), s->step);
+	return s->range ? key_rays(h, s, 1) : key_rays(h, s, 0);
 }
 
 static int find_view(const lm_aligner *a, unsigned long long k, int not)
