@@ -659,10 +659,10 @@ static size_t info_line_residuals_avx2(double *res, const lm__pairs *o)
 	return m;
 }
 
-/* lm__info_lines_scalar() four pairs a step while the rows have room
- * for them: j2 in lanes, the rows kept moved to the front and stored at
- * the end of r's arrays; four with a point-to-point pair give the line
- * lanes before it and end there. */
+/* lm__info_lines_scalar() four pairs a step while all four are lines
+ * and the rows have room for them: j2 in lanes, the rows kept moved to
+ * the front and stored at the end of r's arrays; the scalar code from
+ * the first four with a point-to-point pair on. */
 __attribute__((target("avx2")))
 static size_t info_lines_avx2(lm__info_rows *r, const lm__pairs *o, size_t i, size_t room,
 			      double keep, double x0, double y0)
@@ -674,19 +674,14 @@ static size_t info_lines_avx2(lm__info_rows *r, const lm__pairs *o, size_t i, si
 	for (; i + 4 <= o->m && k + 4 <= room; i += 4) {
 		__m256d nx, ny, j2;
 		__m256i pk;
-		int ml = _mm256_movemask_pd(line_lanes(o, i)), lines = 4, mk;
+		int mk;
 
-		if (ml != 0xf) {
-			/* the lanes before the first point-to-point pair */
-			lines = __builtin_ctz(~ml);
-			if (lines == 0)
-				break;
-		}
+		if (_mm256_movemask_pd(line_lanes(o, i)) != 0xf)
+			break;
 		nx = _mm256_loadu_pd(o->nx + i);
 		ny = _mm256_loadu_pd(o->ny + i);
 		/* not above keep (NaN kept, as the scalar test keeps it) */
-		mk = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(o->r + i), vkeep, _CMP_NGT_UQ)) &
-		     ((1 << lines) - 1);
+		mk = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(o->r + i), vkeep, _CMP_NGT_UQ));
 		j2 = _mm256_add_pd(
 			_mm256_mul_pd(_mm256_xor_pd(nx, sign),
 				      _mm256_sub_pd(_mm256_loadu_pd(o->py + i), vy0)),
@@ -698,10 +693,6 @@ static size_t info_lines_avx2(lm__info_rows *r, const lm__pairs *o, size_t i, si
 		keep4(r->qx + k, _mm256_loadu_pd(o->qx + i), pk);
 		keep4(r->qy + k, _mm256_loadu_pd(o->qy + i), pk);
 		k += lm__lanes_kept[mk];
-		if (lines < 4) {
-			r->n = k;
-			return i + (size_t)lines;
-		}
 	}
 	r->n = k;
 	return lm__info_lines_scalar(r, o, i, room, keep, x0, y0);
