@@ -2362,7 +2362,7 @@ START_TEST(test_information_as_scalar)
 {
 	static const size_t beams[] = { 181, 361, 1081 };
 	tu_scene scenes[2];
-	size_t sc, b, t, ppairs = 0, lpairs = 0, cases = 0;
+	size_t sc, b, t, ppairs = 0, lpairs = 0, cases = 0, big = 0;
 
 	tu_scene_room(&scenes[0]);
 	tu_scene_clutter(&scenes[1], 7);
@@ -2407,6 +2407,7 @@ START_TEST(test_information_as_scalar)
 				ck_assert_int_eq(lm__surface_normals(&v.surf), 0);
 				ck_assert_int_eq(v.surf.projective, !points);
 				d = lm_pose_between(&pa, &pb);
+				big += n > 768; /* the heap's arrays */
 				for (k = 0; k < 4; k++) {
 					/* the answer, near it, off it, and no points */
 					lm_pose q = d;
@@ -2446,6 +2447,7 @@ START_TEST(test_information_as_scalar)
 	ck_assert_uint_gt(ppairs, 100);
 	ck_assert_uint_gt(lpairs, 1000);
 	ck_assert_uint_gt(cases, 2 * 3 * 6 * 3 / 2);
+	ck_assert_uint_gt(big, 3);
 }
 END_TEST
 
