@@ -724,6 +724,31 @@ START_TEST(test_loop_search_radius)
 }
 END_TEST
 
+/* The loop searches' options: their own windows, one thread, and no more
+ * than LOOP_ROTATIONS and LOOP_SHIFTS hypotheses (fewer if the chain's
+ * take fewer). */
+START_TEST(test_loop_align_options)
+{
+	lm_align_options chain = LM_ALIGN_OPTIONS_INIT, loop;
+
+	chain.threads = 2;
+	lm__loop_align_options(&loop, &chain);
+	ck_assert_uint_eq(loop.rotation_hypotheses, LM__LOOP_ROTATIONS);
+	ck_assert_uint_eq(loop.shift_hypotheses, LM__LOOP_SHIFTS);
+	ck_assert_uint_lt(loop.rotation_hypotheses, chain.rotation_hypotheses);
+	ck_assert_uint_lt(loop.shift_hypotheses, chain.shift_hypotheses);
+	ck_assert_uint_eq(loop.threads, 1);
+	ck_assert_double_eq(loop.window_m, LM__LOOP_WINDOW_M);
+	ck_assert_double_eq(loop.window_deg, LM__LOOP_WINDOW_DEG);
+	ck_assert_double_eq(loop.match_distance_m, chain.match_distance_m);
+	chain.rotation_hypotheses = 1;
+	chain.shift_hypotheses = 1;
+	lm__loop_align_options(&loop, &chain);
+	ck_assert_uint_eq(loop.rotation_hypotheses, 1);
+	ck_assert_uint_eq(loop.shift_hypotheses, 1);
+}
+END_TEST
+
 /* The worst error of the mapped steps against the true poses truth[n]. */
 static void worst_step(const lm_mapper *m, const lm_pose *truth, size_t n, double *et,
 		       double *er)
@@ -1047,6 +1072,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_loop_search_radius);
+	tcase_add_test(tc, test_loop_align_options);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);

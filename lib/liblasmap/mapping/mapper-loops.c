@@ -29,6 +29,10 @@ void lm__loop_align_options(lm_align_options *out, const lm_align_options *chain
 	out->window_m = LM__LOOP_WINDOW_M;
 	out->window_deg = LM__LOOP_WINDOW_DEG;
 	out->threads = 1; /* the worker is a core of its own */
+	if (out->rotation_hypotheses > LM__LOOP_ROTATIONS)
+		out->rotation_hypotheses = LM__LOOP_ROTATIONS;
+	if (out->shift_hypotheses > LM__LOOP_SHIFTS)
+		out->shift_hypotheses = LM__LOOP_SHIFTS;
 }
 
 int lm__loops_init(lm_mapper *m)

@@ -57,6 +57,15 @@
  * any drift lost 0.004 m (and most loops without odometry). */
 #define LM__LOOP_SEED_M 0.5
 #define LM__LOOP_SEED_DEG 10.0
+/* That search tries at most LOOP_ROTATIONS rotation peaks and
+ * LOOP_SHIFTS shift peaks along each axis (the chain's take 6 and 3): a
+ * loop edge needs a match scoring LOOP_SCORE, which the weaker peaks'
+ * hypotheses rarely reach. Measured: Intel 181 loop closures for 184,
+ * the same errors (0.0509 m; 0.0536 m from no estimate for 0.0537),
+ * 1.9 % fewer instructions; Freiburg 4 for 5, the same error, 0.8 %
+ * fewer; the sim and the office runs the same trajectories. */
+#define LM__LOOP_ROTATIONS 3
+#define LM__LOOP_SHIFTS 2
 /* No whole search, though, where the drift between the candidate and
  * the scan (the chain's between them, or since the anchor when the
  * candidate is in the solved map) is beyond the largest search radius,
