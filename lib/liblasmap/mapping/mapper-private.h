@@ -43,7 +43,7 @@
  * the disc holds them, the oldest visits it reaches are taken before
  * nearer ones (lm__loop_choose()). Two thirds (a half kept every bound
  * too, Intel 1.2 % worse): the sim makes 20 % fewer tries (2,357 of
- * 2,958) and 49 % more edges, Intel 14 % fewer (434 of 504) and 184
+ * 2,958) and 49 % more edges, Intel 14 % fewer (434 of 504) and 183
  * edges for 180; the kits' errors stay within 0.2 %, the sim's and the
  * office runs' are as good or better. */
 #define LM__LOOP_NEAR_SHARE (2.0 / 3.0)
@@ -60,10 +60,11 @@
 /* That search tries at most LOOP_ROTATIONS rotation peaks and
  * LOOP_SHIFTS shift peaks along each axis (the chain's take 6 and 3): a
  * loop edge needs a match scoring LOOP_SCORE, which the weaker peaks'
- * hypotheses rarely reach. Measured: Intel 181 loop closures for 184,
- * the same errors (0.0509 m; 0.0536 m from no estimate for 0.0537),
- * 1.9 % fewer instructions; Freiburg 4 for 5, the same error, 0.8 %
- * fewer; the sim and the office runs the same trajectories. */
+ * hypotheses rarely reach. Measured: Intel 183 loop closures as before
+ * (181 for 184 from no estimate), the same errors (0.0509 m; 0.0536 m
+ * from no estimate for 0.0537), 1.9 % fewer instructions; Freiburg 3
+ * for 2 (4 for 5), the same errors, 0.8 % fewer; the sim and the
+ * office runs the same trajectories. */
 #define LM__LOOP_ROTATIONS 3
 #define LM__LOOP_SHIFTS 2
 /* No whole search, though, where the drift between the candidate and
