@@ -697,6 +697,59 @@ START_TEST(test_loop_choice_as_first_written)
 }
 END_TEST
 
+/* The loop candidates' radius: LOOP_NEAR_SHARE of the loop radius with
+ * no drift, LOOP_SIGMAS of the drift's largest deviation in position
+ * beside it (the heading's is not a position's), and never beyond
+ * LOOP_RADIUS_GROWTH loop radii. */
+START_TEST(test_loop_search_radius)
+{
+	const double none[9] = { 0 };
+	/* 0.2² m² along x, 0.1² across, a rad² of heading. */
+	const double some[9] = { 0.04, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 1.0 };
+	/* The same turned by 30°: the same largest deviation. */
+	double c = cos(M_PI / 6.0), s = sin(M_PI / 6.0);
+	double turned[9] = { 0.04 * c * c + 0.01 * s * s, (0.04 - 0.01) * c * s, 0.0,
+			     (0.04 - 0.01) * c * s, 0.04 * s * s + 0.01 * c * c, 0.0,
+			     0.0, 0.0, 1.0 };
+	const double lost[9] = { 100.0, 0.0, 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 0.0 };
+
+	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, none), 2.0, 1e-12);
+	ck_assert_double_lt(lm__loop_search_radius(3.0, none), 3.0);
+	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, some),
+				LM__LOOP_NEAR_SHARE * 3.0 + LM__LOOP_SIGMAS * 0.2, 1e-12);
+	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, turned),
+				LM__LOOP_NEAR_SHARE * 3.0 + LM__LOOP_SIGMAS * 0.2, 1e-9);
+	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, lost),
+				LM__LOOP_RADIUS_GROWTH * 3.0, 1e-12);
+	ck_assert_double_eq_tol(lm__loop_search_radius(1.5, none), 1.0, 1e-12);
+}
+END_TEST
+
+/* The loop searches' options: their own windows, one thread, and no more
+ * than LOOP_ROTATIONS and LOOP_SHIFTS hypotheses (fewer if the chain's
+ * take fewer). */
+START_TEST(test_loop_align_options)
+{
+	lm_align_options chain = LM_ALIGN_OPTIONS_INIT, loop;
+
+	chain.threads = 2;
+	lm__loop_align_options(&loop, &chain);
+	ck_assert_uint_eq(loop.rotation_hypotheses, LM__LOOP_ROTATIONS);
+	ck_assert_uint_eq(loop.shift_hypotheses, LM__LOOP_SHIFTS);
+	ck_assert_uint_lt(loop.rotation_hypotheses, chain.rotation_hypotheses);
+	ck_assert_uint_lt(loop.shift_hypotheses, chain.shift_hypotheses);
+	ck_assert_uint_eq(loop.threads, 1);
+	ck_assert_double_eq(loop.window_m, LM__LOOP_WINDOW_M);
+	ck_assert_double_eq(loop.window_deg, LM__LOOP_WINDOW_DEG);
+	ck_assert_double_eq(loop.match_distance_m, chain.match_distance_m);
+	chain.rotation_hypotheses = 1;
+	chain.shift_hypotheses = 1;
+	lm__loop_align_options(&loop, &chain);
+	ck_assert_uint_eq(loop.rotation_hypotheses, 1);
+	ck_assert_uint_eq(loop.shift_hypotheses, 1);
+}
+END_TEST
+
 /* The worst error of the mapped steps against the true poses truth[n]. */
 static void worst_step(const lm_mapper *m, const lm_pose *truth, size_t n, double *et,
 		       double *er)
@@ -1025,6 +1078,8 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drift_between_as_propagated);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
+	tcase_add_test(tc, test_loop_search_radius);
+	tcase_add_test(tc, test_loop_align_options);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);
