@@ -28,16 +28,16 @@ PTHREAD_LIBS="-pthread"
 AC_SUBST([PTHREAD_CFLAGS])
 AC_SUBST([PTHREAD_LIBS])
 
-PKG_CHECK_MODULES([BLAS], [openblas], [],
-  [PKG_CHECK_MODULES([BLAS], [cblas], [],
+dnl PCA: CBLAS and LAPACKE, opened on first use (base/lazy-blas.c): the
+dnl headers to build, the sonames to open; OpenBLAS's thread control is
+dnl looked up when BLAS is opened.
+PKG_CHECK_MODULES([BLAS], [openblas], [lm_blas=openblas],
+  [PKG_CHECK_MODULES([BLAS], [cblas], [lm_blas=cblas],
     [AC_MSG_ERROR([CBLAS not found: install libopenblas-dev])])])
 PKG_CHECK_MODULES([LAPACKE], [lapacke], [],
   [AC_MSG_ERROR([LAPACKE not found: install liblapacke-dev])])
-dnl PCA: OpenBLAS's thread control (absent from other CBLAS builds).
-save_LIBS=$LIBS
-LIBS="$BLAS_LIBS $LIBS"
-AC_CHECK_FUNCS([openblas_set_num_threads openblas_get_num_threads blas_thread_shutdown_])
-LIBS=$save_LIBS
+LM_SONAME([LM_BLAS_SONAME], [$BLAS_LIBS], [$lm_blas])
+LM_SONAME([LM_LAPACKE_SONAME], [$LAPACKE_LIBS], [lapacke])
 
 PKG_CHECK_MODULES([ZLIB], [zlib], [],
   [AC_MSG_ERROR([zlib not found: install zlib1g-dev])])
@@ -51,12 +51,13 @@ AC_CHECK_LIB([i2c], [i2c_smbus_read_byte_data], [I2C_LIBS=-li2c],
 AC_SUBST([I2C_LIBS])
 dnl Map export: ROS YAML with libyaml; Ghostscript is opened at run time
 dnl (dlopen), so only its header is needed to build.
-dnl Pose graphs: CHOLMOD's sparse Cholesky (SuiteSparse; no pkg-config file).
+dnl Pose graphs: CHOLMOD's sparse Cholesky (SuiteSparse; no pkg-config
+dnl file), opened on first use like BLAS (mapping/lazy-cholmod.c).
 AC_CHECK_HEADER([suitesparse/cholmod.h], [],
   [AC_MSG_ERROR([CHOLMOD not found: install libsuitesparse-dev])])
 AC_CHECK_LIB([cholmod], [cholmod_start], [CHOLMOD_LIBS=-lcholmod],
   [AC_MSG_ERROR([CHOLMOD not found: install libsuitesparse-dev])])
-AC_SUBST([CHOLMOD_LIBS])
+LM_SONAME([LM_CHOLMOD_SONAME], [$CHOLMOD_LIBS], [cholmod])
 PKG_CHECK_MODULES([YAML], [yaml-0.1], [],
   [AC_MSG_ERROR([libyaml not found: install libyaml-dev])])
 AC_CHECK_HEADER([ghostscript/iapi.h], [],

@@ -2,9 +2,13 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <lasmap.h>
 
+#include "lazy-cholmod.h" /* internal: CHOLMOD opened on first use */
+#include "lazy-lib.h"
 #include "mapper-private.h"
 #include "test-util.h"
 
@@ -436,6 +440,82 @@ START_TEST(test_errors)
 }
 END_TEST
 
+/* ------------------------------------------- libraries on first use */
+
+/* Check forks each test from a runner that never solved: a test sees
+ * the process as a program starts, unless CK_FORK=no runs them in one. */
+static int fresh_process(void)
+{
+	const char *f = getenv("CK_FORK");
+
+	return !f || strcmp(f, "no") != 0;
+}
+
+START_TEST(test_cholmod_on_first_solve)
+{
+	lm_graph *g = NULL;
+	lm_pose z = { 1, 0, 0 };
+
+	/* Not linked: the program starts without CHOLMOD's chain. */
+	if (fresh_process())
+		ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+	ck_assert_int_eq(lm_graph_new(&g, 3), 0);
+	ck_assert_int_eq(lm_graph_add_edge(g, 0, 1, &z, ODO_INFO, 0), 0);
+	ck_assert_int_eq(lm_graph_add_edge(g, 1, 2, &z, ODO_INFO, 0), 0);
+	ck_assert_int_eq(lm_graph_optimize(g, NULL, NULL), 0);
+	ck_assert(lm__lazy_present(LM_CHOLMOD_SONAME));
+	ck_assert_ptr_nonnull(lm__cholmod.solve);
+	ck_assert_int_eq(lm__cholmod_load(), 0);
+	lm_graph_free(g);
+}
+END_TEST
+
+typedef struct two_fns {
+	int (*start)(cholmod_common *);
+	int (*absent)(void);
+} two_fns;
+
+START_TEST(test_lazy_load_failures)
+{
+	static const lm__lazy_sym present[] = {
+		LM__LAZY_SYM(two_fns, start, cholmod_start),
+		LM__LAZY_OPT(two_fns, absent, lm_no_such_function),
+	};
+	static const lm__lazy_sym absent[] = {
+		LM__LAZY_SYM(two_fns, start, cholmod_start),
+		LM__LAZY_SYM(two_fns, absent, lm_no_such_function),
+	};
+	static two_fns gone_table;
+	static lm__lazy_lib gone = LM__LAZY_LIB_INIT("Nothing", "liblasmap-no-such.so.9",
+						     present, &gone_table, NULL);
+	two_fns t;
+	int i;
+
+	/* A library that is not there: an error naming it, no crash. */
+	memset(&t, 0, sizeof(t));
+	ck_assert_int_eq(lm__lazy_open(&t, "Nothing", "liblasmap-no-such.so.9", present, 2),
+			 LM_EEXTERNAL);
+	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "cannot load Nothing"));
+	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "liblasmap-no-such.so.9"));
+	ck_assert_ptr_null(t.start);
+	/* A library without an entry point it must have. */
+	ck_assert_int_eq(lm__lazy_open(&t, "CHOLMOD", LM_CHOLMOD_SONAME, absent, 2),
+			 LM_EEXTERNAL);
+	ck_assert_ptr_nonnull(strstr(lm_error_detail(), "no lm_no_such_function"));
+	/* An optional one missing: left NULL, the rest found. */
+	ck_assert_int_eq(lm__lazy_open(&t, "CHOLMOD", LM_CHOLMOD_SONAME, present, 2), 0);
+	ck_assert_ptr_nonnull(t.start);
+	ck_assert_ptr_null(t.absent);
+	/* The once-only loader gives every caller the first failure. */
+	for (i = 0; i < 2; i++) {
+		lm_error_clear();
+		ck_assert_int_eq(lm__lazy_load(&gone), LM_EEXTERNAL);
+		ck_assert_ptr_nonnull(strstr(lm_error_detail(), "liblasmap-no-such.so.9"));
+	}
+	ck_assert_ptr_null(gone_table.start);
+}
+END_TEST
+
 static Suite *graph_suite(void)
 {
 	Suite *s = suite_create("graph");
@@ -450,6 +530,8 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_errors);
+	tcase_add_test(tc, test_cholmod_on_first_solve);
+	tcase_add_test(tc, test_lazy_load_failures);
 	suite_add_tcase(s, tc);
 	return s;
 }

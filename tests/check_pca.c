@@ -11,6 +11,8 @@
 
 #include <lasmap.h>
 
+#include "lazy-blas.h" /* internal: BLAS opened on first use */
+#include "lazy-lib.h"
 #include "pca-field.h" /* internal: the likelihood field */
 #include "pca-grid.h"  /* internal: grid poses scored from a table */
 #include "pca-private.h" /* internal: the eigenspace's nearest search */
@@ -104,6 +106,28 @@ END_TEST
 
 /* Readings beyond the PCA's maximum range count as that range, like
  * rays without echo; the PCA records the range it used. */
+/* A thread count asked for before BLAS is loaded is kept for its load:
+ * lasmap-map asks for one and never loads BLAS. */
+START_TEST(test_blas_threads_before_load)
+{
+	const char *f = getenv("CK_FORK");
+	lm_pca *p;
+
+	if (f && strcmp(f, "no") == 0)
+		return; /* one process for every test: BLAS may be loaded */
+	ck_assert(!lm__lazy_present(LM_BLAS_SONAME));
+	ck_assert_int_eq(lm_pca_blas_threads(1), 1);
+	ck_assert(!lm__lazy_present(LM_BLAS_SONAME));
+	p = seed_pca(1);
+	ck_assert(lm__lazy_present(LM_BLAS_SONAME));
+	ck_assert_ptr_nonnull(lm__blas.sgemm);
+	ck_assert_ptr_nonnull(lm__lapacke.ssyevd);
+	if (lm__blas.get_num_threads)
+		ck_assert_int_eq(lm_pca_blas_threads(0), 1);
+	lm_pca_free(p);
+}
+END_TEST
+
 START_TEST(test_range_cap)
 {
 	static const lm_scanset_info g = { 3, 0, -1.0, 1.0, 80.0 };
@@ -1567,6 +1591,7 @@ static Suite *pca_suite(void)
 	TCase *core = tcase_create("core"), *file = tcase_create("file");
 
 	tcase_add_test(core, test_seed_vector);
+	tcase_add_test(core, test_blas_threads_before_load);
 	tcase_add_test(core, test_variance_rule);
 	tcase_add_test(core, test_crafted_spectrum);
 	tcase_add_test(core, test_no_echo);

@@ -46,6 +46,10 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/align/select-kth.c \
 	lib/liblasmap/scan/carmen.c \
 	lib/liblasmap/base/errors.c \
+	lib/liblasmap/base/lazy-blas.c \
+	lib/liblasmap/base/lazy-blas.h \
+	lib/liblasmap/base/lazy-lib.c \
+	lib/liblasmap/base/lazy-lib.h \
 	lib/liblasmap/base/grow.h \
 	lib/liblasmap/base/sym3.h \
 	lib/liblasmap/base/fast-math.h \
@@ -53,6 +57,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES = \
 	lib/liblasmap/export/export-private.h \
 	lib/liblasmap/export/export.c \
 	lib/liblasmap/mapping/graph.c \
+	lib/liblasmap/mapping/lazy-cholmod.c \
+	lib/liblasmap/mapping/lazy-cholmod.h \
 	lib/liblasmap/export/gs.c \
 	lib/liblasmap/export/occupancy.c \
 	lib/liblasmap/align/histogram-private.h \
@@ -117,9 +123,10 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 lib_liblasmap_liblasmap_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 	$(PTHREAD_CFLAGS) $(BLAS_CFLAGS) $(LAPACKE_CFLAGS) $(ZLIB_CFLAGS) \
 	$(YAML_CFLAGS)
-lib_liblasmap_liblasmap_core_la_LIBADD = $(BLAS_LIBS) $(LAPACKE_LIBS) \
+# No BLAS, LAPACKE or CHOLMOD: opened on first use (base/lazy-lib.h).
+lib_liblasmap_liblasmap_core_la_LIBADD = \
 	$(ZLIB_LIBS) $(PTHREAD_LIBS) -lm \
-	$(YAML_LIBS) $(DL_LIBS) $(CHOLMOD_LIBS)
+	$(YAML_LIBS) $(DL_LIBS)
 
 lib_LTLIBRARIES += lib/liblasmap/liblasmap.la
 lib_liblasmap_liblasmap_la_SOURCES =

@@ -94,7 +94,8 @@ LM_EXTERN(size_t) lm_graph_edges(const lm_graph *g);
  * @param options NULL for the defaults
  * @return 0; LM_EEMPTY when the graph has no edge; LM_ENOTFOUND when the
  *         nodes are not all connected to node 0; LM_EEXTERNAL when the
- *         linear system cannot be solved
+ *         linear system cannot be solved, or when CHOLMOD (opened on the
+ *         first solve) cannot be opened: the detail names it
  */
 LM_EXTERN(int) lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 				 const lm_graph_options *options);

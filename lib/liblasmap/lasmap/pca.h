@@ -310,8 +310,10 @@ LM_EXTERN(int) lm_pca_localize_batch(lm_pca_candidate *out, size_t k,
  * set them to @p threads first if it is > 0. The verified localization
  * aligns candidates on threads of its own and does small BLAS calls, so
  * one BLAS thread serves it best; the build gains from several.
+ * liblasmap opens BLAS on first use: a count set before is kept for
+ * then, and returned as it is (asking, @p threads <= 0, opens BLAS).
  * @return the number of threads, or LM_EUNSUPPORTED if the BLAS library
- *         has no such control
+ *         has no such control, LM_EEXTERNAL if it cannot be opened
  */
 LM_EXTERN(int) lm_pca_blas_threads(int threads);
 

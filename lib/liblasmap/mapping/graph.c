@@ -1,5 +1,6 @@
 /* Pose-graph optimization: Gauss–Newton, node 0 fixed, each step solved
- * by CHOLMOD's sparse Cholesky factorization (SuiteSparse). */
+ * by CHOLMOD's sparse Cholesky factorization (SuiteSparse, opened on the
+ * first solve: lazy-cholmod.h). */
 #include "config.h"
 
 #include <limits.h>
@@ -7,11 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <suitesparse/cholmod.h>
-
 #include "lasmap/errors.h"
 #include "lasmap/graph.h"
 #include "lasmap/pose.h"
+#include "lazy-cholmod.h"
 #include "mapper-private.h"
 
 typedef struct edge {
@@ -327,7 +327,7 @@ typedef struct filler {
 
 static void filler_free(filler *f, cholmod_common *cc)
 {
-	cholmod_free_sparse(&f->A, cc);
+	lm__cholmod.free_sparse(&f->A, cc);
 	free(f->nbr);
 	free(f->start);
 	free(f->count);
@@ -391,7 +391,7 @@ static int make_pattern(filler *f, const lm_graph *g, size_t nf, const size_t *p
 		f->count[q] = m;
 		nnz += 6 + 9 * (size_t)m;
 	}
-	f->A = cholmod_allocate_sparse(N, N, nnz, 1, 1, -1, CHOLMOD_REAL, cc);
+	f->A = lm__cholmod.allocate_sparse(N, N, nnz, 1, 1, -1, CHOLMOD_REAL, cc);
 	if (!f->A)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	Ap = f->A->p;
@@ -484,7 +484,11 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		return rc;
 	}
 	N = 3 * (g->n - nf);
-	cholmod_start(&cc);
+	if ((rc = lm__cholmod_load()) < 0) {
+		free(pos);
+		return rc;
+	}
+	lm__cholmod.start(&cc);
 	cc.print = 0;
 	cc.error_handler = NULL;
 	/* A pose graph's factor is thin (a chain with loops): the supernodal
@@ -492,7 +496,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
 	 * one does the same work in milliseconds. */
 	cc.supernodal = CHOLMOD_SIMPLICIAL;
-	B = cholmod_zeros(N, 1, CHOLMOD_REAL, &cc);
+	B = lm__cholmod.zeros(N, 1, CHOLMOD_REAL, &cc);
 	if (!B) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
@@ -607,8 +611,8 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		if (refactor) {
 			f.known = 1;
 			if (!L)
-				L = cholmod_analyze(A, &cc);
-			if (!L || !cholmod_factorize(A, L, &cc) || cc.status < 0 ||
+				L = lm__cholmod.analyze(A, &cc);
+			if (!L || !lm__cholmod.factorize(A, L, &cc) || cc.status < 0 ||
 			    L->minor < L->n) {
 				rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
 					lm_error_set(LM_ENOMEM, "out of memory") :
@@ -618,7 +622,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 				goto out;
 			}
 		}
-		X = cholmod_solve(CHOLMOD_A, L, B, &cc);
+		X = lm__cholmod.solve(CHOLMOD_A, L, B, &cc);
 		if (!X) {
 			rc = lm_error_set(LM_ENOMEM, "out of memory");
 			goto out;
@@ -631,7 +635,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			g->x[k].theta = lm_angle_wrap(g->x[k].theta + d[2]);
 			step = fmax(step, fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2]))));
 		}
-		cholmod_free_dense(&X, &cc);
+		lm__cholmod.free_dense(&X, &cc);
 		rep.iterations = it + 1;
 		last_step = step;
 		if (step < options->tolerance)
@@ -649,10 +653,10 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	if (report)
 		*report = rep;
 out:
-	cholmod_free_factor(&L, &cc);
+	lm__cholmod.free_factor(&L, &cc);
 	filler_free(&f, &cc);
-	cholmod_free_dense(&B, &cc);
-	cholmod_finish(&cc);
+	lm__cholmod.free_dense(&B, &cc);
+	lm__cholmod.finish(&cc);
 	free(pos);
 	return rc;
 }

@@ -5,8 +5,6 @@
  * decoded rows read on a thread beside the BLAS work. */
 #include "config.h"
 
-#include <cblas.h>
-#include <lapacke.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -16,6 +14,7 @@
 #include <time.h>
 
 #include "bigmem.h"
+#include "lazy-blas.h"
 #include "parallel.h"
 #include "lasmap/errors.h"
 #include "lm-hot.h"
@@ -222,8 +221,8 @@ static int covariance_pass(build *b)
 		return lm__pca_lanes_covariance(b);
 	feeder_start(&f, b, 1);
 	while ((rc = feeder_next(&f, &rows, &got, &slot)) > 0) {
-		cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
-			    1.0f, b->work[slot], (int)n1, 0.0f, b->prod, (int)n1);
+		lm__blas.ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got,
+			       1.0f, b->work[slot], (int)n1, 0.0f, b->prod, (int)n1);
 		for (i = 0; i < n1; i++)
 			for (j = i; j < n1; j++)
 				b->acc[i * n1 + j] += b->prod[i * n1 + j];
@@ -270,8 +269,8 @@ static int eigen(const lm_pca *p, float *vals, float *vecs)
 	for (i = 0; i < n * n; i++)
 		a[i] = (float)p->covariance[i];
 	/* Divide and conquer: several times ssyev's speed for every vector. */
-	info = LAPACKE_ssyevd(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, a,
-			      (lapack_int)n, w);
+	info = lm__lapacke.ssyevd(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, a,
+			          (lapack_int)n, w);
 	if (info != 0) {
 		free(a);
 		free(w);
@@ -407,6 +406,9 @@ static int run(lm_pca **out, source *src, const lm_scanset_info *set_geom,
 		geom->max_range = o->max_range_m;
 	b.max_range = geom->max_range;
 	b.block = o->block_scans < m ? o->block_scans : m;
+	/* LAPACKE finds the eigenvectors: missing, say so before the passes. */
+	if ((rc = lm__lapacke_load()) < 0)
+		return rc;
 	/* All arrays but the final data first: k is not known yet. */
 	if ((rc = lm__pca_alloc(&full, geom, 0, m, 1)) < 0)
 		return rc;

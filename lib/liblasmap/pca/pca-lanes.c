@@ -7,13 +7,13 @@
  * result does not depend on the timing. */
 #include "config.h"
 
-#include <cblas.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "lazy-blas.h"
 #include "pca-build-private.h"
 #include "pca-private.h"
 #include "scanset-private.h"
@@ -117,9 +117,9 @@ static void add_products(lane *l, const unsigned char *recs, size_t got)
 {
 	size_t n1 = l->b->n + 1, i, j;
 
-	cblas_ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got, 1.0f,
-		    lm__pca_records_rows((unsigned char *)recs), (int)l->b->rg.stride, 0.0f,
-		    l->prod, (int)n1);
+	lm__blas.ssyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)n1, (int)got, 1.0f,
+		       lm__pca_records_rows((unsigned char *)recs), (int)l->b->rg.stride, 0.0f,
+		       l->prod, (int)n1);
 	for (i = 0; i < n1; i++)
 		for (j = i; j < n1; j++)
 			l->acc[i * n1 + j] += l->prod[i * n1 + j];

@@ -3,7 +3,6 @@
  * scan simulated at each candidate in the world map. */
 #include "config.h"
 
-#include <cblas.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +11,7 @@
 #include "lasmap/errors.h"
 #include "lasmap/pose.h"
 #include "lasmap/raycast.h"
+#include "lazy-blas.h"
 #include "parallel.h"
 #include "pca-field.h"
 #include "pca-grid.h"
@@ -466,8 +466,8 @@ static void fill_occluded(const lm_pca_locator *l, float *x, const float *x0,
 		lm_pca_project(p, q, x);
 		memcpy(rec, p->mean, p->n * sizeof(*rec));
 		/* rec = mean + feature^T q */
-		cblas_sgemv(CblasRowMajor, CblasTrans, (int)p->k, (int)p->n, 1.0f,
-			    p->feature, (int)p->n, q, 1, 1.0f, rec, 1);
+		lm__blas.sgemv(CblasRowMajor, CblasTrans, (int)p->k, (int)p->n, 1.0f,
+			       p->feature, (int)p->n, q, 1, 1.0f, rec, 1);
 		for (j = 0; j < p->n; j++)
 			x[j] = x0[j] < rec[j] - occ || x0[j] >= cap ? rec[j] : x0[j];
 	}
@@ -525,9 +525,9 @@ static void rerank(lm_pca_locator *l, size_t np, const float *x0)
 		memcpy(l->coef + a * p->k, p->final_data + l->idx[a] * p->k,
 		       p->k * sizeof(*l->coef));
 	/* rec (np × n) = coef (np × k) · feature (k × n) */
-	cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)np, (int)p->n,
-		    (int)p->k, 1.0f, l->coef, (int)p->k, p->feature, (int)p->n,
-		    0.0f, l->rec, (int)p->n);
+	lm__blas.sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)np, (int)p->n,
+		       (int)p->k, 1.0f, l->coef, (int)p->k, p->feature, (int)p->n,
+		       0.0f, l->rec, (int)p->n);
 	for (a = 0; a < np; a++) {
 		float *e = l->err;
 

@@ -2,12 +2,12 @@
  * projected scan in eigenspace, one query with sgemv, many with sgemm. */
 #include "config.h"
 
-#include <cblas.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "lasmap/errors.h"
+#include "lazy-blas.h"
 #include "parallel.h"
 #include "pca-private.h"
 
@@ -214,8 +214,8 @@ static void nearest_range(void *ctx, size_t begin, size_t end)
 	size_t j;
 
 	/* dots (rows) = rows (rows × cols, scan after scan) · q */
-	cblas_sgemv(CblasRowMajor, CblasNoTrans, (int)(end - begin), (int)w->cols, 1.0f,
-		    w->rows + begin * w->cols, (int)w->cols, w->q, 1, 0.0f, w->dots + begin, 1);
+	lm__blas.sgemv(CblasRowMajor, CblasNoTrans, (int)(end - begin), (int)w->cols, 1.0f,
+		       w->rows + begin * w->cols, (int)w->cols, w->q, 1, 0.0f, w->dots + begin, 1);
 	top = t->n < t->cap ? INFINITY : t->d[0];
 	for (j = begin; j < end; j++) {
 		float d = w->norm[j] - 2.0f * w->dots[j];
@@ -462,10 +462,10 @@ static void batch_range(void *ctx, size_t b0, size_t b1)
 			size_t nt = p->m - t0 < TILE ? p->m - t0 : TILE;
 
 			/* dots (nb × nt) = proj (nb × k) · scans t0.. (nt × k)^T */
-			cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)nb,
-				    (int)nt, (int)p->k, 1.0f, proj, (int)p->k,
-				    p->final_data + t0 * p->k, (int)p->k, 0.0f, dots,
-				    (int)nt);
+			lm__blas.sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)nb,
+				       (int)nt, (int)p->k, 1.0f, proj, (int)p->k,
+				       p->final_data + t0 * p->k, (int)p->k, 0.0f, dots,
+				       (int)nt);
 			for (i = 0; i < nb; i++)
 				topk_offer(&heaps[i], p, dots + i * nt, t0, nt);
 		}

@@ -2,7 +2,6 @@
  * rule and the projection of one scan. */
 #include "config.h"
 
-#include <cblas.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +9,7 @@
 
 #include "bigmem.h"
 #include "lasmap/errors.h"
+#include "lazy-blas.h"
 #include "lm-hot.h"
 #include "lm-le.h"
 #include "pca-private.h"
@@ -26,9 +26,13 @@ int lm__pca_alloc(lm_pca **out, const lm_scanset_info *geom, size_t k,
 		  size_t m, int with_cov)
 {
 	size_t n = geom->rays;
-	lm_pca *p = calloc(1, sizeof(*p));
+	lm_pca *p;
+	int rc;
 
-	if (!p)
+	/* Every BLAS call works on a model: BLAS is there once one is. */
+	if ((rc = lm__blas_load()) < 0)
+		return rc;
+	if (!(p = calloc(1, sizeof(*p))))
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	p->geom = *geom;
 	p->geom.count = m;
@@ -254,28 +258,9 @@ size_t lm_pca_eigens_for_variance(const float *ev, size_t n, double variance)
 	return n;
 }
 
-#if HAVE_BLAS_THREAD_SHUTDOWN_
-/* OpenBLAS's own, exported for its fork handlers: it stops the thread
- * pool, which is started again when a call needs it. */
-int blas_thread_shutdown_(void);
-#endif
-
 int lm_pca_blas_threads(int threads)
 {
-#if HAVE_OPENBLAS_SET_NUM_THREADS && HAVE_OPENBLAS_GET_NUM_THREADS
-	if (threads > 0)
-		openblas_set_num_threads(threads);
-#if HAVE_BLAS_THREAD_SHUTDOWN_
-	/* The pool started with the library spins a while waiting for work
-	 * it will not get, beside the caller's own threads. */
-	if (threads == 1)
-		blas_thread_shutdown_();
-#endif
-	return openblas_get_num_threads();
-#else
-	(void)threads;
-	return lm_error_set(LM_EUNSUPPORTED, "the BLAS library has no thread control");
-#endif
+	return lm__blas_threads(threads);
 }
 
 LM_VECTORIZED void lm__pca_clamp_inplace(float *r, size_t n, double max_range)
@@ -341,9 +326,9 @@ void lm__pca_project_rows(const lm_pca *p, float *out, const float *rows,
 	size_t i, j;
 
 	/* out (count × k) = rows (count × n) · feature^T (n × k) − fmu */
-	cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)count, (int)p->k,
-		    (int)p->n, 1.0f, rows, (int)ld, p->feature, (int)p->n, 0.0f,
-		    out, (int)p->k);
+	lm__blas.sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)count, (int)p->k,
+		       (int)p->n, 1.0f, rows, (int)ld, p->feature, (int)p->n, 0.0f,
+		       out, (int)p->k);
 	for (i = 0; i < count; i++)
 		for (j = 0; j < p->k; j++)
 			out[i * p->k + j] -= p->fmu[j];
@@ -357,6 +342,6 @@ void lm_pca_project(const lm_pca *p, float *out, const float *ranges)
 	lm_pca_clamp(p, y, ranges);
 	for (j = 0; j < p->n; j++)
 		y[j] -= p->mean[j];
-	cblas_sgemv(CblasRowMajor, CblasNoTrans, (int)p->k, (int)p->n, 1.0f,
-		    p->feature, (int)p->n, y, 1, 0.0f, out, 1);
+	lm__blas.sgemv(CblasRowMajor, CblasNoTrans, (int)p->k, (int)p->n, 1.0f,
+		       p->feature, (int)p->n, y, 1, 0.0f, out, 1);
 }
