@@ -68,6 +68,19 @@ AS_IF([test "x$ac_cv_search_dlopen" != "xnone required"],
       [DL_LIBS=$ac_cv_search_dlopen])
 LIBS=$save_LIBS
 AC_SUBST([DL_LIBS])
+dnl Whether CHOLMOD's LAPACK/BLAS is our BLAS (Debian: libblas.so.3 is
+dnl OpenBLAS's): then BLAS is opened before it, which is cheaper.
+AC_CACHE_CHECK([whether CHOLMOD brings $lm_cv_LM_BLAS_SONAME], [lm_cv_cholmod_blas], [
+  save_LIBS=$LIBS
+  LIBS="$CHOLMOD_LIBS $DL_LIBS $LIBS"
+  AC_RUN_IFELSE([AC_LANG_PROGRAM([[#include <dlfcn.h>
+#include <suitesparse/cholmod.h>]],
+      [[cholmod_common c; cholmod_start(&c);
+        return !dlopen(LM_BLAS_SONAME, RTLD_LAZY | RTLD_NOLOAD);]])],
+    [lm_cv_cholmod_blas=yes], [lm_cv_cholmod_blas=no], [lm_cv_cholmod_blas=no])
+  LIBS=$save_LIBS])
+AS_IF([test "x$lm_cv_cholmod_blas" = xyes],
+  [AC_DEFINE([LM_CHOLMOD_LOADS_BLAS], [1], [CHOLMOD's chain loads LM_BLAS_SONAME])])
 
 dnl Robot protocol (lasmapd, lasmap/client.h): the schema is compiled with
 dnl protoc-c at build time and the codec links libprotobuf-c.

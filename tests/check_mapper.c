@@ -14,6 +14,7 @@
 
 #include <lasmap.h>
 
+#include "lazy-lib.h" /* internal: is CHOLMOD in the process */
 #include "mapper-private.h"
 #include "scene.h"
 #include "test-util.h"
@@ -463,6 +464,33 @@ static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped
 	*made_late = m->late_infos;
 	lm_mapper_free(m);
 }
+
+/* A mapper closing loops on a thread of its own opens CHOLMOD there,
+ * before any solve, so that the first solve does not wait for it; one
+ * without that thread leaves it to the first solve. */
+START_TEST(test_cholmod_opened_ahead)
+{
+	const char *f = getenv("CK_FORK");
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	struct timespec ts = { 0, 1000000 };
+	lm_mapper *m;
+	int waited;
+
+	if (f && strcmp(f, "no") == 0)
+		return; /* one process for every test: CHOLMOD may be loaded */
+	o.loop_thread = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	lm_mapper_free(m);
+	ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+	o.loop_thread = 1;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_uint_eq(m->solves, 0);
+	for (waited = 0; waited < 5000 && !lm__lazy_present(LM_CHOLMOD_SONAME); waited++)
+		nanosleep(&ts, NULL);
+	ck_assert(lm__lazy_present(LM_CHOLMOD_SONAME));
+	lm_mapper_free(m);
+}
+END_TEST
 
 START_TEST(test_same_with_and_without_the_thread)
 {
@@ -1010,6 +1038,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_cholmod_opened_ahead);
 	tcase_add_test(tc, test_freed_with_a_solve_in_flight);
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);

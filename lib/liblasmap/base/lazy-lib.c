@@ -15,7 +15,10 @@ int lm__lazy_open(void *table, const char *what, const char *soname,
 	size_t i;
 
 	dlerror();
-	dl = dlopen(soname, RTLD_NOW | RTLD_LOCAL);
+	/* Lazy: the library's own calls are bound on first use, as at a
+	 * program's start; binding OpenBLAS's every symbol now cost some
+	 * 5 M instructions more. The entry points are found now. */
+	dl = dlopen(soname, RTLD_LAZY | RTLD_LOCAL);
 	if (!dl) {
 		why = dlerror();
 		return lm_error_set(LM_EEXTERNAL, "cannot load %s (%s): %s", what,
@@ -39,7 +42,7 @@ int lm__lazy_open(void *table, const char *what, const char *soname,
 
 int lm__lazy_present(const char *soname)
 {
-	void *dl = dlopen(soname, RTLD_NOW | RTLD_LOCAL | RTLD_NOLOAD);
+	void *dl = dlopen(soname, RTLD_LAZY | RTLD_LOCAL | RTLD_NOLOAD);
 
 	if (!dl)
 		return 0;

@@ -28,5 +28,12 @@ static lm__lazy_lib cholmod_lib = LM__LAZY_LIB_INIT("CHOLMOD", LM_CHOLMOD_SONAME
 
 int lm__cholmod_load(void)
 {
+#if LM_CHOLMOD_LOADS_BLAS
+	/* Opened first, BLAS binds its own symbols in its own scope; as the
+	 * last of CHOLMOD's dozen libraries, each of its thousands of lookups
+	 * would miss in the other eleven first (19 M instructions, not 12 M).
+	 * A failure is CHOLMOD's load's to report. */
+	(void)lm__blas_load();
+#endif
 	return lm__lazy_load(&cholmod_lib);
 }

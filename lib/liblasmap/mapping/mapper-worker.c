@@ -14,6 +14,7 @@
 
 #include "lasmap/errors.h"
 #include "align-private.h"
+#include "lazy-cholmod.h"
 #include "mapper-private.h"
 
 static void run_job(lm__loop_job *job, lm_aligner *al)
@@ -85,6 +86,11 @@ static void *worker(void *arg)
 {
 	lm__loop_queue *q = arg;
 
+	/* The solves to come need CHOLMOD (some 5 ms to open): opened here,
+	 * before the first loops, off the caller's thread; the caller takes
+	 * any job that comes meanwhile itself. A failure is the solve's to
+	 * report. */
+	(void)lm__cholmod_load();
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
 		lm__loop_job *job = first_queued(q, 0);
