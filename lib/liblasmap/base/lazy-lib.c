@@ -29,11 +29,11 @@ int lm__lazy_open(void *table, const char *what, const char *soname,
 		 * the void * dlsym returns. */
 		void *f = dlsym(dl, syms[i].name);
 
-		if (!f && !syms[i].optional) {
-			dlclose(dl);
+		/* Not closed: that would unload the library's chain, not all
+		 * of which cleans up after itself (libgomp leaks). */
+		if (!f && !syms[i].optional)
 			return lm_error_set(LM_EEXTERNAL, "cannot load %s (%s): it has no %s",
 					    what, soname, syms[i].name);
-		}
 		memcpy((char *)table + syms[i].offset, &f, sizeof(f));
 	}
 	/* The handle stays open: the table points into the library. */

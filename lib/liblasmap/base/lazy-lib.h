@@ -40,8 +40,8 @@ typedef struct lm__lazy_lib {
 int lm__lazy_load(lm__lazy_lib *lib);
 
 /* One attempt at opening soname and finding syms into table (what names
- * it in the error); the handle stays open on success. For the loader and
- * its tests. */
+ * it in the error); the library stays open, and the table is to be used
+ * only on success. For the loader and its tests. */
 int lm__lazy_open(void *table, const char *what, const char *soname,
 		  const lm__lazy_sym *syms, size_t nsyms);
 
