@@ -465,11 +465,24 @@ static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped
 	lm_mapper_free(m);
 }
 
-/* A mapper closing loops on a thread of its own opens CHOLMOD there,
- * before any solve, so that the first solve does not wait for it; one
- * without that thread leaves it to the first solve. */
+/* Up to the first loop search: the scans added. */
+static size_t up_to_a_search(lm_mapper *m, const drive *d)
+{
+	size_t i;
+
+	for (i = 0; i < N && m->searches == 0; i++) {
+		ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
+	}
+	return i;
+}
+
+/* A mapper that starts looking for loops has its loop worker open
+ * CHOLMOD then, before any solve, so that the first solve does not wait
+ * for it; one without the worker leaves it to the first solve. */
 START_TEST(test_cholmod_opened_ahead)
 {
+	static drive d;
 	const char *f = getenv("CK_FORK");
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	struct timespec ts = { 0, 1000000 };
@@ -478,14 +491,18 @@ START_TEST(test_cholmod_opened_ahead)
 
 	if (f && strcmp(f, "no") == 0)
 		return; /* one process for every test: CHOLMOD may be loaded */
+	make_drive(&d);
 	o.loop_thread = 0;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
-	lm_mapper_free(m);
+	ck_assert_uint_lt(up_to_a_search(m, &d), N);
+	ck_assert(!m->pending && m->solves == 0);
 	ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+	lm_mapper_free(m);
 	o.loop_thread = 1;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
-	ck_assert_uint_eq(m->solves, 0);
-	for (waited = 0; waited < 5000 && !lm__lazy_present(LM_CHOLMOD_SONAME); waited++)
+	ck_assert_uint_lt(up_to_a_search(m, &d), N);
+	ck_assert(!m->pending && m->solves == 0);
+	for (waited = 0; waited < 3000 && !lm__lazy_present(LM_CHOLMOD_SONAME); waited++)
 		nanosleep(&ts, NULL);
 	ck_assert(lm__lazy_present(LM_CHOLMOD_SONAME));
 	lm_mapper_free(m);

@@ -352,7 +352,9 @@ static int submit(lm_mapper *m, size_t i)
 	if (m->last_search && !moved_on(m, i))
 		return 0;
 	m->last_search = i;
-	m->searches++;
+	/* A run long enough to look for loops will solve the graph. */
+	if (m->searches++ == 0)
+		lm__loop_queue_open_cholmod(&m->queue);
 	if ((rc = candidates(m, i, &fixed, chosen, &nchosen)) < 0)
 		return rc;
 	if (nchosen == 0)

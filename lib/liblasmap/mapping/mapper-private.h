@@ -182,6 +182,7 @@ typedef struct lm__loop_queue {
 	pthread_mutex_t mu;
 	pthread_cond_t cv;
 	int threaded, stop;
+	int open_cholmod;    /* asked: the worker opens CHOLMOD when idle */
 } lm__loop_queue;
 
 /* Start the queue, with a worker thread when threaded (and when one can
@@ -200,6 +201,9 @@ size_t lm__loop_queue_next(const lm__loop_queue *q);
 lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al);
 /* Drop the head job (after using it). */
 void lm__loop_queue_pop(lm__loop_queue *q);
+/* Solves will come: the worker opens CHOLMOD (lazy-cholmod.h) when it has
+ * no job, off the caller's thread. Nothing without a worker. */
+void lm__loop_queue_open_cholmod(lm__loop_queue *q);
 
 /* One way of aligning scan i: its motion from scan i-1, with the score
  * and the information of the alignment (in the frame the motion is

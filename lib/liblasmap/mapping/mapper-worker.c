@@ -85,12 +85,8 @@ static void compute(lm__loop_queue *q, lm__loop_job *job, lm_aligner *al)
 static void *worker(void *arg)
 {
 	lm__loop_queue *q = arg;
+	int opened = 0;
 
-	/* The solves to come need CHOLMOD (some 5 ms to open): opened here,
-	 * before the first loops, off the caller's thread; the caller takes
-	 * any job that comes meanwhile itself. A failure is the solve's to
-	 * report. */
-	(void)lm__cholmod_load();
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
 		lm__loop_job *job = first_queued(q, 0);
@@ -98,6 +94,16 @@ static void *worker(void *arg)
 		if (!job) {
 			if (q->stop)
 				break;
+			if (q->open_cholmod && !opened) {
+				/* Some 5 ms, done before the first solve waits
+				 * for it; the caller takes any job that comes
+				 * meanwhile. A failure is the solve's to report. */
+				opened = 1;
+				pthread_mutex_unlock(&q->mu);
+				(void)lm__cholmod_load();
+				pthread_mutex_lock(&q->mu);
+				continue;
+			}
 			pthread_cond_wait(&q->cv, &q->mu);
 			continue;
 		}
@@ -146,6 +152,16 @@ static void clear_job(lm__loop_job *job)
 	for (k = 0; k < job->ntries; k++)
 		lm_scan_free(job->t[k].view);
 	memset(job, 0, sizeof(*job));
+}
+
+void lm__loop_queue_open_cholmod(lm__loop_queue *q)
+{
+	if (!q->threaded)
+		return;
+	pthread_mutex_lock(&q->mu);
+	q->open_cholmod = 1;
+	pthread_cond_broadcast(&q->cv);
+	pthread_mutex_unlock(&q->mu);
 }
 
 void lm__loop_queue_free(lm__loop_queue *q)
