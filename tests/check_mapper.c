@@ -15,6 +15,7 @@
 #include <lasmap.h>
 
 #include "align-private.h"
+#include "lazy-lib.h" /* internal: is CHOLMOD in the process */
 #include "mapper-private.h"
 #include "scene.h"
 #include "test-util.h"
@@ -464,6 +465,50 @@ static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped
 	*made_late = m->late_infos;
 	lm_mapper_free(m);
 }
+
+/* Up to the first loop search: the scans added. */
+static size_t up_to_a_search(lm_mapper *m, const drive *d)
+{
+	size_t i;
+
+	for (i = 0; i < N && m->searches == 0; i++) {
+		ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
+	}
+	return i;
+}
+
+/* A mapper that starts looking for loops has its loop worker open
+ * CHOLMOD then, before any solve, so that the first solve does not wait
+ * for it; one without the worker leaves it to the first solve. */
+START_TEST(test_cholmod_opened_ahead)
+{
+	static drive d;
+	const char *f = getenv("CK_FORK");
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	struct timespec ts = { 0, 1000000 };
+	lm_mapper *m;
+	int waited;
+
+	if (f && strcmp(f, "no") == 0)
+		return; /* one process for every test: CHOLMOD may be loaded */
+	make_drive(&d);
+	o.loop_thread = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_uint_lt(up_to_a_search(m, &d), N);
+	ck_assert(!m->pending && m->solves == 0);
+	ck_assert(!lm__lazy_present(LM_CHOLMOD_SONAME));
+	lm_mapper_free(m);
+	o.loop_thread = 1;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_uint_lt(up_to_a_search(m, &d), N);
+	ck_assert(!m->pending && m->solves == 0);
+	for (waited = 0; waited < 3000 && !lm__lazy_present(LM_CHOLMOD_SONAME); waited++)
+		nanosleep(&ts, NULL);
+	ck_assert(lm__lazy_present(LM_CHOLMOD_SONAME));
+	lm_mapper_free(m);
+}
+END_TEST
 
 START_TEST(test_same_with_and_without_the_thread)
 {
@@ -1070,6 +1115,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_cholmod_opened_ahead);
 	tcase_add_test(tc, test_freed_with_a_solve_in_flight);
 	tcase_add_test(tc, test_dense_drive_keyframes);
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
