@@ -742,34 +742,6 @@ START_TEST(test_loop_choice_as_first_written)
 }
 END_TEST
 
-/* The loop candidates' radius: LOOP_NEAR_SHARE of the loop radius with
- * no drift, LOOP_SIGMAS of the drift's largest deviation in position
- * beside it (the heading's is not a position's), and never beyond
- * LOOP_RADIUS_GROWTH loop radii. */
-START_TEST(test_loop_search_radius)
-{
-	const double none[9] = { 0 };
-	/* 0.2² m² along x, 0.1² across, a rad² of heading. */
-	const double some[9] = { 0.04, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 1.0 };
-	/* The same turned by 30°: the same largest deviation. */
-	double c = cos(M_PI / 6.0), s = sin(M_PI / 6.0);
-	double turned[9] = { 0.04 * c * c + 0.01 * s * s, (0.04 - 0.01) * c * s, 0.0,
-			     (0.04 - 0.01) * c * s, 0.04 * s * s + 0.01 * c * c, 0.0,
-			     0.0, 0.0, 1.0 };
-	const double lost[9] = { 100.0, 0.0, 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 0.0 };
-
-	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, none), 2.0, 1e-12);
-	ck_assert_double_lt(lm__loop_search_radius(3.0, none), 3.0);
-	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, some),
-				LM__LOOP_NEAR_SHARE * 3.0 + LM__LOOP_SIGMAS * 0.2, 1e-12);
-	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, turned),
-				LM__LOOP_NEAR_SHARE * 3.0 + LM__LOOP_SIGMAS * 0.2, 1e-9);
-	ck_assert_double_eq_tol(lm__loop_search_radius(3.0, lost),
-				LM__LOOP_RADIUS_GROWTH * 3.0, 1e-12);
-	ck_assert_double_eq_tol(lm__loop_search_radius(1.5, none), 1.0, 1e-12);
-}
-END_TEST
-
 /* The loop searches' options: their own windows, one thread, and no more
  * than LOOP_ROTATIONS and LOOP_SHIFTS hypotheses (fewer if the chain's
  * take fewer). */
@@ -1124,7 +1096,6 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drift_between_as_propagated);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
-	tcase_add_test(tc, test_loop_search_radius);
 	tcase_add_test(tc, test_loop_align_options);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);

@@ -102,9 +102,7 @@ typedef struct lm_mapper_options {
 	double odometry_sigma_m, odometry_sigma_deg;
 	/** Loop closing (0/1): 1. */
 	int loop_closure;
-	/** How far apart the trajectory may put two views of one place (m): 3.
-	 *  Loop candidates come from two thirds of it about a scan, more as
-	 *  the drift grows, up to three times it. */
+	/** How far apart the trajectory may put two views of one place (m): 3. */
 	double loop_radius_m;
 	/** Solve the pose graph at most every this many scans when new loop
 	 *  edges came; 0 = a schedule that grows with the run (every 25

@@ -134,21 +134,16 @@ static void propagate(lm_mapper *m, size_t i)
 	memcpy(m->cov[i], out, sizeof(out));
 }
 
-/* How far from a scan's pose to look: LOOP_NEAR_SHARE of the loop
- * radius and the drift's largest standard deviation in position,
- * LOOP_SIGMAS of it. */
-double lm__loop_search_radius(double loop_radius_m, const double P[9])
-{
-	double h = 0.5 * (P[0] - P[4]);
-	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
-	double r = LM__LOOP_NEAR_SHARE * loop_radius_m + LM__LOOP_SIGMAS * sqrt(fmax(lmax, 0.0));
-
-	return fmin(r, LM__LOOP_RADIUS_GROWTH * loop_radius_m);
-}
-
+/* How far from scan i's pose to look: the loop radius and the drift's
+ * largest standard deviation in position, LOOP_SIGMAS of it. */
 static double search_radius(const lm_mapper *m, size_t i)
 {
-	return lm__loop_search_radius(m->o.loop_radius_m, m->cov[i]);
+	const double *P = m->cov[i];
+	double h = 0.5 * (P[0] - P[4]);
+	double lmax = 0.5 * (P[0] + P[4]) + sqrt(h * h + P[1] * P[1]);
+	double r = m->o.loop_radius_m + LM__LOOP_SIGMAS * sqrt(fmax(lmax, 0.0));
+
+	return fmin(r, LM__LOOP_RADIUS_GROWTH * m->o.loop_radius_m);
 }
 
 /* The score a loop match needs: LOOP_SCORE, or less where even the

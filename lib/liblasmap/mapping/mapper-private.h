@@ -36,17 +36,6 @@
 #define LM__LOOP_WINDOW_DEG 45.0
 #define LM__LOOP_SIGMAS 3.0
 #define LM__LOOP_RADIUS_GROWTH 3.0
-/* Of that radius, the part the drift does not add is LOOP_NEAR_SHARE of
- * the loop radius: views of a place from farther apart rarely make an edge
- * (measured with main's final poses: tries 2 m or more from their scan
- * made one in 100 of 1,631 on the sim, 6 of 234 on Intel) and, where
- * the disc holds them, the oldest visits it reaches are taken before
- * nearer ones (lm__loop_choose()). Two thirds (a half kept every bound
- * too, Intel 1.2 % worse): the sim makes 20 % fewer tries (2,357 of
- * 2,958) and 49 % more edges, Intel 14 % fewer (434 of 504) and 183
- * edges for 180; the kits' errors stay within 0.2 %, the sim's and the
- * office runs' are as good or better. */
-#define LM__LOOP_NEAR_SHARE (2.0 / 3.0)
 #define LM__LOOP_MAX_TRIES 8
 /* A loop alignment is least squares from the predicted pose; while the
  * drift's standard deviation is beyond these (farther than least squares
@@ -304,10 +293,6 @@ struct lm_mapper {
 	lm_graph_report pending_rep;
 	pthread_t solver;
 };
-
-/* The radius about a scan's predicted pose that its loop candidates
- * come from, given the chain's drift P there (mapper-loops.c). */
-double lm__loop_search_radius(double loop_radius_m, const double P[9]);
 
 /* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
  * 0 or LM_ENOMEM. */
