@@ -49,11 +49,11 @@
 /* That search tries at most LOOP_ROTATIONS rotation peaks and
  * LOOP_SHIFTS shift peaks along each axis (the chain's take 6 and 3): a
  * loop edge needs a match scoring LOOP_SCORE, which the weaker peaks'
- * hypotheses rarely reach. Measured: Intel 183 loop closures as before
- * (181 for 184 from no estimate), the same errors (0.0509 m; 0.0536 m
- * from no estimate for 0.0537), 1.9 % fewer instructions; Freiburg 3
- * for 2 (4 for 5), the same errors, 0.8 % fewer; the sim and the
- * office runs the same trajectories. */
+ * hypotheses rarely reach. Measured against main 5a16ab8: Intel 180
+ * loop closures as before (187 for 181 from no estimate), 0.0509 m for
+ * 0.0508 (0.0546 m for 0.0541 from no estimate), about 1 % fewer
+ * instructions; Freiburg 3 for 2 (4 for 5), the same errors; the sim and
+ * office 4,000 the same trajectories, office 16,000 0.0064 m as before. */
 #define LM__LOOP_ROTATIONS 3
 #define LM__LOOP_SHIFTS 2
 /* No whole search, though, where the drift between the candidate and
