@@ -330,6 +330,49 @@ START_TEST(test_solved_as_it_grows)
 }
 END_TEST
 
+/* cost_tolerance stops the solve once a step barely lowers the cost:
+ * fewer iterations than the step tolerance alone takes, near the same
+ * answer; 0 leaves the step tolerance alone to decide; a negative one is
+ * refused. */
+START_TEST(test_cost_tolerance)
+{
+	enum { SIDE = 8, LAP = 4 * SIDE, N = 2 * LAP };
+	lm_graph *a, *b;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report ra, rb;
+	lm_pose p = { 0, 0, 0 };
+	size_t i;
+
+	ck_assert_double_eq(go.cost_tolerance, 0.0);
+	go.tolerance = 1e-12;
+	tu_seed(7);
+	ck_assert_int_eq(lm_graph_new(&a, N + 1), 0);
+	ck_assert_int_eq(lm_graph_new(&b, N + 1), 0);
+	for (i = 1; i <= N; i++) {
+		lm_pose z = odometry_step(i, SIDE, 0.02, 0.7);
+
+		p = lm_pose_compose(&p, &z);
+		lm_graph_set_pose(a, i, &p);
+		lm_graph_set_pose(b, i, &p);
+		add_lap_edges(a, i, &z, SIDE);
+		add_lap_edges(b, i, &z, SIDE);
+	}
+	ck_assert_int_eq(lm_graph_optimize(a, &ra, &go), 0);
+	go.cost_tolerance = 1e-3;
+	ck_assert_int_eq(lm_graph_optimize(b, &rb, &go), 0);
+	ck_assert_uint_lt(rb.iterations, ra.iterations);
+	ck_assert_uint_ge(rb.iterations, 1);
+	ck_assert_double_le(rb.chi2_after, 1.01 * ra.chi2_after);
+	assert_same_poses(a, b, N, 0.05);
+	go.cost_tolerance = -1.0;
+	ck_assert_int_eq(lm_graph_optimize(b, NULL, &go), LM_EINVAL);
+	go.cost_tolerance = NAN;
+	ck_assert_int_eq(lm_graph_optimize(b, NULL, &go), LM_EINVAL);
+	lm_graph_free(a);
+	lm_graph_free(b);
+}
+END_TEST
+
 /* Nodes held where they are (fixed_nodes): held at the whole graph's
  * optimum, the rest solved alone lands on that optimum too; the held
  * ones do not move by a bit; holding every node moves nothing. */
@@ -527,6 +570,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_grown_graph);
 	tcase_add_test(tc, test_repeated_edges);
 	tcase_add_test(tc, test_solved_as_it_grows);
+	tcase_add_test(tc, test_cost_tolerance);
 	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_errors);

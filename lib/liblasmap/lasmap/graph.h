@@ -37,10 +37,13 @@ typedef struct lm_graph_options {
 	 *  is): 1. Holding a solved map and moving only what came since
 	 *  costs a system as large as what came since, not as the graph. */
 	size_t fixed_nodes;
+	/** Also stop once a step lowered the cost (robust edges' Cauchy cost)
+	 *  by less than this share of it; 0: only tolerance decides: 0. */
+	double cost_tolerance;
 } lm_graph_options;
 
-#define LM_GRAPH_OPTIONS_VERSION 2
-#define LM_GRAPH_OPTIONS_INIT { LM_GRAPH_OPTIONS_VERSION, 20, 3.0, 1e-5, 1 }
+#define LM_GRAPH_OPTIONS_VERSION 3
+#define LM_GRAPH_OPTIONS_INIT { LM_GRAPH_OPTIONS_VERSION, 20, 3.0, 1e-5, 1, 0.0 }
 
 /** What an optimization did. */
 typedef struct lm_graph_report {

@@ -454,14 +454,15 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	cholmod_factor *L = NULL;
 	cholmod_dense *B = NULL;
 	unsigned int it;
-	double last_step = INFINITY;
+	double last_step = INFINITY, last_cost = INFINITY;
 	int rc;
 
 	if (!g)
 		return lm_error_set(LM_EINVAL, "no graph given");
 	if (!options)
 		options = &defaults;
-	if (options->version != LM_GRAPH_OPTIONS_VERSION || !(options->robust_scale > 0.0))
+	if (options->version != LM_GRAPH_OPTIONS_VERSION || !(options->robust_scale > 0.0) ||
+	    !(options->cost_tolerance >= 0.0))
 		return lm_error_set(LM_EINVAL, "bad graph options");
 	if (g->ne == 0)
 		return lm_error_set(LM_EEMPTY, "the graph has no edge");
@@ -511,7 +512,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		rep.chi2_before += chi2(&g->e[k], r);
 	}
 	for (it = 0; it < options->iterations; it++) {
-		double step = 0.0, *diag = NULL;
+		double step = 0.0, *diag = NULL, cost = 0.0;
 		cholmod_sparse *A = f.A;
 		cholmod_dense *X;
 		/* After a small step the system barely changed: the last
@@ -540,10 +541,15 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			if (e->a < nf && e->b < nf)
 				continue; /* held at both ends: nothing to move */
 			residual(g, e, r, Ja, Jb);
-			if (e->robust) {
-				double c = options->robust_scale;
+			{
+				double q = chi2(e, r), c = options->robust_scale;
 
-				e->w = 1.0 / (1.0 + chi2(e, r) / (c * c));
+				if (e->robust) {
+					e->w = 1.0 / (1.0 + q / (c * c));
+					cost += c * c * log1p(q / (c * c));
+				} else {
+					cost += q;
+				}
 			}
 			/* Ω r and Ω J, weighted. A product with an entry of J that is
 			 * zero by its form (NZ) is left out of its sum: adding it
@@ -603,6 +609,12 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 				}
 			}
 		}
+		/* The cost where the last step left the poses. */
+		if (it > 0 && last_cost - cost < options->cost_tolerance * last_cost) {
+			free(diag);
+			break;
+		}
+		last_cost = cost;
 		/* A touch of damping keeps a barely constrained direction from
 		 * making the system singular. */
 		for (k = 0; refactor && k < N; k++)

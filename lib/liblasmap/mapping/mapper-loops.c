@@ -502,6 +502,7 @@ static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed)
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
+	go.cost_tolerance = LM__LOOP_SOLVE_COST_TOLERANCE;
 	go.fixed_nodes = fixed;
 	return lm_graph_optimize(g, rep, &go);
 }

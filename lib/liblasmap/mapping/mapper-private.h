@@ -90,6 +90,15 @@
 #define LM__FULL_SOLVE_GROWTH 1.25
 /* The solves stop when no pose moves more than this (m and rad). */
 #define LM__LOOP_SOLVE_TOLERANCE 1e-3
+/* Or once a step lowered the cost by less than this share of it.
+ * Measured on the last full solve of 16,000 office scans: the cost fell
+ * 12 % at the third step, 2.4e-4 of it at the fourth, then by less and
+ * less (1e-6 of it by the twelfth) while the largest step, on a reused
+ * factorization, shrank from 6e-3 to 1.2e-3 and grew again: the solve
+ * ran to its 20-iteration limit. 1e-4 stopped it at the fifth but left
+ * Intel 2 % and office 16,000 6 % worse; 1e-6 keeps both within 2 %
+ * and the last solve 15 % cheaper (1.30 -> 1.10 G instructions). */
+#define LM__LOOP_SOLVE_COST_TOLERANCE 1e-6
 /* Keyframes: a scan searches for loops only when it moved LOOP_KEY_SHARE
  * of the loop radius or turned LOOP_KEY_DEG from the last that did. */
 #define LM__LOOP_KEY_SHARE 0.3
