@@ -455,7 +455,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	cholmod_dense *B = NULL;
 	unsigned int it;
 	double last_step = INFINITY, last_cost = INFINITY;
-	int rc;
+	int rc, want_cost;
 
 	if (!g)
 		return lm_error_set(LM_EINVAL, "no graph given");
@@ -466,6 +466,8 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		return lm_error_set(LM_EINVAL, "bad graph options");
 	if (g->ne == 0)
 		return lm_error_set(LM_EEMPTY, "the graph has no edge");
+	/* The cost is summed only for a cost tolerance: a log per edge. */
+	want_cost = options->cost_tolerance > 0.0;
 	nf = options->fixed_nodes > 1 ? options->fixed_nodes : 1;
 	if (g->n <= nf) {
 		if (report)
@@ -541,15 +543,14 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			if (e->a < nf && e->b < nf)
 				continue; /* held at both ends: nothing to move */
 			residual(g, e, r, Ja, Jb);
-			{
+			if (e->robust) {
 				double q = chi2(e, r), c = options->robust_scale;
 
-				if (e->robust) {
-					e->w = 1.0 / (1.0 + q / (c * c));
+				e->w = 1.0 / (1.0 + q / (c * c));
+				if (want_cost)
 					cost += c * c * log1p(q / (c * c));
-				} else {
-					cost += q;
-				}
+			} else if (want_cost) {
+				cost += chi2(e, r);
 			}
 			/* Ω r and Ω J, weighted. A product with an entry of J that is
 			 * zero by its form (NZ) is left out of its sum: adding it
@@ -610,7 +611,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			}
 		}
 		/* The cost where the last step left the poses. */
-		if (it > 0 && last_cost - cost < options->cost_tolerance * last_cost) {
+		if (want_cost && it > 0 && last_cost - cost < options->cost_tolerance * last_cost) {
 			free(diag);
 			break;
 		}
