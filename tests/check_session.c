@@ -340,6 +340,39 @@ START_TEST(session_add_scan)
 }
 END_TEST
 
+/* The session's side: moving scans, and the epoch that names a map. */
+START_TEST(session_move_scans_and_epoch)
+{
+	LasmapSession *s = lasmap_session_new();
+	lm_scan *a = room("room-ref.scan"), *b = room("room-cur.scan");
+	lm_pose g0 = { 0, 0, 0 }, g1 = { 1, 0, 0.1 }, to = { 1.2, 0.1, 0.2 }, bad = { NAN, 0, 0 };
+	lm_pose r;
+	guint idx = 1, wrong = 2, epoch;
+	GError *e = NULL;
+
+	ck_assert(lasmap_session_add_scan(s, a, &g0, NULL, NULL));
+	ck_assert(lasmap_session_add_scan(s, b, &g1, NULL, NULL));
+	epoch = lasmap_session_map_epoch(s);
+	ck_assert(!lasmap_session_move_scans(s, &wrong, &to, 1, &e));
+	ck_assert_ptr_nonnull(e);
+	g_clear_error(&e);
+	ck_assert(!lasmap_session_move_scans(s, &idx, &bad, 1, NULL));
+	ck_assert_double_eq_tol(lm_map_pose(lasmap_session_map(s), 1).x, 1.0, 1e-12);
+	ck_assert(lasmap_session_move_scans(s, &idx, &to, 1, &e));
+	ck_assert_double_eq_tol(lm_map_pose(lasmap_session_map(s), 1).x, 1.2, 1e-12);
+	ck_assert_double_eq_tol(lasmap_session_trajectory(s, &(gsize){ 0 })[1].theta, 0.2, 1e-12);
+	/* add_scan made the second the reference: it moved along. */
+	r = lasmap_session_photoscan_pose(s, 0);
+	ck_assert_double_eq_tol(r.y, 0.1, 1e-12);
+	ck_assert_uint_eq(lasmap_session_map_epoch(s), epoch);
+	lasmap_session_clear(s);
+	ck_assert_uint_ne(lasmap_session_map_epoch(s), epoch);
+	lm_scan_free(a);
+	lm_scan_free(b);
+	g_object_unref(s);
+}
+END_TEST
+
 /* ----------------------------------------------------------------- PCA */
 
 static void count_progress(double f, const char *phase, gpointer data)
@@ -414,6 +447,7 @@ static Suite *suite(void)
 	tcase_add_test(t, session_save_ros_and_lmap);
 	tcase_add_test(t, session_errors);
 	tcase_add_test(t, session_add_scan);
+	tcase_add_test(t, session_move_scans_and_epoch);
 	tcase_add_test(t, pca_job_simulated);
 	tcase_add_test(t, pca_job_cancel_and_errors);
 	suite_add_tcase(s, t);

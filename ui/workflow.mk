@@ -12,12 +12,12 @@ UI_WORKFLOW_RESOURCE_FILES = \
 ## The parts without GTK, shared with tests/check_session.
 UI_MODEL_SOURCES = \
 	ui/mapping/lasmap-session.c ui/mapping/lasmap-session.h \
+	ui/mapping/lasmap-automap.c ui/mapping/lasmap-automap.h \
 	ui/mapping/lasmap-estimate.c ui/mapping/lasmap-estimate.h \
 	ui/pca/lasmap-pca-job.c ui/pca/lasmap-pca-job.h
 
 UI_WORKFLOW_SOURCES = $(UI_MODEL_SOURCES) \
 	ui/mapping/lasmap-align-panel.c ui/mapping/lasmap-align-panel.h \
-	ui/mapping/lasmap-automap.c ui/mapping/lasmap-automap.h \
 	ui/mapping/lasmap-estimate-dialog.c ui/mapping/lasmap-estimate-dialog.h \
 	ui/mapping/lasmap-map-chooser.c ui/mapping/lasmap-map-chooser.h \
 	ui/pca/lasmap-pca-controller.c ui/pca/lasmap-pca-controller.h \
@@ -52,6 +52,13 @@ tests_check_session_SOURCES = tests/check_session.c $(UI_MODEL_SOURCES)
 tests_check_session_CPPFLAGS = $(TEST_CPPFLAGS) -I$(top_srcdir) -I$(top_srcdir)/ui $(UI_FOLDERS_CPPFLAGS)
 tests_check_session_CFLAGS = $(TEST_CFLAGS) $(GUI_CFLAGS)
 tests_check_session_LDADD = $(TEST_LIBS) src/libcli.la $(GUI_LIBS) $(LTLIBINTL)
+
+check_PROGRAMS += tests/check_automap
+TESTS += tests/check_automap
+tests_check_automap_SOURCES = tests/check_automap.c $(UI_MODEL_SOURCES)
+tests_check_automap_CPPFLAGS = $(tests_check_session_CPPFLAGS)
+tests_check_automap_CFLAGS = $(TEST_CFLAGS) $(GUI_CFLAGS)
+tests_check_automap_LDADD = $(tests_check_session_LDADD)
 endif
 
 TESTS += $(UI_WORKFLOW_TESTS)

@@ -1,13 +1,14 @@
 /*
  * LasmapAutomap: automatic mapping (the original's future work). While
- * it is active, each live scan taken after the robot has moved far
- * enough by its odometry is aligned, on a worker thread, to the last
- * scan added, from the odometry's motion; when the alignment's score is
- * good it joins the session's map at the pose found. Photoscans and
- * manual alignment go on as usual beside it.
- *
- * Until the library's incremental mapper (lasmap/mapper.h) lands this is
- * the align-and-accept path of the photoscans, run by itself.
+ * it is active, the live scans go to liblasmap's incremental mapper
+ * (lasmap/mapper.h), one each time the robot's odometry moved 0.1 m or
+ * 5°, on a worker thread: each is aligned to the one before, and places
+ * seen before close loops. Each time the robot moved a step (0.5 m or
+ * 20°) the scan joins the session's map at the mapper's pose, if its
+ * alignment was accepted; when loop closing corrects the trajectory, the
+ * scans it added move with it (also when it is stopped: the pending
+ * loop closings are applied then). Photoscans and manual alignment go
+ * on as usual beside it; Delete map or Open map start it afresh.
  */
 #ifndef LASMAP_AUTOMAP_H
 #define LASMAP_AUTOMAP_H
@@ -32,11 +33,16 @@ void lasmap_automap_set_active(LasmapAutomap *self, gboolean active);
 gboolean lasmap_automap_get_active(LasmapAutomap *self);
 /* A live scan (sensor frame) and the odometry it was taken at. */
 void lasmap_automap_feed(LasmapAutomap *self, const lm_scan *scan, const lm_pose *odometry);
-/* Scans added and refused (low score) since it was activated. */
+/* Scans added and refused (alignment rejected) since it was activated,
+ * and the loop edges the mapper keeps. */
 guint lasmap_automap_added(LasmapAutomap *self);
 guint lasmap_automap_refused(LasmapAutomap *self);
+guint lasmap_automap_loops(LasmapAutomap *self);
+/* Whether a scan (or the closing after Stop) is being mapped: the next
+ * live scan is skipped until it is done. */
+gboolean lasmap_automap_busy(LasmapAutomap *self);
 
-/* Signals: "step" (gboolean added, double score) after each alignment. */
+/* Signals: "step" (gboolean added) after each step's scan was mapped. */
 
 G_END_DECLS
 

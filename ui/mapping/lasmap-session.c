@@ -21,6 +21,7 @@ struct _LasmapSession {
 	Photoscan shot[2];
 	guint shots;
 	lm_pose ref_pose;          /* the reference's pose in the map frame */
+	guint epoch;               /* bumped when the map is emptied or replaced */
 	lm_map *map;
 	GArray *trajectory;        /* lm_pose */
 	lm_aligner *aligner;       /* of the last alignment */
@@ -200,6 +201,7 @@ void lasmap_session_clear(LasmapSession *self)
 	drop_alignment(self);
 	lm_map_clear(self->map);
 	g_array_set_size(self->trajectory, 0);
+	self->epoch++;
 	/* Nothing is left to lose. */
 	self->unsaved = FALSE;
 	emit(self, LASMAP_SESSION_PHOTOSCANS | LASMAP_SESSION_ALIGNMENT |
@@ -332,6 +334,38 @@ const lm_map *lasmap_session_map(LasmapSession *self)
 	return self->map;
 }
 
+guint lasmap_session_map_epoch(LasmapSession *self)
+{
+	return self->epoch;
+}
+
+gboolean lasmap_session_move_scans(LasmapSession *self, const guint *index, const lm_pose *pose,
+				   guint n, GError **error)
+{
+	guint k, last = (guint)lm_map_count(self->map);
+	lm_pose last_pose = last ? lm_map_pose(self->map, last - 1) : self->ref_pose;
+	/* The reference is the last scan accepted: it moves with it. */
+	gboolean ref_is_last = last > 0 && self->shots > 0 &&
+			       memcmp(&last_pose, &self->ref_pose, sizeof(last_pose)) == 0;
+
+	for (k = 0; k < n; k++)
+		if (index[k] >= last || !isfinite(pose[k].x) || !isfinite(pose[k].y) ||
+		    !isfinite(pose[k].theta))
+			return state_error(error, _("There is no such scan in the map to move."));
+	for (k = 0; k < n; k++) {
+		(void)lm_map_set_pose(self->map, index[k], &pose[k]);
+		g_array_index(self->trajectory, lm_pose, index[k]) = pose[k];
+		if (ref_is_last && index[k] == last - 1)
+			self->ref_pose = pose[k];
+	}
+	if (n == 0)
+		return TRUE;
+	self->unsaved = TRUE;
+	emit(self, LASMAP_SESSION_MAP | LASMAP_SESSION_ROBOT | LASMAP_SESSION_SAVED |
+			   (ref_is_last ? LASMAP_SESSION_PHOTOSCANS : 0));
+	return TRUE;
+}
+
 const lm_pose *lasmap_session_trajectory(LasmapSession *self, gsize *n)
 {
 	*n = self->trajectory->len;
@@ -437,6 +471,7 @@ gboolean lasmap_session_open(LasmapSession *self, const char *path, GError **err
 	drop_alignment(self);
 	lm_map_free(self->map);
 	self->map = m;
+	self->epoch++;
 	g_array_set_size(self->trajectory, 0);
 	for (i = 0; i < n; i++) {
 		lm_pose p = lm_map_pose(m, i);

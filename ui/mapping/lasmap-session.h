@@ -112,6 +112,15 @@ gboolean lasmap_session_add_scan(LasmapSession *self, const lm_scan *scan,
 /* ----------------------------------------------------------------- map */
 
 const lm_map *lasmap_session_map(LasmapSession *self);
+/* Bumped each time the map is emptied or replaced (Delete map, Open
+ * map): indices into it from before no longer name the same scans. */
+guint lasmap_session_map_epoch(LasmapSession *self);
+/* Move @n map scans, each @index[k] to @pose[k] (map frame): automatic
+ * mapping's loop closing. The reference photoscan moves with the last
+ * scan when it is that scan. FALSE, and nothing moved, for an index out
+ * of range or a pose that is not finite. */
+gboolean lasmap_session_move_scans(LasmapSession *self, const guint *index, const lm_pose *pose,
+				   guint n, GError **error);
 /* The accepted poses, oldest first (the map's scan poses). */
 const lm_pose *lasmap_session_trajectory(LasmapSession *self, gsize *n);
 /* The robot's last accepted pose; FALSE while the map is empty. */

@@ -361,14 +361,15 @@ static void on_auto_toggled(GtkToggleButton *b, gpointer data)
 					     : _("Automatic mapping stopped"));
 }
 
-static void on_auto_step(LasmapAutomap *am, gboolean added, double score, gpointer data)
+static void on_auto_step(LasmapAutomap *am, gboolean added, gpointer data)
 {
 	LasmapWorkflow *self = data;
 
 	lasmap_window_status(self->window,
-			     added ? _("Automatic mapping: scan added (score %.0f %%); %u added, %u refused")
-				   : _("Automatic mapping: scan refused (score %.0f %%); %u added, %u refused"),
-			     100.0 * score, lasmap_automap_added(am), lasmap_automap_refused(am));
+			     added ? _("Automatic mapping: scan added; %u added, %u refused, %u loops closed")
+				   : _("Automatic mapping: scan refused; %u added, %u refused, %u loops closed"),
+			     lasmap_automap_added(am), lasmap_automap_refused(am),
+			     lasmap_automap_loops(am));
 }
 
 /* ----------------------------------------------------------------- new */
