@@ -3,6 +3,8 @@
  * in byte runs. */
 #include "config.h"
 
+#include <stdlib.h>
+
 #include "lasmap/carmen.h"
 #include "lasmap/scan.h"
 #include "fuzz.h"
@@ -21,6 +23,38 @@ static void read_all(lm_carmen_reader *r)
 	lm_carmen_close(r);
 }
 
+/* lm_carmen_survey() reads what lm_carmen_next() reads, record by
+ * record, each laser's largest valid reading and the same end. */
+static void survey_all(const char *path)
+{
+	lm_carmen_reader *a, *b;
+	lm_carmen_record ra, rb;
+	int i, rca, rcb;
+
+	if (lm_carmen_open(&a, path, NULL) != 0)
+		return;
+	if (lm_carmen_open(&b, path, NULL) != 0)
+		abort();
+	for (i = 0; i < 100000; i++) {
+		double largest, mx = -1.0;
+		size_t j;
+
+		rca = lm_carmen_next(a, &ra);
+		rcb = lm_carmen_survey(b, &rb, &largest);
+		if (rca != rcb || (rca > 0 && (ra.kind != rb.kind || ra.line != rb.line)))
+			abort();
+		if (rca <= 0)
+			break;
+		for (j = 0; ra.scan && j < lm_scan_size(ra.scan); j++)
+			if (lm_scan_status(ra.scan, j) == LM_RAY_VALID && lm_scan_range(ra.scan, j) > mx)
+				mx = lm_scan_range(ra.scan, j);
+		if (largest != mx)
+			abort();
+	}
+	lm_carmen_close(a);
+	lm_carmen_close(b);
+}
+
 FUZZ_ENTRY(carmen)
 {
 	lm_carmen_reader *r;
@@ -32,6 +66,7 @@ FUZZ_ENTRY(carmen)
 		return 0;
 	if (lm_carmen_open(&r, path, NULL) == 0)
 		read_all(r);
+	survey_all(path);
 	/* The same file in byte runs (lasmap-map's survey), a gzip one refused. */
 	for (parts = 2; parts <= 3; parts++)
 		for (part = 0; part < parts; part++)

@@ -389,13 +389,13 @@ static double survey_log(const settings *st, size_t *n)
 	lm_carmen_reader *r;
 	lm_carmen_record rec;
 	lm_carmen_kind chosen = 0;
-	double *mx = NULL, ceil_m;
+	double *mx = NULL, ceil_m, largest;
 	size_t cap = 0;
 	int rc;
 
 	*n = 0;
 	open_log(st, &r);
-	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+	while ((rc = lm_carmen_survey(r, &rec, &largest)) > 0) {
 		if (!wanted(st, rec.kind, &chosen))
 			continue;
 		if (*n == cap) {
@@ -403,7 +403,7 @@ static double survey_log(const settings *st, size_t *n)
 			if (!(mx = realloc(mx, cap * sizeof(*mx))))
 				cli_fail(LM_ENOMEM, _("cannot read the log"));
 		}
-		mx[(*n)++] = largest_reading(rec.scan);
+		mx[(*n)++] = largest;
 	}
 	if (rc < 0)
 		cli_fail(rc, _("cannot read the log"));
@@ -434,6 +434,7 @@ static void *survey_part_run(void *arg)
 	lm_carmen_options co = LM_CARMEN_OPTIONS_INIT;
 	lm_carmen_reader *r;
 	lm_carmen_record rec;
+	double largest;
 	int rc;
 
 	co.max_range_m = sp->st->max_range_m;
@@ -441,7 +442,7 @@ static void *survey_part_run(void *arg)
 		sp->rc = rc;
 		return NULL;
 	}
-	while ((rc = lm_carmen_next(r, &rec)) > 0) {
+	while ((rc = lm_carmen_survey(r, &rec, &largest)) > 0) {
 		int k = (int)rec.kind;
 
 		if (rec.kind == LM_CARMEN_ODOM)
@@ -458,7 +459,7 @@ static void *survey_part_run(void *arg)
 			}
 			sp->mx[k] = mx;
 		}
-		sp->mx[k][sp->n[k]++] = largest_reading(rec.scan);
+		sp->mx[k][sp->n[k]++] = largest;
 	}
 	lm_carmen_close(r);
 	sp->rc = rc;

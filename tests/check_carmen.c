@@ -23,6 +23,8 @@ static const char *good_log =
 	"ROBOTLASER1 0 -1 2 1 8 0.01 0 2 4 5 2 9 9 1 2 3 4 5 6 0 0 1 2 17 host 17\n"
 	"FLASER 181";
 
+static void compare_survey(const char *path, int mixed);
+
 START_TEST(test_good_log)
 {
 	const char *path = tu_tmp("good.log");
@@ -96,6 +98,8 @@ START_TEST(test_good_log)
 
 	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
 	lm_carmen_close(r);
+	compare_survey(path, 0);
+	compare_survey(path, 1);
 }
 END_TEST
 
@@ -117,6 +121,72 @@ START_TEST(test_gzip)
 }
 END_TEST
 
+/* The largest reading of a scan's valid rays, -1 for none. */
+static double scan_largest(const lm_scan *s)
+{
+	double mx = -1.0;
+	size_t i;
+
+	for (i = 0; s && i < lm_scan_size(s); i++)
+		if (lm_scan_status(s, i) == LM_RAY_VALID && lm_scan_range(s, i) > mx)
+			mx = lm_scan_range(s, i);
+	return mx;
+}
+
+/* lm_carmen_survey() against lm_carmen_next() over the log at path:
+ * the same records (all but the scan), each laser's largest valid
+ * reading, the same end and the same message. mixed: the surveying
+ * reader takes every other record with lm_carmen_next() (its scans
+ * are then the plain reader's, rays and all). */
+static void compare_survey(const char *path, int mixed)
+{
+	lm_carmen_reader *a, *b;
+	lm_carmen_record ra, rb;
+	char detail[512];
+	int rca, rcb, k = 0;
+
+	ck_assert_int_eq(lm_carmen_open(&a, path, NULL), 0);
+	ck_assert_int_eq(lm_carmen_open(&b, path, NULL), 0);
+	do {
+		double largest = -2.0;
+		int plain = mixed && k++ % 2;
+
+		rca = lm_carmen_next(a, &ra);
+		snprintf(detail, sizeof(detail), "%s", rca < 0 ? lm_error_detail() : "");
+		rcb = plain ? lm_carmen_next(b, &rb) : lm_carmen_survey(b, &rb, &largest);
+		ck_assert_int_eq(rca, rcb);
+		if (rca < 0)
+			ck_assert_str_eq(lm_error_detail(), detail);
+		if (rca <= 0)
+			break;
+		ck_assert_int_eq(ra.kind, rb.kind);
+		ck_assert_uint_eq(ra.line, rb.line);
+		ck_assert(memcmp(&ra.pose, &rb.pose, sizeof(ra.pose)) == 0);
+		ck_assert(memcmp(&ra.odom, &rb.odom, sizeof(ra.odom)) == 0);
+		ck_assert(ra.tv == rb.tv && ra.rv == rb.rv);
+		ck_assert(memcmp(&ra.timestamp, &rb.timestamp, sizeof(double)) == 0);
+		ck_assert(memcmp(&ra.logger_timestamp, &rb.logger_timestamp, sizeof(double)) == 0);
+		if (plain) {
+			size_t i;
+
+			ck_assert(!ra.scan == !rb.scan);
+			for (i = 0; ra.scan && i < lm_scan_size(ra.scan); i++) {
+				lm_point pa = lm_scan_point(ra.scan, i), pb = lm_scan_point(rb.scan, i);
+
+				ck_assert_uint_eq(lm_scan_size(ra.scan), lm_scan_size(rb.scan));
+				ck_assert(lm_scan_range(ra.scan, i) == lm_scan_range(rb.scan, i));
+				ck_assert(memcmp(&pa, &pb, sizeof(pa)) == 0);
+			}
+		} else {
+			ck_assert_ptr_null(rb.scan);
+			ck_assert_msg(largest == scan_largest(ra.scan), "line %zu: %g, not %g",
+				      ra.line, largest, scan_largest(ra.scan));
+		}
+	} while (1);
+	lm_carmen_close(a);
+	lm_carmen_close(b);
+}
+
 static void expect_error(const char *text, const char *detail)
 {
 	const char *path = tu_tmp("bad.log");
@@ -125,6 +195,7 @@ static void expect_error(const char *text, const char *detail)
 	int rc;
 
 	tu_write(path, text);
+	compare_survey(path, 0);
 	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
 	while ((rc = lm_carmen_next(r, &rec)) > 0)
 		;
@@ -200,6 +271,8 @@ START_TEST(test_geometry_changes)
 	}
 	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
 	lm_carmen_close(r);
+	compare_survey(path, 0);
+	compare_survey(path, 1);
 }
 END_TEST
 
@@ -259,6 +332,53 @@ START_TEST(test_broken_logs)
 	/* Too many readings for the announced count end up where the pose
 	 * should be: caught when the trailer does not fit. */
 	expect_error("FLASER 2 1 1 1 0 0 0 0 0 0 1 h 1\n", "the logger timestamp is not a number");
+}
+END_TEST
+
+/* The survey's largest reading: valid readings only (above 0, below the
+ * maximum range, the laser's own for ROBOTLASER1), whatever their form;
+ * -1 without one. */
+START_TEST(test_survey)
+{
+	static const char *logs[] = {
+		"FLASER 4 0 80 81.91 79.999 0 0 0 0 0 0 1 h 1\n",
+		"FLASER 3 0 80 1e9 0 0 0 0 0 0 1\n"
+		"ODOM 1 2 3 0 0 0 1 h 1\n"
+		"RLASER 3 0x1p2 4.5e0 +3 0 0 0 0 0 0 2\n"
+		"ROBOTLASER1 0 -1 2 0.5 8 0.01 0 4 1 7.5 8 0.25 0 0 0 0 0 0 0 0 0 0 0 4 h 4\n",
+	};
+	static const double want[][3] = { { 79.999, -2 }, { -1, -1, 4.5 } };
+	const char *path = tu_tmp("survey.log");
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	double largest;
+	size_t k, i;
+
+	for (k = 0; k < sizeof(logs) / sizeof(logs[0]); k++) {
+		tu_write(path, logs[k]);
+		compare_survey(path, 0);
+		compare_survey(path, 1);
+		ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+		for (i = 0; lm_carmen_survey(r, &rec, &largest) > 0 && i < 3; i++)
+			if (want[k][i] != -2)
+				ck_assert_msg(largest == want[k][i], "log %zu record %zu: %g", k, i,
+					      largest);
+		ck_assert_int_eq(lm_carmen_survey(r, NULL, &largest), LM_EINVAL);
+		ck_assert_int_eq(lm_carmen_survey(r, &rec, NULL), LM_EINVAL);
+		lm_carmen_close(r);
+	}
+	/* ROBOTLASER1's own range: 7.5 of 8 (8 is beyond). */
+	tu_write(path, logs[1]);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	for (i = 0; i < 4; i++)
+		ck_assert_int_eq(lm_carmen_survey(r, &rec, &largest), 1);
+	ck_assert_int_eq(rec.kind, LM_CARMEN_ROBOTLASER1);
+	ck_assert_double_eq(largest, 7.5);
+	ck_assert_int_eq(lm_carmen_survey(r, &rec, &largest), 0);
+	lm_carmen_close(r);
+	ck_assert_int_eq(lm_carmen_survey(NULL, &rec, &largest), LM_EINVAL);
+	compare_survey(tu_data("carmen/intel-head.log"), 0);
+	compare_survey(tu_data("carmen/intel-head.log"), 1);
 }
 END_TEST
 
@@ -414,6 +534,7 @@ static Suite *carmen_suite(void)
 	tcase_add_test(tc, test_geometry_changes);
 	tcase_add_test(tc, test_reading_forms);
 	tcase_add_test(tc, test_broken_logs);
+	tcase_add_test(tc, test_survey);
 	tcase_add_test(tc, test_empty_and_missing);
 	tcase_add_test(tc, test_intel_sample);
 	tcase_add_test(tc, test_parts);

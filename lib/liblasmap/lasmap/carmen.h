@@ -95,6 +95,18 @@ LM_EXTERN(int) lm_carmen_open_part(lm_carmen_reader **out, const char *path,
  */
 LM_EXTERN(int) lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *rec);
 
+/**
+ * The next record as lm_carmen_next() reads it, with the same checks and
+ * messages, but without building its scan (rec->scan is NULL): for a
+ * pass over a log that needs only each scan's largest reading.
+ * @param largest on success, a laser's largest reading that its scan
+ *        would hold as valid (above 0 and below the maximum range), -1
+ *        when none is and for ODOM
+ * @return as lm_carmen_next()
+ */
+LM_EXTERN(int) lm_carmen_survey(lm_carmen_reader *r, lm_carmen_record *rec,
+				double *largest);
+
 /** Close; NULL is ignored. */
 LM_EXTERN(void) lm_carmen_close(lm_carmen_reader *r);
 

@@ -23,6 +23,9 @@ struct lm_carmen_reader {
 	double start, step, maxr;
 	double *cs;
 	char *path;
+	/* lm_carmen_survey(): the record's largest valid reading, and no
+	 * scan built; NULL for lm_carmen_next(). */
+	double *largest;
 };
 
 /* parts 0: the whole log. */
@@ -225,9 +228,12 @@ static int reading(tok *t, double *v)
 	return number(t, v, "a range reading");
 }
 
+/* The readings into the scan s, or for a survey only the largest that
+ * the scan would hold as valid (lm__scan_put()'s test), the same checks. */
 static int readings(tok *t, lm_scan *s, size_t n)
 {
 	const double *cs = t->r->cs;
+	double *largest = t->r->largest, mx = -1.0;
 	size_t i;
 	int rc;
 
@@ -240,8 +246,13 @@ static int readings(tok *t, lm_scan *s, size_t n)
 			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
 					    t->r->path, t->r->lines.lineno, t->what, i + 1,
 					    isnan(v) ? "not a number (nan)" : "negative");
-		lm__scan_put(s, i, v, cs);
+		if (!largest)
+			lm__scan_put(s, i, v, cs);
+		else if (v > 0.0 && v < s->max_range && v > mx)
+			mx = v;
 	}
+	if (largest)
+		*largest = mx;
 	return 0;
 }
 
@@ -332,13 +343,11 @@ static int odom(tok *t, lm_carmen_record *rec)
 	return trailer(t, rec);
 }
 
-int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
+static int next_record(lm_carmen_reader *r, lm_carmen_record *out)
 {
 	char *line;
 	int rc;
 
-	if (!r || !out)
-		return lm_error_set(LM_EINVAL, "no reader or record given");
 	while ((rc = lm__lines_next(&r->lines, &line)) > 0) {
 		lm_carmen_record rec;
 		tok t = { line, r, NULL };
@@ -370,7 +379,7 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 		}
 		if (rc < 0)
 			return rc;
-		if (rec.kind != LM_CARMEN_ODOM) {
+		if (rec.kind != LM_CARMEN_ODOM && !r->largest) {
 			lm_scan_set_pose(r->scan, &rec.pose);
 			lm_scan_set_timestamp(r->scan, isnan(rec.timestamp) ? 0.0 : rec.timestamp);
 			rec.scan = r->scan;
@@ -378,6 +387,29 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 		*out = rec;
 		return 1;
 	}
+	return rc;
+}
+
+int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
+{
+	if (!r || !out)
+		return lm_error_set(LM_EINVAL, "no reader or record given");
+	r->largest = NULL;
+	return next_record(r, out);
+}
+
+int lm_carmen_survey(lm_carmen_reader *r, lm_carmen_record *out, double *largest)
+{
+	double mx = -1.0;
+	int rc;
+
+	if (!r || !out || !largest)
+		return lm_error_set(LM_EINVAL, "no reader, record or reading given");
+	r->largest = &mx;
+	rc = next_record(r, out);
+	r->largest = NULL;
+	if (rc > 0)
+		*largest = out->kind == LM_CARMEN_ODOM ? -1.0 : mx;
 	return rc;
 }
 
