@@ -15,6 +15,25 @@
 
 static locale_t c_loc;
 
+/* lm__decimal_word() on s0: when it takes s0, strtod's bits (want) and
+ * end (len bytes in), and the word ends there. Returns whether it took it. */
+static int word_as_strtod(const char *s0, double want, ptrdiff_t len)
+{
+	const char *end = NULL;
+	double got = 0.0;
+
+	if (!lm__decimal_word(s0, &end, &got))
+		return 0;
+	/* (Check's asserts cost a system call each: tested first.) */
+	if (memcmp(&want, &got, sizeof(got)) != 0)
+		ck_abort_msg("\"%s\": word path %.17g, strtod %.17g", s0, got, want);
+	if (end - s0 != len)
+		ck_abort_msg("\"%s\": word path ends at %td, strtod at %td", s0, end - s0, len);
+	if (*end != ' ' && *end != '\t' && *end != '\0')
+		ck_abort_msg("\"%s\": not a word", s0);
+	return 1;
+}
+
 /* strtod's answer (C locale) and ours must be the same bits and end;
  * returns whether the fast path took it. */
 static int same_as_strtod(const char *s)
@@ -44,6 +63,7 @@ static int same_as_strtod(const char *s)
 			      "\"%s\": fast path %.17g, strtod %.17g", s, fast, want);
 		ck_assert_msg(fend == e, "\"%s\": fast path ends wrong", s);
 	}
+	word_as_strtod(s0, want, e - s0);
 	return took;
 }
 
@@ -182,6 +202,78 @@ START_TEST(test_log_shapes)
 }
 END_TEST
 
+/* One digit string d (n digits) with a point before digit p (p == n: at
+ * the end; p > n: none), a sign and a byte after it, against strtod:
+ * returns whether the word path took it. */
+static int word_case(const char *d, int n, int p, int neg, char after)
+{
+	char buf[32];
+	char *e;
+	double want;
+	int k = 0, i;
+
+	if (neg)
+		buf[k++] = '-';
+	for (i = 0; i <= n; i++) {
+		if (i == p)
+			buf[k++] = '.';
+		if (i < n)
+			buf[k++] = d[i];
+	}
+	buf[k++] = after;
+	buf[k] = '\0';
+	want = strtod_l(buf, &e, c_loc);
+	return word_as_strtod(buf, want, e - buf);
+}
+
+/* The word path against strtod on every shape it takes up to five
+ * digits (each digit string, the point anywhere or nowhere, a sign or
+ * none, each end), at random up to 22 digits (it must give up beyond
+ * 19, and take any of 15). */
+START_TEST(test_word_exhaustive)
+{
+	static const char ends[] = { '\0', ' ', '\t', 'x', ',', 'e', '\r', '-' };
+	char d[32];
+	long v, top = 1;
+	int n, p, k, neg, took;
+
+	for (n = 1; n <= 5; n++) {
+		top *= 10;
+		for (v = 0; v < top; v++) {
+			long x = v;
+
+			for (k = n - 1; k >= 0; k--, x /= 10)
+				d[k] = (char)('0' + x % 10);
+			for (p = 1; p <= n + 1; p++)
+				for (neg = 0; neg < 2; neg++) {
+					took = word_case(d, n, p, neg, ends[(v + p) % 3]);
+					if (!took)
+						ck_abort_msg("%.*s, point at %d: not taken", n, d, p);
+				}
+			/* A point first, or an end that is no blank: left alone. */
+			if (word_case(d, n, 0, (int)(v & 1), ' ') ||
+			    word_case(d, n, n + 1, 0, ends[3 + v % 5]))
+				ck_abort_msg("%.*s: taken", n, d);
+		}
+	}
+	tu_seed(15);
+	for (k = 0; k < 300000; k++) {
+		int i, fits;
+
+		n = 1 + (int)tu_uniform(0, 22);
+		for (i = 0; i < n; i++)
+			d[i] = (char)('0' + (int)tu_uniform(0, 10));
+		p = 1 + (int)tu_uniform(0, n + 1);
+		neg = tu_uniform(0, 1) < 0.3;
+		/* Below 2^53 up to 15 digits; maybe up to 19; never beyond. */
+		fits = n <= 15 ? 1 : n <= 19 ? -1 : 0;
+		took = word_case(d, n, p, neg, ends[k % 3]);
+		if ((fits >= 0 && took != fits) || word_case(d, n, p, neg, ends[3 + k % 5]))
+			ck_abort_msg("%.*s, point at %d: %s", n, d, p, took ? "taken" : "not taken");
+	}
+}
+END_TEST
+
 static Suite *decimal_suite(void)
 {
 	Suite *s = suite_create("decimal");
@@ -191,6 +283,7 @@ static Suite *decimal_suite(void)
 	tcase_add_test(tc, test_awkward);
 	tcase_add_test(tc, test_random);
 	tcase_add_test(tc, test_log_shapes);
+	tcase_add_test(tc, test_word_exhaustive);
 	tcase_add_test(tc, test_random_es_locale);
 	suite_add_tcase(s, tc);
 	return s;

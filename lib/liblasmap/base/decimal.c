@@ -11,7 +11,7 @@
 
 #include "lm-io.h"
 
-static const double pow10_exact[23] = {
+const double lm__pow10_exact[23] = {
 	1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
 	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 };
@@ -26,8 +26,8 @@ static int is_alpha(char c)
 	return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
 }
 
-/* Any decimal the fast path takes; see short_decimal() for the common
- * ones. */
+/* Any decimal the fast path takes; see lm__decimal_short() (lm-io.h)
+ * for the common ones. */
 static int any_decimal(const char *s, const char **end, double *out)
 {
 	const char *p = s, *from, *sig_from;
@@ -91,58 +91,14 @@ static int any_decimal(const char *s, const char **end, double *out)
 		return 0;
 	v = (double)m;
 	if (m != 0)
-		v = e10 < 0 ? v / pow10_exact[-e10] : v * pow10_exact[e10];
+		v = e10 < 0 ? v / lm__pow10_exact[-e10] : v * lm__pow10_exact[e10];
 	*out = neg ? -v : v;
 	*end = p;
 	return 1;
 }
 
-/* What a log is made of, "[-]ddd[.ddd]" and a blank or the end after it,
- * in one pass with few tests: 1 and the same double as any_decimal()
- * (the same one exact division), or 0 for any_decimal() to decide
- * (more digits, '+', an exponent, ".5", a letter or a point after). */
-static int short_decimal(const char *s, const char **end, double *out)
-{
-	const unsigned char *p = (const unsigned char *)s, *from;
-	uint64_t m;
-	unsigned d, c;
-	int neg = *p == '-', nfrac = 0, nd;
-	double v;
-
-	p += neg;
-	from = p;
-	if ((d = (unsigned)*p - '0') > 9)
-		return 0;
-	m = d;
-	while ((d = (unsigned)*++p - '0') <= 9)
-		m = 10 * m + d;
-	nd = (int)(p - from);
-	if (*p == '.') {
-		const unsigned char *f = ++p;
-
-		while ((d = (unsigned)*p - '0') <= 9) {
-			m = 10 * m + d;
-			p++;
-		}
-		nfrac = (int)(p - f);
-		nd += nfrac;
-	}
-	/* Up to 19 digits m has not wrapped; below 2^53 it is exact, and
-	 * nfrac <= 19 has its exact power of ten. */
-	if (nd > MAX_DIGITS || m >= MANTISSA_EXACT)
-		return 0;
-	c = *p;
-	if (c > ' ' && (c == '.' || is_alpha((char)c)))
-		return 0; /* "1.2.3", "1e5", "0x1p3", "1.5f" */
-	v = (double)m;
-	if (nfrac)
-		v /= pow10_exact[nfrac];
-	*out = neg ? -v : v;
-	*end = (const char *)p;
-	return 1;
-}
-
 int lm__decimal_fast(const char *s, const char **end, double *out)
 {
-	return short_decimal(s, end, out) || any_decimal(s, end, out);
+	return lm__decimal_short(s, end, out, 0) || any_decimal(s, end, out);
 }
+

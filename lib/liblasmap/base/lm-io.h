@@ -7,6 +7,7 @@
 #ifndef LM_IO_H
 #define LM_IO_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 #include "lasmap/common.h"
@@ -20,6 +21,62 @@ int lm__strtod(const char *s, const char **end, double *out);
  * 19 significant digits whose value needs one exact multiply or divide;
  * 0, with nothing written, when strtod must decide. */
 int lm__decimal_fast(const char *s, const char **end, double *out);
+
+/* 10^0 .. 10^22, each exact in a double. */
+extern const double lm__pow10_exact[23];
+
+/* short decimals, "[-]d[d...][.d...]" of at most 19 digits below 2^53,
+ * in one pass and inline (for a parser's loop over a log's readings): 1
+ * and strtod's double (the one exact division), or 0, nothing written,
+ * for lm__decimal_fast() to decide. word: only when a blank or the end
+ * follows; else whatever follows but a point or a letter ("1.2.3",
+ * "1e5", "0x1p3"). */
+static inline int lm__decimal_short(const char *s, const char **end, double *out, int word)
+{
+	const unsigned char *p = (const unsigned char *)s, *f;
+	uint64_t m;
+	unsigned d, c;
+	int neg = *p == '-', nd, nfrac = 0;
+	double v;
+
+	p += neg;
+	f = p;
+	if ((d = (unsigned)*p - '0') > 9)
+		return 0;
+	m = d;
+	while ((d = (unsigned)*++p - '0') <= 9)
+		m = 10 * m + d;
+	nd = (int)(p - f);
+	if (*p == '.') {
+		f = ++p;
+		while ((d = (unsigned)*p - '0') <= 9) {
+			m = 10 * m + d;
+			p++;
+		}
+		nfrac = (int)(p - f);
+		nd += nfrac;
+	}
+	/* Up to 19 digits m has not wrapped; below 2^53 it is exact, and
+	 * nfrac <= 19 has its exact power of ten. */
+	c = *p;
+	if (word ? c != ' ' && c != '\t' && c != '\0'
+		 : c > ' ' && (c == '.' || ((c | 0x20) >= 'a' && (c | 0x20) <= 'z')))
+		return 0;
+	if (nd > 19 || m >= (UINT64_C(1) << 53))
+		return 0;
+	v = (double)m;
+	if (nfrac)
+		v /= lm__pow10_exact[nfrac];
+	*out = neg ? -v : v;
+	*end = (const char *)p;
+	return 1;
+}
+
+/* lm__decimal_short() of a word: a blank or the end after it. */
+static inline int lm__decimal_word(const char *s, const char **end, double *out)
+{
+	return lm__decimal_short(s, end, out, 1);
+}
 
 /* Parse all blank-separated doubles of a line into out[0..max-1]; the
  * count found is stored in *count. Returns LM_EFORMAT (with *bad pointing

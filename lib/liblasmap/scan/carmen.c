@@ -213,15 +213,17 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 }
 
 /* number() for a range reading: most are short decimals, taken by the
- * fast path where they stand (the same double, ending the word), without
- * finding the word first; anything else goes through number(). */
+ * fast paths where they stand (the same double, ending the word), without
+ * finding the word first, the commonest inline; anything else goes
+ * through number(). */
 static int reading(tok *t, double *v)
 {
 	const char *p = t->p, *e;
 
 	while (*p == ' ' || *p == '\t')
 		p++;
-	if (lm__decimal_fast(p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
+	if (lm__decimal_word(p, &e, v) ||
+	    (lm__decimal_fast(p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0'))) {
 		t->p = e;
 		return 0;
 	}
