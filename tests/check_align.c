@@ -2003,6 +2003,7 @@ START_TEST(test_quantum_as_scalar)
 	for (t = 0; t < 400; t++) {
 		size_t n = 5 + (size_t)tu_uniform(0, 356);
 		double q = qs[t % 8], share = tu_uniform(0.5, 0.7);
+		lm__surface sf;
 		lm_scan *s;
 
 		ck_assert_int_eq(lm_scan_new(&s, n, -M_PI / 2, M_PI / (double)n, 81.0), 0);
@@ -2020,6 +2021,12 @@ START_TEST(test_quantum_as_scalar)
 		hits[k]++;
 		ck_assert_msg(lm__range_quantum(s) == scalar_quantum(s),
 			      "scan %zu: %g, not %g", t, lm__range_quantum(s), scalar_quantum(s));
+		/* The surface finds it from the readings it gathers. */
+		ck_assert_int_eq(lm__surface_build(&sf, s, NULL), 0);
+		q = qs[k];
+		ck_assert_msg(sf.tol_m == 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + q * q / 12.0),
+			      "scan %zu: tolerance %.17g for quantum %g", t, sf.tol_m, q);
+		lm__surface_free(&sf);
 		lm_scan_free(s);
 	}
 	for (k = 0; k < 8; k++)

@@ -15,17 +15,12 @@
 /* The range quantum's readings are counted this many at a time. */
 #define QUANTUM_BLOCK 32
 
-double lm__range_quantum(const lm_scan *scan)
+/* lm__range_quantum() of the valid readings r[0..valid-1]. */
+static double quantum_of(const double *r, size_t valid)
 {
 	static const double q[] = { 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001 };
-	double r[LM_SCAN_MAX_RAYS];
-	size_t i, k, valid = 0;
+	size_t k;
 
-	if (!scan->range || scan->n > LM_SCAN_MAX_RAYS)
-		return 0.0;
-	for (i = 0; i < scan->n; i++)
-		if (scan->status[i] == LM_RAY_VALID)
-			r[valid++] = scan->range[i];
 	if (valid < 10)
 		return 0.0;
 	/* "Most": well above the half of the readings that a quantum of
@@ -49,6 +44,19 @@ double lm__range_quantum(const lm_scan *scan)
 			return q[k];
 	}
 	return 0.0;
+}
+
+double lm__range_quantum(const lm_scan *scan)
+{
+	double r[LM_SCAN_MAX_RAYS];
+	size_t i, valid = 0;
+
+	if (!scan->range || scan->n > LM_SCAN_MAX_RAYS)
+		return 0.0;
+	for (i = 0; i < scan->n; i++)
+		if (scan->status[i] == LM_RAY_VALID)
+			r[valid++] = scan->range[i];
+	return quantum_of(r, valid);
 }
 
 int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
@@ -80,27 +88,39 @@ int lm__surface_build(lm__surface *s, const lm_scan *scan, lm__pool *pool)
 	if (!s->p || !s->link || !s->ray_pt || !s->ray_xy || !rr)
 		goto nomem;
 	s->nrays = scan->n;
-	/* A reading strays by its noise and up to half its quantum (uniform:
-	 * σ = q/√12), three sigmas; and across its bearing by a share of the
-	 * beam spacing, which grows with the range. */
-	quantum = scan->polar ? lm__range_quantum(scan) : 0.0;
-	s->tol_m = 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + quantum * quantum / 12.0);
 	s->tol_per_m = scan->polar ? scan->step / 8.0 : 0.0;
 	s->spacing = scan->polar ? fabs(scan->step) : 0.0;
 	s->start_angle = scan->start_angle;
 	s->step = scan->step;
-	for (i = 0; i < scan->n; i++) {
-		s->ray_pt[i] = -1;
-		s->ray_xy[i] = far;
-		if (scan->status[i] != LM_RAY_VALID)
-			continue;
-		s->ray_pt[i] = (long)n;
-		s->ray_xy[i] = scan->point[i];
-		s->p[n] = scan->point[i];
-		rr[n] = scan->range ? scan->range[i] : 0.0;
-		ray[n++] = (double)i;
+	{
+		/* Locals: the stores could alias the scan's arrays. */
+		const unsigned char *status = scan->status;
+		const double *range = scan->range;
+		const lm_point *point = scan->point;
+		long *ray_pt = s->ray_pt;
+		lm_point *ray_xy = s->ray_xy, *p = s->p;
+		size_t nr = scan->n;
+
+		for (i = 0; i < nr; i++) {
+			ray_pt[i] = -1;
+			ray_xy[i] = far;
+			if (status[i] != LM_RAY_VALID)
+				continue;
+			ray_pt[i] = (long)n;
+			ray_xy[i] = point[i];
+			p[n] = point[i];
+			rr[n] = range ? range[i] : 0.0;
+			ray[n++] = (double)i;
+		}
 	}
 	s->n = n;
+	/* A reading strays by its noise and up to half its quantum (uniform:
+	 * σ = q/√12), three sigmas; and across its bearing by a share of the
+	 * beam spacing, which grows with the range. rr holds the valid
+	 * readings lm__range_quantum() would gather, in its order. */
+	quantum = scan->polar && scan->range && scan->n <= LM_SCAN_MAX_RAYS ? quantum_of(rr, n)
+									  : 0.0;
+	s->tol_m = 3.0 * sqrt(LM__RANGE_NOISE * LM__RANGE_NOISE + quantum * quantum / 12.0);
 	lm__surface_links(s->link, &s->p[0].x, rr, ray, n, scan->polar, scan->step);
 	free(rr);
 	return 0;
