@@ -212,18 +212,14 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 	return 0;
 }
 
-/* number() for a range reading: most are short decimals, taken by the
- * fast paths where they stand (the same double, ending the word), without
- * finding the word first, the commonest inline; anything else goes
- * through number(). */
-static int reading(tok *t, double *v)
+/* number() for a range reading that lm__decimal_word() did not take,
+ * from where it stands (blanks skipped): lm__decimal_fast()'s short
+ * decimals when they end the word, else number(). */
+static int other_reading(tok *t, double *v)
 {
-	const char *p = t->p, *e;
+	const char *e;
 
-	while (*p == ' ' || *p == '\t')
-		p++;
-	if (lm__decimal_word(p, &e, v) ||
-	    (lm__decimal_fast(p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0'))) {
+	if (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
 		t->p = e;
 		return 0;
 	}
@@ -231,19 +227,35 @@ static int reading(tok *t, double *v)
 }
 
 /* The readings into the scan s, or for a survey only the largest that
- * the scan would hold as valid (lm__scan_put()'s test), the same checks. */
+ * the scan would hold as valid (lm__scan_put()'s test), the same checks.
+ * Most are short decimals, taken inline where they stand without finding
+ * the word first (the same double, ending the word); the position and
+ * the value stay local but for the others. */
 static int readings(tok *t, lm_scan *s, size_t n)
 {
 	const double *cs = t->r->cs;
 	double *largest = t->r->largest, mx = -1.0;
+	const char *p = t->p;
 	size_t i;
 	int rc;
 
 	for (i = 0; i < n; i++) {
+		const char *e;
 		double v;
 
-		if ((rc = reading(t, &v)) < 0)
-			return rc;
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (lm__decimal_word(p, &e, &v)) {
+			p = e;
+		} else {
+			double w;
+
+			t->p = p;
+			if ((rc = other_reading(t, &w)) < 0)
+				return rc;
+			p = t->p;
+			v = w;
+		}
 		if (isnan(v) || v < 0)
 			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
 					    t->r->path, t->r->lines.lineno, t->what, i + 1,
@@ -253,6 +265,7 @@ static int readings(tok *t, lm_scan *s, size_t n)
 		else if (v > 0.0 && v < s->max_range && v > mx)
 			mx = v;
 	}
+	t->p = p;
 	if (largest)
 		*largest = mx;
 	return 0;
