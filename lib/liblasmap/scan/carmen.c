@@ -23,6 +23,9 @@ struct lm_carmen_reader {
 	double start, step, maxr;
 	double *cs;
 	char *path;
+	/* lm_carmen_survey(): the record's largest valid reading, and no
+	 * scan built; NULL for lm_carmen_next(). */
+	double *largest;
 };
 
 /* parts 0: the whole log. */
@@ -209,39 +212,62 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 	return 0;
 }
 
-/* number() for a range reading: most are short decimals, taken by the
- * fast path where they stand (the same double, ending the word), without
- * finding the word first; anything else goes through number(). */
-static int reading(tok *t, double *v)
+/* number() for a range reading that lm__decimal_word() did not take,
+ * from where it stands (blanks skipped): lm__decimal_fast()'s short
+ * decimals when they end the word, else number(). */
+static int other_reading(tok *t, double *v)
 {
-	const char *p = t->p, *e;
+	const char *e;
 
-	while (*p == ' ' || *p == '\t')
-		p++;
-	if (lm__decimal_fast(p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
+	if (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
 		t->p = e;
 		return 0;
 	}
 	return number(t, v, "a range reading");
 }
 
+/* The readings into the scan s, or for a survey only the largest that
+ * the scan would hold as valid (lm__scan_put()'s test), the same checks.
+ * Most are short decimals, taken inline where they stand without finding
+ * the word first (the same double, ending the word); the position and
+ * the value stay local but for the others. */
 static int readings(tok *t, lm_scan *s, size_t n)
 {
 	const double *cs = t->r->cs;
+	double *largest = t->r->largest, mx = -1.0;
+	const char *p = t->p;
 	size_t i;
 	int rc;
 
 	for (i = 0; i < n; i++) {
+		const char *e;
 		double v;
 
-		if ((rc = reading(t, &v)) < 0)
-			return rc;
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (lm__decimal_word(p, &e, &v)) {
+			p = e;
+		} else {
+			double w;
+
+			t->p = p;
+			if ((rc = other_reading(t, &w)) < 0)
+				return rc;
+			p = t->p;
+			v = w;
+		}
 		if (isnan(v) || v < 0)
 			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
 					    t->r->path, t->r->lines.lineno, t->what, i + 1,
 					    isnan(v) ? "not a number (nan)" : "negative");
-		lm__scan_put(s, i, v, cs);
+		if (!largest)
+			lm__scan_put(s, i, v, cs);
+		else if (v > 0.0 && v < s->max_range && v > mx)
+			mx = v;
 	}
+	t->p = p;
+	if (largest)
+		*largest = mx;
 	return 0;
 }
 
@@ -332,13 +358,11 @@ static int odom(tok *t, lm_carmen_record *rec)
 	return trailer(t, rec);
 }
 
-int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
+static int next_record(lm_carmen_reader *r, lm_carmen_record *out)
 {
 	char *line;
 	int rc;
 
-	if (!r || !out)
-		return lm_error_set(LM_EINVAL, "no reader or record given");
 	while ((rc = lm__lines_next(&r->lines, &line)) > 0) {
 		lm_carmen_record rec;
 		tok t = { line, r, NULL };
@@ -370,7 +394,7 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 		}
 		if (rc < 0)
 			return rc;
-		if (rec.kind != LM_CARMEN_ODOM) {
+		if (rec.kind != LM_CARMEN_ODOM && !r->largest) {
 			lm_scan_set_pose(r->scan, &rec.pose);
 			lm_scan_set_timestamp(r->scan, isnan(rec.timestamp) ? 0.0 : rec.timestamp);
 			rec.scan = r->scan;
@@ -378,6 +402,29 @@ int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
 		*out = rec;
 		return 1;
 	}
+	return rc;
+}
+
+int lm_carmen_next(lm_carmen_reader *r, lm_carmen_record *out)
+{
+	if (!r || !out)
+		return lm_error_set(LM_EINVAL, "no reader or record given");
+	r->largest = NULL;
+	return next_record(r, out);
+}
+
+int lm_carmen_survey(lm_carmen_reader *r, lm_carmen_record *out, double *largest)
+{
+	double mx = -1.0;
+	int rc;
+
+	if (!r || !out || !largest)
+		return lm_error_set(LM_EINVAL, "no reader, record or reading given");
+	r->largest = &mx;
+	rc = next_record(r, out);
+	r->largest = NULL;
+	if (rc > 0)
+		*largest = out->kind == LM_CARMEN_ODOM ? -1.0 : mx;
 	return rc;
 }
 
