@@ -767,6 +767,61 @@ START_TEST(test_loop_align_options)
 }
 END_TEST
 
+/* A loop try whose least squares from the prediction found nothing to
+ * pair is not searched further: the rule's cases, then the local-only
+ * runs it reads, a room's corner seen from near its pose (pairs: a search
+ * when it scores too low) and from 5 m off (none). */
+START_TEST(test_loop_search_after)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_align_result r;
+	lm_aligner *al;
+	lm_scan *ref, *cur;
+	lm_point pts[120];
+	lm_pose near = { 0.05, -0.03, 0.01 }, off = { 0.0, 5.0, 0.0 };
+	size_t k;
+
+	memset(&r, 0, sizeof(r));
+	ck_assert_int_eq(lm__loop_search_after(LM_ENOTFOUND, &r, 0.7), 1);
+	r.score = 0.7;
+	r.iterations = 6;
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 0);
+	r.score = 0.69;
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 1);
+	r.iterations = 0;
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 0);
+	r.matched = 1; /* a pose least squares need not move */
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 1);
+	r.iterations = 20;
+	r.matched = 0;
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 1);
+
+	/* Two walls 4 m ahead and 2 m to the left, 5 cm apart. */
+	for (k = 0; k < 60; k++) {
+		pts[k].x = 4.0;
+		pts[k].y = -1.5 + 0.05 * (double)k;
+		pts[60 + k].x = 1.0 + 0.05 * (double)k;
+		pts[60 + k].y = 2.0;
+	}
+	ck_assert_int_eq(lm_scan_new_points(&ref, pts, 120), 0);
+	ck_assert_int_eq(lm_scan_new_points(&cur, pts, 120), 0);
+	o.threads = 1;
+	ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+	lm__aligner_local_only(al, 1);
+	ck_assert_int_eq(lm_aligner_run(al, &r, ref, cur, &near), 0);
+	ck_assert_uint_gt(r.iterations, 0);
+	ck_assert_double_gt(r.score, 0.5);
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 1.01), 1);
+	ck_assert_int_eq(lm_aligner_run(al, &r, ref, cur, &off), 0);
+	ck_assert_uint_eq(r.iterations, 0);
+	ck_assert_uint_eq(r.matched, 0);
+	ck_assert_int_eq(lm__loop_search_after(0, &r, 0.7), 0);
+	lm_aligner_free(al);
+	lm_scan_free(ref);
+	lm_scan_free(cur);
+}
+END_TEST
+
 /* The worst error of the mapped steps against the true poses truth[n]. */
 static void worst_step(const lm_mapper *m, const lm_pose *truth, size_t n, double *et,
 		       double *er)
@@ -1097,6 +1152,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);
 	tcase_add_test(tc, test_loop_align_options);
+	tcase_add_test(tc, test_loop_search_after);
 	tcase_add_test(tc, test_corridor_looks_without_odometry);
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);

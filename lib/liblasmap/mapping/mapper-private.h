@@ -56,6 +56,16 @@
  * office 4,000 the same trajectories, office 16,000 0.0064 m as before. */
 #define LM__LOOP_ROTATIONS 3
 #define LM__LOOP_SHIFTS 2
+/* No whole search either where least squares from the prediction found
+ * nothing to pair (fewer than three of the scan's points within reach of
+ * the view, none within the match distance): the views hardly overlap
+ * where the chain puts the scan, and the search's window about that pose
+ * seldom holds the match. Measured on main 7eafbbc (every kit with both
+ * estimates, the sim, office 4,000): 70 such searches made 2 loop edges
+ * (Freiburg's scan 1234, whose neighbours 1233 and 1235 tie the same
+ * place, and Intel's last scan from no estimate), the other 241 made 46;
+ * on Intel they were 21 of its 87 searches, about a quarter of their
+ * cost. */
 /* No whole search, though, where the drift between the candidate and
  * the scan (the chain's between them, or since the anchor when the
  * candidate is in the solved map) is beyond the largest search radius,
@@ -329,6 +339,12 @@ int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
 /* The same of scans[0..n_scans-1] at poses[]. */
 int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
 		size_t n_scans, const lm_pose *at, double max_range);
+
+/* Whether a loop try whose least squares from the prediction answered
+ * local (rc, its result) is followed by the whole search, the drift
+ * calling for one: when it failed, or scored below least having found
+ * something to pair (mapper-worker.c). */
+int lm__loop_search_after(int rc, const lm_align_result *local, double least);
 
 /* Loop closing (mapper-loops.c). Start and stop its state. */
 /* The loop searches' aligner options, from the chain's: their own

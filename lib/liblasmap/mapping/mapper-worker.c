@@ -17,6 +17,17 @@
 #include "lazy-cholmod.h"
 #include "mapper-private.h"
 
+int lm__loop_search_after(int rc, const lm_align_result *local, double least)
+{
+	if (rc < 0)
+		return 1;
+	if (local->score >= least)
+		return 0;
+	/* A local-only run's iterations are 0 only when the first found
+	 * fewer than three pairs on all points (see LOOP_ROTATIONS). */
+	return local->iterations > 0 || local->matched > 0;
+}
+
 static void run_job(lm__loop_job *job, lm_aligner *al)
 {
 	static const lm_pose here = { 0.0, 0.0, 0.0 };
@@ -39,11 +50,12 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		/* The view is in the scan's predicted frame: least squares from
 		 * there, which is all a loop needs while the drift is small;
 		 * where it is large, the whole hypothesis search around the
-		 * prediction when least squares do not make a loop edge. */
+		 * prediction when least squares do not make a loop edge but found
+		 * something to pair. */
 		lm__aligner_local_only(al, 1);
 		t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key, &here);
 		lm__aligner_local_only(al, 0);
-		if (t->search && (t->rc < 0 || r.score < job->least))
+		if (t->search && lm__loop_search_after(t->rc, &r, job->least))
 			t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key,
 						      NULL);
 		if (t->rc < 0)
