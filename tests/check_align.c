@@ -781,6 +781,72 @@ START_TEST(test_narrow_objects_fall_between_rays)
 }
 END_TEST
 
+/* A local-only run's least squares with a floor on their pairs: each
+ * answer is the run's without the floor bit for bit, or, given up at the
+ * floor's iteration, scores 0 with nothing matched; share 0 never gives
+ * up, and a share above 1 gives up every fit still running then. */
+START_TEST(test_fit_floor)
+{
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_aligner *full, *floored;
+	tu_scene sc;
+	int gave_up = 0, kept = 0, all_up = 0, k;
+
+	tu_seed(33);
+	tu_scene_clutter(&sc, 7);
+	o.threads = 1;
+	ck_assert_int_eq(lm_aligner_new(&full, &o), 0);
+	ck_assert_int_eq(lm_aligner_new(&floored, &o), 0);
+	lm__aligner_local_only(full, 1);
+	lm__aligner_local_only(floored, 1);
+	for (k = 0; k < 24; k++) {
+		lm_pose a = tu_scene_random_pose(&sc, 0.5), est;
+		lm_align_result rf, rg;
+		lm_scan *ref, *cur;
+		double off = 0.15 * (double)(k % 12);
+		int v;
+
+		ref = tu_scene_scan(&sc, &a, 181, 180.0, 30.0, 0.01);
+		cur = tu_scene_scan(&sc, &a, 181, 180.0, 30.0, 0.01);
+		est.x = off;
+		est.y = -0.5 * off;
+		est.theta = LM_DEG2RAD(k < 12 ? 3.0 : 25.0);
+		ck_assert_int_eq(lm_aligner_run(full, &rf, ref, cur, &est), 0);
+		for (v = 0; v < 3; v++) {
+			static const double share[3] = { 0.0, 0.4, 1.01 };
+
+			lm__aligner_fit_floor(floored, 8, share[v]);
+			ck_assert_int_eq(lm_aligner_run(floored, &rg, ref, cur, &est), 0);
+			if (rg.iterations != rf.iterations) {
+				/* Given up: the fit ran on without the floor. */
+				ck_assert_int_ne(v, 0);
+				ck_assert_double_eq(rg.score, 0.0);
+				ck_assert_uint_eq(rg.matched, 0);
+				ck_assert_uint_eq(rg.iterations, 8);
+				ck_assert_uint_gt(rf.iterations, 8);
+				gave_up += v == 1;
+				all_up += v == 2;
+				continue;
+			}
+			if (v == 2)
+				ck_assert_uint_le(rf.iterations, 8);
+			ck_assert_mem_eq(&rg.pose, &rf.pose, sizeof(rf.pose));
+			ck_assert_double_eq(rg.score, rf.score);
+			ck_assert_uint_eq(rg.matched, rf.matched);
+			ck_assert_uint_eq(rg.iterations, rf.iterations);
+			kept += v == 1;
+		}
+		lm_scan_free(ref);
+		lm_scan_free(cur);
+	}
+	ck_assert_int_ge(gave_up, 1);
+	ck_assert_int_ge(kept, 1);
+	ck_assert_int_ge(all_up, gave_up);
+	lm_aligner_free(full);
+	lm_aligner_free(floored);
+}
+END_TEST
+
 /* The rotation sweep: from an estimate 35° off, in a cluttered hall,
  * least squares started every 2.5° finds the pose. */
 START_TEST(test_rotation_sweep)
@@ -2656,6 +2722,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_info_rows_as_scalar);
 	tcase_add_test(core, test_info_lines_as_scalar);
 	tcase_add_test(core, test_local_maxima_as_sorted);
+	tcase_add_test(core, test_fit_floor);
 	suite_add_tcase(s, core);
 	return s;
 }

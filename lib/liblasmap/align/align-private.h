@@ -297,6 +297,13 @@ unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t n,
 			       lm_pose *pose, double max_dist, unsigned int max_iter,
 			       const atomic_int *stop);
+/* As lm__refine(), but gives up at iteration at (from 0) when fewer than
+ * min_pairs of the n points have a pair within reach then (on a coarse
+ * level, its pairs times its stride): *gave_up is set, and the pose is of
+ * no use. */
+unsigned int lm__refine_floor(const lm__surface *s, const lm_point *pts, size_t n,
+			      lm_pose *pose, double max_dist, unsigned int max_iter,
+			      unsigned int at, double min_pairs, int *gave_up);
 
 /* The k-th smallest of v[0..n-1], k < n, the values not NaN; v, s1 and
  * s2 (room for n each) are scratch. */
@@ -412,6 +419,8 @@ struct lm_aligner {
 	 * current scan has its key (borrowed; NULL once taken). */
 	lm__made_view *offer;
 	double info_least;         /* lm__aligner_info_least() */
+	unsigned int floor_at;     /* lm__aligner_fit_floor() */
+	double floor_share;
 };
 
 /* Offer the next runs a view made ahead (NULL: withdraw it). The
@@ -437,6 +446,13 @@ void lm__aligner_lean(lm_aligner *a, int on);
  * or more. lm__aligner_information() makes it afterwards, the same
  * doubles, should the caller want it after all. */
 void lm__aligner_info_least(lm_aligner *a, double least);
+
+/* Refined method, local-only runs: least squares from the estimate give
+ * up at iteration at when fewer than share of the current points have a
+ * pair within reach then, and the answer scores 0 (its consistency not
+ * made), for a caller to whom a fit that far from the reference's
+ * surfaces that late is of no use. share 0, the default: never. */
+void lm__aligner_fit_floor(lm_aligner *a, unsigned int at, double share);
 
 /* The information lm_aligner_run(a, ., ref, cur, estimate) gives an
  * answer at pose (a run of a's options, estimate for the projection

@@ -124,15 +124,36 @@ pairs_of(lm__pairs *o, const lm__surface *s, const lm_point *pts, size_t n, size
 	}
 }
 
+static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
+			   lm_pose *pose, double max_dist, unsigned int max_iter,
+			   const atomic_int *stop, unsigned int at, double min_pairs,
+			   int *gave_up);
+
 unsigned int lm__refine(const lm__surface *s, const lm_point *pts, size_t n,
 			lm_pose *pose, double max_dist, unsigned int max_iter)
 {
-	return lm__refine_unless(s, pts, n, pose, max_dist, max_iter, NULL);
+	return refine(s, pts, n, pose, max_dist, max_iter, NULL, 0, 0.0, NULL);
 }
 
 unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t n,
 			       lm_pose *pose, double max_dist, unsigned int max_iter,
 			       const atomic_int *stop)
+{
+	return refine(s, pts, n, pose, max_dist, max_iter, stop, 0, 0.0, NULL);
+}
+
+unsigned int lm__refine_floor(const lm__surface *s, const lm_point *pts, size_t n,
+			      lm_pose *pose, double max_dist, unsigned int max_iter,
+			      unsigned int at, double min_pairs, int *gave_up)
+{
+	*gave_up = 0;
+	return refine(s, pts, n, pose, max_dist, max_iter, NULL, at, min_pairs, gave_up);
+}
+
+static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
+			   lm_pose *pose, double max_dist, unsigned int max_iter,
+			   const atomic_int *stop, unsigned int at, double min_pairs,
+			   int *gave_up)
 {
 	/* The pairs (lm__pairs: 8 arrays) and the median's two scratch
 	 * arrays: 10 arrays, each with room for 3 more. */
@@ -183,6 +204,10 @@ unsigned int lm__refine_unless(const lm__surface *s, const lm_point *pts, size_t
 		m = pr.m;
 		small = pr.small;
 		big = pr.big;
+		if (gave_up && it == at && (double)m * (double)stride < min_pairs) {
+			*gave_up = 1;
+			break;
+		}
 		if (m < 3)
 			goto degenerate;
 		/* Robust scale from the median residual. The kernel starts wide,

@@ -577,12 +577,23 @@ typedef struct local_fit {
 static void fit_local(const lm_aligner *a, const lm__view *vr, const lm__view *vc,
 		      const lm_pose *est, int trusted, local_fit *out)
 {
+	int gave_up = 0;
+
 	out->pose = *est;
 	out->it = 0; /* no estimate: it is only one hypothesis */
-	if (trusted) {
+	if (trusted && a->local_only && a->floor_share > 0.0)
+		out->it = lm__refine_floor(&vr->surf, a->pc, a->nc, &out->pose, LM__NEAR_REACH,
+					   a->o.max_iterations, a->floor_at,
+					   a->floor_share * (double)a->nc, &gave_up);
+	else if (trusted)
 		out->it = lm__refine(&vr->surf, a->pc, a->nc, &out->pose, LM__NEAR_REACH,
 				     a->o.max_iterations);
+	if (trusted)
 		out->pose.theta = lm_angle_wrap(out->pose.theta);
+	if (gave_up) {
+		out->score = 0.0;
+		out->matched = 0;
+		return;
 	}
 	out->score = lm__consistency(vr, vc, &out->pose, a->o.match_distance_m, 1,
 				     &out->matched);
@@ -1038,6 +1049,12 @@ void lm__aligner_lean(lm_aligner *a, int on)
 void lm__aligner_info_least(lm_aligner *a, double least)
 {
 	a->info_least = least;
+}
+
+void lm__aligner_fit_floor(lm_aligner *a, unsigned int at, double share)
+{
+	a->floor_at = at;
+	a->floor_share = share;
 }
 
 /* The angle histograms of the run's two views, their correlation about

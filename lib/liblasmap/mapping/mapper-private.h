@@ -72,6 +72,16 @@
  * LOOP_RADIUS_GROWTH loop radii: the search's window (2 m) about the
  * prediction then holds a few percent of where the scan may be, and the
  * candidates came from a disc the drift outgrew (mapper-loops.c). */
+/* A loop try with no whole search behind it gives its least squares up
+ * at iteration LOOP_FIT_AT when fewer than LOOP_FIT_SHARE of the scan's
+ * points have a pair within reach then: such a fit has not found the
+ * view's surfaces and will not score LOOP_SCORE. Measured on main
+ * 7eafbbc (every kit with both estimates, the sim, office 4,000): of the
+ * local-only tries the rule gives up (sim 642, office 4,000 621, Intel
+ * 69, Freiburg 90), none made a loop edge or scored within 0.1 of the
+ * least; at iteration 6 one of the sim's came within 0.1. */
+#define LM__LOOP_FIT_AT 8
+#define LM__LOOP_FIT_SHARE 0.4
 /* The search for scan i's loops is made when it is added and its answer
  * applied LOOP_LAG scans later, whoever computed it: the result does not
  * depend on how fast the worker thread was. */

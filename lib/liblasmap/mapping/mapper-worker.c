@@ -53,7 +53,9 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		 * prediction when least squares do not make a loop edge but found
 		 * something to pair. */
 		lm__aligner_local_only(al, 1);
+		lm__aligner_fit_floor(al, LM__LOOP_FIT_AT, t->search ? 0.0 : LM__LOOP_FIT_SHARE);
 		t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key, &here);
+		lm__aligner_fit_floor(al, 0, 0.0);
 		lm__aligner_local_only(al, 0);
 		if (t->search && lm__loop_search_after(t->rc, &r, job->least))
 			t->rc = lm__aligner_run_keyed(al, &r, t->view, NULL, job->scan, &job->key,
