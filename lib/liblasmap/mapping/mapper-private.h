@@ -56,12 +56,32 @@
  * office 4,000 the same trajectories, office 16,000 0.0064 m as before. */
 #define LM__LOOP_ROTATIONS 3
 #define LM__LOOP_SHIFTS 2
+/* No whole search either where least squares from the prediction found
+ * nothing to pair (fewer than three of the scan's points within reach of
+ * the view, none within the match distance): the views hardly overlap
+ * where the chain puts the scan, and the search's window about that pose
+ * seldom holds the match. Measured on main 7eafbbc (every kit with both
+ * estimates, the sim, office 4,000): 70 such searches made 2 loop edges
+ * (Freiburg's scan 1234, whose neighbours 1233 and 1235 tie the same
+ * place, and Intel's last scan from no estimate), the other 241 made 46;
+ * on Intel they were 21 of its 87 searches, about a quarter of their
+ * cost. */
 /* No whole search, though, where the drift between the candidate and
  * the scan (the chain's between them, or since the anchor when the
  * candidate is in the solved map) is beyond the largest search radius,
  * LOOP_RADIUS_GROWTH loop radii: the search's window (2 m) about the
  * prediction then holds a few percent of where the scan may be, and the
  * candidates came from a disc the drift outgrew (mapper-loops.c). */
+/* A loop try with no whole search behind it gives its least squares up
+ * at iteration LOOP_FIT_AT when fewer than LOOP_FIT_SHARE of the scan's
+ * points have a pair within reach then: such a fit has not found the
+ * view's surfaces and will not score LOOP_SCORE. Measured on main
+ * 7eafbbc (every kit with both estimates, the sim, office 4,000): of the
+ * local-only tries the rule gives up (sim 642, office 4,000 621, Intel
+ * 69, Freiburg 90), none made a loop edge or scored within 0.1 of the
+ * least; at iteration 6 one of the sim's came within 0.1. */
+#define LM__LOOP_FIT_AT 8
+#define LM__LOOP_FIT_SHARE 0.4
 /* The search for scan i's loops is made when it is added and its answer
  * applied LOOP_LAG scans later, whoever computed it: the result does not
  * depend on how fast the worker thread was. */
@@ -329,6 +349,12 @@ int lm__local_view(lm_scan **out, const lm_map *map, const size_t *idx,
 /* The same of scans[0..n_scans-1] at poses[]. */
 int lm__view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
 		size_t n_scans, const lm_pose *at, double max_range);
+
+/* Whether a loop try whose least squares from the prediction answered
+ * local (rc, its result) is followed by the whole search, the drift
+ * calling for one: when it failed, or scored below least having found
+ * something to pair (mapper-worker.c). */
+int lm__loop_search_after(int rc, const lm_align_result *local, double least);
 
 /* Loop closing (mapper-loops.c). Start and stop its state. */
 /* The loop searches' aligner options, from the chain's: their own
