@@ -494,6 +494,94 @@ static int fresh_process(void)
 	return !f || strcmp(f, "no") != 0;
 }
 
+/* The analysis as CHOLMOD makes it by itself (AMD over the 3N unknowns,
+ * main's path), standing in for the one given the blocks' order. */
+static cholmod_factor *(*given_analyze)(cholmod_sparse *, int *, int *, size_t,
+					cholmod_common *);
+static double fill_given, fill_own;
+
+static cholmod_factor *own_order(cholmod_sparse *A, int *perm, int *fset, size_t fsize,
+				 cholmod_common *cc)
+{
+	cholmod_factor *L;
+
+	(void)perm;
+	(void)fset;
+	(void)fsize;
+	cc->nmethods = 0;
+	cc->method[0].ordering = CHOLMOD_GIVEN;
+	L = lm__cholmod.analyze(A, cc);
+	fill_own = cc->lnz;
+	return L;
+}
+
+static cholmod_factor *counted_order(cholmod_sparse *A, int *perm, int *fset,
+				     size_t fsize, cholmod_common *cc)
+{
+	cholmod_factor *L = given_analyze(A, perm, fset, fsize, cc);
+
+	fill_given = cc->lnz;
+	return L;
+}
+
+/* A random chain with loops across it: solved under the blocks' order,
+ * the same poses (1e-9) as under CHOLMOD's own order, and a factor about
+ * as sparse. */
+START_TEST(test_block_order)
+{
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph *g = NULL, *h = NULL;
+	lm_pose truth[300];
+	size_t n = 300, k, fixed;
+
+	tu_seed(20261218);
+	for (k = 0; k < n; k++) {
+		lm_pose step = { 0.5 + tu_gauss(0.1), tu_gauss(0.05), tu_gauss(0.3) };
+
+		truth[k] = k ? lm_pose_compose(&truth[k - 1], &step) : (lm_pose){ 0, 0, 0 };
+	}
+	ck_assert_int_eq(lm_graph_new(&g, 1), 0);
+	for (k = 1; k < n; k++) {
+		lm_pose z = lm_pose_between(&truth[k - 1], &truth[k]), prev, p;
+
+		z.x += tu_gauss(0.02);
+		z.theta += tu_gauss(0.01);
+		prev = lm_graph_pose(g, k - 1);
+		p = lm_pose_compose(&prev, &z);
+		ck_assert_int_eq(lm_graph_add_node(g, &p), 0);
+		ck_assert_int_eq(lm_graph_add_edge(g, k - 1, k, &z, ODO_INFO, 0), 0);
+	}
+	for (k = 0; k < 60; k++) {
+		size_t a = (size_t)tu_uniform(0.0, (double)n), b = (size_t)tu_uniform(0.0, (double)n);
+		lm_pose z;
+
+		if (a >= n || b >= n || a == b)
+			continue;
+		z = lm_pose_between(&truth[a], &truth[b]);
+		ck_assert_int_eq(lm_graph_add_edge(g, a, b, &z, LOOP_INFO, 0), 0);
+	}
+	go.tolerance = 1e-13;
+	go.iterations = 200;
+	ck_assert_int_eq(lm__cholmod_load(), 0);
+	given_analyze = lm__cholmod.analyze_p;
+	for (fixed = 1; fixed <= 100; fixed += 99) {
+		go.fixed_nodes = fixed;
+		ck_assert_int_eq(lm__graph_copy(&h, g), 0);
+		lm__cholmod.analyze_p = counted_order;
+		ck_assert_int_eq(lm_graph_optimize(g, NULL, &go), 0);
+		lm__cholmod.analyze_p = own_order;
+		ck_assert_int_eq(lm_graph_optimize(h, NULL, &go), 0);
+		lm__cholmod.analyze_p = given_analyze;
+		assert_same_poses(g, h, n - 1, 1e-9);
+		ck_assert(fill_given > 0.0 && fill_own > 0.0);
+		ck_assert(fill_given <= 1.25 * fill_own);
+		lm_graph_free(h);
+		h = NULL;
+	}
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_cholmod_on_first_solve)
 {
 	lm_graph *g = NULL;
@@ -575,6 +663,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
+	tcase_add_test(tc, test_block_order);
 	tcase_add_test(tc, test_lazy_load_failures);
 	suite_add_tcase(s, tc);
 	return s;

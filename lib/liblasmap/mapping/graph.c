@@ -412,6 +412,55 @@ static int make_pattern(filler *f, const lm_graph *g, size_t nf, const size_t *p
 	return 0;
 }
 
+/* The factor's analysis under a fill-reducing order of the unknowns'
+ * blocks: AMD over the nodes (the pattern make_pattern() found), each
+ * node's three unknowns kept together. The 3N-by-3N matrix's own AMD
+ * finds the same blocks as supervariables, after building a pattern nine
+ * times the size; this one costs a ninth of that. NULL when out of
+ * memory (cc->status says so). */
+static cholmod_factor *analyze_blocks(const filler *f, size_t N, cholmod_common *cc)
+{
+	size_t nb = N / 3, q, nnz = nb;
+	cholmod_sparse *P;
+	cholmod_factor *L = NULL;
+	int *perm = malloc((N ? N : 1) * sizeof(*perm)), *Pp, *Pi, p = 0, i;
+
+	for (q = 0; q < nb; q++)
+		nnz += (size_t)f->count[q];
+	P = lm__cholmod.allocate_sparse(nb, nb, nnz, 1, 1, -1, CHOLMOD_PATTERN, cc);
+	if (!perm || !P) {
+		cc->status = CHOLMOD_OUT_OF_MEMORY;
+		goto out;
+	}
+	Pp = P->p;
+	Pi = P->i;
+	for (q = 0; q < nb; q++) {
+		Pp[q] = p;
+		Pi[p++] = (int)q;
+		for (i = 0; i < f->count[q]; i++)
+			Pi[p++] = f->nbr[f->start[q] + i];
+	}
+	Pp[nb] = p;
+	if (!lm__cholmod.amd(P, NULL, 0, perm, cc))
+		goto out;
+	/* Spread over the unknowns, from the last block down: perm[0..nb)
+	 * is read before it is overwritten. */
+	for (q = nb; q-- > 0;) {
+		int b = perm[q];
+
+		perm[3 * q] = 3 * b;
+		perm[3 * q + 1] = 3 * b + 1;
+		perm[3 * q + 2] = 3 * b + 2;
+	}
+	cc->nmethods = 1;
+	cc->method[0].ordering = CHOLMOD_GIVEN;
+	L = lm__cholmod.analyze_p(f->A, perm, NULL, 0, cc);
+out:
+	lm__cholmod.free_sparse(&P, cc);
+	free(perm);
+	return L;
+}
+
 /* Where entry (i, j), i ≥ j, lies in A->x. */
 __attribute__((noinline)) static int slot_of(const filler *f, size_t i, size_t j)
 {
@@ -624,7 +673,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		if (refactor) {
 			f.known = 1;
 			if (!L)
-				L = lm__cholmod.analyze(A, &cc);
+				L = analyze_blocks(&f, N, &cc);
 			if (!L || !lm__cholmod.factorize(A, L, &cc) || cc.status < 0 ||
 			    L->minor < L->n) {
 				rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?

@@ -10,7 +10,8 @@ lm__cholmod_api lm__cholmod;
 #define SYM(f) LM__LAZY_SYM(lm__cholmod_api, f, cholmod_##f)
 static const lm__lazy_sym cholmod_syms[] = {
 	SYM(start), SYM(finish), SYM(allocate_sparse), SYM(free_sparse),
-	SYM(zeros), SYM(free_dense), SYM(analyze), SYM(factorize),
+	SYM(zeros), SYM(free_dense), SYM(analyze), SYM(analyze_p), SYM(amd),
+	SYM(factorize),
 	SYM(solve), SYM(free_factor),
 };
 #undef SYM

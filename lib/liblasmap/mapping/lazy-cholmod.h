@@ -14,6 +14,8 @@ typedef struct lm__cholmod_api {
 	__typeof__(cholmod_zeros) *zeros;
 	__typeof__(cholmod_free_dense) *free_dense;
 	__typeof__(cholmod_analyze) *analyze;
+	__typeof__(cholmod_analyze_p) *analyze_p;
+	__typeof__(cholmod_amd) *amd;
 	__typeof__(cholmod_factorize) *factorize;
 	__typeof__(cholmod_solve) *solve;
 	__typeof__(cholmod_free_factor) *free_factor;
