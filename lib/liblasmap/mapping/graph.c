@@ -323,7 +323,6 @@ typedef struct filler {
 	int *slot;         /* slot[k]: where the k-th entry goes in A->x */
 	int known;         /* 1 once slot[] is filled */
 	size_t k;
-	int memo_row, memo_col, memo_at; /* slot_of()'s last block search */
 } filler;
 
 static void filler_free(filler *f, cholmod_common *cc)
@@ -462,30 +461,23 @@ out:
 	return L;
 }
 
-/* Where entry (i, j), i ≥ j, lies in A->x. An edge's nine entries
- * between its two blocks come one after another: the block's place in
- * its column's list is searched once for them (memo). */
-__attribute__((noinline)) static int slot_of(filler *f, size_t i, size_t j)
+/* Where entry (i, j), i ≥ j, lies in A->x. */
+__attribute__((noinline)) static int slot_of(const filler *f, size_t i, size_t j)
 {
 	const int *Ap = f->A->p, *l = f->nbr + f->start[j / 3];
-	int lo = 0, hi = f->count[j / 3] - 1, P = (int)(i / 3), Q = (int)(j / 3);
+	int lo = 0, hi = f->count[j / 3] - 1, P = (int)(i / 3);
 
-	if (P == Q)
+	if (i / 3 == j / 3)
 		return Ap[j] + (int)(i - j);
-	if (P != f->memo_row || Q != f->memo_col) {
-		while (lo < hi) {
-			int mid = lo + (hi - lo) / 2;
+	while (lo < hi) {
+		int mid = lo + (hi - lo) / 2;
 
-			if (l[mid] < P)
-				lo = mid + 1;
-			else
-				hi = mid;
-		}
-		f->memo_row = P;
-		f->memo_col = Q;
-		f->memo_at = lo;
+		if (l[mid] < P)
+			lo = mid + 1;
+		else
+			hi = mid;
 	}
-	return Ap[j] + (int)(3 - j % 3) + 3 * f->memo_at + (int)(i % 3);
+	return Ap[j] + (int)(3 - j % 3) + 3 * lo + (int)(i % 3);
 }
 
 /* Entry (i, j) or (j, i), the k-th of the iteration, adds v. Inline: it
@@ -507,7 +499,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	size_t *pos = NULL, hb = 0, N, k, nf;
 	double *rhs = NULL;
 	cholmod_common cc;
-	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0, -1, -1, 0 };
+	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0 };
 	cholmod_factor *L = NULL;
 	cholmod_dense *B = NULL;
 	unsigned int it;
