@@ -414,10 +414,12 @@ static int make_pattern(filler *f, const lm_graph *g, size_t nf, const size_t *p
 
 /* The factor's analysis under a fill-reducing order of the unknowns'
  * blocks: AMD over the nodes (the pattern make_pattern() found), each
- * node's three unknowns kept together. The 3N-by-3N matrix's own AMD
- * finds the same blocks as supervariables, after building a pattern nine
- * times the size; this one costs a ninth of that. NULL when out of
- * memory (cc->status says so). */
+ * node's three unknowns kept together. CHOLMOD's own analysis runs AMD
+ * over the 3N unknowns, a pattern nine times the size, to find the same
+ * blocks as supervariables: its order breaks ties otherwise, but its
+ * factor is as sparse (the kits, the sim, the office runs), for over
+ * twice the ordering's work. NULL when out of memory (cc->status says
+ * so). */
 static cholmod_factor *analyze_blocks(const filler *f, size_t N, cholmod_common *cc)
 {
 	size_t nb = N / 3, q, nnz = nb;
