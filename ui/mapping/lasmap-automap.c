@@ -371,6 +371,13 @@ static gboolean moved_from(const lm_pose *from, const lm_pose *to, double m, dou
 	return hypot(d.x, d.y) >= m || fabs(LM_RAD2DEG(d.theta)) >= deg;
 }
 
+/* Whether the odometry moved a step (a keyframe) from @from to @to. */
+static gboolean stepped(const LasmapAutomap *self, const lm_pose *from, const lm_pose *to)
+{
+	return moved_from(from, to, self->step_m,
+			  self->step_m * (LASMAP_AUTOMAP_STEP_DEG / LASMAP_AUTOMAP_STEP_M));
+}
+
 /* A new mapping: from the session's reference if it has one (the robot
  * is taken not to have moved since when its odometry is unknown), else
  * from this scan, which joins the map at its origin. The job's scan is
@@ -391,8 +398,7 @@ static gboolean start_mapping(LasmapAutomap *self, Job *j)
 		if (lm_scan_copy(&j->ref, ref) < 0)
 			return FALSE;
 		lm_scan_reset_points(j->ref);
-		j->key = moved_from(&j->ref_odometry, &j->odometry, self->step_m,
-				    self->step_m * (LASMAP_AUTOMAP_STEP_DEG / LASMAP_AUTOMAP_STEP_M));
+		j->key = stepped(self, &j->ref_odometry, &j->odometry);
 		self->key_odometry = j->ref_odometry;
 	}
 	return TRUE;
@@ -421,8 +427,7 @@ void lasmap_automap_feed(LasmapAutomap *self, const lm_scan *scan, const lm_pose
 			return;
 		}
 	} else {
-		j->key = moved_from(&self->key_odometry, odometry, self->step_m,
-				    self->step_m * (LASMAP_AUTOMAP_STEP_DEG / LASMAP_AUTOMAP_STEP_M));
+		j->key = stepped(self, &self->key_odometry, odometry);
 	}
 	run_job(self, j);
 }

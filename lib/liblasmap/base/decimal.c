@@ -16,8 +16,6 @@ const double lm__pow10_exact[23] = {
 	1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 };
 
-#define MANTISSA_EXACT (UINT64_C(1) << 53)
-#define MAX_DIGITS 19 /* below 10^19 < 2^64: no overflow */
 
 static int is_digit(char c) { return c >= '0' && c <= '9'; }
 
@@ -62,7 +60,7 @@ static int any_decimal(const char *s, const char **end, double *out)
 		frac = (int)(p - f);
 		digits += frac;
 	}
-	if (sig > MAX_DIGITS)
+	if (sig > LM__DECIMAL_MAX_DIGITS)
 		return 0;
 	if (digits == 0)
 		return 0; /* "", ".", "-", "inf", "nan", ... */
@@ -87,7 +85,7 @@ static int any_decimal(const char *s, const char **end, double *out)
 	/* "0x1p3", "1.5f": strtod's business (hex, or an end it decides). */
 	if (is_alpha(*p) || *p == '.')
 		return 0;
-	if (m >= MANTISSA_EXACT || e10 < -22 || e10 > 22)
+	if (m >= LM__DECIMAL_MANTISSA_EXACT || e10 < -22 || e10 > 22)
 		return 0;
 	v = (double)m;
 	if (m != 0)
@@ -101,4 +99,3 @@ int lm__decimal_fast(const char *s, const char **end, double *out)
 {
 	return lm__decimal_short(s, end, out, 0) || any_decimal(s, end, out);
 }
-

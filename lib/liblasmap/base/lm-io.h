@@ -22,7 +22,10 @@ int lm__strtod(const char *s, const char **end, double *out);
  * 0, with nothing written, when strtod must decide. */
 int lm__decimal_fast(const char *s, const char **end, double *out);
 
-/* 10^0 .. 10^22, each exact in a double. */
+/* 10^0 .. 10^22, each exact in a double; mantissas below 2^53 are, and
+ * 19 digits never wrap a 64-bit one (10^19 < 2^64). */
+#define LM__DECIMAL_MANTISSA_EXACT (UINT64_C(1) << 53)
+#define LM__DECIMAL_MAX_DIGITS 19
 extern const double lm__pow10_exact[23];
 
 /* short decimals, "[-]d[d...][.d...]" of at most 19 digits below 2^53,
@@ -62,7 +65,7 @@ static inline int lm__decimal_short(const char *s, const char **end, double *out
 	if (word ? c != ' ' && c != '\t' && c != '\0'
 		 : c > ' ' && (c == '.' || ((c | 0x20) >= 'a' && (c | 0x20) <= 'z')))
 		return 0;
-	if (nd > 19 || m >= (UINT64_C(1) << 53))
+	if (nd > LM__DECIMAL_MAX_DIGITS || m >= LM__DECIMAL_MANTISSA_EXACT)
 		return 0;
 	v = (double)m;
 	if (nfrac)
