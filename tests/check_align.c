@@ -637,6 +637,53 @@ START_TEST(test_refine_from_far_starts)
 }
 END_TEST
 
+/* lm__refine()'s stop: from close starts (odometry's few centimetres and
+ * a degree), on noisy scans of the room, it ends on the motion in few
+ * iterations, and none runs to max_iter (a point trading pairs each
+ * iteration is a cycle, stopped at its middle). */
+START_TEST(test_refine_stops_at_its_fixed_point)
+{
+	tu_scene sc;
+	size_t beams[2] = { 361, 181 }, b, k, total_it = 0, calls = 0;
+
+	tu_scene_room(&sc);
+	tu_seed(23);
+	for (b = 0; b < 2; b++) {
+		for (k = 0; k < 40; k++) {
+			lm_pose ref = tu_scene_random_pose(&sc, 0.6);
+			lm_pose motion = { 0.1 * tu_uniform(-1.0, 1.0), 0.1 * tu_uniform(-1.0, 1.0),
+					   LM_DEG2RAD(5.0 * tu_uniform(-1.0, 1.0)) };
+			lm_pose cur = lm_pose_compose(&ref, &motion);
+			lm_scan *a = tu_scene_scan(&sc, &ref, beams[b], 180, 8.191, NOISE_M);
+			lm_scan *c = tu_scene_scan(&sc, &cur, beams[b], 180, 8.191, NOISE_M);
+			lm_pose p = { motion.x + tu_uniform(-0.03, 0.03),
+				      motion.y + tu_uniform(-0.03, 0.03),
+				      motion.theta + LM_DEG2RAD(tu_uniform(-1.0, 1.0)) };
+			lm__view vr, vc;
+			unsigned int it;
+
+			ck_assert_int_eq(lm__view_build(&vr, a, NULL), 0);
+			ck_assert_int_eq(lm__view_build(&vc, c, NULL), 0);
+			ck_assert_int_eq(lm__surface_normals(&vr.surf), 0);
+			it = lm__refine(&vr.surf, vc.pts, vc.npts, &p, LM__NEAR_REACH, 20);
+			ck_assert_uint_lt(it, 20);
+			total_it += it;
+			calls++;
+			ck_assert_msg(within(&p, &motion, 0.02, 0.5),
+				      "%zu beams, pair %zu: ended %.4f m %.3f° from the motion",
+				      beams[b], k, hypot(p.x - motion.x, p.y - motion.y),
+				      LM_RAD2DEG(fabs(p.theta - motion.theta)));
+			lm__view_free(&vr);
+			lm__view_free(&vc);
+			lm_scan_free(a);
+			lm_scan_free(c);
+		}
+	}
+	ck_assert_msg((double)total_it / (double)calls <= 5.0, "%.2f iterations a call",
+		      (double)total_it / (double)calls);
+}
+END_TEST
+
 /* The normals (half-angle formulas) are unit and across their surface
  * whatever its direction: walls at every 7.5° all round. */
 START_TEST(test_normals_every_direction)
@@ -817,13 +864,16 @@ START_TEST(test_fit_floor)
 
 			lm__aligner_fit_floor(floored, 8, share[v]);
 			ck_assert_int_eq(lm_aligner_run(floored, &rg, ref, cur, &est), 0);
-			if (rg.iterations != rf.iterations) {
-				/* Given up: the fit ran on without the floor. */
+			if (rg.iterations != rf.iterations ||
+			    (rg.score == 0.0 && rg.matched == 0 && rf.matched > 0)) {
+				/* Given up: the fit ran on without the floor (to
+				 * iteration 8 at least: one that stopped there
+				 * had paired first). */
 				ck_assert_int_ne(v, 0);
 				ck_assert_double_eq(rg.score, 0.0);
 				ck_assert_uint_eq(rg.matched, 0);
 				ck_assert_uint_eq(rg.iterations, 8);
-				ck_assert_uint_gt(rf.iterations, 8);
+				ck_assert_uint_ge(rf.iterations, 8);
 				gave_up += v == 1;
 				all_up += v == 2;
 				continue;
@@ -2708,6 +2758,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_rotation_sweep);
 	tcase_add_test(core, test_search_stops_when_starts_agree);
 	tcase_add_test(core, test_refine_from_far_starts);
+	tcase_add_test(core, test_refine_stops_at_its_fixed_point);
 	tcase_add_test(core, test_normals_every_direction);
 	tcase_add_test(core, test_search_shift_curves_are_exact);
 	tcase_add_test(core, test_same_answers_on_any_threads);

@@ -77,6 +77,44 @@ static int solve3(double A[3][3], const double b[3], double x[3])
 #define COARSE_STEP_RAD 5e-3
 #define FINE_LAST 2
 
+/* A refinement's stop: a step under half a millimetre and 0.006°, well
+ * under what the pose is known to (a centimetre's noise over a few
+ * hundred points: about a millimetre); the steps shrink about fourfold
+ * an iteration by then, so what is left is under a fifth of a millimetre. */
+#define STEP_M 5e-4
+#define STEP_RAD 1e-4
+/* The poses a refinement remembers, to tell a cycle (of 2 or 3). */
+#define CYCLE_SEEN 3
+
+/* Whether pose p at iteration it is back within a stop's step of where
+ * it was 2 or 3 iterations ago (seen[k % CYCLE_SEEN]: the pose after
+ * iteration k); if so, p becomes the mean of the cycle's poses. */
+static int cycled(const lm_pose seen[CYCLE_SEEN], unsigned int it, lm_pose *p)
+{
+	unsigned int period, k;
+
+	for (period = 2; period <= CYCLE_SEEN && period <= it; period++) {
+		const lm_pose *q = &seen[(it - period) % CYCLE_SEEN];
+		lm_pose sum = *p;
+
+		if (!(fabs(p->x - q->x) < STEP_M && fabs(p->y - q->y) < STEP_M &&
+		      fabs(p->theta - q->theta) < STEP_RAD))
+			continue;
+		for (k = 1; k < period; k++) {
+			const lm_pose *r = &seen[(it - k) % CYCLE_SEEN];
+
+			sum.x += r->x;
+			sum.y += r->y;
+			sum.theta += r->theta;
+		}
+		p->x = sum.x / period;
+		p->y = sum.y / period;
+		p->theta = sum.theta / period;
+		return 1;
+	}
+	return 0;
+}
+
 /* A point scan's pair of point v (lm__surface_nearest()) added to o. */
 static void pair_nearest(lm__pairs *o, const lm__surface *s, const lm_point *v, double px,
 			 double py, double c, double sn, double dmax)
@@ -161,6 +199,7 @@ static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
 	double stack_pv[10 * (STACK_PAIRS + 3)], *pv = stack_pv;
 	double *w1, *w2;
 	lm__pairs pr;
+	lm_pose seen[CYCLE_SEEN];
 	double dmax = max_dist;
 	unsigned int it;
 	size_t stride = 1;
@@ -179,6 +218,8 @@ static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
 	}
 	w1 = pv + 8 * cap;
 	w2 = pv + 9 * cap;
+	for (it = 0; it < CYCLE_SEEN; it++)
+		seen[it] = *pose;
 	/* Coarse to fine: the big moves from a far start need not every
 	 * point, so the first iterations take every stride-th (no fewer
 	 * than COARSE_POINTS of them); the finer levels follow as the steps
@@ -258,11 +299,17 @@ static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
 		if (it >= 2)
 			dmax = median_small ? 0.1 : fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
 		/* Done when the kernel has narrowed to the residuals and the
-		 * pose moves by less than a tenth of a millimetre (and a
-		 * thousandth of a degree) more. */
-		if (stride == 1 && sched <= keep && fabs(x[0]) < 1e-4 &&
-		    fabs(x[1]) < 1e-4 && fabs(x[2]) < 2e-5)
+		 * pose moves by less than a stop's step more. */
+		if (stride == 1 && sched <= keep && fabs(x[0]) < STEP_M &&
+		    fabs(x[1]) < STEP_M && fabs(x[2]) < STEP_RAD)
 			break;
+		/* Or when it came back, within as much, to where it was two or
+		 * three iterations ago: a point or two trading pairs each
+		 * iteration, a cycle that would go on to max_iter. The answer
+		 * is the cycle's middle. */
+		if (stride == 1 && sched <= keep && cycled(seen, it, pose))
+			break;
+		seen[it % CYCLE_SEEN] = *pose;
 		/* The next level once a step moves less than the coarse
 		 * points can tell; all points for the last iterations. */
 		if (stride > 1 && ((fabs(x[0]) < COARSE_STEP_M && fabs(x[1]) < COARSE_STEP_M &&
