@@ -641,7 +641,7 @@ END_TEST
  * a degree), on noisy scans of the room, it ends on the motion in few
  * iterations, and none runs to max_iter (a point trading pairs each
  * iteration is a cycle, stopped at its middle). */
-START_TEST(test_refine_stops_at_its_fixed_point)
+START_TEST(test_refine_stops_soon_on_the_motion)
 {
 	tu_scene sc;
 	size_t beams[2] = { 361, 181 }, b, k, total_it = 0, calls = 0;
@@ -2758,7 +2758,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_rotation_sweep);
 	tcase_add_test(core, test_search_stops_when_starts_agree);
 	tcase_add_test(core, test_refine_from_far_starts);
-	tcase_add_test(core, test_refine_stops_at_its_fixed_point);
+	tcase_add_test(core, test_refine_stops_soon_on_the_motion);
 	tcase_add_test(core, test_normals_every_direction);
 	tcase_add_test(core, test_search_shift_curves_are_exact);
 	tcase_add_test(core, test_same_answers_on_any_threads);
