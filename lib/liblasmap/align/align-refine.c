@@ -341,6 +341,14 @@ static double corr(const lm__surface *s, double range)
 	return f < 1.0 ? f : 1.0; /* fmin(), no call */
 }
 
+/* A scan point's range: a scanner's ranges neither overflow nor
+ * underflow when squared, so no hypot() (its care costs ten times the
+ * square root, on every row of the information). */
+static inline double range_of(double x, double y)
+{
+	return sqrt(x * x + y * y);
+}
+
 /* Rows the information adds at a time. */
 #define INFO_ROWS 128
 
@@ -393,7 +401,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 
 		i = lm__info_lines(&rows, &pr, i, INFO_ROWS, keep, pose->x, pose->y);
 		for (k = k0; k < rows.n; k++) {
-			rows.w[k] = corr(s, hypot(rows.qx[k], rows.qy[k]));
+			rows.w[k] = corr(s, range_of(rows.qx[k], rows.qy[k]));
 			rows.v[k] = var;
 		}
 		if (rows.n + 2 > INFO_ROWS) {
@@ -407,7 +415,7 @@ void lm__information(double info[9], const lm__surface *s, const lm_point *pts,
 			 * may land anywhere between two neighbours. r is
 			 * √d², d² the squared distance. */
 			double ux = pr.px[i] - pose->x, uy = pr.py[i] - pose->y;
-			double range = hypot(pr.qx[i], pr.qy[i]), gap, v, w;
+			double range = range_of(pr.qx[i], pr.qy[i]), gap, v, w;
 
 			gap = 0.5 * s->spacing * range;
 			v = sigma * sigma + gap * gap / 3.0;
