@@ -1208,6 +1208,162 @@ START_TEST(test_keyed_runs_as_unkeyed)
 }
 END_TEST
 
+/* Every curve of a's last run as b's (drawn from the views' normals). */
+static void same_curves(const lm_aligner *a, const lm_aligner *b)
+{
+	int which;
+
+	for (which = 0; which < LM_CURVE_COUNT; which++) {
+		lm_curve ca, cb;
+		int rc = lm_aligner_curve(&ca, a, (lm_align_curve)which);
+
+		ck_assert_int_eq(lm_aligner_curve(&cb, b, (lm_align_curve)which), rc);
+		if (rc < 0)
+			continue;
+		ck_assert_uint_eq(ca.n, cb.n);
+		ck_assert(ca.x0 == cb.x0 && ca.dx == cb.dx);
+		ck_assert_mem_eq(ca.values, cb.values, ca.n * sizeof(*ca.values));
+	}
+}
+
+/* Runs of one aligner with (lent) and one without (built) a view shared
+ * by another aligner: the same answers, the lent view as either scan,
+ * from an estimate and searched, and the same information. */
+static size_t lent_runs(lm_aligner *lent, lm_aligner *built, lm__made_view *mv,
+			const lm_scan *other, const lm_scan *shared, const lm_pose *est)
+{
+	lm_align_result want, got;
+	double iw[9], ig[9];
+	size_t k, same = 0;
+
+	lm__aligner_lend(lent, mv);
+	for (k = 0; k < 4; k++) {
+		const lm_scan *ref = k % 2 ? shared : other, *cur = k % 2 ? other : shared;
+		const lm_pose *e = k < 2 ? est : NULL;
+		int rw = lm_aligner_run(built, &want, ref, cur, e);
+
+		ck_assert_int_eq(lm_aligner_run(lent, &got, ref, cur, e), rw);
+		if (rw < 0)
+			continue;
+		same_result(&want, &got);
+		same_curves(built, lent);
+		ck_assert_int_eq(lm__aligner_information(iw, built, ref, cur, e, &want.pose), 0);
+		ck_assert_int_eq(lm__aligner_information(ig, lent, ref, cur, e, &want.pose), 0);
+		ck_assert_mem_eq(iw, ig, sizeof(iw));
+		same++;
+	}
+	lm__aligner_lend(lent, NULL);
+	return same;
+}
+
+/* A view one aligner made, shared (lm__aligner_share()) and lent to
+ * another's runs, answers as the view that one would build; the sharer's
+ * own runs answer as before (its normals made for sharing stay aside
+ * until asked). Freiburg's steps, the sharer lean and from the
+ * odometry, as the mapper's chain; the views let go of in any order,
+ * before and after the aligners holding them are freed (the sanitizer
+ * build). Views that cannot be shared are not. */
+START_TEST(test_shared_views_lent)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT, wide = LM_ALIGN_OPTIONS_INIT;
+	lm__made_view *kept[16], *again;
+	size_t f, k, shared = 0, same = 0, nkept;
+
+	wide.window_m = 2.0;
+	for (f = 0; f < 2; f++) {
+		lm_scan *scan[16] = { NULL };
+		lm_pose odom[16];
+		lm_aligner *chain, *plain, *lent, *built;
+		size_t n = read_log(scan, odom, 16, logs[f]);
+
+		ck_assert_uint_ge(n, 4);
+		ck_assert_int_eq(lm_aligner_new(&chain, &o), 0);
+		ck_assert_int_eq(lm_aligner_new(&plain, &o), 0);
+		ck_assert_int_eq(lm_aligner_new(&lent, &wide), 0);
+		ck_assert_int_eq(lm_aligner_new(&built, &wide), 0);
+		lm__aligner_lean(chain, 1);
+		lm__aligner_lean(plain, 1);
+		/* Lean as the mapper's loop aligner, or drawing every curve. */
+		lm__aligner_lean(lent, f == 0);
+		lm__aligner_lean(built, f == 0);
+		nkept = 0;
+		for (k = 0; k + 1 < n; k++) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm_pose back = lm_pose_between(&odom[(k + 3) % n], &odom[k + 1]);
+			unsigned long long key = lm__scan_key(scan[k + 1]);
+			lm_align_result want, got;
+			int rw = lm_aligner_run(plain, &want, scan[k], scan[k + 1], &est);
+			lm__made_view *mv;
+
+			ck_assert_int_eq(lm_aligner_run(chain, &got, scan[k], scan[k + 1], &est), rw);
+			if (rw == 0)
+				same_result(&want, &got);
+			if (lm__aligner_share(&mv, chain, key) != 0)
+				continue;
+			shared++;
+			ck_assert_uint_eq(mv->key, key);
+			/* Shared twice: the same view. */
+			ck_assert_int_eq(lm__aligner_share(&again, chain, key), 0);
+			ck_assert_ptr_eq(again, mv);
+			lm__made_view_release(again);
+			same += lent_runs(lent, built, mv, scan[(k + 3) % n], scan[k + 1], &back);
+			if (k % 2)
+				lm__made_view_release(mv);
+			else
+				kept[nkept++] = mv;
+		}
+		ck_assert_int_eq(lm__aligner_share(&again, chain, 12345ULL), LM_ENOTFOUND);
+		lm_aligner_free(chain);
+		lm_aligner_free(plain);
+		lm_aligner_free(lent);
+		lm_aligner_free(built);
+		for (k = 0; k < nkept; k++)
+			lm__made_view_release(kept[k]);
+		for (k = 0; k < n; k++)
+			lm_scan_free(scan[k]);
+	}
+	ck_assert_uint_ge(shared, 10);
+	ck_assert_uint_ge(same, 20);
+	{
+		/* Neither the histogram method's views (its score changes
+		 * them) nor a point scan's (its map is in the aligner's pool). */
+		lm_align_options h = LM_ALIGN_OPTIONS_INIT;
+		lm_point pts[361];
+		lm_scan *a, *b, *pa;
+		lm_aligner *al;
+		lm_align_result r;
+		lm_pose p = { 4.0, 3.0, 2.0 }, q = { 4.1, 3.0, 2.05 };
+		tu_scene sc;
+		size_t i, np = 0;
+
+		tu_scene_room(&sc);
+		tu_seed(5);
+		a = tu_scene_scan(&sc, &p, 361, 180, 8.191, NOISE_M);
+		b = tu_scene_scan(&sc, &q, 361, 180, 8.191, NOISE_M);
+		for (i = 0; i < 361; i++)
+			if (lm_scan_status(b, i) == LM_RAY_VALID)
+				pts[np++] = lm_scan_point(b, i);
+		ck_assert_int_eq(lm_scan_new_points(&pa, pts, np), 0);
+		h.method = LM_ALIGN_HISTOGRAM;
+		ck_assert_int_eq(lm_aligner_new(&al, &h), 0);
+		ck_assert_int_eq(lm_aligner_run(al, &r, a, b, NULL), 0);
+		ck_assert_int_eq(lm__aligner_share(&again, al, lm__scan_key(b)), LM_ENOTFOUND);
+		lm_aligner_free(al);
+		ck_assert_int_eq(lm_aligner_new(&al, &o), 0);
+		ck_assert_int_eq(lm_aligner_run(al, &r, pa, a, NULL), 0);
+		ck_assert_int_eq(lm__aligner_share(&again, al, lm__scan_key(pa)), LM_ENOTFOUND);
+		ck_assert_int_eq(lm__aligner_share(&again, al, lm__scan_key(a)), 0);
+		lm_aligner_free(al);
+		lm__made_view_release(again);
+		lm__made_view_release(NULL);
+		lm_scan_free(a);
+		lm_scan_free(b);
+		lm_scan_free(pa);
+	}
+}
+END_TEST
+
 /* A lean aligner (the mapper's) makes no angle curves for an answer its
  * local fit gives: that answer the same bit for bit but for the rotation
  * peak and the main direction (NaN) and nothing to draw; a searched one
@@ -2715,6 +2871,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_segment_distance_as_projection);
 	tcase_add_test(core, test_lean_same_answers);
 	tcase_add_test(core, test_keyed_runs_as_unkeyed);
+	tcase_add_test(core, test_shared_views_lent);
 	tcase_add_test(core, test_scan_key_as_fnv);
 	tcase_add_test(core, test_information_left_out);
 	tcase_add_test(core, test_pair_rays_as_scalar);

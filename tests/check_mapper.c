@@ -443,9 +443,11 @@ static void dawdle(lm_mapper_stage stage, const lm_mapper_stats *st, void *paylo
 }
 
 /* late: the loop edges' information made by apply(), none by the
- * worker; how many into *made_late. */
-static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped_pose *traj,
-		      lm_mapper_stats *st, size_t *made_late)
+ * worker; how many into *made_late. no_lend: the loop jobs build their
+ * scan's view; the jobs lent the chain's into *lent (NULL: not asked). */
+static void map_drive_lent(const drive *d, int thread, int slow, int late, int no_lend,
+			   lm_stamped_pose *traj, lm_mapper_stats *st, size_t *made_late,
+			   size_t *lent)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper *m;
@@ -457,13 +459,22 @@ static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped
 		o.progress = dawdle;
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
 	m->infos_late = late;
+	m->no_lend = no_lend;
 	for (i = 0; i < N; i++)
 		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, N, m), 0);
 	lm_mapper_get_stats(st, m);
 	*made_late = m->late_infos;
+	if (lent)
+		*lent = m->lent;
 	lm_mapper_free(m);
+}
+
+static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped_pose *traj,
+		      lm_mapper_stats *st, size_t *made_late)
+{
+	map_drive_lent(d, thread, slow, late, 0, traj, st, made_late, NULL);
 }
 
 /* Up to the first loop search: the scans added. */
@@ -538,6 +549,38 @@ START_TEST(test_same_with_and_without_the_thread)
 	ck_assert_mem_eq(alone, late, sizeof(alone));
 	ck_assert_mem_eq(alone, late_alone, sizeof(alone));
 	ck_assert_mem_eq(&s0, &s3, sizeof(s0));
+	free_drive(&d);
+}
+END_TEST
+
+/* The loop jobs' runs lent the chain's view of their scan (shared
+ * across the threads, lm__aligner_share()) answer as those that build
+ * it: bit for bit the same map, with the worker or without, ahead or
+ * behind, and with the information made late (apply()'s runs lent it
+ * too). */
+START_TEST(test_same_with_views_lent)
+{
+	static drive d;
+	static lm_stamped_pose built[N], lent[N];
+	lm_mapper_stats s0, s1;
+	size_t made[2], nlent[2];
+	int thread, slow, late;
+
+	make_drive(&d);
+	for (thread = 0; thread <= 1; thread++)
+		for (slow = 0; slow <= thread; slow++)
+			for (late = 0; late <= 1; late++) {
+				map_drive_lent(&d, thread, slow, late, 1, built, &s0, &made[0],
+					       &nlent[0]);
+				map_drive_lent(&d, thread, slow, late, 0, lent, &s1, &made[1],
+					       &nlent[1]);
+				ck_assert_uint_gt(s0.loops, 0);
+				ck_assert_uint_eq(nlent[0], 0);
+				ck_assert_uint_gt(nlent[1], 0);
+				ck_assert_uint_eq(made[0], made[1]);
+				ck_assert_mem_eq(built, lent, sizeof(built));
+				ck_assert_mem_eq(&s0, &s1, sizeof(s0));
+			}
 	free_drive(&d);
 }
 END_TEST
@@ -1142,6 +1185,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_drive_with_odometry);
 	tcase_add_test(tc, test_drive_without_odometry_loops_as_it_goes);
 	tcase_add_test(tc, test_same_with_and_without_the_thread);
+	tcase_add_test(tc, test_same_with_views_lent);
 	tcase_add_test(tc, test_cholmod_opened_ahead);
 	tcase_add_test(tc, test_freed_with_a_solve_in_flight);
 	tcase_add_test(tc, test_dense_drive_keyframes);

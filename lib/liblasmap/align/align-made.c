@@ -3,6 +3,7 @@
  * it can be made on another thread, as the scan is read. */
 #include "config.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "align-private.h"
@@ -42,4 +43,23 @@ void lm__made_view_give(lm__made_view *mv, const lm_scan *scan, lm__view *v, lm_
 	if (v->surf.pool)
 		v->surf.pool = pool;
 	memset(&mv->view, 0, sizeof(mv->view));
+}
+
+void lm__made_view_lend(lm__made_view *mv, const lm_scan *scan, lm__view *v)
+{
+	const lm__surface *s = &mv->view.surf;
+
+	atomic_fetch_add_explicit(&mv->refs, 1, memory_order_relaxed);
+	*v = mv->view;
+	v->scan = scan;
+	v->surf.normal = NULL;
+	v->surf.normal_ahead = s->normal ? s->normal : s->normal_ahead;
+}
+
+void lm__made_view_release(lm__made_view *mv)
+{
+	if (!mv || atomic_fetch_sub_explicit(&mv->refs, 1, memory_order_acq_rel) != 1)
+		return;
+	lm__made_view_free(mv);
+	free(mv);
 }

@@ -245,6 +245,10 @@ typedef struct lm__made_view {
 	unsigned long long key; /* lm__scan_key() of the scan */
 	lm__view view;
 	lm__pool pool;          /* the view's nearest-point map, if any */
+	/* Shared (lm__aligner_share()): its holders, each with a copy of
+	 * view's struct over the same arrays, which nobody writes once
+	 * shared; the last to let go frees it. */
+	atomic_int refs;
 } lm__made_view;
 
 int lm__made_view_build(lm__made_view *mv, const lm_scan *scan);
@@ -252,6 +256,12 @@ void lm__made_view_free(lm__made_view *mv);
 /* Move mv's view (made of a scan with scan's content) into the empty *v,
  * and its pool's buffers into *pool (whose own go to mv, to be freed). */
 void lm__made_view_give(lm__made_view *mv, const lm_scan *scan, lm__view *v, lm__pool *pool);
+/* A holder's copy of shared mv's view into the empty *v (a reference
+ * taken): its normals not yet shown, as in a view just built; v's
+ * struct is the holder's own, the arrays are mv's. */
+void lm__made_view_lend(lm__made_view *mv, const lm_scan *scan, lm__view *v);
+/* Let go of a reference to a shared view (NULL: nothing). Any thread. */
+void lm__made_view_release(lm__made_view *mv);
 
 /* What a view's scanner makes of a set of points placed by a pose. */
 typedef struct lm__check {
@@ -418,6 +428,11 @@ struct lm_aligner {
 	/* lm__aligner_offer(): a view made ahead, for the first run whose
 	 * current scan has its key (borrowed; NULL once taken). */
 	lm__made_view *offer;
+	/* Slot i's view is a holder's copy of held[i]'s (shared), or its own
+	 * (NULL); lm__aligner_lend(): a shared view for the runs whose scan
+	 * has its key (borrowed). */
+	lm__made_view *held[2];
+	lm__made_view *lend;
 	double info_least;         /* lm__aligner_info_least() */
 	unsigned int floor_at;     /* lm__aligner_fit_floor() */
 	double floor_share;
@@ -426,6 +441,20 @@ struct lm_aligner {
 /* Offer the next runs a view made ahead (NULL: withdraw it). The
  * answers are the same whether a run takes it or builds its own. */
 void lm__aligner_offer(lm_aligner *a, lm__made_view *mv);
+
+/* The view of the scan of key k that a's last runs made, shared: *out
+ * a reference to it (lm__made_view_release() it), for another aligner's
+ * runs (lm__aligner_lend()), which then build no view of that scan. Its
+ * normals are made now if they were not (kept aside: a's runs see them
+ * as before). 0; LM_ENOTFOUND when a holds no such view or one it
+ * cannot share (the histogram method's, one with a nearest-point map);
+ * LM_ENOMEM. */
+int lm__aligner_share(lm__made_view **out, lm_aligner *a, unsigned long long k);
+
+/* Lend the next runs a shared view (NULL: withdraw it): a run whose
+ * scan has its key holds it instead of building its own, to the same
+ * answers. mv must outlive the runs. */
+void lm__aligner_lend(lm_aligner *a, lm__made_view *mv);
 
 /* Refined method: with on, a given estimate's least-squares refinement is
  * the answer whatever it scores (no hypothesis search): for a caller that

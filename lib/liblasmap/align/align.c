@@ -138,6 +138,18 @@ static int check_options(const lm_align_options *o)
 	return 0;
 }
 
+/* Empty slot i: its view freed, or let go of if shared. */
+static void drop_view(lm_aligner *a, int i)
+{
+	if (a->held[i]) {
+		memset(&a->view[i], 0, sizeof(a->view[i]));
+		lm__made_view_release(a->held[i]);
+		a->held[i] = NULL;
+	} else {
+		lm__view_free(&a->view[i]);
+	}
+}
+
 int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 {
 	static const lm_align_options defaults = LM_ALIGN_OPTIONS_INIT;
@@ -191,8 +203,8 @@ void lm_aligner_free(lm_aligner *a)
 		free(a->team_sh);
 	}
 	free(a->pr);
-	lm__view_free(&a->view[0]);
-	lm__view_free(&a->view[1]);
+	drop_view(a, 0);
+	drop_view(a, 1);
 	lm__pool_free(&a->pool[0]);
 	lm__pool_free(&a->pool[1]);
 	free(a->view_hist[0].v);
@@ -970,12 +982,15 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 		a->view[i].scan = scan; /* the same content; maybe another copy */
 		return 0;
 	}
-	lm__view_free(&a->view[i]);
+	drop_view(a, i);
 	a->keyed[i] = 0;
 	a->view_hist_n[i] = -1;
 	if (a->offer && a->offer->key == k) {
 		lm__made_view_give(a->offer, scan, &a->view[i], &a->pool[i]);
 		a->offer = NULL;
+	} else if (a->lend && a->lend->key == k) {
+		lm__made_view_lend(a->lend, scan, &a->view[i]);
+		a->held[i] = a->lend;
 	} else if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0) {
 		return rc;
 	}
@@ -991,6 +1006,43 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 void lm__aligner_offer(lm_aligner *a, lm__made_view *mv)
 {
 	a->offer = mv;
+}
+
+int lm__aligner_share(lm__made_view **out, lm_aligner *a, unsigned long long k)
+{
+	int i = find_view(a, k, -1), rc;
+	lm__made_view *mv;
+	lm__view *v;
+
+	if (i < 0 || (!a->held[i] && (a->o.method != LM_ALIGN_REFINED || a->view[i].surf.near)))
+		return LM_ENOTFOUND; /* the caller builds its own: no message */
+	if (a->held[i]) {
+		atomic_fetch_add_explicit(&a->held[i]->refs, 1, memory_order_relaxed);
+		*out = a->held[i];
+		return 0;
+	}
+	v = &a->view[i];
+	/* Nobody writes a shared view: its one lazy part made now, aside. */
+	if (!v->surf.normal && !v->surf.normal_ahead) {
+		if ((rc = lm__surface_normals(&v->surf)) < 0)
+			return rc;
+		v->surf.normal_ahead = v->surf.normal;
+		v->surf.normal = NULL;
+	}
+	if (!(mv = calloc(1, sizeof(*mv))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	mv->key = k;
+	mv->view = *v;
+	mv->view.surf.pool = NULL;
+	atomic_init(&mv->refs, 2); /* the slot's and the caller's */
+	a->held[i] = mv;
+	*out = mv;
+	return 0;
+}
+
+void lm__aligner_lend(lm_aligner *a, lm__made_view *mv)
+{
+	a->lend = mv;
 }
 
 /* The views of ref and cur, reusing the last run's where they match;

@@ -375,6 +375,11 @@ static int submit(lm_mapper *m, size_t i)
 	m->wide_searches += (size_t)job->search;
 	job->scan = lm_map_scan(m->map, i);
 	job->key = m->key[i];
+	/* The chain's aligner made the scan's view in the step just taken:
+	 * shared, the job's runs need not make it again. Without it (no
+	 * memory, or a view the aligner cannot share) they make their own. */
+	if (!m->no_lend && lm__aligner_share(&job->cur, m->al, job->key) == 0)
+		m->lent++;
 	for (k = 0; k < nchosen; k++) {
 		size_t j = chosen[k], c;
 		lm__loop_try *t = &job->t[job->ntries];
@@ -445,8 +450,11 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 			 * the worker left out, made here from the same view. */
 			static const lm_pose here = { 0.0, 0.0, 0.0 };
 
-			if ((rc = lm__aligner_information(ti_info, m->loop, t->view, job->scan,
-							  &here, &t->pose)) < 0)
+			lm__aligner_lend(m->loop, job->cur);
+			rc = lm__aligner_information(ti_info, m->loop, t->view, job->scan, &here,
+						     &t->pose);
+			lm__aligner_lend(m->loop, NULL);
+			if (rc < 0)
 				return rc;
 			m->late_infos++;
 		} else {

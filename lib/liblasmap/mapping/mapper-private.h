@@ -207,6 +207,9 @@ typedef struct lm__loop_job {
 	int search;          /* 1: the drift is too large to seed from ti */
 	const lm_scan *scan; /* the map's copy, which never moves */
 	unsigned long long key; /* its lm__scan_key() */
+	/* The scan's view, shared by the chain's aligner (lm__aligner_share()),
+	 * lent to the runs of the job; NULL: they build it. */
+	struct lm__made_view *cur;
 	size_t ntries;
 	lm__loop_try t[LM__LOOP_MAX_TRIES];
 	int state;           /* LM__JOB_*, under the worker's lock */
@@ -299,6 +302,8 @@ struct lm_mapper {
 	size_t solves;          /* graph solves made */
 	size_t wide_searches;   /* searches made with a large drift */
 	size_t late_infos;      /* loop edges whose information apply() made */
+	size_t lent;            /* loop jobs lent the chain's view of their scan */
+	int no_lend;            /* tests: the jobs build their scan's view */
 	int infos_late;         /* tests: the worker makes none, apply() all */
 	size_t newest_loop;     /* the newest scan with a loop edge */
 	size_t last_search;     /* the newest scan searched for loops */

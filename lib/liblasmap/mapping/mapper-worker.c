@@ -37,6 +37,7 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 	 * one scoring a little less, should the least fall by the time it is
 	 * applied: then apply() makes its information). */
 	lm__aligner_info_least(al, job->info_least);
+	lm__aligner_lend(al, job->cur);
 	for (k = 0; k < job->ntries; k++) {
 		lm__loop_try *t = &job->t[k];
 		lm_align_result r;
@@ -67,6 +68,7 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 		t->info_made = r.score >= job->info_least;
 		memcpy(t->info, r.information, sizeof(t->info));
 	}
+	lm__aligner_lend(al, NULL);
 	lm__aligner_info_least(al, -INFINITY);
 }
 
@@ -166,6 +168,7 @@ static void clear_job(lm__loop_job *job)
 
 	for (k = 0; k < job->ntries; k++)
 		lm_scan_free(job->t[k].view);
+	lm__made_view_release(job->cur);
 	memset(job, 0, sizeof(*job));
 }
 
