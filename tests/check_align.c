@@ -1253,6 +1253,8 @@ static size_t lent_runs(lm_aligner *lent, lm_aligner *built, lm__made_view *mv,
 		same++;
 	}
 	lm__aligner_lend(lent, NULL);
+	/* The lent view made by neither run of the lent aligner. */
+	ck_assert_uint_lt(lent->views_made, built->views_made);
 	return same;
 }
 
@@ -1361,6 +1363,47 @@ START_TEST(test_shared_views_lent)
 		lm_scan_free(b);
 		lm_scan_free(pa);
 	}
+}
+END_TEST
+
+/* An aligner keeps the views of the scans of its last runs, three of
+ * them: a chain's step that skips a scan (i-2 to i after i-1 to i)
+ * makes none again, nor does the step that follows; the least recently
+ * run goes first. The answers as a fresh aligner's. */
+START_TEST(test_views_kept_for_a_skip)
+{
+	static const char *log = "map/freiburg-1652.log";
+	static const size_t run[][2] = { { 0, 1 }, { 1, 2 }, { 0, 2 }, { 1, 2 }, { 2, 3 },
+					 { 1, 3 }, { 0, 3 }, { 0, 1 }, { 2, 3 } };
+	static const size_t made[] = { 2, 3, 3, 3, 4, 4, 5, 5, 6 };
+	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
+	lm_scan *scan[16] = { NULL };
+	lm_pose odom[16];
+	lm_aligner *kept;
+	size_t n = read_log(scan, odom, 16, log), k;
+
+	ck_assert_uint_ge(n, 4);
+	ck_assert_int_eq(lm_aligner_new(&kept, &o), 0);
+	lm__aligner_lean(kept, 1);
+	for (k = 0; k < sizeof(run) / sizeof(run[0]); k++) {
+		const lm_scan *ref = scan[run[k][0]], *cur = scan[run[k][1]];
+		lm_pose est = lm_pose_between(&odom[run[k][0]], &odom[run[k][1]]);
+		lm_align_result want, got;
+		lm_aligner *fresh;
+		int rw;
+
+		ck_assert_int_eq(lm_aligner_new(&fresh, &o), 0);
+		lm__aligner_lean(fresh, 1);
+		rw = lm_aligner_run(fresh, &want, ref, cur, &est);
+		ck_assert_int_eq(lm_aligner_run(kept, &got, ref, cur, &est), rw);
+		if (rw == 0)
+			same_result(&want, &got);
+		ck_assert_uint_eq(kept->views_made, made[k]);
+		lm_aligner_free(fresh);
+	}
+	lm_aligner_free(kept);
+	for (k = 0; k < n; k++)
+		lm_scan_free(scan[k]);
 }
 END_TEST
 
@@ -2872,6 +2915,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_lean_same_answers);
 	tcase_add_test(core, test_keyed_runs_as_unkeyed);
 	tcase_add_test(core, test_shared_views_lent);
+	tcase_add_test(core, test_views_kept_for_a_skip);
 	tcase_add_test(core, test_scan_key_as_fnv);
 	tcase_add_test(core, test_information_left_out);
 	tcase_add_test(core, test_pair_rays_as_scalar);

@@ -386,6 +386,9 @@ typedef struct lm__shifts {
 	size_t blk_cap, next_cap;
 } lm__shifts;
 
+/* The views an aligner keeps (struct lm_aligner). */
+#define LM__VIEW_SLOTS 3
+
 struct lm_aligner {
 	lm_align_options o;
 	size_t nang;               /* angle bins over 180° */
@@ -396,18 +399,23 @@ struct lm_aligner {
 	lm_point *pr, *pc, *tmp;   /* valid points of ref, cur; scratch */
 	size_t nr, nc;
 	int have_curves;
-	/* The views of the last two scans, kept for the next run: in a chain
-	 * of scans each is the current scan once and the reference next. A
-	 * view is reused when its scan's content hashes the same. */
-	lm__view view[2];
-	unsigned long long key[2];
-	int keyed[2];
-	lm__pool pool[2];          /* the two views' maps */
+	/* The views of the last scans run, kept for the next runs: in a
+	 * chain of scans each is the current scan once and the reference
+	 * next, and the scan before (a step that skips one) a third time. A
+	 * view is reused when its scan's content hashes the same; the least
+	 * recently used slot is made again. */
+	lm__view view[LM__VIEW_SLOTS];
+	unsigned long long key[LM__VIEW_SLOTS];
+	int keyed[LM__VIEW_SLOTS];
+	unsigned long used[LM__VIEW_SLOTS]; /* when last run, by uses */
+	unsigned long uses;
+	size_t views_made;         /* by lm__view_build() (tests) */
+	lm__pool pool[LM__VIEW_SLOTS]; /* the views' maps */
 	/* Each view's angle histogram, kept with it: a chain's scan is
 	 * histogrammed as the current scan and again as the reference, a
 	 * loop's scan once for each of its tries. */
-	buf view_hist[2];
-	int view_hist_n[2];        /* its segment count; -1: not made */
+	buf view_hist[LM__VIEW_SLOTS];
+	int view_hist_n[LM__VIEW_SLOTS]; /* its segment count; -1: not made */
 	int vref, vcur;            /* the last run's slots */
 	/* The shift curves of the last refined run's answer are drawn when
 	 * asked for (lm_aligner_curve()): no alignment needs them. */
@@ -431,7 +439,7 @@ struct lm_aligner {
 	/* Slot i's view is a holder's copy of held[i]'s (shared), or its own
 	 * (NULL); lm__aligner_lend(): a shared view for the runs whose scan
 	 * has its key (borrowed). */
-	lm__made_view *held[2];
+	lm__made_view *held[LM__VIEW_SLOTS];
 	lm__made_view *lend;
 	double info_least;         /* lm__aligner_info_least() */
 	unsigned int floor_at;     /* lm__aligner_fit_floor() */

@@ -154,7 +154,7 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 {
 	static const lm_align_options defaults = LM_ALIGN_OPTIONS_INIT;
 	lm_aligner *a;
-	int rc;
+	int rc, i;
 
 	if (!out)
 		return lm_error_set(LM_EINVAL, "no output given");
@@ -168,7 +168,8 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	a->o = *options;
 	a->nthreads = options->threads ? options->threads : lm__online_cpus() >= 2 ? 2 : 1;
 	a->nang = (size_t)floor(180.0 / options->angle_bin_deg + 0.5);
-	a->view_hist_n[0] = a->view_hist_n[1] = -1;
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		a->view_hist_n[i] = -1;
 	a->info_least = -INFINITY;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
 	if (!a->pr) {
@@ -184,6 +185,8 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 
 void lm_aligner_free(lm_aligner *a)
 {
+	int i;
+
 	if (!a)
 		return;
 	lm__team_free(a->team);
@@ -194,21 +197,18 @@ void lm_aligner_free(lm_aligner *a)
 	lm__shift_ref_free(a->shref);
 	free(a->shref);
 	if (a->team_sh) {
-		unsigned i;
-
-		for (i = 0; i + 1 < a->nthreads; i++) {
+		for (i = 0; i + 1 < (int)a->nthreads; i++) {
 			lm__shifts_free(&a->team_sh[i]);
 			free(a->team_sh[i].rr);
 		}
 		free(a->team_sh);
 	}
 	free(a->pr);
-	drop_view(a, 0);
-	drop_view(a, 1);
-	lm__pool_free(&a->pool[0]);
-	lm__pool_free(&a->pool[1]);
-	free(a->view_hist[0].v);
-	free(a->view_hist[1].v);
+	for (i = 0; i < LM__VIEW_SLOTS; i++) {
+		drop_view(a, i);
+		lm__pool_free(&a->pool[i]);
+		free(a->view_hist[i].v);
+	}
 	free(a);
 }
 
@@ -967,10 +967,32 @@ static int find_view(const lm_aligner *a, unsigned long long k, int not)
 {
 	int i;
 
-	for (i = 0; i < 2; i++)
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
 		if (i != not && a->keyed[i] && a->key[i] == k)
 			return i;
 	return -1;
+}
+
+/* The slot to make a view in, other than not: an empty one, else the
+ * least recently run. */
+static int victim(const lm_aligner *a, int not)
+{
+	int i, v = -1;
+
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		if (i != not && (v < 0 || (a->keyed[i] ? a->used[i] : 0) <
+						  (a->keyed[v] ? a->used[v] : 0)))
+			v = i;
+	return v;
+}
+
+/* No slot's view serves again (they were of filtered copies). */
+static void unkey_views(lm_aligner *a)
+{
+	int i;
+
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		a->keyed[i] = 0;
 }
 
 /* Slot `i` made the view of `scan`, unless it already is. */
@@ -993,6 +1015,8 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 		a->held[i] = a->lend;
 	} else if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0) {
 		return rc;
+	} else {
+		a->views_made++;
 	}
 	if (a->o.method == LM_ALIGN_HISTOGRAM) {
 		/* The original's score: a fixed match distance. */
@@ -1056,12 +1080,14 @@ static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
 
 	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);
 	if (ir < 0)
-		ir = ic == 0 ? 1 : 0;
+		ir = victim(a, ic);
 	if (ic < 0)
-		ic = kc == kr ? ir : 1 - ir;
+		ic = kc == kr ? ir : victim(a, ir);
 	if ((rc = load_view(a, ir, ref, kr)) < 0 ||
 	    (ic != ir && (rc = load_view(a, ic, cur, kc)) < 0))
 		return rc;
+	a->used[ir] = ++a->uses;
+	a->used[ic] = ++a->uses;
 	a->vref = ir;
 	a->vcur = ic;
 	return 0;
@@ -1222,7 +1248,7 @@ int lm__aligner_run_keyed(lm_aligner *a, lm_align_result *out, const lm_scan *re
 out:
 	if (rf) {
 		/* The filtered copies go: their views cannot serve again. */
-		a->keyed[0] = a->keyed[1] = 0;
+		unkey_views(a);
 		if (rc < 0)
 			a->have_curves = 0;
 	}
@@ -1276,7 +1302,7 @@ done:
 	memcpy(out, info, sizeof(info));
 out:
 	if (rf)
-		a->keyed[0] = a->keyed[1] = 0;
+		unkey_views(a);
 	lm_scan_free(rf);
 	lm_scan_free(cf);
 	return rc;
