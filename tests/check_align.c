@@ -1368,14 +1368,14 @@ END_TEST
 
 /* An aligner keeps the views of the scans of its last runs, three of
  * them: a chain's step that skips a scan (i-2 to i after i-1 to i)
- * makes none again, nor does the step that follows; the least recently
- * run goes first. The answers as a fresh aligner's. */
+ * makes none again, nor does the next step's skip; the view made first
+ * goes first. The answers as a fresh aligner's. */
 START_TEST(test_views_kept_for_a_skip)
 {
 	static const char *log = "map/freiburg-1652.log";
-	static const size_t run[][2] = { { 0, 1 }, { 1, 2 }, { 0, 2 }, { 1, 2 }, { 2, 3 },
+	static const size_t run[][2] = { { 0, 1 }, { 1, 2 }, { 0, 2 }, { 2, 3 },
 					 { 1, 3 }, { 0, 3 }, { 0, 1 }, { 2, 3 } };
-	static const size_t made[] = { 2, 3, 3, 3, 4, 4, 5, 5, 6 };
+	static const size_t made[] = { 2, 3, 3, 4, 4, 5, 6, 7 };
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
 	lm_scan *scan[16] = { NULL };
 	lm_pose odom[16];

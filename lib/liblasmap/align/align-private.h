@@ -402,13 +402,13 @@ struct lm_aligner {
 	/* The views of the last scans run, kept for the next runs: in a
 	 * chain of scans each is the current scan once and the reference
 	 * next, and the scan before (a step that skips one) a third time. A
-	 * view is reused when its scan's content hashes the same; the least
-	 * recently used slot is made again. */
+	 * view is reused when its scan's content hashes the same; the slot
+	 * made first is made again. */
 	lm__view view[LM__VIEW_SLOTS];
 	unsigned long long key[LM__VIEW_SLOTS];
 	int keyed[LM__VIEW_SLOTS];
-	unsigned long used[LM__VIEW_SLOTS]; /* when last run, by uses */
-	unsigned long uses;
+	unsigned long used[LM__VIEW_SLOTS]; /* when made, by uses */
+	unsigned long uses;        /* views made */
 	size_t views_made;         /* by lm__view_build() (tests) */
 	lm__pool pool[LM__VIEW_SLOTS]; /* the views' maps */
 	/* Each view's angle histogram, kept with it: a chain's scan is

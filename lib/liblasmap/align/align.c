@@ -974,7 +974,8 @@ static int find_view(const lm_aligner *a, unsigned long long k, int not)
 }
 
 /* The slot to make a view in, other than not: an empty one, else the
- * least recently run. */
+ * one made first. (Not the least recently run: a chain that skips a
+ * scan at two steps running would lose scan i-2 to it.) */
 static int victim(const lm_aligner *a, int not)
 {
 	int i, v = -1;
@@ -1024,6 +1025,7 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	}
 	a->key[i] = k;
 	a->keyed[i] = 1;
+	a->used[i] = ++a->uses;
 	return 0;
 }
 
@@ -1086,8 +1088,6 @@ static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
 	if ((rc = load_view(a, ir, ref, kr)) < 0 ||
 	    (ic != ir && (rc = load_view(a, ic, cur, kc)) < 0))
 		return rc;
-	a->used[ir] = ++a->uses;
-	a->used[ic] = ++a->uses;
 	a->vref = ir;
 	a->vcur = ic;
 	return 0;
