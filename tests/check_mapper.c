@@ -556,8 +556,8 @@ END_TEST
 /* The loop jobs' runs lent the chain's view of their scan (shared
  * across the threads, lm__aligner_share()) answer as those that build
  * it: bit for bit the same map, with the worker or without, ahead or
- * behind, and with the information made late (apply()'s runs lent it
- * too). */
+ * behind, and with the information made late (by apply(), after the
+ * job let go of the view). */
 START_TEST(test_same_with_views_lent)
 {
 	static drive d;

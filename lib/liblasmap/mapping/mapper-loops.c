@@ -450,11 +450,8 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
 			 * the worker left out, made here from the same view. */
 			static const lm_pose here = { 0.0, 0.0, 0.0 };
 
-			lm__aligner_lend(m->loop, job->cur);
-			rc = lm__aligner_information(ti_info, m->loop, t->view, job->scan, &here,
-						     &t->pose);
-			lm__aligner_lend(m->loop, NULL);
-			if (rc < 0)
+			if ((rc = lm__aligner_information(ti_info, m->loop, t->view, job->scan,
+							  &here, &t->pose)) < 0)
 				return rc;
 			m->late_infos++;
 		} else {

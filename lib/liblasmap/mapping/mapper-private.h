@@ -208,7 +208,8 @@ typedef struct lm__loop_job {
 	const lm_scan *scan; /* the map's copy, which never moves */
 	unsigned long long key; /* its lm__scan_key() */
 	/* The scan's view, shared by the chain's aligner (lm__aligner_share()),
-	 * lent to the runs of the job; NULL: they build it. */
+	 * lent to the runs of the job (let go once they ran); NULL: they
+	 * build it. */
 	struct lm__made_view *cur;
 	size_t ntries;
 	lm__loop_try t[LM__LOOP_MAX_TRIES];

@@ -70,6 +70,10 @@ static void run_job(lm__loop_job *job, lm_aligner *al)
 	}
 	lm__aligner_lend(al, NULL);
 	lm__aligner_info_least(al, -INFINITY);
+	/* Let go now, not when the job is applied LOOP_LAG scans on: the
+	 * views of a ring of jobs would be kept meanwhile. */
+	lm__made_view_release(job->cur);
+	job->cur = NULL;
 }
 
 static lm__loop_job *at(lm__loop_queue *q, size_t k)
