@@ -138,11 +138,23 @@ static int check_options(const lm_align_options *o)
 	return 0;
 }
 
+/* Empty slot i: its view freed, or let go of if shared. */
+static void drop_view(lm_aligner *a, int i)
+{
+	if (a->held[i]) {
+		memset(&a->view[i], 0, sizeof(a->view[i]));
+		lm__made_view_release(a->held[i]);
+		a->held[i] = NULL;
+	} else {
+		lm__view_free(&a->view[i]);
+	}
+}
+
 int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 {
 	static const lm_align_options defaults = LM_ALIGN_OPTIONS_INIT;
 	lm_aligner *a;
-	int rc;
+	int rc, i;
 
 	if (!out)
 		return lm_error_set(LM_EINVAL, "no output given");
@@ -156,7 +168,8 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	a->o = *options;
 	a->nthreads = options->threads ? options->threads : lm__online_cpus() >= 2 ? 2 : 1;
 	a->nang = (size_t)floor(180.0 / options->angle_bin_deg + 0.5);
-	a->view_hist_n[0] = a->view_hist_n[1] = -1;
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		a->view_hist_n[i] = -1;
 	a->info_least = -INFINITY;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
 	if (!a->pr) {
@@ -172,6 +185,8 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 
 void lm_aligner_free(lm_aligner *a)
 {
+	int i;
+
 	if (!a)
 		return;
 	lm__team_free(a->team);
@@ -182,21 +197,18 @@ void lm_aligner_free(lm_aligner *a)
 	lm__shift_ref_free(a->shref);
 	free(a->shref);
 	if (a->team_sh) {
-		unsigned i;
-
-		for (i = 0; i + 1 < a->nthreads; i++) {
+		for (i = 0; i + 1 < (int)a->nthreads; i++) {
 			lm__shifts_free(&a->team_sh[i]);
 			free(a->team_sh[i].rr);
 		}
 		free(a->team_sh);
 	}
 	free(a->pr);
-	lm__view_free(&a->view[0]);
-	lm__view_free(&a->view[1]);
-	lm__pool_free(&a->pool[0]);
-	lm__pool_free(&a->pool[1]);
-	free(a->view_hist[0].v);
-	free(a->view_hist[1].v);
+	for (i = 0; i < LM__VIEW_SLOTS; i++) {
+		drop_view(a, i);
+		lm__pool_free(&a->pool[i]);
+		free(a->view_hist[i].v);
+	}
 	free(a);
 }
 
@@ -955,10 +967,33 @@ static int find_view(const lm_aligner *a, unsigned long long k, int not)
 {
 	int i;
 
-	for (i = 0; i < 2; i++)
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
 		if (i != not && a->keyed[i] && a->key[i] == k)
 			return i;
 	return -1;
+}
+
+/* The slot to make a view in, other than not: an empty one, else the
+ * one made first. (Not the least recently run: a chain that skips a
+ * scan at two steps running would lose scan i-2 to it.) */
+static int victim(const lm_aligner *a, int not)
+{
+	int i, v = -1;
+
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		if (i != not && (v < 0 || (a->keyed[i] ? a->used[i] : 0) <
+						  (a->keyed[v] ? a->used[v] : 0)))
+			v = i;
+	return v;
+}
+
+/* No slot's view serves again (they were of filtered copies). */
+static void unkey_views(lm_aligner *a)
+{
+	int i;
+
+	for (i = 0; i < LM__VIEW_SLOTS; i++)
+		a->keyed[i] = 0;
 }
 
 /* Slot `i` made the view of `scan`, unless it already is. */
@@ -970,14 +1005,19 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 		a->view[i].scan = scan; /* the same content; maybe another copy */
 		return 0;
 	}
-	lm__view_free(&a->view[i]);
+	drop_view(a, i);
 	a->keyed[i] = 0;
 	a->view_hist_n[i] = -1;
 	if (a->offer && a->offer->key == k) {
 		lm__made_view_give(a->offer, scan, &a->view[i], &a->pool[i]);
 		a->offer = NULL;
+	} else if (a->lend && a->lend->key == k) {
+		lm__made_view_lend(a->lend, scan, &a->view[i]);
+		a->held[i] = a->lend;
 	} else if ((rc = lm__view_build(&a->view[i], scan, &a->pool[i])) < 0) {
 		return rc;
+	} else {
+		a->views_made++;
 	}
 	if (a->o.method == LM_ALIGN_HISTOGRAM) {
 		/* The original's score: a fixed match distance. */
@@ -985,12 +1025,50 @@ static int load_view(lm_aligner *a, int i, const lm_scan *scan, unsigned long lo
 	}
 	a->key[i] = k;
 	a->keyed[i] = 1;
+	a->used[i] = ++a->uses;
 	return 0;
 }
 
 void lm__aligner_offer(lm_aligner *a, lm__made_view *mv)
 {
 	a->offer = mv;
+}
+
+int lm__aligner_share(lm__made_view **out, lm_aligner *a, unsigned long long k)
+{
+	int i = find_view(a, k, -1), rc;
+	lm__made_view *mv;
+	lm__view *v;
+
+	if (i < 0 || (!a->held[i] && (a->o.method != LM_ALIGN_REFINED || a->view[i].surf.near)))
+		return LM_ENOTFOUND; /* the caller builds its own: no message */
+	if (a->held[i]) {
+		atomic_fetch_add_explicit(&a->held[i]->refs, 1, memory_order_relaxed);
+		*out = a->held[i];
+		return 0;
+	}
+	v = &a->view[i];
+	/* Nobody writes a shared view: its one lazy part made now, aside. */
+	if (!v->surf.normal && !v->surf.normal_ahead) {
+		if ((rc = lm__surface_normals(&v->surf)) < 0)
+			return rc;
+		v->surf.normal_ahead = v->surf.normal;
+		v->surf.normal = NULL;
+	}
+	if (!(mv = calloc(1, sizeof(*mv))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	mv->key = k;
+	mv->view = *v;
+	mv->view.surf.pool = NULL;
+	atomic_init(&mv->refs, 2); /* the slot's and the caller's */
+	a->held[i] = mv;
+	*out = mv;
+	return 0;
+}
+
+void lm__aligner_lend(lm_aligner *a, lm__made_view *mv)
+{
+	a->lend = mv;
 }
 
 /* The views of ref and cur, reusing the last run's where they match;
@@ -1004,9 +1082,9 @@ static int get_views(lm_aligner *a, const lm_scan *ref, const lm_scan *cur,
 
 	ic = kc == kr && ir >= 0 ? ir : find_view(a, kc, ir);
 	if (ir < 0)
-		ir = ic == 0 ? 1 : 0;
+		ir = victim(a, ic);
 	if (ic < 0)
-		ic = kc == kr ? ir : 1 - ir;
+		ic = kc == kr ? ir : victim(a, ir);
 	if ((rc = load_view(a, ir, ref, kr)) < 0 ||
 	    (ic != ir && (rc = load_view(a, ic, cur, kc)) < 0))
 		return rc;
@@ -1170,7 +1248,7 @@ int lm__aligner_run_keyed(lm_aligner *a, lm_align_result *out, const lm_scan *re
 out:
 	if (rf) {
 		/* The filtered copies go: their views cannot serve again. */
-		a->keyed[0] = a->keyed[1] = 0;
+		unkey_views(a);
 		if (rc < 0)
 			a->have_curves = 0;
 	}
@@ -1224,7 +1302,7 @@ done:
 	memcpy(out, info, sizeof(info));
 out:
 	if (rf)
-		a->keyed[0] = a->keyed[1] = 0;
+		unkey_views(a);
 	lm_scan_free(rf);
 	lm_scan_free(cf);
 	return rc;

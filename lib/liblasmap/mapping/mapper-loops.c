@@ -375,6 +375,11 @@ static int submit(lm_mapper *m, size_t i)
 	m->wide_searches += (size_t)job->search;
 	job->scan = lm_map_scan(m->map, i);
 	job->key = m->key[i];
+	/* The chain's aligner made the scan's view in the step just taken:
+	 * shared, the job's runs need not make it again. Without it (no
+	 * memory, or a view the aligner cannot share) they make their own. */
+	if (!m->no_lend && lm__aligner_share(&job->cur, m->al, job->key) == 0)
+		m->lent++;
 	for (k = 0; k < nchosen; k++) {
 		size_t j = chosen[k], c;
 		lm__loop_try *t = &job->t[job->ntries];
