@@ -539,6 +539,7 @@ static int want_ahead(lm_carmen_kind kind, void *payload)
 static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 {
 	lm_carmen_reader *r;
+	lm_mapper_ahead *ahead;
 	read_ahead *ra;
 	want_state ws = { st, 0 };
 	lm_scan *scan;
@@ -549,7 +550,10 @@ static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 
 	open_log(st, &r);
 	/* One more than surveyed, to see a log that grew. */
-	if ((rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1, 1)) < 0)
+	/* The chain's steps are aligned there too (the mapper's options):
+	 * the mapper's thread takes their answers. */
+	if ((rc = lm_mapper_ahead_new(&ahead, &st->mo)) < 0 ||
+	    (rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1, 1, ahead)) < 0)
 		cli_fail(rc, _("cannot read the log"));
 	while ((rc = read_ahead_next(ra, &scan, &odom, &view)) > 0) {
 		if (++got > n) {

@@ -26,6 +26,7 @@ struct read_ahead {
 	double ceil_m;
 	size_t limit;
 	int views;
+	lm_mapper_ahead *ahead; /* the reader thread's */
 
 	pthread_t thread;
 	pthread_mutex_t lock;
@@ -99,7 +100,8 @@ static void *reader_main(void *arg)
 		if (ra->ceil_m > 0.0)
 			cut_at_ceiling(copy, ra->ceil_m);
 		/* Only a matter of time: without it the mapper makes its own. */
-		if (ra->views && lm_mapper_view_new(&view, copy) < 0)
+		if (ra->views && (ra->ahead ? lm_mapper_ahead_view(&view, ra->ahead, copy, &rec.odom)
+					    : lm_mapper_view_new(&view, copy)) < 0)
 			view = NULL;
 		pthread_mutex_lock(&ra->lock);
 		if ((go = wait_room(ra))) {
@@ -126,13 +128,17 @@ static void *reader_main(void *arg)
 }
 
 int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
-		     void *payload, double ceil_m, size_t limit, int views)
+		     void *payload, double ceil_m, size_t limit, int views,
+		     lm_mapper_ahead *ahead)
 {
 	read_ahead *ra = calloc(1, sizeof(*ra));
 	int err;
 
-	if (!ra)
+	if (!ra) {
+		lm_mapper_ahead_free(ahead);
 		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	ra->ahead = ahead;
 	ra->r = r;
 	ra->want = want;
 	ra->payload = payload;
@@ -146,6 +152,7 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 		pthread_cond_destroy(&ra->emptied);
 		pthread_cond_destroy(&ra->filled);
 		pthread_mutex_destroy(&ra->lock);
+		lm_mapper_ahead_free(ahead);
 		free(ra);
 		return lm_error_set(LM_ENOMEM, "cannot start the reader thread: %s",
 				    strerror(err));
@@ -199,6 +206,7 @@ void read_ahead_free(read_ahead *ra)
 		lm_mapper_view_free(ra->q[(ra->head + i) % QUEUE].view);
 	}
 	lm_carmen_close(ra->r);
+	lm_mapper_ahead_free(ra->ahead);
 	pthread_cond_destroy(&ra->emptied);
 	pthread_cond_destroy(&ra->filled);
 	pthread_mutex_destroy(&ra->lock);

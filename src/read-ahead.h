@@ -22,10 +22,13 @@ typedef int (*read_ahead_want)(lm_carmen_kind kind, void *payload);
 /* Start the reader thread on @p r (taken over: closed by
  * read_ahead_free()). It queues at most @p limit wanted scans, with the
  * rays at or beyond @p ceil_m made out of range when ceil_m > 0, and
- * with @p views each one's lm_mapper_view (made on the reader thread);
- * a log with more stops there. Returns 0 or a negative status. */
+ * with @p views each one's lm_mapper_view (made on the reader thread;
+ * by @p ahead when given, with its step aligned: taken over, freed by
+ * read_ahead_free() or here on failure); a log with more stops there.
+ * Returns 0 or a negative status. */
 int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
-		     void *payload, double ceil_m, size_t limit, int views);
+		     void *payload, double ceil_m, size_t limit, int views,
+		     lm_mapper_ahead *ahead);
 
 /* The next scan: 1 with *scan (the caller's, lm_scan_free() it), *odom
  * and *view (the caller's too; NULL without views or when it could not

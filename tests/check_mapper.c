@@ -1047,8 +1047,12 @@ END_TEST
 
 /* The Freiburg steps through lm_mapper_add_with_view(): each scan's own
  * view (ahead 1), the scan before's (2: of no use), or none (0). */
-static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
-			       lm_mapper_stats *st)
+/* ahead: 0 no views, 1 each scan's own, 2 the scan before's; 3 an
+ * lm_mapper_ahead's, its steps aligned, 4 an lm_mapper_ahead's given the
+ * scans one late (views and steps of the scan before: none serves).
+ * *taken (when given): the steps answered ahead. */
+static void map_freiburg_views_taken(int ahead, int odometry, lm_stamped_pose *traj,
+				     lm_mapper_stats *st, size_t *taken)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	lm_carmen_reader *r;
@@ -1056,6 +1060,7 @@ static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
 	lm_scan *scan[FR_N];
 	lm_pose odom[FR_N];
 	lm_mapper *m;
+	lm_mapper_ahead *ah = NULL;
 	size_t n = 0, i;
 	int rc;
 
@@ -1070,17 +1075,28 @@ static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
 	lm_carmen_close(r);
 	ck_assert_uint_eq(n, FR_N);
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	if (ahead >= 3)
+		ck_assert_int_eq(lm_mapper_ahead_new(&ah, &o), 0);
 	for (i = 0; i < n; i++) {
 		lm_mapper_view *v = NULL;
 
 		if (ahead == 1 || (ahead == 2 && i > 0))
 			ck_assert_int_eq(lm_mapper_view_new(&v, scan[ahead == 1 ? i : i - 1]), 0);
+		if (ahead == 3 || (ahead == 4 && i > 0)) {
+			size_t k = ahead == 3 ? i : i - 1;
+
+			ck_assert_int_eq(lm_mapper_ahead_view(&v, ah, scan[k],
+							      odometry ? &odom[k] : NULL), 0);
+		}
 		ck_assert_int_eq(lm_mapper_add_with_view(m, scan[i], odometry ? &odom[i] : NULL, v),
 				 0);
 	}
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_int_eq(lm_mapper_trajectory(traj, FR_N, m), 0);
 	lm_mapper_get_stats(st, m);
+	if (taken)
+		*taken = m->ahead_taken;
+	lm_mapper_ahead_free(ah);
 	/* The keys the runs were told, made once: the map's copies' own. */
 	for (i = 0; i < n; i++)
 		ck_assert(m->key[i] == lm__scan_key(lm_map_scan(m->map, i)));
@@ -1088,6 +1104,61 @@ static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
 	for (i = 0; i < n; i++)
 		lm_scan_free(scan[i]);
 }
+
+static void map_freiburg_views(int ahead, int odometry, lm_stamped_pose *traj,
+			       lm_mapper_stats *st)
+{
+	map_freiburg_views_taken(ahead, odometry, traj, st, NULL);
+}
+
+/* Steps aligned ahead (lm_mapper_ahead) change nothing but where the
+ * work is done: bit for bit the same trajectory and stats; with the
+ * odometry every step but the first is answered ahead, without it none
+ * (the mapper's first try is not from the odometry then), and an ahead
+ * given the wrong scans answers no step. */
+START_TEST(test_same_with_steps_aligned_ahead)
+{
+	lm_stamped_pose none[FR_N], ahead[FR_N], late[FR_N];
+	lm_mapper_stats s0, s1, s2;
+	lm_mapper_ahead *ah = (lm_mapper_ahead *)0x1;
+	lm_mapper_view *v = (lm_mapper_view *)0x1;
+	lm_pose bad = { NAN, 0.0, 0.0 };
+	size_t taken, taken_late;
+	int odometry;
+
+	for (odometry = 0; odometry <= 1; odometry++) {
+		map_freiburg_views_taken(0, odometry, none, &s0, NULL);
+		map_freiburg_views_taken(3, odometry, ahead, &s1, &taken);
+		map_freiburg_views_taken(4, odometry, late, &s2, &taken_late);
+		ck_assert_mem_eq(none, ahead, sizeof(none));
+		ck_assert_mem_eq(none, late, sizeof(none));
+		ck_assert_mem_eq(&s0, &s1, sizeof(s0));
+		ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+		ck_assert_uint_eq(taken, odometry ? FR_N - 1 : 0);
+		ck_assert_uint_eq(taken_late, 0);
+	}
+	ck_assert_int_eq(lm_mapper_ahead_new(NULL, NULL), LM_EINVAL);
+	{
+		lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+
+		o.window = 0;
+		ck_assert_int_eq(lm_mapper_ahead_new(&ah, &o), LM_EINVAL);
+		ck_assert_ptr_eq(ah, (lm_mapper_ahead *)0x1);
+	}
+	ck_assert_int_eq(lm_mapper_ahead_new(&ah, NULL), 0);
+	ck_assert_int_eq(lm_mapper_ahead_view(&v, NULL, NULL, NULL), LM_EINVAL);
+	{
+		lm_scan *s;
+
+		ck_assert_int_eq(lm_scan_new(&s, 5, -1.0, 0.5, 8.0), 0);
+		ck_assert_int_eq(lm_mapper_ahead_view(&v, ah, s, &bad), LM_EINVAL);
+		ck_assert_ptr_eq(v, (lm_mapper_view *)0x1);
+		lm_scan_free(s);
+	}
+	lm_mapper_ahead_free(ah);
+	lm_mapper_ahead_free(NULL);
+}
+END_TEST
 
 /* Views made ahead change nothing: bit for bit the same trajectory from
  * the odometry (lean runs) and without it (searches, sweeps), whether
@@ -1201,6 +1272,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_outdoor_steps_nothing_aligns);
 	tcase_add_test(tc, test_same_with_any_align_threads);
 	tcase_add_test(tc, test_same_with_views_made_ahead);
+	tcase_add_test(tc, test_same_with_steps_aligned_ahead);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

@@ -71,7 +71,7 @@ static int against_direct(const char *path, double ceil_m, size_t limit, int vie
 
 	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
 	ck_assert_int_eq(lm_carmen_open(&direct, path, NULL), 0);
-	ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, ceil_m, limit, views), 0);
+	ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, ceil_m, limit, views, NULL), 0);
 	*count = 0;
 	while ((rc = read_ahead_next(ra, &s, &odom, &view)) > 0) {
 		lm_scan *want = NULL;
@@ -178,7 +178,7 @@ START_TEST(test_free_early)
 		int calls = 0, i;
 
 		ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
-		ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, 0.0, 1000, k % 2), 0);
+		ck_assert_int_eq(read_ahead_start(&ra, r, want_lasers, &calls, 0.0, 1000, k % 2, NULL), 0);
 		for (i = 0; i < k; i++) {
 			ck_assert_int_eq(read_ahead_next(ra, &s, &odom, &view), 1);
 			lm_scan_free(s);

@@ -168,6 +168,35 @@ LM_EXTERN(int) lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan);
 /** Free; NULL is ignored. */
 LM_EXTERN(void) lm_mapper_view_free(lm_mapper_view *view);
 
+/** Steps aligned ahead: see lm_mapper_ahead_new(). */
+typedef struct lm_mapper_ahead lm_mapper_ahead;
+
+/**
+ * An aligner of steps ahead, for a mapper of these options, to be used on
+ * one thread (the one that reads the scans): lm_mapper_ahead_view() makes
+ * each scan's view and, with odometry, aligns its step from the scan
+ * before it there, as the mapper's first try of that step would (the
+ * chain's mode, from the odometry). lm_mapper_add_with_view() then takes
+ * that answer instead of aligning again: the same answer, the mapper's
+ * thread spared the work.
+ * @return 0, LM_ENOMEM or LM_EINVAL (bad options)
+ */
+LM_EXTERN(int) lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options);
+
+/** Free; NULL is ignored. */
+LM_EXTERN(void) lm_mapper_ahead_free(lm_mapper_ahead *ahead);
+
+/**
+ * lm_mapper_view_new() of @p scan, with its step from the scan this
+ * ahead was given before aligned when both came with odometry (NULL:
+ * none). The scans must be given in the order they will be added.
+ * @return 0 or LM_ENOMEM (LM_EINVAL: no ahead or scan; the odometry not
+ *         finite). An alignment that fails is not kept: the mapper
+ *         aligns that step itself.
+ */
+LM_EXTERN(int) lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ahead,
+				    const lm_scan *scan, const lm_pose *odometry);
+
 /**
  * lm_mapper_add() with what lm_mapper_view_new() made of the scan; the
  * view is taken over (freed, used or not). Only a matter of time: the

@@ -261,8 +261,18 @@ typedef struct lm__attempt {
 	double info[9];     /* over the correction's parameters */
 } lm__attempt;
 
+/* A step aligned ahead (lm_mapper_ahead_view()): the scans' keys, the
+ * estimate, the answer. */
+typedef struct lm__step_ahead {
+	unsigned long long kprev, kcur;
+	lm_pose est;
+	lm_align_result r;
+} lm__step_ahead;
+
 struct lm_mapper {
 	lm_mapper_options o;
+	const lm__step_ahead *ahead; /* this step's, during lm_mapper_add_with_view() */
+	size_t ahead_taken;     /* steps whose answer came aligned ahead */
 	lm_aligner *al, *wide, *loop;
 	lm_map *map;            /* the scans (sensor frame) at their poses */
 	size_t n, cap;

@@ -125,6 +125,16 @@ static void chain_attempt(lm__attempt *out, int rc, const lm_align_result *r)
 
 /* trusted: est is a prior worth refining (odometry, the last motion);
  * else the aligner is told there is none and searches. */
+/* Whether the step aligned ahead is this one's: the same scans (by
+ * content) and the same estimate, bit for bit. */
+static int ahead_answers(const lm_mapper *m, size_t i, const lm_pose *est)
+{
+	const lm__step_ahead *st = m->ahead;
+
+	return st && st->kprev == m->key[i - 1] && st->kcur == m->key[i] &&
+	       memcmp(&st->est, est, sizeof(*est)) == 0;
+}
+
 static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
 		      int trusted, lm_aligner *al, lm__attempt *out)
 {
@@ -132,9 +142,16 @@ static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose
 
 	start_attempt(out, est);
 	if (mode == LM_MAPPER_CHAIN) {
-		chain_attempt(out, lm__aligner_run_keyed(al, &r, scan_at(m, i - 1), &m->key[i - 1],
-							 scan_at(m, i), &m->key[i],
-							 trusted ? est : NULL), &r);
+		if (al == m->al && trusted && ahead_answers(m, i, est)) {
+			chain_attempt(out, 0, &m->ahead->r);
+			m->ahead = NULL; /* once: a retry aligns here */
+			m->ahead_taken++;
+		} else {
+			chain_attempt(out, lm__aligner_run_keyed(al, &r, scan_at(m, i - 1),
+								 &m->key[i - 1], scan_at(m, i),
+								 &m->key[i], trusted ? est : NULL),
+				      &r);
+		}
 		keep_within_reach(out, window_of(m, al));
 		return;
 	} else {
@@ -508,6 +525,17 @@ static int check_options(const lm_mapper_options *o)
 	return 0;
 }
 
+/* The chain's aligner: it reads no answer's rotation peak, so no angle
+ * curves for local fits. An ahead's is made alike, to answer alike. */
+static int chain_aligner_new(lm_aligner **out, const lm_align_options *o)
+{
+	int rc = lm_aligner_new(out, o);
+
+	if (rc == 0)
+		lm__aligner_lean(*out, 1);
+	return rc;
+}
+
 int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 {
 	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
@@ -528,7 +556,7 @@ int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 	wide = options->align;
 	wide.window_m = fmax(LM__RETRY_WINDOW_M, options->align.window_m);
 	lm__loop_align_options(&loop, &options->align);
-	if ((rc = lm_aligner_new(&m->al, &options->align)) < 0 ||
+	if ((rc = chain_aligner_new(&m->al, &options->align)) < 0 ||
 	    (rc = lm_aligner_new(&m->wide, &wide)) < 0 ||
 	    (rc = lm_aligner_new(&m->loop, &loop)) < 0 ||
 	    (rc = lm_map_new(&m->map)) < 0 ||
@@ -536,8 +564,7 @@ int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 		lm_mapper_free(m);
 		return rc;
 	}
-	/* It reads no answer's rotation peak: no angle curves for local fits. */
-	lm__aligner_lean(m->al, 1);
+	/* They read no answer's rotation peak: no angle curves for local fits. */
 	lm__aligner_lean(m->wide, 1);
 	lm__aligner_lean(m->loop, 1);
 	*out = m;
@@ -638,6 +665,18 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 
 struct lm_mapper_view {
 	lm__made_view mv;
+	int given;              /* mv went to the ahead's aligner */
+	int stepped;            /* step: the step to this scan, aligned ahead */
+	lm__step_ahead step;
+};
+
+struct lm_mapper_ahead {
+	lm_mapper_options o;
+	lm_aligner *al;
+	lm_scan *prev;          /* a copy of the scan before, or NULL */
+	unsigned long long kprev;
+	lm_pose odom_prev;
+	int has_odom_prev;
 };
 
 int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
@@ -653,6 +692,93 @@ int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
 		free(v);
 		return rc;
 	}
+	v->given = 0;
+	v->stepped = 0;
+	*out = v;
+	return 0;
+}
+
+int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
+{
+	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper_ahead *ah;
+	int rc;
+
+	if (!out)
+		return lm_error_set(LM_EINVAL, "no output given");
+	if (!options)
+		options = &defaults;
+	if ((rc = check_options(options)) < 0)
+		return rc;
+	if (!(ah = calloc(1, sizeof(*ah))))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	ah->o = *options;
+	if ((rc = chain_aligner_new(&ah->al, &options->align)) < 0) {
+		free(ah);
+		return rc;
+	}
+	*out = ah;
+	return 0;
+}
+
+void lm_mapper_ahead_free(lm_mapper_ahead *ah)
+{
+	if (!ah)
+		return;
+	lm_aligner_free(ah->al);
+	lm_scan_free(ah->prev);
+	free(ah);
+}
+
+/* The step from ah's scan before to cur (ah's copy of the scan, kept
+ * as the next step's reference), into v when it aligned. */
+static void align_ahead(lm_mapper_ahead *ah, lm_mapper_view *v, const lm_scan *cur,
+			unsigned long long kcur, const lm_pose *odometry)
+{
+	lm__step_ahead *st = &v->step;
+
+	if (!ah->prev || !odometry || !ah->has_odom_prev || !ah->o.use_odometry ||
+	    ah->o.mode != LM_MAPPER_CHAIN)
+		return;
+	st->kprev = ah->kprev;
+	st->kcur = kcur;
+	st->est = lm_pose_between(&ah->odom_prev, odometry);
+	/* Its view is the one made for it: the mapper's aligner will not
+	 * need it for this step. */
+	lm__aligner_offer(ah->al, &v->mv);
+	v->given = 1;
+	v->stepped = lm__aligner_run_keyed(ah->al, &st->r, ah->prev, &st->kprev, cur, &st->kcur,
+					   &st->est) == 0;
+	lm__aligner_offer(ah->al, NULL);
+}
+
+int lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ah, const lm_scan *scan,
+			 const lm_pose *odometry)
+{
+	lm_mapper_view *v;
+	lm_scan *copy;
+	unsigned long long k;
+	int rc;
+
+	if (!ah || !scan)
+		return lm_error_set(LM_EINVAL, "no ahead or scan given");
+	if (odometry && (!isfinite(odometry->x) || !isfinite(odometry->y) ||
+			 !isfinite(odometry->theta)))
+		return lm_error_set(LM_EINVAL, "the odometry is not finite");
+	if ((rc = lm_scan_copy(&copy, scan)) < 0)
+		return rc;
+	if ((rc = lm_mapper_view_new(&v, copy)) < 0) {
+		lm_scan_free(copy);
+		return rc;
+	}
+	k = v->mv.key;
+	align_ahead(ah, v, copy, k, odometry);
+	lm_scan_free(ah->prev);
+	ah->prev = copy;
+	ah->kprev = k;
+	ah->has_odom_prev = odometry != NULL;
+	if (odometry)
+		ah->odom_prev = *odometry;
 	*out = v;
 	return 0;
 }
@@ -671,12 +797,17 @@ int lm_mapper_add_with_view(lm_mapper *m, const lm_scan *scan, const lm_pose *od
 	int rc;
 
 	/* The chain's aligner makes each new scan's view (of the map's copy,
-	 * the same content): offered to it for this step only. */
-	if (m && view)
+	 * the same content): offered to it for this step only, unless an
+	 * ahead's aligner took it; the step aligned ahead, likewise. */
+	if (m && view && !view->given)
 		lm__aligner_offer(m->al, &view->mv);
+	if (m && view && view->stepped)
+		m->ahead = &view->step;
 	rc = lm_mapper_add(m, scan, odometry);
-	if (m)
+	if (m) {
 		lm__aligner_offer(m->al, NULL);
+		m->ahead = NULL;
+	}
 	lm_mapper_view_free(view);
 	return rc;
 }
