@@ -2648,7 +2648,8 @@ static void ref_information(double A[9], const lm__surface *s, const lm_point *p
 
 				if (pass == 0)
 					continue;
-				range = hypot(q.x, q.y);
+				/* The range as the information takes it (no hypot()). */
+				range = sqrt(q.x * q.x + q.y * q.y);
 				gap = 0.5 * s->spacing * range;
 				v = sigma * sigma + gap * gap / 3.0;
 				if (sqrt(d2[i]) > 3.0 * sqrt(v))
@@ -2667,7 +2668,7 @@ static void ref_information(double A[9], const lm__surface *s, const lm_point *p
 			J[0] = nn.x;
 			J[1] = nn.y;
 			J[2] = -nn.x * (p[i].y - pose->y) + nn.y * (p[i].x - pose->x);
-			ref_add_outer(A, J, ref_corr(s, hypot(q.x, q.y)), sigma * sigma);
+			ref_add_outer(A, J, ref_corr(s, sqrt(q.x * q.x + q.y * q.y)), sigma * sigma);
 		}
 	}
 	free(res);
