@@ -532,6 +532,11 @@ static int want_ahead(lm_carmen_kind kind, void *payload)
 	return wanted(w->st, kind, &w->chosen);
 }
 
+static int help_mapper(void *m)
+{
+	return lm_mapper_help(m);
+}
+
 /* The second reading: each wanted scan into the mapper; n as surveyed.
  * The parse, the ceiling's cut and each scan's view for its alignment
  * run on a thread of its own ahead of the mapper, whose thread is the
@@ -555,6 +560,8 @@ static void map_log(const settings *st, lm_mapper *m, size_t n, double ceil_m)
 	if ((rc = lm_mapper_ahead_new(&ahead, &st->mo)) < 0 ||
 	    (rc = read_ahead_start(&ra, r, want_ahead, &ws, ceil_m, n + 1, 1, ahead)) < 0)
 		cli_fail(rc, _("cannot read the log"));
+	/* While the reader is behind, the loop searches queued. */
+	read_ahead_idle(ra, help_mapper, m);
 	while ((rc = read_ahead_next(ra, &scan, &odom, &view)) > 0) {
 		if (++got > n) {
 			lm_scan_free(scan);

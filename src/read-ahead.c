@@ -27,6 +27,8 @@ struct read_ahead {
 	size_t limit;
 	int views;
 	lm_mapper_ahead *ahead; /* the reader thread's */
+	int (*idle)(void *);    /* the caller's, while it waits */
+	void *idle_arg;
 
 	pthread_t thread;
 	pthread_mutex_t lock;
@@ -161,13 +163,31 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 	return 0;
 }
 
+void read_ahead_idle(read_ahead *ra, int (*idle)(void *), void *arg)
+{
+	ra->idle = idle;
+	ra->idle_arg = arg;
+}
+
 int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_view **view)
 {
 	int rc = 1;
 
 	pthread_mutex_lock(&ra->lock);
-	while (ra->count == 0 && !ra->done)
-		pthread_cond_wait(&ra->filled, &ra->lock);
+	while (ra->count == 0 && !ra->done) {
+		int helped;
+
+		if (!ra->idle) {
+			pthread_cond_wait(&ra->filled, &ra->lock);
+			continue;
+		}
+		/* Other work while the reader is behind, the lock let go. */
+		pthread_mutex_unlock(&ra->lock);
+		helped = ra->idle(ra->idle_arg);
+		pthread_mutex_lock(&ra->lock);
+		if (!helped && ra->count == 0 && !ra->done)
+			pthread_cond_wait(&ra->filled, &ra->lock);
+	}
 	if (ra->count > 0) {
 		slot *s = &ra->q[ra->head];
 

@@ -30,6 +30,11 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 		     void *payload, double ceil_m, size_t limit, int views,
 		     lm_mapper_ahead *ahead);
 
+/* While read_ahead_next() would wait for the reader, it calls idle(arg)
+ * on the caller's thread, again while it returns 1 (it did some work)
+ * and the queue is still empty; once it returns 0, it waits. */
+void read_ahead_idle(read_ahead *ra, int (*idle)(void *), void *arg);
+
 /* The next scan: 1 with *scan (the caller's, lm_scan_free() it), *odom
  * and *view (the caller's too; NULL without views or when it could not
  * be made); 0 after the last; or the reader's negative status, its

@@ -477,6 +477,59 @@ static void map_drive(const drive *d, int thread, int slow, int late, lm_stamped
 	map_drive_lent(d, thread, slow, late, 0, traj, st, made_late, NULL);
 }
 
+/* The drive mapped with the loop worker, the caller helping it after
+ * every add until nothing is queued (help) or never: the pieces done. */
+static size_t map_drive_helped(const drive *d, int help, lm_stamped_pose *traj,
+			       lm_mapper_stats *st)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+	size_t i, helped = 0;
+
+	o.loop_thread = 1;
+	o.loop_every = 10;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < N; i++) {
+		ck_assert_int_eq(lm_mapper_add(m, d->scan[i], &d->odom[i]), 0);
+		while (help && lm_mapper_help(m))
+			helped++;
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_int_eq(lm_mapper_help(m), 0); /* nothing left */
+	ck_assert_int_eq(lm_mapper_trajectory(traj, N, m), 0);
+	lm_mapper_get_stats(st, m);
+	lm_mapper_free(m);
+	return helped;
+}
+
+/* The caller's help with the loop worker's queue (lm_mapper_help())
+ * changes nothing but who computes: bit for bit the same trajectory and
+ * stats, with pieces of it done; no mapper, or none with loop closing,
+ * has none to give. */
+START_TEST(test_same_when_the_caller_helps)
+{
+	static drive d;
+	static lm_stamped_pose alone[N], helped[N];
+	lm_mapper_stats s0, s1;
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	lm_mapper *m;
+
+	make_drive(&d);
+	ck_assert_uint_eq(map_drive_helped(&d, 0, alone, &s0), 0);
+	ck_assert_uint_gt(map_drive_helped(&d, 1, helped, &s1), 0);
+	ck_assert_uint_gt(s0.loops, 0);
+	ck_assert_mem_eq(alone, helped, sizeof(alone));
+	ck_assert_mem_eq(&s0, &s1, sizeof(s0));
+	ck_assert_int_eq(lm_mapper_help(NULL), 0);
+	o.loop_closure = 0;
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	ck_assert_int_eq(lm_mapper_add(m, d.scan[0], &d.odom[0]), 0);
+	ck_assert_int_eq(lm_mapper_help(m), 0);
+	lm_mapper_free(m);
+	free_drive(&d);
+}
+END_TEST
+
 /* Up to the first loop search: the scans added. */
 static size_t up_to_a_search(lm_mapper *m, const drive *d)
 {
@@ -1273,6 +1326,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_same_with_any_align_threads);
 	tcase_add_test(tc, test_same_with_views_made_ahead);
 	tcase_add_test(tc, test_same_with_steps_aligned_ahead);
+	tcase_add_test(tc, test_same_when_the_caller_helps);
 	tcase_add_test(tc, test_errors);
 	suite_add_tcase(s, tc);
 	return s;

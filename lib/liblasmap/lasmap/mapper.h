@@ -168,6 +168,16 @@ LM_EXTERN(int) lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan);
 /** Free; NULL is ignored. */
 LM_EXTERN(void) lm_mapper_view_free(lm_mapper_view *view);
 
+/**
+ * Work the mapper queued for its loop worker (a loop search), one piece
+ * of it done now on the caller's thread, the thread that adds the scans
+ * (between adds: e.g. while it waits for the next scan), so that no core
+ * idles. The answers are the same whoever computes them.
+ * @return 1 when a piece was done, 0 when none was waiting (or no mapper,
+ *         or no loop worker)
+ */
+LM_EXTERN(int) lm_mapper_help(lm_mapper *m);
+
 /** Steps aligned ahead: see lm_mapper_ahead_new(). */
 typedef struct lm_mapper_ahead lm_mapper_ahead;
 

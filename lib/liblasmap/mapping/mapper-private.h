@@ -234,6 +234,9 @@ typedef struct lm__loop_queue {
  * result). 0, LM_ENOMEM or LM_EINVAL (bad aligner options). */
 int lm__loop_queue_init(lm__loop_queue *q, const lm_align_options *loop, int threaded);
 void lm__loop_queue_free(lm__loop_queue *q);
+/* A queued job nobody started, computed now on the caller's thread with
+ * al (the chain thread's loop aligner): 1, or 0 when none was queued. */
+int lm__loop_queue_help(lm__loop_queue *q, lm_aligner *al);
 /* The job to fill at the tail, or NULL when the ring is full. */
 lm__loop_job *lm__loop_queue_tail(lm__loop_queue *q);
 /* Hand the tail job (filled) over. */

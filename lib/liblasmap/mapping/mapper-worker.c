@@ -242,6 +242,20 @@ size_t lm__loop_queue_next(const lm__loop_queue *q)
 	return q->count ? q->ring[q->head].i : SIZE_MAX - LM__LOOP_LAG;
 }
 
+int lm__loop_queue_help(lm__loop_queue *q, lm_aligner *al)
+{
+	lm__loop_job *job;
+
+	if (!q->threaded)
+		return 0; /* the caller's thread does them all anyway, in turn */
+	pthread_mutex_lock(&q->mu);
+	job = first_queued(q, 0);
+	if (job)
+		compute(q, job, al);
+	pthread_mutex_unlock(&q->mu);
+	return job != NULL;
+}
+
 lm__loop_job *lm__loop_queue_head(lm__loop_queue *q, lm_aligner *al)
 {
 	lm__loop_job *job;

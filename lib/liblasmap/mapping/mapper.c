@@ -812,6 +812,13 @@ int lm_mapper_add_with_view(lm_mapper *m, const lm_scan *scan, const lm_pose *od
 	return rc;
 }
 
+int lm_mapper_help(lm_mapper *m)
+{
+	if (!m || !m->o.loop_closure)
+		return 0;
+	return lm__loop_queue_help(&m->queue, m->loop);
+}
+
 int lm_mapper_finish(lm_mapper *m)
 {
 	int rc;
