@@ -123,8 +123,6 @@ static void chain_attempt(lm__attempt *out, int rc, const lm_align_result *r)
 	lm__reframe_info(out->info, r->information, out->est.theta);
 }
 
-/* trusted: est is a prior worth refining (odometry, the last motion);
- * else the aligner is told there is none and searches. */
 /* Whether the step aligned ahead is this one's: the same scans (by
  * content) and the same estimate, bit for bit. */
 static int ahead_answers(const lm_mapper *m, size_t i, const lm_pose *est)
@@ -135,6 +133,9 @@ static int ahead_answers(const lm_mapper *m, size_t i, const lm_pose *est)
 	       memcmp(&st->est, est, sizeof(*est)) == 0;
 }
 
+/* trusted: est is a prior worth refining (odometry, the last motion);
+ * else the aligner is told there is none and searches. A step aligned
+ * ahead answers the chain aligner's first try at it. */
 static void try_align(lm_mapper *m, size_t i, lm_mapper_mode mode, const lm_pose *est,
 		      int trusted, lm_aligner *al, lm__attempt *out)
 {
