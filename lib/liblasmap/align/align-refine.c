@@ -298,16 +298,17 @@ static unsigned int refine(const lm__surface *s, const lm_point *pts, size_t n,
 		/* Tighten the search once the big moves are done. */
 		if (it >= 2)
 			dmax = median_small ? 0.1 : fmax(fmin(dmax, 6.0 * sigma + 0.05), 0.1);
-		/* Done when the kernel has narrowed to the residuals and the
-		 * pose moves by less than a stop's step more. */
-		if (stride == 1 && sched <= keep && fabs(x[0]) < STEP_M &&
+		/* Done when the pose moves by less than a stop's step more
+		 * (the kernel has narrowed to the residuals by then: keep is
+		 * never below sched). */
+		if (stride == 1 && fabs(x[0]) < STEP_M &&
 		    fabs(x[1]) < STEP_M && fabs(x[2]) < STEP_RAD)
 			break;
 		/* Or when it came back, within as much, to where it was two or
 		 * three iterations ago: a point or two trading pairs each
 		 * iteration, a cycle that would go on to max_iter. The answer
 		 * is the cycle's middle. */
-		if (stride == 1 && sched <= keep && cycled(seen, it, pose))
+		if (stride == 1 && cycled(seen, it, pose))
 			break;
 		seen[it % CYCLE_SEEN] = *pose;
 		/* The next level once a step moves less than the coarse

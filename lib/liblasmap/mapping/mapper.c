@@ -526,6 +526,16 @@ static int check_options(const lm_mapper_options *o)
 	return 0;
 }
 
+/* *o, or the defaults for NULL, checked: 0 or LM_EINVAL. */
+static int options_or_defaults(const lm_mapper_options **o)
+{
+	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
+
+	if (!*o)
+		*o = &defaults;
+	return check_options(*o);
+}
+
 /* The chain's aligner: it reads no answer's rotation peak, so no angle
  * curves for local fits. An ahead's is made alike, to answer alike. */
 static int chain_aligner_new(lm_aligner **out, const lm_align_options *o)
@@ -539,16 +549,13 @@ static int chain_aligner_new(lm_aligner **out, const lm_align_options *o)
 
 int lm_mapper_new(lm_mapper **out, const lm_mapper_options *options)
 {
-	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
 	lm_align_options wide, loop;
 	lm_mapper *m;
 	int rc;
 
 	if (!out)
 		return lm_error_set(LM_EINVAL, "no output given");
-	if (!options)
-		options = &defaults;
-	if ((rc = check_options(options)) < 0)
+	if ((rc = options_or_defaults(&options)) < 0)
 		return rc;
 	m = calloc(1, sizeof(*m));
 	if (!m)
@@ -701,15 +708,12 @@ int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
 
 int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 {
-	static const lm_mapper_options defaults = LM_MAPPER_OPTIONS_INIT;
 	lm_mapper_ahead *ah;
 	int rc;
 
 	if (!out)
 		return lm_error_set(LM_EINVAL, "no output given");
-	if (!options)
-		options = &defaults;
-	if ((rc = check_options(options)) < 0)
+	if ((rc = options_or_defaults(&options)) < 0)
 		return rc;
 	if (!(ah = calloc(1, sizeof(*ah))))
 		return lm_error_set(LM_ENOMEM, "out of memory");
