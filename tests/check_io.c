@@ -11,6 +11,7 @@
 #include <lasmap.h>
 #include "bigmem.h"
 #include "lm-io.h"
+#include "slab.h"
 
 #include "test-util.h"
 
@@ -178,6 +179,63 @@ START_TEST(test_big_array)
 }
 END_TEST
 
+START_TEST(test_huge_pages)
+{
+	unsigned char *p = lm__huge_pages(3 * LM__HUGE_PAGE + 1), *one = lm__huge_pages(0);
+
+	ck_assert_ptr_nonnull(p);
+	ck_assert_ptr_nonnull(one);
+	ck_assert_uint_eq((uintptr_t)p % LM__HUGE_PAGE, 0);
+	ck_assert_uint_eq((uintptr_t)one % LM__HUGE_PAGE, 0);
+	/* Rounded up to whole pages: the fourth is there to write. */
+	p[4 * LM__HUGE_PAGE - 1] = 7;
+	one[LM__HUGE_PAGE - 1] = 7;
+	ck_assert_ptr_null(lm__huge_pages(SIZE_MAX - 5));
+	free(p);
+	free(one);
+}
+END_TEST
+
+/* Pieces in order, over chunks that grow to huge pages: aligned, apart,
+ * kept; unwound to a piece, the next allocation starts there again. */
+START_TEST(test_slab)
+{
+	lm__slab s = LM__SLAB_INIT;
+	unsigned char *piece[3000], *again, *big;
+	size_t i, j;
+
+	for (i = 0; i < 3000; i++) {
+		size_t n = 1000 + i % 7 * 1000;
+
+		piece[i] = lm__slab_alloc(&s, n);
+		ck_assert_ptr_nonnull(piece[i]);
+		ck_assert_uint_eq((uintptr_t)piece[i] % 16, 0);
+		memset(piece[i], (int)(i % 251), n);
+	}
+	/* 12 MB in all: chunks of 2 MiB and more among them, on huge pages. */
+	for (i = 0; i < 3000; i++)
+		for (j = 0; j < 1000 + i % 7 * 1000; j += 499)
+			ck_assert_uint_eq(piece[i][j], i % 251);
+	lm__slab_unwind(&s, piece[1234]);
+	again = lm__slab_alloc(&s, 1000 + 1234 % 7 * 1000);
+	ck_assert_ptr_eq(again, piece[1234]);
+	for (i = 0; i < 1234; i++)
+		ck_assert_uint_eq(piece[i][0], i % 251);
+	/* A piece larger than any chunk gets a chunk of its own size. */
+	big = lm__slab_alloc(&s, (size_t)20 << 20);
+	ck_assert_ptr_nonnull(big);
+	big[((size_t)20 << 20) - 1] = 1;
+	ck_assert_ptr_null(lm__slab_alloc(&s, SIZE_MAX - 8));
+	lm__slab_unwind(&s, piece[0]);
+	ck_assert_ptr_eq(lm__slab_alloc(&s, 16), piece[0]);
+	lm__slab_free(&s);
+	ck_assert_ptr_null(s.top);
+	ck_assert_ptr_nonnull(lm__slab_alloc(&s, 0));
+	lm__slab_free(&s);
+	lm__slab_free(&s); /* freed twice: nothing to do */
+}
+END_TEST
+
 static Suite *io_suite(void)
 {
 	Suite *s = suite_create("io");
@@ -189,6 +247,8 @@ static Suite *io_suite(void)
 	tcase_add_test(tc, test_lines_across_blocks);
 	tcase_add_test(tc, test_atomic_file);
 	tcase_add_test(tc, test_big_array);
+	tcase_add_test(tc, test_huge_pages);
+	tcase_add_test(tc, test_slab);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -80,6 +80,50 @@ START_TEST(test_add_remove_clear)
 }
 END_TEST
 
+/* Thousands of scans (more than one block of the map's memory, some on
+ * huge pages), some removed and others added in their place, then all
+ * cleared and added again: each copy holds what it was given. */
+START_TEST(test_many_scans_kept)
+{
+	enum { N = 3000, BACK = 700 };
+	lm_map *m = NULL;
+	lm_scan *s[4];
+	lm_pose p = { 0, 0, 0 };
+	size_t i, k, j;
+	int round;
+
+	tu_seed(2);
+	for (k = 0; k < 4; k++)
+		s[k] = random_scan(0.5, 7.5);
+	ck_assert_int_eq(lm_map_new(&m), 0);
+	for (round = 0; round < 2; round++) {
+		for (i = 0; i < N; i++)
+			ck_assert_int_eq(lm_map_add(m, s[i % 4], &p), 0);
+		for (i = 0; i < BACK; i++)
+			ck_assert_int_eq(lm_map_remove_last(m), 0);
+		for (i = N - BACK; i < N; i++)
+			ck_assert_int_eq(lm_map_add(m, s[(i + 1) % 4], &p), 0);
+		ck_assert_uint_eq(lm_map_count(m), N);
+		for (i = 0; i < N; i++) {
+			const lm_scan *c = lm_map_scan(m, i);
+			const lm_scan *o = s[i < N - BACK ? i % 4 : (i + 1) % 4];
+
+			ck_assert_uint_eq(lm_scan_size(c), 181);
+			for (j = 0; j < 181; j += 15) {
+				ck_assert(same_double(lm_scan_range(c, j), lm_scan_range(o, j)));
+				ck_assert(same_double(lm_scan_point(c, j).x, lm_scan_point(o, j).x));
+			}
+			ck_assert_int_eq(lm_scan_status(c, 180), lm_scan_status(o, 180));
+		}
+		lm_map_clear(m);
+		ck_assert_uint_eq(lm_map_count(m), 0);
+	}
+	lm_map_free(m);
+	for (k = 0; k < 4; k++)
+		lm_scan_free(s[k]);
+}
+END_TEST
+
 START_TEST(test_copies_in_sensor_frame)
 {
 	lm_map *m = NULL;
@@ -610,6 +654,7 @@ static Suite *map_suite(void)
 	TCase *core = tcase_create("core"), *io = tcase_create("io");
 
 	tcase_add_test(core, test_add_remove_clear);
+	tcase_add_test(core, test_many_scans_kept);
 	tcase_add_test(core, test_copies_in_sensor_frame);
 	tcase_add_test(core, test_points_where_rays_put_them);
 	tcase_add_test(core, test_points_and_bbox);

@@ -100,6 +100,8 @@ lib_liblasmap_liblasmap_core_la_SOURCES += \
 	lib/liblasmap/base/lm-hot.h \
 	lib/liblasmap/base/bigmem.c \
 	lib/liblasmap/base/bigmem.h \
+	lib/liblasmap/base/slab.c \
+	lib/liblasmap/base/slab.h \
 	lib/liblasmap/pca/pca-build.c \
 	lib/liblasmap/pca/pca-build-private.h \
 	lib/liblasmap/pca/pca-lanes.c \

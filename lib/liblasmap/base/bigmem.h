@@ -11,4 +11,11 @@
  * Free with free(). */
 void *lm__big_array(size_t n, size_t m, size_t size);
 
+/* bytes rounded up to a multiple of 2 MiB, aligned to 2 MiB and marked
+ * for huge pages, or NULL when out of memory. Free with free(). */
+void *lm__huge_pages(size_t bytes);
+
+/* The size of a huge page, the unit of lm__huge_pages(). */
+#define LM__HUGE_PAGE ((size_t)2 << 20)
+
 #endif

@@ -10,10 +10,14 @@
 #include "scan-private.h"
 
 struct lm_map {
-	lm_scan **scan;
+	lm_scan **scan;     /* in slab, in the order added */
 	lm_pose *pose;
 	size_t n;
 	size_t cap;
+	/* One block after another, not a malloc() each: a long run's scans
+	 * are most of its memory, and on huge pages they cost a page fault
+	 * per 2 MiB rather than per 4 KiB (docs/BENCHMARKS.md). */
+	lm__slab slab;
 };
 
 static int pose_is_finite(const lm_pose *p)
@@ -77,8 +81,8 @@ int lm_map_add(lm_map *m, const lm_scan *s, const lm_pose *global_pose)
 				    m->n);
 	if ((rc = reserve(m)) < 0)
 		return rc;
-	if ((rc = lm_scan_copy(&copy, s)) < 0)
-		return rc;
+	if (!(copy = lm__scan_copy_in(&m->slab, s)))
+		return lm_error_set(LM_ENOMEM, "out of memory");
 	/* The map keeps sensor-frame points whatever the caller moved; a
 	 * scan as read needs nothing done. */
 	if (lm__scan_unplaced(copy))
@@ -94,7 +98,7 @@ int lm_map_remove_last(lm_map *m)
 	if (!m || m->n == 0)
 		return lm_error_set(LM_EEMPTY, "the map has no scan to remove");
 	m->n--;
-	lm_scan_free(m->scan[m->n]);
+	lm__slab_unwind(&m->slab, m->scan[m->n]);
 	m->scan[m->n] = NULL;
 	return 0;
 }
@@ -104,7 +108,8 @@ void lm_map_clear(lm_map *m)
 	if (!m)
 		return;
 	while (m->n > 0)
-		lm_map_remove_last(m);
+		m->scan[--m->n] = NULL;
+	lm__slab_free(&m->slab);
 }
 
 size_t lm_map_count(const lm_map *m)

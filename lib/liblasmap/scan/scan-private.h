@@ -6,6 +6,7 @@
 #include <math.h>
 
 #include "lasmap/scan.h"
+#include "slab.h"
 
 struct lm_scan {
 	size_t n;
@@ -69,5 +70,9 @@ static inline int lm__scan_unplaced(const lm_scan *s)
 int lm__scan_new_view_of(lm_scan **out, const lm_scan *const *scans, const lm_pose *poses,
 			 size_t n_scans, const lm_pose *pose, size_t rays,
 			 double start_angle, double step, double max_range);
+
+/* lm_scan_copy() of src into slab: NULL when out of memory. The copy is
+ * the slab's (lm__slab_unwind(), lm__slab_free()), never lm_scan_free()'s. */
+lm_scan *lm__scan_copy_in(lm__slab *slab, const lm_scan *src);
 
 #endif

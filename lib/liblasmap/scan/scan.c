@@ -273,15 +273,10 @@ int lm__scan_new_view_of(lm_scan **out, const lm_scan *const *scans, const lm_po
 	return 0;
 }
 
-int lm_scan_copy(lm_scan **out, const lm_scan *src)
+/* src's geometry, rays and points into s, of src's size. */
+static void copy_into(lm_scan *s, const lm_scan *src)
 {
-	lm_scan *s;
-	int rc;
-
-	if (!out || !src)
-		return lm_error_set(LM_EINVAL, "no scan given");
-	if ((rc = scan_alloc(&s, src->n)) < 0)
-		return rc;
+	s->n = src->n;
 	s->polar = src->polar;
 	s->start_angle = src->start_angle;
 	s->step = src->step;
@@ -292,8 +287,40 @@ int lm_scan_copy(lm_scan **out, const lm_scan *src)
 	memcpy(s->status, src->status, src->n);
 	memcpy(s->point, src->point, src->n * sizeof(*s->point));
 	s->unplaced = src->unplaced;
+}
+
+int lm_scan_copy(lm_scan **out, const lm_scan *src)
+{
+	lm_scan *s;
+	int rc;
+
+	if (!out || !src)
+		return lm_error_set(LM_EINVAL, "no scan given");
+	if ((rc = scan_alloc(&s, src->n)) < 0)
+		return rc;
+	copy_into(s, src);
 	*out = s;
 	return 0;
+}
+
+lm_scan *lm__scan_copy_in(lm__slab *slab, const lm_scan *src)
+{
+	/* The struct, then the arrays, each on its own 16 bytes. */
+	size_t head = (sizeof(lm_scan) + 15) / 16 * 16;
+	size_t ranges = (src->n * sizeof(double) + 15) / 16 * 16;
+	size_t status = (src->n + 15) / 16 * 16;
+	unsigned char *p = lm__slab_alloc(slab, head + ranges + status +
+					  src->n * sizeof(lm_point));
+	lm_scan *s;
+
+	if (!p)
+		return NULL;
+	s = (lm_scan *)p;
+	s->range = (double *)(p + head);
+	s->status = p + head + ranges;
+	s->point = (lm_point *)(p + head + ranges + status);
+	copy_into(s, src);
+	return s;
 }
 
 void lm_scan_free(lm_scan *s)
