@@ -1152,11 +1152,14 @@ START_TEST(test_same_answers_on_any_threads)
 }
 END_TEST
 
-/* The FNV-1a of lm__scan_key() of old, word by word in one loop. */
+/* lm__scan_key() written plainly: the FNV-1a of the geometry; four
+ * FNV-1a chains from it over the rays, word by word, ray i in chain
+ * i % 4; the chains folded into the first, in order. */
 static unsigned long long ref_scan_key(const lm_scan *s)
 {
-	unsigned long long h = 1469598103934665603ULL, w;
+	unsigned long long h = 1469598103934665603ULL, w, lane[4];
 	size_t i;
+	int k;
 
 	w = (unsigned long long)s->n * 2u + (unsigned long long)(s->polar != 0);
 	h = (h ^ w) * 1099511628211ULL;
@@ -1164,23 +1167,29 @@ static unsigned long long ref_scan_key(const lm_scan *s)
 	h = (h ^ w) * 1099511628211ULL;
 	memcpy(&w, &s->step, 8);
 	h = (h ^ w) * 1099511628211ULL;
+	for (k = 0; k < 4; k++)
+		lane[k] = (h ^ (unsigned long long)(k + 1)) * 1099511628211ULL;
 	for (i = 0; i < s->n; i++) {
-		h = (h ^ s->status[i]) * 1099511628211ULL;
+		unsigned long long *l = &lane[i % 4];
+
+		*l = (*l ^ s->status[i]) * 1099511628211ULL;
 		if (s->range) {
 			memcpy(&w, &s->range[i], 8);
-			h = (h ^ w) * 1099511628211ULL;
+			*l = (*l ^ w) * 1099511628211ULL;
 		}
 		memcpy(&w, &s->point[i].x, 8);
-		h = (h ^ w) * 1099511628211ULL;
+		*l = (*l ^ w) * 1099511628211ULL;
 		memcpy(&w, &s->point[i].y, 8);
-		h = (h ^ w) * 1099511628211ULL;
+		*l = (*l ^ w) * 1099511628211ULL;
 	}
+	for (k = 0; k < 4; k++)
+		h = (h ^ lane[k]) * 1099511628211ULL;
 	return h;
 }
 
-/* lm__scan_key() is the FNV-1a it always was (the keys the views were
- * ever told apart by): polar scans of odd and even ray counts, invalid
- * rays, and point scans (no readings). */
+/* lm__scan_key() is its plain definition (four FNV-1a chains): polar
+ * scans of odd and even ray counts, invalid rays, and point scans (no
+ * readings); and a changed reading changes it. */
 START_TEST(test_scan_key_as_fnv)
 {
 	size_t n, i;

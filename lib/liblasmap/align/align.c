@@ -924,33 +924,48 @@ static inline unsigned long long fnv_word(unsigned long long h, double x)
 	return (h ^ w) * FNV_PRIME;
 }
 
-/* The rays of s into h, each its status, reading (with_range) and
- * point in turn: a loop of its own per kind of scan, two rays a step. */
+/* The rays of s into h: ray i's status, reading (with_range) and point
+ * into lane i % KEY_LANES, the lanes into h at the end. One FNV chain is
+ * a multiply's latency per word; four chains side by side run four
+ * times as fast (a key is made for every scan two or three times). */
+#define KEY_LANES 4
+
+static inline __attribute__((always_inline)) unsigned long long
+key_ray(unsigned long long h, const unsigned char *st, const double *rg, const lm_point *pt,
+	size_t i, int with_range)
+{
+	h = (h ^ st[i]) * FNV_PRIME;
+	if (with_range)
+		h = fnv_word(h, rg[i]);
+	return fnv_word(fnv_word(h, pt[i].x), pt[i].y);
+}
+
 static inline __attribute__((always_inline)) unsigned long long
 key_rays(unsigned long long h, const lm_scan *s, int with_range)
 {
 	const unsigned char *st = s->status;
 	const double *rg = s->range;
 	const lm_point *pt = s->point;
+	unsigned long long h0 = (h ^ 1u) * FNV_PRIME, h1 = (h ^ 2u) * FNV_PRIME;
+	unsigned long long h2 = (h ^ 3u) * FNV_PRIME, h3 = (h ^ 4u) * FNV_PRIME;
 	size_t i, n = s->n;
 
-	for (i = 0; i + 2 <= n; i += 2) {
-		h = (h ^ st[i]) * FNV_PRIME;
-		if (with_range)
-			h = fnv_word(h, rg[i]);
-		h = fnv_word(fnv_word(h, pt[i].x), pt[i].y);
-		h = (h ^ st[i + 1]) * FNV_PRIME;
-		if (with_range)
-			h = fnv_word(h, rg[i + 1]);
-		h = fnv_word(fnv_word(h, pt[i + 1].x), pt[i + 1].y);
+	for (i = 0; i + KEY_LANES <= n; i += KEY_LANES) {
+		h0 = key_ray(h0, st, rg, pt, i, with_range);
+		h1 = key_ray(h1, st, rg, pt, i + 1, with_range);
+		h2 = key_ray(h2, st, rg, pt, i + 2, with_range);
+		h3 = key_ray(h3, st, rg, pt, i + 3, with_range);
 	}
-	for (; i < n; i++) {
-		h = (h ^ st[i]) * FNV_PRIME;
-		if (with_range)
-			h = fnv_word(h, rg[i]);
-		h = fnv_word(fnv_word(h, pt[i].x), pt[i].y);
-	}
-	return h;
+	if (i < n)
+		h0 = key_ray(h0, st, rg, pt, i++, with_range);
+	if (i < n)
+		h1 = key_ray(h1, st, rg, pt, i++, with_range);
+	if (i < n)
+		h2 = key_ray(h2, st, rg, pt, i++, with_range);
+	h = (h ^ h0) * FNV_PRIME;
+	h = (h ^ h1) * FNV_PRIME;
+	h = (h ^ h2) * FNV_PRIME;
+	return (h ^ h3) * FNV_PRIME;
 }
 
 unsigned long long lm__scan_key(const lm_scan *s)
