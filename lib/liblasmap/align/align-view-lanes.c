@@ -92,17 +92,51 @@ static inline void point1(lm__check *out, double *cl, const lm__ray_rec *rays, d
 #define F_HI 6
 #define REC ((int)(sizeof(lm__ray_rec) / sizeof(double)))
 
-/* Field f of records k + j (j = -1, 0, 1) of four lanes; idx = k·REC. */
-#define GATHER(base, idx, j, f) _mm256_i32gather_pd((base) + (j) * REC + (f), (idx), 8)
+/* Records k - 1, k, k + 1 of four lanes (k = ki[lane] / REC), field by
+ * field: f[j + 1][F] holds field F of record k + j of each lane. Two
+ * loads a record and a transpose: gathers cost some times as much on
+ * the processors here (the view check was twice its instructions' share
+ * of the time). */
+typedef struct recs4 {
+	__m256d f[3][8];
+} recs4;
+
+/* Rows r0..r3 (one lane's four doubles each) into columns c[0..3]. */
+__attribute__((target("avx2"))) static inline void
+transpose4(__m256d c[4], __m256d r0, __m256d r1, __m256d r2, __m256d r3)
+{
+	__m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+	__m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+
+	c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+	c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+	c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+	c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+__attribute__((target("avx2"))) static inline void
+load_recs4(recs4 *r, const double *base, const int ki[4])
+{
+	int j, h;
+
+	for (j = 0; j < 3; j++)
+		for (h = 0; h < 2; h++) {
+			const int at = (j - 1) * REC + 4 * h;
+
+			transpose4(&r->f[j][4 * h], _mm256_loadu_pd(base + ki[0] + at),
+				   _mm256_loadu_pd(base + ki[1] + at),
+				   _mm256_loadu_pd(base + ki[2] + at),
+				   _mm256_loadu_pd(base + ki[3] + at));
+		}
+}
 
 /* Segment j's squared distance for four lanes (w: q - its point; ea:
  * w's squared length), as segment2(): all three cases computed, then
  * chosen. */
 __attribute__((target("avx2"))) static inline __m256d
-segment4(const double *base, __m128i idx, int j, __m256d wx, __m256d wy, __m256d ea)
+segment4(const __m256d *rec, __m256d wx, __m256d wy, __m256d ea)
 {
-	__m256d vx = GATHER(base, idx, j, F_VX), vy = GATHER(base, idx, j, F_VY);
-	__m256d l2 = GATHER(base, idx, j, F_L2), zero = _mm256_setzero_pd();
+	__m256d vx = rec[F_VX], vy = rec[F_VY], l2 = rec[F_L2], zero = _mm256_setzero_pd();
 	__m256d dot = _mm256_add_pd(_mm256_mul_pd(wx, vx), _mm256_mul_pd(wy, vy));
 	__m256d bx = _mm256_sub_pd(wx, vx), by = _mm256_sub_pd(wy, vy);
 	__m256d eb = _mm256_add_pd(_mm256_mul_pd(bx, bx), _mm256_mul_pd(by, by));
@@ -137,8 +171,8 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		__m256d in = _mm256_and_pd(_mm256_cmp_pd(u, vhalf, _CMP_GE_OQ),
 					   _mm256_cmp_pd(u, vtop, _CMP_LE_OQ));
 		__m256d kf, wx[3], wy[3], ea[3], best, e, dd, dd2, w, m, nm, c1, conf, near;
-		__m128i idx;
-		int j, hit;
+		recs4 rec;
+		int ki[4], j, hit;
 
 		if (_mm256_movemask_pd(in) == 0) {
 			_mm256_storeu_pd(cl + t, _mm256_setzero_pd());
@@ -148,13 +182,15 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		 * [-0.5, top], well within an int); ray 0 where it did not
 		 * look, so that every record read lies in the table. */
 		kf = _mm256_and_pd(in, _mm256_round_pd(u, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-		idx = _mm_mullo_epi32(_mm256_cvttpd_epi32(kf), _mm_set1_epi32(REC));
+		_mm_storeu_si128((__m128i *)ki, _mm_mullo_epi32(_mm256_cvttpd_epi32(kf),
+								_mm_set1_epi32(REC)));
+		load_recs4(&rec, base, ki);
 		/* q - each ray's point: its negation of scalar code's
 		 * point - q, squared alike (the same value exactly). */
 #pragma GCC unroll 3
 		for (j = 0; j < 3; j++) {
-			wx[j] = _mm256_sub_pd(qx, GATHER(base, idx, j - 1, F_X));
-			wy[j] = _mm256_sub_pd(qy, GATHER(base, idx, j - 1, F_Y));
+			wx[j] = _mm256_sub_pd(qx, rec.f[j][F_X]);
+			wy[j] = _mm256_sub_pd(qy, rec.f[j][F_Y]);
 			ea[j] = _mm256_add_pd(_mm256_mul_pd(wx[j], wx[j]),
 					      _mm256_mul_pd(wy[j], wy[j]));
 		}
@@ -164,7 +200,7 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		best = _mm256_blendv_pd(best, ea[2], _mm256_cmp_pd(ea[2], best, _CMP_LT_OQ));
 #pragma GCC unroll 3
 		for (j = 0; j < 3; j++) {
-			e = segment4(base, idx, j - 1, wx[j], wy[j], ea[j]);
+			e = segment4(rec.f[j], wx[j], wy[j], ea[j]);
 			best = _mm256_blendv_pd(best, e, _mm256_cmp_pd(e, best, _CMP_LT_OQ));
 		}
 		dd = _mm256_add_pd(vd, _mm256_mul_pd(vper, rho));
@@ -180,7 +216,7 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 		nm = _mm256_andnot_pd(m, in);
 		if (_mm256_movemask_pd(nm) == 0)
 			continue;
-		c1 = _mm256_cmp_pd(rho, _mm256_sub_pd(GATHER(base, idx, 0, F_LO),
+		c1 = _mm256_cmp_pd(rho, _mm256_sub_pd(rec.f[1][F_LO],
 						      _mm256_mul_pd(two, dd)), _CMP_LT_OQ);
 		conf = _mm256_and_pd(nm, c1);
 		if (width && _mm256_movemask_pd(conf)) {
@@ -191,7 +227,7 @@ block4(lm__check *out, double *cl, const lm__ray_rec *rays, const lm__placed *b,
 			conf = _mm256_and_pd(conf, _mm256_cmp_pd(wd, _mm256_mul_pd(rho, vabs),
 								 _CMP_GE_OQ));
 		}
-		near = _mm256_cmp_pd(rho, _mm256_add_pd(GATHER(base, idx, 0, F_HI), dd), _CMP_LE_OQ);
+		near = _mm256_cmp_pd(rho, _mm256_add_pd(rec.f[1][F_HI], dd), _CMP_LE_OQ);
 		near = _mm256_and_pd(_mm256_andnot_pd(c1, nm), near);
 		comparable += (size_t)__builtin_popcount((unsigned)_mm256_movemask_pd(near));
 		conflicts += (size_t)__builtin_popcount((unsigned)_mm256_movemask_pd(conf));
