@@ -12,7 +12,8 @@ lib_liblasmap_liblasmap_lanes_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden \
 lib_liblasmap_liblasmap_core_la_LIBADD += lib/liblasmap/liblasmap-lanes.la
 ## The projective pairing's lanes (align/align-pair.c): AVX2 intrinsics,
 ## exact only without contraction into FMA.
-lib_liblasmap_liblasmap_lanes_la_SOURCES += lib/liblasmap/align/align-pair.c
+lib_liblasmap_liblasmap_lanes_la_SOURCES += lib/liblasmap/align/align-pair.c \
+	lib/liblasmap/align/lanes-avx2.h
 lib_liblasmap_liblasmap_lanes_la_CFLAGS += -ffp-contract=off
 ## The view check's points four at a time (AVX2 intrinsics, chosen at run
 ## time; no FMA, so the same doubles as its scalar code).

@@ -203,6 +203,7 @@ size_t lm__info_lines_scalar(lm__info_rows *r, const lm__pairs *o, size_t i, siz
 
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #include <immintrin.h>
+#include "lanes-avx2.h"
 #define PAIR_LANES 1
 
 const int lm__lanes_keep[16][8] __attribute__((aligned(32))) = {
@@ -233,6 +234,24 @@ static inline void rays2(__m256d *xa, __m256d *ya, __m256d *xb, __m256d *yb,
 	*xb = _mm256_permute2f128_pd(t0, t2, 0x31);
 	*ya = _mm256_permute2f128_pd(t1, t3, 0x20);
 	*yb = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* The normals (nx, ny) of points jj[0..3] into lanes, a lane's where ok
+ * and zero elsewhere (there jj is -1: point 0's is read instead). */
+__attribute__((target("avx2"), always_inline))
+static inline void normals4(__m256d *nx, __m256d *ny, const double *nrm, const long long jj[4],
+			    __m256d ok)
+{
+	const double *n0 = nrm + 2 * (jj[0] < 0 ? 0 : jj[0]), *n1 = nrm + 2 * (jj[1] < 0 ? 0 : jj[1]);
+	const double *n2 = nrm + 2 * (jj[2] < 0 ? 0 : jj[2]), *n3 = nrm + 2 * (jj[3] < 0 ? 0 : jj[3]);
+	__m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(n0)),
+					 _mm_loadu_pd(n2), 1);
+	__m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(n1)),
+					 _mm_loadu_pd(n3), 1);
+
+	/* a = (x0 y0 x2 y2), b = (x1 y1 x3 y3) */
+	*nx = _mm256_and_pd(ok, _mm256_unpacklo_pd(a, b));
+	*ny = _mm256_and_pd(ok, _mm256_unpackhi_pd(a, b));
 }
 
 /* The lanes of v that pk (a row of lm__lanes_keep) keeps, stored from
@@ -326,7 +345,15 @@ static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s
 		ok = _mm256_and_pd(ok, _mm256_cmp_pd(hit, zero, _CMP_GE_OQ));
 		ridx = _mm_add_epi32(_mm_sub_epi32(k, _mm_set1_epi32(1)),
 				     _mm256_cvttpd_epi32(_mm256_max_pd(hit, zero)));
-		j = _mm256_i32gather_epi64(ray_pt, ridx, 8);
+		/* Four loads, not a gather: a gather costs some times as much
+		 * on the processors here. The padding holds ray -1. */
+		{
+			int ri[4];
+
+			_mm_storeu_si128((__m128i *)ri, ridx);
+			j = _mm256_setr_epi64x(ray_pt[ri[0]], ray_pt[ri[1]], ray_pt[ri[2]],
+					       ray_pt[ri[3]]);
+		}
 		j = _mm256_blendv_epi8(_mm256_set1_epi64x(-1), j, _mm256_castpd_si256(ok));
 		if (!full) {
 			_mm256_storeu_si256((__m256i *)(o->j + i), j);
@@ -338,16 +365,24 @@ static inline size_t pair_avx2(lm__paired *o, lm__pairs *f, const lm__surface *s
 			 * ray_xy[k - 1 + hit]), the paired lanes added in order:
 			 * each vector's kept lanes moved to the front and stored
 			 * at the end of its array. */
-			__m256i j2 = _mm256_slli_epi64(j, 1);
-			__m256d nx = _mm256_mask_i64gather_pd(zero, nrm, j2, ok, 8);
-			__m256d ny = _mm256_mask_i64gather_pd(zero, nrm + 1, j2, ok, 8);
+			int mk = _mm256_movemask_pd(ok);
+			__m256d nx = zero, ny = zero;
+
+			if (mk) {
+				/* Each lane's (nx, ny), one load each, transposed;
+				 * a lane without a pair reads point 0's (there is
+				 * one: another lane paired) and is zeroed. */
+				long long jj[4];
+
+				_mm256_storeu_si256((__m256i *)jj, j);
+				normals4(&nx, &ny, nrm, jj, ok);
+			}
 			__m256d line = _mm256_add_pd(_mm256_mul_pd(nx, _mm256_sub_pd(px, qx)),
 						     _mm256_mul_pd(ny, _mm256_sub_pd(py, qy)));
 			__m256d has = _mm256_or_pd(_mm256_cmp_pd(nx, zero, _CMP_NEQ_UQ),
 						   _mm256_cmp_pd(ny, zero, _CMP_NEQ_UQ));
 			__m256d rv = _mm256_blendv_pd(_mm256_sqrt_pd(best),
 						      _mm256_andnot_pd(sign, line), has);
-			int mk = _mm256_movemask_pd(ok);
 			int ms = mk & _mm256_movemask_pd(_mm256_cmp_pd(rv, vsmall, _CMP_LE_OQ));
 			int mb = mk & ~ms;
 			__m256i pk = _mm256_load_si256((const __m256i *)lm__lanes_keep[mk]);
@@ -387,20 +422,6 @@ static size_t pair_avx2_full(lm__pairs *f, const lm__surface *s, const lm__place
 {
 	return pair_avx2(NULL, f, s, b, n, dmax, half_gap, 1);
 }
-/* Four vectors of four lanes each (a lane a pair) turned into four
- * vectors of one pair each: r[k] = (v0[k], v1[k], v2[k], v3[k]). */
-__attribute__((target("avx2"), always_inline))
-static inline void transpose4(__m256d r[4], __m256d v0, __m256d v1, __m256d v2, __m256d v3)
-{
-	__m256d t0 = _mm256_unpacklo_pd(v0, v1), t1 = _mm256_unpackhi_pd(v0, v1);
-	__m256d t2 = _mm256_unpacklo_pd(v2, v3), t3 = _mm256_unpackhi_pd(v2, v3);
-
-	r[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-	r[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-	r[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-	r[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 /* lm__pairs_centroid_scalar() four pairs a step: the weights and the
  * products in lanes, then each pair's (w x, w y, w, 0) added to one
  * vector of the three sums, pair after pair: each lane the same serial
@@ -418,7 +439,7 @@ static void centroid_avx2(double cw[3], const lm__pairs *o, double keep)
 		__m256d q = _mm256_div_pd(_mm256_loadu_pd(o->r + i), vk);
 		__m256d w = _mm256_div_pd(one, _mm256_add_pd(one, _mm256_mul_pd(q, q)));
 
-		transpose4(t, _mm256_mul_pd(w, _mm256_loadu_pd(o->px + i)),
+		lm__transpose4(t, _mm256_mul_pd(w, _mm256_loadu_pd(o->px + i)),
 			   _mm256_mul_pd(w, _mm256_loadu_pd(o->py + i)), w, zero);
 		acc = _mm256_add_pd(acc, t[0]);
 		acc = _mm256_add_pd(acc, t[1]);
@@ -528,12 +549,12 @@ static void normal_equations_avx2(double ab[9], const lm__pairs *o, double ik2, 
 				bb = pb;
 			}
 		}
-		transpose4(t, a0, a1, a2, a3);
+		lm__transpose4(t, a0, a1, a2, a3);
 		s1 = _mm256_add_pd(s1, t[0]);
 		s1 = _mm256_add_pd(s1, t[1]);
 		s1 = _mm256_add_pd(s1, t[2]);
 		s1 = _mm256_add_pd(s1, t[3]);
-		transpose4(t, c0, c1, c2, c3);
+		lm__transpose4(t, c0, c1, c2, c3);
 		s2 = _mm256_add_pd(s2, t[0]);
 		s2 = _mm256_add_pd(s2, t[1]);
 		s2 = _mm256_add_pd(s2, t[2]);
@@ -586,7 +607,7 @@ static inline __m256d add_rows(__m256d s, __m256d v0, __m256d v1, __m256d v2, __
 {
 	__m256d t[4];
 
-	transpose4(t, v0, v1, v2, v3);
+	lm__transpose4(t, v0, v1, v2, v3);
 	s = _mm256_add_pd(s, t[0]);
 	s = _mm256_add_pd(s, t[1]);
 	s = _mm256_add_pd(s, t[2]);

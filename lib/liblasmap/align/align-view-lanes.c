@@ -14,6 +14,7 @@
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #define VIEW_AVX2 1
 #include <immintrin.h>
+#include "lanes-avx2.h"
 #endif
 
 /* The squared distance from q to ray r's segment (NaN when it has none),
@@ -101,19 +102,6 @@ typedef struct recs4 {
 	__m256d f[3][8];
 } recs4;
 
-/* Rows r0..r3 (one lane's four doubles each) into columns c[0..3]. */
-__attribute__((target("avx2"))) static inline void
-transpose4(__m256d c[4], __m256d r0, __m256d r1, __m256d r2, __m256d r3)
-{
-	__m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-	__m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-
-	c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-	c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-	c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-	c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 __attribute__((target("avx2"))) static inline void
 load_recs4(recs4 *r, const double *base, const int ki[4])
 {
@@ -123,7 +111,7 @@ load_recs4(recs4 *r, const double *base, const int ki[4])
 		for (h = 0; h < 2; h++) {
 			const int at = (j - 1) * REC + 4 * h;
 
-			transpose4(&r->f[j][4 * h], _mm256_loadu_pd(base + ki[0] + at),
+			lm__transpose4(&r->f[j][4 * h], _mm256_loadu_pd(base + ki[0] + at),
 				   _mm256_loadu_pd(base + ki[1] + at),
 				   _mm256_loadu_pd(base + ki[2] + at),
 				   _mm256_loadu_pd(base + ki[3] + at));
