@@ -15,13 +15,53 @@
 
 static locale_t c_loc;
 
+/* Whether s is what lm__decimal_small() must take: 1 to 3 digits, then
+ * optionally a point and 1 to 4 digits, then a blank or the end. */
+static int small_shape(const char *s)
+{
+	int i = 0, f = 0;
+
+	while (i < 4 && s[i] >= '0' && s[i] <= '9')
+		i++;
+	if (i < 1 || i > 3)
+		return 0;
+	if (s[i] == '.') {
+		while (f < 5 && s[i + 1 + f] >= '0' && s[i + 1 + f] <= '9')
+			f++;
+		if (f < 1 || f > 4)
+			return 0;
+		i += 1 + f;
+	}
+	return s[i] == ' ' || s[i] == '\t' || s[i] == '\0';
+}
+
+/* lm__decimal_small() on s0: it takes exactly the small shapes, and
+ * gives strtod's bits (want) and end (len bytes in). */
+static void small_as_strtod(const char *s0, double want, ptrdiff_t len)
+{
+	const char *end = NULL;
+	double got = 0.0;
+	int took = lm__decimal_small(s0, &end, &got);
+
+	if (took != small_shape(s0))
+		ck_abort_msg("\"%s\": small path %s", s0, took ? "taken" : "not taken");
+	if (!took)
+		return;
+	if (memcmp(&want, &got, sizeof(got)) != 0)
+		ck_abort_msg("\"%s\": small path %.17g, strtod %.17g", s0, got, want);
+	if (end - s0 != len)
+		ck_abort_msg("\"%s\": small path ends at %td, strtod at %td", s0, end - s0, len);
+}
+
 /* lm__decimal_word() on s0: when it takes s0, strtod's bits (want) and
- * end (len bytes in), and the word ends there. Returns whether it took it. */
+ * end (len bytes in), and the word ends there. Returns whether it took it.
+ * lm__decimal_small() is checked on s0 too. */
 static int word_as_strtod(const char *s0, double want, ptrdiff_t len)
 {
 	const char *end = NULL;
 	double got = 0.0;
 
+	small_as_strtod(s0, want, len);
 	if (!lm__decimal_word(s0, &end, &got))
 		return 0;
 	/* (Check's asserts cost a system call each: tested first.) */
@@ -274,6 +314,89 @@ START_TEST(test_word_exhaustive)
 }
 END_TEST
 
+/* small_as_strtod() on buf, strtod's answer found first. */
+static void small_case(const char *buf)
+{
+	char *e;
+	double want = strtod_l(buf, &e, c_loc);
+
+	small_as_strtod(buf, want, e - buf);
+}
+
+/* Every string of the small shapes, "d" to "ddd.dddd" (11 M, each end
+ * in turn), against strtod, and the shapes just beyond them (a fourth
+ * integer digit, a fifth fraction digit, no fraction digit, a sign, a
+ * second point, an exponent, a blank before) at random, which it must
+ * leave alone. */
+static void small_run(unsigned long long seed, int beyond)
+{
+	static const char ends[] = { ' ', '\0', '\t' };
+	static const char *const tails[] = { "5", "0", ".", ".5", "e1", "x", "\r", ",", "-" };
+	char buf[32];
+	int i, f, k;
+	long v, top;
+
+	for (i = 1; i <= 3; i++)
+		for (f = 0; f <= 4; f++) {
+			top = 1;
+			for (k = 0; k < i + f; k++)
+				top *= 10;
+			for (v = 0; v < top; v++) {
+				long x = v;
+				int n = i + f + (f > 0);
+
+				for (k = n - 1; k >= 0; k--) {
+					if (f > 0 && k == i) {
+						buf[k] = '.';
+						continue;
+					}
+					buf[k] = (char)('0' + x % 10);
+					x /= 10;
+				}
+				buf[n] = ends[v % 3];
+				buf[n + 1] = '\0';
+				small_case(buf);
+			}
+		}
+	tu_seed(seed);
+	for (k = 0; k < beyond; k++) {
+		int n = 0, j;
+
+		if (tu_uniform(0, 1) < 0.1)
+			buf[n++] = " -+"[(int)tu_uniform(0, 3)];
+		i = 1 + (int)tu_uniform(0, 5);
+		for (j = 0; j < i; j++)
+			buf[n++] = (char)('0' + (int)tu_uniform(0, 10));
+		f = (int)tu_uniform(-1, 7);
+		if (f >= 0)
+			buf[n++] = '.';
+		for (j = 0; j < f; j++)
+			buf[n++] = (char)('0' + (int)tu_uniform(0, 10));
+		if (tu_uniform(0, 1) < 0.3) {
+			strcpy(buf + n, tails[(int)tu_uniform(0, 9)]);
+			n += (int)strlen(buf + n);
+		}
+		buf[n++] = ends[k % 3];
+		buf[n] = '\0';
+		small_case(buf);
+	}
+}
+
+START_TEST(test_small_exhaustive)
+{
+	small_run(16, 500000);
+}
+END_TEST
+
+/* The small path reads no locale: the same under a comma locale. */
+START_TEST(test_small_es_locale)
+{
+	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
+	small_run(17, 100000);
+	setlocale(LC_ALL, "C");
+}
+END_TEST
+
 static Suite *decimal_suite(void)
 {
 	Suite *s = suite_create("decimal");
@@ -285,6 +408,8 @@ static Suite *decimal_suite(void)
 	tcase_add_test(tc, test_log_shapes);
 	tcase_add_test(tc, test_word_exhaustive);
 	tcase_add_test(tc, test_random_es_locale);
+	tcase_add_test(tc, test_small_exhaustive);
+	tcase_add_test(tc, test_small_es_locale);
 	suite_add_tcase(s, tc);
 	return s;
 }

@@ -75,6 +75,56 @@ static inline int lm__decimal_short(const char *s, const char **end, double *out
 	return 1;
 }
 
+/* The words a log's range readings nearly all are: 1 to 3 digits, then
+ * optionally a point and 1 to 4 digits, no sign, a blank or the end
+ * after it. 1 and strtod's double, or 0, nothing written, for
+ * lm__decimal_word() to decide. The digits are unrolled: no loop, no
+ * count, no sign; 7 digits at most keep m below 10^7, exact, and
+ * m / 10^k is then one correctly rounded division (m / 1 is m). */
+static inline int lm__decimal_small(const char *s, const char **end, double *out)
+{
+	/* Its own table: lm__pow10_exact is another object's, one more
+	 * load (through the GOT) a number. */
+	static const double ten[5] = { 1e0, 1e1, 1e2, 1e3, 1e4 };
+	const unsigned char *p = (const unsigned char *)s;
+	unsigned m, d, k = 0, c;
+
+	if ((m = (unsigned)p[0] - '0') > 9)
+		return 0;
+	if ((d = (unsigned)p[1] - '0') > 9) {
+		p += 1;
+	} else if (m = 10 * m + d, (d = (unsigned)p[2] - '0') > 9) {
+		p += 2;
+	} else {
+		m = 10 * m + d;
+		p += 3;
+	}
+	if (*p == '.') {
+		if ((d = (unsigned)p[1] - '0') > 9)
+			return 0; /* "5.", "5.e3" */
+		m = 10 * m + d;
+		if ((d = (unsigned)p[2] - '0') > 9) {
+			k = 1;
+		} else if (m = 10 * m + d, (d = (unsigned)p[3] - '0') > 9) {
+			k = 2;
+		} else if (m = 10 * m + d, (d = (unsigned)p[4] - '0') > 9) {
+			k = 3;
+		} else {
+			m = 10 * m + d;
+			k = 4;
+		}
+		p += k + 1;
+	}
+	/* A fourth integer digit, a fifth fraction digit, a second point,
+	 * an exponent: not a blank, so strtod's or the longer paths'. */
+	c = *p;
+	if (c != ' ' && c != '\0' && c != '\t')
+		return 0;
+	*out = (double)m / ten[k];
+	*end = (const char *)p;
+	return 1;
+}
+
 /* lm__decimal_short() of a word: a blank or the end after it. */
 static inline int lm__decimal_word(const char *s, const char **end, double *out)
 {
