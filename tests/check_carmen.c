@@ -305,6 +305,89 @@ START_TEST(test_reading_forms)
 }
 END_TEST
 
+/* A random reading or pose word: mostly the small decimals' shapes and
+ * the ones just beyond them (more digits, no fraction digit, a sign),
+ * sometimes another form strtod takes. */
+static void random_word(char *w, int sign)
+{
+	static const char *const others[] = { ".5", "1e1", "0x1p1", "+2", "00012.50000",
+					      "4.25E+1", "7.", "1234567.125", "0.000001" };
+	int n = 0, i, k;
+
+	if (tu_uniform(0, 1) < 0.05) {
+		strcpy(w, others[(int)tu_uniform(0, 9)]);
+		return;
+	}
+	if (sign && tu_uniform(0, 1) < 0.5)
+		w[n++] = '-';
+	k = 1 + (int)tu_uniform(0, 5);
+	for (i = 0; i < k; i++)
+		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
+	k = (int)tu_uniform(-1, 7);
+	if (k >= 0)
+		w[n++] = '.';
+	for (i = 0; i < k; i++)
+		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
+	w[n] = '\0';
+}
+
+/* Random records read as strtod reads each word, ranges and poses, the
+ * blanks between them of every kind; the survey agrees with the scans. */
+START_TEST(test_reading_words)
+{
+	static const char *const blanks[] = { " ", " ", " ", "  ", "\t", " \t" };
+	enum { LINES = 300, RAYS = 40 };
+	const char *path = tu_tmp("words.log");
+	char (*words)[RAYS + 6][24] = malloc(LINES * sizeof(*words));
+	char *text = malloc((size_t)LINES * (RAYS + 6) * 30 + 64);
+	lm_carmen_reader *r;
+	lm_carmen_record rec;
+	size_t at = 0;
+	int l, i;
+
+	ck_assert_ptr_nonnull(words);
+	ck_assert_ptr_nonnull(text);
+	tu_seed(21);
+	for (l = 0; l < LINES; l++) {
+		at += (size_t)sprintf(text + at, "FLASER %d", RAYS);
+		for (i = 0; i < RAYS + 6; i++) {
+			random_word(words[l][i], i >= RAYS); /* the poses may be negative */
+			at += (size_t)sprintf(text + at, "%s%s", blanks[(int)tu_uniform(0, 6)],
+					      words[l][i]);
+		}
+		at += (size_t)sprintf(text + at, " %d.5 h %d\n", l, l);
+	}
+	tu_write(path, text);
+	ck_assert_int_eq(lm_carmen_open(&r, path, NULL), 0);
+	for (l = 0; l < LINES; l++) {
+		const double *pose;
+
+		ck_assert_int_eq(lm_carmen_next(r, &rec), 1);
+		for (i = 0; i < RAYS; i++) {
+			double want = strtod(words[l][i], NULL), got = lm_scan_range(rec.scan, i);
+
+			ck_assert_msg(memcmp(&want, &got, sizeof(got)) == 0, "line %d: \"%s\": %a",
+				      l + 1, words[l][i], got);
+		}
+		pose = &rec.pose.x;
+		for (i = 0; i < 6; i++) {
+			double want = strtod(words[l][RAYS + i], NULL);
+			double got = i < 3 ? pose[i] : (&rec.odom.x)[i - 3];
+
+			ck_assert_msg(memcmp(&want, &got, sizeof(got)) == 0, "line %d: \"%s\": %a",
+				      l + 1, words[l][RAYS + i], got);
+		}
+		ck_assert_double_eq(rec.timestamp, l + 0.5);
+	}
+	ck_assert_int_eq(lm_carmen_next(r, &rec), 0);
+	lm_carmen_close(r);
+	compare_survey(path, 0);
+	compare_survey(path, 1);
+	free(words);
+	free(text);
+}
+END_TEST
+
 START_TEST(test_broken_logs)
 {
 	/* Truncated lines. */
@@ -329,6 +412,13 @@ START_TEST(test_broken_logs)
 	expect_error("FLASER 2 1 1e999 0 0 0 0 0 0 1 h 1\n", "a range reading is not a number");
 	expect_error("FLASER 2 1 -0.25 0 0 0 0 0 0 1 h 1\n", "reading 2 is negative");
 	expect_error("ODOM 1 2 3 0 0 0 1 h 1 extra\n", "unexpected field");
+	/* The other fields' short decimals too. */
+	expect_error("FLASER 2 1 2 0.5x 0 0 0 0 0 1 h 1\n",
+		     ":1: FLASER: the laser pose is not a number: \"0.5x\"");
+	expect_error("FLASER 2 1 2 0 0 0 0 0 0 1.5.2 h 1\n",
+		     ":1: FLASER: the timestamp is not a number: \"1.5.2\"");
+	expect_error("ODOM 1 2 3 0 0 0 1 h 1e\n", ":1: ODOM: the logger timestamp is not a number");
+	expect_error("FLASER 2.0001 1 2 3\n", "must be a count");
 	/* Too many readings for the announced count end up where the pose
 	 * should be: caught when the trailer does not fit. */
 	expect_error("FLASER 2 1 1 1 0 0 0 0 0 0 1 h 1\n", "the logger timestamp is not a number");
@@ -533,6 +623,7 @@ static Suite *carmen_suite(void)
 	tcase_add_test(tc, test_gzip);
 	tcase_add_test(tc, test_geometry_changes);
 	tcase_add_test(tc, test_reading_forms);
+	tcase_add_test(tc, test_reading_words);
 	tcase_add_test(tc, test_broken_logs);
 	tcase_add_test(tc, test_survey);
 	tcase_add_test(tc, test_empty_and_missing);

@@ -110,6 +110,14 @@ static int number(tok *t, double *v, const char *field)
 	const char *w, *e;
 	size_t len;
 
+	/* A short decimal that ends its word is lm__strtod()'s double
+	 * without finding the word first. */
+	while (*t->p == ' ' || *t->p == '\t')
+		t->p++;
+	if (lm__decimal_word(t->p, &e, v)) {
+		t->p = e;
+		return 0;
+	}
 	if (!next_word(t, &w, &len))
 		return lm_error_set(LM_EFORMAT, "%s:%zu: %s line ends before %s",
 				    t->r->path, t->r->lines.lineno, t->what, field);
@@ -212,62 +220,83 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 	return 0;
 }
 
-/* number() for a range reading that lm__decimal_word() did not take,
- * from where it stands (blanks skipped): lm__decimal_fast()'s short
- * decimals when they end the word, else number(). */
-static int other_reading(tok *t, double *v)
+/* A range reading that lm__decimal_small() did not take, from t->p
+ * (blanks first): lm__decimal_word()'s and lm__decimal_fast()'s short
+ * decimals when they end the word, else number(); then the checks every
+ * reading gets (i: its index, for the message). */
+static int other_reading(tok *t, double *v, size_t i)
 {
 	const char *e;
+	int rc;
 
-	if (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')) {
+	while (*t->p == ' ' || *t->p == '\t')
+		t->p++;
+	if (lm__decimal_word(t->p, &e, v) ||
+	    (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')))
 		t->p = e;
+	else if ((rc = number(t, v, "a range reading")) < 0)
+		return rc;
+	if (isnan(*v) || *v < 0)
+		return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
+				    t->r->path, t->r->lines.lineno, t->what, i + 1,
+				    isnan(*v) ? "not a number (nan)" : "negative");
+	return 0;
+}
+
+/* Reading i from *p, which it moves past it. Nearly every one is a
+ * small decimal after one blank, taken where it stands: never negative
+ * nor NaN, so it needs no check. *p and *v stay the caller's locals
+ * (their addresses go no further); the rest go through the tokenizer. */
+static inline __attribute__((always_inline)) int
+reading(tok *t, const char **p, double *v, size_t i)
+{
+	double w;
+	int rc;
+
+	if (lm__decimal_small(*p + (**p == ' '), p, v))
 		return 0;
-	}
-	return number(t, v, "a range reading");
+	t->p = *p;
+	if ((rc = other_reading(t, &w, i)) < 0)
+		return rc;
+	*p = t->p;
+	*v = w;
+	return 0;
 }
 
 /* The readings into the scan s, or for a survey only the largest that
  * the scan would hold as valid (lm__scan_put()'s test), the same checks.
- * Most are short decimals, taken inline where they stand without finding
- * the word first (the same double, ending the word); the position and
- * the value stay local but for the others. */
+ * Two loops, so that neither asks which it is at every reading. */
 static int readings(tok *t, lm_scan *s, size_t n)
 {
 	const double *cs = t->r->cs;
-	double *largest = t->r->largest, mx = -1.0;
+	double *largest = t->r->largest, v;
 	const char *p = t->p;
 	size_t i;
 	int rc;
 
-	for (i = 0; i < n; i++) {
-		const char *e;
-		double v;
+	if (largest) {
+		/* Valid readings are above 0: mx above 0 is one of them. */
+		double mx = 0.0, maxr = s->max_range;
 
-		while (*p == ' ' || *p == '\t')
-			p++;
-		if (lm__decimal_word(p, &e, &v)) {
-			p = e;
-		} else {
-			double w;
-
-			t->p = p;
-			if ((rc = other_reading(t, &w)) < 0)
+		for (i = 0; i < n; i++) {
+			if ((rc = reading(t, &p, &v, i)) < 0)
 				return rc;
-			p = t->p;
-			v = w;
+			if (v > mx && v < maxr)
+				mx = v;
 		}
-		if (isnan(v) || v < 0)
-			return lm_error_set(LM_EFORMAT, "%s:%zu: %s: reading %zu is %s",
-					    t->r->path, t->r->lines.lineno, t->what, i + 1,
-					    isnan(v) ? "not a number (nan)" : "negative");
-		if (!largest)
-			lm__scan_put(s, i, v, cs);
-		else if (v > 0.0 && v < s->max_range && v > mx)
-			mx = v;
+		*largest = mx > 0.0 ? mx : -1.0;
+	} else {
+		double *range = s->range, maxr = s->max_range;
+		unsigned char *status = s->status;
+		lm_point *point = s->point;
+
+		for (i = 0; i < n; i++) {
+			if ((rc = reading(t, &p, &v, i)) < 0)
+				return rc;
+			lm__ray_put(range, status, point, maxr, i, v, cs);
+		}
 	}
 	t->p = p;
-	if (largest)
-		*largest = mx;
 	return 0;
 }
 
