@@ -253,7 +253,9 @@ reading(tok *t, const char **p, double *v, size_t i)
 	double w;
 	int rc;
 
-	if (lm__decimal_small(*p + (**p == ' '), p, v))
+	/* One blank, tested by a branch (not added): the next word's
+	 * address then waits for no load. */
+	if (**p == ' ' && lm__decimal_small(*p + 1, p, v))
 		return 0;
 	t->p = *p;
 	if ((rc = other_reading(t, &w, i)) < 0)
@@ -275,14 +277,18 @@ static int readings(tok *t, lm_scan *s, size_t n)
 	int rc;
 
 	if (largest) {
-		/* Valid readings are above 0: mx above 0 is one of them. */
+		/* Valid readings are above 0: mx above 0 is one of them. A
+		 * maximum, not a branch on each reading's value (which waits
+		 * for its division, and mispredicts whenever mx rises). */
 		double mx = 0.0, maxr = s->max_range;
 
 		for (i = 0; i < n; i++) {
+			double c;
+
 			if ((rc = reading(t, &p, &v, i)) < 0)
 				return rc;
-			if (v > mx && v < maxr)
-				mx = v;
+			c = v < maxr ? v : 0.0;
+			mx = c > mx ? c : mx;
 		}
 		*largest = mx > 0.0 ? mx : -1.0;
 	} else {
