@@ -17,6 +17,13 @@ bench_raycast_SOURCES = bench/raycast.c
 bench_raycast_CPPFLAGS = $(AM_CPPFLAGS) -DLASMAP_SRCDIR=\"$(abs_top_srcdir)\"
 bench_raycast_LDADD = lib/liblasmap/liblasmap.la -lm
 
+# The CARMEN reader alone (bench/carmen-read.c), to time against another
+# build's; not one of LM_BENCHES (it has no baseline of its own).
+EXTRA_PROGRAMS += bench/carmen-read
+CLEANFILES += bench/carmen-read
+bench_carmen_read_SOURCES = bench/carmen-read.c
+bench_carmen_read_LDADD = lib/liblasmap/liblasmap.la -lm
+
 LM_BENCHSH = bench/map.sh
 EXTRA_DIST += $(LM_BENCHSH) bench/paired.sh bench/peer-icp.sh bench/peer-icp.cpp bench/bench-clock.h
 
