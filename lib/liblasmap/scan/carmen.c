@@ -266,7 +266,7 @@ reading(tok *t, const char **p, double *v, size_t i)
 }
 
 /* The readings into the scan s, or for a survey only the largest that
- * the scan would hold as valid (lm__scan_put()'s test), the same checks.
+ * the scan would hold as valid (lm__ray_put()'s test), the same checks.
  * Two loops, so that neither asks which it is at every reading. */
 static int readings(tok *t, lm_scan *s, size_t n)
 {

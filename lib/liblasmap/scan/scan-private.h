@@ -41,9 +41,10 @@ static inline long lm__round_away(double u)
 void lm__scan_bearings(double *cs, const lm_scan *s);
 
 /* lm_scan_set_range() with ray i's cosine and sine given (i < n, a polar
- * scan): the same range, status and point. lm__ray_put() is it on the
- * scan's arrays, which a loop over the rays holds in locals (its stores
- * could alias the scan, so every ray would load them again). */
+ * scan): the same range, status and point, on the scan's arrays
+ * (range, status, point) and range limit, which a loop over the rays
+ * holds in locals (its stores could alias the scan, so every ray would
+ * load them again). */
 static inline void lm__ray_put(double *range, unsigned char *status, lm_point *point,
 			       double max_range, size_t i, double r, const double *cs)
 {
@@ -57,11 +58,6 @@ static inline void lm__ray_put(double *range, unsigned char *status, lm_point *p
 	status[i] = isnan(r) || r <= 0.0 ? LM_RAY_NO_ECHO : LM_RAY_OUT_OF_RANGE;
 	point[i].x = NAN;
 	point[i].y = NAN;
-}
-
-static inline void lm__scan_put(lm_scan *s, size_t i, double r, const double *cs)
-{
-	lm__ray_put(s->range, s->status, s->point, s->max_range, i, r, cs);
 }
 
 /* Whether the points may differ from where their rays put them. */
