@@ -323,12 +323,12 @@ static void small_case(const char *buf)
 	small_as_strtod(buf, want, e - buf);
 }
 
-/* Every string of the small shapes, "d" to "ddd.dddd" (11 M, each end
- * in turn), against strtod, and the shapes just beyond them (a fourth
- * integer digit, a fifth fraction digit, no fraction digit, a sign, a
- * second point, an exponent, a blank before) at random, which it must
- * leave alone. */
-static void small_run(unsigned long long seed, int beyond)
+/* Every string of the small shapes, "d" to "ddd.dddd" (12.3 M, each end
+ * in turn) or those of at most `digits` digits, against strtod, and the
+ * shapes just beyond them (a fourth integer digit, a fifth fraction
+ * digit, no fraction digit, a sign, a second point, an exponent, a
+ * blank before) at random, which it must leave alone. */
+static void small_run(unsigned long long seed, int digits, int beyond)
 {
 	static const char ends[] = { ' ', '\0', '\t' };
 	static const char *const tails[] = { "5", "0", ".", ".5", "e1", "x", "\r", ",", "-" };
@@ -337,7 +337,7 @@ static void small_run(unsigned long long seed, int beyond)
 	long v, top;
 
 	for (i = 1; i <= 3; i++)
-		for (f = 0; f <= 4; f++) {
+		for (f = 0; f <= 4 && i + f <= digits; f++) {
 			top = 1;
 			for (k = 0; k < i + f; k++)
 				top *= 10;
@@ -384,15 +384,16 @@ static void small_run(unsigned long long seed, int beyond)
 
 START_TEST(test_small_exhaustive)
 {
-	small_run(16, 500000);
+	small_run(16, 7, 500000);
 }
 END_TEST
 
-/* The small path reads no locale: the same under a comma locale. */
+/* The small path reads no locale: the same under a comma locale (up to
+ * 5 digits: the exhaustive run already took every string once). */
 START_TEST(test_small_es_locale)
 {
 	TU_SETLOCALE_OR_SKIP("es_ES.UTF-8");
-	small_run(17, 100000);
+	small_run(17, 5, 100000);
 	setlocale(LC_ALL, "C");
 }
 END_TEST
