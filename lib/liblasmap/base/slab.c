@@ -7,10 +7,10 @@
 #include "bigmem.h"
 #include "slab.h"
 
-/* The first chunk is small (a map of a few scans stays small); each
- * next one doubles, up to CHUNK_MAX. From 2 MiB on, a chunk is on huge
- * pages (lm__huge_pages()): a long run's scans then fill some hundred
- * huge pages rather than tens of thousands of 4 KiB ones, each a page
+/* The first chunk is small (a map of a few scans stays small); the
+ * next is a huge page, and each after doubles, up to CHUNK_MAX, all on
+ * huge pages (lm__huge_pages()): a run's scans then fill a few or some
+ * hundred huge pages rather than thousands of 4 KiB ones, each a page
  * fault. */
 #define CHUNK_FIRST ((size_t)64 << 10)
 #define CHUNK_MAX ((size_t)8 << 20)
@@ -32,7 +32,7 @@ static int new_chunk(lm__slab *s, size_t bytes)
 	size_t size = s->next ? s->next : CHUNK_FIRST;
 	lm__slab_chunk *c;
 
-	s->next = size < CHUNK_MAX ? 2 * size : CHUNK_MAX;
+	s->next = size < LM__HUGE_PAGE ? LM__HUGE_PAGE : size < CHUNK_MAX ? 2 * size : CHUNK_MAX;
 	/* A piece larger than a chunk: a chunk of its own. */
 	if (size - sizeof(*c) < bytes) {
 		if (bytes > SIZE_MAX - sizeof(*c))
