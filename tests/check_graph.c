@@ -459,6 +459,99 @@ START_TEST(test_held_outlier_counted)
 }
 END_TEST
 
+/* Σ eᵀΩe over the edges at the graph's poses, from their definition (b
+ * in a's frame less z), for the report to be checked against. */
+static double graph_chi2(const lm_graph *g, size_t ne, const size_t (*ends)[2],
+			 const lm_pose *z, const double (*info)[9])
+{
+	double sum = 0.0;
+	size_t k;
+
+	for (k = 0; k < ne; k++) {
+		lm_pose a = lm_graph_pose(g, ends[k][0]), b = lm_graph_pose(g, ends[k][1]);
+		lm_pose d = lm_pose_between(&a, &b);
+		double r[3] = { d.x - z[k].x, d.y - z[k].y, lm_angle_wrap(d.theta - z[k].theta) };
+		int i, j;
+
+		for (i = 0; i < 3; i++)
+			for (j = 0; j < 3; j++)
+				sum += r[i] * info[k][3 * i + j] * r[j];
+	}
+	return sum;
+}
+
+/* The report's χ² before and after count every edge, those between held
+ * nodes too (their residuals found once, as the poses they join stay):
+ * a lap of odometry with loops, its first half held and off its solved
+ * place (so the held edges' χ² is far from 0), against the sums made
+ * from the edges' definition; with no iteration, before and after alike. */
+START_TEST(test_report_counts_held_edges)
+{
+	enum { SIDE = 6, LAP = 4 * SIDE, NE = 2 * LAP };
+	lm_graph *g;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report rep;
+	lm_pose p = { 0, 0, 0 }, z[NE];
+	size_t ends[NE][2], ne = 0, i, held = LAP / 2;
+	double info[NE][9], before, after, held_part = 0.0;
+	unsigned int iters;
+
+	tu_seed(23);
+	ck_assert_int_eq(lm_graph_new(&g, LAP + 1), 0);
+	for (i = 1; i <= LAP; i++) {
+		lm_pose step = odometry_step(i, SIDE, 0.03, 1.5);
+
+		p = lm_pose_compose(&p, &step);
+		lm_graph_set_pose(g, i, &p);
+		ends[ne][0] = i - 1;
+		ends[ne][1] = i;
+		z[ne] = odometry_step(i, SIDE, 0.0, 0.0);
+		memcpy(info[ne], ODO_INFO, sizeof(ODO_INFO));
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z[ne], info[ne], 0), 0);
+		ne++;
+		/* A loop back to the held half from every fourth node. */
+		if (i % 4 == 0 && i > 4) {
+			size_t j = (i / 2) % held;
+			lm_pose a = true_pose(j, SIDE), b = true_pose(i, SIDE);
+
+			ends[ne][0] = j;
+			ends[ne][1] = i;
+			z[ne] = lm_pose_between(&a, &b);
+			memcpy(info[ne], LOOP_INFO, sizeof(LOOP_INFO));
+			ck_assert_int_eq(lm_graph_add_edge(g, j, i, &z[ne], info[ne], 0), 0);
+			ne++;
+		}
+	}
+	for (i = 0; i < ne; i++)
+		if (ends[i][0] < held && ends[i][1] < held)
+			held_part += graph_chi2(g, 1, (const size_t (*)[2])&ends[i], &z[i], (const double (*)[9])&info[i]);
+	ck_assert_double_gt(held_part, 1.0);
+	for (iters = 0; iters <= 1; iters++) {
+		lm_graph *c;
+
+		ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+		before = graph_chi2(c, ne, (const size_t (*)[2])ends, z, (const double (*)[9])info);
+		go.fixed_nodes = held;
+		go.iterations = iters ? 20 : 0;
+		ck_assert_int_eq(lm_graph_optimize(c, &rep, &go), 0);
+		after = graph_chi2(c, ne, (const size_t (*)[2])ends, z, (const double (*)[9])info);
+		ck_assert_double_eq_tol(rep.chi2_before, before, 1e-9 * before);
+		ck_assert_double_eq_tol(rep.chi2_after, after, 1e-9 * before);
+		if (iters) {
+			ck_assert_uint_gt(rep.iterations, 1);
+			/* The solve lowered what it could move, not the held part. */
+			ck_assert_double_lt(after, before);
+			ck_assert_double_gt(after, held_part);
+		} else {
+			ck_assert_uint_eq(rep.iterations, 0);
+			ck_assert(rep.chi2_after == rep.chi2_before);
+		}
+		lm_graph_free(c);
+	}
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -661,6 +754,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_cost_tolerance);
 	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_held_outlier_counted);
+	tcase_add_test(tc, test_report_counts_held_edges);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
 	tcase_add_test(tc, test_block_order);

@@ -192,6 +192,15 @@ static double chi2(const edge *e, const double r[3])
 	return v > 0.0 ? v : 0.0;
 }
 
+/* An edge's χ² where the poses are. */
+static double edge_chi2(const lm_graph *g, const edge *e)
+{
+	double r[3];
+
+	residual(g, e, r, NULL, NULL);
+	return chi2(e, r);
+}
+
 /* Reverse Cuthill–McKee over nodes nf..n-1 (nodes 0..nf-1 are fixed and
  * not unknowns): pos[node] = its place among the unknowns. Also checks
  * that every node is connected to node 0 (or to a fixed node). */
@@ -499,7 +508,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep = { 0 };
 	size_t *pos = NULL, hb = 0, N, k, nf;
-	double *rhs = NULL;
+	double *rhs = NULL, *chi0 = NULL;
 	cholmod_common cc;
 	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0 };
 	cholmod_factor *L = NULL;
@@ -558,12 +567,17 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 	if ((rc = make_pattern(&f, g, nf, pos, N, &cc)) < 0)
 		goto out;
 	rhs = B->x;
-	for (k = 0; k < g->ne; k++) {
-		double r[3];
-
-		residual(g, &g->e[k], r, NULL, NULL);
-		rep.chi2_before += chi2(&g->e[k], r);
+	/* Each edge's χ² where the poses start: the first iteration finds
+	 * those of the edges it moves (their residuals are its own), the
+	 * held edges' are kept for the report's after, as held they stay. */
+	chi0 = malloc(g->ne * sizeof(*chi0));
+	if (!chi0) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto out;
 	}
+	if (options->iterations == 0)
+		for (k = 0; k < g->ne; k++)
+			chi0[k] = edge_chi2(g, &g->e[k]);
 	for (it = 0; it < options->iterations; it++) {
 		double step = 0.0, *diag = NULL, cost = 0.0;
 		cholmod_sparse *A = f.A;
@@ -591,17 +605,26 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			size_t node[2] = { e->a, e->b };
 			int s, t, i, j, l;
 
-			if (e->a < nf && e->b < nf)
+			if (e->a < nf && e->b < nf) {
+				if (it == 0)
+					chi0[k] = edge_chi2(g, e);
 				continue; /* held at both ends: nothing to move */
+			}
 			residual(g, e, r, Ja, Jb);
 			if (e->robust) {
 				double q = chi2(e, r), c = options->robust_scale;
 
+				if (it == 0)
+					chi0[k] = q;
 				e->w = 1.0 / (1.0 + q / (c * c));
 				if (want_cost)
 					cost += c * c * log1p(q / (c * c));
-			} else if (want_cost) {
-				cost += chi2(e, r);
+			} else if (want_cost || it == 0) {
+				double q = chi2(e, r);
+
+				if (it == 0)
+					chi0[k] = q;
+				cost += q;
 			}
 			/* Ω r and Ω J, weighted. A product with an entry of J that is
 			 * zero by its form (NZ) is left out of its sum: adding it
@@ -661,6 +684,9 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 				}
 			}
 		}
+		if (it == 0)
+			for (k = 0; k < g->ne; k++)
+				rep.chi2_before += chi0[k];
 		/* The cost where the last step left the poses. */
 		if (want_cost && it > 0 && last_cost - cost < options->cost_tolerance * last_cost) {
 			free(diag);
@@ -705,12 +731,14 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		if (step < options->tolerance)
 			break;
 	}
+	if (options->iterations == 0)
+		for (k = 0; k < g->ne; k++)
+			rep.chi2_before += chi0[k];
 	for (k = 0; k < g->ne; k++) {
-		double r[3];
+		const edge *e = &g->e[k];
 
-		residual(g, &g->e[k], r, NULL, NULL);
-		rep.chi2_after += chi2(&g->e[k], r);
-		if (g->e[k].robust && g->e[k].w < 0.1)
+		rep.chi2_after += e->a < nf && e->b < nf ? chi0[k] : edge_chi2(g, e);
+		if (e->robust && e->w < 0.1)
 			rep.outliers++;
 	}
 	rep.bandwidth = hb;
@@ -721,6 +749,7 @@ out:
 	filler_free(&f, &cc);
 	lm__cholmod.free_dense(&B, &cc);
 	lm__cholmod.finish(&cc);
+	free(chi0);
 	free(pos);
 	return rc;
 }
