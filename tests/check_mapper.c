@@ -400,6 +400,73 @@ START_TEST(test_fix_kept_across_partial_solves)
 }
 END_TEST
 
+/* Each solve's answer, held nodes and moved ones, lands in the
+ * trajectory, the map, the loop index and the graph: the dense drive
+ * with solves far apart (partial ones among them) on the calling
+ * thread, each solve in flight redone on a copy with the mapper's
+ * options and compared, pose by pose and bit for bit, once applied. */
+START_TEST(test_solve_answer_everywhere)
+{
+	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
+	tu_scene scene;
+	lm_mapper *m;
+	lm_pose odo = { 10.0, -4.0, 1.0 };
+	size_t i, partial = 0, full = 0;
+
+	o.loop_every = 16;
+	o.loop_thread = 0;
+	tu_seed(17);
+	tu_scene_room(&scene);
+	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
+	for (i = 0; i < DN; i++) {
+		lm_pose t = dense_pose(i);
+		lm_scan *scan = tu_scene_scan(&scene, &t, 181, 180.0, 30.0, 0.01);
+		size_t solves = m->solves, at = 0, held = 0, k;
+		lm_graph *copy = NULL;
+
+		ck_assert_ptr_nonnull(scan);
+		if (m->pending) {
+			lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+
+			ck_assert(!m->pending_threaded);
+			ck_assert_int_eq(lm__graph_copy(&copy, m->pending), 0);
+			go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
+			go.cost_tolerance = LM__LOOP_SOLVE_COST_TOLERANCE;
+			go.fixed_nodes = held = m->pending_fixed;
+			at = m->pending_at;
+			ck_assert_int_eq(lm_graph_optimize(copy, NULL, &go), 0);
+		}
+		if (i > 0)
+			odo = wheels(&odo, dense_pose(i - 1), t, 0.25);
+		ck_assert_int_eq(lm_mapper_add(m, scan, &odo), 0);
+		lm_scan_free(scan);
+		if (copy && m->solves != solves) {
+			const lm__pindex *ix = &m->index;
+
+			for (k = 0; k <= at; k++) {
+				lm_pose want = lm_graph_pose(copy, k), g = lm_graph_pose(m->graph, k);
+				lm_pose mp = lm_map_pose(m->map, k);
+				const lm__pindex_entry *e =
+					&ix->slot[ix->node[k].slot].e[ix->node[k].at];
+
+				ck_assert(m->traj[k].pose.x == want.x && m->traj[k].pose.y == want.y &&
+					  m->traj[k].pose.theta == want.theta);
+				ck_assert(g.x == want.x && g.y == want.y && g.theta == want.theta);
+				ck_assert(mp.x == want.x && mp.y == want.y && mp.theta == want.theta);
+				ck_assert(e->x == want.x && e->y == want.y);
+			}
+			partial += held > 1;
+			full += held <= 1;
+		}
+		lm_graph_free(copy);
+	}
+	ck_assert_int_eq(lm_mapper_finish(m), 0);
+	ck_assert_uint_ge(partial, 2);
+	ck_assert_uint_ge(full, 2);
+	lm_mapper_free(m);
+}
+END_TEST
+
 /* The drift between two scans from cov[] as it is (cov[i] less cov[j]
  * carried to i) against cov[] propagated afresh from zero at j (a fix
  * made at j starts it there); none once j is before cov[]'s start. */
@@ -1316,6 +1383,7 @@ static Suite *mapper_suite(void)
 	tcase_add_test(tc, test_rare_solves_predict_from_the_map);
 	tcase_add_test(tc, test_fix_carries_the_chain);
 	tcase_add_test(tc, test_fix_kept_across_partial_solves);
+	tcase_add_test(tc, test_solve_answer_everywhere);
 	tcase_add_test(tc, test_drift_between_as_propagated);
 	tcase_add_test(tc, test_index_against_brute_force);
 	tcase_add_test(tc, test_loop_choice_as_first_written);

@@ -594,7 +594,9 @@ static int finish_solve(lm_mapper *m, size_t i)
 	}
 	new_at = lm_graph_pose(m->pending, at);
 	lm__graph_take_weights(m->graph, m->pending);
-	for (k = 0; k <= i; k++) {
+	/* The nodes the solve held are where the last solve put them, in
+	 * the trajectory, the map, the index and the graph alike. */
+	for (k = m->pending_fixed; k <= i; k++) {
 		lm_pose p;
 
 		if (k <= at) {
