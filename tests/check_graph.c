@@ -552,6 +552,63 @@ START_TEST(test_report_counts_held_edges)
 }
 END_TEST
 
+/* A solved copy, its weights taken back, refreshed from the graph that
+ * grew since (nodes, chain and robust loop edges, one of them false, and
+ * poses moved) is the graph's copy as lm__graph_copy() makes it: the two
+ * solve to the same poses and report, bit for bit, twice over. */
+START_TEST(test_refreshed_copy)
+{
+	enum { N = 30, MORE = 40 };
+	lm_graph *c, *fresh;
+	lm_graph_report ra, rb;
+	lm_pose z = { 0.5, 0, 0 }, p, wrong = { 2.0, -1.0, 0.7 };
+	lm_graph *g = line_with_false_loop(N, &p);
+	size_t i, k, round;
+
+	ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+	for (round = 0; round < 2; round++) {
+		size_t n0 = lm_graph_size(g);
+
+		ck_assert_int_eq(lm_graph_optimize(c, &ra, NULL), 0);
+		lm__graph_take_weights(g, c);
+		/* The solved poses back, some of them moved again. */
+		for (k = 0; k < n0; k++) {
+			lm_pose q = lm_graph_pose(c, k);
+
+			if (k % 5 == 3)
+				q.x += 0.05;
+			lm_graph_set_pose(g, k, &q);
+		}
+		for (i = n0; i < n0 + MORE; i++) {
+			p = lm_pose_compose(&p, &z);
+			p.y += 0.01 * (double)(i % 3);
+			ck_assert_int_eq(lm_graph_add_node(g, &p), 0);
+			ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, ODO_INFO, 0), 0);
+			if (i % 7 == 0)
+				ck_assert_int_eq(lm_graph_add_edge(g, i - 20, i, i % 21 ? &z : &wrong,
+								   LOOP_INFO, 1), 0);
+		}
+		ck_assert_int_eq(lm__graph_refresh(c, g), 0);
+		ck_assert_int_eq(lm__graph_copy(&fresh, g), 0);
+		ck_assert_uint_eq(lm_graph_size(c), lm_graph_size(g));
+		ck_assert_uint_eq(lm_graph_edges(c), lm_graph_edges(g));
+		ck_assert_int_eq(lm_graph_optimize(c, &ra, NULL), 0);
+		ck_assert_int_eq(lm_graph_optimize(fresh, &rb, NULL), 0);
+		ck_assert_uint_eq(ra.iterations, rb.iterations);
+		ck_assert_uint_eq(ra.outliers, rb.outliers);
+		ck_assert(ra.chi2_before == rb.chi2_before && ra.chi2_after == rb.chi2_after);
+		for (k = 0; k < lm_graph_size(g); k++) {
+			lm_pose u = lm_graph_pose(c, k), v = lm_graph_pose(fresh, k);
+
+			ck_assert(u.x == v.x && u.y == v.y && u.theta == v.theta);
+		}
+		lm_graph_free(fresh);
+	}
+	lm_graph_free(c);
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -755,6 +812,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_report_counts_held_edges);
+	tcase_add_test(tc, test_refreshed_copy);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
 	tcase_add_test(tc, test_block_order);

@@ -404,14 +404,16 @@ END_TEST
  * trajectory, the map, the loop index and the graph: the dense drive
  * with solves far apart (partial ones among them) on the calling
  * thread, each solve in flight redone on a copy with the mapper's
- * options and compared, pose by pose and bit for bit, once applied. */
+ * options and compared, pose by pose and bit for bit, once applied.
+ * And each solve's copy, the last one's refreshed, solves as a fresh
+ * copy of the graph does. */
 START_TEST(test_solve_answer_everywhere)
 {
 	lm_mapper_options o = LM_MAPPER_OPTIONS_INIT;
 	tu_scene scene;
 	lm_mapper *m;
 	lm_pose odo = { 10.0, -4.0, 1.0 };
-	size_t i, partial = 0, full = 0;
+	size_t i, partial = 0, full = 0, refreshed = 0;
 
 	o.loop_every = 16;
 	o.loop_thread = 0;
@@ -459,10 +461,32 @@ START_TEST(test_solve_answer_everywhere)
 			full += held <= 1;
 		}
 		lm_graph_free(copy);
+		/* A solve started here, from the last one's copy refreshed:
+		 * the graph's copy as a fresh one is (the same solve). */
+		if (m->pending && m->pending_at == i && m->solves > 0) {
+			lm_graph *a, *b;
+			lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+
+			ck_assert_int_eq(lm__graph_copy(&a, m->pending), 0);
+			ck_assert_int_eq(lm__graph_copy(&b, m->graph), 0);
+			ck_assert_uint_eq(lm_graph_edges(a), lm_graph_edges(b));
+			go.fixed_nodes = m->pending_fixed;
+			ck_assert_int_eq(lm_graph_optimize(a, NULL, &go), 0);
+			ck_assert_int_eq(lm_graph_optimize(b, NULL, &go), 0);
+			for (k = 0; k < lm_graph_size(b); k++) {
+				lm_pose u = lm_graph_pose(a, k), v = lm_graph_pose(b, k);
+
+				ck_assert(u.x == v.x && u.y == v.y && u.theta == v.theta);
+			}
+			refreshed++;
+			lm_graph_free(a);
+			lm_graph_free(b);
+		}
 	}
 	ck_assert_int_eq(lm_mapper_finish(m), 0);
 	ck_assert_uint_ge(partial, 2);
 	ck_assert_uint_ge(full, 2);
+	ck_assert_uint_ge(refreshed, 2);
 	lm_mapper_free(m);
 }
 END_TEST

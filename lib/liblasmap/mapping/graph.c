@@ -74,6 +74,39 @@ int lm__graph_copy(lm_graph **out, const lm_graph *g)
 	return 0;
 }
 
+/* *p, an array of *cap items of size bytes, made room for need of them
+ * (twice the room at least, as a graph grows by a few each time). */
+static int room(void **p, size_t *cap, size_t need, size_t size)
+{
+	size_t c = 2 * *cap > need ? 2 * *cap : need;
+	void *q;
+
+	if (*cap >= need)
+		return 0;
+	if (!(q = realloc(*p, c * size)))
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	*p = q;
+	*cap = c;
+	return 0;
+}
+
+int lm__graph_refresh(lm_graph *copy, const lm_graph *g)
+{
+	void *x = copy->x, *e = copy->e;
+	int rc;
+
+	rc = room(&x, &copy->ncap, g->n, sizeof(*copy->x));
+	copy->x = x;
+	if (rc < 0 || (rc = room(&e, &copy->cap, g->ne, sizeof(*copy->e))) < 0)
+		return rc;
+	copy->e = e;
+	memcpy(copy->x, g->x, g->n * sizeof(*copy->x));
+	memcpy(copy->e + copy->ne, g->e + copy->ne, (g->ne - copy->ne) * sizeof(*copy->e));
+	copy->n = g->n;
+	copy->ne = g->ne;
+	return 0;
+}
+
 size_t lm_graph_size(const lm_graph *g) { return g->n; }
 
 void lm__graph_take_weights(lm_graph *g, const lm_graph *solved)

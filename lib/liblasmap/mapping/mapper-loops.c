@@ -60,6 +60,8 @@ void lm__loops_free(lm_mapper *m)
 	lm__pindex_free(&m->index);
 	lm_graph_free(m->graph);
 	m->graph = NULL;
+	lm_graph_free(m->spare);
+	m->spare = NULL;
 	free(m->cand);
 	m->cand = NULL;
 }
@@ -547,8 +549,15 @@ static int start_solve(lm_mapper *m, size_t i, int threaded, int last)
 {
 	int rc;
 
-	if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0)
+	/* The last solve's copy is the graph's but for what came since. */
+	if (m->spare) {
+		if ((rc = lm__graph_refresh(m->spare, m->graph)) < 0)
+			return rc;
+		m->pending = m->spare;
+		m->spare = NULL;
+	} else if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0) {
 		return rc;
+	}
 	m->pending_at = i;
 	m->pending_fixed = solve_fixed(m, i, last);
 	m->pending_anchor = m->newest_loop;
@@ -634,7 +643,10 @@ static int finish_solve(lm_mapper *m, size_t i)
 	memset(m->cov[from], 0, sizeof(m->cov[from]));
 	for (k = from + 1; k <= i; k++)
 		propagate(m, k);
-	drop_pending(m);
+	/* Its weights are the graph's now: kept for the next solve. */
+	lm_graph_free(m->spare);
+	m->spare = m->pending;
+	m->pending = NULL;
 	return 1;
 }
 

@@ -330,6 +330,8 @@ struct lm_mapper {
 	size_t ncand_cap;
 	/* The solve in flight (mapper-loops.c). */
 	lm_graph *pending;      /* the copy being solved, or NULL */
+	lm_graph *spare;        /* the last solved copy, its weights taken
+				 * back: the next one (lm__graph_refresh()) */
 	size_t pending_fixed;   /* the nodes its solve holds (1: a full solve) */
 	size_t last_at;         /* the newest node the last solve moved */
 	size_t full_n;          /* the nodes the last full solve moved, or 0 */
@@ -345,6 +347,12 @@ struct lm_mapper {
 /* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
  * 0 or LM_ENOMEM. */
 int lm__graph_copy(lm_graph **out, const lm_graph *g);
+/* copy, made from g by lm__graph_copy() or by this, and since left as
+ * it was but for its weights taken back into g, while g only grew: made
+ * g's copy again, as lm__graph_copy() would, by taking g's poses and
+ * the edges added since, not all of them again. 0 or LM_ENOMEM (copy
+ * then as it was). */
+int lm__graph_refresh(lm_graph *copy, const lm_graph *g);
 /* The robust edges' weights of solved, a copy of g made earlier, into
  * g's first edges: a solve that holds some nodes leaves the weights of
  * the edges between them as the last solve that moved them made them,
