@@ -609,6 +609,78 @@ START_TEST(test_refreshed_copy)
 }
 END_TEST
 
+/* Nodes 0..n of a and b the same, bit for bit. */
+static void assert_equal_poses(const lm_graph *a, const lm_graph *b)
+{
+	size_t k;
+
+	ck_assert_uint_eq(lm_graph_size(a), lm_graph_size(b));
+	for (k = 0; k < lm_graph_size(a); k++) {
+		lm_pose u = lm_graph_pose(a, k), v = lm_graph_pose(b, k);
+
+		ck_assert(u.x == v.x && u.y == v.y && u.theta == v.theta);
+	}
+}
+
+/* A solve with its plan made beforehand, of the graph's shape, before
+ * its poses moved (as the mapper makes the last solve's while the one
+ * in flight ends): the same poses and report, bit for bit, as a solve
+ * making its own. A plan of another shape (an edge added since, other
+ * nodes held) is ignored; a graph with nothing to solve has no plan. */
+START_TEST(test_planned_solve)
+{
+	enum { SIDE = 8, N = 8 * SIDE };
+	lm_graph *g, *a, *b, *e;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report ra, rb;
+	lm__graph_plan *plan;
+	lm_pose p = { 0, 0, 0 }, z = { 0.5, 0, 0 };
+	size_t i, round;
+
+	tu_seed(29);
+	ck_assert_int_eq(lm_graph_new(&g, N + 1), 0);
+	for (i = 1; i <= N; i++) {
+		lm_pose step = odometry_step(i, SIDE, 0.02, 0.7);
+
+		p = lm_pose_compose(&p, &step);
+		add_lap_edges(g, i, &step, SIDE);
+	}
+	for (round = 0; round < 3; round++) {
+		go.fixed_nodes = round == 2 ? 5 : 1;
+		ck_assert_int_eq(lm__graph_plan_new(&plan, g, 1), 0);
+		if (round == 1) /* the shape changes after the plan */
+			ck_assert_int_eq(lm_graph_add_edge(g, 3, N - 3, &z, LOOP_INFO, 1), 0);
+		/* The poses move after the plan. */
+		for (i = 1, p.x = p.y = p.theta = 0.0; i <= N; i++) {
+			p = lm_pose_compose(&p, &z);
+			p.theta += 0.01 * (double)round;
+			lm_graph_set_pose(g, i, &p);
+		}
+		ck_assert_int_eq(lm__graph_copy(&a, g), 0);
+		ck_assert_int_eq(lm__graph_copy(&b, g), 0);
+		ck_assert_int_eq(lm__graph_optimize_planned(a, &ra, &go, plan), 0);
+		ck_assert_int_eq(lm_graph_optimize(b, &rb, &go), 0);
+		ck_assert_uint_gt(ra.iterations, 1);
+		ck_assert_uint_eq(ra.iterations, rb.iterations);
+		ck_assert_uint_eq(ra.bandwidth, rb.bandwidth);
+		ck_assert(ra.chi2_before == rb.chi2_before && ra.chi2_after == rb.chi2_after);
+		assert_equal_poses(a, b);
+		lm_graph_free(a);
+		lm_graph_free(b);
+	}
+	ck_assert_int_eq(lm__graph_plan_new(&plan, g, N + 1), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_new(&e, 3), 0);
+	ck_assert_int_eq(lm__graph_plan_new(&plan, e, 1), LM_EINVAL);
+	ck_assert_int_eq(lm__graph_plan_new(NULL, g, 1), LM_EINVAL);
+	/* Taken even when the call fails. */
+	ck_assert_int_eq(lm__graph_plan_new(&plan, g, 1), 0);
+	ck_assert_int_eq(lm__graph_optimize_planned(NULL, NULL, NULL, plan), LM_EINVAL);
+	lm__graph_plan_free(NULL);
+	lm_graph_free(e);
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -813,6 +885,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_held_outlier_counted);
 	tcase_add_test(tc, test_report_counts_held_edges);
 	tcase_add_test(tc, test_refreshed_copy);
+	tcase_add_test(tc, test_planned_solve);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
 	tcase_add_test(tc, test_block_order);

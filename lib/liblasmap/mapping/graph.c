@@ -535,70 +535,148 @@ static inline void add_entry(filler *f, size_t i, size_t j, double v)
 	((double *)f->A->x)[f->slot[k]] += v;
 }
 
+/* What a solve needs of the graph's shape alone (its nodes, its edges'
+ * ends, the nodes held), not of its poses: the unknowns' places, the
+ * normal equations' pattern, the factor's analysis. */
+struct lm__graph_plan {
+	size_t n, ne, nf, N, hb;
+	size_t *pos;
+	int started; /* cc is CHOLMOD's, to finish */
+	cholmod_common cc;
+	filler f;
+	cholmod_factor *L;
+	cholmod_dense *B;
+};
+
+void lm__graph_plan_free(lm__graph_plan *p)
+{
+	if (!p)
+		return;
+	if (p->started) {
+		lm__cholmod.free_factor(&p->L, &p->cc);
+		filler_free(&p->f, &p->cc);
+		lm__cholmod.free_dense(&p->B, &p->cc);
+		lm__cholmod.finish(&p->cc);
+	}
+	free(p->pos);
+	free(p);
+}
+
+/* The plan of a graph with edges, more nodes than nf, nf ≥ 1. */
+static int plan_make(lm__graph_plan **out, const lm_graph *g, size_t nf)
+{
+	lm__graph_plan *p;
+	int rc;
+
+	if (3 * g->n > (size_t)INT_MAX / 8 || g->ne > (size_t)INT_MAX / 64)
+		return lm_error_set(LM_EINVAL, "the pose graph is too large");
+	if (!(p = calloc(1, sizeof(*p))) || !(p->pos = malloc(g->n * sizeof(*p->pos)))) {
+		free(p);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	p->n = g->n;
+	p->ne = g->ne;
+	p->nf = nf;
+	p->N = 3 * (g->n - nf);
+	/* The ordering is kept for the report's bandwidth; CHOLMOD orders the
+	 * factorization itself (AMD), so loops across the whole run cost
+	 * fill, not a band as wide as the run. */
+	if ((rc = order_nodes(g, nf, p->pos, &p->hb)) < 0 || (rc = lm__cholmod_load()) < 0)
+		goto fail;
+	lm__cholmod.start(&p->cc);
+	p->started = 1;
+	p->cc.print = 0;
+	p->cc.error_handler = NULL;
+	/* A pose graph's factor is thin (a chain with loops): the supernodal
+	 * method's dense blocks are tiny, and the threaded BLAS under them
+	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
+	 * one does the same work in milliseconds. */
+	p->cc.supernodal = CHOLMOD_SIMPLICIAL;
+	p->B = lm__cholmod.zeros(p->N, 1, CHOLMOD_REAL, &p->cc);
+	if (!p->B) {
+		rc = lm_error_set(LM_ENOMEM, "out of memory");
+		goto fail;
+	}
+	if ((rc = make_pattern(&p->f, g, nf, p->pos, p->N, &p->cc)) < 0)
+		goto fail;
+	if (!(p->L = analyze_blocks(&p->f, p->N, &p->cc))) {
+		rc = p->cc.status == CHOLMOD_OUT_OF_MEMORY ?
+			lm_error_set(LM_ENOMEM, "out of memory") :
+			lm_error_set(LM_EEXTERNAL, "the pose graph's analysis failed (CHOLMOD %d)",
+				     p->cc.status);
+		goto fail;
+	}
+	*out = p;
+	return 0;
+fail:
+	lm__graph_plan_free(p);
+	return rc;
+}
+
+int lm__graph_plan_new(lm__graph_plan **out, const lm_graph *g, size_t fixed)
+{
+	size_t nf = fixed > 1 ? fixed : 1;
+
+	if (!out || !g || g->ne == 0 || g->n <= nf)
+		return lm_error_set(LM_EINVAL, "no graph to plan a solve of");
+	return plan_make(out, g, nf);
+}
+
 int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		      const lm_graph_options *options)
 {
+	return lm__graph_optimize_planned(g, report, options, NULL);
+}
+
+int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
+			       const lm_graph_options *options, lm__graph_plan *plan)
+{
 	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep = { 0 };
-	size_t *pos = NULL, hb = 0, N, k, nf;
-	double *rhs = NULL, *chi0 = NULL;
-	cholmod_common cc;
-	filler f = { NULL, NULL, NULL, NULL, NULL, 0, 0 };
-	cholmod_factor *L = NULL;
-	cholmod_dense *B = NULL;
+	size_t *pos, N, k, nf;
+	double *rhs, *chi0 = NULL;
+	cholmod_common *cc;
+	filler *f;
+	cholmod_factor *L;
+	cholmod_dense *B;
 	unsigned int it;
 	double last_step = INFINITY, last_cost = INFINITY;
-	int rc, want_cost;
+	int rc = 0, want_cost, factored = 0;
 
-	if (!g)
+	if (!g) {
+		lm__graph_plan_free(plan);
 		return lm_error_set(LM_EINVAL, "no graph given");
+	}
 	if (!options)
 		options = &defaults;
 	if (options->version != LM_GRAPH_OPTIONS_VERSION || !(options->robust_scale > 0.0) ||
-	    !(options->cost_tolerance >= 0.0))
+	    !(options->cost_tolerance >= 0.0)) {
+		lm__graph_plan_free(plan);
 		return lm_error_set(LM_EINVAL, "bad graph options");
+	}
+	nf = options->fixed_nodes > 1 ? options->fixed_nodes : 1;
+	/* A plan of another shape is no use. */
+	if (plan && (plan->n != g->n || plan->ne != g->ne || plan->nf != nf)) {
+		lm__graph_plan_free(plan);
+		plan = NULL;
+	}
 	if (g->ne == 0)
 		return lm_error_set(LM_EEMPTY, "the graph has no edge");
 	/* The cost is summed only for a cost tolerance: a log per edge. */
 	want_cost = options->cost_tolerance > 0.0;
-	nf = options->fixed_nodes > 1 ? options->fixed_nodes : 1;
 	if (g->n <= nf) {
 		if (report)
 			*report = rep; /* nothing to move: nothing done */
 		return 0;
 	}
-	if (3 * g->n > (size_t)INT_MAX / 8 || g->ne > (size_t)INT_MAX / 64)
-		return lm_error_set(LM_EINVAL, "the pose graph is too large");
-	pos = malloc(g->n * sizeof(*pos));
-	if (!pos)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	/* The ordering is kept for the report's bandwidth; CHOLMOD orders the
-	 * factorization itself (AMD), so loops across the whole run cost
-	 * fill, not a band as wide as the run. */
-	if ((rc = order_nodes(g, nf, pos, &hb)) < 0) {
-		free(pos);
+	if (!plan && (rc = plan_make(&plan, g, nf)) < 0)
 		return rc;
-	}
-	N = 3 * (g->n - nf);
-	if ((rc = lm__cholmod_load()) < 0) {
-		free(pos);
-		return rc;
-	}
-	lm__cholmod.start(&cc);
-	cc.print = 0;
-	cc.error_handler = NULL;
-	/* A pose graph's factor is thin (a chain with loops): the supernodal
-	 * method's dense blocks are tiny, and the threaded BLAS under them
-	 * spins on a busy machine (seconds for 4,000 nodes); the simplicial
-	 * one does the same work in milliseconds. */
-	cc.supernodal = CHOLMOD_SIMPLICIAL;
-	B = lm__cholmod.zeros(N, 1, CHOLMOD_REAL, &cc);
-	if (!B) {
-		rc = lm_error_set(LM_ENOMEM, "out of memory");
-		goto out;
-	}
-	if ((rc = make_pattern(&f, g, nf, pos, N, &cc)) < 0)
-		goto out;
+	pos = plan->pos;
+	N = plan->N;
+	cc = &plan->cc;
+	f = &plan->f;
+	L = plan->L;
+	B = plan->B;
 	rhs = B->x;
 	/* Each edge's χ² where the poses start: the first iteration finds
 	 * those of the edges it moves (their residuals are its own), the
@@ -613,17 +691,17 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			chi0[k] = edge_chi2(g, &g->e[k]);
 	for (it = 0; it < options->iterations; it++) {
 		double step = 0.0, *diag = NULL, cost = 0.0;
-		cholmod_sparse *A = f.A;
+		cholmod_sparse *A = f->A;
 		cholmod_dense *X;
 		/* After a small step the system barely changed: the last
 		 * factorization, with the new gradient, gives nearly the same
 		 * step (and the same answer once the steps stop). */
-		int refactor = !L || last_step > LM__GRAPH_REFACTOR_STEP;
+		int refactor = !factored || last_step > LM__GRAPH_REFACTOR_STEP;
 
-		f.k = 0;
+		f->k = 0;
 		memset(rhs, 0, N * sizeof(*rhs));
 		if (refactor) {
-			if (f.known)
+			if (f->known)
 				memset(A->x, 0, A->nzmax * sizeof(double));
 			diag = calloc(N, sizeof(*diag));
 			if (!diag) {
@@ -711,7 +789,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 							if (vi == vj)
 								diag[vi] += h;
 							else
-								add_entry(&f, vi, vj, h);
+								add_entry(f, vi, vj, h);
 						}
 					}
 				}
@@ -729,23 +807,21 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		/* A touch of damping keeps a barely constrained direction from
 		 * making the system singular. */
 		for (k = 0; refactor && k < N; k++)
-			add_entry(&f, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
+			add_entry(f, k, k, diag[k] + 1e-9 * (1.0 + fabs(diag[k])));
 		free(diag);
 		if (refactor) {
-			f.known = 1;
-			if (!L)
-				L = analyze_blocks(&f, N, &cc);
-			if (!L || !lm__cholmod.factorize(A, L, &cc) || cc.status < 0 ||
-			    L->minor < L->n) {
-				rc = cc.status == CHOLMOD_OUT_OF_MEMORY ?
+			f->known = 1;
+			factored = 1;
+			if (!lm__cholmod.factorize(A, L, cc) || cc->status < 0 || L->minor < L->n) {
+				rc = cc->status == CHOLMOD_OUT_OF_MEMORY ?
 					lm_error_set(LM_ENOMEM, "out of memory") :
 					lm_error_set(LM_EEXTERNAL,
 						     "the pose graph's system is not positive definite "
-						     "(CHOLMOD %d)", cc.status);
+						     "(CHOLMOD %d)", cc->status);
 				goto out;
 			}
 		}
-		X = lm__cholmod.solve(CHOLMOD_A, L, B, &cc);
+		X = lm__cholmod.solve(CHOLMOD_A, L, B, cc);
 		if (!X) {
 			rc = lm_error_set(LM_ENOMEM, "out of memory");
 			goto out;
@@ -758,7 +834,7 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 			g->x[k].theta = lm_angle_wrap(g->x[k].theta + d[2]);
 			step = fmax(step, fmax(fabs(d[0]), fmax(fabs(d[1]), fabs(d[2]))));
 		}
-		lm__cholmod.free_dense(&X, &cc);
+		lm__cholmod.free_dense(&X, cc);
 		rep.iterations = it + 1;
 		last_step = step;
 		if (step < options->tolerance)
@@ -774,15 +850,11 @@ int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		if (e->robust && e->w < 0.1)
 			rep.outliers++;
 	}
-	rep.bandwidth = hb;
+	rep.bandwidth = plan->hb;
 	if (report)
 		*report = rep;
 out:
-	lm__cholmod.free_factor(&L, &cc);
-	filler_free(&f, &cc);
-	lm__cholmod.free_dense(&B, &cc);
-	lm__cholmod.finish(&cc);
+	lm__graph_plan_free(plan);
 	free(chi0);
-	free(pos);
 	return rc;
 }

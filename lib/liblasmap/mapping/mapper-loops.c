@@ -62,6 +62,8 @@ void lm__loops_free(lm_mapper *m)
 	m->graph = NULL;
 	lm_graph_free(m->spare);
 	m->spare = NULL;
+	lm__graph_plan_free(m->plan);
+	m->plan = NULL;
 	free(m->cand);
 	m->cand = NULL;
 }
@@ -504,21 +506,21 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
  * millimetre (and 0.06°): the solve is warm-started and redone as loops
  * come; the kits' and the office run's errors are the same as with
  * 0.01 mm, and Intel's solves cost 13 % less. */
-static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed)
+static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed, lm__graph_plan *plan)
 {
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	go.cost_tolerance = LM__LOOP_SOLVE_COST_TOLERANCE;
 	go.fixed_nodes = fixed;
-	return lm_graph_optimize(g, rep, &go);
+	return lm__graph_optimize_planned(g, rep, &go, plan);
 }
 
 static void *solver_main(void *arg)
 {
 	lm_mapper *m = arg;
 
-	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
+	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, NULL);
 	return NULL;
 }
 
@@ -589,10 +591,12 @@ static int finish_solve(lm_mapper *m, size_t i)
 
 	if (carry)
 		g_fix = lm_pose_compose(&m->fix, &m->traj[m->fix_i].pose);
-	if (m->pending_threaded)
+	if (m->pending_threaded) {
 		pthread_join(m->solver, NULL);
-	else
-		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
+	} else {
+		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, m->plan);
+		m->plan = NULL; /* taken */
+	}
 	m->pending_threaded = 0;
 	m->solves++;
 	m->fixed = 0;
@@ -719,6 +723,13 @@ int lm__loops_finish(lm_mapper *m)
 		if (rc < 0)
 			return rc;
 	}
+	/* Loop edges came since the solve in flight: the last solve follows
+	 * it, of the graph whose shape is final now. Its plan is made while
+	 * that solve's thread ends (the answer the same: it depends on the
+	 * shape alone); a plan that cannot be made is the solve's to make. */
+	if (m->pending && m->pending_threaded && m->new_edges &&
+	    lm__graph_plan_new(&m->plan, m->graph, 1) < 0)
+		m->plan = NULL;
 	if (m->pending && (solved = finish_solve(m, m->n - 1)) < 0)
 		return solved;
 	if (m->new_edges) {

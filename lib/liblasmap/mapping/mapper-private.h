@@ -272,6 +272,10 @@ typedef struct lm__step_ahead {
 	lm_align_result r;
 } lm__step_ahead;
 
+/* A solve's work on the graph's shape alone: the unknowns' order, the
+ * system's pattern and the factor's analysis (graph.c). */
+typedef struct lm__graph_plan lm__graph_plan;
+
 struct lm_mapper {
 	lm_mapper_options o;
 	const lm__step_ahead *ahead; /* this step's, during lm_mapper_add_with_view() */
@@ -332,6 +336,8 @@ struct lm_mapper {
 	lm_graph *pending;      /* the copy being solved, or NULL */
 	lm_graph *spare;        /* the last solved copy, its weights taken
 				 * back: the next one (lm__graph_refresh()) */
+	lm__graph_plan *plan;   /* the last solve's, made while the solve in
+				 * flight ends (lm__loops_finish()) */
 	size_t pending_fixed;   /* the nodes its solve holds (1: a full solve) */
 	size_t last_at;         /* the newest node the last solve moved */
 	size_t full_n;          /* the nodes the last full solve moved, or 0 */
@@ -353,6 +359,19 @@ int lm__graph_copy(lm_graph **out, const lm_graph *g);
  * the edges added since, not all of them again. 0 or LM_ENOMEM (copy
  * then as it was). */
 int lm__graph_refresh(lm_graph *copy, const lm_graph *g);
+/* A solve's work on the graph's shape alone (graph.c). */
+/* The plan of a solve of g holding its first fixed nodes (node 0 at
+ * least), as its nodes and edges are now. 0, LM_EINVAL (no edge, or
+ * nothing to move), LM_ENOTFOUND (nodes not connected to the held
+ * ones), LM_ENOMEM, LM_EEXTERNAL. */
+int lm__graph_plan_new(lm__graph_plan **out, const lm_graph *g, size_t fixed);
+void lm__graph_plan_free(lm__graph_plan *p);
+/* lm_graph_optimize() with plan, made for g's nodes and edges as they
+ * are and options' fixed nodes, or NULL; plan is taken (and freed),
+ * and one of another shape ignored. The answer is the same bit for bit:
+ * only when the work on the shape is done differs. */
+int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
+			       const lm_graph_options *options, lm__graph_plan *plan);
 /* The robust edges' weights of solved, a copy of g made earlier, into
  * g's first edges: a solve that holds some nodes leaves the weights of
  * the edges between them as the last solve that moved them made them,
