@@ -359,7 +359,6 @@ int lm__graph_copy(lm_graph **out, const lm_graph *g);
  * the edges added since, not all of them again. 0 or LM_ENOMEM (copy
  * then as it was). */
 int lm__graph_refresh(lm_graph *copy, const lm_graph *g);
-/* A solve's work on the graph's shape alone (graph.c). */
 /* The plan of a solve of g holding its first fixed nodes (node 0 at
  * least), as its nodes and edges are now. 0, LM_EINVAL (no edge, or
  * nothing to move), LM_ENOTFOUND (nodes not connected to the held
