@@ -552,6 +552,25 @@ START_TEST(test_report_counts_held_edges)
 }
 END_TEST
 
+/* more nodes after g's last, at *p on: 0.5 m steps that wobble, a
+ * robust loop 20 nodes back from every seventh node, a false one from
+ * every 21st. */
+static void grow_line(lm_graph *g, lm_pose *p, size_t more)
+{
+	const lm_pose z = { 0.5, 0, 0 }, wrong = { 2.0, -1.0, 0.7 };
+	size_t i, n0 = lm_graph_size(g);
+
+	for (i = n0; i < n0 + more; i++) {
+		*p = lm_pose_compose(p, &z);
+		p->y += 0.01 * (double)(i % 3);
+		ck_assert_int_eq(lm_graph_add_node(g, p), 0);
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, ODO_INFO, 0), 0);
+		if (i % 7 == 0)
+			ck_assert_int_eq(lm_graph_add_edge(g, i - 20, i, i % 21 ? &z : &wrong,
+							   LOOP_INFO, 1), 0);
+	}
+}
+
 /* A solved copy, its weights taken back, refreshed from the graph that
  * grew since (nodes, chain and robust loop edges, one of them false, and
  * poses moved) is the graph's copy as lm__graph_copy() makes it: the two
@@ -561,9 +580,9 @@ START_TEST(test_refreshed_copy)
 	enum { N = 30, MORE = 40 };
 	lm_graph *c, *fresh;
 	lm_graph_report ra, rb;
-	lm_pose z = { 0.5, 0, 0 }, p, wrong = { 2.0, -1.0, 0.7 };
+	lm_pose p;
 	lm_graph *g = line_with_false_loop(N, &p);
-	size_t i, k, round;
+	size_t k, round;
 
 	ck_assert_int_eq(lm__graph_copy(&c, g), 0);
 	for (round = 0; round < 2; round++) {
@@ -579,15 +598,7 @@ START_TEST(test_refreshed_copy)
 				q.x += 0.05;
 			lm_graph_set_pose(g, k, &q);
 		}
-		for (i = n0; i < n0 + MORE; i++) {
-			p = lm_pose_compose(&p, &z);
-			p.y += 0.01 * (double)(i % 3);
-			ck_assert_int_eq(lm_graph_add_node(g, &p), 0);
-			ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, ODO_INFO, 0), 0);
-			if (i % 7 == 0)
-				ck_assert_int_eq(lm_graph_add_edge(g, i - 20, i, i % 21 ? &z : &wrong,
-								   LOOP_INFO, 1), 0);
-		}
+		grow_line(g, &p, MORE);
 		ck_assert_int_eq(lm__graph_refresh(c, g), 0);
 		ck_assert_int_eq(lm__graph_copy(&fresh, g), 0);
 		ck_assert_uint_eq(lm_graph_size(c), lm_graph_size(g));
@@ -622,6 +633,28 @@ static void assert_equal_poses(const lm_graph *a, const lm_graph *b)
 	}
 }
 
+/* g solved twice on copies, with lm__graph_optimize_planned(plan,
+ * report_chi2) into *ra and lm_graph_optimize() into *rb: the same poses,
+ * bit for bit, in as many iterations (more than one), the same outliers
+ * and bandwidth. */
+static void solve_both_ways(const lm_graph *g, const lm_graph_options *go, lm__graph_plan *plan,
+			    int report_chi2, lm_graph_report *ra, lm_graph_report *rb)
+{
+	lm_graph *a, *b;
+
+	ck_assert_int_eq(lm__graph_copy(&a, g), 0);
+	ck_assert_int_eq(lm__graph_copy(&b, g), 0);
+	ck_assert_int_eq(lm__graph_optimize_planned(a, ra, go, plan, report_chi2), 0);
+	ck_assert_int_eq(lm_graph_optimize(b, rb, go), 0);
+	ck_assert_uint_gt(ra->iterations, 1);
+	ck_assert_uint_eq(ra->iterations, rb->iterations);
+	ck_assert_uint_eq(ra->outliers, rb->outliers);
+	ck_assert_uint_eq(ra->bandwidth, rb->bandwidth);
+	assert_equal_poses(a, b);
+	lm_graph_free(a);
+	lm_graph_free(b);
+}
+
 /* A solve with its plan made beforehand, of the graph's shape, before
  * its poses moved (as the mapper makes the last solve's while the one
  * in flight ends): the same poses and report, bit for bit, as a solve
@@ -630,7 +663,7 @@ static void assert_equal_poses(const lm_graph *a, const lm_graph *b)
 START_TEST(test_planned_solve)
 {
 	enum { SIDE = 8, N = 8 * SIDE };
-	lm_graph *g, *a, *b, *e;
+	lm_graph *g, *e;
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report ra, rb;
 	lm__graph_plan *plan;
@@ -656,17 +689,8 @@ START_TEST(test_planned_solve)
 			p.theta += 0.01 * (double)round;
 			lm_graph_set_pose(g, i, &p);
 		}
-		ck_assert_int_eq(lm__graph_copy(&a, g), 0);
-		ck_assert_int_eq(lm__graph_copy(&b, g), 0);
-		ck_assert_int_eq(lm__graph_optimize_planned(a, &ra, &go, plan), 0);
-		ck_assert_int_eq(lm_graph_optimize(b, &rb, &go), 0);
-		ck_assert_uint_gt(ra.iterations, 1);
-		ck_assert_uint_eq(ra.iterations, rb.iterations);
-		ck_assert_uint_eq(ra.bandwidth, rb.bandwidth);
+		solve_both_ways(g, &go, plan, 1, &ra, &rb);
 		ck_assert(ra.chi2_before == rb.chi2_before && ra.chi2_after == rb.chi2_after);
-		assert_equal_poses(a, b);
-		lm_graph_free(a);
-		lm_graph_free(b);
 	}
 	ck_assert_int_eq(lm__graph_plan_new(&plan, g, N + 1), LM_EINVAL);
 	ck_assert_int_eq(lm_graph_new(&e, 3), 0);
@@ -674,9 +698,35 @@ START_TEST(test_planned_solve)
 	ck_assert_int_eq(lm__graph_plan_new(NULL, g, 1), LM_EINVAL);
 	/* Taken even when the call fails. */
 	ck_assert_int_eq(lm__graph_plan_new(&plan, g, 1), 0);
-	ck_assert_int_eq(lm__graph_optimize_planned(NULL, NULL, NULL, plan), LM_EINVAL);
+	ck_assert_int_eq(lm__graph_optimize_planned(NULL, NULL, NULL, plan, 1), LM_EINVAL);
 	lm__graph_plan_free(NULL);
 	lm_graph_free(e);
+	lm_graph_free(g);
+}
+END_TEST
+
+/* A solve that leaves the χ² report out moves the poses as one that
+ * makes it, bit for bit, in as many iterations and with the same
+ * outliers (the cost tolerance deciding, robust edges, held nodes or
+ * none); its χ² are NAN. */
+START_TEST(test_solve_without_chi2)
+{
+	enum { N = 40, MORE = 30 };
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report ra, rb;
+	lm_pose p;
+	lm_graph *g = line_with_false_loop(N, &p);
+	size_t held;
+
+	grow_line(g, &p, MORE);
+	go.cost_tolerance = 1e-4;
+	for (held = 1; held <= N; held += N - 1) {
+		go.fixed_nodes = held;
+		solve_both_ways(g, &go, NULL, 0, &ra, &rb);
+		ck_assert(isnan(ra.chi2_before) && isnan(ra.chi2_after));
+		ck_assert(rb.chi2_after < rb.chi2_before);
+	}
+	ck_assert_uint_ge(rb.outliers, 1);
 	lm_graph_free(g);
 }
 END_TEST
@@ -886,6 +936,7 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_report_counts_held_edges);
 	tcase_add_test(tc, test_refreshed_copy);
 	tcase_add_test(tc, test_planned_solve);
+	tcase_add_test(tc, test_solve_without_chi2);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
 	tcase_add_test(tc, test_block_order);

@@ -625,11 +625,12 @@ int lm__graph_plan_new(lm__graph_plan **out, const lm_graph *g, size_t fixed)
 int lm_graph_optimize(lm_graph *g, lm_graph_report *report,
 		      const lm_graph_options *options)
 {
-	return lm__graph_optimize_planned(g, report, options, NULL);
+	return lm__graph_optimize_planned(g, report, options, NULL, 1);
 }
 
 int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
-			       const lm_graph_options *options, lm__graph_plan *plan)
+			       const lm_graph_options *options, lm__graph_plan *plan,
+			       int report_chi2)
 {
 	static const lm_graph_options defaults = LM_GRAPH_OPTIONS_INIT;
 	lm_graph_report rep = { 0 };
@@ -681,12 +682,11 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
 	/* Each edge's χ² where the poses start: the first iteration finds
 	 * those of the edges it moves (their residuals are its own), the
 	 * held edges' are kept for the report's after, as held they stay. */
-	chi0 = malloc(g->ne * sizeof(*chi0));
-	if (!chi0) {
+	if (report_chi2 && !(chi0 = malloc(g->ne * sizeof(*chi0)))) {
 		rc = lm_error_set(LM_ENOMEM, "out of memory");
 		goto out;
 	}
-	if (options->iterations == 0)
+	if (chi0 && options->iterations == 0)
 		for (k = 0; k < g->ne; k++)
 			chi0[k] = edge_chi2(g, &g->e[k]);
 	for (it = 0; it < options->iterations; it++) {
@@ -717,7 +717,7 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
 			int s, t, i, j, l;
 
 			if (e->a < nf && e->b < nf) {
-				if (it == 0)
+				if (it == 0 && chi0)
 					chi0[k] = edge_chi2(g, e);
 				continue; /* held at both ends: nothing to move */
 			}
@@ -725,15 +725,15 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
 			if (e->robust) {
 				double q = chi2(e, r), c = options->robust_scale;
 
-				if (it == 0)
+				if (it == 0 && chi0)
 					chi0[k] = q;
 				e->w = 1.0 / (1.0 + q / (c * c));
 				if (want_cost)
 					cost += c * c * log1p(q / (c * c));
-			} else if (want_cost || it == 0) {
+			} else if (want_cost || (it == 0 && chi0)) {
 				double q = chi2(e, r);
 
-				if (it == 0)
+				if (it == 0 && chi0)
 					chi0[k] = q;
 				cost += q;
 			}
@@ -795,7 +795,7 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
 				}
 			}
 		}
-		if (it == 0)
+		if (it == 0 && chi0)
 			for (k = 0; k < g->ne; k++)
 				rep.chi2_before += chi0[k];
 		/* The cost where the last step left the poses. */
@@ -840,16 +840,19 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
 		if (step < options->tolerance)
 			break;
 	}
-	if (options->iterations == 0)
+	if (chi0 && options->iterations == 0)
 		for (k = 0; k < g->ne; k++)
 			rep.chi2_before += chi0[k];
 	for (k = 0; k < g->ne; k++) {
 		const edge *e = &g->e[k];
 
-		rep.chi2_after += e->a < nf && e->b < nf ? chi0[k] : edge_chi2(g, e);
+		if (chi0)
+			rep.chi2_after += e->a < nf && e->b < nf ? chi0[k] : edge_chi2(g, e);
 		if (e->robust && e->w < 0.1)
 			rep.outliers++;
 	}
+	if (!chi0)
+		rep.chi2_before = rep.chi2_after = NAN;
 	rep.bandwidth = plan->hb;
 	if (report)
 		*report = rep;

@@ -513,7 +513,8 @@ static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed, lm__graph_p
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	go.cost_tolerance = LM__LOOP_SOLVE_COST_TOLERANCE;
 	go.fixed_nodes = fixed;
-	return lm__graph_optimize_planned(g, rep, &go, plan);
+	/* The mapper reads the outliers only: no χ² report. */
+	return lm__graph_optimize_planned(g, rep, &go, plan, 0);
 }
 
 static void *solver_main(void *arg)

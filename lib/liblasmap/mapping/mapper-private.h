@@ -368,9 +368,12 @@ void lm__graph_plan_free(lm__graph_plan *p);
 /* lm_graph_optimize() with plan, made for g's nodes and edges as they
  * are and options' fixed nodes, or NULL; plan is taken (and freed),
  * and one of another shape ignored. The answer is the same bit for bit:
- * only when the work on the shape is done differs. */
+ * only when the work on the shape is done differs. report_chi2 0 leaves
+ * the report's χ² before and after out (NAN), a pass over the edges, for
+ * a caller that reads only its iterations and outliers. */
 int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
-			       const lm_graph_options *options, lm__graph_plan *plan);
+			       const lm_graph_options *options, lm__graph_plan *plan,
+			       int report_chi2);
 /* The robust edges' weights of solved, a copy of g made earlier, into
  * g's first edges: a solve that holds some nodes leaves the weights of
  * the edges between them as the last solve that moved them made them,
