@@ -459,6 +459,278 @@ START_TEST(test_held_outlier_counted)
 }
 END_TEST
 
+/* Σ eᵀΩe over the edges at the graph's poses, from their definition (b
+ * in a's frame less z), for the report to be checked against. */
+static double graph_chi2(const lm_graph *g, size_t ne, const size_t (*ends)[2],
+			 const lm_pose *z, const double (*info)[9])
+{
+	double sum = 0.0;
+	size_t k;
+
+	for (k = 0; k < ne; k++) {
+		lm_pose a = lm_graph_pose(g, ends[k][0]), b = lm_graph_pose(g, ends[k][1]);
+		lm_pose d = lm_pose_between(&a, &b);
+		double r[3] = { d.x - z[k].x, d.y - z[k].y, lm_angle_wrap(d.theta - z[k].theta) };
+		int i, j;
+
+		for (i = 0; i < 3; i++)
+			for (j = 0; j < 3; j++)
+				sum += r[i] * info[k][3 * i + j] * r[j];
+	}
+	return sum;
+}
+
+/* The report's χ² before and after count every edge, those between held
+ * nodes too (their residuals found once, as the poses they join stay):
+ * a lap of odometry with loops, its first half held and off its solved
+ * place (so the held edges' χ² is far from 0), against the sums made
+ * from the edges' definition; with no iteration, before and after alike. */
+START_TEST(test_report_counts_held_edges)
+{
+	enum { SIDE = 6, LAP = 4 * SIDE, NE = 2 * LAP };
+	lm_graph *g;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report rep;
+	lm_pose p = { 0, 0, 0 }, z[NE];
+	size_t ends[NE][2], ne = 0, i, held = LAP / 2;
+	double info[NE][9], before, after, held_part = 0.0;
+	unsigned int iters;
+
+	tu_seed(23);
+	ck_assert_int_eq(lm_graph_new(&g, LAP + 1), 0);
+	for (i = 1; i <= LAP; i++) {
+		lm_pose step = odometry_step(i, SIDE, 0.03, 1.5);
+
+		p = lm_pose_compose(&p, &step);
+		lm_graph_set_pose(g, i, &p);
+		ends[ne][0] = i - 1;
+		ends[ne][1] = i;
+		z[ne] = odometry_step(i, SIDE, 0.0, 0.0);
+		memcpy(info[ne], ODO_INFO, sizeof(ODO_INFO));
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z[ne], info[ne], 0), 0);
+		ne++;
+		/* A loop back to the held half from every fourth node. */
+		if (i % 4 == 0 && i > 4) {
+			size_t j = (i / 2) % held;
+			lm_pose a = true_pose(j, SIDE), b = true_pose(i, SIDE);
+
+			ends[ne][0] = j;
+			ends[ne][1] = i;
+			z[ne] = lm_pose_between(&a, &b);
+			memcpy(info[ne], LOOP_INFO, sizeof(LOOP_INFO));
+			ck_assert_int_eq(lm_graph_add_edge(g, j, i, &z[ne], info[ne], 0), 0);
+			ne++;
+		}
+	}
+	for (i = 0; i < ne; i++)
+		if (ends[i][0] < held && ends[i][1] < held)
+			held_part += graph_chi2(g, 1, (const size_t (*)[2])&ends[i], &z[i], (const double (*)[9])&info[i]);
+	ck_assert_double_gt(held_part, 1.0);
+	for (iters = 0; iters <= 1; iters++) {
+		lm_graph *c;
+
+		ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+		before = graph_chi2(c, ne, (const size_t (*)[2])ends, z, (const double (*)[9])info);
+		go.fixed_nodes = held;
+		go.iterations = iters ? 20 : 0;
+		ck_assert_int_eq(lm_graph_optimize(c, &rep, &go), 0);
+		after = graph_chi2(c, ne, (const size_t (*)[2])ends, z, (const double (*)[9])info);
+		ck_assert_double_eq_tol(rep.chi2_before, before, 1e-9 * before);
+		ck_assert_double_eq_tol(rep.chi2_after, after, 1e-9 * before);
+		if (iters) {
+			ck_assert_uint_gt(rep.iterations, 1);
+			/* The solve lowered what it could move, not the held part. */
+			ck_assert_double_lt(after, before);
+			ck_assert_double_gt(after, held_part);
+		} else {
+			ck_assert_uint_eq(rep.iterations, 0);
+			ck_assert(rep.chi2_after == rep.chi2_before);
+		}
+		lm_graph_free(c);
+	}
+	lm_graph_free(g);
+}
+END_TEST
+
+/* more nodes after g's last, at *p on: 0.5 m steps that wobble, a
+ * robust loop 20 nodes back from every seventh node, a false one from
+ * every 21st. */
+static void grow_line(lm_graph *g, lm_pose *p, size_t more)
+{
+	const lm_pose z = { 0.5, 0, 0 }, wrong = { 2.0, -1.0, 0.7 };
+	size_t i, n0 = lm_graph_size(g);
+
+	for (i = n0; i < n0 + more; i++) {
+		*p = lm_pose_compose(p, &z);
+		p->y += 0.01 * (double)(i % 3);
+		ck_assert_int_eq(lm_graph_add_node(g, p), 0);
+		ck_assert_int_eq(lm_graph_add_edge(g, i - 1, i, &z, ODO_INFO, 0), 0);
+		if (i % 7 == 0)
+			ck_assert_int_eq(lm_graph_add_edge(g, i - 20, i, i % 21 ? &z : &wrong,
+							   LOOP_INFO, 1), 0);
+	}
+}
+
+/* A solved copy, its weights taken back, refreshed from the graph that
+ * grew since (nodes, chain and robust loop edges, one of them false, and
+ * poses moved) is the graph's copy as lm__graph_copy() makes it: the two
+ * solve to the same poses and report, bit for bit, twice over. */
+START_TEST(test_refreshed_copy)
+{
+	enum { N = 30, MORE = 40 };
+	lm_graph *c, *fresh;
+	lm_graph_report ra, rb;
+	lm_pose p;
+	lm_graph *g = line_with_false_loop(N, &p);
+	size_t k, round;
+
+	ck_assert_int_eq(lm__graph_copy(&c, g), 0);
+	for (round = 0; round < 2; round++) {
+		size_t n0 = lm_graph_size(g);
+
+		ck_assert_int_eq(lm_graph_optimize(c, &ra, NULL), 0);
+		lm__graph_take_weights(g, c);
+		/* The solved poses back, some of them moved again. */
+		for (k = 0; k < n0; k++) {
+			lm_pose q = lm_graph_pose(c, k);
+
+			if (k % 5 == 3)
+				q.x += 0.05;
+			lm_graph_set_pose(g, k, &q);
+		}
+		grow_line(g, &p, MORE);
+		ck_assert_int_eq(lm__graph_refresh(c, g), 0);
+		ck_assert_int_eq(lm__graph_copy(&fresh, g), 0);
+		ck_assert_uint_eq(lm_graph_size(c), lm_graph_size(g));
+		ck_assert_uint_eq(lm_graph_edges(c), lm_graph_edges(g));
+		ck_assert_int_eq(lm_graph_optimize(c, &ra, NULL), 0);
+		ck_assert_int_eq(lm_graph_optimize(fresh, &rb, NULL), 0);
+		ck_assert_uint_eq(ra.iterations, rb.iterations);
+		ck_assert_uint_eq(ra.outliers, rb.outliers);
+		ck_assert(ra.chi2_before == rb.chi2_before && ra.chi2_after == rb.chi2_after);
+		for (k = 0; k < lm_graph_size(g); k++) {
+			lm_pose u = lm_graph_pose(c, k), v = lm_graph_pose(fresh, k);
+
+			ck_assert(u.x == v.x && u.y == v.y && u.theta == v.theta);
+		}
+		lm_graph_free(fresh);
+	}
+	lm_graph_free(c);
+	lm_graph_free(g);
+}
+END_TEST
+
+/* Nodes 0..n of a and b the same, bit for bit. */
+static void assert_equal_poses(const lm_graph *a, const lm_graph *b)
+{
+	size_t k;
+
+	ck_assert_uint_eq(lm_graph_size(a), lm_graph_size(b));
+	for (k = 0; k < lm_graph_size(a); k++) {
+		lm_pose u = lm_graph_pose(a, k), v = lm_graph_pose(b, k);
+
+		ck_assert(u.x == v.x && u.y == v.y && u.theta == v.theta);
+	}
+}
+
+/* g solved twice on copies, with lm__graph_optimize_planned(plan,
+ * report_chi2) into *ra and lm_graph_optimize() into *rb: the same poses,
+ * bit for bit, in as many iterations (more than one), the same outliers
+ * and bandwidth. */
+static void solve_both_ways(const lm_graph *g, const lm_graph_options *go, lm__graph_plan *plan,
+			    int report_chi2, lm_graph_report *ra, lm_graph_report *rb)
+{
+	lm_graph *a, *b;
+
+	ck_assert_int_eq(lm__graph_copy(&a, g), 0);
+	ck_assert_int_eq(lm__graph_copy(&b, g), 0);
+	ck_assert_int_eq(lm__graph_optimize_planned(a, ra, go, plan, report_chi2), 0);
+	ck_assert_int_eq(lm_graph_optimize(b, rb, go), 0);
+	ck_assert_uint_gt(ra->iterations, 1);
+	ck_assert_uint_eq(ra->iterations, rb->iterations);
+	ck_assert_uint_eq(ra->outliers, rb->outliers);
+	ck_assert_uint_eq(ra->bandwidth, rb->bandwidth);
+	assert_equal_poses(a, b);
+	lm_graph_free(a);
+	lm_graph_free(b);
+}
+
+/* A solve with its plan made beforehand, of the graph's shape, before
+ * its poses moved (as the mapper makes the last solve's while the one
+ * in flight ends): the same poses and report, bit for bit, as a solve
+ * making its own. A plan of another shape (an edge added since, other
+ * nodes held) is ignored; a graph with nothing to solve has no plan. */
+START_TEST(test_planned_solve)
+{
+	enum { SIDE = 8, N = 8 * SIDE };
+	lm_graph *g, *e;
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report ra, rb;
+	lm__graph_plan *plan;
+	lm_pose p = { 0, 0, 0 }, z = { 0.5, 0, 0 };
+	size_t i, round;
+
+	tu_seed(29);
+	ck_assert_int_eq(lm_graph_new(&g, N + 1), 0);
+	for (i = 1; i <= N; i++) {
+		lm_pose step = odometry_step(i, SIDE, 0.02, 0.7);
+
+		p = lm_pose_compose(&p, &step);
+		add_lap_edges(g, i, &step, SIDE);
+	}
+	for (round = 0; round < 3; round++) {
+		go.fixed_nodes = round == 2 ? 5 : 1;
+		ck_assert_int_eq(lm__graph_plan_new(&plan, g, 1), 0);
+		if (round == 1) /* the shape changes after the plan */
+			ck_assert_int_eq(lm_graph_add_edge(g, 3, N - 3, &z, LOOP_INFO, 1), 0);
+		/* The poses move after the plan. */
+		for (i = 1, p.x = p.y = p.theta = 0.0; i <= N; i++) {
+			p = lm_pose_compose(&p, &z);
+			p.theta += 0.01 * (double)round;
+			lm_graph_set_pose(g, i, &p);
+		}
+		solve_both_ways(g, &go, plan, 1, &ra, &rb);
+		ck_assert(ra.chi2_before == rb.chi2_before && ra.chi2_after == rb.chi2_after);
+	}
+	ck_assert_int_eq(lm__graph_plan_new(&plan, g, N + 1), LM_EINVAL);
+	ck_assert_int_eq(lm_graph_new(&e, 3), 0);
+	ck_assert_int_eq(lm__graph_plan_new(&plan, e, 1), LM_EINVAL);
+	ck_assert_int_eq(lm__graph_plan_new(NULL, g, 1), LM_EINVAL);
+	/* Taken even when the call fails. */
+	ck_assert_int_eq(lm__graph_plan_new(&plan, g, 1), 0);
+	ck_assert_int_eq(lm__graph_optimize_planned(NULL, NULL, NULL, plan, 1), LM_EINVAL);
+	lm__graph_plan_free(NULL);
+	lm_graph_free(e);
+	lm_graph_free(g);
+}
+END_TEST
+
+/* A solve that leaves the χ² report out moves the poses as one that
+ * makes it, bit for bit, in as many iterations and with the same
+ * outliers (the cost tolerance deciding, robust edges, held nodes or
+ * none); its χ² are NAN. */
+START_TEST(test_solve_without_chi2)
+{
+	enum { N = 40, MORE = 30 };
+	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
+	lm_graph_report ra, rb;
+	lm_pose p;
+	lm_graph *g = line_with_false_loop(N, &p);
+	size_t held;
+
+	grow_line(g, &p, MORE);
+	go.cost_tolerance = 1e-4;
+	for (held = 1; held <= N; held += N - 1) {
+		go.fixed_nodes = held;
+		solve_both_ways(g, &go, NULL, 0, &ra, &rb);
+		ck_assert(isnan(ra.chi2_before) && isnan(ra.chi2_after));
+		ck_assert(rb.chi2_after < rb.chi2_before);
+	}
+	ck_assert_uint_ge(rb.outliers, 1);
+	lm_graph_free(g);
+}
+END_TEST
+
 START_TEST(test_errors)
 {
 	lm_graph *g = (lm_graph *)0x1;
@@ -661,6 +933,10 @@ static Suite *graph_suite(void)
 	tcase_add_test(tc, test_cost_tolerance);
 	tcase_add_test(tc, test_held_nodes);
 	tcase_add_test(tc, test_held_outlier_counted);
+	tcase_add_test(tc, test_report_counts_held_edges);
+	tcase_add_test(tc, test_refreshed_copy);
+	tcase_add_test(tc, test_planned_solve);
+	tcase_add_test(tc, test_solve_without_chi2);
 	tcase_add_test(tc, test_errors);
 	tcase_add_test(tc, test_cholmod_on_first_solve);
 	tcase_add_test(tc, test_block_order);

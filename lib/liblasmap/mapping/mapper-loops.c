@@ -60,6 +60,10 @@ void lm__loops_free(lm_mapper *m)
 	lm__pindex_free(&m->index);
 	lm_graph_free(m->graph);
 	m->graph = NULL;
+	lm_graph_free(m->spare);
+	m->spare = NULL;
+	lm__graph_plan_free(m->plan);
+	m->plan = NULL;
 	free(m->cand);
 	m->cand = NULL;
 }
@@ -502,21 +506,22 @@ static int apply(lm_mapper *m, const lm__loop_job *job)
  * millimetre (and 0.06°): the solve is warm-started and redone as loops
  * come; the kits' and the office run's errors are the same as with
  * 0.01 mm, and Intel's solves cost 13 % less. */
-static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed)
+static int optimize(lm_graph *g, lm_graph_report *rep, size_t fixed, lm__graph_plan *plan)
 {
 	lm_graph_options go = LM_GRAPH_OPTIONS_INIT;
 
 	go.tolerance = LM__LOOP_SOLVE_TOLERANCE;
 	go.cost_tolerance = LM__LOOP_SOLVE_COST_TOLERANCE;
 	go.fixed_nodes = fixed;
-	return lm_graph_optimize(g, rep, &go);
+	/* The mapper reads the outliers only: no χ² report. */
+	return lm__graph_optimize_planned(g, rep, &go, plan, 0);
 }
 
 static void *solver_main(void *arg)
 {
 	lm_mapper *m = arg;
 
-	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
+	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, NULL);
 	return NULL;
 }
 
@@ -547,8 +552,15 @@ static int start_solve(lm_mapper *m, size_t i, int threaded, int last)
 {
 	int rc;
 
-	if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0)
+	/* The last solve's copy is the graph's but for what came since. */
+	if (m->spare) {
+		if ((rc = lm__graph_refresh(m->spare, m->graph)) < 0)
+			return rc;
+		m->pending = m->spare;
+		m->spare = NULL;
+	} else if ((rc = lm__graph_copy(&m->pending, m->graph)) < 0) {
 		return rc;
+	}
 	m->pending_at = i;
 	m->pending_fixed = solve_fixed(m, i, last);
 	m->pending_anchor = m->newest_loop;
@@ -580,10 +592,12 @@ static int finish_solve(lm_mapper *m, size_t i)
 
 	if (carry)
 		g_fix = lm_pose_compose(&m->fix, &m->traj[m->fix_i].pose);
-	if (m->pending_threaded)
+	if (m->pending_threaded) {
 		pthread_join(m->solver, NULL);
-	else
-		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed);
+	} else {
+		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, m->plan);
+		m->plan = NULL; /* taken */
+	}
 	m->pending_threaded = 0;
 	m->solves++;
 	m->fixed = 0;
@@ -594,7 +608,9 @@ static int finish_solve(lm_mapper *m, size_t i)
 	}
 	new_at = lm_graph_pose(m->pending, at);
 	lm__graph_take_weights(m->graph, m->pending);
-	for (k = 0; k <= i; k++) {
+	/* The nodes the solve held are where the last solve put them, in
+	 * the trajectory, the map, the index and the graph alike. */
+	for (k = m->pending_fixed; k <= i; k++) {
 		lm_pose p;
 
 		if (k <= at) {
@@ -632,7 +648,10 @@ static int finish_solve(lm_mapper *m, size_t i)
 	memset(m->cov[from], 0, sizeof(m->cov[from]));
 	for (k = from + 1; k <= i; k++)
 		propagate(m, k);
-	drop_pending(m);
+	/* Its weights are the graph's now: kept for the next solve. */
+	lm_graph_free(m->spare);
+	m->spare = m->pending;
+	m->pending = NULL;
 	return 1;
 }
 
@@ -705,6 +724,13 @@ int lm__loops_finish(lm_mapper *m)
 		if (rc < 0)
 			return rc;
 	}
+	/* Loop edges came since the solve in flight: the last solve follows
+	 * it, of the graph whose shape is final now. Its plan is made while
+	 * that solve's thread ends (the answer the same: it depends on the
+	 * shape alone); a plan that cannot be made is the solve's to make. */
+	if (m->pending && m->pending_threaded && m->new_edges &&
+	    lm__graph_plan_new(&m->plan, m->graph, 1) < 0)
+		m->plan = NULL;
 	if (m->pending && (solved = finish_solve(m, m->n - 1)) < 0)
 		return solved;
 	if (m->new_edges) {
