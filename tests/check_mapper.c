@@ -768,6 +768,22 @@ static int cmp_size(const void *a, const void *b)
 
 /* The grid over the poses finds exactly the poses a brute-force search
  * finds, after the poses moved, for small and huge discs. */
+/* lm__pindex_oldest()'s visitor for the test: the ids into out, until
+ * max of them. */
+typedef struct collect {
+	size_t *out, max, n;
+} collect;
+
+static int collect_id(void *ctx, size_t id)
+{
+	collect *c = ctx;
+
+	if (c->n > 0)
+		ck_assert_uint_gt(id, c->out[c->n - 1]);
+	c->out[c->n++] = id;
+	return c->n < c->max;
+}
+
 START_TEST(test_index_against_brute_force)
 {
 	enum { NP = 3000, NQ = 400 };
@@ -830,6 +846,21 @@ START_TEST(test_index_against_brute_force)
 		ck_assert_mem_eq(got, want, n * sizeof(*got));
 		/* A short output takes the count all the same. */
 		ck_assert_uint_eq(lm__pindex_within(&ix, qx, qy, r, limit, got, 1), nb);
+		/* Oldest first: the same nodes, by number; and a visitor that
+		 * stops early has seen the oldest ones. */
+		{
+			collect c = { got, NP, 0 };
+			size_t stop = nb / 3;
+
+			ck_assert_int_eq(lm__pindex_oldest(&ix, qx, qy, r, limit, collect_id, &c), 0);
+			ck_assert_uint_eq(c.n, nb);
+			ck_assert_mem_eq(got, want, nb * sizeof(*got));
+			c.n = 0;
+			c.max = stop + 1;
+			ck_assert_int_eq(lm__pindex_oldest(&ix, qx, qy, r, limit, collect_id, &c), 0);
+			ck_assert_uint_eq(c.n, nb < stop + 1 ? nb : stop + 1);
+			ck_assert_mem_eq(got, want, c.n * sizeof(*got));
+		}
 	}
 	{
 		size_t one;
@@ -885,10 +916,11 @@ static size_t choose_by_scanning(size_t *chosen, size_t tries, const size_t *can
 	return nchosen;
 }
 
-/* lm__loop_choose() chooses what the first version chose, in the same
- * order, on candidate sets in any order: visits of every length, gaps
- * around LOOP_GAP, and ties (poses on a lattice, so that distances
- * repeat exactly). */
+/* The chooser, fed the candidates by number, chooses what the first
+ * version chose from the set in any order, in the same order: visits of
+ * every length, gaps around LOOP_GAP, and ties (poses on a lattice, so
+ * that distances repeat exactly); and where it stops taking them, the
+ * candidates it saw choose the same. */
 START_TEST(test_loop_choice_as_first_written)
 {
 	enum { NT = 4000, NC = 600 };
@@ -922,7 +954,25 @@ START_TEST(test_loop_choice_as_first_written)
 			shuffled[r] = t;
 		}
 		nw = choose_by_scanning(want, tries, shuffled, n, &ti, traj);
-		ng = lm__loop_choose(got, tries, shuffled, n, &ti, traj);
+		/* The chooser takes them by number, as the index hands them;
+		 * once it says the choice is made, no later one may change it. */
+		{
+			lm__loop_chooser ch;
+			size_t fed = 0;
+
+			lm__loop_chooser_start(&ch, got, tries, &ti, traj);
+			while (fed < n && lm__loop_chooser_take(&ch, cand[fed]))
+				fed++;
+			ng = lm__loop_chooser_end(&ch);
+			if (fed < n) {
+				size_t again[LM__LOOP_MAX_TRIES];
+
+				ck_assert_uint_eq(ng, tries);
+				ck_assert_uint_eq(choose_by_scanning(again, tries, cand, fed + 1,
+								     &ti, traj), ng);
+				ck_assert_mem_eq(again, got, ng * sizeof(*got));
+			}
+		}
 		ck_assert_uint_eq(ng, nw);
 		ck_assert_mem_eq(got, want, ng * sizeof(*got));
 	}

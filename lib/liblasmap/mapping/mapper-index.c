@@ -54,6 +54,7 @@ void lm__pindex_free(lm__pindex *ix)
 		free(ix->slot[k].e);
 	free(ix->slot);
 	free(ix->node);
+	free(ix->scratch);
 	memset(ix, 0, sizeof(*ix));
 }
 
@@ -117,31 +118,52 @@ static int rehash(lm__pindex *ix, size_t cap)
 	return 0;
 }
 
-/* Node i at (x, y) into the cell of slot s. */
+/* Node i at (x, y) into the cell of slot s, where its number puts it:
+ * a cell's nodes are kept in the order of their numbers (a new node's is
+ * the largest; a moved one may land anywhere). */
 static int append(lm__pindex *ix, size_t s, size_t i, double x, double y)
 {
 	lm__pindex_cell *c = &ix->slot[s];
 	lm__pindex_entry *e = lm__grown(c->e, &c->cap, c->n, sizeof(*e), 8);
+	size_t lo = 0, hi, t;
 
 	if (!e)
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	c->e = e;
-	c->e[c->n].x = x;
-	c->e[c->n].y = y;
-	c->e[c->n].id = i;
-	ix->node[i].slot = s;
-	ix->node[i].at = c->n++;
+	hi = c->n;
+	if (hi > 0 && e[hi - 1].id > i)
+		while (lo < hi) {
+			size_t mid = lo + (hi - lo) / 2;
+
+			if (e[mid].id < i)
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+	else
+		lo = hi;
+	memmove(&e[lo + 1], &e[lo], (c->n - lo) * sizeof(*e));
+	e[lo].x = x;
+	e[lo].y = y;
+	e[lo].id = i;
+	c->n++;
+	for (t = lo; t < c->n; t++) {
+		ix->node[e[t].id].slot = s;
+		ix->node[e[t].id].at = t;
+	}
 	return 0;
 }
 
-/* Node i out of its cell: the cell's last node takes its place. */
+/* Node i out of its cell, the order of the others kept. */
 static void take_out(lm__pindex *ix, size_t i)
 {
 	lm__pindex_cell *c = &ix->slot[ix->node[i].slot];
-	size_t at = ix->node[i].at;
+	size_t at = ix->node[i].at, t;
 
-	c->e[at] = c->e[--c->n];
-	ix->node[c->e[at].id].at = at;
+	memmove(&c->e[at], &c->e[at + 1], (c->n - at - 1) * sizeof(*c->e));
+	c->n--;
+	for (t = at; t < c->n; t++)
+		ix->node[c->e[t].id].at = t;
 }
 
 static int link_node(lm__pindex *ix, size_t i, double x, double y)
@@ -256,4 +278,95 @@ size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
 				n = take_cell(&ix->slot[s], x, y, r, limit, out, max, n);
 		}
 	return n;
+}
+
+/* A cell's next node to look at, in a heap on their numbers. */
+typedef struct cursor {
+	const lm__pindex_cell *c;
+	size_t at;
+} cursor;
+
+static size_t id_at(const cursor *k)
+{
+	return k->c->e[k->at].id;
+}
+
+static void sift_down(cursor *h, size_t n, size_t k)
+{
+	for (;;) {
+		size_t l = 2 * k + 1, m = k;
+		cursor t;
+
+		if (l < n && id_at(&h[l]) < id_at(&h[m]))
+			m = l;
+		if (l + 1 < n && id_at(&h[l + 1]) < id_at(&h[m]))
+			m = l + 1;
+		if (m == k)
+			return;
+		t = h[k];
+		h[k] = h[m];
+		h[m] = t;
+		k = m;
+	}
+}
+
+/* The cursors of the cells the disc covers (every used one when it
+ * covers more cells than there are slots), into ix's scratch: how many,
+ * or -1 when out of memory. */
+static long disc_cells(lm__pindex *ix, double x, double y, double r)
+{
+	long cx0 = cell_of(x - r, ix->cell_m), cx1 = cell_of(x + r, ix->cell_m);
+	long cy0 = cell_of(y - r, ix->cell_m), cy1 = cell_of(y + r, ix->cell_m), cx, cy;
+	int all = (double)(cx1 - cx0 + 1) * (double)(cy1 - cy0 + 1) > (double)ix->nslot;
+	size_t want = all ? ix->nslot : (size_t)((cx1 - cx0 + 1) * (cy1 - cy0 + 1)), n = 0, s;
+	cursor *h = ix->scratch;
+
+	if (want > ix->scratch_cap) {
+		if (!(h = realloc(ix->scratch, want * sizeof(*h))))
+			return -1;
+		ix->scratch = h;
+		ix->scratch_cap = want;
+	}
+	if (all) {
+		for (s = 0; s < ix->nslot; s++)
+			if (ix->slot[s].used && ix->slot[s].n > 0)
+				h[n++] = (cursor){ &ix->slot[s], 0 };
+		return (long)n;
+	}
+	for (cx = cx0; cx <= cx1; cx++)
+		for (cy = cy0; cy <= cy1; cy++)
+			if ((s = lookup(ix, cx, cy)) != NONE && ix->slot[s].n > 0)
+				h[n++] = (cursor){ &ix->slot[s], 0 };
+	return (long)n;
+}
+
+int lm__pindex_oldest(lm__pindex *ix, double x, double y, double r, size_t limit,
+		      int (*visit)(void *ctx, size_t id), void *ctx)
+{
+	long got;
+	size_t n, k;
+	cursor *h;
+
+	if (!(r >= 0.0) || ix->n == 0)
+		return 0;
+	if ((got = disc_cells(ix, x, y, r)) < 0)
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	n = (size_t)got;
+	h = ix->scratch;
+	for (k = n / 2; k-- > 0;)
+		sift_down(h, n, k);
+	/* The cells' nodes merged in the order of their numbers: each cell
+	 * is in that order already. */
+	while (n > 0) {
+		const lm__pindex_entry *e = &h[0].c->e[h[0].at];
+
+		if (e->id >= limit)
+			break;
+		if (within(e->x - x, e->y - y, r) && !visit(ctx, e->id))
+			break;
+		if (++h[0].at == h[0].c->n)
+			h[0] = h[--n];
+		sift_down(h, n, 0);
+	}
+	return 0;
 }

@@ -64,8 +64,6 @@ void lm__loops_free(lm_mapper *m)
 	m->spare = NULL;
 	lm__graph_plan_free(m->plan);
 	m->plan = NULL;
-	free(m->cand);
-	m->cand = NULL;
 }
 
 /* ------------------------------------------------------------ drift */
@@ -215,18 +213,25 @@ static int search_hopeless(const lm_mapper *m, size_t i, size_t j)
 
 /* ------------------------------------------------------------ search */
 
-static int cand_room(lm_mapper *m, size_t n)
-{
-	size_t *q;
+/* A candidate for the search from ti: its view faces the same way,
+ * within 120°, and then it goes to the choice. */
+typedef struct facing_choice {
+	const lm_pose *ti;
+	const lm_stamped_pose *traj;
+	lm__loop_chooser ch;
+} facing_choice;
 
-	if (n <= m->ncand_cap)
-		return 0;
-	q = realloc(m->cand, 2 * n * sizeof(*q));
-	if (!q)
-		return lm_error_set(LM_ENOMEM, "out of memory");
-	m->cand = q;
-	m->ncand_cap = 2 * n;
-	return 0;
+static int take_facing(void *ctx, size_t j)
+{
+	facing_choice *f = ctx;
+	double turn = f->ti->theta - f->traj[j].pose.theta;
+
+	/* lm_angle_wrap() returns a turn within (-π, π] as it is. */
+	if (!(turn > -M_PI && turn <= M_PI))
+		turn = lm_angle_wrap(turn);
+	if (fabs(turn) > LM_DEG2RAD(120.0))
+		return 1;
+	return lm__loop_chooser_take(&f->ch, j);
 }
 
 /* Up to loop_tries older scans near scan i, each from a different visit
@@ -235,77 +240,76 @@ static int cand_room(lm_mapper *m, size_t n)
  * scans to the first visits rather than to the latest keeps the graph a
  * map with chains hanging on it: a place driven through a hundred times
  * otherwise ties every visit to the next, and the factorization's fill
- * grows with the square of the scans. Returns how many, in chosen[]. */
+ * grows with the square of the scans. The index hands the places' scans
+ * oldest first, and the choice is made once the visits it needs have
+ * gone by: a place visited a hundred times costs what its first visits
+ * do. Returns how many, in chosen[]. */
 static int candidates(lm_mapper *m, size_t i, const lm_pose *ti, size_t *chosen,
 		      size_t *nchosen)
 {
-	double r = search_radius(m, i);
-	size_t n, k, limit = i + 1 - LM__LOOP_GAP;
+	facing_choice f = { ti, m->traj, { 0 } };
 	int rc;
 
-	n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
-	if (n > m->ncand_cap) {
-		if ((rc = cand_room(m, n)) < 0)
-			return rc;
-		n = lm__pindex_within(&m->index, ti->x, ti->y, r, limit, m->cand, m->ncand_cap);
-	}
-	/* Drop the views that face away. */
-	for (k = 0; k < n;) {
-		const lm_pose *tj = &m->traj[m->cand[k]].pose;
-		double turn = ti->theta - tj->theta;
-
-		/* lm_angle_wrap() returns a turn within (-π, π] as it is. */
-		if (!(turn > -M_PI && turn <= M_PI))
-			turn = lm_angle_wrap(turn);
-		if (fabs(turn) > LM_DEG2RAD(120.0))
-			m->cand[k] = m->cand[--n];
-		else
-			k++;
-	}
-	*nchosen = lm__loop_choose(chosen, m->o.loop_tries, m->cand, n, ti, m->traj);
+	lm__loop_chooser_start(&f.ch, chosen, m->o.loop_tries, ti, m->traj);
+	if ((rc = lm__pindex_oldest(&m->index, ti->x, ti->y, search_radius(m, i),
+				    i + 1 - LM__LOOP_GAP, take_facing, &f)) < 0)
+		return rc;
+	*nchosen = lm__loop_chooser_end(&f.ch);
 	return 0;
 }
 
-/* The visits come one after another in the order of the scans: the
- * oldest scan not within LOOP_GAP of those chosen lies past the last
- * one chosen's LOOP_GAP (the chosen only grow), and its visit is the
- * run of scans from it up to LOOP_GAP on. So each choice looks at the
- * scans' numbers twice and measures distances within one visit only,
- * and chooses what looking through every candidate's distance for every
- * choice chooses. */
-size_t lm__loop_choose(size_t *chosen, size_t tries, const size_t *cand, size_t n,
-		       const lm_pose *ti, const lm_stamped_pose *traj)
+void lm__loop_chooser_start(lm__loop_chooser *c, size_t *chosen, size_t tries,
+			    const lm_pose *ti, const lm_stamped_pose *traj)
 {
-	size_t nchosen = 0, from = 0;
+	memset(c, 0, sizeof(*c));
+	c->chosen = chosen;
+	c->tries = tries;
+	c->ti = ti;
+	c->traj = traj;
+}
 
-	while (nchosen < tries) {
-		size_t first = (size_t)-1, best = (size_t)-1, k;
-		double bd = INFINITY;
+/* The visits come one after another in the order of the scans: the
+ * oldest candidate at or past from (the last chosen's LOOP_GAP on)
+ * opens a visit, the run of scans from it up to LOOP_GAP on, and the
+ * first candidate past that closes it with its nearest pose chosen. */
+int lm__loop_chooser_take(lm__loop_chooser *c, size_t j)
+{
+	const lm_pose *tj;
+	double d;
 
-		for (k = 0; k < n; k++)
-			if (cand[k] >= from && cand[k] < first)
-				first = cand[k];
-		if (first == (size_t)-1)
-			break;
-		for (k = 0; k < n; k++) {
-			size_t j = cand[k];
-			const lm_pose *tj;
-			double d;
-
-			if (j < first || j - first >= LM__LOOP_GAP)
-				continue;
-			tj = &traj[j].pose;
-			d = hypot(ti->x - tj->x, ti->y - tj->y);
-			/* Ties go to the older scan. */
-			if (d < bd || (d == bd && j < best)) {
-				bd = d;
-				best = j;
-			}
-		}
-		chosen[nchosen++] = best;
-		from = best + LM__LOOP_GAP;
+	if (c->n == c->tries)
+		return 0;
+	if (c->open && j - c->first >= LM__LOOP_GAP) {
+		c->chosen[c->n++] = c->best;
+		c->from = c->best + LM__LOOP_GAP;
+		c->open = 0;
+		if (c->n == c->tries)
+			return 0;
 	}
-	return nchosen;
+	if (!c->open) {
+		if (j < c->from)
+			return 1;
+		c->open = 1;
+		c->first = j;
+		c->best = (size_t)-1;
+		c->bd = INFINITY;
+	}
+	tj = &c->traj[j].pose;
+	d = hypot(c->ti->x - tj->x, c->ti->y - tj->y);
+	/* Ties go to the older scan. */
+	if (d < c->bd || (d == c->bd && j < c->best)) {
+		c->bd = d;
+		c->best = j;
+	}
+	return 1;
+}
+
+size_t lm__loop_chooser_end(lm__loop_chooser *c)
+{
+	if (c->open && c->n < c->tries)
+		c->chosen[c->n++] = c->best;
+	c->open = 0;
+	return c->n;
 }
 
 /* Whether scan i is a keyframe: it moved LOOP_KEY_SHARE of the loop

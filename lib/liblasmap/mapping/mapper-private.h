@@ -146,7 +146,8 @@ typedef struct lm__pindex_entry {
 
 typedef struct lm__pindex_cell {
 	long cx, cy;
-	lm__pindex_entry *e; /* its nodes, in no order, where they are */
+	lm__pindex_entry *e; /* its nodes, where they are, in the order of
+			      * their numbers */
 	size_t n, cap;
 	int used;
 } lm__pindex_cell;
@@ -161,6 +162,8 @@ typedef struct lm__pindex {
 	size_t nslot, ncells;
 	lm__pindex_node *node;
 	size_t n, cap;
+	void *scratch;         /* lm__pindex_oldest()'s cursors */
+	size_t scratch_cap;
 } lm__pindex;
 
 void lm__pindex_init(lm__pindex *ix, double cell_m);
@@ -173,6 +176,12 @@ int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y);
  * first max of them into out; returns how many there are. */
 size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
 			 size_t limit, size_t *out, size_t max);
+/* The nodes below limit within r of (x, y) handed to visit(ctx, id) in
+ * the order of their numbers, oldest first, until it returns 0: a
+ * search that wants the oldest visits of a place looks at those, not at
+ * every visit since. 0 or LM_ENOMEM. */
+int lm__pindex_oldest(lm__pindex *ix, double x, double y, double r, size_t limit,
+		      int (*visit)(void *ctx, size_t id), void *ctx);
 
 /* One loop alignment to try: scan i against the map around scan j. */
 typedef struct lm__loop_try {
@@ -330,8 +339,6 @@ struct lm_mapper {
 	size_t loop_edges;      /* loop edges in the graph */
 	lm__loop_edge recent[LM__LOOP_RECENT]; /* strong loop edges, a ring */
 	size_t nrecent;         /* how many ever made */
-	size_t *cand;           /* scratch for candidates */
-	size_t ncand_cap;
 	/* The solve in flight (mapper-loops.c). */
 	lm_graph *pending;      /* the copy being solved, or NULL */
 	lm_graph *spare;        /* the last solved copy, its weights taken
@@ -379,13 +386,26 @@ int lm__graph_optimize_planned(lm_graph *g, lm_graph_report *report,
  * the edges between them as the last solve that moved them made them,
  * so that its outliers are still counted. */
 void lm__graph_take_weights(lm_graph *g, const lm_graph *solved);
-/* Up to tries of the scans cand[0..n) (in any order) for a loop search
- * from pose ti: each from a different visit of the place (at least
- * LOOP_GAP scans from the others chosen), the oldest visits first and,
- * within a visit, the pose nearest ti (traj[j] is scan j's), ties to the
- * older. Returns how many, in chosen[]. */
-size_t lm__loop_choose(size_t *chosen, size_t tries, const size_t *cand, size_t n,
-		       const lm_pose *ti, const lm_stamped_pose *traj);
+/* The choice of up to tries of the candidates for a loop search from
+ * pose ti, made as they come, by number (traj[j] is scan j's): each from
+ * a different visit of the place (at least LOOP_GAP scans from the
+ * others chosen), the oldest visits first and, within a visit, the pose
+ * nearest ti, ties to the older. take() each candidate, in increasing
+ * numbers, while it returns 1 (0: the choice is made); end() says how
+ * many, in chosen[]. */
+typedef struct lm__loop_chooser {
+	size_t *chosen, tries, n;
+	size_t from, first, best; /* the open visit's first and nearest */
+	double bd;
+	int open;
+	const lm_pose *ti;
+	const lm_stamped_pose *traj;
+} lm__loop_chooser;
+
+void lm__loop_chooser_start(lm__loop_chooser *c, size_t *chosen, size_t tries,
+			    const lm_pose *ti, const lm_stamped_pose *traj);
+int lm__loop_chooser_take(lm__loop_chooser *c, size_t j);
+size_t lm__loop_chooser_end(lm__loop_chooser *c);
 
 /* Information over parameters p given over parameters q, where
  * δq = D δp, D = diag(R(angle), 1): Dᵀ Ω D. */
