@@ -759,15 +759,6 @@ START_TEST(test_freed_with_a_solve_in_flight)
 }
 END_TEST
 
-static int cmp_size(const void *a, const void *b)
-{
-	size_t x = *(const size_t *)a, y = *(const size_t *)b;
-
-	return (x > y) - (x < y);
-}
-
-/* The grid over the poses finds exactly the poses a brute-force search
- * finds, after the poses moved, for small and huge discs. */
 /* lm__pindex_oldest()'s visitor for the test: the ids into out, until
  * max of them. */
 typedef struct collect {
@@ -784,6 +775,9 @@ static int collect_id(void *ctx, size_t id)
 	return c->n < c->max;
 }
 
+/* The grid over the poses hands out exactly the poses a brute-force
+ * search finds, oldest first, after the poses moved, for small and huge
+ * discs. */
 START_TEST(test_index_against_brute_force)
 {
 	enum { NP = 3000, NQ = 400 };
@@ -809,7 +803,7 @@ START_TEST(test_index_against_brute_force)
 	}
 	for (q = 0; q < NQ; q++) {
 		double qx, qy, r = q % 10 == 0 ? tu_uniform(100.0, 500.0) : tu_uniform(0.0, 8.0);
-		size_t limit = (size_t)tu_uniform(0.0, NP + 10.0), n, nb = 0;
+		size_t limit = (size_t)tu_uniform(0.0, NP + 10.0), nb = 0;
 
 		if (q % 50 == 25) {
 			/* The poses move, as the pose graph corrects them. */
@@ -837,15 +831,9 @@ START_TEST(test_index_against_brute_force)
 			else if (q % 3 == 2)
 				r = nextafter(r, INFINITY);
 		}
-		n = lm__pindex_within(&ix, qx, qy, r, limit, got, NP);
 		for (i = 0; i < NP && i < limit; i++)
 			if (hypot(x[i] - qx, y[i] - qy) <= r)
 				want[nb++] = i;
-		ck_assert_uint_eq(n, nb);
-		qsort(got, n, sizeof(*got), cmp_size);
-		ck_assert_mem_eq(got, want, n * sizeof(*got));
-		/* A short output takes the count all the same. */
-		ck_assert_uint_eq(lm__pindex_within(&ix, qx, qy, r, limit, got, 1), nb);
 		/* Oldest first: the same nodes, by number; and a visitor that
 		 * stops early has seen the oldest ones. */
 		{
@@ -864,8 +852,10 @@ START_TEST(test_index_against_brute_force)
 	}
 	{
 		size_t one;
+		collect c = { &one, 1, 0 };
 
-		ck_assert_uint_eq(lm__pindex_within(&ix, x[17], y[17], 1.0, NP, &one, 1), 1);
+		ck_assert_int_eq(lm__pindex_oldest(&ix, x[17], y[17], 1.0, NP, collect_id, &c), 0);
+		ck_assert_uint_eq(c.n, 1);
 		ck_assert_uint_eq(one, 17);
 	}
 	lm__pindex_free(&ix);

@@ -232,54 +232,6 @@ static int within(double dx, double dy, double r)
 	return !(hypot(dx, dy) > r);
 }
 
-/* The nodes of slot s's cell below limit within r of (x, y), counted
- * into n and the first max of them into out. */
-static size_t take_cell(const lm__pindex_cell *c, double x, double y, double r,
-			size_t limit, size_t *out, size_t max, size_t n)
-{
-	size_t t;
-
-	for (t = 0; t < c->n; t++) {
-		const lm__pindex_entry *e = &c->e[t];
-
-		if (e->id >= limit || !within(e->x - x, e->y - y, r))
-			continue;
-		if (n < max)
-			out[n] = e->id;
-		n++;
-	}
-	return n;
-}
-
-size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
-			 size_t limit, size_t *out, size_t max)
-{
-	long cx0, cx1, cy0, cy1, cx, cy;
-	size_t n = 0, s;
-
-	if (!(r >= 0.0) || ix->n == 0)
-		return 0;
-	cx0 = cell_of(x - r, ix->cell_m);
-	cx1 = cell_of(x + r, ix->cell_m);
-	cy0 = cell_of(y - r, ix->cell_m);
-	cy1 = cell_of(y + r, ix->cell_m);
-	if ((double)(cx1 - cx0 + 1) * (double)(cy1 - cy0 + 1) > (double)ix->nslot) {
-		/* A disc over more cells than the table has slots: every
-		 * cell, once. */
-		for (s = 0; s < ix->nslot; s++)
-			if (ix->slot[s].used)
-				n = take_cell(&ix->slot[s], x, y, r, limit, out, max, n);
-		return n;
-	}
-	for (cx = cx0; cx <= cx1; cx++)
-		for (cy = cy0; cy <= cy1; cy++) {
-			s = lookup(ix, cx, cy);
-			if (s != NONE)
-				n = take_cell(&ix->slot[s], x, y, r, limit, out, max, n);
-		}
-	return n;
-}
-
 /* A cell's next node to look at, in a heap on their numbers. */
 typedef struct cursor {
 	const lm__pindex_cell *c;

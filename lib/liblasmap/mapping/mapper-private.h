@@ -172,10 +172,6 @@ void lm__pindex_free(lm__pindex *ix);
 int lm__pindex_add(lm__pindex *ix, double x, double y);
 /* Node i is now at (x, y). 0 or LM_ENOMEM. */
 int lm__pindex_move(lm__pindex *ix, size_t i, double x, double y);
-/* The nodes below limit within r of (x, y), in no particular order: the
- * first max of them into out; returns how many there are. */
-size_t lm__pindex_within(const lm__pindex *ix, double x, double y, double r,
-			 size_t limit, size_t *out, size_t max);
 /* The nodes below limit within r of (x, y) handed to visit(ctx, id) in
  * the order of their numbers, oldest first, until it returns 0: a
  * search that wants the oldest visits of a place looks at those, not at
