@@ -312,7 +312,7 @@ static void random_word(char *w, int sign)
 {
 	static const char *const others[] = { ".5", "1e1", "0x1p1", "+2", "00012.50000",
 					      "4.25E+1", "7.", "1234567.125", "0.000001" };
-	int n = 0, i, k;
+	int n = 0;
 
 	if (tu_uniform(0, 1) < 0.05) {
 		strcpy(w, others[(int)tu_uniform(0, 9)]);
@@ -320,14 +320,7 @@ static void random_word(char *w, int sign)
 	}
 	if (sign && tu_uniform(0, 1) < 0.5)
 		w[n++] = '-';
-	k = 1 + (int)tu_uniform(0, 5);
-	for (i = 0; i < k; i++)
-		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
-	k = (int)tu_uniform(-1, 7);
-	if (k >= 0)
-		w[n++] = '.';
-	for (i = 0; i < k; i++)
-		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
+	n = tu_random_decimal(w, n);
 	w[n] = '\0';
 }
 

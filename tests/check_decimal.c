@@ -360,18 +360,11 @@ static void small_run(unsigned long long seed, int digits, int beyond)
 		}
 	tu_seed(seed);
 	for (k = 0; k < beyond; k++) {
-		int n = 0, j;
+		int n = 0;
 
 		if (tu_uniform(0, 1) < 0.1)
 			buf[n++] = " -+"[(int)tu_uniform(0, 3)];
-		i = 1 + (int)tu_uniform(0, 5);
-		for (j = 0; j < i; j++)
-			buf[n++] = (char)('0' + (int)tu_uniform(0, 10));
-		f = (int)tu_uniform(-1, 7);
-		if (f >= 0)
-			buf[n++] = '.';
-		for (j = 0; j < f; j++)
-			buf[n++] = (char)('0' + (int)tu_uniform(0, 10));
+		n = tu_random_decimal(buf, n);
 		if (tu_uniform(0, 1) < 0.3) {
 			strcpy(buf + n, tails[(int)tu_uniform(0, 9)]);
 			n += (int)strlen(buf + n);

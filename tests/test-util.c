@@ -169,3 +169,17 @@ double tu_gauss(double sigma)
 		u = 1e-300;
 	return sigma * sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
 }
+
+int tu_random_decimal(char *w, int n)
+{
+	int k = 1 + (int)tu_uniform(0, 5), i;
+
+	for (i = 0; i < k; i++)
+		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
+	k = (int)tu_uniform(-1, 7);
+	if (k >= 0)
+		w[n++] = '.';
+	for (i = 0; i < k; i++)
+		w[n++] = (char)('0' + (int)tu_uniform(0, 10));
+	return n;
+}

@@ -44,5 +44,9 @@ void tu_skip(const char *why);
 void tu_seed(unsigned long long seed);
 double tu_uniform(double lo, double hi);
 double tu_gauss(double sigma);
+/* A random unsigned decimal written at w[n]: 1 to 5 digits, then
+ * nothing or a point and 0 to 6 digits. Returns the new length (no NUL
+ * written). */
+int tu_random_decimal(char *w, int n);
 
 #endif
