@@ -221,9 +221,9 @@ static int new_scan(lm_carmen_reader *r, size_t n, double start, double step,
 }
 
 /* A range reading that lm__decimal_small() did not take, from t->p
- * (blanks first): lm__decimal_word()'s and lm__decimal_fast()'s short
- * decimals when they end the word, else number(); then the checks every
- * reading gets (i: its index, for the message). */
+ * (blanks first): lm__decimal_fast()'s short decimals when they end the
+ * word, else number() (which tries lm__decimal_word() first); then the
+ * checks every reading gets (i: its index, for the message). */
 static int other_reading(tok *t, double *v, size_t i)
 {
 	const char *e;
@@ -231,8 +231,7 @@ static int other_reading(tok *t, double *v, size_t i)
 
 	while (*t->p == ' ' || *t->p == '\t')
 		t->p++;
-	if (lm__decimal_word(t->p, &e, v) ||
-	    (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0')))
+	if (lm__decimal_fast(t->p, &e, v) && (*e == ' ' || *e == '\t' || *e == '\0'))
 		t->p = e;
 	else if ((rc = number(t, v, "a range reading")) < 0)
 		return rc;
