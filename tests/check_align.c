@@ -1152,6 +1152,80 @@ START_TEST(test_same_answers_on_any_threads)
 }
 END_TEST
 
+/* A search bounded as the mapper bounds it (answers beyond 0.5 m or 20°
+ * of the odometry are rejected) leaves hypotheses out, and still finds
+ * the searched Freiburg steps' corrected solutions; a bound wider than
+ * the search's window leaves every answer as it was. */
+START_TEST(test_search_bounded)
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_aligner *free_al, *bounded, *wide;
+	size_t f, k, fewer = 0, pairs = 0;
+
+	ck_assert_int_eq(lm_aligner_new(&free_al, NULL), 0);
+	ck_assert_int_eq(lm_aligner_new(&bounded, NULL), 0);
+	ck_assert_int_eq(lm_aligner_new(&wide, NULL), 0);
+	lm__aligner_bound(bounded, 0.0, 0.0);
+	lm__aligner_bound(wide, 100.0, 180.0);
+	for (f = 0; f < 2; f++) {
+		lm_scan *scan[16] = { NULL };
+		lm_pose odom[16];
+		size_t n = read_log(scan, odom, 16, logs[f]);
+
+		ck_assert_uint_ge(n, 4);
+		for (k = 0; k + 1 < n; k++) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm_align_result r, b, w;
+
+			ck_assert_int_eq(lm_aligner_run(free_al, &r, scan[k], scan[k + 1], &est), 0);
+			ck_assert_int_eq(lm_aligner_run(bounded, &b, scan[k], scan[k + 1], &est), 0);
+			ck_assert_int_eq(lm_aligner_run(wide, &w, scan[k], scan[k + 1], &est), 0);
+			same_result(&w, &r);
+			fewer += b.hypotheses < r.hypotheses;
+			pairs++;
+		}
+		for (k = 0; k < n; k++)
+			lm_scan_free(scan[k]);
+	}
+	ck_assert_msg(fewer > 0, "no search of %zu was bounded", pairs);
+	/* The searched steps' truth, as test_search_stops_when_starts_agree. */
+	{
+		lm_scan *scan[4] = { NULL };
+		lm_pose odom[4], gt[4];
+		FILE *fp;
+		char line[256];
+		size_t n = 0;
+
+		ck_assert_ptr_nonnull(fp = fopen(tu_data("map/freiburg-searched.gt"), "r"));
+		while (n < 4 && fgets(line, sizeof(line), fp))
+			if (line[0] != '#' && sscanf(line, "%*f %lf %lf %lf", &gt[n].x, &gt[n].y,
+						     &gt[n].theta) == 3)
+				n++;
+		fclose(fp);
+		ck_assert_uint_eq(n, 4);
+		ck_assert_uint_eq(read_log(scan, odom, 4, "map/freiburg-searched.log"), 4);
+		lm__aligner_bound(bounded, 0.5, 20.0);
+		for (k = 0; k < 4; k += 2) {
+			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
+			lm_pose z = lm_pose_between(&gt[k], &gt[k + 1]);
+			lm_align_result b;
+
+			ck_assert_int_eq(lm_aligner_run(bounded, &b, scan[k], scan[k + 1], &est), 0);
+			ck_assert_msg(hypot(b.pose.x - z.x, b.pose.y - z.y) < 0.05 &&
+				      fabs(lm_angle_wrap(b.pose.theta - z.theta)) < LM_DEG2RAD(0.5),
+				      "pair %zu: (%.3f, %.3f, %.2f°), truth (%.3f, %.3f, %.2f°)", k,
+				      b.pose.x, b.pose.y, LM_RAD2DEG(b.pose.theta), z.x, z.y,
+				      LM_RAD2DEG(z.theta));
+		}
+		for (k = 0; k < 4; k++)
+			lm_scan_free(scan[k]);
+	}
+	lm_aligner_free(free_al);
+	lm_aligner_free(bounded);
+	lm_aligner_free(wide);
+}
+END_TEST
+
 /* lm__scan_key() written plainly: the FNV-1a of the geometry; four
  * FNV-1a chains from it over the rays, word by word, ray i in chain
  * i % 4; the chains folded into the first, in order. */
@@ -2992,6 +3066,7 @@ static Suite *align_suite(void)
 	tcase_add_test(core, test_info_lines_as_scalar);
 	tcase_add_test(core, test_local_maxima_as_sorted);
 	tcase_add_test(core, test_fit_floor);
+	tcase_add_test(core, test_search_bounded);
 	suite_add_tcase(s, core);
 	return s;
 }

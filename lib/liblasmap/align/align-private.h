@@ -444,6 +444,7 @@ struct lm_aligner {
 	double info_least;         /* lm__aligner_info_least() */
 	unsigned int floor_at;     /* lm__aligner_fit_floor() */
 	double floor_share;
+	double bound_m, bound_deg; /* lm__aligner_bound() */
 };
 
 /* Offer the next runs a view made ahead (NULL: withdraw it). The
@@ -490,6 +491,12 @@ void lm__aligner_info_least(lm_aligner *a, double least);
  * made), for a caller to whom a fit that far from the reference's
  * surfaces that late is of no use. share 0, the default: never. */
 void lm__aligner_fit_floor(lm_aligner *a, unsigned int at, double share);
+
+/* Refined method, runs with an estimate: the caller rejects answers
+ * farther than max_m or max_deg from it, so the search leaves out the
+ * hypotheses that far (but for least squares' reach: it may come back
+ * from a little beyond). INFINITY, the default: none left out. */
+void lm__aligner_bound(lm_aligner *a, double max_m, double max_deg);
 
 /* The information lm_aligner_run(a, ., ref, cur, estimate) gives an
  * answer at pose (a run of a's options, estimate for the projection

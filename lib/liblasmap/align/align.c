@@ -34,6 +34,10 @@
  * good, as odometry's usually is, and the hypotheses are searched only
  * when it was not. */
 #define LOCAL_ACCEPT 0.5
+/* How far least squares brings a hypothesis back towards the estimate,
+ * at most (m, deg): the pairing's reach; a few degrees outdoors. */
+#define BOUND_REACH_M LM__NEAR_REACH
+#define BOUND_REACH_DEG 5.0
 /* Coarse to fine, for the rotation sweep's starts: least squares from
  * each first on every COARSE_STRIDE-th current point for
  * COARSE_ITERATIONS iterations, ranked by the consistency over every
@@ -171,6 +175,8 @@ int lm_aligner_new(lm_aligner **out, const lm_align_options *options)
 	for (i = 0; i < LM__VIEW_SLOTS; i++)
 		a->view_hist_n[i] = -1;
 	a->info_least = -INFINITY;
+	a->bound_m = INFINITY;
+	a->bound_deg = INFINITY;
 	a->pr = malloc(3 * LM_SCAN_MAX_RAYS * sizeof(*a->pr));
 	if (!a->pr) {
 		free(a);
@@ -487,6 +493,7 @@ typedef struct screen_ctx {
 	const peak *rots;
 	double mu;
 	const lm_pose *est;
+	int bounded;         /* hypotheses beyond the bound left out */
 	hyp *hy;
 	screened *out;
 } screen_ctx;
@@ -497,6 +504,15 @@ static size_t block_of(const screen_ctx *c, size_t i)
 	size_t S = c->a->o.shift_hypotheses;
 
 	return 1 + (i - 1) * S * S;
+}
+
+/* Whether pose is farther from the estimate than the caller takes,
+ * least squares' reach beyond. */
+static int beyond(const lm_aligner *a, const lm_pose *est, const lm_pose *pose)
+{
+	lm_pose d = lm_pose_between(est, pose);
+
+	return hypot(d.x, d.y) > a->bound_m + BOUND_REACH_M;
 }
 
 static void screen_item(void *ctx, size_t i, unsigned slot)
@@ -534,12 +550,14 @@ static void screen_item(void *ctx, size_t i, unsigned slot)
 	for (j = 0; j < nx; j++)
 		for (k = 0; k < ny; k++) {
 			h->pose = lm__pose_from(th, c->mu, px[j].x, py[k].x);
+			if (c->bounded && beyond(a, c->est, &h->pose))
+				continue;
 			h->rot_deg = c->rots[i - 1].x;
 			h->screen = lm__consistency(c->vr, c->vc, &h->pose, scr_d, SCREEN_STRIDE,
 						    NULL);
 			h++;
 		}
-	c->out[i].n = nx * ny;
+	c->out[i].n = (size_t)(h - &c->hy[block_of(c, i)]);
 }
 
 /* The screening's buffers for nrot rotations, and the reference's side
@@ -647,7 +665,8 @@ typedef struct ahead_ctx {
 } ahead_ctx;
 
 static int angle_curves(lm_aligner *a, const lm_pose *est, double *mu_deg);
-static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg);
+static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg,
+				  int bounded);
 
 static void ahead_setup(ahead_ctx *c)
 {
@@ -657,7 +676,7 @@ static void ahead_setup(ahead_ctx *c)
 
 	if (rc == 0 && !isnan(*c->mu_deg)) {
 		c->nrot = rotation_hypotheses(a, c->rots,
-					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)));
+					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)), 1);
 		sc->mu = LM_DEG2RAD(*c->mu_deg);
 	}
 	if (rc == 0 && !(c->lean && atomic_load(&c->answered)) &&
@@ -706,7 +725,8 @@ static void ahead_item(void *ctx, size_t i, unsigned slot)
 
 /* The search's rotation hypotheses, from the angle correlation: its
  * strongest peaks, and the estimate's rotation; how many. */
-static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg)
+static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est_deg,
+				  int bounded)
 {
 	size_t nrot, i;
 	int have_est = 0;
@@ -716,6 +736,15 @@ static size_t rotation_hypotheses(const lm_aligner *a, peak rots[65], double est
 	/* A peak a tenth of the strongest is noise, not a wall direction. */
 	while (nrot > 1 && rots[nrot - 1].value < WEAK_PEAK * rots[0].value)
 		nrot--;
+	if (bounded) {
+		size_t kept = 0;
+
+		/* Turned beyond what the caller takes: not worth screening. */
+		for (i = 0; i < nrot; i++)
+			if (fabs(rots[i].x - est_deg) <= a->bound_deg + BOUND_REACH_DEG)
+				rots[kept++] = rots[i];
+		nrot = kept;
+	}
 	for (i = 0; i < nrot; i++)
 		if (fabs(rots[i].x - est_deg) < a->o.angle_bin_deg)
 			have_est = 1;
@@ -754,6 +783,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	sc.vc = vc;
 	sc.rots = rots;
 	sc.est = est;
+	sc.bounded = trusted && isfinite(a->bound_m);
 	sc.hy = NULL;
 	sc.out = NULL;
 	/* The search is likely when the last local fit was not the answer
@@ -767,7 +797,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (!ahead && (!trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
 		return rc;
 	if (!ahead && !isnan(*mu_deg)) {
-		nrot = rotation_hypotheses(a, rots, est_deg);
+		nrot = rotation_hypotheses(a, rots, est_deg, trusted);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
 	if (ahead) {
@@ -820,7 +850,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (isnan(*mu_deg)) {
 		if ((rc = angle_curves(a, est, mu_deg)) < 0)
 			return rc;
-		nrot = rotation_hypotheses(a, rots, est_deg);
+		nrot = rotation_hypotheses(a, rots, est_deg, trusted);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
 	if (!ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
@@ -1142,6 +1172,12 @@ void lm__aligner_lean(lm_aligner *a, int on)
 void lm__aligner_info_least(lm_aligner *a, double least)
 {
 	a->info_least = least;
+}
+
+void lm__aligner_bound(lm_aligner *a, double max_m, double max_deg)
+{
+	a->bound_m = max_m;
+	a->bound_deg = max_deg;
 }
 
 void lm__aligner_fit_floor(lm_aligner *a, unsigned int at, double share)

@@ -381,6 +381,16 @@ static lm_pose guess_motion(lm_mapper *m, size_t i)
 }
 
 /* Decide the step to scan i (already in the map) and place it. */
+/* With odometry, answers beyond the deviation allowed are rejected: the
+ * chain aligner's search need not look there. */
+static void bound_search(lm_aligner *al, const lm_mapper_options *o, int odometry)
+{
+	if (odometry)
+		lm__aligner_bound(al, o->max_deviation_m, o->max_deviation_deg);
+	else
+		lm__aligner_bound(al, INFINITY, INFINITY);
+}
+
 static void place(lm_mapper *m, size_t i)
 {
 	int odometry = m->o.use_odometry && m->has_odom[i - 1] && m->has_odom[i];
@@ -394,6 +404,7 @@ static void place(lm_mapper *m, size_t i)
 		 * refined, searched around when it does not fit). */
 		est = m->last_motion;
 	}
+	bound_search(m->al, &m->o, odometry);
 	try_align(m, i, m->o.mode, &est, 1, m->al, &a);
 	if (!odometry) {
 		/* It may have turned or stopped: the search around no motion
@@ -722,6 +733,8 @@ int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 		free(ah);
 		return rc;
 	}
+	/* It aligns the steps with odometry only. */
+	bound_search(ah->al, &ah->o, 1);
 	*out = ah;
 	return 0;
 }
