@@ -50,10 +50,12 @@ int lm__loops_init(lm_mapper *m)
 }
 
 static void drop_pending(lm_mapper *m);
+static void solver_stop(lm_mapper *m);
 
 void lm__loops_free(lm_mapper *m)
 {
 	drop_pending(m);
+	solver_stop(m);
 	if (m->queue_up)
 		lm__loop_queue_free(&m->queue);
 	m->queue_up = 0;
@@ -525,8 +527,74 @@ static void *solver_main(void *arg)
 {
 	lm_mapper *m = arg;
 
-	m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, NULL);
+	pthread_mutex_lock(&m->solver.mu);
+	for (;;) {
+		while (!m->solver.busy && !m->solver.quit)
+			pthread_cond_wait(&m->solver.cv, &m->solver.mu);
+		if (!m->solver.busy)
+			break;
+		pthread_mutex_unlock(&m->solver.mu);
+		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed,
+					 m->solver.plan);
+		pthread_mutex_lock(&m->solver.mu);
+		m->solver.plan = NULL; /* taken */
+		m->solver.busy = 0;
+		pthread_cond_broadcast(&m->solver.cv);
+	}
+	pthread_mutex_unlock(&m->solver.mu);
 	return NULL;
+}
+
+/* The pending solve to the solver thread (started now if it is not),
+ * with plan: 0, or -1 when no thread could be started (the plan not
+ * taken: the caller solves). */
+static int solver_give(lm_mapper *m, lm__graph_plan *plan)
+{
+	if (!m->solver.started) {
+		if (pthread_mutex_init(&m->solver.mu, NULL) != 0)
+			return -1;
+		if (pthread_cond_init(&m->solver.cv, NULL) != 0) {
+			pthread_mutex_destroy(&m->solver.mu);
+			return -1;
+		}
+		m->solver.quit = m->solver.busy = 0;
+		if (pthread_create(&m->solver.tid, NULL, solver_main, m) != 0) {
+			pthread_cond_destroy(&m->solver.cv);
+			pthread_mutex_destroy(&m->solver.mu);
+			return -1;
+		}
+		m->solver.started = 1;
+	}
+	pthread_mutex_lock(&m->solver.mu);
+	m->solver.plan = plan;
+	m->solver.busy = 1;
+	pthread_cond_broadcast(&m->solver.cv);
+	pthread_mutex_unlock(&m->solver.mu);
+	return 0;
+}
+
+/* Until the solver thread's solve is done. */
+static void solver_wait(lm_mapper *m)
+{
+	pthread_mutex_lock(&m->solver.mu);
+	while (m->solver.busy)
+		pthread_cond_wait(&m->solver.cv, &m->solver.mu);
+	pthread_mutex_unlock(&m->solver.mu);
+}
+
+/* The solver thread ended, if it was started. */
+static void solver_stop(lm_mapper *m)
+{
+	if (!m->solver.started)
+		return;
+	pthread_mutex_lock(&m->solver.mu);
+	m->solver.quit = 1;
+	pthread_cond_broadcast(&m->solver.cv);
+	pthread_mutex_unlock(&m->solver.mu);
+	pthread_join(m->solver.tid, NULL);
+	pthread_cond_destroy(&m->solver.cv);
+	pthread_mutex_destroy(&m->solver.mu);
+	m->solver.started = 0;
 }
 
 /* The nodes a solve at scan i holds: none but node 0 when the graph grew
@@ -543,7 +611,7 @@ static size_t solve_fixed(const lm_mapper *m, size_t i, int last)
 static void drop_pending(lm_mapper *m)
 {
 	if (m->pending_threaded)
-		pthread_join(m->solver, NULL);
+		solver_wait(m);
 	m->pending_threaded = 0;
 	lm_graph_free(m->pending);
 	m->pending = NULL;
@@ -572,8 +640,7 @@ static int start_solve(lm_mapper *m, size_t i, int threaded, int last)
 	m->pending_rc = 0;
 	m->new_edges = 0;
 	m->since_loops = 0;
-	m->pending_threaded = threaded &&
-			      pthread_create(&m->solver, NULL, solver_main, m) == 0;
+	m->pending_threaded = threaded && solver_give(m, NULL) == 0;
 	return 0;
 }
 
@@ -597,7 +664,12 @@ static int finish_solve(lm_mapper *m, size_t i)
 	if (carry)
 		g_fix = lm_pose_compose(&m->fix, &m->traj[m->fix_i].pose);
 	if (m->pending_threaded) {
-		pthread_join(m->solver, NULL);
+		solver_wait(m);
+	} else if (m->solver.started && solver_give(m, m->plan) == 0) {
+		/* Waited for here, but solved where the memory of the solves
+		 * before is (the last solve, the largest). */
+		m->plan = NULL; /* taken */
+		solver_wait(m);
 	} else {
 		m->pending_rc = optimize(m->pending, &m->pending_rep, m->pending_fixed, m->plan);
 		m->plan = NULL; /* taken */

@@ -347,10 +347,20 @@ struct lm_mapper {
 	size_t pending_at;      /* its newest node */
 	size_t pending_anchor;  /* the newest loop's scan when it was taken */
 	size_t pending_edges;   /* the loop edges it holds */
-	int pending_threaded;   /* 1: its thread runs (join it) */
+	int pending_threaded;   /* 1: the solver thread has it (wait for it) */
 	int pending_rc;         /* lm_graph_optimize()'s answer */
 	lm_graph_report pending_rep;
-	pthread_t solver;
+	/* The solver thread, started by the first solve it takes and kept
+	 * to the end: a thread a solve would start, and its heap, faults
+	 * every page it touches in afresh; this one's heap keeps what the
+	 * last solve freed for the next. */
+	struct {
+		pthread_t tid;
+		pthread_mutex_t mu;
+		pthread_cond_t cv;
+		int started, quit, busy; /* busy: a solve given, not yet done */
+		lm__graph_plan *plan;    /* the solve's plan, or NULL */
+	} solver;
 };
 
 /* A copy of g's nodes and edges, to solve apart while g grows (graph.c).
