@@ -95,7 +95,8 @@ typedef struct lm_mapper_options {
 	/** Alignments scoring below this are rejected (0..1): 0.1. */
 	double min_score;
 	/** With odometry, alignments departing from it by more than these
-	 *  are rejected (m, deg): 0.5, 20. */
+	 *  are rejected, and the chain's search looks no farther (but for
+	 *  least squares' reach) (m, deg): 0.5, 20. */
 	double max_deviation_m, max_deviation_deg;
 	/** The odometry's noise per step (m, deg), which decides along what
 	 *  the scans do not pin down: 0.1, 5. */
