@@ -9,9 +9,13 @@
 
 #include "read-ahead.h"
 
-/* Scans parsed ahead: enough to ride over a slow line or a slow step,
- * few enough to stay small (a 361-ray scan is some 15 KiB). */
-#define QUEUE 32
+/* Scans parsed ahead: enough to ride over the stretches where the
+ * mapper's thread is slow (the loop jobs it computes at the queue's
+ * head, a solve's end), which the reader would otherwise wait out and
+ * then be behind when the mapper is fast again; few enough to stay small
+ * (a 361-ray scan and its view are some 10 KiB: Intel's peak memory
+ * grows by 0.6 MiB, the sim's by 1 MiB against 32). */
+#define QUEUE 128
 
 typedef struct slot {
 	lm_scan *scan;
