@@ -92,7 +92,9 @@ static void usage(void)
 	printf(_("      --align-threads N         threads each alignment of the chain may\n"
 		 "                                use (1 to %d; the trajectory is the same\n"
 		 "                                whatever N; default: 2 when there are two\n"
-		 "                                processors or more, else 1)\n"), LM_ALIGN_MAX_THREADS);
+		 "                                processors or more, else 1, and 1 for the\n"
+		 "                                steps from the odometry, aligned as the\n"
+		 "                                log is read)\n"), LM_ALIGN_MAX_THREADS);
 	printf(_("      --laser auto|front|rear|robotlaser\n"
 		 "                                which laser lines to use (default: auto,\n"
 		 "                                the first laser kind in the log)\n"));

@@ -189,7 +189,10 @@ typedef struct lm_mapper_ahead lm_mapper_ahead;
  * before it there, as the mapper's first try of that step would (the
  * chain's mode, from the odometry). lm_mapper_add_with_view() then takes
  * that answer instead of aligning again: the same answer, the mapper's
- * thread spared the work.
+ * thread spared the work. Its alignments use the options' threads, or
+ * the caller's alone when that is 0 (the default): the thread it runs on
+ * is one of the mapper's several, and a helper's speculative screening
+ * would take the core they need.
  * @return 0, LM_ENOMEM or LM_EINVAL (bad options)
  */
 LM_EXTERN(int) lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options);

@@ -719,6 +719,7 @@ int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
 
 int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 {
+	lm_align_options align;
 	lm_mapper_ahead *ah;
 	int rc;
 
@@ -729,7 +730,15 @@ int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 	if (!(ah = calloc(1, sizeof(*ah))))
 		return lm_error_set(LM_ENOMEM, "out of memory");
 	ah->o = *options;
-	if ((rc = chain_aligner_new(&ah->al, &options->align)) < 0) {
+	/* One thread by default: on the reader's thread, beside the mapper's,
+	 * its worker and its solver, a helper for the search (the screening
+	 * started beside the local fit, thrown away when that answers) took
+	 * more than it gave (Freiburg 0.92 of the wall, 0.82 of the CPU).
+	 * The answers are the same whatever the threads. */
+	align = options->align;
+	if (align.threads == 0)
+		align.threads = 1;
+	if ((rc = chain_aligner_new(&ah->al, &align)) < 0) {
 		free(ah);
 		return rc;
 	}
