@@ -17,10 +17,15 @@
  * grows by 0.6 MiB, the sim's by 1 MiB against 32). */
 #define QUEUE 128
 
+/* A slot's step from the scan before: none to align (or aligned), noted
+ * and nobody's yet, being aligned. */
+enum { STEP_NONE, STEP_NOTED, STEP_TAKEN };
+
 typedef struct slot {
 	lm_scan *scan;
 	lm_pose odom;
 	lm_mapper_view *view;
+	int step;
 } slot;
 
 struct read_ahead {
@@ -40,6 +45,7 @@ struct read_ahead {
 	slot q[QUEUE];
 	size_t head, count; /* q[head] is the oldest */
 	int done, stop, rc; /* rc: the reader's status once done */
+	int waiting;        /* the caller waits for q[head] */
 	char detail[512];   /* its lm_error_detail(), which is per thread */
 };
 
@@ -87,6 +93,29 @@ static void finish(read_ahead *ra, int rc)
 	pthread_mutex_unlock(&ra->lock);
 }
 
+/* The steps noted in the queue, aligned on the reader's thread, but the
+ * one the caller waits for: that one it aligns itself (read_ahead_next()),
+ * while the reader goes on. Under the lock, let go while aligning. */
+static void align_steps(read_ahead *ra)
+{
+	for (;;) {
+		slot *s = NULL;
+		size_t i;
+
+		for (i = ra->waiting ? 1 : 0; i < ra->count && !s; i++)
+			if (ra->q[(ra->head + i) % QUEUE].step == STEP_NOTED)
+				s = &ra->q[(ra->head + i) % QUEUE];
+		if (!s || ra->stop)
+			return;
+		s->step = STEP_TAKEN;
+		pthread_mutex_unlock(&ra->lock);
+		(void)lm_mapper_ahead_step(ra->ahead, s->view, 0);
+		pthread_mutex_lock(&ra->lock);
+		s->step = STEP_NONE;
+		pthread_cond_signal(&ra->filled);
+	}
+}
+
 static void *reader_main(void *arg)
 {
 	read_ahead *ra = arg;
@@ -106,7 +135,7 @@ static void *reader_main(void *arg)
 		if (ra->ceil_m > 0.0)
 			cut_at_ceiling(copy, ra->ceil_m);
 		/* Only a matter of time: without it the mapper makes its own. */
-		if (ra->views && (ra->ahead ? lm_mapper_ahead_view(&view, ra->ahead, copy, &rec.odom)
+		if (ra->views && (ra->ahead ? lm_mapper_ahead_read(&view, ra->ahead, copy, &rec.odom)
 					    : lm_mapper_view_new(&view, copy)) < 0)
 			view = NULL;
 		pthread_mutex_lock(&ra->lock);
@@ -116,8 +145,10 @@ static void *reader_main(void *arg)
 			s->scan = copy;
 			s->odom = rec.odom;
 			s->view = view;
+			s->step = lm_mapper_view_pending(view) ? STEP_NOTED : STEP_NONE;
 			ra->count++;
 			pthread_cond_signal(&ra->filled);
+			align_steps(ra);
 		}
 		pthread_mutex_unlock(&ra->lock);
 		if (!go) {
@@ -178,19 +209,35 @@ int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_vie
 	int rc = 1;
 
 	pthread_mutex_lock(&ra->lock);
-	while (ra->count == 0 && !ra->done) {
+	for (;;) {
+		slot *h = ra->count > 0 ? &ra->q[ra->head] : NULL;
 		int helped;
 
+		if (h && h->step == STEP_NOTED) {
+			/* The reader is on to other scans: the step this
+			 * thread needs next is aligned here, now. */
+			h->step = STEP_TAKEN;
+			pthread_mutex_unlock(&ra->lock);
+			(void)lm_mapper_ahead_step(ra->ahead, h->view, 1);
+			pthread_mutex_lock(&ra->lock);
+			h->step = STEP_NONE;
+		}
+		if (h ? h->step == STEP_NONE : ra->done)
+			break;
+		ra->waiting = 1;
 		if (!ra->idle) {
 			pthread_cond_wait(&ra->filled, &ra->lock);
+			ra->waiting = 0;
 			continue;
 		}
 		/* Other work while the reader is behind, the lock let go. */
 		pthread_mutex_unlock(&ra->lock);
 		helped = ra->idle(ra->idle_arg);
 		pthread_mutex_lock(&ra->lock);
-		if (!helped && ra->count == 0 && !ra->done)
+		h = ra->count > 0 ? &ra->q[ra->head] : NULL;
+		if (!helped && (h ? h->step == STEP_TAKEN : !ra->done))
 			pthread_cond_wait(&ra->filled, &ra->lock);
+		ra->waiting = 0;
 	}
 	if (ra->count > 0) {
 		slot *s = &ra->q[ra->head];

@@ -1233,7 +1233,9 @@ END_TEST
  * view (ahead 1), the scan before's (2: of no use), or none (0). */
 /* ahead: 0 no views, 1 each scan's own, 2 the scan before's; 3 an
  * lm_mapper_ahead's, its steps aligned, 4 an lm_mapper_ahead's given the
- * scans one late (views and steps of the scan before: none serves).
+ * scans one late (views and steps of the scan before: none serves); 5
+ * an lm_mapper_ahead's read first, their steps aligned afterwards, last
+ * first, by its two aligners in turn; 6 read and never aligned.
  * *taken (when given): the steps answered ahead. */
 static void map_freiburg_views_taken(int ahead, int odometry, lm_stamped_pose *traj,
 				     lm_mapper_stats *st, size_t *taken)
@@ -1245,6 +1247,7 @@ static void map_freiburg_views_taken(int ahead, int odometry, lm_stamped_pose *t
 	lm_pose odom[FR_N];
 	lm_mapper *m;
 	lm_mapper_ahead *ah = NULL;
+	lm_mapper_view *read[FR_N];
 	size_t n = 0, i;
 	int rc;
 
@@ -1261,8 +1264,19 @@ static void map_freiburg_views_taken(int ahead, int odometry, lm_stamped_pose *t
 	ck_assert_int_eq(lm_mapper_new(&m, &o), 0);
 	if (ahead >= 3)
 		ck_assert_int_eq(lm_mapper_ahead_new(&ah, &o), 0);
+	if (ahead >= 5) {
+		for (i = 0; i < n; i++) {
+			ck_assert_int_eq(lm_mapper_ahead_read(&read[i], ah, scan[i],
+							      odometry ? &odom[i] : NULL), 0);
+			ck_assert_int_eq(lm_mapper_view_pending(read[i]), odometry && i > 0);
+		}
+		for (i = n; ahead == 5 && i-- > 0;) {
+			ck_assert_int_eq(lm_mapper_ahead_step(ah, read[i], (unsigned int)(i % 2)), 0);
+			ck_assert_int_eq(lm_mapper_view_pending(read[i]), 0);
+		}
+	}
 	for (i = 0; i < n; i++) {
-		lm_mapper_view *v = NULL;
+		lm_mapper_view *v = ahead >= 5 ? read[i] : NULL;
 
 		if (ahead == 1 || (ahead == 2 && i > 0))
 			ck_assert_int_eq(lm_mapper_view_new(&v, scan[ahead == 1 ? i : i - 1]), 0);
@@ -1320,6 +1334,16 @@ START_TEST(test_same_with_steps_aligned_ahead)
 		ck_assert_mem_eq(&s0, &s2, sizeof(s0));
 		ck_assert_uint_eq(taken, odometry ? FR_N - 1 : 0);
 		ck_assert_uint_eq(taken_late, 0);
+		/* Read first, aligned afterwards by both aligners, out of order. */
+		map_freiburg_views_taken(5, odometry, late, &s2, &taken_late);
+		ck_assert_mem_eq(none, late, sizeof(none));
+		ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+		ck_assert_uint_eq(taken_late, odometry ? FR_N - 1 : 0);
+		/* Read, never aligned: the mapper aligns every step itself. */
+		map_freiburg_views_taken(6, odometry, late, &s2, &taken_late);
+		ck_assert_mem_eq(none, late, sizeof(none));
+		ck_assert_mem_eq(&s0, &s2, sizeof(s0));
+		ck_assert_uint_eq(taken_late, 0);
 	}
 	ck_assert_int_eq(lm_mapper_ahead_new(NULL, NULL), LM_EINVAL);
 	{
@@ -1331,12 +1355,21 @@ START_TEST(test_same_with_steps_aligned_ahead)
 	}
 	ck_assert_int_eq(lm_mapper_ahead_new(&ah, NULL), 0);
 	ck_assert_int_eq(lm_mapper_ahead_view(&v, NULL, NULL, NULL), LM_EINVAL);
+	ck_assert_int_eq(lm_mapper_ahead_read(&v, NULL, NULL, NULL), LM_EINVAL);
+	ck_assert_int_eq(lm_mapper_ahead_step(NULL, NULL, 0), LM_EINVAL);
+	ck_assert_int_eq(lm_mapper_view_pending(NULL), 0);
 	{
 		lm_scan *s;
 
 		ck_assert_int_eq(lm_scan_new(&s, 5, -1.0, 0.5, 8.0), 0);
 		ck_assert_int_eq(lm_mapper_ahead_view(&v, ah, s, &bad), LM_EINVAL);
 		ck_assert_ptr_eq(v, (lm_mapper_view *)0x1);
+		ck_assert_int_eq(lm_mapper_ahead_read(&v, ah, s, &bad), LM_EINVAL);
+		ck_assert_ptr_eq(v, (lm_mapper_view *)0x1);
+		/* No third aligner. */
+		ck_assert_int_eq(lm_mapper_ahead_read(&v, ah, s, NULL), 0);
+		ck_assert_int_eq(lm_mapper_ahead_step(ah, v, 2), LM_EINVAL);
+		lm_mapper_view_free(v);
 		lm_scan_free(s);
 	}
 	lm_mapper_ahead_free(ah);

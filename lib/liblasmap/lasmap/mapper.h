@@ -212,6 +212,29 @@ LM_EXTERN(int) lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ahead
 				    const lm_scan *scan, const lm_pose *odometry);
 
 /**
+ * lm_mapper_ahead_view() in two parts, for two threads: this makes the
+ * view and notes the step (the scans in the order they will be added,
+ * on one thread), lm_mapper_ahead_step() aligns it. A step noted and not
+ * aligned is the mapper's to align.
+ * @return as lm_mapper_ahead_view()
+ */
+LM_EXTERN(int) lm_mapper_ahead_read(lm_mapper_view **out, lm_mapper_ahead *ahead,
+				    const lm_scan *scan, const lm_pose *odometry);
+
+/** Whether @p view has a step noted and not yet aligned. */
+LM_EXTERN(int) lm_mapper_view_pending(const lm_mapper_view *view);
+
+/**
+ * Align the step noted in @p view (nothing when none is) with the
+ * ahead's aligner number @p aligner (0 or 1): two threads may align
+ * steps at once, each with its own number, each step by one of them.
+ * Which aligner aligns a step does not change its answer.
+ * @return 0, or LM_EINVAL (no ahead or view, no such aligner)
+ */
+LM_EXTERN(int) lm_mapper_ahead_step(lm_mapper_ahead *ahead, lm_mapper_view *view,
+				    unsigned int aligner);
+
+/**
  * lm_mapper_add() with what lm_mapper_view_new() made of the scan; the
  * view is taken over (freed, used or not). Only a matter of time: the
  * mapper is left as lm_mapper_add() would leave it, also with a view of

@@ -4,6 +4,7 @@
 #include "config.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -682,17 +683,45 @@ int lm_mapper_add(lm_mapper *m, const lm_scan *scan, const lm_pose *odometry)
 	return 0;
 }
 
+/* A copy of a scan the steps ahead share: the current scan of one step,
+ * the scan before of the next, which may be aligned later and on another
+ * thread. */
+typedef struct ahead_scan {
+	lm_scan *s;
+	atomic_int refs;
+} ahead_scan;
+
+static ahead_scan *ahead_scan_get(ahead_scan *h)
+{
+	atomic_fetch_add_explicit(&h->refs, 1, memory_order_relaxed);
+	return h;
+}
+
+static void ahead_scan_put(ahead_scan *h)
+{
+	if (!h || atomic_fetch_sub_explicit(&h->refs, 1, memory_order_acq_rel) != 1)
+		return;
+	lm_scan_free(h->s);
+	free(h);
+}
+
 struct lm_mapper_view {
 	lm__made_view mv;
 	int given;              /* mv went to the ahead's aligner */
 	int stepped;            /* step: the step to this scan, aligned ahead */
 	lm__step_ahead step;
+	/* A step noted (lm_mapper_ahead_read()), not yet aligned: its two
+	 * scans. */
+	int pending;
+	ahead_scan *prev, *cur;
 };
+
+#define AHEAD_ALIGNERS 2
 
 struct lm_mapper_ahead {
 	lm_mapper_options o;
-	lm_aligner *al;
-	lm_scan *prev;          /* a copy of the scan before, or NULL */
+	lm_aligner *al[AHEAD_ALIGNERS]; /* one per thread aligning steps */
+	ahead_scan *prev;       /* the scan before, or NULL */
 	unsigned long long kprev;
 	lm_pose odom_prev;
 	int has_odom_prev;
@@ -713,6 +742,8 @@ int lm_mapper_view_new(lm_mapper_view **out, const lm_scan *scan)
 	}
 	v->given = 0;
 	v->stepped = 0;
+	v->pending = 0;
+	v->prev = v->cur = NULL;
 	*out = v;
 	return 0;
 }
@@ -721,7 +752,7 @@ int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 {
 	lm_align_options align;
 	lm_mapper_ahead *ah;
-	int rc;
+	int rc, k;
 
 	if (!out)
 		return lm_error_set(LM_EINVAL, "no output given");
@@ -738,71 +769,67 @@ int lm_mapper_ahead_new(lm_mapper_ahead **out, const lm_mapper_options *options)
 	align = options->align;
 	if (align.threads == 0)
 		align.threads = 1;
-	if ((rc = chain_aligner_new(&ah->al, &align)) < 0) {
-		free(ah);
-		return rc;
+	for (k = 0; k < AHEAD_ALIGNERS; k++) {
+		if ((rc = chain_aligner_new(&ah->al[k], &align)) < 0) {
+			lm_mapper_ahead_free(ah);
+			return rc;
+		}
+		/* It aligns the steps with odometry only. */
+		bound_search(ah->al[k], &ah->o, 1);
 	}
-	/* It aligns the steps with odometry only. */
-	bound_search(ah->al, &ah->o, 1);
 	*out = ah;
 	return 0;
 }
 
 void lm_mapper_ahead_free(lm_mapper_ahead *ah)
 {
+	int k;
+
 	if (!ah)
 		return;
-	lm_aligner_free(ah->al);
-	lm_scan_free(ah->prev);
+	for (k = 0; k < AHEAD_ALIGNERS; k++)
+		lm_aligner_free(ah->al[k]);
+	ahead_scan_put(ah->prev);
 	free(ah);
 }
 
-/* The step from ah's scan before to cur (ah's copy of the scan, kept
- * as the next step's reference), into v when it aligned. */
-static void align_ahead(lm_mapper_ahead *ah, lm_mapper_view *v, const lm_scan *cur,
-			unsigned long long kcur, const lm_pose *odometry)
-{
-	lm__step_ahead *st = &v->step;
-
-	if (!ah->prev || !odometry || !ah->has_odom_prev || !ah->o.use_odometry ||
-	    ah->o.mode != LM_MAPPER_CHAIN)
-		return;
-	st->kprev = ah->kprev;
-	st->kcur = kcur;
-	st->est = lm_pose_between(&ah->odom_prev, odometry);
-	/* Its view is the one made for it: the mapper's aligner will not
-	 * need it for this step. */
-	lm__aligner_offer(ah->al, &v->mv);
-	v->given = 1;
-	v->stepped = lm__aligner_run_keyed(ah->al, &st->r, ah->prev, &st->kprev, cur, &st->kcur,
-					   &st->est) == 0;
-	lm__aligner_offer(ah->al, NULL);
-}
-
-int lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ah, const lm_scan *scan,
+int lm_mapper_ahead_read(lm_mapper_view **out, lm_mapper_ahead *ah, const lm_scan *scan,
 			 const lm_pose *odometry)
 {
 	lm_mapper_view *v;
+	ahead_scan *cur;
 	lm_scan *copy;
-	unsigned long long k;
 	int rc;
 
-	if (!ah || !scan)
-		return lm_error_set(LM_EINVAL, "no ahead or scan given");
+	if (!out || !ah || !scan)
+		return lm_error_set(LM_EINVAL, "no output, ahead or scan given");
 	if (odometry && (!isfinite(odometry->x) || !isfinite(odometry->y) ||
 			 !isfinite(odometry->theta)))
 		return lm_error_set(LM_EINVAL, "the odometry is not finite");
 	if ((rc = lm_scan_copy(&copy, scan)) < 0)
 		return rc;
-	if ((rc = lm_mapper_view_new(&v, copy)) < 0) {
+	if (!(cur = malloc(sizeof(*cur)))) {
 		lm_scan_free(copy);
+		return lm_error_set(LM_ENOMEM, "out of memory");
+	}
+	cur->s = copy;
+	atomic_init(&cur->refs, 1);
+	if ((rc = lm_mapper_view_new(&v, copy)) < 0) {
+		ahead_scan_put(cur);
 		return rc;
 	}
-	k = v->mv.key;
-	align_ahead(ah, v, copy, k, odometry);
-	lm_scan_free(ah->prev);
-	ah->prev = copy;
-	ah->kprev = k;
+	if (ah->prev && odometry && ah->has_odom_prev && ah->o.use_odometry &&
+	    ah->o.mode == LM_MAPPER_CHAIN) {
+		v->step.kprev = ah->kprev;
+		v->step.kcur = v->mv.key;
+		v->step.est = lm_pose_between(&ah->odom_prev, odometry);
+		v->prev = ahead_scan_get(ah->prev);
+		v->cur = ahead_scan_get(cur);
+		v->pending = 1;
+	}
+	ahead_scan_put(ah->prev);
+	ah->prev = cur;
+	ah->kprev = v->mv.key;
 	ah->has_odom_prev = odometry != NULL;
 	if (odometry)
 		ah->odom_prev = *odometry;
@@ -810,10 +837,53 @@ int lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ah, const lm_sca
 	return 0;
 }
 
+int lm_mapper_view_pending(const lm_mapper_view *view)
+{
+	return view && view->pending;
+}
+
+int lm_mapper_ahead_step(lm_mapper_ahead *ah, lm_mapper_view *v, unsigned int aligner)
+{
+	lm__step_ahead *st;
+	lm_aligner *al;
+
+	if (!ah || !v || aligner >= AHEAD_ALIGNERS)
+		return lm_error_set(LM_EINVAL, "no ahead or view given, or no aligner %u", aligner);
+	if (!v->pending)
+		return 0;
+	st = &v->step;
+	al = ah->al[aligner];
+	/* Its view is the one made for it: the mapper's aligner will not
+	 * need it for this step. The scan before's view is this aligner's
+	 * when it aligned the step before, else made again. */
+	lm__aligner_offer(al, &v->mv);
+	v->given = 1;
+	v->stepped = lm__aligner_run_keyed(al, &st->r, v->prev->s, &st->kprev, v->cur->s,
+					   &st->kcur, &st->est) == 0;
+	lm__aligner_offer(al, NULL);
+	ahead_scan_put(v->prev);
+	ahead_scan_put(v->cur);
+	v->prev = v->cur = NULL;
+	v->pending = 0;
+	return 0;
+}
+
+int lm_mapper_ahead_view(lm_mapper_view **out, lm_mapper_ahead *ah, const lm_scan *scan,
+			 const lm_pose *odometry)
+{
+	int rc = lm_mapper_ahead_read(out, ah, scan, odometry);
+
+	if (rc == 0)
+		(void)lm_mapper_ahead_step(ah, *out, 0);
+	return rc;
+}
+
 void lm_mapper_view_free(lm_mapper_view *view)
 {
 	if (!view)
 		return;
+	ahead_scan_put(view->prev);
+	ahead_scan_put(view->cur);
 	lm__made_view_free(&view->mv);
 	free(view);
 }
