@@ -45,7 +45,6 @@ struct read_ahead {
 	slot q[QUEUE];
 	size_t head, count; /* q[head] is the oldest */
 	int done, stop, rc; /* rc: the reader's status once done */
-	int waiting;        /* the caller waits for q[head] */
 	char detail[512];   /* its lm_error_detail(), which is per thread */
 };
 
@@ -94,15 +93,17 @@ static void finish(read_ahead *ra, int rc)
 }
 
 /* The steps noted in the queue, aligned on the reader's thread, but the
- * one the caller waits for: that one it aligns itself (read_ahead_next()),
- * while the reader goes on. Under the lock, let go while aligning. */
+ * oldest's: the caller, who takes that scan next, aligns it itself
+ * (read_ahead_next()) while the reader goes on. When the reader is
+ * behind, the two share the steps; when it is ahead, the caller finds
+ * them aligned. Under the lock, let go while aligning. */
 static void align_steps(read_ahead *ra)
 {
 	for (;;) {
 		slot *s = NULL;
 		size_t i;
 
-		for (i = ra->waiting ? 1 : 0; i < ra->count && !s; i++)
+		for (i = 1; i < ra->count && !s; i++)
 			if (ra->q[(ra->head + i) % QUEUE].step == STEP_NOTED)
 				s = &ra->q[(ra->head + i) % QUEUE];
 		if (!s || ra->stop)
@@ -224,10 +225,8 @@ int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_vie
 		}
 		if (h ? h->step == STEP_NONE : ra->done)
 			break;
-		ra->waiting = 1;
 		if (!ra->idle) {
 			pthread_cond_wait(&ra->filled, &ra->lock);
-			ra->waiting = 0;
 			continue;
 		}
 		/* Other work while the reader is behind, the lock let go. */
@@ -237,7 +236,6 @@ int read_ahead_next(read_ahead *ra, lm_scan **scan, lm_pose *odom, lm_mapper_vie
 		h = ra->count > 0 ? &ra->q[ra->head] : NULL;
 		if (!helped && (h ? h->step == STEP_TAKEN : !ra->done))
 			pthread_cond_wait(&ra->filled, &ra->lock);
-		ra->waiting = 0;
 	}
 	if (ra->count > 0) {
 		slot *s = &ra->q[ra->head];
