@@ -988,6 +988,69 @@ START_TEST(test_rotation_sweep)
 }
 END_TEST
 
+/* A CARMEN fixture's scans and odometry (at most max); how many. */
+static size_t read_log(lm_scan **scan, lm_pose *odom, size_t max, const char *name)
+{
+	lm_carmen_reader *rd;
+	lm_carmen_record rec;
+	size_t n = 0;
+	int rc;
+
+	ck_assert_int_eq(lm_carmen_open(&rd, tu_data(name), NULL), 0);
+	while ((rc = lm_carmen_next(rd, &rec)) == 1)
+		if (rec.scan && n < max) {
+			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
+			odom[n++] = rec.odom;
+		}
+	ck_assert_int_eq(rc, 0);
+	lm_carmen_close(rd);
+	return n;
+}
+
+/* The consecutive scan pairs of both Freiburg fixtures (searched steps
+ * and others): their scans into scan[] (*nscan of them, to be freed),
+ * pair p from scan[at[p]] to scan[at[p] + 1], its odometry's estimate
+ * est[p]; how many pairs. */
+#define FR_SCANS 32
+static size_t freiburg_pairs(lm_scan *scan[FR_SCANS], size_t *nscan, size_t at[FR_SCANS],
+			     lm_pose est[FR_SCANS])
+{
+	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
+	lm_pose odom[FR_SCANS];
+	size_t f, k, n = 0, np = 0;
+
+	for (f = 0; f < 2; f++) {
+		size_t got = read_log(scan + n, odom + n, FR_SCANS / 2, logs[f]);
+
+		ck_assert_uint_ge(got, 4);
+		for (k = 0; k + 1 < got; k++) {
+			at[np] = n + k;
+			est[np++] = lm_pose_between(&odom[n + k], &odom[n + k + 1]);
+		}
+		n += got;
+	}
+	*nscan = n;
+	return np;
+}
+
+/* The two searched Freiburg steps (map/freiburg-searched.*): four scans,
+ * their odometry and their ground truth. */
+static void searched_fixture(lm_scan *scan[4], lm_pose odom[4], lm_pose gt[4])
+{
+	FILE *f;
+	char line[256];
+	size_t n = 0;
+
+	ck_assert_ptr_nonnull(f = fopen(tu_data("map/freiburg-searched.gt"), "r"));
+	while (n < 4 && fgets(line, sizeof(line), f))
+		if (line[0] != '#' && sscanf(line, "%*f %lf %lf %lf", &gt[n].x, &gt[n].y,
+					     &gt[n].theta) == 3)
+			n++;
+	fclose(f);
+	ck_assert_uint_eq(n, 4);
+	ck_assert_uint_eq(read_log(scan, odom, 4, "map/freiburg-searched.log"), 4);
+}
+
 /* Outdoors a right fit often lands fewer than half its points (far
  * readings, foliage, the two scans seeing different things), so least
  * squares from the odometry scores below 0.5 and the hypotheses are
@@ -999,33 +1062,12 @@ END_TEST
  * (the whole search refines five). */
 START_TEST(test_search_stops_when_starts_agree)
 {
-	lm_carmen_reader *rd;
-	lm_carmen_record rec;
 	lm_scan *scan[4] = { NULL };
 	lm_pose odom[4], gt[4];
 	lm_aligner *al;
-	FILE *f;
-	char line[256];
-	size_t n = 0, k;
-	int rc;
+	size_t k;
 
-	ck_assert_ptr_nonnull(f = fopen(tu_data("map/freiburg-searched.gt"), "r"));
-	while (n < 4 && fgets(line, sizeof(line), f))
-		if (line[0] != '#' && sscanf(line, "%*f %lf %lf %lf", &gt[n].x, &gt[n].y,
-					     &gt[n].theta) == 3)
-			n++;
-	fclose(f);
-	ck_assert_uint_eq(n, 4);
-	n = 0;
-	ck_assert_int_eq(lm_carmen_open(&rd, tu_data("map/freiburg-searched.log"), NULL), 0);
-	while ((rc = lm_carmen_next(rd, &rec)) == 1)
-		if (rec.scan && n < 4) {
-			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
-			odom[n++] = rec.odom;
-		}
-	ck_assert_int_eq(rc, 0);
-	lm_carmen_close(rd);
-	ck_assert_uint_eq(n, 4);
+	searched_fixture(scan, odom, gt);
 	ck_assert_int_eq(lm_aligner_new(&al, NULL), 0);
 	for (k = 0; k < 4; k += 2) {
 		lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
@@ -1049,24 +1091,6 @@ START_TEST(test_search_stops_when_starts_agree)
 }
 END_TEST
 
-/* A CARMEN fixture's scans and odometry (at most max); how many. */
-static size_t read_log(lm_scan **scan, lm_pose *odom, size_t max, const char *name)
-{
-	lm_carmen_reader *rd;
-	lm_carmen_record rec;
-	size_t n = 0;
-	int rc;
-
-	ck_assert_int_eq(lm_carmen_open(&rd, tu_data(name), NULL), 0);
-	while ((rc = lm_carmen_next(rd, &rec)) == 1)
-		if (rec.scan && n < max) {
-			ck_assert_int_eq(lm_scan_copy(&scan[n], rec.scan), 0);
-			odom[n++] = rec.odom;
-		}
-	ck_assert_int_eq(rc, 0);
-	lm_carmen_close(rd);
-	return n;
-}
 
 static void same_result(const lm_align_result *a, const lm_align_result *b)
 {
@@ -1089,59 +1113,51 @@ static void same_result(const lm_align_result *a, const lm_align_result *b)
  * odometry. Then the aligners are freed with their helpers asleep. */
 START_TEST(test_same_answers_on_any_threads)
 {
-	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
 	lm_align_options o = LM_ALIGN_OPTIONS_INIT;
 	lm_aligner *al[3];
-	size_t f, k, t, searched = 0, stopped = 0;
+	lm_scan *scans[FR_SCANS];
+	lm_pose ests[FR_SCANS];
+	size_t at[FR_SCANS], nscan, np, p, t, searched = 0, stopped = 0;
 
 	for (t = 0; t < 3; t++) {
 		o.threads = (unsigned int)(t + 1);
 		ck_assert_int_eq(lm_aligner_new(&al[t], &o), 0);
 	}
-	for (f = 0; f < 2; f++) {
-		lm_scan *scan[16] = { NULL };
-		lm_pose odom[16];
-		size_t n = read_log(scan, odom, 16, logs[f]);
+	np = freiburg_pairs(scans, &nscan, at, ests);
+	for (p = 0; p < np; p++) {
+		const lm_scan *ref = scans[at[p]], *cur = scans[at[p] + 1];
+		lm_pose est = ests[p];
+		lm_pose starts[2] = { { 0.0, 0.0, 0.0 }, { est.x, est.y, 0.0 } };
+		lm_align_result r[3];
+		lm_pose land_at[3];
+		double land[3];
 
-		ck_assert_uint_ge(n, 4);
-		for (k = 0; k + 1 < n; k++) {
-			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
-			lm_pose starts[2] = { { 0.0, 0.0, 0.0 }, { est.x, est.y, 0.0 } };
-			lm_align_result r[3];
-			lm_pose land_at[3];
-			double land[3];
-
-			for (t = 0; t < 3; t++)
-				ck_assert_int_eq(lm_aligner_run(al[t], &r[t], scan[k], scan[k + 1],
-								&est), 0);
-			same_result(&r[0], &r[1]);
-			same_result(&r[0], &r[2]);
-			if (r[0].hypotheses > 1)
-				searched++;
-			if (r[0].hypotheses > 1 && r[0].hypotheses < 6)
-				stopped++;
-			for (t = 0; t < 3; t++)
-				ck_assert_int_eq(lm_aligner_run(al[t], &r[t], scan[k], scan[k + 1],
-								NULL), 0);
-			same_result(&r[0], &r[1]);
-			same_result(&r[0], &r[2]);
-			for (t = 0; t < 3; t++)
-				ck_assert_int_eq(lm__aligner_sweep(al[t], &r[t], scan[k], scan[k + 1],
-								   &est, 22.5), 0);
-			same_result(&r[0], &r[1]);
-			same_result(&r[0], &r[2]);
-			for (t = 0; t < 3; t++)
-				ck_assert_int_eq(lm__aligner_land_sweep(al[t], &land_at[t], &land[t],
-									scan[k], scan[k + 1], starts,
-									2, 1.8), 0);
-			for (t = 1; t < 3; t++) {
-				ck_assert_mem_eq(&land[0], &land[t], sizeof(land[0]));
-				ck_assert_mem_eq(&land_at[0], &land_at[t], sizeof(land_at[0]));
-			}
+		for (t = 0; t < 3; t++)
+			ck_assert_int_eq(lm_aligner_run(al[t], &r[t], ref, cur, &est), 0);
+		same_result(&r[0], &r[1]);
+		same_result(&r[0], &r[2]);
+		if (r[0].hypotheses > 1)
+			searched++;
+		if (r[0].hypotheses > 1 && r[0].hypotheses < 6)
+			stopped++;
+		for (t = 0; t < 3; t++)
+			ck_assert_int_eq(lm_aligner_run(al[t], &r[t], ref, cur, NULL), 0);
+		same_result(&r[0], &r[1]);
+		same_result(&r[0], &r[2]);
+		for (t = 0; t < 3; t++)
+			ck_assert_int_eq(lm__aligner_sweep(al[t], &r[t], ref, cur, &est, 22.5), 0);
+		same_result(&r[0], &r[1]);
+		same_result(&r[0], &r[2]);
+		for (t = 0; t < 3; t++)
+			ck_assert_int_eq(lm__aligner_land_sweep(al[t], &land_at[t], &land[t], ref,
+								cur, starts, 2, 1.8), 0);
+		for (t = 1; t < 3; t++) {
+			ck_assert_mem_eq(&land[0], &land[t], sizeof(land[0]));
+			ck_assert_mem_eq(&land_at[0], &land_at[t], sizeof(land_at[0]));
 		}
-		for (k = 0; k < n; k++)
-			lm_scan_free(scan[k]);
 	}
+	for (p = 0; p < nscan; p++)
+		lm_scan_free(scans[p]);
 	/* The search ran from the odometry, and stopped early, both. */
 	ck_assert_uint_ge(searched, 3);
 	ck_assert_uint_ge(stopped, 2);
@@ -1158,52 +1174,36 @@ END_TEST
  * the search's window leaves every answer as it was. */
 START_TEST(test_search_bounded)
 {
-	static const char *logs[] = { "map/freiburg-searched.log", "map/freiburg-1652.log" };
 	lm_aligner *free_al, *bounded, *wide;
-	size_t f, k, fewer = 0, pairs = 0;
+	lm_scan *scans[FR_SCANS];
+	lm_pose ests[FR_SCANS];
+	size_t at[FR_SCANS], nscan, np, p, k, fewer = 0;
 
 	ck_assert_int_eq(lm_aligner_new(&free_al, NULL), 0);
 	ck_assert_int_eq(lm_aligner_new(&bounded, NULL), 0);
 	ck_assert_int_eq(lm_aligner_new(&wide, NULL), 0);
 	lm__aligner_bound(bounded, 0.0, 0.0);
 	lm__aligner_bound(wide, 100.0, 180.0);
-	for (f = 0; f < 2; f++) {
-		lm_scan *scan[16] = { NULL };
-		lm_pose odom[16];
-		size_t n = read_log(scan, odom, 16, logs[f]);
+	np = freiburg_pairs(scans, &nscan, at, ests);
+	for (p = 0; p < np; p++) {
+		const lm_scan *ref = scans[at[p]], *cur = scans[at[p] + 1];
+		lm_align_result r, b, w;
 
-		ck_assert_uint_ge(n, 4);
-		for (k = 0; k + 1 < n; k++) {
-			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
-			lm_align_result r, b, w;
-
-			ck_assert_int_eq(lm_aligner_run(free_al, &r, scan[k], scan[k + 1], &est), 0);
-			ck_assert_int_eq(lm_aligner_run(bounded, &b, scan[k], scan[k + 1], &est), 0);
-			ck_assert_int_eq(lm_aligner_run(wide, &w, scan[k], scan[k + 1], &est), 0);
-			same_result(&w, &r);
-			fewer += b.hypotheses < r.hypotheses;
-			pairs++;
-		}
-		for (k = 0; k < n; k++)
-			lm_scan_free(scan[k]);
+		ck_assert_int_eq(lm_aligner_run(free_al, &r, ref, cur, &ests[p]), 0);
+		ck_assert_int_eq(lm_aligner_run(bounded, &b, ref, cur, &ests[p]), 0);
+		ck_assert_int_eq(lm_aligner_run(wide, &w, ref, cur, &ests[p]), 0);
+		same_result(&w, &r);
+		fewer += b.hypotheses < r.hypotheses;
 	}
-	ck_assert_msg(fewer > 0, "no search of %zu was bounded", pairs);
+	for (p = 0; p < nscan; p++)
+		lm_scan_free(scans[p]);
+	ck_assert_msg(fewer > 0, "no search of %zu was bounded", np);
 	/* The searched steps' truth, as test_search_stops_when_starts_agree. */
 	{
 		lm_scan *scan[4] = { NULL };
 		lm_pose odom[4], gt[4];
-		FILE *fp;
-		char line[256];
-		size_t n = 0;
 
-		ck_assert_ptr_nonnull(fp = fopen(tu_data("map/freiburg-searched.gt"), "r"));
-		while (n < 4 && fgets(line, sizeof(line), fp))
-			if (line[0] != '#' && sscanf(line, "%*f %lf %lf %lf", &gt[n].x, &gt[n].y,
-						     &gt[n].theta) == 3)
-				n++;
-		fclose(fp);
-		ck_assert_uint_eq(n, 4);
-		ck_assert_uint_eq(read_log(scan, odom, 4, "map/freiburg-searched.log"), 4);
+		searched_fixture(scan, odom, gt);
 		lm__aligner_bound(bounded, 0.5, 20.0);
 		for (k = 0; k < 4; k += 2) {
 			lm_pose est = lm_pose_between(&odom[k], &odom[k + 1]);
