@@ -23,8 +23,10 @@ typedef int (*read_ahead_want)(lm_carmen_kind kind, void *payload);
  * read_ahead_free()). It queues at most @p limit wanted scans, with the
  * rays at or beyond @p ceil_m made out of range when ceil_m > 0, and
  * with @p views each one's lm_mapper_view (made on the reader thread;
- * by @p ahead when given, with its step aligned: taken over, freed by
- * read_ahead_free() or here on failure); a log with more stops there.
+ * by @p ahead when given, with its step aligned there, but the oldest
+ * queued scan's, which read_ahead_next() aligns on the caller's thread:
+ * @p ahead taken over, freed by read_ahead_free() or here on failure); a
+ * log with more stops there.
  * Returns 0 or a negative status. */
 int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want,
 		     void *payload, double ceil_m, size_t limit, int views,
@@ -32,7 +34,7 @@ int read_ahead_start(read_ahead **out, lm_carmen_reader *r, read_ahead_want want
 
 /* While read_ahead_next() would wait for the reader, it calls idle(arg)
  * on the caller's thread, again while it returns 1 (it did some work)
- * and the queue is still empty; once it returns 0, it waits. */
+ * and the next scan is still not ready; once it returns 0, it waits. */
 void read_ahead_idle(read_ahead *ra, int (*idle)(void *), void *arg);
 
 /* The next scan: 1 with *scan (the caller's, lm_scan_free() it), *odom
