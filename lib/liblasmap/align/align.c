@@ -676,7 +676,7 @@ static void ahead_setup(ahead_ctx *c)
 
 	if (rc == 0 && !isnan(*c->mu_deg)) {
 		c->nrot = rotation_hypotheses(a, c->rots,
-					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)), 1);
+					      LM_RAD2DEG(lm_angle_wrap(c->est->theta)), sc->bounded);
 		sc->mu = LM_DEG2RAD(*c->mu_deg);
 	}
 	if (rc == 0 && !(c->lean && atomic_load(&c->answered)) &&
@@ -783,7 +783,8 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	sc.vc = vc;
 	sc.rots = rots;
 	sc.est = est;
-	sc.bounded = trusted && isfinite(a->bound_m);
+	/* Only a run from an estimate is bounded; the bound is the caller's. */
+	sc.bounded = trusted && (isfinite(a->bound_m) || isfinite(a->bound_deg));
 	sc.hy = NULL;
 	sc.out = NULL;
 	/* The search is likely when the last local fit was not the answer
@@ -797,7 +798,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (!ahead && (!trusted || !a->lean) && (rc = angle_curves(a, est, mu_deg)) < 0)
 		return rc;
 	if (!ahead && !isnan(*mu_deg)) {
-		nrot = rotation_hypotheses(a, rots, est_deg, trusted);
+		nrot = rotation_hypotheses(a, rots, est_deg, sc.bounded);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
 	if (ahead) {
@@ -850,7 +851,7 @@ static int run_refined(lm_aligner *a, lm_align_result *res, const lm_pose *est,
 	if (isnan(*mu_deg)) {
 		if ((rc = angle_curves(a, est, mu_deg)) < 0)
 			return rc;
-		nrot = rotation_hypotheses(a, rots, est_deg, trusted);
+		nrot = rotation_hypotheses(a, rots, est_deg, sc.bounded);
 		sc.mu = LM_DEG2RAD(*mu_deg);
 	}
 	if (!ahead && ((rc = lm__surface_normals(&vc->surf)) < 0 ||
